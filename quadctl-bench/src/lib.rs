@@ -3,7 +3,8 @@
 //!
 //! - [`run_report`] times every case of [`CASES`] in-process, side by side in one run, on
 //!   recorded flights ([`flight`]), and returns a [`BenchReport`] (median and p99 ns per
-//!   call, ratios, constant bytes, active-constraint counts, the machine).
+//!   call, ratios, constant bytes, measured stack per step ([`stack`]), active-constraint
+//!   counts, the machine).
 //! - [`scaling()`] sweeps the horizons H_p × H_u and reports step time, constant bytes and
 //!   build time of the generated controller against the reference ([`ScalingReport`], CSV
 //!   and SVG; `cargo run --release -p quadctl-bench --example scaling`).
@@ -23,6 +24,7 @@ mod machine;
 pub mod replay;
 mod report;
 pub mod scaling;
+pub mod stack;
 mod suite;
 pub mod timing;
 
@@ -31,4 +33,5 @@ pub use fixtures::{fly_four, Fixtures, PlantCase, DEFAULT_WINDOW};
 pub use machine::{parse_cpuinfo, Machine};
 pub use report::{BenchReport, Bytes, CaseResult, Constraints, Flight, Ratios, Target};
 pub use scaling::{scaling, ScalingOptions, ScalingReport, ScalingRow};
+pub use stack::{measure_stack, step_stack};
 pub use suite::{run_report, BenchOptions, CASES};

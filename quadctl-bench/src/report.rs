@@ -5,8 +5,9 @@ use serde_json::{json, Value};
 
 use crate::generated::{paper, paper_constrained};
 use crate::replay::ConstraintCount;
+use crate::stack::step_stack;
 use crate::timing::Timing;
-use crate::Machine;
+use crate::{Fixtures, Machine};
 
 /// One measured case.
 #[derive(Debug, Clone, PartialEq)]
@@ -62,10 +63,17 @@ pub struct Bytes {
     pub constrained_state: usize,
     /// `size_of` one `Command` (returned by value from every step).
     pub command: usize,
+    /// Stack high-water mark of one step of the paper controller, measured by painting
+    /// ([`crate::stack`]) over the recorded paper flight; `None`: not measured.
+    pub paper_step_stack: Option<usize>,
+    /// … of the constrained controller, over its recorded paper flight and the take-off
+    /// (where bounds are active, so the QP path runs).
+    pub constrained_step_stack: Option<usize>,
 }
 
 impl Bytes {
-    /// The sizes of the controllers compiled into this crate.
+    /// The sizes of the controllers compiled into this crate, without the step stacks
+    /// (they need recorded flights: [`Bytes::measure_on`]).
     pub fn measure() -> Self {
         Bytes {
             paper_const: paper::CONST_BYTES,
@@ -77,6 +85,25 @@ impl Bytes {
             paper_state: std::mem::size_of::<paper::Controller>(),
             constrained_state: std::mem::size_of::<paper_constrained::Controller>(),
             command: std::mem::size_of::<quadctl_runtime::Command>(),
+            paper_step_stack: None,
+            constrained_step_stack: None,
+        }
+    }
+
+    /// The sizes and the step stacks, measured by painting over every sample of the
+    /// recorded flights of `fixtures` (a superset of the timed windows): the paper
+    /// controller over `paper`; the constrained one over `paper_constrained` and `takeoff`.
+    /// The controllers are boxed, so their state is not counted as stack.
+    pub fn measure_on(fixtures: &Fixtures) -> Self {
+        let mut paper = Box::new(paper::controller());
+        let mut constrained = Box::new(paper_constrained::controller());
+        Bytes {
+            paper_step_stack: step_stack(&mut *paper, &[&fixtures.paper]),
+            constrained_step_stack: step_stack(
+                &mut *constrained,
+                &[&fixtures.paper_constrained, &fixtures.takeoff],
+            ),
+            ..Bytes::measure()
         }
     }
 }
@@ -315,6 +342,13 @@ impl BenchReport {
             "  controller state (size_of): paper {}, paper-constrained {}; Command {}",
             b.paper_state, b.constrained_state, b.command
         );
+        let stack = |x: Option<usize>| x.map_or("n/a".to_string(), |n| format!("{n} B"));
+        let _ = writeln!(
+            out,
+            "  stack per step (measured, painting): paper {}, paper-constrained {}",
+            stack(b.paper_step_stack),
+            stack(b.constrained_step_stack)
+        );
         let _ = write!(out, "\nflights of paper_scenario:");
         for f in &self.flights {
             let _ = write!(
@@ -382,6 +416,8 @@ impl BenchReport {
                 "paper_state": b.paper_state,
                 "constrained_state": b.constrained_state,
                 "command": b.command,
+                "paper_step_stack": b.paper_step_stack,
+                "constrained_step_stack": b.constrained_step_stack,
             },
             "constraints": {
                 "generated_step": count(&self.constraints.paper),

@@ -214,7 +214,7 @@ pub fn run_report(options: &BenchOptions) -> Result<BenchReport, BenchError> {
 
     Ok(BenchReport::new(
         cases,
-        Bytes::measure(),
+        Bytes::measure_on(&f),
         Constraints {
             paper: paper_count,
             inactive,

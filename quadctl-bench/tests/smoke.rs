@@ -55,10 +55,42 @@ fn a_quick_report_has_every_case_with_positive_times_and_the_agreed_json() {
     );
     assert!(ratios.values().all(|v| v.as_f64().is_some_and(|x| x > 0.0)));
 
+    // The measured step stacks: a plausible depth (above the painting guard, below the
+    // constrained controller's own state, which is held in the controller, not on the stack).
+    let bytes = json["bytes"].as_object().expect("bytes is an object");
+    let ceiling = report.bytes.constrained_state as u64;
+    for key in ["paper_step_stack", "constrained_step_stack"] {
+        let depth = bytes.get(key).and_then(|v| v.as_u64());
+        assert!(
+            depth.is_some_and(|d| d > quadctl_bench::stack::GUARD_BYTES as u64 && d < ceiling),
+            "bytes.{key} = {depth:?} (ceiling {ceiling})"
+        );
+    }
+    for key in [
+        "paper_const",
+        "paper_translation_const",
+        "paper_rotation_const",
+        "constrained_const",
+        "constrained_translation_const",
+        "constrained_rotation_const",
+        "paper_state",
+        "constrained_state",
+        "command",
+    ] {
+        assert!(
+            bytes.get(key).is_some_and(|v| v.as_u64().is_some()),
+            "bytes.{key}"
+        );
+    }
+
     let table = report.to_table();
     for name in CASES {
         assert!(table.contains(name), "the table lists {name}");
     }
+    assert!(
+        table.contains("stack per step (measured, painting): paper "),
+        "the table gives the step stacks"
+    );
 }
 
 #[test]
