@@ -182,7 +182,7 @@ impl AxisQp {
                 (0..m).all(|r| ax[r] >= self.lower[r] - 1e-9 && ax[r] <= self.upper[r] + 1e-9);
             if feasible {
                 let cost = 0.5 * x.dot(&(&self.h * &x)) + self.g.dot(&x);
-                if best.as_ref().map_or(true, |(b, _)| cost < *b) {
+                if best.as_ref().is_none_or(|(b, _)| cost < *b) {
                     best = Some((cost, x));
                 }
             }
@@ -228,8 +228,8 @@ fn bounded_rotation_moves_equal_the_exhaustive_optimum() {
             let f = qp.linear.apply(cd, &xa, &ua, &pv);
             let mut lower = vec![bounds.du_min[axis]; hu];
             let mut upper = vec![bounds.du_max[axis]; hu];
-            lower.extend(std::iter::repeat(bounds.u_min[axis] - u_prev[axis]).take(hu));
-            upper.extend(std::iter::repeat(bounds.u_max[axis] - u_prev[axis]).take(hu));
+            lower.extend(std::iter::repeat_n(bounds.u_min[axis] - u_prev[axis], hu));
+            upper.extend(std::iter::repeat_n(bounds.u_max[axis] - u_prev[axis], hu));
             let exact = AxisQp {
                 h: cd.h.clone(),
                 g: -f,

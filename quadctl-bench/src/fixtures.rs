@@ -123,7 +123,7 @@ impl Fixtures {
     /// `generated_step`: the paper controller over the steady window of the paper flight.
     pub fn generated_step(&self) -> StepReplay<'_, paper::Controller> {
         let (a, b) = self.steady;
-        StepReplay::new(paper::controller(), &self.paper, a, b)
+        StepReplay::with_snapshot(paper::controller(), &self.paper, a, b)
     }
 
     /// `generated_translation_mpc`: the paper's translational law alone.
@@ -141,7 +141,7 @@ impl Fixtures {
     /// `generated_step_constrained_inactive`.
     pub fn constrained_inactive(&self) -> StepReplay<'_, paper_constrained::Controller> {
         let (a, b) = self.inactive;
-        StepReplay::new(
+        StepReplay::with_snapshot(
             paper_constrained::controller(),
             &self.paper_constrained,
             a,
@@ -152,7 +152,7 @@ impl Fixtures {
     /// `generated_step_constrained_active`.
     pub fn constrained_active(&self) -> StepReplay<'_, paper_constrained::Controller> {
         let (a, b) = self.active;
-        StepReplay::new(paper_constrained::controller(), &self.takeoff, a, b)
+        StepReplay::with_snapshot(paper_constrained::controller(), &self.takeoff, a, b)
     }
 
     /// `reference_step`: the Clarabel reference of the paper spec over the paper flight.

@@ -9,14 +9,25 @@ use crate::timing::Case;
 
 /// A controller stepped through samples `start..end` of a recording.
 ///
-/// Rewinding resets the controller and steps it (untimed) through samples `0..start`, so
-/// the timed samples see the controller state of the flight.
+/// The timed samples see the controller state of the flight: rewinding either restores a
+/// snapshot taken at `start` ([`StepReplay::with_snapshot`]) or resets the controller and
+/// steps it (untimed) through samples `0..start` ([`StepReplay::new`]).
+///
+/// The snapshot is what the fast cases use: replaying `0..start` streams the previews of
+/// those samples (3.6 KB each for the paper spec) through the caches, so every timed batch
+/// began with its own previews evicted to L3, about 40 ns a step that a controller whose
+/// preview was just written by the trajectory generator does not pay (and that the bare
+/// kernel, whose inputs stay in cache, did not pay either).
 pub struct StepReplay<'a, C: Controller> {
     controller: C,
     recording: &'a Recording,
     start: usize,
     end: usize,
+    restore: Option<Restore<C>>,
 }
+
+/// Puts a controller back into the state of a snapshot.
+type Restore<C> = Box<dyn Fn(&mut C)>;
 
 /// What the constraints did over one pass of a replay (an untimed pass).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -53,6 +64,28 @@ impl<'a, C: Controller> StepReplay<'a, C> {
             recording,
             start: start.min(end),
             end,
+            restore: None,
+        }
+    }
+
+    /// As [`StepReplay::new`], with rewinds that restore the state at `start` (stepped there
+    /// once, here) instead of replaying `0..start`.
+    pub fn with_snapshot(controller: C, recording: &'a Recording, start: usize, end: usize) -> Self
+    where
+        C: Clone + 'static,
+    {
+        let mut replay = StepReplay::new(controller, recording, start, end);
+        replay.replay_to_start();
+        let snapshot = replay.controller.clone();
+        replay.restore = Some(Box::new(move |c: &mut C| c.clone_from(&snapshot)));
+        replay
+    }
+
+    /// Reset and step through samples `0..start`, untimed.
+    fn replay_to_start(&mut self) {
+        self.controller.reset();
+        for s in &self.recording.samples[..self.start] {
+            black_box(self.controller.step(&s.measurement, &s.preview));
         }
     }
 
@@ -79,9 +112,9 @@ impl<'a, C: Controller> StepReplay<'a, C> {
 
 impl<C: Controller> Case for StepReplay<'_, C> {
     fn rewind(&mut self) {
-        self.controller.reset();
-        for s in &self.recording.samples[..self.start] {
-            black_box(self.controller.step(&s.measurement, &s.preview));
+        match &self.restore {
+            Some(restore) => restore(&mut self.controller),
+            None => self.replay_to_start(),
         }
     }
     fn pass_len(&self) -> usize {
@@ -200,7 +233,7 @@ pub fn longest_run(recording: &Recording, keep: impl Fn(usize) -> bool) -> Optio
         match (inside, start) {
             (true, None) => start = Some(i),
             (false, Some(s)) => {
-                if best.map_or(true, |(a, b)| i - s > b - a) {
+                if best.is_none_or(|(a, b)| i - s > b - a) {
                     best = Some((s, i));
                 }
                 start = None;

@@ -314,8 +314,7 @@ impl ClarabelMpc {
     fn polish(&mut self, guess: &Guess) -> Polish {
         let m_eq = self.qp.m_eq();
         let basis = Basis::select(&self.qp, &guess.active, &guess.priority);
-        let keep: Vec<bool> = core::iter::repeat(true)
-            .take(m_eq)
+        let keep: Vec<bool> = core::iter::repeat_n(true, m_eq)
             .chain(basis.keep.iter().copied())
             .collect();
         let reuse = self.settings.data_updating;

@@ -19,66 +19,113 @@ pub struct Allocation {
     pub saturated: u8,
 }
 
+/// The allocation with the divisions done once: the constants of G⁻¹ and G for one vehicle.
+///
+/// Built by a `const fn`, so a [`crate::Core`] holds one from construction and the step does
+/// no division here (divisions are the slowest arithmetic the step has).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Allocator {
+    /// 1/(2L).
+    half_arm_inv: f64,
+    /// b/(4d).
+    yaw: f64,
+    /// 1/b.
+    inv_b: f64,
+    /// b.
+    lift: f64,
+    /// L·b.
+    arm_lift: f64,
+    /// d.
+    drag: f64,
+    /// The rotor speed limit.
+    w_max: f64,
+}
+
+impl Allocator {
+    /// The constants of `vehicle` (non-finite ones stay non-finite and are caught where used).
+    pub const fn new(vehicle: &VehicleParams) -> Self {
+        Allocator {
+            half_arm_inv: 0.5 / vehicle.arm_length,
+            yaw: vehicle.lift_coefficient / (4.0 * vehicle.drag_coefficient),
+            inv_b: 1.0 / vehicle.lift_coefficient,
+            lift: vehicle.lift_coefficient,
+            arm_lift: vehicle.arm_length * vehicle.lift_coefficient,
+            drag: vehicle.drag_coefficient,
+            w_max: vehicle.rotor_speed_max,
+        }
+    }
+
+    /// The rotor forces f1..f4 that produce thrust `thrust` and body moment `moment` (unclipped).
+    #[inline]
+    pub fn rotor_forces(&self, thrust: f64, moment: &[f64; 3]) -> [f64; 4] {
+        let quarter = thrust * 0.25;
+        let mx = moment[0] * self.half_arm_inv;
+        let my = moment[1] * self.half_arm_inv;
+        let mz = moment[2] * self.yaw;
+        [
+            quarter + my - mz,
+            quarter - mx + mz,
+            quarter - my - mz,
+            quarter + mx + mz,
+        ]
+    }
+
+    /// Rotor speed commands for (T, M), with the speed limit applied and clipping reported.
+    #[inline]
+    pub fn allocate(&self, thrust: f64, moment: &[f64; 3]) -> Allocation {
+        let forces = self.rotor_forces(thrust, moment);
+        let mut w_cmd = [0.0; 4];
+        let mut saturated = 0u8;
+        let w_max = self.w_max;
+        for (i, (w, &f)) in w_cmd.iter_mut().zip(forces.iter()).enumerate() {
+            // f/b as f·(1/b) (b = 0 still gives ∞ or NaN).
+            let speed = libm::sqrt(f.max(0.0) * self.inv_b);
+            // A force or speed that is not a number (bad f or b) is commanded as 0; an infinite
+            // one goes to the limit. Both are reported clipped.
+            let (value, clipped) = if f.is_nan() || speed.is_nan() {
+                (0.0, true)
+            } else if speed > w_max {
+                (w_max.max(0.0), true)
+            } else {
+                (speed, f < 0.0)
+            };
+            *w = value;
+            if clipped {
+                saturated |= 1 << i;
+            }
+        }
+        Allocation {
+            w_cmd,
+            forces,
+            saturated,
+        }
+    }
+
+    /// The forward map G: rotor speeds to (T, M), as the plant applies it.
+    #[inline]
+    pub fn wrench(&self, w: &[f64; 4]) -> (f64, [f64; 3]) {
+        let s = w.map(|wi| wi * wi);
+        let thrust = self.lift * (s[0] + s[1] + s[2] + s[3]);
+        let moment = [
+            self.arm_lift * (s[3] - s[1]),
+            self.arm_lift * (s[0] - s[2]),
+            self.drag * (-s[0] + s[1] - s[2] + s[3]),
+        ];
+        (thrust, moment)
+    }
+}
+
 /// The rotor forces f1..f4 that produce thrust `thrust` and body moment `moment` (unclipped).
 pub fn rotor_forces(vehicle: &VehicleParams, thrust: f64, moment: &[f64; 3]) -> [f64; 4] {
-    let quarter = thrust / 4.0;
-    // 1/(2L) once (0.5/L is exactly 1/(2L)): divisions bound the step's throughput.
-    let half_arm_inv = 0.5 / vehicle.arm_length;
-    let mx = moment[0] * half_arm_inv;
-    let my = moment[1] * half_arm_inv;
-    let mz = vehicle.lift_coefficient * moment[2] / (4.0 * vehicle.drag_coefficient);
-    [
-        quarter + my - mz,
-        quarter - mx + mz,
-        quarter - my - mz,
-        quarter + mx + mz,
-    ]
+    Allocator::new(vehicle).rotor_forces(thrust, moment)
 }
 
 /// Rotor speed commands for (T, M), with the speed limit applied and clipping reported.
 pub fn allocate(vehicle: &VehicleParams, thrust: f64, moment: &[f64; 3]) -> Allocation {
-    let forces = rotor_forces(vehicle, thrust, moment);
-    let mut w_cmd = [0.0; 4];
-    let mut saturated = 0u8;
-    let b = vehicle.lift_coefficient;
-    // f/b as f·(1/b): one division for the four rotors (b = 0 still gives ∞ or NaN as before).
-    let inv_b = 1.0 / b;
-    let w_max = vehicle.rotor_speed_max;
-    for (i, (w, &f)) in w_cmd.iter_mut().zip(forces.iter()).enumerate() {
-        let speed = libm::sqrt(f.max(0.0) * inv_b);
-        // A force or speed that is not a number (bad f or b) is commanded as 0; an infinite one
-        // goes to the limit. Both are reported clipped.
-        let (value, clipped) = if f.is_nan() || speed.is_nan() {
-            (0.0, true)
-        } else if speed > w_max {
-            (w_max.max(0.0), true)
-        } else {
-            (speed, f < 0.0)
-        };
-        *w = value;
-        if clipped {
-            saturated |= 1 << i;
-        }
-    }
-    Allocation {
-        w_cmd,
-        forces,
-        saturated,
-    }
+    Allocator::new(vehicle).allocate(thrust, moment)
 }
 
 /// The forward map G: rotor speeds to (T, M), as the plant applies it.
-#[inline]
 pub fn wrench(vehicle: &VehicleParams, w: &[f64; 4]) -> (f64, [f64; 3]) {
-    let b = vehicle.lift_coefficient;
-    let l = vehicle.arm_length;
-    let d = vehicle.drag_coefficient;
-    let s = w.map(|wi| wi * wi);
-    let thrust = b * (s[0] + s[1] + s[2] + s[3]);
-    let moment = [
-        l * b * (s[3] - s[1]),
-        l * b * (s[0] - s[2]),
-        d * (-s[0] + s[1] - s[2] + s[3]),
-    ];
-    (thrust, moment)
+    Allocator::new(vehicle).wrench(w)
 }

@@ -18,10 +18,10 @@
 //! [`SolveStatus::InvalidInput`] (the held u_mpc stays).
 //! The measured η is used as it is (the yaw is not wrapped: the observer needs η continuous).
 
-use crate::allocation::{allocate, wrench};
+use crate::allocation::Allocator;
 use crate::controller::{Controller, MpcLaw};
 use crate::inversion::{
-    attitude_command_sincos, thrust_magnitude_trig, translational_accel_trig, translational_force,
+    attitude_command_sincos, thrust_magnitude_trig, translational_accel_inv, translational_force,
     RotKinematics, Trig,
 };
 use crate::linalg::{all_finite, clamp_abs};
@@ -76,6 +76,31 @@ pub struct Core<T: MpcLaw, R: MpcLaw> {
     observer_r: Observer,
     u_mpc_t: [f64; 3],
     u_mpc_r: [f64; 3],
+    /// The vehicle's divisions, done once (see [`Derived`]).
+    derived: Derived,
+}
+
+/// What the step would otherwise divide by on every sample: divisions are the slowest
+/// arithmetic it has, and these depend on the vehicle only.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Derived {
+    /// G⁻¹ and G.
+    allocator: Allocator,
+    /// 1/m.
+    inv_mass: f64,
+    /// J⁻¹ (diagonal).
+    inv_inertia: [f64; 3],
+}
+
+impl Derived {
+    const fn new(params: &CoreParams) -> Self {
+        let v = &params.vehicle;
+        Derived {
+            allocator: Allocator::new(v),
+            inv_mass: 1.0 / v.mass,
+            inv_inertia: [1.0 / v.inertia[0], 1.0 / v.inertia[1], 1.0 / v.inertia[2]],
+        }
+    }
 }
 
 impl<T: MpcLaw, R: MpcLaw> Core<T, R> {
@@ -91,6 +116,7 @@ impl<T: MpcLaw, R: MpcLaw> Core<T, R> {
             observer_r: observer,
             u_mpc_t: [0.0; 3],
             u_mpc_r: [0.0; 3],
+            derived: Derived::new(&params),
         }
     }
     /// The same Core with the observers fed by `input` (see [`ObserverInput`]).
@@ -159,7 +185,7 @@ impl<T: MpcLaw, R: MpcLaw> Core<T, R> {
             0.0
         };
         let moment = [0.0; 3];
-        let alloc = allocate(v, thrust, &moment);
+        let alloc = self.derived.allocator.allocate(thrust, &moment);
         Command {
             w_cmd: alloc.w_cmd,
             thrust,
@@ -231,15 +257,16 @@ impl<T: MpcLaw, R: MpcLaw> Controller for Core<T, R> {
         let u_r = minus(&self.u_mpc_r, &d_r);
 
         let moment = finite_or_zero(kin.moment(&vehicle, &u_r));
-        let alloc = allocate(&vehicle, thrust, &moment);
+        let d = &self.derived;
+        let alloc = d.allocator.allocate(thrust, &moment);
 
         let (obs_t, obs_r) = match self.params.observer.input {
             ObserverInput::Commanded => (u_t, u_r),
             ObserverInput::Realized => {
-                let (t, mo) = wrench(&vehicle, &alloc.w_cmd);
+                let (t, mo) = d.allocator.wrench(&alloc.w_cmd);
                 (
-                    translational_accel_trig(&vehicle, t, &trig, &m.v),
-                    kin.accel(&vehicle, &mo),
+                    translational_accel_inv(&vehicle, d.inv_mass, t, &trig, &m.v),
+                    kin.accel_inv(&d.inv_inertia, &mo),
                 )
             }
         };

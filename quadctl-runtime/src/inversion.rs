@@ -166,11 +166,17 @@ impl RotKinematics {
     #[inline]
     pub fn accel(&self, vehicle: &VehicleParams, moment: &[f64; 3]) -> [f64; 3] {
         let j = vehicle.inertia;
+        self.accel_inv(&[1.0 / j[0], 1.0 / j[1], 1.0 / j[2]], moment)
+    }
+
+    /// [`Self::accel`] with J⁻¹ = `inv_inertia` already known (the Core holds it).
+    #[inline]
+    pub fn accel_inv(&self, inv_inertia: &[f64; 3], moment: &[f64; 3]) -> [f64; 3] {
         let gyro = self.gyro;
         let omega_dot = [
-            (moment[0] - gyro[0]) / j[0],
-            (moment[1] - gyro[1]) / j[1],
-            (moment[2] - gyro[2]) / j[2],
+            (moment[0] - gyro[0]) * inv_inertia[0],
+            (moment[1] - gyro[1]) * inv_inertia[1],
+            (moment[2] - gyro[2]) * inv_inertia[2],
         ];
         let a = self.coriolis;
         let b = mat_vec(&self.phi, &omega_dot);
@@ -230,16 +236,24 @@ pub fn attitude_command(force: &[f64; 3], psi: f64, max_tilt: f64) -> [f64; 3] {
 pub fn attitude_command_sincos(force: &[f64; 3], sp: f64, cp: f64, max_tilt: f64) -> [f64; 3] {
     let [tx, ty, tz] = *force;
     let along = tx * cp + ty * sp;
-    let theta = libm::atan2(along, tz);
+    let across = tx * sp - ty * cp;
     // cos(atan2(y, x)) = x/√(x² + y²) in every quadrant: one sqrt instead of a libm cos
-    // (equal to round-off); libm where the squares could under- or overflow.
+    // (equal to round-off).
     let r = libm::sqrt(along * along + tz * tz);
-    let cos_theta = if r > 1e-100 && r < 1e100 {
-        tz / r
+    let (phi, theta) = if tz > 0.0 && r > 1e-100 && r < 1e100 {
+        // The usual case, thrust up: atan2(y, x) = atan(y/x) for x > 0 (libm's atan2 computes
+        // exactly that, after its special cases), and φ_c's y/x = across·(tz/r)/tz = across/r.
+        (libm::atan(across / r), libm::atan(along / tz))
     } else {
-        libm::cos(theta)
+        // Thrust down or sideways, or squares that could under- or overflow: the general form.
+        let theta = libm::atan2(along, tz);
+        let cos_theta = if r > 1e-100 && r < 1e100 {
+            tz / r
+        } else {
+            libm::cos(theta)
+        };
+        (libm::atan2(across * cos_theta, tz), theta)
     };
-    let phi = libm::atan2((tx * sp - ty * cp) * cos_theta, tz);
     [
         crate::linalg::clamp_abs(phi, max_tilt),
         crate::linalg::clamp_abs(theta, max_tilt),
@@ -294,8 +308,19 @@ pub fn translational_accel_trig(
     trig: &Trig,
     v: &[f64; 3],
 ) -> [f64; 3] {
+    translational_accel_inv(vehicle, 1.0 / vehicle.mass, thrust, trig, v)
+}
+
+/// [`translational_accel_trig`] with 1/m = `inv_mass` already known (the Core holds it).
+#[inline]
+pub fn translational_accel_inv(
+    vehicle: &VehicleParams,
+    inv_m: f64,
+    thrust: f64,
+    trig: &Trig,
+    v: &[f64; 3],
+) -> [f64; 3] {
     let n = trig.body_z();
-    let inv_m = 1.0 / vehicle.mass;
     [
         (thrust * n[0] - vehicle.drag * v[0]) * inv_m,
         (thrust * n[1] - vehicle.drag * v[1]) * inv_m,

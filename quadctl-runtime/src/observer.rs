@@ -191,11 +191,7 @@ impl Observer {
         {
             let ends = Ends { z0, v0, z1, v1, ts };
             interval(axis, params, &ends, u);
-            if !(axis.pos.is_finite()
-                && axis.vel.is_finite()
-                && axis.d_int.is_finite()
-                && axis.alpha1.is_finite())
-            {
+            if !all_finite(&[axis.pos, axis.vel, axis.d_int, axis.alpha1]) {
                 *axis = Axis::started(params, z1, v1);
             }
         }
@@ -455,7 +451,11 @@ impl Axis {
                 (smdo_sum + params.smdo_alpha * sgn(self.sigma)) / f64::from(n)
             }
             (ObserverKind::Smdo, Discretization::SemiImplicit) => smdo_sum / f64::from(n),
-            _ => self.d_int,
+            // Already within ±d_hat_max: every update of d_int clamps it.
+            _ => {
+                self.d_hat = self.d_int;
+                return;
+            }
         };
         // SMDO's equivalent output injection: α·sgn σ low-passed over `smdo_filter` seconds
         // (backward Euler, so any filter constant is stable); 0 keeps the paper's raw output.

@@ -606,7 +606,7 @@ fn most_violated<const N: usize, const M: usize>(
         let (ax, scale) = row_value(a, x, ws.path);
         for side in [Side::Lower, Side::Upper] {
             if let Some(v) = side_violation(ax, scale, lo, up, side) {
-                if best.map_or(true, |(_, bv)| v > bv) {
+                if best.is_none_or(|(_, bv)| v > bv) {
                     best = Some((Entry { row: i, side }, v));
                 }
             }

@@ -132,6 +132,41 @@ fn attitude_command_points_along_force() {
     assert!(checked > 1000);
 }
 
+/// The command equals PAPER.md's formula θ_c = atan2(T_X cψ + T_Y sψ, T_Z),
+/// φ_c = atan2((T_X sψ − T_Y cψ)·cos θ_c, T_Z), clamped, to 1e-15 rad: thrust up (where the
+/// kernel takes atan(y/x) and φ_c's y/x as across/r) and thrust down or sideways (atan2).
+#[test]
+fn attitude_command_matches_the_atan2_formula() {
+    let mut rng = Rng(5);
+    for n in 0..4000 {
+        let tz = if n % 4 == 0 {
+            rng.uniform(-80.0, 0.0)
+        } else {
+            rng.uniform(1e-3, 80.0)
+        };
+        let force = [rng.uniform(-40.0, 40.0), rng.uniform(-40.0, 40.0), tz];
+        let psi = rng.uniform(-3.1, 3.1);
+        let (sp, cp) = psi.sin_cos();
+        let along = force[0] * cp + force[1] * sp;
+        let across = force[0] * sp - force[1] * cp;
+        let theta = along.atan2(tz);
+        // cos θ_c as tz/√(along² + tz²): equal to cos(θ_c), without its loss of digits where
+        // θ_c is near ±π/2.
+        let phi = (across * (tz / along.hypot(tz))).atan2(tz);
+        // Wide limit, so that the comparison is on the angles themselves.
+        let c = attitude_command(&force, psi, 3.0);
+        let want = [phi.clamp(-3.0, 3.0), theta.clamp(-3.0, 3.0)];
+        for k in 0..2 {
+            assert!(
+                (c[k] - want[k]).abs() <= 1e-15 * (1.0 + want[k].abs()),
+                "axis {k}: {} vs {} for {force:?}, ψ {psi}",
+                c[k],
+                want[k]
+            );
+        }
+    }
+}
+
 #[test]
 fn attitude_command_respects_tilt_limit() {
     let mut rng = Rng(4);

@@ -362,7 +362,7 @@ fn brute_force<const N: usize, const M: usize>(p: &Problem<N, M>) -> [f64; N] {
         });
         if signs_ok && feasible {
             let f = p.objective(&x);
-            if best.map_or(true, |(_, bf)| f < bf) {
+            if best.is_none_or(|(_, bf)| f < bf) {
                 best = Some((x, f));
             }
         }

@@ -166,7 +166,7 @@ pub(crate) fn suggest<'a>(
         let limit = if c.chars().count() <= 3 { 1 } else { 2 };
         let close = (distance <= limit && distance < c.chars().count())
             || (lower.chars().count() >= 4 && similarity >= 0.9);
-        if close && best.map_or(true, |(d, s, _)| (distance, -similarity) < (d, -s)) {
+        if close && best.is_none_or(|(d, s, _)| (distance, -similarity) < (d, -s)) {
             best = Some((distance, similarity, c));
         }
     }

@@ -223,7 +223,7 @@ fn summary(outcomes: &[Outcome], controllers: &[ControllerArg], masses: &[f64]) 
         for &mass in &groups {
             let runs: Vec<&Outcome> = outcomes
                 .iter()
-                .filter(|o| o.job.controller == c && mass.map_or(true, |m| o.job.delta_mass == m))
+                .filter(|o| o.job.controller == c && mass.is_none_or(|m| o.job.delta_mass == m))
                 .collect();
             if runs.is_empty() {
                 continue;
