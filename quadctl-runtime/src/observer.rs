@@ -214,12 +214,19 @@ impl Observer {
 
     /// The gain α1 per axis: SMDO α, STSMDO α1, ASTSMDO the adapted α1; 0 for `None`.
     pub fn alpha1(&self) -> [f64; 3] {
-        self.axes.map(|a| self.params.gains(a.alpha1).alpha1)
+        // The kind once, not per axis: this runs in every step's diagnostics.
+        match self.params.kind {
+            ObserverKind::Astsmdo => self.axes.map(|a| a.alpha1),
+            kind => [self.params.gains_of(kind, 0.0).alpha1; 3],
+        }
     }
 
     /// The gain α2 per axis: STSMDO α2, ASTSMDO λ·α1; 0 for SMDO and `None`.
     pub fn alpha2(&self) -> [f64; 3] {
-        self.axes.map(|a| self.params.gains(a.alpha1).alpha2)
+        match self.params.kind {
+            ObserverKind::Astsmdo => self.axes.map(|a| self.params.lambda * a.alpha1),
+            kind => [self.params.gains_of(kind, 0.0).alpha2; 3],
+        }
     }
 
     /// The estimated state x̂ = (ẑ, ẑ̇).
