@@ -14,7 +14,6 @@ pub mod cases;
 pub mod compare;
 pub mod flight;
 pub mod mirror;
-pub mod stack;
 
 use std::path::PathBuf;
 

@@ -4,13 +4,14 @@
 //!   design report (the same count, from the design rather than the emitted text).
 //! - State: `size_of` the generated `Controller` (everything it holds, by value: laws with
 //!   their QP workspaces, observers, held inputs).
-//! - Stack: painted-stack measurement (`quadctl_tests::stack`) of one `step` from an
-//!   already-built controller moved into the measuring thread, and of one translational
-//!   `solve`. The figure depends on the profile: run with `--release` for the deployed one.
+//! - Stack: painted-stack measurement (`quadctl_bench::measure_stack`, the one `quadctl bench`
+//!   reports; its own tests check it on known frames) of one `step` of an already-built,
+//!   boxed controller (so that its state is not counted as stack). The figure depends on the profile: run with `--release` for the deployed one.
 //!   Print: `cargo test -p quadctl-tests --test resources -- --nocapture`.
 
+use quadctl_bench::measure_stack;
 use quadctl_runtime::Measurement;
-use quadctl_tests::{spec, stack, GENERATED};
+use quadctl_tests::{spec, GENERATED};
 
 /// Generous ceiling on the stack of one step (the paper's QP workspaces live in the
 /// controller, not on the stack; the largest local arrays are 30×30 f64 = 7.2 kB).
@@ -46,7 +47,7 @@ fn stack_and_state_per_spec() {
         for _ in 0..3 {
             let _ = ctl.step(&m, &preview);
         }
-        let used = stack::measure(move || {
+        let used = measure_stack(|| {
             let cmd = ctl.step(&m, &preview);
             std::hint::black_box(cmd);
         });
@@ -59,19 +60,4 @@ fn stack_and_state_per_spec() {
         );
         assert!(used > 0 && used < STACK_CEILING, "{}: {used} B", g.file);
     }
-}
-
-/// The measurement itself sees a known use: a 16 kB local array.
-#[test]
-fn stack_measurement_sees_a_known_array() {
-    let used = stack::measure(|| {
-        // Filled at run time, so it cannot live in read-only data.
-        let mut a = [0u8; 16 * 1024];
-        for (i, x) in a.iter_mut().enumerate() {
-            *x = std::hint::black_box(i as u8);
-        }
-        std::hint::black_box(&mut a);
-    });
-    let used = used.unwrap_or(0);
-    assert!((16 * 1024..24 * 1024).contains(&used), "{used}");
 }
