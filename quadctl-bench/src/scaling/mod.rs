@@ -13,7 +13,7 @@
 //!   `cargo build --release` of the probe crate (rustc on the generated code, link, cargo).
 //!
 //! The inputs are the first `samples` measurements of the recorded flights of
-//! [`Fixtures`](crate::Fixtures) (the paper flight; the take-off flight for the constrained
+//! [`Fixtures`] (the paper flight; the take-off flight for the constrained
 //! variant), with previews of the paper's circle of H_p + 1 points.
 
 pub mod kernel;

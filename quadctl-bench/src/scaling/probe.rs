@@ -47,7 +47,8 @@ pub struct ProbeResult {
     pub build_ms: f64,
     /// Bytes of generated source.
     pub source_bytes: usize,
-    /// Stack used by the steps, to one sink frame (see [`stack_use`]); `None` when the
+    /// Stack used by the steps, to one sink frame (the probe bisects a recursion of fixed
+    /// frames under the steps; see the module docs); `None` when the
     /// search failed.
     pub stack_bytes: Option<usize>,
 }
