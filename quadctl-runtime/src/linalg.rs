@@ -46,12 +46,9 @@ pub fn hadamard(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
 }
 
 /// True when every entry is finite.
-///
-/// `&` instead of a short-circuit: the guards run on every sample and are almost always true,
-/// so one branch on the combined result is cheaper than one per entry.
 #[inline]
 pub fn all_finite<const N: usize>(a: &[f64; N]) -> bool {
-    a.iter().fold(true, |ok, x| ok & x.is_finite())
+    a.iter().all(|x| x.is_finite())
 }
 
 /// `x` limited to `[-limit, limit]` (`limit` ≥ 0). Unlike `f64::clamp` it never panics: a NaN
@@ -69,11 +66,14 @@ pub fn clamp_abs(x: f64, limit: f64) -> f64 {
     }
 }
 
-/// sgn with sgn(0) = 0 (the single-valued selection used by the explicit schemes); NaN gives 0.
-///
-/// Branch-free on purpose: a sliding-mode observer's σ changes sign about every other sample
-/// (it chatters by design), so a branch on it is mispredicted about half the time.
+/// sgn with sgn(0) = 0 (the single-valued selection used by the explicit schemes).
 #[inline]
 pub fn sgn(x: f64) -> f64 {
-    f64::from(u8::from(x > 0.0)) - f64::from(u8::from(x < 0.0))
+    if x > 0.0 {
+        1.0
+    } else if x < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
 }
