@@ -13,6 +13,8 @@ pub struct Machine {
     pub target: String,
     /// `release` or `debug` (debug builds are not meaningful timings).
     pub profile: String,
+    /// Square roots of the runtime: `std` (vectorisable intrinsic) or `libm`.
+    pub sqrt: String,
 }
 
 impl Machine {
@@ -29,6 +31,12 @@ impl Machine {
                 "debug"
             } else {
                 "release"
+            }
+            .to_string(),
+            sqrt: if quadctl_runtime::STD_SQRT {
+                "std"
+            } else {
+                "libm"
             }
             .to_string(),
         }
@@ -59,8 +67,13 @@ impl std::fmt::Display for Machine {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
-            "{} ({} logical CPUs, {} available), {}, {} build",
-            self.cpu, self.logical_cpus, self.available_parallelism, self.target, self.profile
+            "{} ({} logical CPUs, {} available), {}, {} build, runtime square roots: {}",
+            self.cpu,
+            self.logical_cpus,
+            self.available_parallelism,
+            self.target,
+            self.profile,
+            self.sqrt
         )
     }
 }

@@ -405,6 +405,7 @@ impl BenchReport {
                 "available_parallelism": self.machine.available_parallelism,
                 "target": self.machine.target,
                 "profile": self.machine.profile,
+                "sqrt": self.machine.sqrt,
             },
             "bytes": {
                 "paper_const": b.paper_const,

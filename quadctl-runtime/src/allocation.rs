@@ -79,7 +79,7 @@ impl Allocator {
         let w_max = self.w_max;
         for (i, (w, &f)) in w_cmd.iter_mut().zip(forces.iter()).enumerate() {
             // f/b as f·(1/b) (b = 0 still gives ∞ or NaN).
-            let speed = libm::sqrt(f.max(0.0) * self.inv_b);
+            let speed = crate::linalg::sqrt(f.max(0.0) * self.inv_b);
             // A force or speed that is not a number (bad f or b) is commanded as 0; an infinite
             // one goes to the limit. Both are reported clipped.
             let (value, clipped) = if f.is_nan() || speed.is_nan() {

@@ -239,7 +239,7 @@ pub fn attitude_command_sincos(force: &[f64; 3], sp: f64, cp: f64, max_tilt: f64
     let across = tx * sp - ty * cp;
     // cos(atan2(y, x)) = x/√(x² + y²) in every quadrant: one sqrt instead of a libm cos
     // (equal to round-off).
-    let r = libm::sqrt(along * along + tz * tz);
+    let r = crate::linalg::sqrt(along * along + tz * tz);
     let (phi, theta) = if tz > 0.0 && r > 1e-100 && r < 1e100 {
         // The usual case, thrust up: atan2(y, x) = atan(y/x) for x > 0 (libm's atan2 computes
         // exactly that, after its special cases), and φ_c's y/x = across·(tz/r)/tz = across/r.

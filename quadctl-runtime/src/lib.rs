@@ -7,6 +7,9 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+#[cfg(feature = "std")]
+extern crate std;
+
 pub mod allocation;
 pub mod controller;
 pub mod inversion;
@@ -27,4 +30,8 @@ pub mod core;
 pub mod qp;
 
 pub use crate::core::Core;
+
+/// Whether this build takes square roots with `std`'s vectorisable intrinsic (feature `std`)
+/// rather than libm's; the values are the same bits either way. Bench reports print it.
+pub const STD_SQRT: bool = cfg!(feature = "std");
 pub use observer::Observer;

@@ -30,7 +30,21 @@ pub fn cross(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
 /// Euclidean norm `|a|`.
 #[inline]
 pub fn norm(a: &[f64; 3]) -> f64 {
-    libm::sqrt(dot(a, a))
+    sqrt(dot(a, a))
+}
+
+/// √x, correctly rounded (IEEE 754) either way. With `std`, the intrinsic the compiler can
+/// vectorise; without, libm's (on x86_64 a `sqrtsd` in inline assembly, which it cannot).
+#[inline(always)]
+pub fn sqrt(x: f64) -> f64 {
+    #[cfg(feature = "std")]
+    {
+        std::primitive::f64::sqrt(x)
+    }
+    #[cfg(not(feature = "std"))]
+    {
+        libm::sqrt(x)
+    }
 }
 
 /// Element-wise `a − b`.
@@ -43,6 +57,14 @@ pub fn sub(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
 #[inline]
 pub fn hadamard(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
     [a[0] * b[0], a[1] * b[1], a[2] * b[2]]
+}
+
+/// +0 when `x` is finite, NaN when it is ±∞ or NaN (∞ − ∞ and NaN − NaN are NaN). Summed over
+/// values it tests them all at once, without a branch per value, and lane-wise it vectorises.
+#[inline(always)]
+#[allow(clippy::eq_op)]
+pub fn finite_zero(x: f64) -> f64 {
+    x - x
 }
 
 /// True when every entry is finite.

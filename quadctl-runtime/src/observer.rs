@@ -60,7 +60,7 @@
 //!   with non-finite parameters) restarts at the measurement.
 //! - Kind `None`: nothing runs, d̂ = 0, all diagnostics 0.
 
-use crate::linalg::{all_finite, clamp_abs, sgn};
+use crate::linalg::{all_finite, clamp_abs, finite_zero, sgn};
 use crate::params::{Discretization, ObserverKind, ObserverParams};
 
 /// Upper limit on the integration substeps per sample (bounds the work of one step).
@@ -83,6 +83,54 @@ struct Axis {
     d_hat: f64,
 }
 
+/// The three axes' states, lane-wise (one array per field), so that the per-sample kernel
+/// loads two axes with one vector load; the general loop works on one [`Axis`] at a time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Lanes {
+    pos: [f64; 3],
+    vel: [f64; 3],
+    d_int: [f64; 3],
+    alpha1: [f64; 3],
+    sigma: [f64; 3],
+    d_hat: [f64; 3],
+}
+
+impl Lanes {
+    /// Every axis in the same state.
+    const fn splat(a: Axis) -> Self {
+        Lanes {
+            pos: [a.pos; 3],
+            vel: [a.vel; 3],
+            d_int: [a.d_int; 3],
+            alpha1: [a.alpha1; 3],
+            sigma: [a.sigma; 3],
+            d_hat: [a.d_hat; 3],
+        }
+    }
+
+    /// Axis `i` (0..3).
+    fn get(&self, i: usize) -> Axis {
+        Axis {
+            pos: self.pos[i],
+            vel: self.vel[i],
+            d_int: self.d_int[i],
+            alpha1: self.alpha1[i],
+            sigma: self.sigma[i],
+            d_hat: self.d_hat[i],
+        }
+    }
+
+    /// Set axis `i` (0..3).
+    fn set(&mut self, i: usize, a: Axis) {
+        self.pos[i] = a.pos;
+        self.vel[i] = a.vel;
+        self.d_int[i] = a.d_int;
+        self.alpha1[i] = a.alpha1;
+        self.sigma[i] = a.sigma;
+        self.d_hat[i] = a.d_hat;
+    }
+}
+
 /// The gains one substep uses.
 #[derive(Clone, Copy)]
 struct Gains {
@@ -97,7 +145,7 @@ struct Gains {
 pub struct Observer {
     params: ObserverParams,
     sample_time: f64,
-    axes: [Axis; 3],
+    axes: Lanes,
     /// The input held over the current interval.
     u: [f64; 3],
     /// The measurement (z, ż) at the last `estimate`.
@@ -112,7 +160,7 @@ impl Observer {
         Observer {
             params: *params,
             sample_time,
-            axes: [Axis::REST; 3],
+            axes: Lanes::splat(Axis::REST),
             u: [0.0; 3],
             x_prev: [0.0; 6],
             started: false,
@@ -158,15 +206,9 @@ impl Observer {
         // kind a constant inside it; everything else takes the general substep loop.
         let single = n == 1 && self.params.discretization == Discretization::Euler;
         match (single, self.params.kind) {
-            (true, ObserverKind::Smdo) => self.each_axis(x_meas, |a, p, e, u| {
-                a.euler_single(ObserverKind::Smdo, p, e, u)
-            }),
-            (true, ObserverKind::Stsmdo) => self.each_axis(x_meas, |a, p, e, u| {
-                a.euler_single(ObserverKind::Stsmdo, p, e, u)
-            }),
-            (true, ObserverKind::Astsmdo) => self.each_axis(x_meas, |a, p, e, u| {
-                a.euler_single(ObserverKind::Astsmdo, p, e, u)
-            }),
+            (true, ObserverKind::Smdo) => self.euler_lanes(ObserverKind::Smdo, x_meas),
+            (true, ObserverKind::Stsmdo) => self.euler_lanes(ObserverKind::Stsmdo, x_meas),
+            (true, ObserverKind::Astsmdo) => self.euler_lanes(ObserverKind::Astsmdo, x_meas),
             _ => self.each_axis(x_meas, |a, p, e, u| a.substeps(p, e, u, n)),
         }
         self.x_prev = *x_meas;
@@ -185,14 +227,100 @@ impl Observer {
         let ts = self.sample_time;
         let (z0, v0) = split(&self.x_prev);
         let (z1, v1) = split(x_meas);
-        let ends = z0.iter().zip(v0.iter()).zip(z1.iter().zip(v1.iter()));
-        for ((axis, &u), ((&z0, &v0), (&z1, &v1))) in
-            self.axes.iter_mut().zip(self.u.iter()).zip(ends)
-        {
+        for i in 0..3 {
+            let (z0, v0, z1, v1) = (z0[i], v0[i], z1[i], v1[i]);
             let ends = Ends { z0, v0, z1, v1, ts };
-            interval(axis, params, &ends, u);
+            let mut axis = self.axes.get(i);
+            interval(&mut axis, params, &ends, self.u[i]);
             if !all_finite(&[axis.pos, axis.vel, axis.d_int, axis.alpha1]) {
-                *axis = Axis::started(params, z1, v1);
+                axis = Axis::started(params, z1, v1);
+            }
+            self.axes.set(i, axis);
+        }
+    }
+
+    /// Explicit Euler with one substep (the paper's setting, every sample) on the three axes at
+    /// once: the general loop's arithmetic for n = 1 (at τ = 0 the Hermite interpolant is
+    /// (z_k, ż_k) exactly, h = Ts, the SMDO sum over the earlier substep ends is empty), per
+    /// axis the same operations in the same order, so the same bits (a unit test holds it to
+    /// [`Axis::substeps`]). It is laid out phase by phase over the lanes, with the kind a
+    /// constant and no branch per axis, so that the compiler runs two axes per SSE2
+    /// instruction (the square roots too, with the `std` feature).
+    #[inline(always)]
+    fn euler_lanes(&mut self, kind: ObserverKind, x_meas: &[f64; 6]) {
+        let p = &self.params;
+        let h = self.sample_time;
+        let (z0, v0) = split(&self.x_prev);
+        let (z1, v1) = split(x_meas);
+        let Lanes {
+            mut pos,
+            mut vel,
+            mut d_int,
+            mut alpha1,
+            sigma: _,
+            d_hat: d_prev,
+        } = self.axes;
+
+        let mut sigma = [0.0; 3];
+        let mut s = [0.0; 3];
+        let mut root = [0.0; 3];
+        for i in 0..3 {
+            sigma[i] = (z0[i] - pos[i]) + (v0[i] - vel[i]);
+            s[i] = sgn(sigma[i]);
+            root[i] = crate::linalg::sqrt(libm::fabs(sigma[i]));
+        }
+        for i in 0..3 {
+            let g = p.gains_of(kind, alpha1[i]);
+            let w = match kind {
+                ObserverKind::Smdo => g.alpha1 * s[i],
+                _ => d_int[i] + g.alpha1 * root[i] * s[i],
+            };
+            pos[i] += h * vel[i];
+            vel[i] += h * (self.u[i] + w);
+            d_int[i] = clamp_abs(d_int[i] + h * g.alpha2 * s[i], p.d_hat_max);
+            if kind == ObserverKind::Astsmdo {
+                alpha1[i] = adapt_select(p, alpha1[i], sigma[i], h);
+            }
+        }
+        let mut sigma_k = [0.0; 3];
+        let mut d_hat = [0.0; 3];
+        for i in 0..3 {
+            sigma_k[i] = (z1[i] - pos[i]) + (v1[i] - vel[i]);
+            d_hat[i] = match kind {
+                // `finish` with one substep: (0 + α·sgn σ_k)/1, filtered, clamped.
+                ObserverKind::Smdo => {
+                    let d = (0.0 + p.smdo_alpha * sgn(sigma_k[i])) / 1.0;
+                    let d = if p.smdo_filter > 0.0 {
+                        let k = h / (p.smdo_filter + h);
+                        d_prev[i] + k * (d - d_prev[i])
+                    } else {
+                        d
+                    };
+                    clamp_abs(d, p.d_hat_max)
+                }
+                _ => d_int[i],
+            };
+        }
+        self.axes = Lanes {
+            pos,
+            vel,
+            d_int,
+            alpha1,
+            sigma: sigma_k,
+            d_hat,
+        };
+        // x − x is +0 for a finite x and NaN otherwise, so one sum per axis and one test for
+        // all three tell whether any axis must restart (a branch per value costs more).
+        let mut bad = [0.0; 3];
+        for i in 0..3 {
+            bad[i] = (finite_zero(pos[i]) + finite_zero(vel[i]))
+                + (finite_zero(d_int[i]) + finite_zero(alpha1[i]));
+        }
+        if (bad[0] + bad[1]) + bad[2] != 0.0 {
+            for i in 0..3 {
+                if bad[i] != 0.0 {
+                    self.axes.set(i, Axis::started(p, z1[i], v1[i]));
+                }
             }
         }
     }
@@ -204,19 +332,19 @@ impl Observer {
 
     /// d̂ at the last sample, per axis.
     pub fn d_hat(&self) -> [f64; 3] {
-        self.axes.map(|a| a.d_hat)
+        self.axes.d_hat
     }
 
     /// σ at the last sample, per axis (semi-implicit: the implicit, end-of-step σ).
     pub fn sigma(&self) -> [f64; 3] {
-        self.axes.map(|a| a.sigma)
+        self.axes.sigma
     }
 
     /// The gain α1 per axis: SMDO α, STSMDO α1, ASTSMDO the adapted α1; 0 for `None`.
     pub fn alpha1(&self) -> [f64; 3] {
         // The kind once, not per axis: this runs in every step's diagnostics.
         match self.params.kind {
-            ObserverKind::Astsmdo => self.axes.map(|a| a.alpha1),
+            ObserverKind::Astsmdo => self.axes.alpha1,
             kind => [self.params.gains_of(kind, 0.0).alpha1; 3],
         }
     }
@@ -224,22 +352,22 @@ impl Observer {
     /// The gain α2 per axis: STSMDO α2, ASTSMDO λ·α1; 0 for SMDO and `None`.
     pub fn alpha2(&self) -> [f64; 3] {
         match self.params.kind {
-            ObserverKind::Astsmdo => self.axes.map(|a| self.params.lambda * a.alpha1),
+            ObserverKind::Astsmdo => self.axes.alpha1.map(|a| self.params.lambda * a),
             kind => [self.params.gains_of(kind, 0.0).alpha2; 3],
         }
     }
 
     /// The estimated state x̂ = (ẑ, ẑ̇).
     pub fn state(&self) -> [f64; 6] {
-        let [a, b, c] = self.axes;
-        [a.pos, b.pos, c.pos, a.vel, b.vel, c.vel]
+        let Lanes { pos, vel, .. } = self.axes;
+        [pos[0], pos[1], pos[2], vel[0], vel[1], vel[2]]
     }
 
     fn start(&mut self, x: &[f64; 6]) {
         let params = self.params;
         let (z, v) = split(x);
-        for (axis, (&z, &v)) in self.axes.iter_mut().zip(z.iter().zip(v.iter())) {
-            *axis = Axis::started(&params, z, v);
+        for i in 0..3 {
+            self.axes.set(i, Axis::started(&params, z[i], v[i]));
         }
         self.x_prev = *x;
         self.started = true;
@@ -342,17 +470,6 @@ impl Axis {
         }
     }
 
-    /// Integrate one sample interval in `n` substeps with the input `u` held (the dispatch
-    /// `estimate` makes, for one axis; the unit test runs it against the general loop).
-    #[cfg(test)]
-    fn interval(&mut self, params: &ObserverParams, ends: &Ends, u: f64, n: u32) {
-        if n == 1 && params.discretization == Discretization::Euler {
-            self.euler_single(params.kind, params, ends, u);
-        } else {
-            self.substeps(params, ends, u, n);
-        }
-    }
-
     /// The general loop: `n` substeps of either discretisation.
     fn substeps(&mut self, params: &ObserverParams, ends: &Ends, u: f64, n: u32) {
         let h = ends.ts / f64::from(n);
@@ -369,7 +486,10 @@ impl Axis {
                     }
                     let w = match params.kind {
                         ObserverKind::Smdo => g.alpha1 * sgn(sigma),
-                        _ => self.d_int + g.alpha1 * libm::sqrt(libm::fabs(sigma)) * sgn(sigma),
+                        _ => {
+                            self.d_int
+                                + g.alpha1 * crate::linalg::sqrt(libm::fabs(sigma)) * sgn(sigma)
+                        }
                     };
                     self.pos += h * self.vel;
                     self.vel += h * (u + w);
@@ -411,30 +531,6 @@ impl Axis {
             }
         }
         self.finish(params.kind, params, ends, smdo_sum, n);
-    }
-
-    /// The general loop for explicit Euler with one substep (the paper's setting), with the
-    /// branches on kind and discretisation out of the loop. Same arithmetic: at τ = 0 the
-    /// Hermite interpolant is (z_k, ż_k) exactly, h = Ts/1, and the SMDO sum over the ends
-    /// before the last one is empty.
-    /// `kind` is `params.kind`, passed apart so that a constant one folds the branches away.
-    #[inline(always)]
-    fn euler_single(&mut self, kind: ObserverKind, params: &ObserverParams, ends: &Ends, u: f64) {
-        let h = ends.ts;
-        let sigma = (ends.z0 - self.pos) + (ends.v0 - self.vel);
-        let s = sgn(sigma);
-        let g = params.gains_of(kind, self.alpha1);
-        let w = match kind {
-            ObserverKind::Smdo => g.alpha1 * s,
-            _ => self.d_int + g.alpha1 * libm::sqrt(libm::fabs(sigma)) * s,
-        };
-        self.pos += h * self.vel;
-        self.vel += h * (u + w);
-        self.d_int = clamp_abs(self.d_int + h * g.alpha2 * s, params.d_hat_max);
-        if kind == ObserverKind::Astsmdo {
-            self.alpha1 = adapt(params, self.alpha1, sigma, h);
-        }
-        self.finish(kind, params, ends, 0.0, 1);
     }
 
     /// σ_k at the interval's end and the returned d̂_k, from the SMDO sum over the substep ends.
@@ -486,11 +582,22 @@ fn implicit_sign(sigma_f: f64, a: f64, b: f64) -> (f64, f64) {
     }
     let q = mag - b.max(0.0);
     let r = if q > 0.0 {
-        2.0 * q / (a + libm::sqrt(a * a + 4.0 * q))
+        2.0 * q / (a + crate::linalg::sqrt(a * a + 4.0 * q))
     } else {
         0.0
     };
     (r, sgn(sigma_f))
+}
+
+/// [`adapt`] with both branches computed and one selected: the same value (both are pure), but
+/// no branch, so that the lane-wise kernel can run the axes side by side.
+#[inline(always)]
+fn adapt_select(params: &ObserverParams, alpha1: f64, sigma: f64, h: f64) -> f64 {
+    let down =
+        (alpha1 + h * params.kappa1 * sgn(libm::fabs(sigma) - params.mu)).max(params.alpha_m);
+    let up = alpha1 + h * params.kappa2;
+    let next = if alpha1 > params.alpha_m { down } else { up };
+    next.min(params.alpha1_max)
 }
 
 /// One step h of the ASTSMDO gain law, with the floor at α_m and the bound α1_max.
@@ -507,10 +614,12 @@ fn adapt(params: &ObserverParams, alpha1: f64, sigma: f64, h: f64) -> f64 {
 mod tests {
     use super::*;
 
-    /// The Euler one-substep fast path gives the general loop's numbers, for every kind
-    /// (tolerance 1e-15 relative: the same operations in the same order, so bit-equal in practice).
+    /// The lane-wise fast path that `estimate` takes for explicit Euler with one substep gives
+    /// the general loop's numbers bit for bit, for every kind, with and without SMDO's filter,
+    /// with μ small enough that both ASTSMDO branches run and a range of σ that makes α1 hit
+    /// its bounds; and an axis driven non-finite restarts at the measurement as in the loop.
     #[test]
-    fn euler_fast_path_matches_general_loop() {
+    fn lane_wise_fast_path_is_the_general_loop() {
         let mut seed = 0x2545_f491_4f6c_dd1du64;
         let mut rnd = move || {
             seed ^= seed << 13;
@@ -523,7 +632,6 @@ mod tests {
             ObserverKind::Stsmdo,
             ObserverKind::Astsmdo,
         ] {
-            // Table 2 gains; μ small enough that both ASTSMDO branches run.
             let mut params = ObserverParams {
                 kind,
                 substeps: 1,
@@ -537,36 +645,106 @@ mod tests {
                 mu: 0.5,
                 lambda: 1.0,
                 alpha1_init: 1.0,
-                alpha1_max: 20.0,
+                alpha1_max: 3.0,
                 d_hat_max: 50.0,
                 smdo_filter: 0.0,
                 input: crate::params::ObserverInput::Commanded,
             };
             for filter in [0.0, 0.05] {
                 params.smdo_filter = filter;
-                let mut fast = Axis::started(&params, 0.1, -0.2);
-                let mut slow = fast;
-                for _ in 0..500 {
-                    let ends = Ends {
-                        z0: rnd(),
-                        v0: rnd(),
-                        z1: rnd(),
-                        v1: rnd(),
-                        ts: 0.01,
-                    };
-                    let u = 5.0 * rnd();
-                    fast.interval(&params, &ends, u, 1);
-                    slow.substeps(&params, &ends, u, 1);
-                    let close = |a: f64, b: f64| (a - b).abs() <= 1e-15 * (1.0 + a.abs());
-                    assert!(
-                        close(fast.pos, slow.pos)
-                            && close(fast.vel, slow.vel)
-                            && close(fast.d_int, slow.d_int)
-                            && close(fast.alpha1, slow.alpha1)
-                            && close(fast.sigma, slow.sigma)
-                            && close(fast.d_hat, slow.d_hat),
-                        "{kind:?}: {fast:?} vs {slow:?}"
-                    );
+                let ts = 0.01;
+                let mut obs = Observer::new(&params, ts);
+                let mut x: [f64; 6] = core::array::from_fn(|_| rnd());
+                obs.estimate(&x);
+                let mut axes: [Axis; 3] = core::array::from_fn(|i| obs.axes.get(i));
+                for step in 0..600 {
+                    let scale = if step % 100 < 50 { 0.05 } else { 3.0 };
+                    let mut next: [f64; 6] = core::array::from_fn(|_| scale * rnd());
+                    if step == 300 {
+                        // σ of the y axis overflows on the next interval: that axis alone
+                        // restarts (at step 301's measurement).
+                        next[1] = f64::MAX;
+                        next[4] = f64::MAX;
+                    }
+                    let u: [f64; 3] = core::array::from_fn(|_| 5.0 * rnd());
+                    obs.propagate(&u);
+                    let d = obs.estimate(&next);
+                    for (i, axis) in axes.iter_mut().enumerate() {
+                        let ends = Ends {
+                            z0: x[i],
+                            v0: x[i + 3],
+                            z1: next[i],
+                            v1: next[i + 3],
+                            ts,
+                        };
+                        axis.substeps(&params, &ends, u[i], 1);
+                        if !all_finite(&[axis.pos, axis.vel, axis.d_int, axis.alpha1]) {
+                            *axis = Axis::started(&params, next[i], next[i + 3]);
+                        }
+                        let fast = obs.axes.get(i);
+                        assert_eq!(
+                            (fast.pos.to_bits(), fast.vel.to_bits(), fast.d_int.to_bits()),
+                            (axis.pos.to_bits(), axis.vel.to_bits(), axis.d_int.to_bits()),
+                            "{kind:?} filter {filter} step {step} axis {i}"
+                        );
+                        assert_eq!(
+                            (
+                                fast.alpha1.to_bits(),
+                                fast.sigma.to_bits(),
+                                fast.d_hat.to_bits()
+                            ),
+                            (
+                                axis.alpha1.to_bits(),
+                                axis.sigma.to_bits(),
+                                axis.d_hat.to_bits()
+                            ),
+                            "{kind:?} filter {filter} step {step} axis {i}"
+                        );
+                        assert_eq!(d[i].to_bits(), axis.d_hat.to_bits());
+                    }
+                    if step == 301 && kind != ObserverKind::Smdo {
+                        // √|σ| = ∞ there (SMDO's α·sgn σ stays finite and needs no restart).
+                        let y = obs.axes.get(1);
+                        assert_eq!((y.pos, y.vel, y.d_int), (next[1], next[4], 0.0));
+                        assert!(obs.axes.get(0).d_int != 0.0);
+                    }
+                    x = next;
+                }
+                if kind == ObserverKind::Astsmdo {
+                    let a = obs.alpha1();
+                    assert!(a.iter().all(|&a| (1.0..=3.0).contains(&a)), "{a:?}");
+                }
+            }
+        }
+    }
+
+    /// [`adapt_select`] is [`adapt`]: both branches, the floor, the cap, and NaN σ.
+    #[test]
+    fn branch_free_adaptation_is_the_law() {
+        let params = ObserverParams {
+            kind: ObserverKind::Astsmdo,
+            substeps: 1,
+            discretization: Discretization::Euler,
+            smdo_alpha: 5.0,
+            stsmdo_alpha1: 2.0,
+            stsmdo_alpha2: 2.0,
+            kappa1: 5.0,
+            kappa2: 5.0,
+            alpha_m: 1.0,
+            mu: 0.5,
+            lambda: 1.0,
+            alpha1_init: 1.0,
+            alpha1_max: 3.0,
+            d_hat_max: 50.0,
+            smdo_filter: 0.0,
+            input: crate::params::ObserverInput::Commanded,
+        };
+        for alpha1 in [0.5, 1.0, 1.01, 2.0, 2.99, 3.0, 4.0] {
+            for sigma in [-2.0, -0.5, -0.1, 0.0, 0.1, 0.5, 2.0, f64::NAN] {
+                for h in [0.01, 1.0] {
+                    let a = adapt(&params, alpha1, sigma, h);
+                    let b = adapt_select(&params, alpha1, sigma, h);
+                    assert_eq!(a.to_bits(), b.to_bits(), "α1 {alpha1} σ {sigma} h {h}");
                 }
             }
         }

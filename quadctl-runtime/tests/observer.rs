@@ -307,3 +307,33 @@ fn kind_none_is_inert_and_bad_measurements_change_nothing() {
     obs.propagate(&[f64::NAN, 0.0, 0.0]);
     assert!(obs.estimate(&[0.0; 6]).iter().all(|d| d.is_finite()));
 }
+
+/// The `std` feature takes square roots with `f64::sqrt` instead of `libm::sqrt`; both are
+/// IEEE 754 correctly rounded, so a controller computes the same bits with or without it.
+#[test]
+fn std_and_libm_square_roots_are_the_same_bits() {
+    let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+    let mut specials = vec![
+        0.0,
+        -0.0,
+        f64::MIN_POSITIVE,
+        f64::MIN_POSITIVE / 3.0,
+        5e-324,
+        1.0,
+        2.0,
+        f64::MAX,
+        f64::INFINITY,
+    ];
+    for _ in 0..100_000 {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        // Random bit patterns of positive doubles: every exponent, subnormals included.
+        specials.push(f64::from_bits(seed >> 1));
+    }
+    for x in specials {
+        assert_eq!(x.sqrt().to_bits(), libm::sqrt(x).to_bits(), "√{x:e}");
+    }
+    assert!(f64::NAN.sqrt().is_nan() && libm::sqrt(f64::NAN).is_nan());
+    assert!((-1.0f64).sqrt().is_nan() && libm::sqrt(-1.0).is_nan());
+}
