@@ -7,6 +7,8 @@
 //!   shaping term on s_p(k), the two state terms (z, ż) and the u(k−1) term;
 //! - rotation: the same with the rotation's H_p and the set-point η_c held over it.
 //!
+//! The preview sums are [`quadctl_runtime::window_sum`], the very loop the generated laws run,
+//! on previews read from the same kind of buffer as the step cases' ([`Slab`]).
 //! Everything else a real step does is left out on purpose: the observers, the dynamic
 //! inversion (atan2, sin, cos), the allocation (sqrt), input validation. The gains are
 //! arbitrary (timing does not depend on their values); the inputs come from a recorded
@@ -17,6 +19,7 @@ use std::hint::black_box;
 use crate::flight::Recording;
 use crate::generated::paper;
 use crate::replay::LawInput;
+use crate::slab::Slab;
 use crate::timing::Case;
 
 /// Translation preview length of the paper controller (H_p).
@@ -28,8 +31,8 @@ pub const HP_R: usize = paper::ROTATION_HP;
 /// generated code of the paper spec).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BareGains<const P: usize> {
-    /// Gain on s_p(k+i), i = 1..=P.
-    pub preview: [f64; P],
+    /// Gain on s_p(k+i), i = 1..=P, once per axis (the generated laws' layout).
+    pub preview: [[f64; 3]; P],
     /// Gain on s_p(k).
     pub shaping: f64,
     /// Gains on (z, ż).
@@ -42,7 +45,7 @@ impl<const P: usize> BareGains<P> {
     /// Arbitrary, finite, non-trivial gains.
     pub fn new() -> Self {
         BareGains {
-            preview: core::array::from_fn(|i| 1.0 / (i as f64 + 1.0)),
+            preview: core::array::from_fn(|i| [1.0 / (i as f64 + 1.0); 3]),
             shaping: 0.5,
             state: [2.0, 3.0],
             input: 0.25,
@@ -56,37 +59,30 @@ impl<const P: usize> Default for BareGains<P> {
     }
 }
 
-/// The first move of one subsystem: Σ_i g_i·s(i+1) − shaping·s(0) − state·x − input·u.
-///
-/// The three axes accumulate in the same pass over the gains (three independent chains of
-/// adds, as the generated code does); the summation order is the textbook one.
+/// The first move of one subsystem: Σ_i g_i·s(i+1) − shaping·s(0) − state·x − input·u, the
+/// preview sum by [`quadctl_runtime::window_sum`] (`preview`: s(0..=P); a shorter one gives 0
+/// for the sum, which the recorded inputs never are).
 #[inline]
-pub fn first_move<const P: usize, const S: usize>(
+pub fn first_move<const P: usize>(
     g: &BareGains<P>,
-    preview: &[[f64; 3]; S],
+    preview: &[[f64; 3]],
     x: &[f64; 6],
     u: &[f64; 3],
 ) -> [f64; 3] {
-    let mut acc = [0.0; 3];
-    for (gi, p) in g.preview.iter().zip(preview.iter().skip(1)) {
-        acc[0] += gi * p[0];
-        acc[1] += gi * p[1];
-        acc[2] += gi * p[2];
-    }
+    let window = preview.get(1..).and_then(|w| w.get(..P));
+    let acc = match window.map(<&[[f64; 3]; P]>::try_from) {
+        Some(Ok(w)) => quadctl_runtime::window_sum(&g.preview, w),
+        _ => [0.0; 3],
+    };
+    let s0 = preview.first().copied().unwrap_or([0.0; 3]);
     core::array::from_fn(|a| {
-        acc[a]
-            - g.shaping * preview[0][a]
-            - g.state[0] * x[a]
-            - g.state[1] * x[a + 3]
-            - g.input * u[a]
+        acc[a] - g.shaping * s0[a] - g.state[0] * x[a] - g.state[1] * x[a + 3] - g.input * u[a]
     })
 }
 
-/// One sample's inputs, copied into fixed-size arrays.
+/// One sample's inputs but the translational preview (that one is in the kernel's [`Slab`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BareInput {
-    /// s_p(k..=k+H_p) (held at the last recorded point when shorter).
-    pub preview_t: [[f64; 3]; HP_T + 1],
     /// η_c repeated over the rotational horizon.
     pub preview_r: [[f64; 3]; HP_R + 1],
     /// Translational state and previous input.
@@ -109,9 +105,6 @@ pub fn bare_inputs(
         .iter()
         .zip(rotation)
         .map(|(t, r)| BareInput {
-            preview_t: core::array::from_fn(|i| {
-                t.preview(recording).at(i, [t.x[0], t.x[1], t.x[2]])
-            }),
             preview_r: core::array::from_fn(|i| {
                 r.preview(recording).at(i, [r.x[0], r.x[1], r.x[2]])
             }),
@@ -123,20 +116,30 @@ pub fn bare_inputs(
         .collect()
 }
 
+/// The translational previews of recorded samples, as the step cases hold them.
+pub fn bare_previews(recording: &Recording, translation: &[LawInput]) -> Slab {
+    Slab::new(translation.iter().map(|t| match t.preview(recording) {
+        quadctl_runtime::Preview::Samples(s) => s,
+        quadctl_runtime::Preview::Constant(_) => &[],
+    }))
+}
+
 /// The bare kernel as a timed case.
 pub struct BareKernel {
     gains_t: BareGains<HP_T>,
     gains_r: BareGains<HP_R>,
     inputs: Vec<BareInput>,
+    previews: Slab,
 }
 
 impl BareKernel {
-    /// Over the given inputs.
-    pub fn new(inputs: Vec<BareInput>) -> Self {
+    /// Over the given inputs, `previews` window `i` the translational preview of input `i`.
+    pub fn new(inputs: Vec<BareInput>, previews: Slab) -> Self {
         BareKernel {
             gains_t: BareGains::new(),
             gains_r: BareGains::new(),
             inputs,
+            previews,
         }
     }
 }
@@ -147,11 +150,11 @@ impl Case for BareKernel {
         self.inputs.len().max(1)
     }
     fn call(&mut self, i: usize) {
-        if let Some(input) = self.inputs.get(i) {
+        if let (Some(input), Some(preview_t)) = (self.inputs.get(i), self.previews.get(i)) {
             let input = black_box(input);
             let gt = black_box(&self.gains_t);
             let gr = black_box(&self.gains_r);
-            black_box(first_move(gt, &input.preview_t, &input.x_t, &input.u_t));
+            black_box(first_move(gt, black_box(preview_t), &input.x_t, &input.u_t));
             black_box(first_move(gr, &input.preview_r, &input.x_r, &input.u_r));
         }
     }

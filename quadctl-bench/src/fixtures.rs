@@ -24,7 +24,7 @@ use quadctl_runtime::{ObserverKind, SolveStatus};
 use quadctl_sim::{run, Plant, PlantInput, PlantState, RunOptions};
 use quadctl_spec::{Scenario, Spec};
 
-use crate::bare::{bare_inputs, BareKernel};
+use crate::bare::{bare_inputs, bare_previews, BareKernel};
 use crate::flight::{active_constraints, record, Recording};
 use crate::generated::{paper, paper_constrained};
 use crate::replay::{law_inputs, longest_run, LawInput, LawReplay, StepReplay};
@@ -173,7 +173,10 @@ impl Fixtures {
     /// `bare_kernel`, on the paper flight's inputs.
     pub fn bare_kernel(&self) -> BareKernel {
         let (t, r) = self.steady_law_inputs();
-        BareKernel::new(bare_inputs(&self.paper, &t, &r))
+        BareKernel::new(
+            bare_inputs(&self.paper, &t, &r),
+            bare_previews(&self.paper, &t),
+        )
     }
 
     /// `plant_rk4_step`: the paper scenario's truth plant with the paper flight's commands.

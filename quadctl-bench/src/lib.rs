@@ -24,6 +24,7 @@ mod machine;
 pub mod replay;
 mod report;
 pub mod scaling;
+pub mod slab;
 pub mod stack;
 mod suite;
 pub mod timing;

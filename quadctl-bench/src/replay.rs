@@ -5,6 +5,7 @@ use std::hint::black_box;
 use quadctl_runtime::{Controller, MpcLaw, Preview};
 
 use crate::flight::{active_constraints, Recording};
+use crate::slab::Slab;
 use crate::timing::Case;
 
 /// A controller stepped through samples `start..end` of a recording.
@@ -18,12 +19,17 @@ use crate::timing::Case;
 /// began with its own previews evicted to L3, about 40 ns a step that a controller whose
 /// preview was just written by the trajectory generator does not pay (and that the bare
 /// kernel, whose inputs stay in cache, did not pay either).
+///
+/// The timed samples read their previews from a [`Slab`] (a sliding window over one buffer,
+/// as a trajectory buffer holds them), not from the recorder's copies.
 pub struct StepReplay<'a, C: Controller> {
     controller: C,
     recording: &'a Recording,
     start: usize,
     end: usize,
     restore: Option<Restore<C>>,
+    /// The previews of samples `start..end`.
+    previews: Slab,
 }
 
 /// Puts a controller back into the state of a snapshot.
@@ -59,12 +65,15 @@ impl<'a, C: Controller> StepReplay<'a, C> {
     /// Replay `recording[start..end]` (clamped to the recording) through `controller`.
     pub fn new(controller: C, recording: &'a Recording, start: usize, end: usize) -> Self {
         let end = end.min(recording.len());
+        let start = start.min(end);
+        let previews = Slab::new(recording.samples[start..end].iter().map(|s| &s.preview[..]));
         StepReplay {
             controller,
             recording,
-            start: start.min(end),
+            start,
             end,
             restore: None,
+            previews,
         }
     }
 
@@ -121,10 +130,12 @@ impl<C: Controller> Case for StepReplay<'_, C> {
         (self.end - self.start).max(1)
     }
     fn call(&mut self, i: usize) {
-        if let Some(s) = self.recording.samples.get(self.start + i) {
+        let sample = self.recording.samples.get(self.start + i);
+        let preview = self.previews.get(i);
+        if let (Some(s), Some(preview)) = (sample, preview) {
             black_box(
                 self.controller
-                    .step(black_box(&s.measurement), black_box(&s.preview)),
+                    .step(black_box(&s.measurement), black_box(preview)),
             );
         }
     }
@@ -187,20 +198,27 @@ pub fn law_inputs(recording: &Recording) -> (Vec<LawInput>, Vec<LawInput>) {
     (translation, rotation)
 }
 
-/// One MPC law solved on recorded inputs.
+/// One MPC law solved on recorded inputs (their previews from a [`Slab`], as in
+/// [`StepReplay`]).
 pub struct LawReplay<'a, L: MpcLaw> {
     law: L,
     recording: &'a Recording,
     inputs: Vec<LawInput>,
+    previews: Slab,
 }
 
 impl<'a, L: MpcLaw> LawReplay<'a, L> {
     /// Solve `law` on `inputs` (from `recording`), in order.
     pub fn new(law: L, recording: &'a Recording, inputs: Vec<LawInput>) -> Self {
+        let previews = Slab::new(inputs.iter().map(|input| match input.preview(recording) {
+            Preview::Samples(s) => s,
+            Preview::Constant(_) => &[],
+        }));
         LawReplay {
             law,
             recording,
             inputs,
+            previews,
         }
     }
 }
@@ -213,8 +231,11 @@ impl<L: MpcLaw> Case for LawReplay<'_, L> {
         self.inputs.len().max(1)
     }
     fn call(&mut self, i: usize) {
-        if let Some(input) = self.inputs.get(i) {
-            let preview = input.preview(self.recording);
+        if let (Some(input), Some(samples)) = (self.inputs.get(i), self.previews.get(i)) {
+            let preview = match input.preview(self.recording) {
+                Preview::Constant(c) => Preview::Constant(c),
+                Preview::Samples(_) => Preview::Samples(samples),
+            };
             black_box(self.law.solve(
                 black_box(&input.x),
                 black_box(&input.u_prev),

@@ -397,8 +397,8 @@ fn report_states_structure_sizes_and_bytes() {
     assert_eq!(report.translation.variables, 30);
     assert_eq!(report.rotation.variables, 3);
     assert!(!report.translation.constrained);
-    // Per kernel: 150 preview gains + sum + shaping + 2 state + 1 input = 155 f64.
-    assert_eq!(report.translation.const_bytes, 155 * 8);
+    // Per kernel: 150 preview gains once per axis (450) + sum + shaping + 2 state + 1 input.
+    assert_eq!(report.translation.const_bytes, 455 * 8);
     assert_eq!(
         report.const_bytes,
         report.translation.const_bytes + report.rotation.const_bytes

@@ -16,6 +16,7 @@ pub mod inversion;
 mod linalg;
 pub mod observer;
 pub mod params;
+pub mod preview_sum;
 pub mod shaping;
 pub mod types;
 
@@ -35,3 +36,4 @@ pub use crate::core::Core;
 /// rather than libm's; the values are the same bits either way. Bench reports print it.
 pub const STD_SQRT: bool = cfg!(feature = "std");
 pub use observer::Observer;
+pub use preview_sum::{held_window_sum, preview_window_sum, window_sum};

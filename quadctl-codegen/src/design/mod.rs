@@ -125,6 +125,11 @@ impl Kernel {
     pub fn constants(&self) -> usize {
         match &self.qp {
             Some(qp) => qp.linear.len() + qp.j.len(),
+            // A per-axis kernel's preview gain is emitted once per axis ([g_i; 3]) so that it
+            // lines up with the preview's (x, y, z) (`quadctl_runtime::preview_sum`).
+            None if self.condensed.outputs() == 1 => {
+                self.first_move.len() + 2 * self.first_move.preview.len()
+            }
             None => self.first_move.len(),
         }
     }

@@ -259,7 +259,9 @@ pub fn size_floor(problem: &SubsystemProblem) -> usize {
             .saturating_add(square.saturating_mul(blocks))
             .saturating_add(12)
     } else {
-        fold(1)
+        // The per-axis preview gain is emitted once per axis (3 × rows; a coupled kernel's
+        // 3 × 3 blocks are more).
+        fold(1).saturating_add(rows.saturating_mul(2))
     };
     constants.saturating_mul(F64_BYTES)
 }

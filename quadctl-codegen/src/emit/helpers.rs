@@ -22,8 +22,11 @@ pub struct Needed {
 pub fn helpers(needed: Needed, rt: &TokenStream) -> TokenStream {
     let mut out = TokenStream::new();
     let any_qp = needed.axis_qp || needed.coupled_qp;
-    if needed.axis_preview || needed.axis_qp || needed.coupled_preview || needed.coupled_qp {
-        out.extend(hold(rt));
+    if needed.axis_qp || needed.coupled_preview || needed.coupled_qp {
+        out.extend(hold());
+    }
+    if needed.axis_qp || needed.coupled_preview || needed.coupled_qp {
+        out.extend(from_sample(rt));
     }
     if needed.axis_preview {
         out.extend(axis_preview(rt));
@@ -45,7 +48,7 @@ pub fn helpers(needed: Needed, rt: &TokenStream) -> TokenStream {
     out
 }
 
-fn hold(rt: &TokenStream) -> TokenStream {
+fn hold() -> TokenStream {
     quote! {
         /// The point a short preview holds: its last sample, or z(k) when it is empty.
         fn hold(samples: &[[f64; 3]], z: [f64; 3]) -> [f64; 3] {
@@ -54,7 +57,11 @@ fn hold(rt: &TokenStream) -> TokenStream {
                 None => z,
             }
         }
+    }
+}
 
+fn from_sample(rt: &TokenStream) -> TokenStream {
+    quote! {
         /// The samples s_p(k+first), s_p(k+first+1), … of a preview (empty for a constant one).
         fn from_sample<'a>(preview: &#rt::Preview<'a>, first: usize) -> impl Iterator<Item = &'a [f64; 3]> {
             let samples: &'a [[f64; 3]] = match preview {
@@ -68,44 +75,19 @@ fn hold(rt: &TokenStream) -> TokenStream {
 
 fn axis_preview(rt: &TokenStream) -> TokenStream {
     quote! {
-        /// Σ_i gain_i·s_p(k+first+i) per axis, the preview held at its last point.
+        /// Σ_i gain_i·s_p(k+first+i) per axis (`gain[i]` = [g_i; 3]), the preview held at its
+        /// last point; the sums are the runtime's, the same loop as the benchmark's floor.
         fn axis_preview<const P: usize>(
-            gain: &[f64; P],
+            gain: &[[f64; 3]; P],
             sum: f64,
             first: usize,
             preview: #rt::Preview<'_>,
             z: [f64; 3],
         ) -> [f64; 3] {
-            let held = match preview {
-                #rt::Preview::Constant(c) => return [sum * c[0], sum * c[1], sum * c[2]],
-                #rt::Preview::Samples(s) => {
-                    // Fast path: the preview covers the whole window, so no sample is held and
-                    // the loop needs no per-sample branch (same sums in the same order).
-                    if let Some(window) = s.get(first..first.saturating_add(P)) {
-                        let mut acc = [0.0; 3];
-                        for (g, p) in gain.iter().zip(window) {
-                            acc[0] += g * p[0];
-                            acc[1] += g * p[1];
-                            acc[2] += g * p[2];
-                        }
-                        return acc;
-                    }
-                    hold(s, z)
-                }
-            };
-            // A short or empty preview: held at its last point (or z(k)) beyond its end.
-            let mut acc = [0.0; 3];
-            let mut samples = from_sample(&preview, first);
-            for g in gain {
-                let p = match samples.next() {
-                    Some(p) => p,
-                    None => &held,
-                };
-                acc[0] += g * p[0];
-                acc[1] += g * p[1];
-                acc[2] += g * p[2];
+            match preview {
+                #rt::Preview::Constant(c) => [sum * c[0], sum * c[1], sum * c[2]],
+                #rt::Preview::Samples(s) => #rt::preview_window_sum(gain, s, first, z),
             }
-            acc
         }
     }
 }

@@ -170,6 +170,12 @@ fn public_consts(s: &SubsystemDesign, n: &Names) -> TokenStream {
     }
 }
 
+/// `[[v; 3], …]`: each value once per axis.
+fn tripled(values: &[f64]) -> TokenStream {
+    let items = values.iter().map(|v| vector(&[*v; 3]));
+    quote!([#(#items),*])
+}
+
 /// Row `i` of a matrix as a vector of values.
 fn row(m: &DMatrix<f64>, i: usize) -> Vec<f64> {
     (0..m.ncols()).map(|j| m[(i, j)]).collect()
@@ -180,7 +186,9 @@ fn axis_kernel_consts(s: &SubsystemDesign, n: &Names, k: usize, kernel: &Kernel)
     let np = usize_lit(f.preview.ncols());
     let states = usize_lit(f.state.ncols());
     let (pv, sum, sh, st, inp) = (
-        vector(&row(&f.preview, 0)),
+        // Each gain once per axis, so that the table lines up with the preview's (x, y, z)
+        // (see `quadctl_runtime::preview_sum`).
+        tripled(&row(&f.preview, 0)),
         f64_tokens(f.preview_sum[(0, 0)]),
         f64_tokens(f.shaping[(0, 0)]),
         vector(&row(&f.state, 0)),
@@ -199,7 +207,9 @@ fn axis_kernel_consts(s: &SubsystemDesign, n: &Names, k: usize, kernel: &Kernel)
         axes_text(s.name(), &kernel.axes)
     );
     let docs = [
-        format!(" {who}: gain on s_p(k+i), i = H_w ..= H_p (first row of K = H⁻¹Θ_zᵀQ)."),
+        format!(
+            " {who}: gain on s_p(k+i), i = H_w ..= H_p (first row of K = H⁻¹Θ_zᵀQ), once per axis."
+        ),
         format!(" {who}: Σ_i of the preview gain (a constant set-point)."),
         format!(" {who}: gain on s_p(k) from the reference shaping, Σ_i K1_i·exp(−i·Ts/T_ref)."),
         format!(" {who}: gain on the axis state (z_a, ż_a): K1·Ψ_z minus the shaping gain on z_a."),
@@ -208,7 +218,7 @@ fn axis_kernel_consts(s: &SubsystemDesign, n: &Names, k: usize, kernel: &Kernel)
     let [d0, d1, d2, d3, d4] = &docs;
     quote! {
         #[doc = #d0]
-        static #pv_i: [f64; #np] = #pv;
+        static #pv_i: [[f64; 3]; #np] = #pv;
         #[doc = #d1]
         const #sum_i: f64 = #sum;
         #[doc = #d2]
