@@ -74,25 +74,29 @@ impl Allocator {
     #[inline]
     pub fn allocate(&self, thrust: f64, moment: &[f64; 3]) -> Allocation {
         let forces = self.rotor_forces(thrust, moment);
+        let w_max = self.w_max;
+        let limit = w_max.max(0.0);
+        // f/b as f·(1/b) (b = 0 still gives ∞ or NaN). The four rotors lane by lane and with
+        // selects, not branches, so that the compiler can take two square roots at once.
+        let mut speed = [0.0; 4];
+        for (s, &f) in speed.iter_mut().zip(forces.iter()) {
+            *s = crate::linalg::sqrt(f.max(0.0) * self.inv_b);
+        }
         let mut w_cmd = [0.0; 4];
         let mut saturated = 0u8;
-        let w_max = self.w_max;
-        for (i, (w, &f)) in w_cmd.iter_mut().zip(forces.iter()).enumerate() {
-            // f/b as f·(1/b) (b = 0 still gives ∞ or NaN).
-            let speed = crate::linalg::sqrt(f.max(0.0) * self.inv_b);
+        for (i, ((w, &s), &f)) in w_cmd.iter_mut().zip(&speed).zip(&forces).enumerate() {
             // A force or speed that is not a number (bad f or b) is commanded as 0; an infinite
-            // one goes to the limit. Both are reported clipped.
-            let (value, clipped) = if f.is_nan() || speed.is_nan() {
-                (0.0, true)
-            } else if speed > w_max {
-                (w_max.max(0.0), true)
+            // one goes to the limit. Both are reported clipped, as is a negative force.
+            let bad = f.is_nan() | s.is_nan();
+            let over = s > w_max;
+            *w = if bad {
+                0.0
+            } else if over {
+                limit
             } else {
-                (speed, f < 0.0)
+                s
             };
-            *w = value;
-            if clipped {
-                saturated |= 1 << i;
-            }
+            saturated |= u8::from(bad | over | (f < 0.0)) << i;
         }
         Allocation {
             w_cmd,
