@@ -24,7 +24,7 @@ use crate::inversion::{
     attitude_command_sincos, thrust_magnitude_trig, translational_accel_inv, translational_force,
     RotKinematics, Trig,
 };
-use crate::linalg::{all_finite, clamp_abs};
+use crate::linalg::{all_finite, clamp_abs, finite_or_zero};
 use crate::observer::Observer;
 use crate::params::{CoreParams, ObserverInput, ObserverKind};
 use crate::types::{
@@ -256,6 +256,8 @@ impl<T: MpcLaw, R: MpcLaw> Controller for Core<T, R> {
         self.u_mpc_r = advance(&self.u_mpc_r, &du_r);
         let u_r = minus(&self.u_mpc_r, &d_r);
 
+        // Last guard before the command leaves (only non-finite vehicle parameters could trip
+        // it), here and on η_c and the force below.
         let moment = finite_or_zero(kin.moment(&vehicle, &u_r));
         let d = &self.derived;
         let alloc = d.allocator.allocate(thrust, &moment);
@@ -318,11 +320,6 @@ fn minus(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
 
 fn stack(a: &[f64; 3], b: &[f64; 3]) -> [f64; 6] {
     [a[0], a[1], a[2], b[0], b[1], b[2]]
-}
-
-/// Last guard before the command leaves (only non-finite vehicle parameters could trip it).
-fn finite_or_zero(a: [f64; 3]) -> [f64; 3] {
-    a.map(|x| if x.is_finite() { x } else { 0.0 })
 }
 
 fn diagnostics(

@@ -73,6 +73,12 @@ pub fn all_finite<const N: usize>(a: &[f64; N]) -> bool {
     a.iter().all(|x| x.is_finite())
 }
 
+/// `x` where it is finite, 0 where it is not (a compare and a select per entry).
+#[inline]
+pub fn finite_or_zero<const N: usize>(a: [f64; N]) -> [f64; N] {
+    a.map(|x| if finite_zero(x) == 0.0 { x } else { 0.0 })
+}
+
 /// `x` limited to `[-limit, limit]` (`limit` ≥ 0). Unlike `f64::clamp` it never panics: a NaN
 /// `limit` leaves `x` as is and a NaN `x` stays NaN (callers check finiteness).
 ///

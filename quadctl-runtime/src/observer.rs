@@ -60,7 +60,7 @@
 //!   with non-finite parameters) restarts at the measurement.
 //! - Kind `None`: nothing runs, d̂ = 0, all diagnostics 0.
 
-use crate::linalg::{all_finite, clamp_abs, finite_zero, sgn};
+use crate::linalg::{all_finite, clamp_abs, finite_or_zero, finite_zero, sgn};
 use crate::params::{Discretization, ObserverKind, ObserverParams};
 
 /// Upper limit on the integration substeps per sample (bounds the work of one step).
@@ -327,7 +327,7 @@ impl Observer {
 
     /// Record the input u_k actually applied (u_mpc − d̂) for the interval that follows.
     pub fn propagate(&mut self, u_applied: &[f64; 3]) {
-        self.u = u_applied.map(|u| if u.is_finite() { u } else { 0.0 });
+        self.u = finite_or_zero(*u_applied);
     }
 
     /// d̂ at the last sample, per axis.
