@@ -9,7 +9,7 @@ use std::time::Duration;
 use crate::fixtures::{fly_four, Fixtures};
 use crate::replay::ConstraintCount;
 use crate::report::{BenchReport, Bytes, CaseResult, Constraints};
-use crate::timing::{time_case, time_runs, Plan};
+use crate::timing::{summarize, time_case, time_interleaved, time_runs, Plan};
 use crate::{BenchError, Machine};
 
 /// The case names of a [`BenchReport`], in report order.
@@ -47,6 +47,9 @@ pub struct BenchOptions {
     pub scenario_runs: usize,
     /// Duration of each `paper_scenario` flight, s (`None`: the scenario's 100 s).
     pub scenario_duration: Option<f64>,
+    /// Rounds the controller cases' batches are spread over, side by side
+    /// ([`crate::timing::time_interleaved`]).
+    pub rounds: usize,
 }
 
 impl Default for BenchOptions {
@@ -62,6 +65,7 @@ impl Default for BenchOptions {
             takeoff_seconds: 3.0,
             scenario_runs: 3,
             scenario_duration: None,
+            rounds: 10,
         }
     }
 }
@@ -80,6 +84,7 @@ impl BenchOptions {
             takeoff_seconds: 0.2,
             scenario_runs: 1,
             scenario_duration: Some(0.05),
+            rounds: 2,
         }
     }
 
@@ -117,16 +122,41 @@ pub fn run_report(options: &BenchOptions) -> Result<BenchReport, BenchError> {
     let mut cases = Vec::with_capacity(CASES.len());
     let window = |(a, b): (usize, usize)| format!("samples {a}..{b}");
 
-    let mut case = f.generated_step();
-    let paper_count = case.count_constraints();
+    let mut step = f.generated_step();
+    let paper_count = step.count_constraints();
+    let mut translation = f.translation_law();
+    let mut rotation = f.rotation_law();
+    let mut inactive_case = f.constrained_inactive();
+    let inactive = inactive_case.count_constraints();
+    let mut active_case = f.constrained_active();
+    let active = active_case.count_constraints();
+    let mut reference_case = f.reference_step()?;
+    let reference = reference_case.count_constraints();
+    let mut reference_active_case = f.reference_constrained()?;
+    let reference_active = reference_active_case.count_constraints();
+    let mut bare = f.bare_kernel();
+
+    // Side by side: every case's batches spread over the same rounds (timing::time_interleaved).
+    let mut timed: Vec<(&mut dyn crate::timing::Case, Plan)> = vec![
+        (&mut step, fast),
+        (&mut translation, fast),
+        (&mut rotation, fast),
+        (&mut inactive_case, fast),
+        (&mut active_case, fast),
+        (&mut reference_case, slow),
+        (&mut reference_active_case, slow),
+        (&mut bare, fast),
+    ];
+    let mut timings = time_interleaved(&mut timed, options.rounds).into_iter();
+    let mut next = || timings.next().unwrap_or_else(|| summarize(Vec::new(), 0));
     cases.push(CaseResult::new(
         "generated_step",
-        time_case(&mut case, &fast),
+        next(),
         format!("paper spec, paper flight {}", window(f.steady)),
     ));
     cases.push(CaseResult::new(
         "generated_translation_mpc",
-        time_case(&mut f.translation_law(), &fast),
+        next(),
         format!(
             "H_p {}, H_u {}, same inputs",
             crate::generated::paper::TRANSLATION_HP,
@@ -135,51 +165,40 @@ pub fn run_report(options: &BenchOptions) -> Result<BenchReport, BenchError> {
     ));
     cases.push(CaseResult::new(
         "generated_rotation_mpc",
-        time_case(&mut f.rotation_law(), &fast),
+        next(),
         format!(
             "H_p {}, H_u {}, same inputs",
             crate::generated::paper::ROTATION_HP,
             crate::generated::paper::ROTATION_HU
         ),
     ));
-
-    let mut case = f.constrained_inactive();
-    let inactive = case.count_constraints();
     cases.push(CaseResult::new(
         "generated_step_constrained_inactive",
-        time_case(&mut case, &fast),
+        next(),
         format!(
             "paper flight {}: {}",
             window(f.inactive),
             describe(&inactive)
         ),
     ));
-    let mut case = f.constrained_active();
-    let active = case.count_constraints();
     cases.push(CaseResult::new(
         "generated_step_constrained_active",
-        time_case(&mut case, &fast),
+        next(),
         format!("take-off {}: {}", window(f.active), describe(&active)),
     ));
-
-    let mut case = f.reference_step()?;
-    let reference = case.count_constraints();
     cases.push(CaseResult::new(
         "reference_step",
-        time_case(&mut case, &slow),
+        next(),
         format!("Clarabel, same samples: {}", describe(&reference)),
     ));
-    let mut case = f.reference_constrained()?;
-    let reference_active = case.count_constraints();
     cases.push(CaseResult::new(
         "reference_step_constrained",
-        time_case(&mut case, &slow),
+        next(),
         format!("Clarabel, same samples: {}", describe(&reference_active)),
     ));
-
     cases.push(CaseResult::new(
         "bare_kernel",
-        time_case(&mut f.bare_kernel(), &fast),
+        next(),
         format!(
             "3×{} + 3×{} preview MACs + state/input terms",
             crate::bare::HP_T,

@@ -79,8 +79,71 @@ pub fn time_case<C: Case>(case: &mut C, plan: &Plan) -> Timing {
     summarize(per_call, calls)
 }
 
+/// Time several cases side by side: each case's batches are spread over `rounds` rounds, and
+/// every round visits every case in turn, so a period in which the shared machine runs slow
+/// (seen here: a case at 1.5× its usual time for seconds, then back) falls on all the cases
+/// alike instead of on whichever one was being timed, and ratios between cases stay fair.
+/// Each visit starts with one untimed batch, so the caches hold the case's own data again.
+pub fn time_interleaved(cases: &mut [(&mut dyn Case, Plan)], rounds: usize) -> Vec<Timing> {
+    let rounds = rounds.max(1);
+    struct State {
+        len: usize,
+        calls: usize,
+        pos: usize,
+        per_call: Vec<f64>,
+        spent: Duration,
+    }
+    let mut states: Vec<State> = cases
+        .iter_mut()
+        .map(|(case, plan)| {
+            let len = case.pass_len().max(1);
+            let available = (len - 1).max(1);
+            let calls = calibrate(&mut **case, plan.batch_time, available);
+            State {
+                len,
+                calls,
+                pos: len,
+                per_call: Vec::with_capacity(plan.batches.max(1)),
+                spent: Duration::ZERO,
+            }
+        })
+        .collect();
+    for r in 1..=rounds {
+        for ((case, plan), st) in cases.iter_mut().zip(states.iter_mut()) {
+            let batches = plan.batches.max(1);
+            // Where this case should be after round r: its share of the batches, or of the
+            // budget (at least 3 batches over the whole run, as `time_case`).
+            let target = (batches * r).div_ceil(rounds);
+            let floor = (3.min(batches) * r).div_ceil(rounds);
+            let budget = plan.budget.mul_f64(r as f64 / rounds as f64);
+            let mut warm = true;
+            while st.per_call.len() < target && (st.per_call.len() < floor || st.spent < budget) {
+                if st.pos + st.calls > st.len {
+                    st.pos = rewind(&mut **case, st.len);
+                }
+                let t0 = Instant::now();
+                for i in st.pos..st.pos + st.calls {
+                    case.call(i);
+                }
+                let dt = t0.elapsed();
+                st.pos += st.calls;
+                if warm {
+                    warm = false;
+                    continue;
+                }
+                st.spent += dt;
+                st.per_call.push(dt.as_nanos() as f64 / st.calls as f64);
+            }
+        }
+    }
+    states
+        .into_iter()
+        .map(|st| summarize(st.per_call, st.calls))
+        .collect()
+}
+
 /// Rewind and make the untimed call 0; the next call to time (0 when a pass holds one call).
-fn rewind<C: Case>(case: &mut C, len: usize) -> usize {
+fn rewind<C: Case + ?Sized>(case: &mut C, len: usize) -> usize {
     case.rewind();
     if len > 1 {
         case.call(0);
@@ -91,7 +154,7 @@ fn rewind<C: Case>(case: &mut C, len: usize) -> usize {
 }
 
 /// Calls per batch so that a batch takes about `target` (doubling from 1; warms caches up).
-fn calibrate<C: Case>(case: &mut C, target: Duration, available: usize) -> usize {
+fn calibrate<C: Case + ?Sized>(case: &mut C, target: Duration, available: usize) -> usize {
     let len = case.pass_len().max(1);
     let mut calls = 1usize;
     loop {

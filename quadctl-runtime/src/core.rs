@@ -230,7 +230,8 @@ impl<T: MpcLaw, R: MpcLaw> Controller for Core<T, R> {
 
         // Translation.
         let x_t = stack(&m.p, &m.v);
-        let d_t = self.observer_t.estimate(&x_t);
+        // Finite: within_bounds checked every measured value.
+        let d_t = self.observer_t.estimate_finite(&x_t);
         let (du_t, status_t) = checked(self.translation.solve(
             &x_t,
             &self.u_mpc_t,
@@ -247,7 +248,9 @@ impl<T: MpcLaw, R: MpcLaw> Controller for Core<T, R> {
         // Rotation: Φ, Φ̇·ω and ω×(Jω) serve the state, the moment and the realized input.
         let kin = RotKinematics::new(&vehicle, &trig, &m.omega);
         let x_r = stack(&m.eta, &kin.eta_dot);
-        let d_r = self.observer_r.estimate(&x_r);
+        // Finite too: η̇ = Φ(η)·ω with bounded ω and |cos θ| ≥ MIN_COS_THETA; and should it
+        // not be, the observer restarts the axes whose state it made non-finite.
+        let d_r = self.observer_r.estimate_finite(&x_r);
         let (du_r, status_r) = checked(self.rotation.solve(
             &x_r,
             &self.u_mpc_r,

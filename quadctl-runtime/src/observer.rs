@@ -191,11 +191,17 @@ impl Observer {
     /// Take the measurement x_k = (z, ż): integrate the interval since the previous one (see the
     /// module docs), compute σ_k, adapt the gains, and return d̂_k for compensation.
     pub fn estimate(&mut self, x_meas: &[f64; 6]) -> [f64; 3] {
-        if self.params.kind == ObserverKind::None {
-            return [0.0; 3];
-        }
         if !all_finite(x_meas) {
             return self.d_hat();
+        }
+        self.estimate_finite(x_meas)
+    }
+
+    /// [`Observer::estimate`] for a measurement the caller has checked to be finite (the Core
+    /// has, with its bounds on every measured quantity): the same, without checking again.
+    pub(crate) fn estimate_finite(&mut self, x_meas: &[f64; 6]) -> [f64; 3] {
+        if self.params.kind == ObserverKind::None {
+            return [0.0; 3];
         }
         if !self.started {
             self.start(x_meas);
