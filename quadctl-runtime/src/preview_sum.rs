@@ -18,12 +18,18 @@
 #[inline]
 pub fn window_sum<const P: usize>(gain: &[[f64; 3]; P], window: &[[f64; 3]; P]) -> [f64; 3] {
     let mut acc = [[0.0; 2]; 3];
-    let mut gains = gain.as_flattened().chunks_exact(6);
-    let mut samples = window.as_flattened().chunks_exact(6);
-    for (g, p) in (&mut gains).zip(&mut samples) {
-        accumulate(&mut acc, g, p);
+    // One counter over the sample pairs, its bound a constant (the `get`s cannot fail).
+    for k in 0..P / 2 {
+        let pair = |a: &[[f64; 3]; P]| match (a.get(2 * k), a.get(2 * k + 1)) {
+            (Some(x), Some(y)) => [x[0], x[1], x[2], y[0], y[1], y[2]],
+            _ => [0.0; 6],
+        };
+        accumulate(&mut acc, &pair(gain), &pair(window));
     }
-    finish(acc, gains.remainder(), samples.remainder())
+    match (P % 2, gain.last(), window.last()) {
+        (1, Some(g), Some(p)) => finish(acc, g, p),
+        _ => finish(acc, &[], &[]),
+    }
 }
 
 /// [`window_sum`] over `samples` continued by `held` where they end (a preview shorter than
