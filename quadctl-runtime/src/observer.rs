@@ -620,6 +620,29 @@ fn adapt(params: &ObserverParams, alpha1: f64, sigma: f64, h: f64) -> f64 {
 mod tests {
     use super::*;
 
+    /// Table 2's gains for `kind`, explicit Euler with one substep; μ small enough that both
+    /// ASTSMDO branches run and α1_max low enough that the cap binds.
+    fn table2(kind: ObserverKind) -> ObserverParams {
+        ObserverParams {
+            kind,
+            substeps: 1,
+            discretization: Discretization::Euler,
+            smdo_alpha: 5.0,
+            stsmdo_alpha1: 2.0,
+            stsmdo_alpha2: 2.0,
+            kappa1: 5.0,
+            kappa2: 5.0,
+            alpha_m: 1.0,
+            mu: 0.5,
+            lambda: 1.0,
+            alpha1_init: 1.0,
+            alpha1_max: 3.0,
+            d_hat_max: 50.0,
+            smdo_filter: 0.0,
+            input: crate::params::ObserverInput::Commanded,
+        }
+    }
+
     /// The lane-wise fast path that `estimate` takes for explicit Euler with one substep gives
     /// the general loop's numbers bit for bit, for every kind, with and without SMDO's filter,
     /// with μ small enough that both ASTSMDO branches run and a range of σ that makes α1 hit
@@ -638,24 +661,7 @@ mod tests {
             ObserverKind::Stsmdo,
             ObserverKind::Astsmdo,
         ] {
-            let mut params = ObserverParams {
-                kind,
-                substeps: 1,
-                discretization: Discretization::Euler,
-                smdo_alpha: 5.0,
-                stsmdo_alpha1: 2.0,
-                stsmdo_alpha2: 2.0,
-                kappa1: 5.0,
-                kappa2: 5.0,
-                alpha_m: 1.0,
-                mu: 0.5,
-                lambda: 1.0,
-                alpha1_init: 1.0,
-                alpha1_max: 3.0,
-                d_hat_max: 50.0,
-                smdo_filter: 0.0,
-                input: crate::params::ObserverInput::Commanded,
-            };
+            let mut params = table2(kind);
             for filter in [0.0, 0.05] {
                 params.smdo_filter = filter;
                 let ts = 0.01;
@@ -727,24 +733,7 @@ mod tests {
     /// [`adapt_select`] is [`adapt`]: both branches, the floor, the cap, and NaN σ.
     #[test]
     fn branch_free_adaptation_is_the_law() {
-        let params = ObserverParams {
-            kind: ObserverKind::Astsmdo,
-            substeps: 1,
-            discretization: Discretization::Euler,
-            smdo_alpha: 5.0,
-            stsmdo_alpha1: 2.0,
-            stsmdo_alpha2: 2.0,
-            kappa1: 5.0,
-            kappa2: 5.0,
-            alpha_m: 1.0,
-            mu: 0.5,
-            lambda: 1.0,
-            alpha1_init: 1.0,
-            alpha1_max: 3.0,
-            d_hat_max: 50.0,
-            smdo_filter: 0.0,
-            input: crate::params::ObserverInput::Commanded,
-        };
+        let params = table2(ObserverKind::Astsmdo);
         for alpha1 in [0.5, 1.0, 1.01, 2.0, 2.99, 3.0, 4.0] {
             for sigma in [-2.0, -0.5, -0.1, 0.0, 0.1, 0.5, 2.0, f64::NAN] {
                 for h in [0.01, 1.0] {

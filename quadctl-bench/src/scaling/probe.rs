@@ -2,7 +2,8 @@
 //! downstream crate would compile it, timed by its own `main`.
 //!
 //! Each probe is `<work>/probe_<module>/` with `Cargo.toml` (a path dependency on this
-//! workspace's quadctl-runtime, the workspace's `Cargo.lock`, its own empty `[workspace]`),
+//! workspace's quadctl-runtime with its `std` feature, as `quadctl bench` measures it, the
+//! workspace's `Cargo.lock`, its own empty `[workspace]`),
 //! `src/controller.rs` (the output of `quadctl_codegen::generate`) and `src/main.rs`, which
 //! replays the embedded measurements with previews of the paper's circle and prints
 //! `median_ns p99_ns mean_active fallback_fraction state_bytes`. All probes share `<work>/target`, so the
@@ -109,7 +110,7 @@ impl ProbeBuilder {
         std::fs::create_dir_all(dir.join("src"))?;
         let manifest = format!(
             "[package]\nname = \"{name}\"\nversion = \"0.0.0\"\nedition = \"2021\"\npublish = false\n\n\
-             [dependencies]\nquadctl-runtime = {{ path = {:?} }}\n\n[workspace]\n",
+             [dependencies]\nquadctl-runtime = {{ path = {:?}, features = [\"std\"] }}\n\n[workspace]\n",
             self.runtime.display().to_string()
         );
         write_if_changed(&dir.join("Cargo.toml"), &manifest)?;
