@@ -1,6 +1,6 @@
 //! quadctl-tests: the comparison suite "generated vs Clarabel".
 //!
-//! `build.rs` compiles the shipped specs with quadctl-codegen into [`generated`]; the
+//! `build.rs` compiles the shipped specs with quadctl-codegen into [`generated`](mod@generated); the
 //! integration tests in `tests/tests/` hold every generated controller against the
 //! Clarabel reference (quadctl-reference) law by law, step by step and in closed loop on
 //! quadctl-sim, and check the generated code's resource guarantees.
@@ -106,7 +106,7 @@ pub fn workspace_root() -> PathBuf {
     manifest.parent().map(PathBuf::from).unwrap_or(manifest)
 }
 
-/// The spec texts the [`generated`] modules were compiled from (copied by `build.rs`).
+/// The spec texts the [`generated`](mod@generated) modules were compiled from (copied by `build.rs`).
 pub const SPEC_TEXTS: [(&str, &str); 5] = [
     (
         "paper.toml",

@@ -83,7 +83,7 @@ impl Mirror {
     }
 
     /// Solves every kernel's QP of the sample; `None` when a kernel's size has no
-    /// instantiation here (see [`solve_sized`]).
+    /// instantiation here (see `solve_sized`).
     pub fn solve(&self, case: &LawCase) -> Option<MirrorSolution> {
         let bounds = self.design.bounds?;
         let hu = self.design.problem.mpc.hu;

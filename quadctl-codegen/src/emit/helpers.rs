@@ -231,7 +231,7 @@ fn gradient() -> TokenStream {
             g
         }
 
-        /// acc += Σ_k columns[k]·v[k].
+        /// acc += Σ_k columns_k·v_k.
         fn add_columns<const N: usize, const K: usize>(acc: &mut [f64; N], columns: &[[f64; N]; K], v: &[f64; K]) {
             for (column, vk) in columns.iter().zip(v) {
                 for (a, c) in acc.iter_mut().zip(column) {

@@ -8388,7 +8388,7 @@ pub mod paper_constrained {
         add_columns(&mut g, input, u_prev);
         g
     }
-    /// acc += Σ_k columns[k]·v[k].
+    /// acc += Σ_k columns_k·v_k.
     fn add_columns<const N: usize, const K: usize>(
         acc: &mut [f64; N],
         columns: &[[f64; N]; K],
