@@ -116,14 +116,6 @@ pub fn bare_inputs(
         .collect()
 }
 
-/// The translational previews of recorded samples, as the step cases hold them.
-pub fn bare_previews(recording: &Recording, translation: &[LawInput]) -> Slab {
-    Slab::new(translation.iter().map(|t| match t.preview(recording) {
-        quadctl_runtime::Preview::Samples(s) => s,
-        quadctl_runtime::Preview::Constant(_) => &[],
-    }))
-}
-
 /// The bare kernel as a timed case.
 pub struct BareKernel {
     gains_t: BareGains<HP_T>,

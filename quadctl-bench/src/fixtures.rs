@@ -24,10 +24,10 @@ use quadctl_runtime::{ObserverKind, SolveStatus};
 use quadctl_sim::{run, Plant, PlantInput, PlantState, RunOptions};
 use quadctl_spec::{Scenario, Spec};
 
-use crate::bare::{bare_inputs, bare_previews, BareKernel};
+use crate::bare::{bare_inputs, BareKernel};
 use crate::flight::{active_constraints, record, Recording};
 use crate::generated::{paper, paper_constrained};
-use crate::replay::{law_inputs, longest_run, LawInput, LawReplay, StepReplay};
+use crate::replay::{law_inputs, law_previews, longest_run, LawInput, LawReplay, StepReplay};
 use crate::report::Flight;
 use crate::timing::Case;
 use crate::BenchError;
@@ -175,7 +175,7 @@ impl Fixtures {
         let (t, r) = self.steady_law_inputs();
         BareKernel::new(
             bare_inputs(&self.paper, &t, &r),
-            bare_previews(&self.paper, &t),
+            law_previews(&self.paper, &t),
         )
     }
 

@@ -198,6 +198,15 @@ pub fn law_inputs(recording: &Recording) -> (Vec<LawInput>, Vec<LawInput>) {
     (translation, rotation)
 }
 
+/// The sample previews of law inputs in a [`Slab`], in order (a set-point held over the
+/// horizon has none).
+pub fn law_previews(recording: &Recording, inputs: &[LawInput]) -> Slab {
+    Slab::new(inputs.iter().map(|input| match input.preview(recording) {
+        Preview::Samples(s) => s,
+        Preview::Constant(_) => &[],
+    }))
+}
+
 /// One MPC law solved on recorded inputs (their previews from a [`Slab`], as in
 /// [`StepReplay`]).
 pub struct LawReplay<'a, L: MpcLaw> {
@@ -210,10 +219,7 @@ pub struct LawReplay<'a, L: MpcLaw> {
 impl<'a, L: MpcLaw> LawReplay<'a, L> {
     /// Solve `law` on `inputs` (from `recording`), in order.
     pub fn new(law: L, recording: &'a Recording, inputs: Vec<LawInput>) -> Self {
-        let previews = Slab::new(inputs.iter().map(|input| match input.preview(recording) {
-            Preview::Samples(s) => s,
-            Preview::Constant(_) => &[],
-        }));
+        let previews = law_previews(recording, &inputs);
         LawReplay {
             law,
             recording,

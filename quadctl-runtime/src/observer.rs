@@ -285,7 +285,7 @@ impl Observer {
             vel[i] += h * (self.u[i] + w);
             d_int[i] = clamp_abs(d_int[i] + h * g.alpha2 * s[i], p.d_hat_max);
             if kind == ObserverKind::Astsmdo {
-                alpha1[i] = adapt_select(p, alpha1[i], sigma[i], h);
+                alpha1[i] = adapt(p, alpha1[i], sigma[i], h);
             }
         }
         let mut sigma_k = [0.0; 3];
@@ -294,16 +294,12 @@ impl Observer {
             sigma_k[i] = (z1[i] - pos[i]) + (v1[i] - vel[i]);
             d_hat[i] = match kind {
                 // `finish` with one substep: (0 + α·sgn σ_k)/1, filtered, clamped.
-                ObserverKind::Smdo => {
-                    let d = (0.0 + p.smdo_alpha * sgn(sigma_k[i])) / 1.0;
-                    let d = if p.smdo_filter > 0.0 {
-                        let k = h / (p.smdo_filter + h);
-                        d_prev[i] + k * (d - d_prev[i])
-                    } else {
-                        d
-                    };
-                    clamp_abs(d, p.d_hat_max)
-                }
+                ObserverKind::Smdo => smdo_output(
+                    p,
+                    h,
+                    d_prev[i],
+                    (0.0 + p.smdo_alpha * sgn(sigma_k[i])) / 1.0,
+                ),
                 _ => d_int[i],
             };
         }
@@ -566,16 +562,22 @@ impl Axis {
                 return;
             }
         };
-        // SMDO's equivalent output injection: α·sgn σ low-passed over `smdo_filter` seconds
-        // (backward Euler, so any filter constant is stable); 0 keeps the paper's raw output.
-        let d = if kind == ObserverKind::Smdo && params.smdo_filter > 0.0 {
-            let k = ends.ts / (params.smdo_filter + ends.ts);
-            self.d_hat + k * (d - self.d_hat)
-        } else {
-            d
-        };
-        self.d_hat = clamp_abs(d, params.d_hat_max);
+        self.d_hat = smdo_output(params, ends.ts, self.d_hat, d);
     }
+}
+
+/// SMDO's returned d̂ from its raw α·sgn σ mean `d`: the equivalent output injection, low-passed
+/// over `smdo_filter` seconds (backward Euler, so any filter constant is stable; 0 keeps the
+/// paper's raw output), then limited to ±`d_hat_max`. `d_prev` is the last sample's d̂.
+#[inline(always)]
+fn smdo_output(params: &ObserverParams, ts: f64, d_prev: f64, d: f64) -> f64 {
+    let d = if params.smdo_filter > 0.0 {
+        let k = ts / (params.smdo_filter + ts);
+        d_prev + k * (d - d_prev)
+    } else {
+        d
+    };
+    clamp_abs(d, params.d_hat_max)
 }
 
 /// Solve σ⁺ = σ_f − a·|σ⁺|^½·s − b·s, s ∈ Sgn(σ⁺), a, b ≥ 0, for (r, s) = (|σ⁺|^½, s).
@@ -595,10 +597,11 @@ fn implicit_sign(sigma_f: f64, a: f64, b: f64) -> (f64, f64) {
     (r, sgn(sigma_f))
 }
 
-/// [`adapt`] with both branches computed and one selected: the same value (both are pure), but
-/// no branch, so that the lane-wise kernel can run the axes side by side.
+/// One step h of the ASTSMDO gain law, with the floor at α_m and the bound α1_max: both
+/// branches computed and one selected (the same value as the law as written, both being pure;
+/// a test holds it to that form), so that the lane-wise kernel runs the axes side by side.
 #[inline(always)]
-fn adapt_select(params: &ObserverParams, alpha1: f64, sigma: f64, h: f64) -> f64 {
+fn adapt(params: &ObserverParams, alpha1: f64, sigma: f64, h: f64) -> f64 {
     let down =
         (alpha1 + h * params.kappa1 * sgn(libm::fabs(sigma) - params.mu)).max(params.alpha_m);
     let up = alpha1 + h * params.kappa2;
@@ -606,8 +609,9 @@ fn adapt_select(params: &ObserverParams, alpha1: f64, sigma: f64, h: f64) -> f64
     next.min(params.alpha1_max)
 }
 
-/// One step h of the ASTSMDO gain law, with the floor at α_m and the bound α1_max.
-fn adapt(params: &ObserverParams, alpha1: f64, sigma: f64, h: f64) -> f64 {
+/// [`adapt`] as the law is written, with a branch: the oracle of its test.
+#[cfg(test)]
+fn adapt_as_written(params: &ObserverParams, alpha1: f64, sigma: f64, h: f64) -> f64 {
     let next = if alpha1 > params.alpha_m {
         (alpha1 + h * params.kappa1 * sgn(libm::fabs(sigma) - params.mu)).max(params.alpha_m)
     } else {
@@ -730,15 +734,15 @@ mod tests {
         }
     }
 
-    /// [`adapt_select`] is [`adapt`]: both branches, the floor, the cap, and NaN σ.
+    /// [`adapt`] is the law as written: both branches, the floor, the cap, and NaN σ.
     #[test]
     fn branch_free_adaptation_is_the_law() {
         let params = table2(ObserverKind::Astsmdo);
         for alpha1 in [0.5, 1.0, 1.01, 2.0, 2.99, 3.0, 4.0] {
             for sigma in [-2.0, -0.5, -0.1, 0.0, 0.1, 0.5, 2.0, f64::NAN] {
                 for h in [0.01, 1.0] {
-                    let a = adapt(&params, alpha1, sigma, h);
-                    let b = adapt_select(&params, alpha1, sigma, h);
+                    let a = adapt_as_written(&params, alpha1, sigma, h);
+                    let b = adapt(&params, alpha1, sigma, h);
                     assert_eq!(a.to_bits(), b.to_bits(), "α1 {alpha1} σ {sigma} h {h}");
                 }
             }
