@@ -49,6 +49,7 @@ fn spec() -> Spec {
             thrust: ThrustMode::Norm,
             max_tilt: 0.6,
         },
+        analysis: AnalysisSpec::default_for(5.0),
     }
 }
 

@@ -19,7 +19,10 @@ pub use scenario::{
     parse_scenario, DEFAULT_AIRSPEED, DEFAULT_DIVERGENCE_ERROR, DEFAULT_DT, DEFAULT_DURATION,
     DEFAULT_MOMENT_ARM, DEFAULT_SEED, DEFAULT_W20, DEFAULT_WIND_ALTITUDE,
 };
-pub use spec::{parse_spec, DEFAULT_GRAVITY, DEFAULT_ROTOR_SPEED_MAX, DEFAULT_SAMPLE_TIME};
+pub use spec::{
+    parse_spec, DEFAULT_GRAVITY, DEFAULT_ROTOR_SPEED_MAX, DEFAULT_ROTOR_TIME_CONSTANT,
+    DEFAULT_SAMPLE_TIME,
+};
 
 /// The paper's controller spec (`specs/paper.toml`), embedded.
 pub const PAPER_SPEC: &str = include_str!("../../specs/paper.toml");

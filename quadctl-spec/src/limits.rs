@@ -17,6 +17,10 @@ pub const DEFAULT_MAX_ITERATIONS: usize = 100;
 /// Largest measurement delay in controller samples (`faults.delay_samples`).
 pub const MAX_DELAY_SAMPLES: usize = 1000;
 
+/// Largest measurement delay in controller samples the stability analysis certifies at
+/// (`analysis.delay`): each sample of delay adds states to the closed loop it analyses.
+pub const MAX_ANALYSIS_DELAY: usize = 50;
+
 /// Largest number of plant steps in one scenario (`duration / dt`): 10⁹ steps is about
 /// 17 minutes of compute at the simulator's 10⁶ RK4 steps per second target.
 pub const MAX_PLANT_STEPS: f64 = 1.0e9;

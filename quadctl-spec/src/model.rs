@@ -23,6 +23,9 @@ pub struct Spec {
     pub observer: ObserverSpec,
     /// Dynamic-inversion choices the paper leaves open.
     pub inversion: InversionSpec,
+    /// What the whole-loop stability analysis certifies against (`[analysis]`; not part of
+    /// the generated controller).
+    pub analysis: AnalysisSpec,
 }
 
 /// Nominal vehicle parameters (controller side).
@@ -241,6 +244,41 @@ pub struct InversionSpec {
     pub thrust: ThrustMode,
     /// Largest commanded tilt |φ_c|, |θ_c| in rad (not in the paper; default 0.6).
     pub max_tilt: f64,
+}
+
+/// Settings of the compiler's whole-loop stability analysis (`[analysis]`).
+///
+/// They describe the real vehicle and the conditions the closed loop (controller, observer,
+/// rotors, delay) is certified stable for: facts a controller spec does not otherwise hold.
+/// None of them changes the generated controller.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AnalysisSpec {
+    /// First-order rotor speed lag T_c of the real vehicle in s (> 0; default 0.01, the
+    /// value of Table 1). The controller assumes rotors that follow their commands at once.
+    pub rotor_time_constant: f64,
+    /// Interval `[lo, hi]` of truth masses in kg the loop is certified stable for
+    /// (0 < lo <= hi; default `[vehicle.mass, vehicle.mass]`, the nominal mass only).
+    pub mass: [f64; 2],
+    /// Measurement delay in controller samples to certify at
+    /// (0..=[`MAX_ANALYSIS_DELAY`](crate::MAX_ANALYSIS_DELAY); default 0).
+    pub delay: usize,
+    /// Whether a failed certification is a build error (`true`) or a warning (`false`,
+    /// the default).
+    pub require: bool,
+}
+
+impl AnalysisSpec {
+    /// The defaults for a vehicle of nominal mass `vehicle_mass` (kg): T_c =
+    /// [`DEFAULT_ROTOR_TIME_CONSTANT`](crate::DEFAULT_ROTOR_TIME_CONSTANT), the nominal mass
+    /// only, no delay, failures are warnings. What a spec without `[analysis]` reads as.
+    pub fn default_for(vehicle_mass: f64) -> Self {
+        AnalysisSpec {
+            rotor_time_constant: crate::spec::DEFAULT_ROTOR_TIME_CONSTANT,
+            mass: [vehicle_mass; 2],
+            delay: 0,
+            require: false,
+        }
+    }
 }
 
 /// A validated scenario: the plant truth and the flight, separate from the controller.

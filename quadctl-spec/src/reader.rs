@@ -207,12 +207,15 @@ impl Rule {
     };
 }
 
-/// A 3-vector with the span of each component (a scalar's span repeated).
+/// `N` numbers with the span of each component (a scalar's span repeated).
 #[derive(Clone)]
-pub(crate) struct Spanned3 {
-    pub(crate) value: Vec3,
-    pub(crate) spans: [Range<usize>; 3],
+pub(crate) struct Spanned<const N: usize> {
+    pub(crate) value: [f64; N],
+    pub(crate) spans: [Range<usize>; N],
 }
+
+/// A 3-vector with the span of each component.
+pub(crate) type Spanned3 = Spanned<3>;
 
 /// One key's value, with its dotted path and span.
 pub(crate) struct Entry<'d> {
@@ -304,23 +307,7 @@ impl<'d> Entry<'d> {
             "an array of 3 numbers"
         };
         match self.item.as_value() {
-            Some(Value::Array(a)) if a.len() == 3 => {
-                let mut out = Spanned3 {
-                    value: [0.0; 3],
-                    spans: [0..0, 0..0, 0..0],
-                };
-                let mut ok = true;
-                for (i, v) in a.iter().enumerate() {
-                    let span = v.span().unwrap_or_else(|| self.span.clone());
-                    let path = format!("{}[{i}]", self.path);
-                    match number_value(ctx, &path, v, span.clone(), rule) {
-                        Some(x) => out.value[i] = x,
-                        None => ok = false,
-                    }
-                    out.spans[i] = span;
-                }
-                ok.then_some(out)
-            }
+            Some(Value::Array(a)) if a.len() == 3 => self.elements(ctx, a, rule),
             Some(v @ (Value::Integer(_) | Value::Float(_))) if scalar_ok => {
                 let x = number_value(ctx, &self.path, v, self.span.clone(), rule)?;
                 Some(Spanned3 {
@@ -330,6 +317,57 @@ impl<'d> Entry<'d> {
             }
             _ => {
                 self.type_error(ctx, expected);
+                None
+            }
+        }
+    }
+
+    /// An array of exactly `N` numbers satisfying `rule`.
+    pub(crate) fn array<const N: usize>(
+        &self,
+        ctx: &mut Ctx<'_>,
+        rule: Rule,
+    ) -> Option<Spanned<N>> {
+        match self.item.as_value() {
+            Some(Value::Array(a)) if a.len() == N => self.elements(ctx, a, rule),
+            _ => {
+                self.type_error(ctx, &format!("an array of {N} numbers"));
+                None
+            }
+        }
+    }
+
+    /// The numbers of an array already known to hold `N` elements; each bad element is an
+    /// error of its own (`key[i]`).
+    fn elements<const N: usize>(
+        &self,
+        ctx: &mut Ctx<'_>,
+        a: &toml_edit::Array,
+        rule: Rule,
+    ) -> Option<Spanned<N>> {
+        let mut out = Spanned {
+            value: [0.0; N],
+            spans: std::array::from_fn(|_| 0..0),
+        };
+        let mut ok = true;
+        for (i, v) in a.iter().enumerate().take(N) {
+            let span = v.span().unwrap_or_else(|| self.span.clone());
+            let path = format!("{}[{i}]", self.path);
+            match number_value(ctx, &path, v, span.clone(), rule) {
+                Some(x) => out.value[i] = x,
+                None => ok = false,
+            }
+            out.spans[i] = span;
+        }
+        ok.then_some(out)
+    }
+
+    /// A boolean.
+    pub(crate) fn boolean(&self, ctx: &mut Ctx<'_>) -> Option<bool> {
+        match self.item.as_value() {
+            Some(Value::Boolean(b)) => Some(*b.value()),
+            _ => {
+                self.type_error(ctx, "a boolean");
                 None
             }
         }
@@ -551,6 +589,19 @@ impl<'d> Section<'d> {
     ) -> Option<Vec3> {
         match self.get(key) {
             Some(e) => e.vec3(ctx, rule, false).map(|v| v.value),
+            None => Some(default),
+        }
+    }
+
+    /// An optional boolean with a default.
+    pub(crate) fn boolean_or(
+        &mut self,
+        ctx: &mut Ctx<'_>,
+        key: &'static str,
+        default: bool,
+    ) -> Option<bool> {
+        match self.get(key) {
+            Some(e) => e.boolean(ctx),
             None => Some(default),
         }
     }

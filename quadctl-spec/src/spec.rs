@@ -1,7 +1,9 @@
 //! The controller spec reader: TOML text → validated [`Spec`].
 
 use crate::fields;
-use crate::limits::{DEFAULT_MAX_ITERATIONS, MAX_HORIZON, MAX_ITERATIONS, MAX_SUBSTEPS};
+use crate::limits::{
+    DEFAULT_MAX_ITERATIONS, MAX_ANALYSIS_DELAY, MAX_HORIZON, MAX_ITERATIONS, MAX_SUBSTEPS,
+};
 use crate::model::*;
 use crate::reader::{Ctx, Rule, Section};
 use crate::SpecErrors;
@@ -13,6 +15,9 @@ pub const DEFAULT_SAMPLE_TIME: f64 = 0.01;
 pub const DEFAULT_GRAVITY: f64 = 9.81;
 /// Default rotor speed limit in rad/s (not in the paper).
 pub const DEFAULT_ROTOR_SPEED_MAX: f64 = 4000.0;
+/// Default rotor time constant T_c in s for the stability analysis
+/// (`analysis.rotor_time_constant`; Table 1's plant value).
+pub const DEFAULT_ROTOR_TIME_CONSTANT: f64 = 0.01;
 
 const OBSERVER_KINDS: [(&str, ObserverKind); 4] = [
     ("none", ObserverKind::None),
@@ -71,6 +76,7 @@ fn placeholder() -> Spec {
             thrust: ThrustMode::Projection,
             max_tilt: 0.6,
         },
+        analysis: AnalysisSpec::default_for(1.0),
     }
 }
 
@@ -120,6 +126,13 @@ fn read_spec(ctx: &mut Ctx<'_>, root: &mut Section<'_>) -> Option<Spec> {
             max_tilt: max_tilt?,
         })
     });
+    // After [vehicle]: the default mass interval is the nominal mass.
+    let vehicle_mass = vehicle.as_ref().map(|v| v.mass);
+    let analysis = root.table_or_empty(ctx, "analysis").and_then(|mut s| {
+        let a = read_analysis(ctx, &mut s, vehicle_mass);
+        s.finish(ctx);
+        a
+    });
     Some(Spec {
         name: name?,
         sample_time: sample_time?,
@@ -128,6 +141,48 @@ fn read_spec(ctx: &mut Ctx<'_>, root: &mut Section<'_>) -> Option<Spec> {
         rotation: rotation?,
         observer: observer?,
         inversion: inversion?,
+        analysis: analysis?,
+    })
+}
+
+/// `[analysis]`; `vehicle_mass` is `None` when `[vehicle]` was invalid (its error is recorded),
+/// and then only a spec that states `mass` gets an analysis.
+fn read_analysis(
+    ctx: &mut Ctx<'_>,
+    s: &mut Section<'_>,
+    vehicle_mass: Option<f64>,
+) -> Option<AnalysisSpec> {
+    let rotor_time_constant = s.number_or(
+        ctx,
+        "rotor_time_constant",
+        DEFAULT_ROTOR_TIME_CONSTANT,
+        Rule::POSITIVE,
+    );
+    let mass = match s.get("mass") {
+        Some(e) => e.array::<2>(ctx, Rule::POSITIVE).and_then(|m| {
+            if m.value[0] <= m.value[1] {
+                return Some(m.value);
+            }
+            let path = format!("{}[0]", e.path);
+            let found = ctx.text(&m.spans[0]);
+            ctx.error(
+                &path,
+                m.spans[0].clone(),
+                format!("a value <= mass[1] ({})", m.value[1]),
+                found,
+            );
+            None
+        }),
+        None => vehicle_mass.map(|m| [m; 2]),
+    };
+    let max = MAX_ANALYSIS_DELAY as i64;
+    let delay = s.integer_or(ctx, "delay", 0, 0, max, &format!("0..={max}"));
+    let require = s.boolean_or(ctx, "require", false);
+    Some(AnalysisSpec {
+        rotor_time_constant: rotor_time_constant?,
+        mass: mass?,
+        delay: delay? as usize,
+        require: require?,
     })
 }
 

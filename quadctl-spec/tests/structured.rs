@@ -191,6 +191,10 @@ const KEYS: &[&str] = &[
     "inversion",
     "thrust",
     "max_tilt",
+    "analysis",
+    "rotor_time_constant",
+    "delay",
+    "require",
     "Mass",
     "h p",
     "",
@@ -478,6 +482,7 @@ const TOP: &[&str] = &[
     "rotation",
     "observer",
     "inversion",
+    "analysis",
 ];
 
 /// Parse, and when valid, generate; check that every failure names what is wrong.
