@@ -7,7 +7,7 @@
 //! - [`trajectory`]: set-point trajectories (circle, hover, step, figure-eight) with the
 //!   preview an MPC needs and the tracking error of the paper's metrics.
 //! - [`run()`]: the closed loop over any [`quadctl_runtime::Controller`], with
-//!   [`Metrics`] (ISE, IAE, E_r, f1..f4), divergence detection and a per-sample CSV log.
+//!   [`Metrics`] (ISE, IAE, E_r, f1..f4, thrust ripple), divergence detection and a per-sample CSV log.
 //!
 //! Every transcendental function goes through `libm`, and every random number through the
 //! crate's own xoshiro256** generator, so a scenario and a seed give the same flight on
@@ -28,7 +28,7 @@ pub mod trajectory;
 pub use dryden::{intensities, scale_lengths, Turbulence, WindField};
 pub use error::SimError;
 pub use log::{write_csv, LogRow};
-pub use metrics::Metrics;
+pub use metrics::{Metrics, RippleMeter, RIPPLE_START, RIPPLE_WINDOW};
 pub use plant::{Accelerations, Plant, PlantInput, PlantState};
 pub use run::{run, RunOptions, RunResult};
 pub use trajectory::{AnyTrajectory, Trajectory};

@@ -1,7 +1,27 @@
-//! Flight metrics of Section 4 of the paper: ISE, IAE, E_r and the per-rotor integrals.
+//! Flight metrics of Section 4 of the paper: ISE, IAE, E_r and the per-rotor integrals, plus
+//! the rotor thrust ripple.
 //!
 //! Integrals use the left rectangle rule at the plant step dt: each step contributes
 //! (value at the step's start)·dt, so a run of N steps sums the states x₀ … x_{N−1}.
+//!
+//! Ripple: for each rotor i, ripple_i is the RMS over the plant steps t ≥ [`RIPPLE_START`] of
+//! fᵢ(t) − f̄ᵢ(t), where f̄ᵢ(t) is the mean of fᵢ over the centred window
+//! [t − W/2, t + W/2], W = [`RIPPLE_WINDOW`] (trapezoidal mean of the plant-step samples, so a
+//! force linear in t has f̄ = f and a sinusoid with whole periods per window has f̄ = its mean).
+//! It sees the high-frequency part of the force (chattering), not the slow manoeuvre. The
+//! samples are the integrals' (the forces at each step's start, at the plant rate, from the
+//! truth), and [`RippleMeter`] computes it streaming, keeping one window of forces.
+//! A step is scored only when its whole window lies inside the flight, so the last W/2 of a
+//! flight (or of a diverged one, up to its divergence) is not scored; a flight too short to
+//! score any step has ripple 0 with [`Metrics::ripple_samples`] = 0 ("not measured",
+//! [`Metrics::ripple_measured`] is `None`).
+
+use crate::error::{non_negative, positive, SimError};
+
+/// Time from which the ripple is scored, s (the paper's transients are over by then).
+pub const RIPPLE_START: f64 = 20.0;
+/// Width of the ripple's centred averaging window, s.
+pub const RIPPLE_WINDOW: f64 = 1.0;
 
 /// The metrics of one run.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -18,6 +38,13 @@ pub struct Metrics {
     pub max_error: f64,
     /// Time flown, s (the duration, or the time of divergence).
     pub t_end: f64,
+    /// Thrust ripple of the worst rotor, N: the largest of [`Metrics::ripple_rotor`]
+    /// (0 when not measured, see [`Metrics::ripple_samples`]).
+    pub ripple: f64,
+    /// Thrust ripple per rotor, N: RMS of fᵢ minus its centred-window mean (module docs).
+    pub ripple_rotor: [f64; 4],
+    /// Plant steps the ripple was scored over; 0 means the flight was too short to measure it.
+    pub ripple_samples: u64,
 }
 
 impl Metrics {
@@ -36,5 +63,265 @@ impl Metrics {
         if e > self.max_error {
             self.max_error = e;
         }
+    }
+
+    /// Copy a meter's ripple into `ripple`, `ripple_rotor` and `ripple_samples`.
+    pub fn record_ripple(&mut self, meter: &RippleMeter) {
+        self.ripple_rotor = meter.ripple_rotor();
+        self.ripple = meter.ripple();
+        self.ripple_samples = meter.samples();
+    }
+
+    /// The worst rotor's ripple, N, or `None` when no step was scored (a short flight).
+    pub fn ripple_measured(&self) -> Option<f64> {
+        (self.ripple_samples > 0).then_some(self.ripple)
+    }
+}
+
+/// Longest ripple window accepted, in plant steps (its ring holds this many force samples).
+const MAX_WINDOW_STEPS: f64 = 1e7;
+
+/// Streaming rotor thrust ripple (module docs): feed it the rotor forces of every plant step
+/// with [`RippleMeter::push`]; memory is one window of forces, whatever the flight's length.
+///
+/// Step j (t = j·dt) is scored once step j + h has been pushed, h = round(W/(2·dt)) ≥ 1, with
+/// f̄ = trapezoidal mean of steps j − h ..= j + h; it is scored if t ≥ start − 1e-9·dt and
+/// j ≥ h.
+#[derive(Debug, Clone)]
+pub struct RippleMeter {
+    /// Half-window, plant steps.
+    half: u64,
+    /// First step index that may be scored.
+    first: u64,
+    /// The last 2h + 1 force samples; step j sits at j mod (2h + 1).
+    ring: Vec<[f64; 4]>,
+    /// Sum of the ring's samples per rotor.
+    sum: [f64; 4],
+    /// Steps pushed so far.
+    pushed: u64,
+    /// Σ (f − f̄)² over the scored steps, per rotor.
+    squares: [f64; 4],
+    /// Steps scored.
+    scored: u64,
+}
+
+impl RippleMeter {
+    /// A meter for plant step `dt` (s), scoring from `start` (s, ≥ 0) with a centred window of
+    /// `window` (s, > 0). The window is rounded to an even number of steps, at least 2.
+    pub fn new(dt: f64, start: f64, window: f64) -> Result<Self, SimError> {
+        let dt = positive("dt", dt)?;
+        let start = non_negative("ripple start", start)?;
+        let window = positive("ripple window", window)?;
+        let half = (window / (2.0 * dt)).round().max(1.0);
+        if half > MAX_WINDOW_STEPS / 2.0 {
+            return Err(SimError::InvalidParameter {
+                name: "ripple window",
+                value: window,
+                expected: "at most 1e7 plant steps",
+            });
+        }
+        let first = (start / dt - 1e-9).ceil().max(0.0);
+        // Beyond u64 no flight reaches it; saturate rather than wrap.
+        let first = if first >= u64::MAX as f64 {
+            u64::MAX
+        } else {
+            first as u64
+        };
+        let half = half as u64;
+        Ok(RippleMeter {
+            half,
+            first,
+            ring: vec![[0.0; 4]; (2 * half + 1) as usize],
+            sum: [0.0; 4],
+            pushed: 0,
+            squares: [0.0; 4],
+            scored: 0,
+        })
+    }
+
+    /// A meter with the defaults [`RIPPLE_START`] and [`RIPPLE_WINDOW`].
+    pub fn with_defaults(dt: f64) -> Result<Self, SimError> {
+        Self::new(dt, RIPPLE_START, RIPPLE_WINDOW)
+    }
+
+    /// Add the rotor forces (N) of the next plant step; scores the step h steps back when its
+    /// window is complete.
+    #[inline]
+    pub fn push(&mut self, forces: &[f64; 4]) {
+        let len = self.ring.len();
+        let j = self.pushed;
+        let slot = (j % len as u64) as usize;
+        let old = core::mem::replace(&mut self.ring[slot], *forces);
+        for i in 0..4 {
+            self.sum[i] += forces[i] - old[i];
+        }
+        self.pushed += 1;
+        if slot == len - 1 {
+            // Once per window, an exact sum so rounding cannot build up over a long flight.
+            self.sum = self.ring.iter().fold([0.0; 4], |mut s, f| {
+                for i in 0..4 {
+                    s[i] += f[i];
+                }
+                s
+            });
+        }
+        if j < 2 * self.half {
+            return;
+        }
+        let centre = j - self.half;
+        if centre < self.first {
+            return;
+        }
+        let oldest = self.ring[(slot + 1) % len];
+        let c = self.ring[(centre % len as u64) as usize];
+        let span = (2 * self.half) as f64;
+        for i in 0..4 {
+            let mean = (self.sum[i] - 0.5 * (oldest[i] + forces[i])) / span;
+            let d = c[i] - mean;
+            self.squares[i] += d * d;
+        }
+        self.scored += 1;
+    }
+
+    /// Ripple per rotor, N (0 while nothing is scored).
+    pub fn ripple_rotor(&self) -> [f64; 4] {
+        if self.scored == 0 {
+            return [0.0; 4];
+        }
+        let n = self.scored as f64;
+        self.squares.map(|s| libm::sqrt(s / n))
+    }
+
+    /// The worst rotor's ripple, N (0 while nothing is scored).
+    pub fn ripple(&self) -> f64 {
+        self.ripple_rotor().into_iter().fold(0.0, f64::max)
+    }
+
+    /// Steps scored so far.
+    pub fn samples(&self) -> u64 {
+        self.scored
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const DT: f64 = 1e-3;
+
+    /// Feed `steps` plant steps of `f(t)` and return the meter.
+    fn meter(steps: u64, f: impl Fn(f64) -> [f64; 4]) -> RippleMeter {
+        let mut m = RippleMeter::with_defaults(DT).unwrap();
+        for j in 0..steps {
+            m.push(&f(j as f64 * DT));
+        }
+        m
+    }
+
+    fn sine(a: f64, hz: f64, t: f64) -> f64 {
+        a * libm::sin(2.0 * core::f64::consts::PI * hz * t + 0.3)
+    }
+
+    #[test]
+    fn constant_force_has_no_ripple() {
+        let m = meter(40_000, |_| [17.0, 16.5, 0.0, 30.25]);
+        assert!(m.samples() > 0);
+        assert_eq!(m.ripple_rotor(), [0.0; 4]);
+        assert_eq!(m.ripple(), 0.0);
+    }
+
+    #[test]
+    fn sinusoid_with_whole_periods_per_window_gives_amplitude_over_root_two() {
+        for (a, hz) in [(2.0, 2.0), (0.5, 5.0), (1.0, 13.0)] {
+            let m = meter(40_000, |t| [17.0 + sine(a, hz, t); 4]);
+            let want = a / core::f64::consts::SQRT_2;
+            for r in m.ripple_rotor() {
+                assert!((r - want).abs() < 0.01 * want, "{hz} Hz: {r} vs {want}");
+            }
+        }
+    }
+
+    #[test]
+    fn slow_ramp_is_removed_by_the_centred_mean() {
+        // 17 N rising 0.5 N/s, and a slow 0.05 Hz swing of 3 N (nearly linear over 1 s).
+        let m = meter(60_000, |t| {
+            [
+                17.0 + 0.5 * t,
+                17.0 - 0.2 * t,
+                17.0,
+                17.0 + sine(3.0, 0.05, t),
+            ]
+        });
+        let r = m.ripple_rotor();
+        assert!(r[0] < 1e-9 && r[1] < 1e-9 && r[2] == 0.0, "{r:?}");
+        // The swing's curvature leaves (2π·0.05)²·3/24 ≈ 0.012 N at most.
+        assert!(r[3] < 0.015, "{r:?}");
+    }
+
+    #[test]
+    fn ripple_is_the_worst_rotors() {
+        let m = meter(30_000, |t| {
+            [
+                17.0 + sine(0.1, 5.0, t),
+                17.0 + sine(1.0, 5.0, t),
+                17.0 + sine(0.4, 2.0, t),
+                17.0,
+            ]
+        });
+        let r = m.ripple_rotor();
+        assert_eq!(m.ripple(), r[1]);
+        assert!((r[1] - 1.0 / core::f64::consts::SQRT_2).abs() < 0.01);
+        assert!(r[0] < r[2] && r[2] < r[1] && r[3] == 0.0, "{r:?}");
+        let mut metrics = Metrics::default();
+        metrics.record_ripple(&m);
+        assert_eq!(metrics.ripple, r[1]);
+        assert_eq!(metrics.ripple_rotor, r);
+        assert_eq!(metrics.ripple_measured(), Some(r[1]));
+    }
+
+    #[test]
+    fn only_steps_from_the_start_with_a_whole_window_are_scored() {
+        // Steps 20 000 ..= 29 499 have their window [t − 0.5, t + 0.5] inside 0 ..= 29 999.
+        let m = meter(30_000, |_| [1.0; 4]);
+        assert_eq!(m.samples(), 9_500);
+        // A burst before 20 s (and outside every scored window) does not count.
+        let m = meter(30_000, |t| {
+            [if t < 19.0 {
+                1.0 + sine(5.0, 5.0, t)
+            } else {
+                1.0
+            }; 4]
+        });
+        assert_eq!(m.ripple(), 0.0);
+    }
+
+    #[test]
+    fn a_short_flight_is_not_measured() {
+        for steps in [0, 2_000, 20_000, 20_500] {
+            let m = meter(steps, |t| [sine(1.0, 5.0, t); 4]);
+            assert_eq!(m.samples(), 0, "{steps}");
+            assert_eq!(m.ripple(), 0.0);
+            let mut metrics = Metrics::default();
+            metrics.record_ripple(&m);
+            assert_eq!(metrics.ripple_measured(), None);
+        }
+        assert_eq!(meter(20_501, |_| [0.0; 4]).samples(), 1);
+    }
+
+    #[test]
+    fn options_are_checked_and_the_window_is_rounded_to_whole_steps() {
+        assert!(RippleMeter::new(DT, -1.0, 1.0).is_err());
+        assert!(RippleMeter::new(DT, 20.0, 0.0).is_err());
+        assert!(RippleMeter::new(0.0, 20.0, 1.0).is_err());
+        assert!(RippleMeter::new(1e-9, 20.0, 1e3).is_err());
+        // Start 0, window 0.2 s: the first scored step is the one at 0.1 s.
+        let mut m = RippleMeter::new(DT, 0.0, 0.2).unwrap();
+        for _ in 0..=200 {
+            m.push(&[1.0; 4]);
+        }
+        assert_eq!(m.samples(), 1);
+        assert_eq!(m.ring.len(), 201);
+        // A window narrower than two steps is two steps.
+        assert_eq!(RippleMeter::new(DT, 0.0, 1e-4).unwrap().ring.len(), 3);
     }
 }

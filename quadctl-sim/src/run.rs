@@ -13,6 +13,9 @@
 //! Divergence (the run stops, `diverged = true`, metrics over what was flown): a non-finite
 //! state or rotor command, tracking error above `scenario.divergence_error`, or |φ| or |θ|
 //! above [`MAX_TILT`] (the Euler kinematics are singular at |θ| = π/2).
+//!
+//! The thrust ripple ([`crate::metrics`]) is measured at the plant step with the defaults
+//! [`crate::metrics::RIPPLE_START`] and [`crate::metrics::RIPPLE_WINDOW`].
 
 use std::collections::VecDeque;
 
@@ -22,7 +25,7 @@ use quadctl_spec::{InitialState, Scenario};
 use crate::dryden::WindField;
 use crate::error::{finite, non_negative, positive, SimError};
 use crate::log::LogRow;
-use crate::metrics::Metrics;
+use crate::metrics::{Metrics, RippleMeter};
 use crate::plant::{Plant, PlantInput, PlantState};
 use crate::rng::Rng;
 use crate::trajectory::{AnyTrajectory, Trajectory};
@@ -242,6 +245,7 @@ pub fn run<C: Controller + ?Sized>(
         log.reserve((total / hold + 1).min(1 << 24) as usize);
     }
     let mut metrics = Metrics::default();
+    let mut ripple = RippleMeter::with_defaults(dt)?;
     let mut held = [0.0; 4];
     let mut reason: Option<String> = None;
     let mut t_end = total as f64 * dt;
@@ -286,7 +290,9 @@ pub fn run<C: Controller + ?Sized>(
             wind: wind_v,
             efficiency,
         };
-        metrics.accumulate(err, &plant.rotor_forces(&x.w, &efficiency), dt);
+        let forces = plant.rotor_forces(&x.w, &efficiency);
+        metrics.accumulate(err, &forces, dt);
+        ripple.push(&forces);
         plant.step(&mut x, &input, dt);
         wind.advance();
 
@@ -299,6 +305,7 @@ pub fn run<C: Controller + ?Sized>(
         }
     }
     metrics.t_end = t_end;
+    metrics.record_ripple(&ripple);
     if let Some(progress) = options.progress {
         progress(1.0);
     }

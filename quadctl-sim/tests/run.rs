@@ -345,3 +345,67 @@ fn progress_is_reported_up_to_one_and_duration_can_be_overridden() {
     assert!(seen.windows(2).all(|w| w[0] <= w[1]));
     assert_eq!(*seen.last().unwrap(), 1.0);
 }
+
+/// Alternates its rotor command between hover·(1 ± `depth`) every sample, all rotors alike.
+struct ChatterController {
+    hover: f64,
+    depth: f64,
+    k: u64,
+}
+
+impl Controller for ChatterController {
+    fn sample_time(&self) -> f64 {
+        0.01
+    }
+    fn preview_len(&self) -> usize {
+        0
+    }
+    fn step(&mut self, _: &Measurement, _: &[[f64; 3]]) -> Command {
+        let sign = if self.k % 2 == 0 { 1.0 } else { -1.0 };
+        self.k += 1;
+        Command {
+            w_cmd: [self.hover * (1.0 + sign * self.depth); 4],
+            ..Command::default()
+        }
+    }
+    fn reset(&mut self) {
+        self.k = 0;
+    }
+}
+
+#[test]
+fn ripple_is_scored_from_20_s_and_sees_chattering_but_not_a_steady_hover() {
+    let s = common::calm_hover(22.0);
+    let mut c = FixedController::hover(&s);
+    let m = run(&mut c, &s, &RunOptions::default()).unwrap().metrics;
+    // Steps at 20.000 ..= 21.499 s have their whole 1 s window inside the 22 s flight.
+    assert_eq!(m.ripple_samples, 1500);
+    assert!(m.ripple < 1e-9, "{m:?}");
+
+    let hover = Plant::from_scenario(&s).unwrap().hover_speed();
+    let mut c = ChatterController {
+        hover,
+        depth: 0.02,
+        k: 0,
+    };
+    let r = run(&mut c, &s, &RunOptions::default()).unwrap();
+    assert!(!r.diverged, "{:?}", r.reason);
+    let m = r.metrics;
+    // A 50 Hz square wave of ±4 % thrust (17 N hover) through the rotor lag: well above zero,
+    // below the unfiltered 0.04·17 N.
+    assert!(m.ripple > 0.01 && m.ripple < 0.7, "{m:?}");
+    assert_eq!(m.ripple, m.ripple_rotor.into_iter().fold(0.0, f64::max));
+    for f in m.ripple_rotor {
+        assert!((f - m.ripple).abs() < 1e-9 * m.ripple, "{m:?}");
+    }
+    assert_eq!(m.ripple_measured(), Some(m.ripple));
+
+    // Too short to score a step: not measured, and 0 rather than NaN.
+    let s = common::calm_hover(2.0);
+    let mut c = FixedController::hover(&s);
+    let m = run(&mut c, &s, &RunOptions::default()).unwrap().metrics;
+    assert_eq!(
+        (m.ripple, m.ripple_samples, m.ripple_measured()),
+        (0.0, 0, None)
+    );
+}
