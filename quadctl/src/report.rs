@@ -36,6 +36,8 @@ pub struct RunReport {
     pub er: f64,
     /// [f1, f2, f3, f4], N·s.
     pub rotor_integrals: [f64; 4],
+    /// The worst rotor's thrust ripple from 20 s, N; `null` when the run was too short.
+    pub ripple: Option<f64>,
     /// Whether the run stopped early.
     pub diverged: bool,
 }
@@ -51,6 +53,7 @@ impl RunReport {
             iae: m.iae,
             er: m.er,
             rotor_integrals: m.rotor,
+            ripple: m.ripple,
             diverged: m.diverged,
         }
     }
@@ -77,20 +80,27 @@ mod tests {
             iae: 2.0,
             er: 3.0,
             rotor: [0.5; 4],
+            ripple: Some(2.5),
             diverged: false,
         };
+        let short = Metrics { ripple: None, ..m };
         let r = FlyReport {
             spec: "paper".into(),
             scenario: "paper".into(),
             duration: 100.0,
-            runs: vec![RunReport::new(ControllerArg::Stsmdo, "generated", 7, &m)],
+            runs: vec![
+                RunReport::new(ControllerArg::Stsmdo, "generated", 7, &m),
+                RunReport::new(ControllerArg::Mpc, "generated", 7, &short),
+            ],
         };
         let v: serde_json::Value = serde_json::from_str(&r.to_json()).unwrap();
         assert_eq!(v["runs"][0]["controller"], "mpc+stsmdo");
         assert_eq!(v["runs"][0]["impl"], "generated");
         assert_eq!(v["runs"][0]["rotor_integrals"].as_array().unwrap().len(), 4);
+        assert_eq!(v["runs"][0]["ripple"], 2.5);
+        assert!(v["runs"][1]["ripple"].is_null());
         let keys: Vec<&String> = v["runs"][0].as_object().unwrap().keys().collect();
-        assert_eq!(keys.len(), 8, "{keys:?}");
+        assert_eq!(keys.len(), 9, "{keys:?}");
         assert_eq!(v.as_object().unwrap().len(), 4);
     }
 }

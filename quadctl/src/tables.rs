@@ -15,6 +15,9 @@ pub struct Metrics {
     pub er: f64,
     /// ∫ |f_i| dt per rotor, N·s.
     pub rotor: [f64; 4],
+    /// The worst rotor's thrust ripple from 20 s, N (`quadctl_sim::metrics`); `None` when the
+    /// run was too short to measure it.
+    pub ripple: Option<f64>,
     /// The run stopped early (non-finite state or error beyond the scenario's bound).
     pub diverged: bool,
 }
@@ -131,16 +134,19 @@ pub fn render(runs: &[(ControllerArg, Metrics)], with_paper: bool) -> String {
         }
     }
     let _ = writeln!(s);
-    let _ = writeln!(s, "Table 4: rotor effort ∫|f_i| dt and E_r, N·s");
     let _ = writeln!(
         s,
-        "{:<14} {:<6} {:>9} {:>9} {:>9} {:>9} {:>10}",
-        "controller", "", "f1", "f2", "f3", "f4", "E_r"
+        "Table 4: rotor effort ∫|f_i| dt and E_r, N·s, and thrust ripple, N"
+    );
+    let _ = writeln!(
+        s,
+        "{:<14} {:<6} {:>9} {:>9} {:>9} {:>9} {:>10} {:>11}",
+        "controller", "", "f1", "f2", "f3", "f4", "E_r", "ripple (N)"
     );
     for (c, m) in runs {
         let _ = writeln!(
             s,
-            "{:<14} {:<6} {:>9} {:>9} {:>9} {:>9} {:>10}{}",
+            "{:<14} {:<6} {:>9} {:>9} {:>9} {:>9} {:>10} {:>11}{}",
             title(*c),
             "ours",
             sig4(m.rotor[0]),
@@ -148,24 +154,38 @@ pub fn render(runs: &[(ControllerArg, Metrics)], with_paper: bool) -> String {
             sig4(m.rotor[2]),
             sig4(m.rotor[3]),
             sig4(m.er),
+            ripple_cell(m.ripple),
             if m.diverged { "  DIVERGED" } else { "" }
         );
         if with_paper {
+            // The paper does not report a ripple.
             let p = paper_row(*c);
             let _ = writeln!(
                 s,
-                "{:<14} {:<6} {:>9} {:>9} {:>9} {:>9} {:>10}",
+                "{:<14} {:<6} {:>9} {:>9} {:>9} {:>9} {:>10} {:>11}",
                 "",
                 "paper",
                 sig4(p.rotor[0]),
                 sig4(p.rotor[1]),
                 sig4(p.rotor[2]),
                 sig4(p.rotor[3]),
-                sig4(p.er)
+                sig4(p.er),
+                "-"
             );
         }
     }
+    let _ = writeln!(
+        s,
+        "ripple: RMS of f_i minus its centred {} s mean, from t = {} s, worst rotor (- = run too short)",
+        quadctl_sim::RIPPLE_WINDOW,
+        quadctl_sim::RIPPLE_START
+    );
     s
+}
+
+/// A ripple cell: [`sig4`], or `-` when not measured.
+pub fn ripple_cell(ripple: Option<f64>) -> String {
+    ripple.map_or_else(|| "-".to_string(), sig4)
 }
 
 #[cfg(test)]
@@ -204,9 +224,11 @@ mod tests {
             iae: 2.0,
             er: 4.0,
             rotor: [1.0; 4],
+            ripple: Some(0.0625),
             diverged: true,
         };
-        let runs = [(ControllerArg::Mpc, m), (ControllerArg::Astsmdo, m)];
+        let short = Metrics { ripple: None, ..m };
+        let runs = [(ControllerArg::Mpc, m), (ControllerArg::Astsmdo, short)];
         let with = render(&runs, true);
         let without = render(&runs, false);
         assert_eq!(with.matches("paper").count(), 4);
@@ -214,5 +236,12 @@ mod tests {
         assert_eq!(without.matches("MPC+ASTSMDO").count(), 2);
         assert_eq!(without.matches("DIVERGED").count(), 4);
         assert!(with.contains("2701") && with.contains("6913"));
+        assert!(without.contains("ripple (N)"));
+        let table4: Vec<&str> = without
+            .lines()
+            .skip_while(|l| !l.starts_with("Table 4"))
+            .collect();
+        assert!(table4[2].contains(" 0.062 "), "{}", table4[2]);
+        assert!(table4[3].contains(" - "), "{}", table4[3]);
     }
 }

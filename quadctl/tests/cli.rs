@@ -402,6 +402,8 @@ fn fly_json_prints_one_object_with_four_finite_runs_and_writes_the_results() {
         for key in ["ise", "iae", "er"] {
             assert!(finite(&r[key]), "{key}: {r}");
         }
+        // 2 s is too short to measure the ripple (it is scored from 20 s): null, not NaN or 0.
+        assert!(r["ripple"].is_null(), "{r}");
         let f: Vec<f64> = r["rotor_integrals"]
             .as_array()
             .unwrap()
@@ -453,6 +455,48 @@ fn fly_json_prints_one_object_with_four_finite_runs_and_writes_the_results() {
         json(&std::fs::read(out_dir.join("metrics.json")).unwrap()),
         v
     );
+}
+
+#[test]
+fn fly_past_20_s_measures_the_ripple_in_the_json_and_table_4() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = short_scenario(dir.path(), 21.0);
+    let out = quadctl()
+        .args(["fly", "--json", "--controllers", "mpc,stsmdo", "--scenario"])
+        .arg(&scenario)
+        .arg("--out")
+        .arg(dir.path().join("r"))
+        .assert()
+        .code(0)
+        .get_output()
+        .clone();
+    let v = json(&out.stdout);
+    let ripple: Vec<f64> = v["runs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["ripple"].as_f64().unwrap_or_else(|| panic!("{r}")))
+        .collect();
+    assert!(
+        ripple.iter().all(|r| r.is_finite() && *r >= 0.0),
+        "{ripple:?}"
+    );
+    // The super-twisting observer's chattering shows in the rotor forces; the MPC's does not.
+    assert!(ripple[1] > 5.0 * ripple[0], "{ripple:?}");
+    quadctl()
+        .args(["fly", "--controllers", "mpc", "--scenario"])
+        .arg(&scenario)
+        .arg("--out")
+        .arg(dir.path().join("t"))
+        .assert()
+        .code(0)
+        .stdout(predicate::str::contains("ripple (N)"))
+        .stdout(predicate::str::contains(tables_sig4(ripple[0])));
+}
+
+/// The tables' four significant digits (as `quadctl::tables::sig4` for 1e-3 ≤ x < 10).
+fn tables_sig4(x: f64) -> String {
+    format!("{x:.3}")
 }
 
 #[test]
@@ -537,6 +581,12 @@ fn sweep_two_seeds_writes_every_run_and_summarises() {
     assert_eq!(rows.len(), 4, "2 seeds × 2 controllers:\n{csv}");
     let seeds: Vec<&str> = rows.iter().map(|r| r.split(',').nth(1).unwrap()).collect();
     assert_eq!(seeds, ["1", "1", "2", "2"]);
+    // The last column is the ripple, empty for a run too short to measure it.
+    assert!(
+        csv.lines().next().unwrap().ends_with(",diverged,ripple"),
+        "{csv}"
+    );
+    assert!(rows.iter().all(|r| r.ends_with(',')), "{csv}");
 }
 
 #[test]

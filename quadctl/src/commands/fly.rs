@@ -156,6 +156,7 @@ pub fn metrics_of(r: &RunResult) -> Metrics {
         iae: m.iae,
         er: m.er,
         rotor: m.rotor,
+        ripple: m.ripple_measured(),
         diverged: r.diverged,
     }
 }

@@ -1,6 +1,7 @@
 //! `quadctl sweep`: a Monte Carlo over wind seeds × cargo masses × controllers, on every core
 //! (rayon), with a progress bar, a summary table (mean, p95, worst per controller and metric)
-//! on stdout and a CSV of every run.
+//! on stdout and a CSV of every run. The CSV's `ripple` (N, the last column) is empty for a run
+//! too short to measure it.
 //!
 //! Runs are numbered in a fixed order (seed, then mass, then controller); `--shard i/n` keeps
 //! the runs k with k mod n = i − 1, so n machines running shards 1/n … n/n together fly each
@@ -161,12 +162,13 @@ fn fly(factory: &Factory, base: &Scenario, job: &Job) -> CliResult<Outcome> {
 }
 
 fn csv(outcomes: &[Outcome], mass_nominal: f64, implementation: &str) -> String {
-    let mut s = String::from("run,seed,delta_mass,mass,controller,impl,ise,iae,er,f1,f2,f3,f4,max_error,t_end,diverged\n");
+    // `ripple` goes last so the older columns keep their positions.
+    let mut s = String::from("run,seed,delta_mass,mass,controller,impl,ise,iae,er,f1,f2,f3,f4,max_error,t_end,diverged,ripple\n");
     for o in outcomes {
         let m = &o.metrics;
         let _ = writeln!(
             s,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             o.job.index,
             o.job.seed,
             o.job.delta_mass,
@@ -182,7 +184,8 @@ fn csv(outcomes: &[Outcome], mass_nominal: f64, implementation: &str) -> String 
             m.rotor[3],
             o.max_error,
             o.t_end,
-            m.diverged
+            m.diverged,
+            m.ripple.map_or_else(String::new, |r| r.to_string())
         );
     }
     s
@@ -200,19 +203,21 @@ pub fn stats(values: &mut [f64]) -> Option<(f64, f64, f64)> {
     Some((mean, values[rank - 1], values[n - 1]))
 }
 
-/// The summary: per controller (and per Δm when there are several), ISE / IAE / E_r over the
-/// runs that did not diverge, and how many diverged.
+/// The summary: per controller (and per Δm when there are several), ISE / IAE / E_r / ripple
+/// over the runs that did not diverge (the ripple over those long enough to measure it), and how
+/// many diverged.
 fn summary(outcomes: &[Outcome], controllers: &[ControllerArg], masses: &[f64]) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "{:<13} {:>7} {:>9}  {:>26}  {:>26}  {:>26}",
+        "{:<13} {:>7} {:>9}  {:>26}  {:>26}  {:>26}  {:>29}",
         "controller",
         "Δm kg",
         "diverged",
         "ISE mean / p95 / worst",
         "IAE mean / p95 / worst",
-        "E_r mean / p95 / worst"
+        "E_r mean / p95 / worst",
+        "ripple N mean / p95 / worst"
     );
     let groups: Vec<Option<f64>> = if masses.len() > 1 {
         masses.iter().map(|m| Some(*m)).collect()
@@ -229,8 +234,8 @@ fn summary(outcomes: &[Outcome], controllers: &[ControllerArg], masses: &[f64]) 
                 continue;
             }
             let ok: Vec<&&Outcome> = runs.iter().filter(|o| !o.metrics.diverged).collect();
-            let cell = |f: &dyn Fn(&Metrics) -> f64| {
-                let mut v: Vec<f64> = ok.iter().map(|o| f(&o.metrics)).collect();
+            let cell = |f: &dyn Fn(&Metrics) -> Option<f64>| {
+                let mut v: Vec<f64> = ok.iter().filter_map(|o| f(&o.metrics)).collect();
                 match stats(&mut v) {
                     Some((mean, p95, worst)) => {
                         format!("{} / {} / {}", sig4(mean), sig4(p95), sig4(worst))
@@ -240,19 +245,22 @@ fn summary(outcomes: &[Outcome], controllers: &[ControllerArg], masses: &[f64]) 
             };
             let _ = writeln!(
                 s,
-                "{:<13} {:>7} {:>9}  {:>26}  {:>26}  {:>26}",
+                "{:<13} {:>7} {:>9}  {:>26}  {:>26}  {:>26}  {:>29}",
                 tables::title(c),
                 mass.map_or_else(|| "-".to_string(), |m| format!("{m}")),
                 format!("{}/{}", runs.len() - ok.len(), runs.len()),
-                cell(&|m| m.ise),
-                cell(&|m| m.iae),
-                cell(&|m| m.er)
+                cell(&|m| Some(m.ise)),
+                cell(&|m| Some(m.iae)),
+                cell(&|m| Some(m.er)),
+                cell(&|m| m.ripple)
             );
         }
     }
     let _ = writeln!(
         s,
-        "(statistics over the runs that did not diverge; p95 is the nearest-rank 95th percentile)"
+        "(statistics over the runs that did not diverge; p95 is the nearest-rank 95th percentile; \
+         ripple - when no run flew past {} s)",
+        quadctl_sim::RIPPLE_START + quadctl_sim::RIPPLE_WINDOW / 2.0
     );
     s
 }
