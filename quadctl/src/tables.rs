@@ -176,7 +176,8 @@ pub fn render(runs: &[(ControllerArg, Metrics)], with_paper: bool) -> String {
     }
     let _ = writeln!(
         s,
-        "ripple: RMS of f_i minus its centred {} s mean, from t = {} s, worst rotor (- = run too short)",
+        "ripple: RMS of f_i minus its centred {} s mean from t = {} s, worst rotor \
+         (-: not measured, run too short; none published)",
         quadctl_sim::RIPPLE_WINDOW,
         quadctl_sim::RIPPLE_START
     );
