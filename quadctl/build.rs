@@ -1,5 +1,5 @@
 //! Compiles the shipped specs into the binary: `quadctl fly` flies these generated
-//! controllers, and the Clarabel reference for any other spec.
+//! controllers, and the design's law from memory (or the Clarabel reference) for any other spec.
 
 use std::path::PathBuf;
 
@@ -8,6 +8,7 @@ fn main() {
     let specs = [
         manifest.join("../specs/paper.toml"),
         manifest.join("../specs/paper-constrained.toml"),
+        manifest.join("../specs/robust.toml"),
     ];
     if let Err(e) = quadctl_codegen::Config::new().compile(&specs) {
         eprintln!("error: cannot compile the shipped specs into quadctl: {e}");

@@ -28,6 +28,7 @@ pub struct Config {
     out_dir: Option<PathBuf>,
     runtime: Option<String>,
     emit_rerun: bool,
+    require_closed_loop: Option<bool>,
 }
 
 impl Config {
@@ -37,6 +38,7 @@ impl Config {
             out_dir: None,
             runtime: None,
             emit_rerun: true,
+            require_closed_loop: None,
         }
     }
 
@@ -49,6 +51,14 @@ impl Config {
     /// The runtime crate's path in the generated code, e.g. `::my_crate::runtime`.
     pub fn runtime_path(&mut self, path: &str) -> &mut Self {
         self.runtime = Some(path.to_string());
+        self
+    }
+
+    /// Whether a closed loop that is unstable at the model mass or fails its `[analysis]`
+    /// certification refuses to compile (`true`) or only prints a `cargo:warning` (`false`).
+    /// Overrides every spec's `analysis.require`; unset, each spec decides.
+    pub fn require_closed_loop(&mut self, on: bool) -> &mut Self {
+        self.require_closed_loop = Some(on);
         self
     }
 
@@ -89,10 +99,31 @@ impl Config {
                 source_name: Some(file_name(spec_path)),
             };
             let design = crate::design(&spec)?;
+            let closed_loop = crate::design::closed_loop::warnings(&design);
+            if !closed_loop.is_empty() && self.require_closed_loop.unwrap_or(spec.analysis.require)
+            {
+                // The spec was just read; a failure to read it again only loses the position.
+                let at = std::fs::read_to_string(spec_path)
+                    .ok()
+                    .and_then(|source| quadctl_spec::key_position(&source, "analysis.require"))
+                    .map_or_else(String::new, |(l, c)| {
+                        format!(" ({}:{l}:{c})", spec_path.display())
+                    });
+                return Err(Error::Design {
+                    key: "analysis.require".into(),
+                    message: format!(
+                        "the closed loop is required to be stable and certified{at}, and it is not: {}",
+                        closed_loop.join("; ")
+                    ),
+                });
+            }
             if self.emit_rerun {
-                // Build-time warnings (design::stability): an unstable nominal loop compiles.
+                // Build-time warnings: an unstable nominal MPC loop or whole loop compiles.
                 for w in crate::design::stability::warnings(&design) {
                     println!("cargo:warning={}: {w}", spec_path.display());
+                }
+                for w in &closed_loop {
+                    println!("cargo:warning={}: warning: {w}", spec_path.display());
                 }
             }
             let text = emit::file(&design, &module, &options)?;

@@ -6,6 +6,7 @@ mod error;
 mod fields;
 mod limits;
 mod load;
+mod locate;
 pub mod model;
 mod reader;
 mod scenario;
@@ -14,6 +15,7 @@ mod spec;
 pub use error::{SpecError, SpecErrors};
 pub use limits::*;
 pub use load::{load_scenario, load_spec};
+pub use locate::key_position;
 pub use model::*;
 pub use scenario::{
     parse_scenario, DEFAULT_AIRSPEED, DEFAULT_DIVERGENCE_ERROR, DEFAULT_DT, DEFAULT_DURATION,
@@ -28,6 +30,9 @@ pub use spec::{
 pub const PAPER_SPEC: &str = include_str!("../../specs/paper.toml");
 /// The paper's spec with bounds on u and Δu (`specs/paper-constrained.toml`), embedded.
 pub const PAPER_CONSTRAINED_SPEC: &str = include_str!("../../specs/paper-constrained.toml");
+/// A tuning of the paper's vehicle that flies cleanly (`specs/robust.toml`, found by
+/// `quadctl tune`), embedded.
+pub const ROBUST_SPEC: &str = include_str!("../../specs/robust.toml");
 /// The paper's flight (`specs/scenarios/paper.toml`), embedded.
 pub const PAPER_SCENARIO: &str = include_str!("../../specs/scenarios/paper.toml");
 /// Take-off from rest at the origin (`specs/scenarios/takeoff.toml`), embedded.
@@ -44,6 +49,12 @@ impl Spec {
     pub fn paper_constrained() -> Spec {
         parse_spec(PAPER_CONSTRAINED_SPEC, "specs/paper-constrained.toml")
             .expect("the embedded specs/paper-constrained.toml parses (checked by the tests)")
+    }
+
+    /// The robust tuning, from [`ROBUST_SPEC`].
+    pub fn robust() -> Spec {
+        parse_spec(ROBUST_SPEC, "specs/robust.toml")
+            .expect("the embedded specs/robust.toml parses (checked by the tests)")
     }
 }
 

@@ -42,6 +42,7 @@ fn embedded_texts_are_the_files() {
     let read = |p: &str| fs::read_to_string(specs_dir().join(p)).expect("shipped file");
     assert_eq!(PAPER_SPEC, read("paper.toml"));
     assert_eq!(PAPER_CONSTRAINED_SPEC, read("paper-constrained.toml"));
+    assert_eq!(ROBUST_SPEC, read("robust.toml"));
     assert_eq!(PAPER_SCENARIO, read("scenarios/paper.toml"));
     assert_eq!(TAKEOFF_SCENARIO, read("scenarios/takeoff.toml"));
     assert_eq!(

@@ -41,6 +41,42 @@ pub enum Command {
     Sweep(SweepArgs),
     /// Time generated, reference and bare-kernel steps side by side in one run (release build).
     Bench(BenchArgs),
+    /// Search weights, horizons and observer gains for a tuning certified over a mass range
+    /// and delay that flies cleanly; write it as a spec.
+    Tune(TuneArgs),
+}
+
+/// `quadctl tune`.
+#[derive(Debug, Args)]
+pub struct TuneArgs {
+    /// The spec to start from (vehicle, horizons, everything not searched); default the
+    /// built-in paper spec.
+    #[arg(long, value_name = "FILE")]
+    pub spec: Option<PathBuf>,
+    /// Scenario the candidates fly: `paper`, `takeoff` or a file.
+    #[arg(long, default_value = "paper", value_name = "paper|takeoff|FILE")]
+    pub scenario: String,
+    /// Truth masses (kg) to certify and fly, `LO..HI`.
+    #[arg(long, value_parser = parse_float_range, default_value = "4..10", value_name = "LO..HI")]
+    pub mass: FloatRange,
+    /// Measurement delay (samples) to certify and fly.
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(usize))]
+    pub delay: usize,
+    /// Largest rotor thrust ripple (N RMS) a setting may show on the scenario.
+    #[arg(long, default_value_t = 0.2)]
+    pub ripple: f64,
+    /// How many certified MPC candidates (fastest first) go on to the flights.
+    #[arg(long, default_value_t = 8)]
+    pub keep: usize,
+    /// Where to write the winner.
+    #[arg(long, short, default_value = "specs/robust.toml", value_name = "FILE")]
+    pub out: PathBuf,
+    /// Replace `--out` if it exists.
+    #[arg(long)]
+    pub force: bool,
+    /// No progress bars or stage lines on stderr.
+    #[arg(long)]
+    pub quiet: bool,
 }
 
 /// `quadctl bench`.
@@ -152,6 +188,13 @@ pub struct FlyArgs {
 pub struct CheckArgs {
     /// Spec to validate.
     pub file: PathBuf,
+    /// Print one JSON object (validity, the closed-loop figures) instead of the text.
+    #[arg(long)]
+    pub json: bool,
+    /// Truth mass (kg) for the closed loop's spectral radius and delay margin (default the
+    /// spec's `vehicle.mass`).
+    #[arg(long, value_name = "KG")]
+    pub truth_mass: Option<f64>,
 }
 
 /// `quadctl generate`.

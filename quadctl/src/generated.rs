@@ -1,5 +1,5 @@
-//! The controllers build.rs compiled in from `specs/paper.toml` and
-//! `specs/paper-constrained.toml`.
+//! The controllers build.rs compiled in from `specs/paper.toml`,
+//! `specs/paper-constrained.toml` and `specs/robust.toml`.
 
 use quadctl_runtime::{Core, CoreParams};
 use quadctl_spec::Spec;
@@ -11,6 +11,7 @@ use crate::controllers::{Boxed, Compiled};
 mod compiled_in {
     include!(concat!(env!("OUT_DIR"), "/paper.rs"));
     include!(concat!(env!("OUT_DIR"), "/paper_constrained.rs"));
+    include!(concat!(env!("OUT_DIR"), "/robust.rs"));
 }
 
 fn paper(params: CoreParams) -> Boxed {
@@ -31,6 +32,15 @@ fn paper_constrained(params: CoreParams) -> Boxed {
     ))
 }
 
+fn robust(params: CoreParams) -> Boxed {
+    use compiled_in::robust as m;
+    Box::new(Core::new(
+        params,
+        m::TranslationMpc::new(),
+        m::RotationMpc::new(),
+    ))
+}
+
 /// Every compiled-in controller, with the built-in spec it was generated from.
 pub static COMPILED: &[Compiled] = &[
     Compiled {
@@ -42,6 +52,11 @@ pub static COMPILED: &[Compiled] = &[
         name: "paper-constrained",
         spec: Spec::paper_constrained,
         make: paper_constrained,
+    },
+    Compiled {
+        name: "robust",
+        spec: Spec::robust,
+        make: robust,
     },
 ];
 

@@ -16,6 +16,30 @@ pub fn emit(text: &str, path: Option<&Path>) -> CliResult {
     }
 }
 
+/// Write `text` to a new file `path` atomically (a temporary file beside it, then a rename);
+/// an existing `path` is refused unless `replace`.
+pub fn write_new(path: &Path, text: &str, replace: bool) -> CliResult {
+    if path.exists() && !replace {
+        return Err(CliError::usage(format!(
+            "`{}` exists; give another path or --force to replace it",
+            path.display()
+        )));
+    }
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = path
+        .file_name()
+        .map_or_else(|| "out".into(), |n| n.to_string_lossy().into_owned());
+    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
+    std::fs::write(&tmp, text).map_err(|e| write_error(&tmp, &e))?;
+    std::fs::rename(&tmp, path).map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        write_error(path, &e)
+    })
+}
+
 /// Write `text` to stdout; a closed pipe is not an error.
 pub fn stdout(text: &str) -> CliResult {
     let mut out = std::io::stdout().lock();

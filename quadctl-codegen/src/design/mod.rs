@@ -6,8 +6,10 @@
 //! each kernel's condensed matrices and factor, and the folded run-time gains.
 
 pub mod c2d;
+pub mod closed_loop;
 pub mod condensed;
 pub mod gains;
+pub mod law;
 mod report;
 pub mod stability;
 pub mod structure;

@@ -1,43 +1,148 @@
-//! `quadctl check FILE`: validate a spec and design it; a summary or every error.
+//! `quadctl check FILE`: validate a spec, design it and analyse its whole loop; a summary (or
+//! one JSON object) or every error.
+
+use quadctl_codegen::design::closed_loop::{self, Analysis, LoopInputs, ObserverPrediction};
+use serde_json::{json, Value};
 
 use crate::cli::CheckArgs;
 use crate::commands::inputs;
-use crate::error::CliResult;
+use crate::error::{CliError, CliResult};
 use crate::output;
 
 /// Run `quadctl check`: exit 0 valid, 1 invalid (spec errors or a design that cannot be made).
+/// An unstable or uncertified closed loop is reported, not an error, unless the spec's
+/// `analysis.require` is set.
 pub fn run(args: CheckArgs) -> CliResult {
-    let loaded = inputs::load_spec(&args.file)?;
-    let spec = &loaded.spec;
-    let design =
-        quadctl_codegen::design(spec).map_err(|e| inputs::codegen_error(&loaded.label, &e))?;
-    let o = &spec.observer;
-    let dims = |d: &quadctl_codegen::design::SubsystemDesign| {
-        let (n, m) = (d.a.nrows(), d.b.ncols());
-        format!(
-            "{}: x in R^{n}, u in R^{m}, dU in R^{}",
-            d.name(),
-            d.problem.mpc.hu * m
-        )
-    };
-    let text = format!(
-        "{}: valid\n{}\n  dimensions: {}; {}\n  observer: {} ({}, {} substep{} per sample); thrust: {}; max tilt {} rad\n",
-        loaded.label,
-        design.report(),
-        dims(&design.translation),
-        dims(&design.rotation),
-        o.kind.as_str(),
-        o.discretization.as_str(),
-        o.substeps,
-        if o.substeps == 1 { "" } else { "s" },
-        spec.inversion.thrust.as_str(),
-        spec.inversion.max_tilt,
-    );
-    // A nominal closed loop that is not stable is worth knowing but not fatal (short
-    // horizons of a sound design can be); codegen's `check_stable` refuses for those who want it.
-    let mut text = text;
-    for w in quadctl_codegen::design::stability::warnings(&design) {
-        text.push_str(&format!("  {w}\n"));
+    if let Some(m) = args.truth_mass {
+        if !(m.is_finite() && m > 0.0) {
+            return Err(CliError::usage(format!(
+                "--truth-mass {m}: give a positive mass in kg"
+            )));
+        }
     }
-    output::stdout(&text)
+    let loaded = match inputs::load_spec(&args.file) {
+        Ok(l) => l,
+        Err(e) => return Err(json_invalid(args.json, e)),
+    };
+    let spec = &loaded.spec;
+    let design = match quadctl_codegen::design(spec) {
+        Ok(d) => d,
+        Err(e) => {
+            return Err(json_invalid(
+                args.json,
+                inputs::codegen_error(&loaded.label, &e),
+            ))
+        }
+    };
+    let truth = args.truth_mass.unwrap_or(spec.vehicle.mass);
+    let analysis = closed_loop::analyse(&design, &LoopInputs::from_spec(spec), truth, true);
+    let required = spec.analysis.require && !analysis.problems().is_empty();
+    if args.json {
+        let mut v = json!({
+            "valid": !required,
+            "spec": loaded.label,
+            "closed_loop": closed_loop_json(&analysis),
+        });
+        if required {
+            v["errors"] = json!(analysis.problems());
+        }
+        output::stdout(&format!("{v}\n"))?;
+    } else {
+        let o = &spec.observer;
+        let dims = |d: &quadctl_codegen::design::SubsystemDesign| {
+            let (n, m) = (d.a.nrows(), d.b.ncols());
+            format!(
+                "{}: x in R^{n}, u in R^{m}, dU in R^{}",
+                d.name(),
+                d.problem.mpc.hu * m
+            )
+        };
+        let mut text = format!(
+            "{}: {}\n{}\n  dimensions: {}; {}\n  observer: {} ({}, {} substep{} per sample); thrust: {}; max tilt {} rad\n",
+            loaded.label,
+            if required { "invalid (analysis.require)" } else { "valid" },
+            design.report(),
+            dims(&design.translation),
+            dims(&design.rotation),
+            o.kind.as_str(),
+            o.discretization.as_str(),
+            o.substeps,
+            if o.substeps == 1 { "" } else { "s" },
+            spec.inversion.thrust.as_str(),
+            spec.inversion.max_tilt,
+        );
+        // A nominal MPC loop that is not stable on its own model is worth knowing but not
+        // fatal (short horizons of a sound design can be).
+        for w in quadctl_codegen::design::stability::warnings(&design) {
+            text.push_str(&format!("  {w}\n"));
+        }
+        text.push_str(&analysis.report());
+        for p in analysis.problems() {
+            text.push_str(&format!("  warning: {p}\n"));
+        }
+        output::stdout(&text)?;
+    }
+    if required {
+        return Err(CliError::failure(format!(
+            "`{}`: `analysis.require` is set and the closed loop fails it: {}",
+            loaded.label,
+            analysis.problems().join("; ")
+        )));
+    }
+    Ok(())
+}
+
+/// In JSON mode an invalid spec still prints one object (`"valid": false`) on stdout.
+fn json_invalid(json: bool, e: CliError) -> CliError {
+    if json {
+        let v = json!({"valid": false, "errors": [e.to_string()], "closed_loop": Value::Null});
+        // A closed stdout is the caller's business; the error below still reports.
+        let _ = output::stdout(&format!("{v}\n"));
+    }
+    e
+}
+
+fn finite(x: f64) -> Value {
+    if x.is_finite() {
+        json!(x)
+    } else {
+        Value::Null
+    }
+}
+
+/// The `closed_loop` object of `check --json`.
+pub fn closed_loop_json(a: &Analysis) -> Value {
+    let [lo, hi] = a.stable_mass.unwrap_or([None, None]);
+    let observer = a.observer.as_ref().map(|(kind, p)| {
+        let mut o = json!({"kind": kind.as_str(), "prediction": p.describe()});
+        match p {
+            ObserverPrediction::Cycle(c) => {
+                o["limit_cycle"] = json!({
+                    "group": c.group,
+                    "frequency_hz": finite(c.frequency),
+                    "sigma_amplitude": c.sigma,
+                    "ripple": finite(c.ripple),
+                    "alpha1": c.alpha1,
+                });
+            }
+            ObserverPrediction::Diverges => o["diverges"] = json!(true),
+            _ => {}
+        }
+        o
+    });
+    json!({
+        "stable": a.stable,
+        "spectral_radius": finite(a.spectral_radius),
+        "truth_mass": a.truth_mass,
+        "stable_mass": if a.stable_mass.is_some() { json!([lo, hi]) } else { Value::Null },
+        "delay_margin": a.delay_margin,
+        "bandwidth_translation": a.bandwidth_translation.map(finite),
+        "bandwidth_rotation": a.bandwidth_rotation.map(finite),
+        "separation": a.separation().map(finite),
+        "certified": a.certified,
+        "rotor_time_constant": a.inputs.rotor_time_constant,
+        "certified_mass": a.inputs.mass_range,
+        "certified_delay": a.inputs.delay,
+        "observer": observer,
+    })
 }

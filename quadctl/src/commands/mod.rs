@@ -8,6 +8,7 @@ pub mod generate;
 pub mod inputs;
 pub mod replay;
 pub mod sweep;
+pub mod tune;
 pub mod wind;
 
 use crate::cli::Command;
@@ -24,5 +25,6 @@ pub fn run(command: Command) -> CliResult {
         Command::Replay(a) => replay::run(a),
         Command::Sweep(a) => sweep::run(a),
         Command::Bench(a) => bench::run(a),
+        Command::Tune(a) => tune::run(a),
     }
 }

@@ -1,0 +1,571 @@
+//! `quadctl tune`: search MPC weights, horizons and observer gains for a tuning that is
+//! certified stable over a mass range and delay and flies cleanly; write it as a spec.
+//!
+//! Three stages, each reproducible (fixed grids, seeded flights):
+//! 1. **Analysis** (no flight): every MPC candidate of the grid is designed and its hover loop
+//!    analysed; those certified stable over `--mass` at `--delay` samples are ranked by the
+//!    translational bandwidth (a faster outer loop tracks better) and the best few kept.
+//! 2. **Flights**: each kept MPC is flown on the scenario with every observer setting of the
+//!    grid, per kind; a setting qualifies when it does not diverge and its rotor thrust ripple is
+//!    at most `--ripple`; the qualifying one with the smallest ISE wins its kind (when none
+//!    qualifies, the one with the smallest ripple, and the trade-off is printed).
+//! 3. **Robustness**: the MPC whose ASTSMDO flies best is flown with its four controllers at
+//!    masses over `--mass` and at `--delay` samples; the first MPC with no divergence anywhere
+//!    is written, with a comment saying how it was found.
+//!
+//! Candidates fly the design's unconstrained law from memory ([`DesignLaw`]), on every core.
+
+use std::fmt::Write as _;
+
+use quadctl_codegen::design::closed_loop::{self, LoopInputs};
+use quadctl_codegen::design::law::DesignLaw;
+use quadctl_runtime::Core;
+use quadctl_spec::{Scenario, Spec};
+use rayon::prelude::*;
+
+use crate::cli::TuneArgs;
+use crate::commands::inputs;
+use crate::controllers::observer_kind;
+use crate::error::{CliError, CliResult};
+use crate::output;
+
+/// One MPC candidate: the fields the grid varies.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct MpcPoint {
+    translation_r: f64,
+    rotation_hp: usize,
+    rotation_r: f64,
+    rotation_tref: f64,
+}
+
+/// One observer setting of one kind.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum ObserverPoint {
+    None,
+    Smdo { alpha: f64, filter: f64 },
+    Stsmdo { alpha1: f64, alpha2: f64 },
+    Astsmdo { alpha_m: f64, kappa: f64, mu: f64 },
+}
+
+impl ObserverPoint {
+    fn kind(&self) -> quadctl_spec::ObserverKind {
+        match self {
+            ObserverPoint::None => quadctl_spec::ObserverKind::None,
+            ObserverPoint::Smdo { .. } => quadctl_spec::ObserverKind::Smdo,
+            ObserverPoint::Stsmdo { .. } => quadctl_spec::ObserverKind::Stsmdo,
+            ObserverPoint::Astsmdo { .. } => quadctl_spec::ObserverKind::Astsmdo,
+        }
+    }
+
+    fn apply(&self, spec: &mut Spec) {
+        let o = &mut spec.observer;
+        match *self {
+            ObserverPoint::None => {}
+            ObserverPoint::Smdo { alpha, filter } => {
+                o.smdo_alpha = alpha;
+                o.smdo_filter = filter;
+            }
+            ObserverPoint::Stsmdo { alpha1, alpha2 } => {
+                o.stsmdo_alpha1 = alpha1;
+                o.stsmdo_alpha2 = alpha2;
+            }
+            ObserverPoint::Astsmdo { alpha_m, kappa, mu } => {
+                o.astsmdo_alpha_m = alpha_m;
+                o.astsmdo_alpha1_init = alpha_m;
+                o.astsmdo_kappa1 = kappa;
+                o.astsmdo_kappa2 = kappa;
+                o.astsmdo_mu = mu;
+            }
+        }
+    }
+
+    fn describe(&self) -> String {
+        match *self {
+            ObserverPoint::None => "MPC alone".into(),
+            ObserverPoint::Smdo { alpha, filter } => {
+                format!("smdo alpha {alpha}, filter {filter} s")
+            }
+            ObserverPoint::Stsmdo { alpha1, alpha2 } => {
+                format!("stsmdo alpha1 {alpha1}, alpha2 {alpha2}")
+            }
+            ObserverPoint::Astsmdo { alpha_m, kappa, mu } => {
+                format!("astsmdo alpha_m {alpha_m}, kappa1 = kappa2 {kappa}, mu {mu}")
+            }
+        }
+    }
+}
+
+/// The MPC grid (rotation q, H_u and the translational horizons stay the base spec's).
+fn mpc_grid() -> Vec<MpcPoint> {
+    let mut g = Vec::new();
+    for translation_r in [0.03, 0.1, 0.3, 1.0, 3.0] {
+        for rotation_hp in [10, 20, 30, 40] {
+            for rotation_r in [0.3, 0.5, 1.0, 2.0] {
+                for rotation_tref in [0.05, 0.1, 0.2] {
+                    g.push(MpcPoint {
+                        translation_r,
+                        rotation_hp,
+                        rotation_r,
+                        rotation_tref,
+                    });
+                }
+            }
+        }
+    }
+    g
+}
+
+/// The observer grid, every kind.
+fn observer_grid() -> Vec<ObserverPoint> {
+    let mut g = vec![ObserverPoint::None];
+    for alpha in [2.0, 3.0, 5.0] {
+        for filter in [0.05, 0.1, 0.2, 0.3, 0.5] {
+            g.push(ObserverPoint::Smdo { alpha, filter });
+        }
+    }
+    for alpha1 in [2.0, 4.0, 6.0] {
+        for alpha2 in [2.0, 4.0, 6.0, 8.0] {
+            g.push(ObserverPoint::Stsmdo { alpha1, alpha2 });
+        }
+    }
+    for alpha_m in [2.0, 3.0, 5.0] {
+        for kappa in [5.0, 10.0, 20.0, 40.0] {
+            for mu in [0.005, 0.01] {
+                g.push(ObserverPoint::Astsmdo { alpha_m, kappa, mu });
+            }
+        }
+    }
+    g
+}
+
+fn with_mpc(base: &Spec, p: &MpcPoint) -> Spec {
+    let mut s = base.clone();
+    s.translation.r = [p.translation_r; 3];
+    s.rotation.hp = p.rotation_hp;
+    s.rotation.r = [p.rotation_r; 3];
+    s.rotation.tref = p.rotation_tref;
+    s
+}
+
+/// What one flight gave.
+#[derive(Debug, Clone, Copy)]
+struct Flight {
+    diverged: bool,
+    ise: f64,
+    iae: f64,
+    ripple: f64,
+}
+
+/// Fly `spec` with observer `kind` (the design's law from memory).
+fn fly(spec: &Spec, kind: quadctl_spec::ObserverKind, scenario: &Scenario) -> Option<Flight> {
+    let design = quadctl_codegen::design(spec).ok()?;
+    let mut params = quadctl_reference::core_params(spec);
+    params.observer.kind = observer_kind(kind);
+    let mut c = Core::new(
+        params,
+        DesignLaw::new(&design.translation),
+        DesignLaw::new(&design.rotation),
+    );
+    let r = quadctl_sim::run(&mut c, scenario, &quadctl_sim::RunOptions::default()).ok()?;
+    Some(Flight {
+        diverged: r.diverged,
+        ise: r.metrics.ise,
+        iae: r.metrics.iae,
+        ripple: r.metrics.ripple,
+    })
+}
+
+/// An analysed MPC candidate.
+struct Candidate {
+    point: MpcPoint,
+    spec: Spec,
+    bandwidth: f64,
+    delay_margin: i64,
+}
+
+/// The winner of one kind for one MPC.
+#[derive(Debug, Clone, Copy)]
+struct Pick {
+    point: ObserverPoint,
+    flight: Flight,
+    qualified: bool,
+}
+
+/// Run `quadctl tune`.
+pub fn run(args: TuneArgs) -> CliResult {
+    if args.out.exists() && !args.force {
+        return Err(CliError::usage(format!(
+            "`{}` exists; give another --out or --force to replace it",
+            args.out.display()
+        )));
+    }
+    let loaded = inputs::spec_or_paper(args.spec.as_deref())?;
+    let base = loaded.spec;
+    if base.translation.constraints.is_some() || base.rotation.constraints.is_some() {
+        return Err(CliError::usage(format!(
+            "`{}` has bounds; tune searches unconstrained laws (remove the bounds, tune, add them back)",
+            loaded.label
+        )));
+    }
+    let scenario = inputs::load_scenario(&args.scenario)?.scenario;
+    let mass = [args.mass.lo, args.mass.hi];
+    if !(mass[0] > 0.0 && mass[0] <= mass[1] && mass[1].is_finite()) {
+        return Err(CliError::usage(format!(
+            "--mass {}..{}: give 0 < LO <= HI in kg",
+            mass[0], mass[1]
+        )));
+    }
+    let inputs = LoopInputs {
+        rotor_time_constant: scenario.plant.rotor_time_constant,
+        mass_range: mass,
+        delay: args.delay,
+    };
+    let quiet = args.quiet;
+    let say = |s: String| {
+        if !quiet {
+            eprintln!("{s}");
+        }
+    };
+
+    // Stage 1: analysis.
+    let grid = mpc_grid();
+    let bar = output::progress(grid.len() as u64, quiet, "analyse");
+    let mut analysed: Vec<Candidate> = grid
+        .par_iter()
+        .filter_map(|p| {
+            let spec = with_mpc(&base, p);
+            let out = quadctl_codegen::design(&spec).ok().and_then(|d| {
+                let a = closed_loop::analyse(&d, &inputs, base.vehicle.mass, false);
+                // An observer adds phase lag to the loop: ask for one sample of delay margin
+                // beyond the certified delay at both ends of the mass range.
+                let hover = closed_loop::HoverLoop::new(&d, inputs.rotor_time_constant);
+                let slack = mass
+                    .iter()
+                    .all(|&m| hover.delay_margin(m) > args.delay as i64);
+                (a.certified && slack).then(|| Candidate {
+                    point: *p,
+                    bandwidth: a.bandwidth_translation.unwrap_or(0.0),
+                    delay_margin: a.delay_margin,
+                    spec,
+                })
+            });
+            bar.inc(1);
+            out
+        })
+        .collect();
+    bar.finish_and_clear();
+    analysed.sort_by(|a, b| {
+        b.bandwidth
+            .total_cmp(&a.bandwidth)
+            .then(b.delay_margin.cmp(&a.delay_margin))
+    });
+    say(format!(
+        "analysis: {} of {} MPC candidates certified for {}..{} kg at {} samples of delay, with a sample to spare",
+        analysed.len(),
+        grid.len(),
+        mass[0],
+        mass[1],
+        args.delay
+    ));
+    if analysed.is_empty() {
+        return Err(CliError::failure(
+            "no MPC candidate of the grid is certified for that mass range and delay; widen it \
+             with a smaller --mass range or --delay",
+        ));
+    }
+    analysed.truncate(args.keep.max(1));
+
+    // Stage 2: flights of every observer setting on each kept MPC.
+    let observers = observer_grid();
+    let jobs: Vec<(usize, ObserverPoint)> = (0..analysed.len())
+        .flat_map(|c| observers.iter().map(move |o| (c, *o)))
+        .collect();
+    let bar = output::progress(jobs.len() as u64, quiet, "fly");
+    let flights: Vec<(usize, ObserverPoint, Option<Flight>)> = jobs
+        .par_iter()
+        .map(|&(c, o)| {
+            let mut spec = analysed[c].spec.clone();
+            o.apply(&mut spec);
+            let f = fly(&spec, o.kind(), &scenario);
+            bar.inc(1);
+            (c, o, f)
+        })
+        .collect();
+    bar.finish_and_clear();
+    let kinds = quadctl_spec::ObserverKind::ALL;
+    let picks: Vec<Vec<Pick>> = (0..analysed.len())
+        .map(|c| {
+            kinds
+                .iter()
+                .filter_map(|&k| best_of(&flights, c, k, args.ripple))
+                .collect()
+        })
+        .collect();
+
+    // Stage 3: robustness of the candidates, best ASTSMDO first.
+    let mut order: Vec<usize> = (0..analysed.len())
+        .filter(|&c| picks[c].len() == kinds.len())
+        .collect();
+    order.sort_by(|&a, &b| astsmdo_ise(&picks[a]).total_cmp(&astsmdo_ise(&picks[b])));
+    let masses: Vec<f64> = (0..=6)
+        .map(|i| mass[0] + (mass[1] - mass[0]) * f64::from(i) / 6.0)
+        .collect();
+    for &c in &order {
+        let mut spec = analysed[c].spec.clone();
+        for p in &picks[c] {
+            p.point.apply(&mut spec);
+        }
+        let mut runs = Vec::new();
+        for &m in &masses {
+            for delay in [0, args.delay] {
+                for &k in &kinds {
+                    runs.push((m, delay, k));
+                }
+            }
+        }
+        let bar = output::progress(runs.len() as u64, quiet, "robustness");
+        let failed: Vec<String> = runs
+            .par_iter()
+            .filter_map(|&(m, delay, k)| {
+                let mut sc = scenario.clone();
+                sc.plant.delta_mass = m - sc.plant.mass;
+                sc.faults.delay_samples = delay;
+                let f = fly(&spec, k, &sc);
+                bar.inc(1);
+                match f {
+                    Some(f) if !f.diverged => None,
+                    _ => Some(format!("{} at {m:.2} kg, delay {delay}", k.as_str())),
+                }
+            })
+            .collect();
+        bar.finish_and_clear();
+        if !failed.is_empty() {
+            say(format!(
+                "candidate {} diverged in {} of {} robustness flights (e.g. {}); next",
+                describe_mpc(&analysed[c].point),
+                failed.len(),
+                runs.len(),
+                failed[0]
+            ));
+            continue;
+        }
+        let text = write_spec(
+            &loaded.label,
+            &spec,
+            &analysed[c],
+            &picks[c],
+            &args,
+            &grid,
+            &observers,
+        )?;
+        output::write_new(&args.out, &text, args.force)?;
+        let mut summary = format!(
+            "wrote {}: {}\n",
+            args.out.display(),
+            describe_mpc(&analysed[c].point)
+        );
+        for p in &picks[c] {
+            let _ = writeln!(
+                summary,
+                "  {:<44} ISE {:.4}  IAE {:.3}  ripple {:.3} N{}",
+                p.point.describe(),
+                p.flight.ise,
+                p.flight.iae,
+                p.flight.ripple,
+                if p.qualified {
+                    ""
+                } else {
+                    "  (no setting met the ripple target)"
+                }
+            );
+        }
+        return output::stdout(&summary);
+    }
+    Err(CliError::failure(
+        "every certified candidate diverged somewhere in the robustness flights; see the lines above",
+    ))
+}
+
+fn astsmdo_ise(picks: &[Pick]) -> f64 {
+    picks
+        .iter()
+        .find(|p| matches!(p.point, ObserverPoint::Astsmdo { .. }))
+        .filter(|p| p.qualified)
+        .map_or(f64::INFINITY, |p| p.flight.ise)
+}
+
+/// The best setting of kind `k` on candidate `c`: smallest ISE among those that flew with
+/// ripple ≤ `target`, else the smallest ripple among those that flew.
+fn best_of(
+    flights: &[(usize, ObserverPoint, Option<Flight>)],
+    c: usize,
+    k: quadctl_spec::ObserverKind,
+    target: f64,
+) -> Option<Pick> {
+    let flown: Vec<(ObserverPoint, Flight)> = flights
+        .iter()
+        .filter(|(cc, o, _)| *cc == c && o.kind() == k)
+        .filter_map(|(_, o, f)| f.filter(|f| !f.diverged).map(|f| (*o, f)))
+        .collect();
+    let qualified = flown
+        .iter()
+        .filter(|(_, f)| f.ripple <= target)
+        .min_by(|a, b| a.1.ise.total_cmp(&b.1.ise));
+    match qualified {
+        Some(&(point, flight)) => Some(Pick {
+            point,
+            flight,
+            qualified: true,
+        }),
+        None => flown
+            .iter()
+            .min_by(|a, b| a.1.ripple.total_cmp(&b.1.ripple))
+            .map(|&(point, flight)| Pick {
+                point,
+                flight,
+                qualified: false,
+            }),
+    }
+}
+
+fn describe_mpc(p: &MpcPoint) -> String {
+    format!(
+        "translation r {}, rotation hp {} / r {} / tref {} s",
+        p.translation_r, p.rotation_hp, p.rotation_r, p.rotation_tref
+    )
+}
+
+/// The winner as a spec: the base spec's text with the tuned fields set (comments kept), a
+/// header saying how it was found, and an `[analysis]` table with what was certified.
+fn write_spec(
+    label: &str,
+    spec: &Spec,
+    cand: &Candidate,
+    picks: &[Pick],
+    args: &TuneArgs,
+    grid: &[MpcPoint],
+    observers: &[ObserverPoint],
+) -> CliResult<String> {
+    let source = match args.spec.as_deref() {
+        Some(p) => inputs::read_text("spec", p)?,
+        None => quadctl_spec::PAPER_SPEC.to_string(),
+    };
+    let mut doc: toml_edit::DocumentMut = source
+        .parse()
+        .map_err(|e| CliError::failure(format!("cannot edit `{label}`: {e}")))?;
+    let name = args
+        .out
+        .file_stem()
+        .map_or_else(|| "tuned".to_string(), |s| s.to_string_lossy().into_owned());
+    doc["name"] = toml_edit::value(name);
+    let p = &cand.point;
+    let o = &spec.observer;
+    // (table path, key, value): the fields the search set, each marked in the file.
+    let fields: [(&[&str], &str, toml_edit::Value); 15] = [
+        (&["translation"], "r", p.translation_r.into()),
+        (&["rotation"], "hp", (p.rotation_hp as i64).into()),
+        (&["rotation"], "r", p.rotation_r.into()),
+        (&["rotation"], "tref", p.rotation_tref.into()),
+        (&["observer", "smdo"], "alpha", o.smdo_alpha.into()),
+        (&["observer", "smdo"], "filter", o.smdo_filter.into()),
+        (&["observer", "stsmdo"], "alpha1", o.stsmdo_alpha1.into()),
+        (&["observer", "stsmdo"], "alpha2", o.stsmdo_alpha2.into()),
+        (&["observer", "astsmdo"], "kappa1", o.astsmdo_kappa1.into()),
+        (&["observer", "astsmdo"], "kappa2", o.astsmdo_kappa2.into()),
+        (
+            &["observer", "astsmdo"],
+            "alpha_m",
+            o.astsmdo_alpha_m.into(),
+        ),
+        (
+            &["observer", "astsmdo"],
+            "alpha1_init",
+            o.astsmdo_alpha1_init.into(),
+        ),
+        (&["observer", "astsmdo"], "mu", o.astsmdo_mu.into()),
+        (&["observer", "astsmdo"], "lambda", o.astsmdo_lambda.into()),
+        (
+            &["observer", "astsmdo"],
+            "alpha1_max",
+            o.astsmdo_alpha1_max.into(),
+        ),
+    ];
+    for (path, key, mut value) in fields {
+        let mut item = &mut doc[path[0]];
+        for seg in &path[1..] {
+            item = &mut item[*seg];
+        }
+        // A scalar weight stays a scalar; a per-axis one stays per-axis.
+        if item.get(key).is_some_and(toml_edit::Item::is_array) {
+            if let Some(x) = value.as_float() {
+                let mut a = toml_edit::Array::new();
+                for _ in 0..3 {
+                    a.push(x);
+                }
+                value = a.into();
+            }
+        }
+        value.decor_mut().set_suffix("  # tuned");
+        item[key] = toml_edit::Item::Value(value);
+    }
+    let mut analysis = toml_edit::Table::new();
+    analysis["rotor_time_constant"] = toml_edit::value(spec.analysis.rotor_time_constant);
+    let mut m = toml_edit::Array::new();
+    m.push(args.mass.lo);
+    m.push(args.mass.hi);
+    analysis["mass"] = toml_edit::value(m);
+    analysis["delay"] = toml_edit::value(args.delay as i64);
+    analysis["require"] = toml_edit::value(true);
+    doc["analysis"] = toml_edit::Item::Table(analysis);
+
+    let mut header = format!(
+        "# Found by `quadctl tune --mass {}..{} --delay {} --ripple {} --scenario {}` from {label}.\n\
+         # Stage 1: {} MPC candidates (translation r x rotation hp, r, tref) analysed; certified\n\
+         # stable for {}..{} kg at {} samples of delay (and one more at both ends), ranked by\n\
+         # translational bandwidth, {} kept.\n\
+         # Stage 2: each kept MPC flown with {} observer settings on the scenario; per kind the\n\
+         # smallest ISE with rotor ripple <= {} N won. Stage 3: the four controllers flown at 7\n\
+         # masses over the range, with and without the delay: no divergence.\n\
+         # This candidate: translational bandwidth {:.2} rad/s, delay margin {} samples at the\n\
+         # model mass. On the scenario (seed {}):\n",
+        args.mass.lo,
+        args.mass.hi,
+        args.delay,
+        args.ripple,
+        args.scenario,
+        grid.len(),
+        args.mass.lo,
+        args.mass.hi,
+        args.delay,
+        args.keep.max(1),
+        observers.len(),
+        args.ripple,
+        cand.bandwidth,
+        cand.delay_margin,
+        spec_seed(&args.scenario),
+    );
+    for p in picks {
+        let _ = writeln!(
+            header,
+            "#   {}: ISE {:.4}, IAE {:.3}, ripple {:.3} N{}",
+            p.point.describe(),
+            p.flight.ise,
+            p.flight.iae,
+            p.flight.ripple,
+            if p.qualified {
+                ""
+            } else {
+                " (no setting met the ripple target: the least ripple)"
+            }
+        );
+    }
+    // The base spec's own opening comment described the base, not this tuning.
+    if let Some(mut key) = doc.key_mut("name") {
+        key.leaf_decor_mut().set_prefix("\n");
+    }
+    Ok(format!("{header}{doc}"))
+}
+
+fn spec_seed(scenario: &str) -> String {
+    inputs::load_scenario(scenario).map_or_else(|_| "?".into(), |s| s.scenario.seed.to_string())
+}
