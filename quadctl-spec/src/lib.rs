@@ -9,6 +9,7 @@ mod load;
 mod locate;
 pub mod model;
 mod reader;
+mod runtime;
 mod scenario;
 mod spec;
 

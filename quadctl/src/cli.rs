@@ -65,6 +65,9 @@ pub struct TuneArgs {
     /// Largest rotor thrust ripple (N RMS) a setting may show on the scenario.
     #[arg(long, default_value_t = 0.2)]
     pub ripple: f64,
+    /// Largest rotor thrust ripple (N RMS) a setting may show on the scenario with `--delay`.
+    #[arg(long, default_value_t = 1.0)]
+    pub ripple_delayed: f64,
     /// How many certified MPC candidates (fastest first) go on to the flights.
     #[arg(long, default_value_t = 8)]
     pub keep: usize,

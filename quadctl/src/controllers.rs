@@ -3,7 +3,7 @@
 //! trait; the observer kind is switched with `Core::set_observer`.
 
 use quadctl_runtime::{self as rt, Controller};
-use quadctl_spec::{self as spec, Spec};
+use quadctl_spec::Spec;
 
 use crate::cli::{ControllerArg, ImplArg};
 use crate::error::{CliError, CliResult};
@@ -25,16 +25,6 @@ pub struct Compiled {
 /// The controllers build.rs compiled in.
 pub fn compiled() -> &'static [Compiled] {
     crate::generated::COMPILED
-}
-
-/// The runtime's observer kind of a spec observer kind.
-pub fn observer_kind(k: spec::ObserverKind) -> rt::ObserverKind {
-    match k {
-        spec::ObserverKind::None => rt::ObserverKind::None,
-        spec::ObserverKind::Smdo => rt::ObserverKind::Smdo,
-        spec::ObserverKind::Stsmdo => rt::ObserverKind::Stsmdo,
-        spec::ObserverKind::Astsmdo => rt::ObserverKind::Astsmdo,
-    }
 }
 
 /// The observer kind of a controller name.
@@ -130,6 +120,7 @@ impl Factory {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use quadctl_spec as spec;
 
     #[test]
     fn same_controller_compares_only_what_the_mpc_laws_are_generated_from() {

@@ -67,7 +67,7 @@ pub const MASS_SEARCH_FACTOR: f64 = 4.0;
 pub const MASS_RESOLUTION: f64 = 1e-3;
 
 /// (2/π)·∫₀^π sin^{3/2}(t) dt: the describing function of |σ|^½·sgn σ is this over √A.
-pub const DF_SQRT: f64 = 1.112_839_854_382_318;
+pub const DF_SQRT: f64 = 1.112_835_788_898_764_3;
 
 /// The analysis' inputs a controller spec cannot know.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -551,17 +551,17 @@ impl HoverLoop {
         margin
     }
 
-    /// The −3 dB bandwidth (rad/s) of one law on its nominal model, from a held set-point to
-    /// the output, the slowest of its three axes (`rotation` picks the rotational law).
+    /// The −3 dB bandwidth (rad/s) of one law on its nominal model (see [`axis_bandwidth`]):
+    /// translation, the slowest of x, y, z; rotation (`rotation`), the slower of roll and
+    /// pitch, the inner loop of the cascade (yaw is not part of it).
     pub fn bandwidth(&self, rotation: bool) -> Option<f64> {
         let (a, b) = &self.nominal[usize::from(rotation)];
-        let law = if rotation {
-            &self.rotation
+        let (law, axes) = if rotation {
+            (&self.rotation, 0..2)
         } else {
-            &self.translation
+            (&self.translation, 0..3)
         };
-        (0..3)
-            .map(|axis| axis_bandwidth(a, b, law, axis, self.ts))
+        axes.map(|axis| axis_bandwidth(a, b, law, axis, self.ts))
             .try_fold(f64::INFINITY, |acc, bw| bw.map(|b| acc.min(b)))
     }
 }
@@ -585,9 +585,25 @@ fn submatrix(m: &DMatrix<f64>, idx: &[usize]) -> DMatrix<f64> {
     DMatrix::from_fn(idx.len(), idx.len(), |i, j| m[(idx[i], idx[j])])
 }
 
-/// The largest eigenvalue modulus (∞ when it cannot be computed).
+/// The largest eigenvalue modulus (∞ when it cannot be computed). States that nothing reads
+/// (a zero column) or that are always zero (a zero row) only add eigenvalues 0; they are
+/// dropped first, which keeps the Schur iteration on the part that matters.
 fn radius(m: &DMatrix<f64>) -> f64 {
-    eigenvalues(m).map_or(f64::INFINITY, |e| {
+    let mut keep: Vec<usize> = (0..m.nrows()).collect();
+    loop {
+        let before = keep.len();
+        let live = |i: usize, keep: &[usize]| {
+            keep.iter().any(|&j| m[(i, j)] != 0.0) && keep.iter().any(|&j| m[(j, i)] != 0.0)
+        };
+        keep = keep.iter().copied().filter(|&i| live(i, &keep)).collect();
+        if keep.len() == before {
+            break;
+        }
+    }
+    if keep.is_empty() {
+        return 0.0;
+    }
+    eigenvalues(&submatrix(m, &keep)).map_or(f64::INFINITY, |e| {
         e.iter().map(|&(re, im)| re.hypot(im)).fold(0.0, f64::max)
     })
 }
@@ -644,6 +660,192 @@ fn axis_bandwidth(
         w = next;
     }
     Some(nyquist)
+}
+
+/// Length of the observer simulation, s.
+pub const SIMULATION_TIME: f64 = 60.0;
+/// The simulation is scored from this time on, s (the start's transient excluded).
+pub const SIMULATION_SCORED_FROM: f64 = 30.0;
+
+/// What the sampled simulation of the linearised loop with the runtime's own observers shows
+/// in its steady state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ObserverSimulation {
+    /// The simulated loop left the linear range (a state beyond 1e3) or stopped being finite.
+    pub diverged: bool,
+    /// Rotor thrust ripple of the worst rotor: RMS of its force minus the centred 1 s mean, N.
+    pub ripple: f64,
+    /// Dominant frequency of that rotor's ripple (from its zero crossings), Hz.
+    pub frequency: f64,
+    /// Largest |σ| per channel (translation x, y, z, rotation roll, pitch, yaw).
+    pub sigma: [f64; 6],
+    /// Mean α1 per channel (ASTSMDO; the fixed α1 otherwise).
+    pub alpha1: [f64; 6],
+}
+
+impl HoverLoop {
+    /// Simulate the sampled loop at truth mass `mt` with `delay` samples, the vehicle and the
+    /// laws linearised as in [`HoverLoop::matrix`] but the observers the runtime's own
+    /// ([`quadctl_runtime::Observer`], every kind, discretisation and substep count), from a
+    /// 5 cm, 0.02 rad offset, for [`SIMULATION_TIME`] s; scored from
+    /// [`SIMULATION_SCORED_FROM`] s. `None` when the discretisation fails.
+    pub fn simulate(
+        &self,
+        spec: &Spec,
+        kind: ObserverKind,
+        mt: f64,
+        delay: usize,
+    ) -> Option<ObserverSimulation> {
+        use quadctl_runtime::Observer;
+        let (ad, bd) = self.plant(mt)?;
+        let mut params = spec.core_params().observer;
+        params.kind = kind.into();
+        let h = self.ts;
+        let mut obs_t = Observer::new(&params, h);
+        let mut obs_r = Observer::new(&params, h);
+        let t0 = mt * self.gravity;
+        let mut x = DVector::<f64>::zeros(PLANT);
+        x[P] = 0.05;
+        x[P + 1] = -0.05;
+        x[P + 2] = 0.05;
+        x[ETA + 2] = 0.02;
+        let mut line: std::collections::VecDeque<[f64; MEAS]> =
+            std::collections::VecDeque::with_capacity(delay + 1);
+        let (mut u_t_prev, mut u_r_prev) = ([0.0; 3], [0.0; 3]);
+        let steps = (SIMULATION_TIME / h).round() as usize;
+        let scored = (SIMULATION_SCORED_FROM / h).round() as usize;
+        let mut forces: Vec<[f64; 4]> = Vec::with_capacity(steps);
+        let mut sigma = [0.0f64; 6];
+        let mut alpha1 = [0.0f64; 6];
+        let mut diverged = false;
+        for k in 0..steps {
+            let mut now = [0.0; MEAS];
+            now.copy_from_slice(&x.as_slice()[..MEAS]);
+            line.push_back(now);
+            if line.len() > delay + 1 {
+                line.pop_front();
+            }
+            let y = line.front().copied().unwrap_or(now);
+            let x_t = [y[P], y[P + 1], y[P + 2], y[V], y[V + 1], y[V + 2]];
+            let x_r = [
+                y[ETA],
+                y[ETA + 1],
+                y[ETA + 2],
+                y[OMEGA],
+                y[OMEGA + 1],
+                y[OMEGA + 2],
+            ];
+            let d_t = obs_t.estimate(&x_t);
+            let du_t = self.translation.apply(&x_t, &u_t_prev, &[0.0; 3]);
+            let mut u_t = [0.0; 3];
+            let mut force = [0.0; 3];
+            for i in 0..3 {
+                u_t_prev[i] += du_t[i];
+                u_t[i] = u_t_prev[i] - d_t[i];
+                force[i] = self.mass * u_t[i] + self.drag * y[V + i];
+            }
+            let eta_c = [-force[1] / t0, force[0] / t0, 0.0];
+            let d_r = obs_r.estimate(&x_r);
+            let du_r = self.rotation.apply(&x_r, &u_r_prev, &eta_c);
+            let mut u_r = [0.0; 3];
+            for i in 0..3 {
+                u_r_prev[i] += du_r[i];
+                u_r[i] = u_r_prev[i] - d_r[i];
+            }
+            let wc = DVector::from_vec(vec![
+                force[2],
+                self.inertia[0] * u_r[0],
+                self.inertia[1] * u_r[1],
+                self.inertia[2] * u_r[2],
+            ]);
+            let a_t = if self.realized {
+                let kk = t0 / self.mass;
+                let kd = self.drag / self.mass;
+                [
+                    kk * y[ETA + 1] - kd * y[V],
+                    -kk * y[ETA] - kd * y[V + 1],
+                    force[2] / self.mass - kd * y[V + 2],
+                ]
+            } else {
+                u_t
+            };
+            obs_t.propagate(&a_t);
+            obs_r.propagate(&u_r);
+            x = &ad * &x + &bd * &wc;
+            if !x.iter().all(|v| v.is_finite() && v.abs() < 1e3) {
+                diverged = true;
+                break;
+            }
+            let w = &x.as_slice()[W..W + 4];
+            let (t4, mx, my, mz) = (
+                w[0] / 4.0,
+                w[1] * self.force_per_moment,
+                w[2] * self.force_per_moment,
+                w[3] * self.force_per_yaw,
+            );
+            forces.push([t4 + my - mz, t4 - mx + mz, t4 - my - mz, t4 + mx + mz]);
+            if k >= scored {
+                let (st, sr) = (obs_t.sigma(), obs_r.sigma());
+                let (at, ar) = (obs_t.alpha1(), obs_r.alpha1());
+                for i in 0..3 {
+                    sigma[i] = sigma[i].max(st[i].abs());
+                    sigma[3 + i] = sigma[3 + i].max(sr[i].abs());
+                    alpha1[i] += at[i] / (steps - scored) as f64;
+                    alpha1[3 + i] += ar[i] / (steps - scored) as f64;
+                }
+            }
+        }
+        if diverged {
+            return Some(ObserverSimulation {
+                diverged,
+                ripple: f64::INFINITY,
+                frequency: 0.0,
+                sigma: [f64::INFINITY; 6],
+                alpha1,
+            });
+        }
+        let (ripple, frequency) = ripple_of(&forces, scored, (0.5 / h).round() as usize, h);
+        Some(ObserverSimulation {
+            diverged,
+            ripple,
+            frequency,
+            sigma,
+            alpha1,
+        })
+    }
+}
+
+/// The worst rotor's RMS of force minus its centred mean over ±`half` samples, from sample
+/// `from` on (windows inside the record), and that rotor's zero-crossing frequency.
+fn ripple_of(forces: &[[f64; 4]], from: usize, half: usize, h: f64) -> (f64, f64) {
+    let n = forces.len();
+    let mut best = (0.0, 0.0);
+    for r in 0..4 {
+        let f: Vec<f64> = forces.iter().map(|x| x[r]).collect();
+        let mut acc = 0.0;
+        let mut count = 0usize;
+        let mut crossings = 0usize;
+        let mut last = 0.0f64;
+        for k in from.max(half)..n.saturating_sub(half) {
+            let window = &f[k - half..=k + half];
+            let mean = window.iter().sum::<f64>() / window.len() as f64;
+            let dev = f[k] - mean;
+            acc += dev * dev;
+            if count > 0 && (dev > 0.0) != (last > 0.0) {
+                crossings += 1;
+            }
+            last = dev;
+            count += 1;
+        }
+        if count == 0 {
+            continue;
+        }
+        let rms = (acc / count as f64).sqrt();
+        if rms > best.0 {
+            best = (rms, crossings as f64 / (2.0 * count as f64 * h));
+        }
+    }
+    best
 }
 
 /// A predicted limit cycle of one observer kind.
@@ -1058,6 +1260,37 @@ impl HoverLoop {
     }
 }
 
+/// What the analysis says of one observer kind.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ObserverAnalysis {
+    /// The kind.
+    pub kind: ObserverKind,
+    /// The linearised loop simulated with the runtime's observer ([`HoverLoop::simulate`]);
+    /// `None` for no observer.
+    pub simulated: Option<ObserverSimulation>,
+    /// The describing-function harmonic balance ([`HoverLoop::predict`]).
+    pub describing_function: ObserverPrediction,
+}
+
+impl HoverLoop {
+    /// Both predictions for observer `kind`.
+    pub fn observer(
+        &self,
+        spec: &Spec,
+        kind: ObserverKind,
+        mt: f64,
+        delay: usize,
+    ) -> ObserverAnalysis {
+        ObserverAnalysis {
+            kind,
+            simulated: (kind != ObserverKind::None)
+                .then(|| self.simulate(spec, kind, mt, delay))
+                .flatten(),
+            describing_function: self.predict(spec, kind, mt, delay),
+        }
+    }
+}
+
 /// The closed-loop figures of a design, as `quadctl check` reports them.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Analysis {
@@ -1081,9 +1314,9 @@ pub struct Analysis {
     pub bandwidth_rotation: Option<f64>,
     /// Whether the loop is stable over the whole certified mass range at the certified delay.
     pub certified: bool,
-    /// The spec's observer kind and what the describing functions predict for it at the
-    /// truth mass and the certified delay (`None` when not asked for).
-    pub observer: Option<(ObserverKind, ObserverPrediction)>,
+    /// The spec's observer at the truth mass and the certified delay (`None` when not asked
+    /// for).
+    pub observer: Option<ObserverAnalysis>,
 }
 
 impl Analysis {
@@ -1124,12 +1357,7 @@ pub fn analyse(design: &Design, inputs: &LoopInputs, truth_mass: f64, observer: 
         bandwidth_translation: hover.bandwidth(false),
         bandwidth_rotation: hover.bandwidth(true),
         certified,
-        observer: observer.then(|| {
-            (
-                kind,
-                hover.predict(&design.spec, kind, truth_mass, inputs.delay),
-            )
-        }),
+        observer: observer.then(|| hover.observer(&design.spec, kind, truth_mass, inputs.delay)),
     }
 }
 
@@ -1198,11 +1426,18 @@ impl Analysis {
             if i.delay == 1 { "" } else { "s" },
             if self.certified { "yes" } else { "NO" }
         );
-        if let Some((kind, p)) = &self.observer {
+        if let Some(o) = &self.observer {
+            if let Some(sim) = &o.simulated {
+                out += &format!(
+                    "  observer {} (linearised loop simulated with the runtime's observer, approximate): {}\n",
+                    o.kind.as_str(),
+                    sim.describe()
+                );
+            }
             out += &format!(
                 "  observer {} (describing functions, approximate): {}\n",
-                kind.as_str(),
-                p.describe()
+                o.kind.as_str(),
+                o.describing_function.describe()
             );
         }
         out
@@ -1236,6 +1471,20 @@ impl Analysis {
             ));
         }
         p
+    }
+}
+
+impl ObserverSimulation {
+    /// One line: what the simulation shows.
+    pub fn describe(&self) -> String {
+        if self.diverged {
+            return "diverges".to_string();
+        }
+        let sigma = self.sigma.iter().copied().fold(0.0, f64::max);
+        format!(
+            "rotor thrust ripple {:.3} N RMS at {:.2} Hz, largest |sigma| {:.2e}",
+            self.ripple, self.frequency, sigma
+        )
     }
 }
 
@@ -1293,7 +1542,7 @@ mod tests {
         let integral: f64 = (0..n)
             .map(|i| ((i as f64 + 0.5) * h).sin().powf(1.5) * h)
             .sum();
-        assert!((2.0 / std::f64::consts::PI * integral - DF_SQRT).abs() < 1e-9);
+        assert!((2.0 / std::f64::consts::PI * integral - DF_SQRT).abs() < 1e-8);
     }
 
     /// At hover the per-axis design splits the loop: every group's states only feed

@@ -1,10 +1,9 @@
-//! The spec's nonlinear-core settings as a `CoreParams` constant expression.
-//!
-//! Mirrors quadctl-reference's `core_params(&Spec)` field by field; the generated-vs-reference
-//! tests catch any drift between the two.
+//! The spec's nonlinear-core settings as a `CoreParams` constant expression: the tokens of
+//! the value [`Spec::core_params`] gives, field by field.
 
 use proc_macro2::{Literal, TokenStream};
-use quadctl_spec::{Discretization, ObserverKind, Spec, ThrustMode};
+use quadctl_runtime as rt;
+use quadctl_spec::Spec;
 use quote::quote;
 
 use super::literal::{f64_tokens, vector};
@@ -12,30 +11,31 @@ use crate::Error;
 
 /// `RT::CoreParams { .. }` for `spec`, with `rt` the runtime crate's path.
 pub fn core_params_tokens(spec: &Spec, rt: &TokenStream) -> Result<TokenStream, Error> {
-    let v = &spec.vehicle;
-    let o = &spec.observer;
+    let p = spec.core_params();
+    let v = &p.vehicle;
+    let o = &p.observer;
     let f = f64_tokens;
     let kind = match o.kind {
-        ObserverKind::None => quote!(None),
-        ObserverKind::Smdo => quote!(Smdo),
-        ObserverKind::Stsmdo => quote!(Stsmdo),
-        ObserverKind::Astsmdo => quote!(Astsmdo),
+        rt::ObserverKind::None => quote!(None),
+        rt::ObserverKind::Smdo => quote!(Smdo),
+        rt::ObserverKind::Stsmdo => quote!(Stsmdo),
+        rt::ObserverKind::Astsmdo => quote!(Astsmdo),
     };
     let discretization = match o.discretization {
-        Discretization::Euler => quote!(Euler),
-        Discretization::SemiImplicit => quote!(SemiImplicit),
+        rt::Discretization::Euler => quote!(Euler),
+        rt::Discretization::SemiImplicit => quote!(SemiImplicit),
     };
-    let thrust = match spec.inversion.thrust {
-        ThrustMode::Projection => quote!(Projection),
-        ThrustMode::Norm => quote!(Norm),
+    let thrust = match p.thrust {
+        rt::ThrustMode::Projection => quote!(Projection),
+        rt::ThrustMode::Norm => quote!(Norm),
     };
-    let substeps = u32::try_from(o.substeps).map_err(|_| Error::Design {
-        key: "observer.substeps".into(),
-        message: format!("{} does not fit the runtime's u32", o.substeps),
-    })?;
-    let substeps = Literal::u32_unsuffixed(substeps);
+    let input = match o.input {
+        rt::ObserverInput::Commanded => quote!(Commanded),
+        rt::ObserverInput::Realized => quote!(Realized),
+    };
+    let substeps = Literal::u32_unsuffixed(o.substeps);
     let (ts, mass, arm, inertia, drag) = (
-        f(spec.sample_time),
+        f(p.sample_time),
         f(v.mass),
         f(v.arm_length),
         vector(&v.inertia),
@@ -48,24 +48,10 @@ pub fn core_params_tokens(spec: &Spec, rt: &TokenStream) -> Result<TokenStream, 
         f(v.rotor_speed_max),
     );
     let (alpha, a1, a2) = (f(o.smdo_alpha), f(o.stsmdo_alpha1), f(o.stsmdo_alpha2));
-    let (k1, k2, am, mu, lam) = (
-        f(o.astsmdo_kappa1),
-        f(o.astsmdo_kappa2),
-        f(o.astsmdo_alpha_m),
-        f(o.astsmdo_mu),
-        f(o.astsmdo_lambda),
-    );
-    let (a1_init, a1_max, dmax) = (
-        f(o.astsmdo_alpha1_init),
-        f(o.astsmdo_alpha1_max),
-        f(o.d_hat_max),
-    );
-    let tilt = f(spec.inversion.max_tilt);
+    let (k1, k2, am, mu, lam) = (f(o.kappa1), f(o.kappa2), f(o.alpha_m), f(o.mu), f(o.lambda));
+    let (a1_init, a1_max, dmax) = (f(o.alpha1_init), f(o.alpha1_max), f(o.d_hat_max));
+    let tilt = f(p.max_tilt);
     let smdo_filter = f(o.smdo_filter);
-    let input = match o.input {
-        quadctl_spec::ObserverInput::Commanded => quote!(Commanded),
-        quadctl_spec::ObserverInput::Realized => quote!(Realized),
-    };
     Ok(quote! {
         #rt::CoreParams {
             sample_time: #ts,

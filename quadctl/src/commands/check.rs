@@ -113,11 +113,12 @@ fn finite(x: f64) -> Value {
 /// The `closed_loop` object of `check --json`.
 pub fn closed_loop_json(a: &Analysis) -> Value {
     let [lo, hi] = a.stable_mass.unwrap_or([None, None]);
-    let observer = a.observer.as_ref().map(|(kind, p)| {
-        let mut o = json!({"kind": kind.as_str(), "prediction": p.describe()});
+    let observer = a.observer.as_ref().map(|ob| {
+        let p = &ob.describing_function;
+        let mut df = json!({"prediction": p.describe()});
         match p {
             ObserverPrediction::Cycle(c) => {
-                o["limit_cycle"] = json!({
+                df["limit_cycle"] = json!({
                     "group": c.group,
                     "frequency_hz": finite(c.frequency),
                     "sigma_amplitude": c.sigma,
@@ -125,10 +126,24 @@ pub fn closed_loop_json(a: &Analysis) -> Value {
                     "alpha1": c.alpha1,
                 });
             }
-            ObserverPrediction::Diverges => o["diverges"] = json!(true),
+            ObserverPrediction::Diverges => df["diverges"] = json!(true),
             _ => {}
         }
-        o
+        let simulated = ob.simulated.as_ref().map(|s| {
+            json!({
+                "diverged": s.diverged,
+                "ripple": finite(s.ripple),
+                "frequency_hz": finite(s.frequency),
+                "sigma_max": s.sigma.map(finite),
+                "alpha1": s.alpha1.map(finite),
+            })
+        });
+        json!({
+            "kind": ob.kind.as_str(),
+            "ripple": ob.simulated.as_ref().map(|s| finite(s.ripple)),
+            "simulated": simulated,
+            "describing_function": df,
+        })
     });
     json!({
         "stable": a.stable,

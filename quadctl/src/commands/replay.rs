@@ -14,7 +14,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::cli::{ObserverArg, ReplayArgs};
 use crate::commands::inputs;
-use crate::controllers::{observer_kind, Factory};
+use crate::controllers::Factory;
 use crate::error::{read_error, CliError, CliResult};
 use crate::output::Sink;
 
@@ -89,8 +89,8 @@ pub fn run(args: ReplayArgs) -> CliResult {
     let spec = inputs::spec_or_paper(args.spec.as_deref())?;
     let scenario = inputs::load_scenario(&args.scenario)?;
     let kind = match args.observer {
-        None => observer_kind(spec.spec.observer.kind),
-        Some(o) => observer_kind(match o {
+        None => quadctl_runtime::ObserverKind::from(spec.spec.observer.kind),
+        Some(o) => quadctl_runtime::ObserverKind::from(match o {
             ObserverArg::None => quadctl_spec::ObserverKind::None,
             ObserverArg::Smdo => quadctl_spec::ObserverKind::Smdo,
             ObserverArg::Stsmdo => quadctl_spec::ObserverKind::Stsmdo,

@@ -25,9 +25,12 @@ use rayon::prelude::*;
 
 use crate::cli::TuneArgs;
 use crate::commands::inputs;
-use crate::controllers::observer_kind;
 use crate::error::{CliError, CliResult};
 use crate::output;
+
+/// When no setting of a kind meets the ripple target with the delay: how much more ISE than
+/// the best (without the delay) may be traded for less ripple with it.
+const ISE_SLACK: f64 = 1.5;
 
 /// One MPC candidate: the fields the grid varies.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -35,6 +38,9 @@ struct MpcPoint {
     translation_r: f64,
     rotation_hp: usize,
     rotation_r: f64,
+    /// Yaw's weight over roll's and pitch's (yaw is outside the cascade, and its moment is the
+    /// rotors' most expensive: b/(4d) N of rotor force per N·m).
+    yaw_factor: f64,
     rotation_tref: f64,
 }
 
@@ -42,9 +48,20 @@ struct MpcPoint {
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum ObserverPoint {
     None,
-    Smdo { alpha: f64, filter: f64 },
-    Stsmdo { alpha1: f64, alpha2: f64 },
-    Astsmdo { alpha_m: f64, kappa: f64, mu: f64 },
+    Smdo {
+        alpha: f64,
+        filter: f64,
+    },
+    Stsmdo {
+        alpha1: f64,
+        alpha2: f64,
+    },
+    Astsmdo {
+        alpha_m: f64,
+        kappa: f64,
+        mu: f64,
+        alpha1_max: f64,
+    },
 }
 
 impl ObserverPoint {
@@ -69,7 +86,13 @@ impl ObserverPoint {
                 o.stsmdo_alpha1 = alpha1;
                 o.stsmdo_alpha2 = alpha2;
             }
-            ObserverPoint::Astsmdo { alpha_m, kappa, mu } => {
+            ObserverPoint::Astsmdo {
+                alpha_m,
+                kappa,
+                mu,
+                alpha1_max,
+            } => {
+                o.astsmdo_alpha1_max = alpha1_max;
                 o.astsmdo_alpha_m = alpha_m;
                 o.astsmdo_alpha1_init = alpha_m;
                 o.astsmdo_kappa1 = kappa;
@@ -88,9 +111,14 @@ impl ObserverPoint {
             ObserverPoint::Stsmdo { alpha1, alpha2 } => {
                 format!("stsmdo alpha1 {alpha1}, alpha2 {alpha2}")
             }
-            ObserverPoint::Astsmdo { alpha_m, kappa, mu } => {
-                format!("astsmdo alpha_m {alpha_m}, kappa1 = kappa2 {kappa}, mu {mu}")
-            }
+            ObserverPoint::Astsmdo {
+                alpha_m,
+                kappa,
+                mu,
+                alpha1_max,
+            } => format!(
+                "astsmdo alpha_m {alpha_m}, kappa1 = kappa2 {kappa}, mu {mu}, alpha1_max {alpha1_max}"
+            ),
         }
     }
 }
@@ -101,13 +129,16 @@ fn mpc_grid() -> Vec<MpcPoint> {
     for translation_r in [0.03, 0.1, 0.3, 1.0, 3.0] {
         for rotation_hp in [10, 20, 30, 40] {
             for rotation_r in [0.3, 0.5, 1.0, 2.0] {
-                for rotation_tref in [0.05, 0.1, 0.2] {
-                    g.push(MpcPoint {
-                        translation_r,
-                        rotation_hp,
-                        rotation_r,
-                        rotation_tref,
-                    });
+                for yaw_factor in [1.0, 10.0, 100.0] {
+                    for rotation_tref in [0.05, 0.1, 0.2] {
+                        g.push(MpcPoint {
+                            translation_r,
+                            rotation_hp,
+                            rotation_r,
+                            yaw_factor,
+                            rotation_tref,
+                        });
+                    }
                 }
             }
         }
@@ -118,8 +149,8 @@ fn mpc_grid() -> Vec<MpcPoint> {
 /// The observer grid, every kind.
 fn observer_grid() -> Vec<ObserverPoint> {
     let mut g = vec![ObserverPoint::None];
-    for alpha in [2.0, 3.0, 5.0] {
-        for filter in [0.05, 0.1, 0.2, 0.3, 0.5] {
+    for alpha in [3.0, 4.0, 5.0, 8.0] {
+        for filter in [0.05, 0.1, 0.2, 0.3, 0.5, 0.7, 1.0] {
             g.push(ObserverPoint::Smdo { alpha, filter });
         }
     }
@@ -131,7 +162,14 @@ fn observer_grid() -> Vec<ObserverPoint> {
     for alpha_m in [2.0, 3.0, 5.0] {
         for kappa in [5.0, 10.0, 20.0, 40.0] {
             for mu in [0.005, 0.01] {
-                g.push(ObserverPoint::Astsmdo { alpha_m, kappa, mu });
+                for alpha1_max in [6.0, 20.0] {
+                    g.push(ObserverPoint::Astsmdo {
+                        alpha_m,
+                        kappa,
+                        mu,
+                        alpha1_max,
+                    });
+                }
             }
         }
     }
@@ -142,7 +180,7 @@ fn with_mpc(base: &Spec, p: &MpcPoint) -> Spec {
     let mut s = base.clone();
     s.translation.r = [p.translation_r; 3];
     s.rotation.hp = p.rotation_hp;
-    s.rotation.r = [p.rotation_r; 3];
+    s.rotation.r = [p.rotation_r, p.rotation_r, p.rotation_r * p.yaw_factor];
     s.rotation.tref = p.rotation_tref;
     s
 }
@@ -160,7 +198,7 @@ struct Flight {
 fn fly(spec: &Spec, kind: quadctl_spec::ObserverKind, scenario: &Scenario) -> Option<Flight> {
     let design = quadctl_codegen::design(spec).ok()?;
     let mut params = quadctl_reference::core_params(spec);
-    params.observer.kind = observer_kind(kind);
+    params.observer.kind = kind.into();
     let mut c = Core::new(
         params,
         DesignLaw::new(&design.translation),
@@ -183,11 +221,19 @@ struct Candidate {
     delay_margin: i64,
 }
 
+/// One setting's flights: on the scenario, and on it with the certified delay.
+#[derive(Debug, Clone, Copy)]
+struct Scored {
+    nominal: Flight,
+    delayed: Flight,
+}
+
 /// The winner of one kind for one MPC.
 #[derive(Debug, Clone, Copy)]
 struct Pick {
     point: ObserverPoint,
     flight: Flight,
+    delayed: Flight,
     qualified: bool,
 }
 
@@ -281,12 +327,20 @@ pub fn run(args: TuneArgs) -> CliResult {
         .flat_map(|c| observers.iter().map(move |o| (c, *o)))
         .collect();
     let bar = output::progress(jobs.len() as u64, quiet, "fly");
-    let flights: Vec<(usize, ObserverPoint, Option<Flight>)> = jobs
+    let mut delayed = scenario.clone();
+    delayed.faults.delay_samples = args.delay;
+    let flights: Vec<(usize, ObserverPoint, Option<Scored>)> = jobs
         .par_iter()
         .map(|&(c, o)| {
             let mut spec = analysed[c].spec.clone();
             o.apply(&mut spec);
-            let f = fly(&spec, o.kind(), &scenario);
+            let f = fly(&spec, o.kind(), &scenario).and_then(|nominal| {
+                let late = fly(&spec, o.kind(), &delayed)?;
+                Some(Scored {
+                    nominal,
+                    delayed: late,
+                })
+            });
             bar.inc(1);
             (c, o, f)
         })
@@ -297,7 +351,7 @@ pub fn run(args: TuneArgs) -> CliResult {
         .map(|c| {
             kinds
                 .iter()
-                .filter_map(|&k| best_of(&flights, c, k, args.ripple))
+                .filter_map(|&k| best_of(&flights, c, k, args.ripple, args.ripple_delayed))
                 .collect()
         })
         .collect();
@@ -306,7 +360,11 @@ pub fn run(args: TuneArgs) -> CliResult {
     let mut order: Vec<usize> = (0..analysed.len())
         .filter(|&c| picks[c].len() == kinds.len())
         .collect();
-    order.sort_by(|&a, &b| astsmdo_ise(&picks[a]).total_cmp(&astsmdo_ise(&picks[b])));
+    order.sort_by(|&a, &b| {
+        let (qa, ia) = astsmdo_score(&picks[a]);
+        let (qb, ib) = astsmdo_score(&picks[b]);
+        qb.cmp(&qa).then(ia.total_cmp(&ib))
+    });
     let masses: Vec<f64> = (0..=6)
         .map(|i| mass[0] + (mass[1] - mass[0]) * f64::from(i) / 6.0)
         .collect();
@@ -367,18 +425,20 @@ pub fn run(args: TuneArgs) -> CliResult {
         for p in &picks[c] {
             let _ = writeln!(
                 summary,
-                "  {:<44} ISE {:.4}  IAE {:.3}  ripple {:.3} N{}",
+                "  {:<48} ISE {:.4}  IAE {:.3}  ripple {:.3} N ({:.3} N with the delay){}",
                 p.point.describe(),
                 p.flight.ise,
                 p.flight.iae,
                 p.flight.ripple,
+                p.delayed.ripple,
                 if p.qualified {
                     ""
                 } else {
-                    "  (no setting met the ripple target)"
+                    "  (no setting met the ripple targets)"
                 }
             );
         }
+        summary.push_str(&smdo_trade_off(&flights, c));
         return output::stdout(&summary);
     }
     Err(CliError::failure(
@@ -386,52 +446,108 @@ pub fn run(args: TuneArgs) -> CliResult {
     ))
 }
 
-fn astsmdo_ise(picks: &[Pick]) -> f64 {
+/// How well a candidate's ASTSMDO (the paper's proposal) flies: whether it met both ripple
+/// targets, and its ISE.
+fn astsmdo_score(picks: &[Pick]) -> (bool, f64) {
     picks
         .iter()
         .find(|p| matches!(p.point, ObserverPoint::Astsmdo { .. }))
-        .filter(|p| p.qualified)
-        .map_or(f64::INFINITY, |p| p.flight.ise)
+        .map_or((false, f64::INFINITY), |p| (p.qualified, p.flight.ise))
 }
 
-/// The best setting of kind `k` on candidate `c`: smallest ISE among those that flew with
-/// ripple ≤ `target`, else the smallest ripple among those that flew.
+/// The best setting of kind `k` on candidate `c`: smallest ISE among those that flew, both
+/// ways, without divergence and with ripple ≤ `target` (≤ `delayed_target` with the delay);
+/// else, of those that flew, the smallest ripple.
 fn best_of(
-    flights: &[(usize, ObserverPoint, Option<Flight>)],
+    flights: &[(usize, ObserverPoint, Option<Scored>)],
     c: usize,
     k: quadctl_spec::ObserverKind,
     target: f64,
+    delayed_target: f64,
 ) -> Option<Pick> {
-    let flown: Vec<(ObserverPoint, Flight)> = flights
+    let flown: Vec<(ObserverPoint, Scored)> = flights
         .iter()
         .filter(|(cc, o, _)| *cc == c && o.kind() == k)
-        .filter_map(|(_, o, f)| f.filter(|f| !f.diverged).map(|f| (*o, f)))
+        .filter_map(|(_, o, f)| {
+            f.filter(|f| !f.nominal.diverged && !f.delayed.diverged)
+                .map(|f| (*o, f))
+        })
         .collect();
-    let qualified = flown
+    let pick = |&(point, f): &(ObserverPoint, Scored), qualified| Pick {
+        point,
+        flight: f.nominal,
+        delayed: f.delayed,
+        qualified,
+    };
+    let nominal_ok: Vec<&(ObserverPoint, Scored)> = flown
         .iter()
-        .filter(|(_, f)| f.ripple <= target)
-        .min_by(|a, b| a.1.ise.total_cmp(&b.1.ise));
-    match qualified {
-        Some(&(point, flight)) => Some(Pick {
-            point,
-            flight,
-            qualified: true,
-        }),
-        None => flown
-            .iter()
-            .min_by(|a, b| a.1.ripple.total_cmp(&b.1.ripple))
-            .map(|&(point, flight)| Pick {
-                point,
-                flight,
-                qualified: false,
-            }),
+        .filter(|(_, f)| f.nominal.ripple <= target)
+        .collect();
+    let by_ise = |a: &&&(ObserverPoint, Scored), b: &&&(ObserverPoint, Scored)| {
+        a.1.nominal.ise.total_cmp(&b.1.nominal.ise)
+    };
+    nominal_ok
+        .iter()
+        .filter(|(_, f)| f.delayed.ripple <= delayed_target)
+        .min_by(by_ise)
+        .map(|p| pick(p, true))
+        // None quiet with the delay too: of those quiet without it and within
+        // ISE_SLACK of their best ISE, the quietest with the delay.
+        .or_else(|| {
+            let best = nominal_ok
+                .iter()
+                .map(|p| p.1.nominal.ise)
+                .fold(f64::INFINITY, f64::min);
+            nominal_ok
+                .iter()
+                .filter(|p| p.1.nominal.ise <= ISE_SLACK * best)
+                .min_by(|a, b| a.1.delayed.ripple.total_cmp(&b.1.delayed.ripple))
+                .map(|p| pick(p, false))
+        })
+        .or_else(|| {
+            flown
+                .iter()
+                .min_by(|a, b| {
+                    let worst = |f: &Scored| f.nominal.ripple.max(f.delayed.ripple);
+                    worst(&a.1).total_cmp(&worst(&b.1))
+                })
+                .map(|p| pick(p, false))
+        })
+}
+
+/// SMDO's trade-off on candidate `c`: per filter constant, the gain with the least ISE among
+/// those that flew, and its ripple.
+fn smdo_trade_off(flights: &[(usize, ObserverPoint, Option<Scored>)], c: usize) -> String {
+    let mut rows: Vec<(f64, f64, Flight)> = Vec::new();
+    for (cc, o, f) in flights {
+        let (ObserverPoint::Smdo { alpha, filter }, Some(f)) = (o, f) else {
+            continue;
+        };
+        if *cc != c || f.nominal.diverged {
+            continue;
+        }
+        match rows.iter_mut().find(|r| r.0 == *filter) {
+            Some(r) if f.nominal.ise < r.2.ise => *r = (*filter, *alpha, f.nominal),
+            Some(_) => {}
+            None => rows.push((*filter, *alpha, f.nominal)),
+        }
     }
+    rows.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut out = String::from("SMDO trade-off (filter s: best alpha, ISE, ripple N):\n");
+    for (filter, alpha, f) in rows {
+        let _ = writeln!(
+            out,
+            "  {filter:<5} alpha {alpha:<4} ISE {:<9.4} ripple {:.3}",
+            f.ise, f.ripple
+        );
+    }
+    out
 }
 
 fn describe_mpc(p: &MpcPoint) -> String {
     format!(
-        "translation r {}, rotation hp {} / r {} / tref {} s",
-        p.translation_r, p.rotation_hp, p.rotation_r, p.rotation_tref
+        "translation r {}, rotation hp {} / r {} (yaw x{}) / tref {} s",
+        p.translation_r, p.rotation_hp, p.rotation_r, p.yaw_factor, p.rotation_tref
     )
 }
 
@@ -464,7 +580,13 @@ fn write_spec(
     let fields: [(&[&str], &str, toml_edit::Value); 15] = [
         (&["translation"], "r", p.translation_r.into()),
         (&["rotation"], "hp", (p.rotation_hp as i64).into()),
-        (&["rotation"], "r", p.rotation_r.into()),
+        (&["rotation"], "r", {
+            let mut a = toml_edit::Array::new();
+            a.push(p.rotation_r);
+            a.push(p.rotation_r);
+            a.push(p.rotation_r * p.yaw_factor);
+            a.into()
+        }),
         (&["rotation"], "tref", p.rotation_tref.into()),
         (&["observer", "smdo"], "alpha", o.smdo_alpha.into()),
         (&["observer", "smdo"], "filter", o.smdo_filter.into()),
@@ -519,19 +641,22 @@ fn write_spec(
     doc["analysis"] = toml_edit::Item::Table(analysis);
 
     let mut header = format!(
-        "# Found by `quadctl tune --mass {}..{} --delay {} --ripple {} --scenario {}` from {label}.\n\
+        "# Found by `quadctl tune --mass {}..{} --delay {} --ripple {} --ripple-delayed {} --scenario {}`\n\
+         # from {label}.\n\
          # Stage 1: {} MPC candidates (translation r x rotation hp, r, tref) analysed; certified\n\
          # stable for {}..{} kg at {} samples of delay (and one more at both ends), ranked by\n\
          # translational bandwidth, {} kept.\n\
-         # Stage 2: each kept MPC flown with {} observer settings on the scenario; per kind the\n\
-         # smallest ISE with rotor ripple <= {} N won. Stage 3: the four controllers flown at 7\n\
-         # masses over the range, with and without the delay: no divergence.\n\
+         # Stage 2: each kept MPC flown with {} observer settings on the scenario, without and\n\
+         # with the delay; per kind the smallest ISE with rotor ripple <= {} N (<= {} N with the\n\
+         # delay) won. Stage 3: the four controllers flown at 7 masses over the range, with and\n\
+         # without the delay: no divergence.\n\
          # This candidate: translational bandwidth {:.2} rad/s, delay margin {} samples at the\n\
          # model mass. On the scenario (seed {}):\n",
         args.mass.lo,
         args.mass.hi,
         args.delay,
         args.ripple,
+        args.ripple_delayed,
         args.scenario,
         grid.len(),
         args.mass.lo,
@@ -540,6 +665,7 @@ fn write_spec(
         args.keep.max(1),
         observers.len(),
         args.ripple,
+        args.ripple_delayed,
         cand.bandwidth,
         cand.delay_margin,
         spec_seed(&args.scenario),

@@ -1,0 +1,94 @@
+//! A validated spec as the runtime core's parameters: the one mapping from spec to
+//! [`CoreParams`] (codegen prints its tokens from this value; the reference and the CLI build
+//! their cores with it).
+
+use quadctl_runtime as rt;
+
+use crate::model::{Discretization, ObserverInput, ObserverKind, Spec, ThrustMode};
+
+impl From<ObserverKind> for rt::ObserverKind {
+    fn from(k: ObserverKind) -> Self {
+        match k {
+            ObserverKind::None => rt::ObserverKind::None,
+            ObserverKind::Smdo => rt::ObserverKind::Smdo,
+            ObserverKind::Stsmdo => rt::ObserverKind::Stsmdo,
+            ObserverKind::Astsmdo => rt::ObserverKind::Astsmdo,
+        }
+    }
+}
+
+impl From<Discretization> for rt::Discretization {
+    fn from(d: Discretization) -> Self {
+        match d {
+            Discretization::Euler => rt::Discretization::Euler,
+            Discretization::SemiImplicit => rt::Discretization::SemiImplicit,
+        }
+    }
+}
+
+impl From<ThrustMode> for rt::ThrustMode {
+    fn from(t: ThrustMode) -> Self {
+        match t {
+            ThrustMode::Projection => rt::ThrustMode::Projection,
+            ThrustMode::Norm => rt::ThrustMode::Norm,
+        }
+    }
+}
+
+impl From<ObserverInput> for rt::ObserverInput {
+    fn from(i: ObserverInput) -> Self {
+        match i {
+            ObserverInput::Commanded => rt::ObserverInput::Commanded,
+            ObserverInput::Realized => rt::ObserverInput::Realized,
+        }
+    }
+}
+
+impl Spec {
+    /// The runtime core's parameters: vehicle, observer, inversion, T_s.
+    ///
+    /// ```
+    /// let params = quadctl_spec::Spec::paper().core_params();
+    /// assert_eq!(params.vehicle.mass, 5.0);
+    /// assert_eq!(params.observer.kind, quadctl_runtime::ObserverKind::Astsmdo);
+    /// ```
+    pub fn core_params(&self) -> rt::CoreParams {
+        let v = &self.vehicle;
+        let o = &self.observer;
+        // The validator bounds substeps by MAX_SUBSTEPS, far inside u32.
+        debug_assert!(o.substeps <= crate::MAX_SUBSTEPS);
+        rt::CoreParams {
+            sample_time: self.sample_time,
+            vehicle: rt::VehicleParams {
+                mass: v.mass,
+                arm_length: v.arm_length,
+                inertia: v.inertia,
+                drag: v.drag,
+                lift_coefficient: v.lift_coefficient,
+                drag_coefficient: v.drag_coefficient,
+                gravity: v.gravity,
+                rotor_speed_max: v.rotor_speed_max,
+            },
+            observer: rt::ObserverParams {
+                kind: o.kind.into(),
+                substeps: u32::try_from(o.substeps).unwrap_or(u32::MAX),
+                discretization: o.discretization.into(),
+                smdo_alpha: o.smdo_alpha,
+                stsmdo_alpha1: o.stsmdo_alpha1,
+                stsmdo_alpha2: o.stsmdo_alpha2,
+                kappa1: o.astsmdo_kappa1,
+                kappa2: o.astsmdo_kappa2,
+                alpha_m: o.astsmdo_alpha_m,
+                mu: o.astsmdo_mu,
+                lambda: o.astsmdo_lambda,
+                alpha1_init: o.astsmdo_alpha1_init,
+                alpha1_max: o.astsmdo_alpha1_max,
+                d_hat_max: o.d_hat_max,
+                smdo_filter: o.smdo_filter,
+                input: o.input.into(),
+            },
+            thrust: self.inversion.thrust.into(),
+            max_tilt: self.inversion.max_tilt,
+        }
+    }
+}
