@@ -12,5 +12,9 @@ include!(concat!(env!("OUT_DIR"), "/paper_constrained.rs"));
 
 quadctl_macros::controller!(
     /// `specs/hover-small.toml`, generated in place by the `controller!` macro.
+    // A small code-shape fixture with the paper's outer-loop weights: its closed loop is
+    // unstable at the nominal 5 kg, which the macro reports as a deprecation warning; the
+    // warning is known here (README, "Fit to fly").
+    #[allow(deprecated)]
     pub mod hover_small = "../specs/hover-small.toml"
 );

@@ -8,18 +8,49 @@ use quote::ToTokens;
 
 use crate::{locate, message};
 
-/// Validate `source` (read from the file written as `written`) and emit module `module`.
+/// A generated module and what the build should warn about.
+#[derive(Debug)]
+pub struct Generated {
+    /// The module's tokens.
+    pub module: TokenStream,
+    /// The whole-loop analysis' warnings (an unstable or uncertified closed loop).
+    pub warnings: Vec<String>,
+}
+
+/// Validate `source` (read from the file written as `written`) and emit module `module`. A
+/// closed loop that fails the analysis is a warning, or an error at `analysis.require` when
+/// the spec sets it.
 pub fn generate(
     source: &str,
     written: &str,
     module: &str,
     runtime: Option<&syn::Path>,
-) -> Result<TokenStream, String> {
+) -> Result<Generated, String> {
     let spec = quadctl_spec::parse_spec(source, written).map_err(|e| spec_message(written, &e))?;
     let mut options = quadctl_codegen::ModuleOptions::default();
     options.runtime = runtime.map(ToTokens::to_token_stream);
     options.source_name = Some(source_name(written));
-    quadctl_codegen::generate_module(&spec, module, &options).map_err(|e| match e {
+    let design = quadctl_codegen::design(&spec).map_err(|e| codegen_message(source, written, e))?;
+    let warnings = quadctl_codegen::design::closed_loop::warnings(&design);
+    if spec.analysis.require && !warnings.is_empty() {
+        let at = locate::key_position(source, "analysis.require");
+        let e = quadctl_codegen::Error::Design {
+            key: "analysis.require".into(),
+            message: format!(
+                "the closed loop is required to be stable and certified, and it is not: {}",
+                warnings.join("; ")
+            ),
+        };
+        return Err(message::codegen_error(written, at, &e));
+    }
+    let module = quadctl_codegen::emit::module(&design, module, &options)
+        .map_err(|e| codegen_message(source, written, e))?;
+    Ok(Generated { module, warnings })
+}
+
+/// A codegen error as a message at its key's position.
+fn codegen_message(source: &str, written: &str, e: quadctl_codegen::Error) -> String {
+    match e {
         quadctl_codegen::Error::Spec(errors) => spec_message(written, &errors),
         other => {
             let key = match &other {
@@ -32,7 +63,7 @@ pub fn generate(
             let at = key.and_then(|k| locate::key_position(source, k));
             message::codegen_error(written, at, &other)
         }
-    })
+    }
 }
 
 /// How the generated docs name the spec: the path as written when it is relative (it is the
@@ -92,8 +123,22 @@ mod tests {
     #[test]
     fn good_spec_gives_a_module_of_the_requested_name() {
         let src = quadctl_spec::PAPER_SPEC;
-        let tokens = generate(src, "specs/paper.toml", "my_paper", None).unwrap();
-        let module: syn::ItemMod = syn::parse2(tokens).unwrap();
+        let generated = generate(src, "specs/paper.toml", "my_paper", None).unwrap();
+        let module: syn::ItemMod = syn::parse2(generated.module).unwrap();
         assert_eq!(module.ident, "my_paper");
+        // The paper's tuning is unstable at its own 5 kg: the build is told.
+        assert!(!generated.warnings.is_empty());
+    }
+
+    #[test]
+    fn analysis_require_turns_the_warning_into_an_error_at_its_key() {
+        let src = format!("{}\n[analysis]\nrequire = true\n", quadctl_spec::PAPER_SPEC);
+        let e = generate(&src, "specs/x.toml", "x", None).err().unwrap();
+        let line = src.lines().position(|l| l.starts_with("require")).unwrap() + 1;
+        assert!(e.starts_with(&format!("specs/x.toml:{line}:1: ")), "{e}");
+        assert!(
+            e.contains("`analysis.require`") && e.contains("unstable"),
+            "{e}"
+        );
     }
 }

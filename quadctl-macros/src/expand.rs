@@ -31,13 +31,41 @@ fn generate(input: &ControllerInput) -> Result<TokenStream, String> {
     let tracked = resolved
         .to_str()
         .ok_or_else(|| message::not_text_path(&resolved))?;
-    let module = backend::generate(
+    let generated = backend::generate(
         &source,
         &written,
         &input.ident.to_string(),
         input.runtime.as_ref(),
     )?;
-    Ok(finish(input, module, tracked))
+    let warnings = warnings(input, &generated.warnings);
+    Ok(finish(input, generated.module, tracked, warnings))
+}
+
+/// Build warnings at the path literal, the stable way a proc macro has: each is the note of a
+/// deprecated item that the module uses (`#[allow(deprecated)]` on the module silences them,
+/// like any deprecation).
+fn warnings(input: &ControllerInput, warnings: &[String]) -> Vec<Item> {
+    let span = input.path.span();
+    warnings
+        .iter()
+        .enumerate()
+        .flat_map(|(i, w)| {
+            let name = quote::format_ident!("__QUADCTL_CLOSED_LOOP_WARNING_{}", i, span = span);
+            let note = format!("quadctl: {w}");
+            let item: Item = parse_quote! {
+                #[deprecated(note = #note)]
+                #[allow(non_upper_case_globals, dead_code)]
+                const #name: () = ();
+            };
+            let used: Item = syn::parse2(quote::quote_spanned! {span=> const _: () = #name; })
+                .unwrap_or_else(|_| {
+                    parse_quote!(
+                        const _: () = ();
+                    )
+                });
+            [item, used]
+        })
+        .collect()
 }
 
 fn read(resolved: &Path) -> Result<String, String> {
@@ -47,7 +75,12 @@ fn read(resolved: &Path) -> Result<String, String> {
 
 /// Put the user's attributes and visibility on the generated module and add the tracking
 /// constant, whether codegen returned a whole `mod` item or only its items.
-fn finish(input: &ControllerInput, generated: TokenStream, resolved: &str) -> TokenStream {
+fn finish(
+    input: &ControllerInput,
+    generated: TokenStream,
+    resolved: &str,
+    warnings: Vec<Item>,
+) -> TokenStream {
     let ident = &input.ident;
     let vis = &input.vis;
     // The user's docs first, so their summary line leads; generated items the caller does not
@@ -67,6 +100,7 @@ fn finish(input: &ControllerInput, generated: TokenStream, resolved: &str) -> To
             module.vis = vis.clone();
             module.ident = ident.clone();
             items.push(track);
+            items.extend(warnings);
             return quote! { #module };
         }
     }
@@ -75,6 +109,7 @@ fn finish(input: &ControllerInput, generated: TokenStream, resolved: &str) -> To
         #vis mod #ident {
             #generated
             #track
+            #(#warnings)*
         }
     }
 }
@@ -91,7 +126,8 @@ mod tests {
     fn good_spec_gets_user_attrs_first_visibility_and_tracking() {
         let i = input("/// Mine.\npub(crate) mod m = \"x.toml\"");
         let generated = quote! { #[doc = "generated"] pub mod m { pub const A: u8 = 1; } };
-        let module: ItemMod = syn::parse2(finish(&i, generated, "/abs/x.toml")).unwrap();
+        let module: ItemMod =
+            syn::parse2(finish(&i, generated, "/abs/x.toml", Vec::new())).unwrap();
         let attrs: Vec<String> = module
             .attrs
             .iter()
@@ -120,8 +156,13 @@ mod tests {
     #[test]
     fn bare_items_are_wrapped_in_the_module() {
         let i = input("mod m = \"x.toml\"");
-        let module: ItemMod =
-            syn::parse2(finish(&i, quote! { pub const A: u8 = 1; }, "/x.toml")).unwrap();
+        let module: ItemMod = syn::parse2(finish(
+            &i,
+            quote! { pub const A: u8 = 1; },
+            "/x.toml",
+            Vec::new(),
+        ))
+        .unwrap();
         assert_eq!(module.ident, "m");
         assert_eq!(module.content.unwrap().1.len(), 2);
     }

@@ -68,6 +68,13 @@ fn shipped_specs_read_the_defaults() {
         let p = entry.expect("dir entry").path();
         if p.extension().is_some_and(|x| x == "toml") {
             let s = load_spec(&p).expect("shipped specs parse");
+            if p.ends_with("robust.toml") {
+                // The tuned spec certifies what it was tuned for.
+                assert_eq!(s.analysis.mass, [4.0, 10.0]);
+                assert_eq!(s.analysis.delay, 3);
+                assert!(s.analysis.require);
+                continue;
+            }
             assert_eq!(
                 s.analysis,
                 AnalysisSpec::default_for(s.vehicle.mass),

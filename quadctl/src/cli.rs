@@ -128,7 +128,7 @@ pub enum ControllerArg {
     Astsmdo,
 }
 
-/// Observer kinds for `replay --observer`.
+/// Observer kinds for `replay --observer` and `check --observer`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum ObserverArg {
     /// No observer.
@@ -198,6 +198,25 @@ pub struct CheckArgs {
     /// spec's `vehicle.mass`).
     #[arg(long, value_name = "KG")]
     pub truth_mass: Option<f64>,
+    /// Observer whose closed loop is predicted (default: the spec's `observer.kind`).
+    #[arg(long, value_enum)]
+    pub observer: Option<ObserverArg>,
+    /// Measurement delay (samples) to analyse and certify at (default: the spec's
+    /// `analysis.delay`).
+    #[arg(long, value_parser = clap::value_parser!(usize))]
+    pub delay: Option<usize>,
+}
+
+impl ObserverArg {
+    /// The spec's observer kind of this name.
+    pub fn kind(self) -> quadctl_spec::ObserverKind {
+        match self {
+            ObserverArg::None => quadctl_spec::ObserverKind::None,
+            ObserverArg::Smdo => quadctl_spec::ObserverKind::Smdo,
+            ObserverArg::Stsmdo => quadctl_spec::ObserverKind::Stsmdo,
+            ObserverArg::Astsmdo => quadctl_spec::ObserverKind::Astsmdo,
+        }
+    }
 }
 
 /// `quadctl generate`.

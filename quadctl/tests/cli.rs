@@ -63,7 +63,85 @@ fn check_valid_spec_prints_the_summary() {
         .stdout(predicate::str::contains("cond(H)"))
         .stdout(predicate::str::contains("B of constants"))
         .stdout(predicate::str::contains("translation: Hp 150 / Hu 30"))
+        // Table 2's tuning is unstable on its own 5 kg vehicle: said, not refused.
+        .stdout(predicate::str::contains(
+            "spectral radius 1.004226, UNSTABLE",
+        ))
+        .stdout(predicate::str::contains(
+            "warning: the closed loop around hover is unstable at the 5 kg truth mass",
+        ));
+    quadctl()
+        .args(["check"])
+        .arg(repo("specs/robust.toml"))
+        .assert()
+        .code(0)
+        .stdout(predicate::str::contains(
+            "certified for 4 .. 10 kg at 3 samples of delay: yes",
+        ))
         .stdout(predicate::str::contains("warning").not());
+}
+
+#[test]
+fn check_json_reports_the_closed_loop() {
+    let out = quadctl()
+        .args(["check", "--json", "--truth-mass", "7"])
+        .arg(repo("specs/paper.toml"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    let v = json(&out.stdout);
+    assert_eq!(v["valid"], true);
+    let c = &v["closed_loop"];
+    assert_eq!(c["stable"], true);
+    assert_eq!(c["truth_mass"], 7.0);
+    assert_eq!(c["delay_margin"], 2);
+    assert_eq!(c["certified"], false);
+    let lo = c["stable_mass"][0].as_f64().unwrap();
+    assert!((5.5..5.7).contains(&lo), "{lo}");
+    assert!(c["stable_mass"][1].is_null());
+    for key in [
+        "spectral_radius",
+        "bandwidth_translation",
+        "bandwidth_rotation",
+        "separation",
+    ] {
+        assert!(finite(&c[key]), "{key}: {c}");
+    }
+    assert!(finite(&c["observer"]["ripple"]), "{c}");
+    // An invalid spec is one object too, and exit 1.
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(
+        &bad,
+        quadctl_spec::PAPER_SPEC.replacen("mass = 5.0 ", "mass = -5.0", 1),
+    )
+    .unwrap();
+    let out = quadctl()
+        .args(["check", "--json"])
+        .arg(&bad)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let v = json(&out.stdout);
+    assert_eq!(v["valid"], false);
+    assert!(v["closed_loop"].is_null());
+}
+
+#[test]
+fn analysis_require_makes_an_unstable_loop_invalid() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("strict.toml");
+    std::fs::write(
+        &path,
+        format!("{}\n[analysis]\nrequire = true\n", quadctl_spec::PAPER_SPEC),
+    )
+    .unwrap();
+    quadctl()
+        .arg("check")
+        .arg(&path)
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("analysis.require"));
 }
 
 #[test]

@@ -1361,8 +1361,15 @@ pub fn analyse(design: &Design, inputs: &LoopInputs, truth_mass: f64, observer: 
     }
 }
 
-fn kg(m: Option<f64>) -> String {
-    m.map_or_else(|| "-".to_string(), |m| format!("{m:.3}"))
+/// A stable interval of masses in words.
+fn interval(s: Option<[Option<f64>; 2]>) -> String {
+    match s {
+        None => "none in the range searched".to_string(),
+        Some([Some(a), Some(b)]) => format!("{a:.3} .. {b:.3} kg"),
+        Some([Some(a), None]) => format!("{a:.3} kg and up"),
+        Some([None, Some(b)]) => format!("up to {b:.3} kg"),
+        Some([None, None]) => "every mass searched".to_string(),
+    }
 }
 
 impl Analysis {
@@ -1450,24 +1457,24 @@ impl Analysis {
         if !self.stable {
             p.push(format!(
                 "the closed loop around hover is unstable at the {} kg truth mass with no delay \
-                 (spectral radius {:.6}; stable truth masses {} .. {} kg): the vehicle would \
-                 diverge; slow the translational loop (raise `translation.r`) or see `quadctl check`",
+                 (spectral radius {:.6}; stable truth masses: {}): the vehicle would diverge; \
+                 slow the translational loop (raise `translation.r`) or see `quadctl check`",
                 self.truth_mass,
                 self.spectral_radius,
-                kg(self.stable_mass.and_then(|s| s[0])),
-                kg(self.stable_mass.and_then(|s| s[1])),
+                interval(self.stable_mass),
             ));
         }
-        if !self.certified {
-            let i = &self.inputs;
+        let i = &self.inputs;
+        // Certifying only this mass without delay says nothing the line above does not.
+        let same = !self.stable && i.delay == 0 && i.mass_range == [self.truth_mass; 2];
+        if !self.certified && !same {
             p.push(format!(
                 "the closed loop is not certified stable for truth masses {} .. {} kg at {} \
-                 samples of delay (`analysis.mass`, `analysis.delay`; stable {} .. {} kg there)",
+                 samples of delay (`analysis.mass`, `analysis.delay`; stable there: {})",
                 i.mass_range[0],
                 i.mass_range[1],
                 i.delay,
-                kg(self.stable_mass.and_then(|s| s[0])),
-                kg(self.stable_mass.and_then(|s| s[1])),
+                interval(self.stable_mass),
             ));
         }
         p

@@ -24,7 +24,21 @@ pub fn run(args: CheckArgs) -> CliResult {
         Ok(l) => l,
         Err(e) => return Err(json_invalid(args.json, e)),
     };
-    let spec = &loaded.spec;
+    let mut spec = loaded.spec.clone();
+    if let Some(o) = args.observer {
+        // The observer does not enter the MPC design, only the closed loop's prediction.
+        spec.observer.kind = o.kind();
+    }
+    if let Some(d) = args.delay {
+        if d > quadctl_spec::MAX_ANALYSIS_DELAY {
+            return Err(CliError::usage(format!(
+                "--delay {d}: at most {} samples",
+                quadctl_spec::MAX_ANALYSIS_DELAY
+            )));
+        }
+        spec.analysis.delay = d;
+    }
+    let spec = &spec;
     let design = match quadctl_codegen::design(spec) {
         Ok(d) => d,
         Err(e) => {

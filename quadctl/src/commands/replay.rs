@@ -12,7 +12,7 @@ use quadctl_runtime::{Command, Measurement, SubsystemDiagnostics};
 use quadctl_sim::{AnyTrajectory, LogRow, Trajectory};
 use serde::{Deserialize, Serialize};
 
-use crate::cli::{ObserverArg, ReplayArgs};
+use crate::cli::ReplayArgs;
 use crate::commands::inputs;
 use crate::controllers::Factory;
 use crate::error::{read_error, CliError, CliResult};
@@ -90,12 +90,7 @@ pub fn run(args: ReplayArgs) -> CliResult {
     let scenario = inputs::load_scenario(&args.scenario)?;
     let kind = match args.observer {
         None => quadctl_runtime::ObserverKind::from(spec.spec.observer.kind),
-        Some(o) => quadctl_runtime::ObserverKind::from(match o {
-            ObserverArg::None => quadctl_spec::ObserverKind::None,
-            ObserverArg::Smdo => quadctl_spec::ObserverKind::Smdo,
-            ObserverArg::Stsmdo => quadctl_spec::ObserverKind::Stsmdo,
-            ObserverArg::Astsmdo => quadctl_spec::ObserverKind::Astsmdo,
-        }),
+        Some(o) => quadctl_runtime::ObserverKind::from(o.kind()),
     };
     let factory = Factory::new(&spec.spec, &spec.label, args.implementation)?;
     if let Some(note) = &factory.note {
