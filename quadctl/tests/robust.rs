@@ -115,8 +115,8 @@ fn astsmdo_tracks_no_worse_than_the_papers_over_five_seeds() {
         .assert()
         .success();
     let csv = std::fs::read_to_string(dir.path().join("sweep.csv")).unwrap();
-    let (ise, n, diverged) = column(&csv, "astsmdo", "ise");
-    let (iae, _, _) = column(&csv, "astsmdo", "iae");
+    let (ise, n, diverged) = column(&csv, "mpc+astsmdo", "ise");
+    let (iae, _, _) = column(&csv, "mpc+astsmdo", "iae");
     assert_eq!((n, diverged), (5, 0));
     assert!(ise <= PAPER_ASTSMDO_ISE, "ISE {ise}");
     assert!(iae <= PAPER_ASTSMDO_IAE, "IAE {iae}");
@@ -158,7 +158,7 @@ fn nothing_diverges_over_the_certified_masses_with_or_without_delay() {
             .assert()
             .success();
         let csv = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
-        for c in ["mpc", "smdo", "stsmdo", "astsmdo"] {
+        for c in ["mpc", "mpc+smdo", "mpc+stsmdo", "mpc+astsmdo"] {
             let (_, n, diverged) = column(&csv, c, "ise");
             assert_eq!((n, diverged), (7, 0), "{name}: {c}");
         }

@@ -437,9 +437,7 @@ impl HoverLoop {
             next[BUF..BUF + MEAS].copy_from_slice(&s[..MEAS]);
             for slot in 1..delay {
                 let (from, to) = (BUF + MEAS * (slot - 1), BUF + MEAS * slot);
-                for k in 0..MEAS {
-                    next[to + k] = s[from + k];
-                }
+                next[to..to + MEAS].copy_from_slice(&s[from..from + MEAS]);
             }
         }
     }
@@ -551,7 +549,7 @@ impl HoverLoop {
         margin
     }
 
-    /// The −3 dB bandwidth (rad/s) of one law on its nominal model (see [`axis_bandwidth`]):
+    /// The −3 dB bandwidth (rad/s) of one law on its nominal model, at the plant input:
     /// translation, the slowest of x, y, z; rotation (`rotation`), the slower of roll and
     /// pitch, the inner loop of the cascade (yaw is not part of it).
     pub fn bandwidth(&self, rotation: bool) -> Option<f64> {
