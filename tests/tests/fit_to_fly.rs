@@ -141,3 +141,51 @@ fn the_paper_spec_is_reported_unstable_at_its_nominal_mass() {
     assert!((5.25..5.75).contains(&lo), "{lo}");
     assert_eq!(HoverLoop::new(&design, 0.01).delay_margin(7.0), 2);
 }
+
+/// Between the predicted boundary (5.594 kg) and the mass below which a 100 s flight of the
+/// paper's orbit is stopped as diverged (≈ 5.45 kg), the loop is unstable but slow: at 5.5 kg
+/// (ρ ≈ 1.0006 a sample) the orbit flight is not stopped, yet its 0.3 Hz roll swing more
+/// than doubles from the first 20 s to the last; at 6 kg it does not grow. (Just inside the
+/// boundary the gusts keep a lightly damped mode ringing, so the orbit with wind cannot
+/// place the boundary itself: the windless hovers above do.)
+#[test]
+fn the_paper_orbit_at_5_5_kg_is_a_slow_divergence() {
+    let spec = Spec::paper();
+    let design = quadctl_codegen::design(&spec).unwrap();
+    let tilt_growth = |mass: f64| {
+        let mut params = quadctl_reference::core_params(&spec);
+        params.observer.kind = ObserverKind::None;
+        let mut c = Core::new(
+            params,
+            DesignLaw::new(&design.translation),
+            DesignLaw::new(&design.rotation),
+        );
+        let mut s = Scenario::paper();
+        s.plant.delta_mass = mass - s.plant.mass;
+        let options = quadctl_sim::RunOptions {
+            log: true,
+            ..Default::default()
+        };
+        let r = quadctl_sim::run(&mut c, &s, &options).unwrap();
+        assert!(!r.diverged, "{mass} kg: stopped at {} s", r.metrics.t_end);
+        // The orbit tilts the vehicle once a lap (90 s); the instability is a 0.3 Hz swing
+        // around that, measured against the centred 3 s mean.
+        let roll: Vec<(f64, f64)> = r.log.iter().map(|x| (x.t, x.eta[0])).collect();
+        let half = 150; // samples of 0.01 s
+        let swing = |from: f64, to: f64| {
+            (half..roll.len() - half)
+                .filter(|&k| roll[k].0 >= from && roll[k].0 < to)
+                .map(|k| {
+                    let w = &roll[k - half..=k + half];
+                    let mean = w.iter().map(|p| p.1).sum::<f64>() / w.len() as f64;
+                    (roll[k].1 - mean).abs()
+                })
+                .fold(0.0, f64::max)
+        };
+        swing(80.0, 98.0) / swing(10.0, 30.0)
+    };
+    let unstable = tilt_growth(5.5);
+    let stable = tilt_growth(6.0);
+    assert!(unstable > 2.0, "5.5 kg: roll swing grew {unstable}x");
+    assert!(stable < 1.0, "6 kg: roll swing grew {stable}x");
+}
