@@ -144,7 +144,8 @@ pub enum ObserverArg {
 /// Which implementation of a spec flies.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum ImplArg {
-    /// The controller compiled in by build.rs (falls back to the reference for other specs).
+    /// The compiled law: built in by build.rs for the shipped specs, from the design held in
+    /// memory for any other unconstrained spec (a bounded one falls back to the reference).
     Generated,
     /// The Clarabel reference controller, built at run time (slow).
     Reference,

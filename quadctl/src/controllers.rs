@@ -1,7 +1,9 @@
-//! Which controller flies: one compiled in by build.rs (the generated implementation), or the
-//! Clarabel reference built at run time. Both are a runtime `Core` behind the `Controller`
-//! trait; the observer kind is switched with `Core::set_observer`.
+//! Which controller flies: one compiled in by build.rs, the design's law held in memory (both
+//! the generated implementation), or the Clarabel reference built at run time. All are a
+//! runtime `Core` behind the `Controller` trait; the observer kind is switched with
+//! `Core::set_observer`.
 
+use quadctl_codegen::design::law::DesignLaw;
 use quadctl_runtime::{self as rt, Controller};
 use quadctl_spec::Spec;
 
@@ -56,6 +58,8 @@ pub struct Factory {
 
 enum Source {
     Compiled(fn(rt::CoreParams) -> Boxed, Box<rt::CoreParams>),
+    /// The design's unconstrained law run from memory (a spec not compiled in).
+    InMemory(Box<(DesignLaw, DesignLaw, rt::CoreParams)>),
     Reference(Box<Spec>),
 }
 
@@ -77,6 +81,21 @@ impl Factory {
                 });
             }
         }
+        let bounded = spec.translation.constraints.is_some() || spec.rotation.constraints.is_some();
+        if requested == ImplArg::Generated && !bounded {
+            // The same law the generated module computes, from the design held in memory.
+            let design = quadctl_codegen::design(spec)
+                .map_err(|e| CliError::failure(format!("`{label}` cannot be compiled: {e}")))?;
+            return Ok(Factory {
+                source: Source::InMemory(Box::new((
+                    DesignLaw::new(&design.translation),
+                    DesignLaw::new(&design.rotation),
+                    spec.core_params(),
+                ))),
+                implementation: ImplArg::Generated,
+                note: None,
+            });
+        }
         // Fail now, not in the middle of a batch of runs.
         quadctl_reference::reference_controller(spec).map_err(|e| {
             CliError::failure(format!(
@@ -86,8 +105,8 @@ impl Factory {
         let note = (requested == ImplArg::Generated).then(|| {
             let names: Vec<&str> = compiled().iter().map(|c| c.name).collect();
             format!(
-                "note: `{label}` is not one of the specs compiled into quadctl ({}); flying the reference \
-                 (Clarabel) implementation instead, which is much slower",
+                "note: `{label}` has bounds and is not one of the specs compiled into quadctl ({}); \
+                 flying the reference (Clarabel) implementation instead, which is much slower",
                 if names.is_empty() { "none".to_string() } else { names.join(", ") }
             )
         });
@@ -105,6 +124,12 @@ impl Factory {
                 let mut params = **params;
                 params.observer.kind = kind;
                 Ok(make(params))
+            }
+            Source::InMemory(laws) => {
+                let (t, r, params) = &**laws;
+                let mut params = *params;
+                params.observer.kind = kind;
+                Ok(Box::new(rt::Core::new(params, t.clone(), r.clone())))
             }
             Source::Reference(spec) => {
                 let mut c = quadctl_reference::reference_controller(spec).map_err(|e| {
@@ -147,9 +172,16 @@ mod tests {
             assert_eq!(f.implementation, ImplArg::Generated, "{}", spec.name);
             assert!(f.note.is_none());
         }
+        // Another unconstrained spec flies its own law from memory, not the reference.
         let mut other = Spec::paper();
         other.rotation.hp = 12;
         let f = Factory::new(&other, "other.toml", ImplArg::Generated).unwrap();
+        assert_eq!(f.implementation, ImplArg::Generated);
+        assert!(f.note.is_none());
+        // A bounded one not compiled in falls back to the reference, and says so.
+        let mut bounded = Spec::paper_constrained();
+        bounded.rotation.hp = 12;
+        let f = Factory::new(&bounded, "other.toml", ImplArg::Generated).unwrap();
         assert_eq!(f.implementation, ImplArg::Reference);
         assert!(f
             .note

@@ -595,13 +595,62 @@ fn fly_prints_both_tables() {
 }
 
 #[test]
-fn fly_with_a_spec_not_compiled_in_says_so_and_uses_the_reference() {
+fn fly_with_a_spec_not_compiled_in_flies_its_own_law() {
     let dir = tempfile::tempdir().unwrap();
     let scenario = short_scenario(dir.path(), 0.2);
     let spec = dir.path().join("other.toml");
     std::fs::write(
         &spec,
         quadctl_spec::PAPER_SPEC.replacen("hu = 30 ", "hu = 20 ", 1),
+    )
+    .unwrap();
+    let fly = |implementation: &str| {
+        let out = quadctl()
+            .args([
+                "fly",
+                "--json",
+                "--controllers",
+                "mpc,astsmdo",
+                "--impl",
+                implementation,
+            ])
+            .arg("--spec")
+            .arg(&spec)
+            .arg("--scenario")
+            .arg(&scenario)
+            .arg("--out")
+            .arg(dir.path().join(implementation))
+            .assert()
+            .code(0)
+            .stderr(predicate::str::contains("not one of the specs compiled into quadctl").not())
+            .get_output()
+            .clone();
+        json(&out.stdout)
+    };
+    let generated = fly("generated");
+    let reference = fly("reference");
+    for (g, r) in generated["runs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(reference["runs"].as_array().unwrap())
+    {
+        assert_eq!(g["impl"], "generated");
+        assert_eq!(r["impl"], "reference");
+        // The compiled law and Clarabel on the same flight: the same metrics.
+        let (a, b) = (g["ise"].as_f64().unwrap(), r["ise"].as_f64().unwrap());
+        assert!((a - b).abs() <= 1e-6 * b.abs().max(1e-9), "{a} vs {b}");
+    }
+}
+
+#[test]
+fn fly_with_a_bounded_spec_not_compiled_in_says_so_and_uses_the_reference() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = short_scenario(dir.path(), 0.2);
+    let spec = dir.path().join("other.toml");
+    std::fs::write(
+        &spec,
+        quadctl_spec::PAPER_CONSTRAINED_SPEC.replacen("hu = 30", "hu = 20", 1),
     )
     .unwrap();
     let out = quadctl()
