@@ -577,7 +577,7 @@ fn write_spec(
     let p = &cand.point;
     let o = &spec.observer;
     // (table path, key, value): the fields the search set, each marked in the file.
-    let fields: [(&[&str], &str, toml_edit::Value); 15] = [
+    let fields: [(&[&str], &str, toml_edit::Value); 14] = [
         (&["translation"], "r", p.translation_r.into()),
         (&["rotation"], "hp", (p.rotation_hp as i64).into()),
         (&["rotation"], "r", {
@@ -605,7 +605,6 @@ fn write_spec(
             o.astsmdo_alpha1_init.into(),
         ),
         (&["observer", "astsmdo"], "mu", o.astsmdo_mu.into()),
-        (&["observer", "astsmdo"], "lambda", o.astsmdo_lambda.into()),
         (
             &["observer", "astsmdo"],
             "alpha1_max",
@@ -643,7 +642,7 @@ fn write_spec(
     let mut header = format!(
         "# Found by `quadctl tune --mass {}..{} --delay {} --ripple {} --ripple-delayed {} --scenario {}`\n\
          # from {label}.\n\
-         # Stage 1: {} MPC candidates (translation r x rotation hp, r, tref) analysed; certified\n\
+         # Stage 1: {} MPC candidates (translation r x rotation hp, r, yaw weight, tref) analysed; certified\n\
          # stable for {}..{} kg at {} samples of delay (and one more at both ends), ranked by\n\
          # translational bandwidth, {} kept.\n\
          # Stage 2: each kept MPC flown with {} observer settings on the scenario, without and\n\
@@ -673,15 +672,20 @@ fn write_spec(
     for p in picks {
         let _ = writeln!(
             header,
-            "#   {}: ISE {:.4}, IAE {:.3}, ripple {:.3} N{}",
+            "#   {}: ISE {:.4}, IAE {:.3}, ripple {:.3} N ({:.3} N with {} samples of delay){}",
             p.point.describe(),
             p.flight.ise,
             p.flight.iae,
             p.flight.ripple,
+            p.delayed.ripple,
+            args.delay,
             if p.qualified {
-                ""
+                String::new()
             } else {
-                " (no setting met the ripple target: the least ripple)"
+                format!(
+                    "; no setting met both ripple targets: of those within {ISE_SLACK}x of the \
+                     best ISE, the quietest with the delay"
+                )
             }
         );
     }
