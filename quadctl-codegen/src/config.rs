@@ -92,7 +92,7 @@ impl Config {
             if self.emit_rerun {
                 println!("cargo:rerun-if-changed={}", spec_path.display());
             }
-            let spec = quadctl_spec::load_spec(spec_path)?;
+            let (spec, source) = crate::load_spec(spec_path)?;
             let module = module_name(&spec.name);
             let options = ModuleOptions {
                 runtime: runtime.clone(),
@@ -102,10 +102,7 @@ impl Config {
             let closed_loop = crate::design::closed_loop::warnings(&design);
             if !closed_loop.is_empty() && self.require_closed_loop.unwrap_or(spec.analysis.require)
             {
-                // The spec was just read; a failure to read it again only loses the position.
-                let at = std::fs::read_to_string(spec_path)
-                    .ok()
-                    .and_then(|source| quadctl_spec::key_position(&source, "analysis.require"))
+                let at = quadctl_spec::key_position(&source, "analysis.require")
                     .map_or_else(String::new, |(l, c)| {
                         format!(" ({}:{l}:{c})", spec_path.display())
                     });

@@ -105,12 +105,34 @@ pub fn generate_module(
 /// Load a spec file with `quadctl_spec::load_spec` and generate its module; the header
 /// names the file by its file name only.
 pub fn generate_file(path: &Path) -> Result<String, Error> {
-    let spec = quadctl_spec::load_spec(path)?;
+    let (spec, _) = load_spec(path)?;
     let options = ModuleOptions {
         source_name: Some(file_name(path)),
         ..ModuleOptions::default()
     };
     generate_with(&spec, &options)
+}
+
+/// Read and parse a spec file; its text comes back with it and, on failure, inside the error,
+/// so the report can show every error's line and caret.
+pub(crate) fn load_spec(path: &Path) -> Result<(Spec, String), Error> {
+    match std::fs::read_to_string(path) {
+        Ok(source) => match quadctl_spec::parse_spec(&source, &path.display().to_string()) {
+            Ok(spec) => Ok((spec, source)),
+            Err(errors) => Err(Error::Spec {
+                errors,
+                source_text: Some(source),
+            }),
+        },
+        // Unreadable or not UTF-8: quadctl-spec words that error (with the bad byte's place).
+        Err(io) => match quadctl_spec::load_spec(path) {
+            Err(errors) => Err(errors.into()),
+            Ok(_) => Err(Error::Io {
+                path: path.to_path_buf(),
+                source: io,
+            }),
+        },
+    }
 }
 
 /// The file name of `path` (no directories), for headers.

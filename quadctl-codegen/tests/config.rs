@@ -100,3 +100,52 @@ fn failures_are_errors_not_panics() {
         ));
     }
 }
+
+#[test]
+fn debug_of_a_spec_failure_is_the_rustc_style_report_of_every_error() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let bad = dir.path().join("two.toml");
+    let src = quadctl_spec::PAPER_SPEC
+        .replacen("mass = 5.0 ", "mass = -5.0", 1)
+        .replacen("hu = 30 ", "hu = 300", 1);
+    std::fs::write(&bad, &src).expect("write");
+    let err = Config::new()
+        .out_dir(dir.path())
+        .rerun_if_changed(false)
+        .compile(&[&bad])
+        .expect_err("two errors");
+    let line_of = |start: &str| src.lines().position(|l| l.starts_with(start)).unwrap() + 1;
+    let (mass, hu) = (line_of("mass = -5.0"), line_of("hu = 300"));
+    let file = bad.display().to_string();
+    // What a build script's `main` returning `Result<(), Box<dyn Error>>` prints.
+    let boxed: Box<dyn std::error::Error> = Box::new(err);
+    for report in [format!("{boxed:?}"), boxed.to_string()] {
+        assert!(
+            report.starts_with(&format!("{file} is not a valid spec: 2 errors\n\nerror: ")),
+            "{report}"
+        );
+        assert!(!report.contains("SpecErrors {"), "{report}");
+        assert!(
+            report.contains("error: vehicle.mass: expected ")
+                && report.contains("error: translation.hu: expected "),
+            "{report}"
+        );
+        assert!(
+            report.contains(&format!("--> {file}:{mass}:8\n")),
+            "{report}"
+        );
+        assert!(report.contains(&format!("--> {file}:{hu}:6\n")), "{report}");
+        assert!(
+            report.contains(&format!("{mass} | mass = -5.0"))
+                && report.contains(&format!("{hu} | hu = 300")),
+            "{report}"
+        );
+        let carets = report
+            .lines()
+            .filter(|l| l.trim_end().ends_with('^'))
+            .count();
+        assert_eq!(carets, 2, "{report}");
+    }
+    // The structure is still there for whoever asks for it.
+    assert!(format!("{boxed:#?}").contains("Spec {"));
+}

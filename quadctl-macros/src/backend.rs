@@ -51,7 +51,7 @@ pub fn generate(
 /// A codegen error as a message at its key's position.
 fn codegen_message(source: &str, written: &str, e: quadctl_codegen::Error) -> String {
     match e {
-        quadctl_codegen::Error::Spec(errors) => spec_message(written, &errors),
+        quadctl_codegen::Error::Spec { errors, .. } => spec_message(written, &errors),
         other => {
             let key = match &other {
                 quadctl_codegen::Error::Design { key, .. } => Some(key.as_str()),
