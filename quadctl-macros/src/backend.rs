@@ -19,13 +19,13 @@ pub struct Generated {
 
 /// Validate `source` (read from the file written as `written`) and emit module `module`. A
 /// closed loop that fails the analysis is a warning, or an error at `analysis.require` when
-/// the spec sets it.
+/// the spec sets it. Fails with one message per error (never none).
 pub fn generate(
     source: &str,
     written: &str,
     module: &str,
     runtime: Option<&syn::Path>,
-) -> Result<Generated, String> {
+) -> Result<Generated, Vec<String>> {
     let spec = quadctl_spec::parse_spec(source, written).map_err(|e| spec_message(written, &e))?;
     let mut options = quadctl_codegen::ModuleOptions::default();
     options.runtime = runtime.map(ToTokens::to_token_stream);
@@ -41,15 +41,15 @@ pub fn generate(
                 warnings.join("; ")
             ),
         };
-        return Err(message::codegen_error(written, at, &e));
+        return Err(vec![message::codegen_error(written, at, &e)]);
     }
     let module = quadctl_codegen::emit::module(&design, module, &options)
         .map_err(|e| codegen_message(source, written, e))?;
     Ok(Generated { module, warnings })
 }
 
-/// A codegen error as a message at its key's position.
-fn codegen_message(source: &str, written: &str, e: quadctl_codegen::Error) -> String {
+/// A codegen error as messages at its key's position.
+fn codegen_message(source: &str, written: &str, e: quadctl_codegen::Error) -> Vec<String> {
     match e {
         quadctl_codegen::Error::Spec { errors, .. } => spec_message(written, &errors),
         other => {
@@ -61,7 +61,7 @@ fn codegen_message(source: &str, written: &str, e: quadctl_codegen::Error) -> St
                 _ => None,
             };
             let at = key.and_then(|k| locate::key_position(source, k));
-            message::codegen_error(written, at, &other)
+            vec![message::codegen_error(written, at, &other)]
         }
     }
 }
@@ -77,8 +77,13 @@ fn source_name(written: &str) -> String {
         .map_or_else(|| written.to_owned(), |n| n.to_string_lossy().into_owned())
 }
 
-fn spec_message(written: &str, errors: &quadctl_spec::SpecErrors) -> String {
-    message::spec_errors(&errors.errors).unwrap_or_else(|| message::empty_spec_errors(written))
+/// One message per spec error (a bug message when the list is empty).
+fn spec_message(written: &str, errors: &quadctl_spec::SpecErrors) -> Vec<String> {
+    let messages = message::spec_errors(&errors.errors);
+    if messages.is_empty() {
+        return vec![message::empty_spec_errors(written)];
+    }
+    messages
 }
 
 #[cfg(test)]
@@ -92,26 +97,32 @@ mod tests {
     }
 
     #[test]
-    fn spec_errors_become_one_message_with_key_file_line_and_column() {
-        // Two errors: the first (line 12) is shown, the second (line 26) only counted.
+    fn every_spec_error_is_a_message_with_key_file_line_and_column() {
+        // Two errors, on lines 12 and 26, in file order.
         let src = quadctl_spec::PAPER_SPEC
             .replacen("mass = 5.0 ", "mass = -5.0", 1)
             .replacen("hu = 30 ", "hu = 300", 1);
         let e = generate(&src, "specs/x.toml", "x", None).unwrap_err();
-        let lines: Vec<&str> = e.lines().collect();
-        assert_eq!(lines.len(), 2, "{e}");
+        assert_eq!(e.len(), 2, "{e:?}");
         assert!(
-            lines[0].starts_with("specs/x.toml:12:8: vehicle.mass: expected "),
-            "{e}"
+            e[0].starts_with("specs/x.toml:12:8: vehicle.mass: expected "),
+            "{e:?}"
         );
-        assert!(lines[0].ends_with("found -5.0"), "{e}");
-        assert_eq!(lines[1], "(and 1 more error in this spec)");
+        assert!(e[0].ends_with("found -5.0"), "{e:?}");
+        assert!(
+            e[1].starts_with("specs/x.toml:26:6: translation.hu: expected "),
+            "{e:?}"
+        );
+        assert!(e[1].ends_with("found 300"), "{e:?}");
+        assert!(e.iter().all(|m| !m.contains('\n')), "{e:?}");
     }
 
     #[test]
     fn codegen_errors_get_the_position_of_their_key() {
         let src = include_str!("../tests/ui/specs/ill-conditioned.toml");
         let e = generate(src, "ill.toml", "x", None).unwrap_err();
+        assert_eq!(e.len(), 1, "{e:?}");
+        let e = &e[0];
         // `[rotation]` is on line 23 of that file; the key starts in column 2.
         assert!(
             e.starts_with("ill.toml:23:2: cannot generate the controller: `rotation`: "),
@@ -134,6 +145,8 @@ mod tests {
     fn analysis_require_turns_the_warning_into_an_error_at_its_key() {
         let src = format!("{}\n[analysis]\nrequire = true\n", quadctl_spec::PAPER_SPEC);
         let e = generate(&src, "specs/x.toml", "x", None).err().unwrap();
+        assert_eq!(e.len(), 1, "{e:?}");
+        let e = &e[0];
         let line = src.lines().position(|l| l.starts_with("require")).unwrap() + 1;
         assert!(e.starts_with(&format!("specs/x.toml:{line}:1: ")), "{e}");
         assert!(

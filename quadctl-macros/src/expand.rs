@@ -1,5 +1,6 @@
 //! From a parsed invocation to the tokens it expands to: the generated module with the spec
-//! tracked by `include_bytes!`, or one `compile_error!` at the path literal plus a stub module.
+//! tracked by `include_bytes!`, or a `compile_error!` per error at the path literal plus a stub
+//! module.
 
 use std::path::Path;
 
@@ -14,23 +15,26 @@ use crate::{backend, message, resolve, stub};
 pub fn expand(input: &ControllerInput) -> TokenStream {
     match generate(input) {
         Ok(tokens) => tokens,
-        Err(msg) => {
-            let error = syn::Error::new(input.path.span(), msg).to_compile_error();
+        Err(messages) => {
+            let span = input.path.span();
+            let errors = messages
+                .into_iter()
+                .map(|m| syn::Error::new(span, m).to_compile_error());
             let stub = stub::module(input);
-            quote! { #error #stub }
+            quote! { #(#errors)* #stub }
         }
     }
 }
 
-/// The module for a good spec, or the message for the one error.
-fn generate(input: &ControllerInput) -> Result<TokenStream, String> {
+/// The module for a good spec, or one message per error.
+fn generate(input: &ControllerInput) -> Result<TokenStream, Vec<String>> {
     let written = input.path.value();
-    let resolved = resolve::resolve_from_env(&written).map_err(|e| e.to_string())?;
-    let source = read(&resolved)?;
+    let resolved = resolve::resolve_from_env(&written).map_err(|e| vec![e.to_string()])?;
+    let source = read(&resolved).map_err(|e| vec![e])?;
     // `include_bytes!` takes a string literal, so the path must be text.
     let tracked = resolved
         .to_str()
-        .ok_or_else(|| message::not_text_path(&resolved))?;
+        .ok_or_else(|| vec![message::not_text_path(&resolved)])?;
     let generated = backend::generate(
         &source,
         &written,
@@ -165,6 +169,20 @@ mod tests {
         .unwrap();
         assert_eq!(module.ident, "m");
         assert_eq!(module.content.unwrap().1.len(), 2);
+    }
+
+    #[test]
+    fn every_spec_error_is_a_compile_error_before_one_stub() {
+        let i = input("mod bad = \"tests/ui/specs/several.toml\"");
+        let file: syn::File = syn::parse2(expand(&i)).unwrap();
+        let errors = file
+            .items
+            .iter()
+            .take_while(|item| matches!(item, Item::Macro(_)))
+            .count();
+        assert_eq!(errors, 3);
+        assert_eq!(file.items.len(), 4);
+        assert!(matches!(&file.items[3], Item::Mod(m) if m.ident == "bad"));
     }
 
     #[test]

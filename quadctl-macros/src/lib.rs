@@ -22,8 +22,9 @@
 //! - The generated code names `::quadctl_runtime`, so the calling crate depends on
 //!   quadctl-runtime; `, runtime = ::path::to::runtime` names it when it is renamed or
 //!   re-exported.
-//! - A bad spec becomes one `compile_error!` at the path literal naming the file, line, column
-//!   and key, followed by a stub module of the same name so no secondary errors follow.
+//! - A bad spec becomes one `compile_error!` per error at the path literal, each naming the
+//!   file, line, column and key, followed by a stub module of the same name so no secondary
+//!   errors follow.
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 

@@ -1,8 +1,7 @@
-//! The text of the one `compile_error!` a bad spec becomes.
+//! The texts of the `compile_error!`s a bad spec becomes.
 //!
-//! The first error is shown whole (its Display already names file, line, column, key, what was
-//! expected and what was found); the rest are counted, so the message stays readable and the
-//! user knows a fixed first error is not the end of it.
+//! Every spec error is its own message (its Display already names file, line, column, key,
+//! what was expected and what was found), so one build shows all there is to fix.
 
 use std::fmt::Display;
 use std::io;
@@ -10,17 +9,10 @@ use std::path::Path;
 
 use crate::resolve::SPEC_DIR_VAR;
 
-/// The message for a list of spec errors: the first in full, then "and N more errors".
-/// `None` for an empty list (a validator that fails with no error is a bug, reported as such).
-pub fn spec_errors<E: Display>(errors: &[E]) -> Option<String> {
-    let first = errors.first()?;
-    let mut msg = first.to_string();
-    match errors.len() - 1 {
-        0 => {}
-        1 => msg.push_str("\n(and 1 more error in this spec)"),
-        n => msg.push_str(&format!("\n(and {n} more errors in this spec)")),
-    }
-    Some(msg)
+/// One message per spec error, in file order; empty for an empty list (a validator that fails
+/// with no error is a bug, reported by [`empty_spec_errors`]).
+pub fn spec_errors<E: Display>(errors: &[E]) -> Vec<String> {
+    errors.iter().map(ToString::to_string).collect()
 }
 
 /// The message when the validator rejected the spec but reported nothing.
@@ -77,23 +69,19 @@ mod tests {
 
     #[test]
     fn one_error_is_shown_verbatim() {
-        let m = spec_errors(&["a.toml:3:6: translation.hu: expected ≤ hp, found 200"]).unwrap();
-        assert_eq!(m, "a.toml:3:6: translation.hu: expected ≤ hp, found 200");
+        let m = spec_errors(&["a.toml:3:6: translation.hu: expected ≤ hp, found 200"]);
+        assert_eq!(m, ["a.toml:3:6: translation.hu: expected ≤ hp, found 200"]);
     }
 
     #[test]
-    fn further_errors_are_counted_not_listed() {
-        let m = spec_errors(&["first", "second", "third"]).unwrap();
-        assert!(m.starts_with("first\n"), "{m}");
-        assert!(m.ends_with("(and 2 more errors in this spec)"), "{m}");
-        assert!(!m.contains("second"), "{m}");
-        let m = spec_errors(&["first", "second"]).unwrap();
-        assert!(m.ends_with("(and 1 more error in this spec)"), "{m}");
+    fn every_error_is_its_own_message_in_order() {
+        let m = spec_errors(&["first", "second", "third"]);
+        assert_eq!(m, ["first", "second", "third"]);
     }
 
     #[test]
     fn no_errors_gives_no_message() {
-        assert_eq!(spec_errors::<&str>(&[]), None);
+        assert!(spec_errors::<&str>(&[]).is_empty());
         assert!(empty_spec_errors("x.toml").starts_with("x.toml: "));
     }
 

@@ -1,7 +1,8 @@
-//! trybuild UI tests: every bad spec is one error at the path literal, and a good one compiles.
+//! trybuild UI tests: every error of a bad spec is an error at the path literal, and a good
+//! spec compiles.
 //!
 //! Regenerate the `.stderr` files with `TRYBUILD=overwrite cargo test -p quadctl-macros --test ui`
-//! and review each by hand: one error, at the string literal, no cascade.
+//! and review each by hand: every error at the string literal, no cascade.
 
 #[test]
 fn ui() {

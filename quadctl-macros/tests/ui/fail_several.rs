@@ -1,4 +1,4 @@
-// Three errors: the first is shown, the others counted.
+// Three errors: each is its own error at the path literal.
 quadctl_macros::controller!(pub mod bad = "tests/ui/specs/several.toml");
 
 // Uses of the module: the stub must keep them free of secondary errors.
