@@ -8,10 +8,19 @@ use crate::{emit, file_name, module_name, Error, ModuleOptions};
 
 /// Compile spec files into Rust modules from a `build.rs`.
 ///
-/// Each spec `dir/NAME.toml` becomes `<out_dir>/<module>.rs` (module = the spec's name made an
-/// identifier) holding `pub mod <module> { .. }`; include it with
+/// Each spec becomes `<out_dir>/<module>.rs` holding `pub mod <module> { .. }`, where `<module>`
+/// is the spec's `name` made an identifier ([`module_name`](crate::module_name)) unless
+/// [`Config::module_name`] names it; include it with
 /// `include!(concat!(env!("OUT_DIR"), "/paper.rs"));`. A file is rewritten only when its
 /// content changes, and `cargo:rerun-if-changed=` is printed for every spec.
+///
+/// # A module named like a crate
+///
+/// The module is an item where it is included, so a spec named like a crate the including code
+/// uses shadows that crate there: a spec `name = "hover"` included in the binary or tests of a
+/// crate `hover` turns `use hover::Thing;` into a path into the generated module, which fails
+/// with E0432 (unresolved import). Give the module another name with
+/// `.module_name("hover", "hover_controller")`, or write the crate's paths as `::hover::Thing`.
 ///
 /// ```
 /// # let dir = tempfile::tempdir()?;
@@ -29,6 +38,8 @@ pub struct Config {
     runtime: Option<String>,
     emit_rerun: bool,
     require_closed_loop: Option<bool>,
+    /// (spec name or path as given, module name), in call order.
+    module_names: Vec<(String, String)>,
 }
 
 impl Config {
@@ -39,6 +50,7 @@ impl Config {
             runtime: None,
             emit_rerun: true,
             require_closed_loop: None,
+            module_names: Vec::new(),
         }
     }
 
@@ -59,6 +71,31 @@ impl Config {
     /// Overrides every spec's `analysis.require`; unset, each spec decides.
     pub fn require_closed_loop(&mut self, on: bool) -> &mut Self {
         self.require_closed_loop = Some(on);
+        self
+    }
+
+    /// Name the module (and file, `<module>.rs`) of one spec instead of deriving it from the
+    /// spec's name. `spec` is the spec's `name` or its path exactly as passed to
+    /// [`compile`](Config::compile); a later call for the same spec wins.
+    ///
+    /// [`compile`](Config::compile) fails when `module` is not a Rust identifier or when `spec`
+    /// names none of the specs it compiles (a misspelt name would silently do nothing).
+    ///
+    /// ```
+    /// # let dir = tempfile::tempdir()?;
+    /// # let spec = dir.path().join("paper.toml");
+    /// # std::fs::write(&spec, quadctl_spec::PAPER_SPEC)?;
+    /// let written = quadctl_codegen::Config::new()
+    ///     .out_dir(dir.path())
+    ///     .module_name("paper", "attitude_law")
+    ///     .compile(&[&spec])?;
+    /// assert_eq!(written, vec![dir.path().join("attitude_law.rs")]);
+    /// assert!(std::fs::read_to_string(&written[0])?.contains("pub mod attitude_law"));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn module_name(&mut self, spec: &str, module: &str) -> &mut Self {
+        self.module_names
+            .push((spec.to_string(), module.to_string()));
         self
     }
 
@@ -86,6 +123,14 @@ impl Config {
                 Error::Config(format!("runtime path `{text}` does not tokenize: {e}"))
             })?),
         };
+        for (_, module) in &self.module_names {
+            if syn::parse_str::<syn::Ident>(module).is_err() || module.starts_with("r#") {
+                return Err(Error::Config(format!(
+                    "module name `{module}` is not a Rust identifier"
+                )));
+            }
+        }
+        let mut matched: Vec<&str> = Vec::new();
         let mut written = Vec::with_capacity(specs.len());
         for spec_path in specs {
             let spec_path = spec_path.as_ref();
@@ -93,7 +138,17 @@ impl Config {
                 println!("cargo:rerun-if-changed={}", spec_path.display());
             }
             let (spec, source) = crate::load_spec(spec_path)?;
-            let module = module_name(&spec.name);
+            let chosen = self
+                .module_names
+                .iter()
+                .rposition(|(key, _)| *key == spec.name || Path::new(key) == spec_path);
+            let module = match chosen {
+                Some(i) => {
+                    matched.push(&self.module_names[i].0);
+                    self.module_names[i].1.clone()
+                }
+                None => module_name(&spec.name),
+            };
             let options = ModuleOptions {
                 runtime: runtime.clone(),
                 source_name: Some(file_name(spec_path)),
@@ -127,13 +182,23 @@ impl Config {
             let target = out_dir.join(format!("{module}.rs"));
             if written.contains(&target) {
                 return Err(Error::Config(format!(
-                    "two specs are named `{}`: both would be written to {}",
+                    "two specs give module `{module}` (this one is named `{}`): both would be \
+                     written to {}; rename one with `module_name`",
                     spec.name,
                     target.display()
                 )));
             }
             write_if_changed(&target, &text)?;
             written.push(target);
+        }
+        if let Some((key, _)) = self
+            .module_names
+            .iter()
+            .find(|(key, _)| !matched.contains(&key.as_str()))
+        {
+            return Err(Error::Config(format!(
+                "module_name(\"{key}\", ..) names no compiled spec (give a spec's `name` or its path as passed to compile)"
+            )));
         }
         Ok(written)
     }

@@ -149,3 +149,49 @@ fn debug_of_a_spec_failure_is_the_rustc_style_report_of_every_error() {
     // The structure is still there for whoever asks for it.
     assert!(format!("{boxed:#?}").contains("Spec {"));
 }
+
+#[test]
+fn module_name_renames_the_module_and_its_file() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let paper = specs_dir().join("paper.toml");
+    let small = specs_dir().join("hover-small.toml");
+    let mut config = Config::new();
+    config.out_dir(dir.path()).rerun_if_changed(false);
+    // By the spec's name, and by the path as given.
+    let written = config
+        .module_name("paper", "first")
+        .module_name(small.to_str().expect("utf-8 path"), "second")
+        .compile(&[&paper, &small])
+        .expect("compiles");
+    assert_eq!(
+        written,
+        vec![dir.path().join("first.rs"), dir.path().join("second.rs")]
+    );
+    let text = std::fs::read_to_string(&written[0]).expect("read");
+    assert!(text.contains("pub mod first {") && !text.contains("pub mod paper"));
+    // The last call for a spec wins.
+    let written = Config::new()
+        .out_dir(dir.path())
+        .rerun_if_changed(false)
+        .module_name("paper", "second")
+        .module_name("paper", "third")
+        .compile(&[&paper])
+        .expect("compiles");
+    assert_eq!(written, vec![dir.path().join("third.rs")]);
+
+    // Not an identifier, or naming no compiled spec: configuration errors.
+    for (spec, module) in [("paper", "not-an-ident"), ("paper", "mod"), ("papr", "x")] {
+        match Config::new()
+            .out_dir(dir.path())
+            .rerun_if_changed(false)
+            .module_name(spec, module)
+            .compile(&[&paper])
+        {
+            Err(Error::Config(message)) => assert!(
+                message.contains(module) || message.contains(spec),
+                "{message}"
+            ),
+            other => panic!("expected a config error for ({spec}, {module}), got {other:?}"),
+        }
+    }
+}
