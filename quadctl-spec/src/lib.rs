@@ -19,8 +19,8 @@ pub use load::{load_scenario, load_spec};
 pub use locate::key_position;
 pub use model::*;
 pub use scenario::{
-    parse_scenario, DEFAULT_AIRSPEED, DEFAULT_DIVERGENCE_ERROR, DEFAULT_DT, DEFAULT_DURATION,
-    DEFAULT_MOMENT_ARM, DEFAULT_SEED, DEFAULT_W20, DEFAULT_WIND_ALTITUDE,
+    parse_scenario, parse_scenario_in, DEFAULT_AIRSPEED, DEFAULT_DIVERGENCE_ERROR, DEFAULT_DT,
+    DEFAULT_DURATION, DEFAULT_MOMENT_ARM, DEFAULT_SEED, DEFAULT_W20, DEFAULT_WIND_ALTITUDE,
 };
 pub use spec::{
     parse_spec, DEFAULT_GRAVITY, DEFAULT_ROTOR_SPEED_MAX, DEFAULT_ROTOR_TIME_CONSTANT,

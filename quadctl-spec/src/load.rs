@@ -4,7 +4,7 @@ use std::path::Path;
 
 use crate::error::{line_column, SpecError};
 use crate::model::{Scenario, Spec};
-use crate::{parse_scenario, parse_spec, SpecErrors};
+use crate::{parse_scenario_in, parse_spec, SpecErrors};
 
 /// Read and parse a controller spec file. An unreadable or non-UTF-8 file is a [`SpecError`]
 /// (empty key) like any other problem.
@@ -13,10 +13,12 @@ pub fn load_spec(path: &Path) -> Result<Spec, SpecErrors> {
     parse_spec(&source, &file)
 }
 
-/// Read and parse a scenario file (see [`load_spec`]).
+/// Read and parse a scenario file (see [`load_spec`]); a relative `plant.from_spec` is read
+/// from the scenario file's directory.
 pub fn load_scenario(path: &Path) -> Result<Scenario, SpecErrors> {
     let (source, file) = read(path)?;
-    parse_scenario(&source, &file)
+    let dir = path.parent().unwrap_or(Path::new(""));
+    parse_scenario_in(&source, &file, dir)
 }
 
 fn read(path: &Path) -> Result<(String, String), SpecErrors> {

@@ -1,6 +1,7 @@
 //! The scenario reader: TOML text → validated [`Scenario`] (plant truth and flight).
 
 use std::f64::consts::FRAC_PI_2;
+use std::path::Path;
 
 use crate::limits::{MAX_DELAY_SAMPLES, MAX_PLANT_STEPS};
 use crate::model::*;
@@ -66,11 +67,23 @@ const TILT_ANGLE: Rule = Rule {
     text: "an angle in (-pi/2, pi/2) rad",
 };
 
-/// Parse and validate a scenario. `file` is used only in messages.
+/// Parse and validate a scenario. `file` is used only in messages; a relative
+/// `plant.from_spec` is read from the current directory (see [`parse_scenario_in`]).
 ///
 /// Every problem in the file is reported, in file order; the parser never panics.
 pub fn parse_scenario(source: &str, file: &str) -> Result<Scenario, SpecErrors> {
-    crate::reader::parse_with(source, file, read_scenario, placeholder)
+    parse_scenario_in(source, file, Path::new(""))
+}
+
+/// [`parse_scenario`] with a relative `plant.from_spec` read from `dir` (the scenario file's
+/// directory, as [`load_scenario`](crate::load_scenario) passes).
+pub fn parse_scenario_in(source: &str, file: &str, dir: &Path) -> Result<Scenario, SpecErrors> {
+    crate::reader::parse_with(
+        source,
+        file,
+        |ctx, root| read_scenario(ctx, root, dir),
+        placeholder,
+    )
 }
 
 /// Never returned: stands in for the scenario when errors were recorded.
@@ -113,7 +126,7 @@ fn no_wind(drag: f64) -> Wind {
     }
 }
 
-fn read_scenario(ctx: &mut Ctx<'_>, root: &mut Section<'_>) -> Option<Scenario> {
+fn read_scenario(ctx: &mut Ctx<'_>, root: &mut Section<'_>, dir: &Path) -> Option<Scenario> {
     let name = fields::name(ctx, root);
     let duration_entry = root.get("duration");
     let duration = match &duration_entry {
@@ -158,7 +171,7 @@ fn read_scenario(ctx: &mut Ctx<'_>, root: &mut Section<'_>) -> Option<Scenario> 
         Rule::POSITIVE,
     );
     let plant = root.table(ctx, "plant", true).and_then(|mut s| {
-        let p = read_plant(ctx, &mut s);
+        let p = read_plant(ctx, &mut s, dir);
         s.finish(ctx);
         p
     });
@@ -202,15 +215,110 @@ fn read_scenario(ctx: &mut Ctx<'_>, root: &mut Section<'_>) -> Option<Scenario> 
     })
 }
 
-fn read_plant(ctx: &mut Ctx<'_>, s: &mut Section<'_>) -> Option<Plant> {
-    let mass = s.number(ctx, "mass", Rule::POSITIVE);
+/// Where the keys a `[plant]` table leaves out come from.
+enum PlantBase {
+    /// Nowhere: the physical keys are required.
+    Nothing,
+    /// `from_spec`'s vehicle (Δm = 0, T_c = its `analysis.rotor_time_constant`).
+    Spec(Plant),
+    /// `from_spec` is present but unusable (its error is recorded): keys are optional, so the
+    /// one error is not followed by a "required" error per key.
+    Failed,
+}
+
+impl PlantBase {
+    /// The default of one key: `None` when the key is required.
+    fn default(&self, of: impl Fn(&Plant) -> f64) -> Option<f64> {
+        match self {
+            PlantBase::Nothing => None,
+            PlantBase::Spec(p) => Some(of(p)),
+            PlantBase::Failed => Some(1.0),
+        }
+    }
+}
+
+/// `plant.from_spec`: the vehicle of a controller spec, the path relative to `dir`.
+fn plant_base(ctx: &mut Ctx<'_>, s: &mut Section<'_>, dir: &Path) -> PlantBase {
+    let Some(entry) = s.get("from_spec") else {
+        return PlantBase::Nothing;
+    };
+    let Some(written) = entry.string(ctx, "the path of a controller spec file") else {
+        return PlantBase::Failed;
+    };
+    let path = dir.join(written);
+    let shown = path.display().to_string();
+    let source = match std::fs::read_to_string(&path) {
+        Ok(source) => source,
+        Err(e) => {
+            let found = format!("{written:?} ({shown}: {e})");
+            ctx.error(
+                &entry.path,
+                entry.span.clone(),
+                "a readable controller spec file, relative to the scenario's directory",
+                found,
+            );
+            return PlantBase::Failed;
+        }
+    };
+    match crate::parse_spec(&source, &shown) {
+        Ok(spec) => {
+            let v = spec.vehicle;
+            PlantBase::Spec(Plant {
+                mass: v.mass,
+                delta_mass: 0.0,
+                arm_length: v.arm_length,
+                inertia: v.inertia,
+                drag: v.drag,
+                lift_coefficient: v.lift_coefficient,
+                drag_coefficient: v.drag_coefficient,
+                rotor_time_constant: spec.analysis.rotor_time_constant,
+                rotor_speed_max: v.rotor_speed_max,
+                gravity: v.gravity,
+            })
+        }
+        Err(errors) => {
+            let n = errors.errors.len();
+            let listed: Vec<String> = errors.errors.iter().map(ToString::to_string).collect();
+            let found = format!(
+                "{written:?}, with {n} error{}: {}",
+                if n == 1 { "" } else { "s" },
+                listed.join("; ")
+            );
+            ctx.error(
+                &entry.path,
+                entry.span.clone(),
+                "a valid controller spec",
+                found,
+            );
+            PlantBase::Failed
+        }
+    }
+}
+
+/// A number that is required, or optional with the base's default.
+fn plant_number(
+    ctx: &mut Ctx<'_>,
+    s: &mut Section<'_>,
+    key: &'static str,
+    default: Option<f64>,
+) -> Option<f64> {
+    match default {
+        Some(d) => s.number_or(ctx, key, d, Rule::POSITIVE),
+        None => s.number(ctx, key, Rule::POSITIVE),
+    }
+}
+
+fn read_plant(ctx: &mut Ctx<'_>, s: &mut Section<'_>, dir: &Path) -> Option<Plant> {
+    let base = plant_base(ctx, s, dir);
+    let mass = plant_number(ctx, s, "mass", base.default(|p| p.mass));
     let delta_entry = s.get("delta_mass");
     let delta_mass = match &delta_entry {
         Some(e) => e.number(ctx, Rule::FINITE),
         None => Some(0.0),
     };
     if let (Some(m), Some(dm), Some(e)) = (mass, delta_mass, &delta_entry) {
-        if m + dm <= 0.0 {
+        // A failed `from_spec` leaves a stand-in mass, not one to compare with.
+        if m + dm <= 0.0 && !matches!(base, PlantBase::Failed) {
             let found = ctx.text(&e.span);
             ctx.error(
                 &e.path,
@@ -220,24 +328,53 @@ fn read_plant(ctx: &mut Ctx<'_>, s: &mut Section<'_>) -> Option<Plant> {
             );
         }
     }
-    let arm_length = s.number(ctx, "arm_length", Rule::POSITIVE);
-    let inertia = s.vec3(ctx, "inertia", Rule::POSITIVE, false);
-    let drag = s.number(ctx, "drag", Rule::POSITIVE);
-    let lift_coefficient = s.number(ctx, "lift_coefficient", Rule::POSITIVE);
-    let drag_coefficient = s.number(ctx, "drag_coefficient", Rule::POSITIVE);
-    let rotor_time_constant = s.number(ctx, "rotor_time_constant", Rule::POSITIVE);
-    let rotor_speed_max = s.number_or(
+    let arm_length = plant_number(ctx, s, "arm_length", base.default(|p| p.arm_length));
+    let inertia = match &base {
+        PlantBase::Nothing => s
+            .vec3(ctx, "inertia", Rule::POSITIVE, false)
+            .map(|v| v.value),
+        PlantBase::Spec(p) => s.vec3_or(ctx, "inertia", p.inertia, Rule::POSITIVE),
+        PlantBase::Failed => s.vec3_or(ctx, "inertia", [1.0; 3], Rule::POSITIVE),
+    };
+    let drag = plant_number(ctx, s, "drag", base.default(|p| p.drag));
+    let lift_coefficient = plant_number(
         ctx,
-        "rotor_speed_max",
-        DEFAULT_ROTOR_SPEED_MAX,
-        Rule::POSITIVE,
+        s,
+        "lift_coefficient",
+        base.default(|p| p.lift_coefficient),
     );
-    let gravity = s.number_or(ctx, "gravity", DEFAULT_GRAVITY, Rule::POSITIVE);
+    let drag_coefficient = plant_number(
+        ctx,
+        s,
+        "drag_coefficient",
+        base.default(|p| p.drag_coefficient),
+    );
+    let rotor_time_constant = plant_number(
+        ctx,
+        s,
+        "rotor_time_constant",
+        base.default(|p| p.rotor_time_constant),
+    );
+    let rotor_speed_max = plant_number(
+        ctx,
+        s,
+        "rotor_speed_max",
+        Some(
+            base.default(|p| p.rotor_speed_max)
+                .unwrap_or(DEFAULT_ROTOR_SPEED_MAX),
+        ),
+    );
+    let gravity = plant_number(
+        ctx,
+        s,
+        "gravity",
+        Some(base.default(|p| p.gravity).unwrap_or(DEFAULT_GRAVITY)),
+    );
     Some(Plant {
         mass: mass?,
         delta_mass: delta_mass?,
         arm_length: arm_length?,
-        inertia: inertia?.value,
+        inertia: inertia?,
         drag: drag?,
         lift_coefficient: lift_coefficient?,
         drag_coefficient: drag_coefficient?,

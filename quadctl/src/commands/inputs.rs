@@ -89,7 +89,8 @@ pub fn load_scenario(arg: &str) -> CliResult<LoadedScenario> {
                 )));
             }
             let source = read_text("scenario", path)?;
-            match quadctl_spec::parse_scenario(&source, file) {
+            let dir = path.parent().unwrap_or(Path::new(""));
+            match quadctl_spec::parse_scenario_in(&source, file, dir) {
                 Ok(scenario) => {
                     let is_paper = same_as_paper(&scenario);
                     Ok(LoadedScenario {
