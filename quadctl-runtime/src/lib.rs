@@ -6,6 +6,16 @@
 #![no_std]
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
+// No panic paths in the kernels: indexing through iterators or `get`, no unwrap or expect.
+#![cfg_attr(
+    not(test),
+    deny(
+        clippy::indexing_slicing,
+        clippy::unwrap_used,
+        clippy::expect_used,
+        clippy::panic
+    )
+)]
 
 #[cfg(feature = "std")]
 extern crate std;
@@ -13,6 +23,7 @@ extern crate std;
 pub mod allocation;
 pub mod controller;
 pub mod inversion;
+pub mod law;
 mod linalg;
 pub mod observer;
 pub mod params;

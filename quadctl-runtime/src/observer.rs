@@ -63,6 +63,28 @@
 use crate::linalg::{all_finite, clamp_abs, finite_or_zero, finite_zero, sgn};
 use crate::params::{Discretization, ObserverKind, ObserverParams};
 
+/// `$body` once per axis with `$i` the constant 0, 1, then 2: the lanes unrolled, so every
+/// index is a constant the compiler checks against the arrays' length (none can fail).
+macro_rules! per_axis {
+    ($i:ident => $body:block) => {{
+        {
+            #[allow(non_upper_case_globals)]
+            const $i: usize = 0;
+            $body
+        }
+        {
+            #[allow(non_upper_case_globals)]
+            const $i: usize = 1;
+            $body
+        }
+        {
+            #[allow(non_upper_case_globals)]
+            const $i: usize = 2;
+            $body
+        }
+    }};
+}
+
 /// Upper limit on the integration substeps per sample (bounds the work of one step).
 pub const MAX_SUBSTEPS: u32 = 1000;
 
@@ -110,24 +132,33 @@ impl Lanes {
 
     /// Axis `i` (0..3).
     fn get(&self, i: usize) -> Axis {
+        debug_assert!(i < 3, "axis {i} of 3");
+        // Callers pass a constant axis: the `get`s fold away; NaN stands for "no such axis".
+        let at = |lane: &[f64; 3]| lane.get(i).copied().unwrap_or(f64::NAN);
         Axis {
-            pos: self.pos[i],
-            vel: self.vel[i],
-            d_int: self.d_int[i],
-            alpha1: self.alpha1[i],
-            sigma: self.sigma[i],
-            d_hat: self.d_hat[i],
+            pos: at(&self.pos),
+            vel: at(&self.vel),
+            d_int: at(&self.d_int),
+            alpha1: at(&self.alpha1),
+            sigma: at(&self.sigma),
+            d_hat: at(&self.d_hat),
         }
     }
 
     /// Set axis `i` (0..3).
     fn set(&mut self, i: usize, a: Axis) {
-        self.pos[i] = a.pos;
-        self.vel[i] = a.vel;
-        self.d_int[i] = a.d_int;
-        self.alpha1[i] = a.alpha1;
-        self.sigma[i] = a.sigma;
-        self.d_hat[i] = a.d_hat;
+        debug_assert!(i < 3, "axis {i} of 3");
+        let put = |lane: &mut [f64; 3], v: f64| {
+            if let Some(slot) = lane.get_mut(i) {
+                *slot = v;
+            }
+        };
+        put(&mut self.pos, a.pos);
+        put(&mut self.vel, a.vel);
+        put(&mut self.d_int, a.d_int);
+        put(&mut self.alpha1, a.alpha1);
+        put(&mut self.sigma, a.sigma);
+        put(&mut self.d_hat, a.d_hat);
     }
 }
 
@@ -233,7 +264,7 @@ impl Observer {
         let ts = self.sample_time;
         let (z0, v0) = split(&self.x_prev);
         let (z1, v1) = split(x_meas);
-        for i in 0..3 {
+        per_axis!(i => {
             let (z0, v0, z1, v1) = (z0[i], v0[i], z1[i], v1[i]);
             let ends = Ends { z0, v0, z1, v1, ts };
             let mut axis = self.axes.get(i);
@@ -242,7 +273,7 @@ impl Observer {
                 axis = Axis::started(params, z1, v1);
             }
             self.axes.set(i, axis);
-        }
+        });
     }
 
     /// Explicit Euler with one substep (the paper's setting, every sample) on the three axes at
@@ -270,12 +301,12 @@ impl Observer {
         let mut sigma = [0.0; 3];
         let mut s = [0.0; 3];
         let mut root = [0.0; 3];
-        for i in 0..3 {
+        per_axis!(i => {
             sigma[i] = (z0[i] - pos[i]) + (v0[i] - vel[i]);
             s[i] = sgn(sigma[i]);
             root[i] = crate::linalg::sqrt(libm::fabs(sigma[i]));
-        }
-        for i in 0..3 {
+        });
+        per_axis!(i => {
             let g = p.gains_of(kind, alpha1[i]);
             let w = match kind {
                 ObserverKind::Smdo => g.alpha1 * s[i],
@@ -287,10 +318,10 @@ impl Observer {
             if kind == ObserverKind::Astsmdo {
                 alpha1[i] = adapt(p, alpha1[i], sigma[i], h);
             }
-        }
+        });
         let mut sigma_k = [0.0; 3];
         let mut d_hat = [0.0; 3];
-        for i in 0..3 {
+        per_axis!(i => {
             sigma_k[i] = (z1[i] - pos[i]) + (v1[i] - vel[i]);
             d_hat[i] = match kind {
                 // `finish` with one substep: (0 + α·sgn σ_k)/1, filtered, clamped.
@@ -302,7 +333,7 @@ impl Observer {
                 ),
                 _ => d_int[i],
             };
-        }
+        });
         self.axes = Lanes {
             pos,
             vel,
@@ -314,16 +345,16 @@ impl Observer {
         // x − x is +0 for a finite x and NaN otherwise, so one sum per axis and one test for
         // all three tell whether any axis must restart (a branch per value costs more).
         let mut bad = [0.0; 3];
-        for i in 0..3 {
+        per_axis!(i => {
             bad[i] = (finite_zero(pos[i]) + finite_zero(vel[i]))
                 + (finite_zero(d_int[i]) + finite_zero(alpha1[i]));
-        }
+        });
         if (bad[0] + bad[1]) + bad[2] != 0.0 {
-            for i in 0..3 {
+            per_axis!(i => {
                 if bad[i] != 0.0 {
                     self.axes.set(i, Axis::started(p, z1[i], v1[i]));
                 }
-            }
+            });
         }
     }
 
@@ -368,9 +399,9 @@ impl Observer {
     fn start(&mut self, x: &[f64; 6]) {
         let params = self.params;
         let (z, v) = split(x);
-        for i in 0..3 {
+        per_axis!(i => {
             self.axes.set(i, Axis::started(&params, z[i], v[i]));
-        }
+        });
         self.x_prev = *x;
         self.started = true;
     }
