@@ -8,7 +8,6 @@ use nalgebra::DMatrix;
 use proc_macro2::{Ident, Literal, TokenStream};
 use quote::{format_ident, quote};
 
-use super::helpers::Needed;
 use super::literal::{columns, f64_tokens, rows, vector};
 use crate::design::{structure::axis_states, Kernel, QpGains, Structure, SubsystemDesign};
 
@@ -68,18 +67,12 @@ fn axes_text(subsystem: &str, axes: &[usize]) -> String {
     format!("{noun} {}", list.join(", "))
 }
 
-/// The subsystem's items, and the helpers they need.
-pub fn law(s: &SubsystemDesign, rt: &TokenStream, needed: &mut Needed) -> TokenStream {
+/// The subsystem's items; its `solve` calls the runtime's [`quadctl_runtime::law`] steps.
+pub fn law(s: &SubsystemDesign, rt: &TokenStream) -> TokenStream {
     let names = Names::new(s.name());
     let mut items = public_consts(s, &names);
     let coupled = s.structure == Structure::Coupled;
     let constrained = s.bounds.is_some() && s.kernels.iter().all(|k| k.qp.is_some());
-    match (coupled, constrained) {
-        (false, false) => needed.axis_preview = true,
-        (true, false) => needed.coupled_preview = true,
-        (false, true) => needed.axis_qp = true,
-        (true, true) => needed.coupled_qp = true,
-    }
     if constrained {
         items.extend(qp_shared(s, &names, rt));
     }
@@ -102,9 +95,7 @@ pub fn law(s: &SubsystemDesign, rt: &TokenStream, needed: &mut Needed) -> TokenS
     let kernels_n = usize_lit(qp_count(s));
     let reset = if constrained {
         quote! {
-            for ws in self.workspaces.iter_mut() {
-                ws.reset();
-            }
+            #rt::law::reset_workspaces(&mut self.workspaces);
             self.qp_ran = [false; #kernels_n];
         }
     } else {
@@ -589,7 +580,7 @@ fn axis_solve(s: &SubsystemDesign, n: &Names, rt: &TokenStream) -> TokenStream {
     for (k, _) in s.kernels.iter().enumerate() {
         let (pv, sum) = (n.kernel(k, "PREVIEW"), n.kernel(k, "PREVIEW_SUM"));
         let p = format_ident!("p{}", k);
-        out.extend(quote! { let #p = axis_preview(&#pv, #sum, #hw, preview, z); });
+        out.extend(quote! { let #p = #rt::law::axis_preview(&#pv, #sum, #hw, preview, z); });
     }
     let terms = axis_kernel.iter().enumerate().map(|(a, &k)| {
         let (sh, st, inp) = (
@@ -642,7 +633,7 @@ fn coupled_solve(n: &Names, rt: &TokenStream) -> TokenStream {
         quote!(p[#ri] - (#(#sh_terms)+*) - (#(#st_terms)+*) - (#(#in_terms)+*))
     });
     quote! {
-        let p = coupled_preview(&#pv, &#sum, #hw, preview, z);
+        let p = #rt::law::coupled_preview(&#pv, &#sum, #hw, preview, z);
         let du = [#(#terms),*];
         if du[0].is_finite() && du[1].is_finite() && du[2].is_finite() {
             (du, #rt::SolveStatus::Unconstrained)
@@ -666,7 +657,7 @@ fn axis_qp_solve(s: &SubsystemDesign, n: &Names, rt: &TokenStream) -> TokenStrea
     for (k, _) in s.kernels.iter().enumerate() {
         let (pv, sum) = (n.kernel(k, "LIN_PREVIEW"), n.kernel(k, "LIN_PREVIEW_SUM"));
         let l = format_ident!("l{}", k);
-        out.extend(quote! { let #l = axis_linear(&#pv, &#sum, #hw, preview, z); });
+        out.extend(quote! { let #l = #rt::law::axis_linear(&#pv, &#sum, #hw, preview, z); });
     }
     let mut grads = Vec::new();
     let mut steps = Vec::new();
@@ -686,10 +677,10 @@ fn axis_qp_solve(s: &SubsystemDesign, n: &Names, rt: &TokenStream) -> TokenStrea
         let ai = lit_index(a);
         let xs = axis_states(6, 3, a).into_iter().map(lit_index);
         grads.push(quote! {
-            let #g = gradient(&#l[#ai], &#sh, &#st, &#inp, &[s0[#ai]], &[#(x[#xs]),*], &[u_prev[#ai]]);
+            let #g = #rt::law::gradient(&#l[#ai], &#sh, &#st, &#inp, &[s0[#ai]], &[#(x[#xs]),*], &[u_prev[#ai]]);
         });
         steps.push(quote! {
-            let (#d, #st_a) = qp_step(&#qp, &#g, &[u_prev[#ai]], &[#bounds[#ai]], #du_rows, #iters, &mut self.workspaces[#ai]);
+            let (#d, #st_a) = #rt::law::qp_step(&#qp, &#g, &[u_prev[#ai]], &[#bounds[#ai]], #du_rows, #iters, &mut self.workspaces[#ai]);
             self.qp_ran[#ai] = !matches!(#st_a, #rt::SolveStatus::Unconstrained);
         });
     }
@@ -697,13 +688,12 @@ fn axis_qp_solve(s: &SubsystemDesign, n: &Names, rt: &TokenStream) -> TokenStrea
     out.extend(quote! {
         #(#grads)*
         // Nothing is solved (and no warm start is touched) unless every input was finite.
-        let finite = |g: &[f64]| g.iter().all(|v| v.is_finite());
-        if !(#(finite(&#gs))&&*) {
+        if !(#(#rt::law::all_finite(&#gs))&&*) {
             self.qp_ran = [false; 3];
             return ([0.0; 3], #rt::SolveStatus::InvalidInput);
         }
         #(#steps)*
-        ([d0[0], d1[0], d2[0]], merge(merge(status0, status1), status2))
+        ([d0[0], d1[0], d2[0]], #rt::law::merge(#rt::law::merge(status0, status1), status2))
     });
     out
 }
@@ -724,13 +714,13 @@ fn coupled_qp_solve(n: &Names, rt: &TokenStream) -> TokenStream {
         n.kernel(0, "QP"),
     );
     quote! {
-        let l = coupled_linear(&#pv, &#sum, #hw, preview, z);
-        let g = gradient(&l, &#sh, &#st, &#inp, &s0, x, u_prev);
-        if !g.iter().all(|v| v.is_finite()) {
+        let l = #rt::law::coupled_linear(&#pv, &#sum, #hw, preview, z);
+        let g = #rt::law::gradient(&l, &#sh, &#st, &#inp, &s0, x, u_prev);
+        if !#rt::law::all_finite(&g) {
             self.qp_ran = [false; 1];
             return ([0.0; 3], #rt::SolveStatus::InvalidInput);
         }
-        let (du, status) = qp_step(&#qp, &g, u_prev, &#bounds, #du_rows, #iters, &mut self.workspaces[0]);
+        let (du, status) = #rt::law::qp_step(&#qp, &g, u_prev, &#bounds, #du_rows, #iters, &mut self.workspaces[0]);
         self.qp_ran[0] = !matches!(status, #rt::SolveStatus::Unconstrained);
         (du, status)
     }

@@ -2,10 +2,10 @@
 //!
 //! The module names only `core` items (through the prelude: `f64`, `Default`, `Option`) and
 //! the runtime crate, holds `const` data only, and its functions index nothing that could
-//! fail: every loop runs over const-sized arrays through iterators, every literal index is
-//! into an array whose length the compiler checks.
+//! fail: it has no loops (the loops are the runtime's [`quadctl_runtime::law`] steps, called
+//! with the constants), and every literal index is into an array whose length the compiler
+//! checks.
 
-mod helpers;
 mod law;
 pub mod literal;
 mod params;
@@ -86,10 +86,8 @@ pub fn module(
     let bytes = proc_macro2::Literal::usize_unsuffixed(design.const_bytes());
     let name = &spec.name;
 
-    let mut needed = helpers::Needed::default();
-    let translation = law::law(t, &rt, &mut needed);
-    let rotation = law::law(r, &rt, &mut needed);
-    let helper_items = helpers::helpers(needed, &rt);
+    let translation = law::law(t, &rt);
+    let rotation = law::law(r, &rt);
     let (tty, rty) = (
         format_ident!("TranslationMpc"),
         format_ident!("RotationMpc"),
@@ -126,8 +124,6 @@ pub fn module(
             pub fn controller() -> Controller {
                 #rt::Core::new(PARAMS, #tty::new(), #rty::new())
             }
-
-            #helper_items
         }
     })
 }

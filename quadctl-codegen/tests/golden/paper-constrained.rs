@@ -8000,14 +8000,14 @@ pub mod paper_constrained {
         ) -> ([f64; 3], ::quadctl_runtime::SolveStatus) {
             let z = [x[0], x[1], x[2]];
             let s0 = preview.at(0, z);
-            let l0 = axis_linear(
+            let l0 = ::quadctl_runtime::law::axis_linear(
                 &T0_LIN_PREVIEW,
                 &T0_LIN_PREVIEW_SUM,
                 TRANSLATION_HW,
                 preview,
                 z,
             );
-            let g0 = gradient(
+            let g0 = ::quadctl_runtime::law::gradient(
                 &l0[0],
                 &T0_LIN_SHAPING,
                 &T0_LIN_STATE,
@@ -8016,7 +8016,7 @@ pub mod paper_constrained {
                 &[x[0], x[3]],
                 &[u_prev[0]],
             );
-            let g1 = gradient(
+            let g1 = ::quadctl_runtime::law::gradient(
                 &l0[1],
                 &T0_LIN_SHAPING,
                 &T0_LIN_STATE,
@@ -8025,7 +8025,7 @@ pub mod paper_constrained {
                 &[x[1], x[4]],
                 &[u_prev[1]],
             );
-            let g2 = gradient(
+            let g2 = ::quadctl_runtime::law::gradient(
                 &l0[2],
                 &T0_LIN_SHAPING,
                 &T0_LIN_STATE,
@@ -8034,12 +8034,14 @@ pub mod paper_constrained {
                 &[x[2], x[5]],
                 &[u_prev[2]],
             );
-            let finite = |g: &[f64]| g.iter().all(|v| v.is_finite());
-            if !(finite(&g0) && finite(&g1) && finite(&g2)) {
+            if !(::quadctl_runtime::law::all_finite(&g0)
+                && ::quadctl_runtime::law::all_finite(&g1)
+                && ::quadctl_runtime::law::all_finite(&g2))
+            {
                 self.qp_ran = [false; 3];
                 return ([0.0; 3], ::quadctl_runtime::SolveStatus::InvalidInput);
             }
-            let (d0, status0) = qp_step(
+            let (d0, status0) = ::quadctl_runtime::law::qp_step(
                 &T0_QP,
                 &g0,
                 &[u_prev[0]],
@@ -8051,7 +8053,7 @@ pub mod paper_constrained {
             self.qp_ran[0] = !matches!(
                 status0, ::quadctl_runtime::SolveStatus::Unconstrained
             );
-            let (d1, status1) = qp_step(
+            let (d1, status1) = ::quadctl_runtime::law::qp_step(
                 &T0_QP,
                 &g1,
                 &[u_prev[1]],
@@ -8063,7 +8065,7 @@ pub mod paper_constrained {
             self.qp_ran[1] = !matches!(
                 status1, ::quadctl_runtime::SolveStatus::Unconstrained
             );
-            let (d2, status2) = qp_step(
+            let (d2, status2) = ::quadctl_runtime::law::qp_step(
                 &T0_QP,
                 &g2,
                 &[u_prev[2]],
@@ -8075,12 +8077,16 @@ pub mod paper_constrained {
             self.qp_ran[2] = !matches!(
                 status2, ::quadctl_runtime::SolveStatus::Unconstrained
             );
-            ([d0[0], d1[0], d2[0]], merge(merge(status0, status1), status2))
+            (
+                [d0[0], d1[0], d2[0]],
+                ::quadctl_runtime::law::merge(
+                    ::quadctl_runtime::law::merge(status0, status1),
+                    status2,
+                ),
+            )
         }
         fn reset(&mut self) {
-            for ws in self.workspaces.iter_mut() {
-                ws.reset();
-            }
+            ::quadctl_runtime::law::reset_workspaces(&mut self.workspaces);
             self.qp_ran = [false; 3];
         }
     }
@@ -8214,14 +8220,14 @@ pub mod paper_constrained {
         ) -> ([f64; 3], ::quadctl_runtime::SolveStatus) {
             let z = [x[0], x[1], x[2]];
             let s0 = preview.at(0, z);
-            let l0 = axis_linear(
+            let l0 = ::quadctl_runtime::law::axis_linear(
                 &R0_LIN_PREVIEW,
                 &R0_LIN_PREVIEW_SUM,
                 ROTATION_HW,
                 preview,
                 z,
             );
-            let g0 = gradient(
+            let g0 = ::quadctl_runtime::law::gradient(
                 &l0[0],
                 &R0_LIN_SHAPING,
                 &R0_LIN_STATE,
@@ -8230,7 +8236,7 @@ pub mod paper_constrained {
                 &[x[0], x[3]],
                 &[u_prev[0]],
             );
-            let g1 = gradient(
+            let g1 = ::quadctl_runtime::law::gradient(
                 &l0[1],
                 &R0_LIN_SHAPING,
                 &R0_LIN_STATE,
@@ -8239,7 +8245,7 @@ pub mod paper_constrained {
                 &[x[1], x[4]],
                 &[u_prev[1]],
             );
-            let g2 = gradient(
+            let g2 = ::quadctl_runtime::law::gradient(
                 &l0[2],
                 &R0_LIN_SHAPING,
                 &R0_LIN_STATE,
@@ -8248,12 +8254,14 @@ pub mod paper_constrained {
                 &[x[2], x[5]],
                 &[u_prev[2]],
             );
-            let finite = |g: &[f64]| g.iter().all(|v| v.is_finite());
-            if !(finite(&g0) && finite(&g1) && finite(&g2)) {
+            if !(::quadctl_runtime::law::all_finite(&g0)
+                && ::quadctl_runtime::law::all_finite(&g1)
+                && ::quadctl_runtime::law::all_finite(&g2))
+            {
                 self.qp_ran = [false; 3];
                 return ([0.0; 3], ::quadctl_runtime::SolveStatus::InvalidInput);
             }
-            let (d0, status0) = qp_step(
+            let (d0, status0) = ::quadctl_runtime::law::qp_step(
                 &R0_QP,
                 &g0,
                 &[u_prev[0]],
@@ -8265,7 +8273,7 @@ pub mod paper_constrained {
             self.qp_ran[0] = !matches!(
                 status0, ::quadctl_runtime::SolveStatus::Unconstrained
             );
-            let (d1, status1) = qp_step(
+            let (d1, status1) = ::quadctl_runtime::law::qp_step(
                 &R0_QP,
                 &g1,
                 &[u_prev[1]],
@@ -8277,7 +8285,7 @@ pub mod paper_constrained {
             self.qp_ran[1] = !matches!(
                 status1, ::quadctl_runtime::SolveStatus::Unconstrained
             );
-            let (d2, status2) = qp_step(
+            let (d2, status2) = ::quadctl_runtime::law::qp_step(
                 &R0_QP,
                 &g2,
                 &[u_prev[2]],
@@ -8289,12 +8297,16 @@ pub mod paper_constrained {
             self.qp_ran[2] = !matches!(
                 status2, ::quadctl_runtime::SolveStatus::Unconstrained
             );
-            ([d0[0], d1[0], d2[0]], merge(merge(status0, status1), status2))
+            (
+                [d0[0], d1[0], d2[0]],
+                ::quadctl_runtime::law::merge(
+                    ::quadctl_runtime::law::merge(status0, status1),
+                    status2,
+                ),
+            )
         }
         fn reset(&mut self) {
-            for ws in self.workspaces.iter_mut() {
-                ws.reset();
-            }
+            ::quadctl_runtime::law::reset_workspaces(&mut self.workspaces);
             self.qp_ran = [false; 3];
         }
     }
@@ -8303,219 +8315,5 @@ pub mod paper_constrained {
     /// A controller at rest (u(k−1) = 0, observers reset).
     pub fn controller() -> Controller {
         ::quadctl_runtime::Core::new(PARAMS, TranslationMpc::new(), RotationMpc::new())
-    }
-    /// The point a short preview holds: its last sample, or z(k) when it is empty.
-    fn hold(samples: &[[f64; 3]], z: [f64; 3]) -> [f64; 3] {
-        match samples.last() {
-            Some(p) => *p,
-            None => z,
-        }
-    }
-    /// The samples s_p(k+first), s_p(k+first+1), … of a preview (empty for a constant one).
-    fn from_sample<'a>(
-        preview: &::quadctl_runtime::Preview<'a>,
-        first: usize,
-    ) -> impl Iterator<Item = &'a [f64; 3]> {
-        let samples: &'a [[f64; 3]] = match preview {
-            ::quadctl_runtime::Preview::Samples(s) => s,
-            ::quadctl_runtime::Preview::Constant(_) => &[],
-        };
-        samples.iter().skip(first)
-    }
-    /// Σ_i G_i·s_p(k+first+i) for the three axes at once: `gain[i]` is the column of G
-    /// for sample i, `sum` = Σ_i G_i for a constant preview.
-    fn axis_linear<const N: usize, const P: usize>(
-        gain: &[[f64; N]; P],
-        sum: &[f64; N],
-        first: usize,
-        preview: ::quadctl_runtime::Preview<'_>,
-        z: [f64; 3],
-    ) -> [[f64; N]; 3] {
-        let mut acc = [[0.0; N]; 3];
-        let [ax, ay, az] = &mut acc;
-        let held = match preview {
-            ::quadctl_runtime::Preview::Constant(c) => {
-                for (((s, x), y), w) in sum
-                    .iter()
-                    .zip(ax.iter_mut())
-                    .zip(ay.iter_mut())
-                    .zip(az.iter_mut())
-                {
-                    *x = s * c[0];
-                    *y = s * c[1];
-                    *w = s * c[2];
-                }
-                return acc;
-            }
-            ::quadctl_runtime::Preview::Samples(s) => hold(s, z),
-        };
-        let mut samples = from_sample(&preview, first);
-        for column in gain {
-            let p = match samples.next() {
-                Some(p) => p,
-                None => &held,
-            };
-            for (((g, x), y), w) in column
-                .iter()
-                .zip(ax.iter_mut())
-                .zip(ay.iter_mut())
-                .zip(az.iter_mut())
-            {
-                *x += g * p[0];
-                *y += g * p[1];
-                *w += g * p[2];
-            }
-        }
-        acc
-    }
-    /// The QP's linear term g = −f, f = linear − Σ shaping·s_p(k) − Σ state·x − Σ input·u(k−1),
-    /// each gain stored as its columns.
-    fn gradient<const N: usize, const P: usize, const S: usize, const I: usize>(
-        linear: &[f64; N],
-        shaping: &[[f64; N]; P],
-        state: &[[f64; N]; S],
-        input: &[[f64; N]; I],
-        s0: &[f64; P],
-        x: &[f64; S],
-        u_prev: &[f64; I],
-    ) -> [f64; N] {
-        let mut g = [0.0; N];
-        for (gc, l) in g.iter_mut().zip(linear) {
-            *gc = -l;
-        }
-        add_columns(&mut g, shaping, s0);
-        add_columns(&mut g, state, x);
-        add_columns(&mut g, input, u_prev);
-        g
-    }
-    /// acc += Σ_k columns_k·v_k.
-    fn add_columns<const N: usize, const K: usize>(
-        acc: &mut [f64; N],
-        columns: &[[f64; N]; K],
-        v: &[f64; K],
-    ) {
-        for (column, vk) in columns.iter().zip(v) {
-            for (a, c) in acc.iter_mut().zip(column) {
-                *a += c * vk;
-            }
-        }
-    }
-    /// One kernel's constrained step. `g` is the QP's linear term (min ½ΔUᵀHΔU + gᵀΔU),
-    /// `axes` the inputs of the kernel (variables are ordered by move, then axis),
-    /// `bounds[a]` = (Δu_min, Δu_max, u_min, u_max) of axis `a` of the kernel, and the
-    /// first `N` rows bound Δu when `du_rows`, the rest bound u. The unconstrained optimum
-    /// is taken when it meets every bound; otherwise the dual active-set solver runs. When
-    /// it stops without an optimum (iteration cap, infeasible bounds) the first move of its
-    /// current iterate, which meets the constraints taken so far, is clipped to the
-    /// first-move bounds and applied (the unconstrained first move only if that iterate
-    /// were not finite; the solver reports a breakdown as 0, i.e. hold u(k−1)).
-    fn qp_step<const N: usize, const M: usize, const A: usize>(
-        data: &::quadctl_runtime::qp::QpData<'_, N, M>,
-        g: &[f64; N],
-        u_prev: &[f64; A],
-        bounds: &[[f64; 4]; A],
-        du_rows: bool,
-        max_iterations: usize,
-        ws: &mut ::quadctl_runtime::qp::QpWorkspace<N, M>,
-    ) -> ([f64; A], ::quadctl_runtime::SolveStatus) {
-        let mut moves = [0.0; N];
-        ::quadctl_runtime::qp::unconstrained(data.j, g, &mut moves);
-        let mut first = [0.0; A];
-        for (f, m) in first.iter_mut().zip(&moves) {
-            *f = *m;
-        }
-        let mut u = *u_prev;
-        let mut admissible = true;
-        let mut axis = 0;
-        for du in &moves {
-            if let (Some(ua), Some(b)) = (u.get_mut(axis), bounds.get(axis)) {
-                *ua += du;
-                admissible &= *du >= b[0] && *du <= b[1] && *ua >= b[2] && *ua <= b[3];
-            }
-            axis = if axis + 1 >= A { 0 } else { axis + 1 };
-        }
-        if admissible {
-            return (first, ::quadctl_runtime::SolveStatus::Unconstrained);
-        }
-        let mut lower = [0.0; M];
-        let mut upper = [0.0; M];
-        let mut axis = 0;
-        for (i, (lo, hi)) in lower.iter_mut().zip(upper.iter_mut()).enumerate() {
-            if let (Some(b), Some(up)) = (bounds.get(axis), u_prev.get(axis)) {
-                if du_rows && i < N {
-                    *lo = b[0];
-                    *hi = b[1];
-                } else {
-                    *lo = b[2] - up;
-                    *hi = b[3] - up;
-                }
-            }
-            axis = if axis + 1 >= A { 0 } else { axis + 1 };
-        }
-        let mut x = [0.0; N];
-        let outcome = ::quadctl_runtime::qp::solve_from(
-            data,
-            g,
-            &moves,
-            &lower,
-            &upper,
-            max_iterations,
-            ws,
-            &mut x,
-        );
-        let status = match outcome.status {
-            ::quadctl_runtime::qp::QpStatus::Optimal => {
-                for (f, m) in first.iter_mut().zip(&x) {
-                    *f = *m;
-                }
-                return (
-                    first,
-                    ::quadctl_runtime::SolveStatus::Optimal {
-                        active: outcome.active,
-                        iterations: outcome.iterations,
-                    },
-                );
-            }
-            ::quadctl_runtime::qp::QpStatus::IterationLimit => {
-                ::quadctl_runtime::SolveStatus::IterationLimit
-            }
-            ::quadctl_runtime::qp::QpStatus::Infeasible => {
-                ::quadctl_runtime::SolveStatus::Infeasible
-            }
-        };
-        if x.iter().all(|v| v.is_finite()) {
-            for (f, m) in first.iter_mut().zip(&x) {
-                *f = *m;
-            }
-        }
-        for ((f, up), b) in first.iter_mut().zip(u_prev).zip(bounds) {
-            *f = ::quadctl_runtime::qp::clip_first_move(*f, *up, b[0], b[1], b[2], b[3]);
-        }
-        (first, status)
-    }
-    /// The status of a subsystem from its kernels' statuses: a fallback anywhere wins,
-    /// active constraints and iterations add up.
-    fn merge(
-        a: ::quadctl_runtime::SolveStatus,
-        b: ::quadctl_runtime::SolveStatus,
-    ) -> ::quadctl_runtime::SolveStatus {
-        use ::quadctl_runtime::SolveStatus as S;
-        match (a, b) {
-            (S::InvalidInput, _) | (_, S::InvalidInput) => S::InvalidInput,
-            (S::Infeasible, _) | (_, S::Infeasible) => S::Infeasible,
-            (S::IterationLimit, _) | (_, S::IterationLimit) => S::IterationLimit,
-            (
-                S::Optimal { active: a1, iterations: i1 },
-                S::Optimal { active: a2, iterations: i2 },
-            ) => {
-                S::Optimal {
-                    active: a1.saturating_add(a2),
-                    iterations: i1.saturating_add(i2),
-                }
-            }
-            (S::Optimal { .. }, _) => a,
-            (_, S::Optimal { .. }) => b,
-            _ => a,
-        }
     }
 }

@@ -576,21 +576,21 @@ pub mod per_axis {
         ) -> ([f64; 3], ::quadctl_runtime::SolveStatus) {
             let z = [x[0], x[1], x[2]];
             let s0 = preview.at(0, z);
-            let p0 = axis_preview(
+            let p0 = ::quadctl_runtime::law::axis_preview(
                 &T0_PREVIEW,
                 T0_PREVIEW_SUM,
                 TRANSLATION_HW,
                 preview,
                 z,
             );
-            let p1 = axis_preview(
+            let p1 = ::quadctl_runtime::law::axis_preview(
                 &T1_PREVIEW,
                 T1_PREVIEW_SUM,
                 TRANSLATION_HW,
                 preview,
                 z,
             );
-            let p2 = axis_preview(
+            let p2 = ::quadctl_runtime::law::axis_preview(
                 &T2_PREVIEW,
                 T2_PREVIEW_SUM,
                 TRANSLATION_HW,
@@ -696,8 +696,20 @@ pub mod per_axis {
         ) -> ([f64; 3], ::quadctl_runtime::SolveStatus) {
             let z = [x[0], x[1], x[2]];
             let s0 = preview.at(0, z);
-            let p0 = axis_preview(&R0_PREVIEW, R0_PREVIEW_SUM, ROTATION_HW, preview, z);
-            let p1 = axis_preview(&R1_PREVIEW, R1_PREVIEW_SUM, ROTATION_HW, preview, z);
+            let p0 = ::quadctl_runtime::law::axis_preview(
+                &R0_PREVIEW,
+                R0_PREVIEW_SUM,
+                ROTATION_HW,
+                preview,
+                z,
+            );
+            let p1 = ::quadctl_runtime::law::axis_preview(
+                &R1_PREVIEW,
+                R1_PREVIEW_SUM,
+                ROTATION_HW,
+                preview,
+                z,
+            );
             let du = [
                 p0[0] - R0_SHAPING * s0[0] - (R0_STATE[0] * x[0] + R0_STATE[1] * x[3])
                     - R0_INPUT * u_prev[0],
@@ -719,23 +731,5 @@ pub mod per_axis {
     /// A controller at rest (u(k−1) = 0, observers reset).
     pub fn controller() -> Controller {
         ::quadctl_runtime::Core::new(PARAMS, TranslationMpc::new(), RotationMpc::new())
-    }
-    /// Σ_i gain_i·s_p(k+first+i) per axis (`gain[i]` = [g_i; 3]), the preview held at its
-    /// last point; the sums are the runtime's, the same loop as the benchmark's floor.
-    fn axis_preview<const P: usize>(
-        gain: &[[f64; 3]; P],
-        sum: f64,
-        first: usize,
-        preview: ::quadctl_runtime::Preview<'_>,
-        z: [f64; 3],
-    ) -> [f64; 3] {
-        match preview {
-            ::quadctl_runtime::Preview::Constant(c) => {
-                [sum * c[0], sum * c[1], sum * c[2]]
-            }
-            ::quadctl_runtime::Preview::Samples(s) => {
-                ::quadctl_runtime::preview_window_sum(gain, s, first, z)
-            }
-        }
     }
 }
