@@ -551,7 +551,7 @@ impl HoverLoop {
         margin
     }
 
-    /// The −3 dB bandwidth (rad/s) of one law on its nominal model (see [`axis_bandwidth`]):
+    /// The −3 dB bandwidth (rad/s) of one law on its nominal model (see `axis_bandwidth`):
     /// translation, the slowest of x, y, z; rotation (`rotation`), the slower of roll and
     /// pitch, the inner loop of the cascade (yaw is not part of it).
     pub fn bandwidth(&self, rotation: bool) -> Option<f64> {
