@@ -27,11 +27,10 @@ pub fn from_sample<'a>(preview: &Preview<'a>, first: usize) -> impl Iterator<Ite
     samples.iter().skip(first)
 }
 
-/// Σ_i gain_i·s_p(k+first+i) per axis (`gain[i]` = [g_i; 3], `sum` = Σ_i g_i), the preview
-/// held at its last point.
+/// Σ_i g_i·s_p(k+first+i) per axis, the preview held at its last point.
 ///
-/// A sampled preview goes through [`crate::preview_window_sum`], the loop the benchmark's
-/// floor runs too.
+/// `gain[i]` = [g_i; 3] and `sum` = Σ_i g_i (for a constant preview). A sampled preview goes
+/// through [`crate::preview_window_sum`], the loop the benchmark's floor runs too.
 #[inline]
 pub fn axis_preview<const P: usize>(
     gain: &[[f64; 3]; P],
@@ -46,7 +45,9 @@ pub fn axis_preview<const P: usize>(
     }
 }
 
-/// Σ_i gain_i·s_p(k+first+i) with a 3 × 3 gain per sample (row-major blocks; `sum` = Σ_i gain_i).
+/// Σ_i gain_i·s_p(k+first+i) with a 3 × 3 gain per sample, the preview held at its last point.
+///
+/// `gain[i]` is row-major and `sum` = Σ_i gain_i (for a constant preview).
 #[inline]
 pub fn coupled_preview<const P: usize>(
     gain: &[[[f64; 3]; 3]; P],
@@ -75,8 +76,9 @@ pub fn coupled_preview<const P: usize>(
     acc
 }
 
-/// Σ_i G_i·s_p(k+first+i) for the three axes at once (`gain[i]` = the column of G for sample
-/// i, `sum` = Σ_i G_i for a constant preview); one row of the result per axis.
+/// Σ_i G_i·s_p(k+first+i) for the three axes at once, one row of the result per axis.
+///
+/// `gain[i]` is the column of G for sample i, `sum` = Σ_i G_i (for a constant preview).
 #[inline]
 pub fn axis_linear<const N: usize, const P: usize>(
     gain: &[[f64; N]; P],
@@ -120,7 +122,9 @@ pub fn axis_linear<const N: usize, const P: usize>(
     acc
 }
 
-/// Σ_i G_i·s_p(k+first+i) with G_i = `gain[i]` (three columns of G per sample; `sum` = Σ_i G_i).
+/// Σ_i G_i·s_p(k+first+i) over all three axes, the preview held at its last point.
+///
+/// `gain[i]` holds the three columns of G_i, `sum` = Σ_i G_i (for a constant preview).
 #[inline]
 pub fn coupled_linear<const N: usize, const P: usize>(
     gain: &[[[f64; N]; 3]; P],
@@ -154,8 +158,10 @@ pub fn coupled_linear<const N: usize, const P: usize>(
     acc
 }
 
-/// The QP's linear term g = −f, f = linear − Σ shaping·s_p(k) − Σ state·x − Σ input·u(k−1),
-/// each gain stored as its columns.
+/// The QP's linear term g = −f.
+///
+/// f = linear − Σ shaping·s_p(k) − Σ state·x − Σ input·u(k−1), each gain stored as its
+/// columns.
 #[inline]
 pub fn gradient<const N: usize, const P: usize, const S: usize, const I: usize>(
     linear: &[f64; N],
@@ -196,8 +202,7 @@ pub fn all_finite(values: &[f64]) -> bool {
     values.iter().all(|v| v.is_finite())
 }
 
-/// One kernel's constrained step: the first move of min ½ΔUᵀHΔU + gᵀΔU under the bounds, and
-/// how it was found.
+/// One kernel's constrained first move (min ½ΔUᵀHΔU + gᵀΔU under the bounds) and its status.
 ///
 /// The kernel has `A` axes (its `N` variables are ordered by move, then axis),
 /// `bounds[a]` = (Δu_min, Δu_max, u_min, u_max) of its axis `a`, and the first `N` rows bound
@@ -285,8 +290,9 @@ pub fn qp_step<const N: usize, const M: usize, const A: usize>(
     (first, status)
 }
 
-/// The status of a subsystem from two of its kernels' statuses: a fallback anywhere wins,
-/// active constraints and iterations add up.
+/// The status of a subsystem from two of its kernels' statuses.
+///
+/// A fallback anywhere wins; active constraints and iterations add up.
 #[inline]
 pub fn merge(a: SolveStatus, b: SolveStatus) -> SolveStatus {
     use SolveStatus as S;
