@@ -437,9 +437,7 @@ impl HoverLoop {
             next[BUF..BUF + MEAS].copy_from_slice(&s[..MEAS]);
             for slot in 1..delay {
                 let (from, to) = (BUF + MEAS * (slot - 1), BUF + MEAS * slot);
-                for k in 0..MEAS {
-                    next[to + k] = s[from + k];
-                }
+                next[to..to + MEAS].copy_from_slice(&s[from..from + MEAS]);
             }
         }
     }
