@@ -39,6 +39,9 @@ pub enum Command {
     /// Monte Carlo over wind seeds and mass variations, on every core.
     #[command(after_help = SWEEP_HELP)]
     Sweep(SweepArgs),
+    /// Merge the CSVs of `sweep --shard i/n` into one sweep.csv and print the sweep's summary.
+    #[command(after_help = MERGE_HELP)]
+    Merge(MergeArgs),
     /// Time generated, reference and bare-kernel steps side by side in one run (release build).
     Bench(BenchArgs),
     /// Search weights, horizons and observer gains for a tuning certified over a mass range
@@ -108,8 +111,16 @@ The controller's state carries over from line to line, as in flight.";
 const SWEEP_HELP: &str = "\
 Runs are numbered in the fixed order seed, then mass, then controller. --shard i/n keeps the
 runs k with k mod n = i-1, so shards 1/n..n/n together fly every run once; each writes
-sweep-i-of-n.csv (sweep.csv unsharded) with a `run` column to merge them.
+sweep-i-of-n.csv (sweep.csv unsharded) with a `run` column; `quadctl merge` joins them.
 Example: --seeds 1..11 --mass-variation 0..4 --mass-steps 5 flies 10 seeds at 5, 6, 7, 8, 9 kg.";
+
+const MERGE_HELP: &str = "\
+Rows are sorted by run and copied verbatim: the merged sweep.csv is byte for byte the one an
+unsharded sweep writes, and the summary table is the same. Refused, naming the file and line:
+a header other than the sweep's, a run given twice, a run in a file sweep-i-of-n.csv that is
+not shard i/n's, shards of different n or a shard missing, a gap in the run numbers, fewer
+runs than seeds x masses x controllers, mixed implementations.
+Example: quadctl merge --out results shards/sweep-*-of-8.csv";
 
 /// Controller names: the MPC alone or with one of the observers.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, ValueEnum)]
@@ -341,6 +352,20 @@ pub struct SweepArgs {
     /// Run only shard i of n (1 ≤ i ≤ n): every n-th run of the fixed order (seed, mass, controller).
     #[arg(long, value_parser = parse_shard, value_name = "i/n")]
     pub shard: Option<Shard>,
+}
+
+/// `quadctl merge`.
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// The shard CSVs (`sweep-i-of-n.csv`), in any order.
+    #[arg(required = true, value_name = "FILES")]
+    pub files: Vec<PathBuf>,
+    /// Output directory for the merged `sweep.csv`.
+    #[arg(long, value_name = "DIR", default_value = "results")]
+    pub out: PathBuf,
+    /// Replace an existing `sweep.csv` in `--out`.
+    #[arg(long)]
+    pub force: bool,
 }
 
 #[cfg(test)]

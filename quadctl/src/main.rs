@@ -1,4 +1,4 @@
-//! The quadctl command: fly, check, generate, export, wind, replay, sweep.
+//! The quadctl command: fly, check, generate, export, wind, replay, sweep, merge, bench, tune.
 //!
 //! Every error is one line on stderr (what, where, what to do) and an exit code: 2 for usage
 //! (as clap's own), 1 for an invalid spec or a failed run. A panic would be a bug: it is caught,

@@ -752,6 +752,125 @@ fn sweep_shards_split_the_runs() {
     assert_eq!(all, [0, 1, 2, 3], "every run exactly once");
 }
 
+// ---------------------------------------------------------------- merge
+
+/// The summary table of a sweep's or merge's stdout: from its header to its footnote.
+fn summary_table(stdout: &[u8]) -> String {
+    let text = String::from_utf8_lossy(stdout);
+    let start = text.find("controller ").expect("a summary header");
+    let end = start + text[start..].find("(statistics").expect("a footnote");
+    text[start..end].to_string()
+}
+
+/// A 2 seeds × 2 controllers sweep of a 1 s scenario into `out`, whole or one shard.
+fn small_sweep(scenario: &Path, out: &Path, shard: Option<&str>) -> Vec<u8> {
+    let mut cmd = quadctl();
+    cmd.args([
+        "sweep",
+        "--seeds",
+        "1..3",
+        "--controllers",
+        "mpc,astsmdo",
+        "--scenario",
+    ])
+    .arg(scenario)
+    .arg("--out")
+    .arg(out);
+    if let Some(s) = shard {
+        cmd.args(["--shard", s]);
+    }
+    cmd.assert().code(0).get_output().stdout.clone()
+}
+
+#[test]
+fn merge_of_the_shards_is_the_unsharded_sweep() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = short_scenario(dir.path(), 1.0);
+    let whole = dir.path().join("whole");
+    let shards = dir.path().join("shards");
+    let merged = dir.path().join("merged");
+    let whole_stdout = small_sweep(&scenario, &whole, None);
+    for s in ["1/2", "2/2"] {
+        small_sweep(&scenario, &shards, Some(s));
+    }
+    // Given in reverse order: the merge sorts by run.
+    let files = [
+        shards.join("sweep-2-of-2.csv"),
+        shards.join("sweep-1-of-2.csv"),
+    ];
+    let out = quadctl()
+        .arg("merge")
+        .args(&files)
+        .arg("--out")
+        .arg(&merged)
+        .assert()
+        .code(0)
+        .get_output()
+        .stdout
+        .clone();
+    let expected = std::fs::read(whole.join("sweep.csv")).unwrap();
+    let got = std::fs::read(merged.join("sweep.csv")).unwrap();
+    assert_eq!(
+        String::from_utf8_lossy(&got),
+        String::from_utf8_lossy(&expected)
+    );
+    assert_eq!(got, expected, "byte-identical");
+    assert_eq!(summary_table(&out), summary_table(&whole_stdout));
+    assert!(summary_table(&out).contains("MPC+ASTSMDO"));
+
+    // An existing sweep.csv stays unless --force.
+    quadctl()
+        .arg("merge")
+        .args(&files)
+        .arg("--out")
+        .arg(&merged)
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("--force"));
+    quadctl()
+        .arg("merge")
+        .args(&files)
+        .arg("--out")
+        .arg(&merged)
+        .arg("--force")
+        .assert()
+        .code(0);
+
+    // A shard missing, a shard given twice, a header changed: refused, naming the file.
+    quadctl()
+        .arg("merge")
+        .arg(&files[0])
+        .arg("--out")
+        .arg(dir.path().join("m1"))
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("shard 1/2"));
+    let copy = dir.path().join("copy");
+    std::fs::create_dir(&copy).unwrap();
+    let dup = copy.join("sweep.csv");
+    std::fs::copy(&files[1], &dup).unwrap();
+    quadctl()
+        .arg("merge")
+        .args(&files)
+        .arg(&dup)
+        .arg("--out")
+        .arg(dir.path().join("m2"))
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("is also at").and(predicate::str::contains(":2")));
+    let text = std::fs::read_to_string(&files[1]).unwrap();
+    std::fs::write(&files[1], text.replacen("run,", "index,", 1)).unwrap();
+    quadctl()
+        .arg("merge")
+        .args(&files)
+        .arg("--out")
+        .arg(dir.path().join("m3"))
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("sweep-1-of-2.csv`:1: the header"));
+    assert!(!dir.path().join("m3").join("sweep.csv").exists());
+}
+
 // ---------------------------------------------------------------- usage errors
 
 #[test]
@@ -765,6 +884,7 @@ fn usage_errors_exit_2() {
         vec!["sweep", "--seeds", "1..3", "--mass-variation", "4..0"],
         vec!["export", "specs/paper.toml", "--format", "yaml"],
         vec!["check"],
+        vec!["merge"],
         vec![],
     ] {
         quadctl().args(&args).assert().code(2).stdout("");

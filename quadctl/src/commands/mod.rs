@@ -6,6 +6,7 @@ pub mod export;
 pub mod fly;
 pub mod generate;
 pub mod inputs;
+pub mod merge;
 pub mod replay;
 pub mod sweep;
 pub mod tune;
@@ -24,6 +25,7 @@ pub fn run(command: Command) -> CliResult {
         Command::Wind(a) => wind::run(a),
         Command::Replay(a) => replay::run(a),
         Command::Sweep(a) => sweep::run(a),
+        Command::Merge(a) => merge::run(a),
         Command::Bench(a) => bench::run(a),
         Command::Tune(a) => tune::run(a),
     }

@@ -5,8 +5,8 @@
 //!
 //! Runs are numbered in a fixed order (seed, then mass, then controller); `--shard i/n` keeps
 //! the runs k with k mod n = i − 1, so n machines running shards 1/n … n/n together fly each
-//! run exactly once. Each shard writes `sweep.csv` (or `sweep-i-of-n.csv` when sharded); the
-//! shards' CSVs concatenate (skip the headers) into the full sweep.
+//! run exactly once. Each shard writes `sweep.csv` (or `sweep-i-of-n.csv` when sharded);
+//! `quadctl merge` joins the shards' CSVs back into the unsharded `sweep.csv` and summary.
 
 use std::fmt::Write as _;
 
@@ -25,22 +25,34 @@ use crate::tables::{self, sig4, Metrics};
 /// The most runs one sweep (before sharding) takes.
 const MAX_RUNS: u64 = 10_000_000;
 
+/// The header of `sweep.csv`; `ripple` goes last so the older columns keep their positions.
+pub const CSV_HEADER: &str =
+    "run,seed,delta_mass,mass,controller,impl,ise,iae,er,f1,f2,f3,f4,max_error,t_end,diverged,ripple";
+
 /// One run of the sweep.
 #[derive(Debug, Clone, Copy)]
-struct Job {
-    index: usize,
-    seed: u64,
-    delta_mass: f64,
-    controller: ControllerArg,
+pub struct Job {
+    /// Run number in the fixed order (seed, mass, controller), from 0.
+    pub index: usize,
+    /// Wind seed.
+    pub seed: u64,
+    /// Cargo mass Δm, kg.
+    pub delta_mass: f64,
+    /// Controller flown.
+    pub controller: ControllerArg,
 }
 
 /// Its outcome.
 #[derive(Debug, Clone, Copy)]
-struct Outcome {
-    job: Job,
-    metrics: Metrics,
-    max_error: f64,
-    t_end: f64,
+pub struct Outcome {
+    /// The run.
+    pub job: Job,
+    /// Its metrics.
+    pub metrics: Metrics,
+    /// Largest tracking error over the run, m.
+    pub max_error: f64,
+    /// When the run stopped, s.
+    pub t_end: f64,
 }
 
 /// Run `quadctl sweep`.
@@ -162,8 +174,7 @@ fn fly(factory: &Factory, base: &Scenario, job: &Job) -> CliResult<Outcome> {
 }
 
 fn csv(outcomes: &[Outcome], mass_nominal: f64, implementation: &str) -> String {
-    // `ripple` goes last so the older columns keep their positions.
-    let mut s = String::from("run,seed,delta_mass,mass,controller,impl,ise,iae,er,f1,f2,f3,f4,max_error,t_end,diverged,ripple\n");
+    let mut s = format!("{CSV_HEADER}\n");
     for o in outcomes {
         let m = &o.metrics;
         let _ = writeln!(
@@ -205,8 +216,9 @@ pub fn stats(values: &mut [f64]) -> Option<(f64, f64, f64)> {
 
 /// The summary: per controller (and per Δm when there are several), ISE / IAE / E_r / ripple
 /// over the runs that did not diverge (the ripple over those long enough to measure it), and how
-/// many diverged.
-fn summary(outcomes: &[Outcome], controllers: &[ControllerArg], masses: &[f64]) -> String {
+/// many diverged. `controllers` and `masses` give the rows' order; `quadctl merge` prints the
+/// same table from the merged CSV.
+pub fn summary(outcomes: &[Outcome], controllers: &[ControllerArg], masses: &[f64]) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
