@@ -3,6 +3,38 @@
 //! `#![no_std]`, no allocation, no panics: dynamic inversion, attitude command, allocation,
 //! the sliding-mode disturbance observers, reference shaping, the dual active-set QP kernel,
 //! and the [`Controller`] / [`MpcLaw`] traits that generated and reference controllers implement.
+//!
+//! Generated modules (quadctl-codegen, quadctl-macros) put these parts together into a
+//! [`Core`]; each also works alone. The control allocation of a vehicle, for instance:
+//!
+//! ```
+//! use quadctl_runtime::allocation::Allocator;
+//! use quadctl_runtime::VehicleParams;
+//!
+//! // The nominal vehicle of `specs/paper.toml`.
+//! let vehicle = VehicleParams {
+//!     mass: 5.0,
+//!     arm_length: 0.5,
+//!     inertia: [0.3125, 0.3125, 0.625],
+//!     drag: 0.25,
+//!     lift_coefficient: 3.0e-6,
+//!     drag_coefficient: 1.0e-7,
+//!     gravity: 9.81,
+//!     rotor_speed_max: 4000.0,
+//! };
+//! let allocator = Allocator::new(&vehicle);
+//!
+//! // Hover with a small yaw moment: the four rotors share the weight, none is clipped.
+//! let weight = vehicle.mass * vehicle.gravity;
+//! let hover = allocator.allocate(weight, &[0.0, 0.0, 1e-3]);
+//! assert_eq!(hover.saturated, 0);
+//! assert!(hover.forces.iter().all(|f| (f - weight / 4.0).abs() < 0.1));
+//!
+//! // The plant's forward map takes the rotor speeds back to the thrust and moment asked for.
+//! let (thrust, moment) = allocator.wrench(&hover.w_cmd);
+//! assert!((thrust - weight).abs() < 1e-9);
+//! assert!((moment[2] - 1e-3).abs() < 1e-12 && moment[0].abs() < 1e-12);
+//! ```
 #![no_std]
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
