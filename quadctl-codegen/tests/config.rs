@@ -195,3 +195,48 @@ fn module_name_renames_the_module_and_its_file() {
         }
     }
 }
+
+/// A closed loop that fails the analysis compiles with a warning by default; the spec's
+/// `analysis.require` or `Config::require_closed_loop(true)` makes it an error that names
+/// `analysis.require` and, when the spec writes it, its line; `require_closed_loop(false)`
+/// overrides the spec.
+#[test]
+fn an_unstable_closed_loop_is_refused_when_required() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let paper = specs_dir().join("paper.toml");
+    let mut config = Config::new();
+    config.out_dir(dir.path()).rerun_if_changed(false);
+    config.compile(&[&paper]).expect("a warning only");
+    let e = Config::new()
+        .out_dir(dir.path())
+        .rerun_if_changed(false)
+        .require_closed_loop(true)
+        .compile(&[&paper])
+        .expect_err("required");
+    assert!(e.to_string().contains("`analysis.require`"), "{e}");
+    assert!(e.to_string().contains("unstable"), "{e}");
+
+    let strict = dir.path().join("strict.toml");
+    let text = format!("{}\n[analysis]\nrequire = true\n", quadctl_spec::PAPER_SPEC);
+    std::fs::write(&strict, &text).expect("written");
+    let line = text.lines().position(|l| l.starts_with("require")).expect("line") + 1;
+    let e = Config::new()
+        .out_dir(dir.path())
+        .rerun_if_changed(false)
+        .compile(&[&strict])
+        .expect_err("the spec requires it");
+    assert!(e.to_string().contains(&format!("strict.toml:{line}:1")), "{e}");
+    Config::new()
+        .out_dir(dir.path())
+        .rerun_if_changed(false)
+        .require_closed_loop(false)
+        .compile(&[&strict])
+        .expect("the build overrides the spec");
+
+    // The robust tuning is certified: required, it compiles.
+    Config::new()
+        .out_dir(dir.path())
+        .rerun_if_changed(false)
+        .compile(&[specs_dir().join("robust.toml")])
+        .expect("robust.toml is certified");
+}
