@@ -219,13 +219,20 @@ fn an_unstable_closed_loop_is_refused_when_required() {
     let strict = dir.path().join("strict.toml");
     let text = format!("{}\n[analysis]\nrequire = true\n", quadctl_spec::PAPER_SPEC);
     std::fs::write(&strict, &text).expect("written");
-    let line = text.lines().position(|l| l.starts_with("require")).expect("line") + 1;
+    let line = text
+        .lines()
+        .position(|l| l.starts_with("require"))
+        .expect("line")
+        + 1;
     let e = Config::new()
         .out_dir(dir.path())
         .rerun_if_changed(false)
         .compile(&[&strict])
         .expect_err("the spec requires it");
-    assert!(e.to_string().contains(&format!("strict.toml:{line}:1")), "{e}");
+    assert!(
+        e.to_string().contains(&format!("strict.toml:{line}:1")),
+        "{e}"
+    );
     Config::new()
         .out_dir(dir.path())
         .rerun_if_changed(false)
