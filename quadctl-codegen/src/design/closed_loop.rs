@@ -216,6 +216,19 @@ impl LawGains {
     }
 }
 
+/// One sample of the linearised controller (see `HoverLoop::control`).
+struct Control {
+    /// u_mpc of both laws after this sample's moves.
+    u_mpc_t: [f64; 3],
+    u_mpc_r: [f64; 3],
+    /// u_r = u_mpc,r − d̂_r, what the rotational observer integrates.
+    u_r: [f64; 3],
+    /// The wrench command (T, M).
+    wrench: [f64; 4],
+    /// What the translational observer integrates (`observer.input`).
+    obs_t: [f64; 3],
+}
+
 /// The hover loop of one design: everything but the truth mass, the delay and the observer
 /// channels, which each evaluation chooses.
 #[derive(Debug, Clone)]
@@ -358,50 +371,12 @@ impl HoverLoop {
                 Channel::SuperTwisting { .. } => d_hat[c] = s[o + 2],
             }
         }
-        // Translation law and inversion.
-        let du_t = self
-            .translation
-            .apply(&y[P..P + 6], &s[UT..UT + 3], &[0.0; 3]);
-        let mut u_mpc_t = [0.0; 3];
-        let mut u_t = [0.0; 3];
-        let mut force = [0.0; 3];
-        for i in 0..3 {
-            u_mpc_t[i] = s[UT + i] + du_t[i];
-            u_t[i] = u_mpc_t[i] - d_hat[i];
-            force[i] = self.mass * u_t[i] + self.drag * y[V + i];
-        }
-        let eta_c = [-force[1] / t0, force[0] / t0, 0.0];
-        let thrust = force[2];
-        // Rotation law and moment.
-        let x_r: Vec<f64> = y[ETA..ETA + 3]
-            .iter()
-            .chain(&y[OMEGA..OMEGA + 3])
-            .copied()
-            .collect();
-        let du_r = self.rotation.apply(&x_r, &s[UR..UR + 3], &eta_c);
-        let mut u_mpc_r = [0.0; 3];
-        let mut u_r = [0.0; 3];
-        for i in 0..3 {
-            u_mpc_r[i] = s[UR + i] + du_r[i];
-            u_r[i] = u_mpc_r[i] - d_hat[3 + i];
-        }
-        let wc = [
-            thrust,
-            self.inertia[0] * u_r[0],
-            self.inertia[1] * u_r[1],
-            self.inertia[2] * u_r[2],
-        ];
-        // What the observers integrate.
-        let a_t = if self.realized {
-            let k = t0 / self.mass;
-            [
-                k * y[ETA + 1] - self.drag / self.mass * y[V],
-                -k * y[ETA] - self.drag / self.mass * y[V + 1],
-                thrust / self.mass - self.drag / self.mass * y[V + 2],
-            ]
-        } else {
-            u_t
-        };
+        let (d_t, d_r) = (
+            [d_hat[0], d_hat[1], d_hat[2]],
+            [d_hat[3], d_hat[4], d_hat[5]],
+        );
+        let ctl = self.control(t0, y, &s[UT..UT + 3], &s[UR..UR + 3], &d_t, &d_r);
+        let (wc, a_t, u_r) = (ctl.wrench, ctl.obs_t, ctl.u_r);
         // Plant.
         next.iter_mut().for_each(|v| *v = 0.0);
         for i in 0..PLANT {
@@ -414,8 +389,8 @@ impl HoverLoop {
             }
             next[i] = acc;
         }
-        next[UT..UT + 3].copy_from_slice(&u_mpc_t);
-        next[UR..UR + 3].copy_from_slice(&u_mpc_r);
+        next[UT..UT + 3].copy_from_slice(&ctl.u_mpc_t);
+        next[UR..UR + 3].copy_from_slice(&ctl.u_mpc_r);
         for c in 0..6 {
             let o = OBS + OBS_STATES * c;
             let a = if c < 3 { a_t[c] } else { u_r[c - 3] };
@@ -439,6 +414,68 @@ impl HoverLoop {
                 let (from, to) = (BUF + MEAS * (slot - 1), BUF + MEAS * slot);
                 next[to..to + MEAS].copy_from_slice(&s[from..from + MEAS]);
             }
+        }
+    }
+
+    /// One sample of the linearised controller from the measurement `y` (p, v, η, ω), the held
+    /// u_mpc of both laws and the observers' d̂: both laws, the inversion, the moment, and what
+    /// the observers integrate. [`HoverLoop::matrix`] and [`HoverLoop::simulate`] share it.
+    fn control(
+        &self,
+        t0: f64,
+        y: &[f64],
+        u_t_prev: &[f64],
+        u_r_prev: &[f64],
+        d_t: &[f64; 3],
+        d_r: &[f64; 3],
+    ) -> Control {
+        let du_t = self.translation.apply(&y[P..P + 6], u_t_prev, &[0.0; 3]);
+        let mut u_mpc_t = [0.0; 3];
+        let mut u_t = [0.0; 3];
+        let mut force = [0.0; 3];
+        for i in 0..3 {
+            u_mpc_t[i] = u_t_prev[i] + du_t[i];
+            u_t[i] = u_mpc_t[i] - d_t[i];
+            force[i] = self.mass * u_t[i] + self.drag * y[V + i];
+        }
+        let eta_c = [-force[1] / t0, force[0] / t0, 0.0];
+        let thrust = force[2];
+        let x_r = [
+            y[ETA],
+            y[ETA + 1],
+            y[ETA + 2],
+            y[OMEGA],
+            y[OMEGA + 1],
+            y[OMEGA + 2],
+        ];
+        let du_r = self.rotation.apply(&x_r, u_r_prev, &eta_c);
+        let mut u_mpc_r = [0.0; 3];
+        let mut u_r = [0.0; 3];
+        for i in 0..3 {
+            u_mpc_r[i] = u_r_prev[i] + du_r[i];
+            u_r[i] = u_mpc_r[i] - d_r[i];
+        }
+        let obs_t = if self.realized {
+            let k = t0 / self.mass;
+            [
+                k * y[ETA + 1] - self.drag / self.mass * y[V],
+                -k * y[ETA] - self.drag / self.mass * y[V + 1],
+                thrust / self.mass - self.drag / self.mass * y[V + 2],
+            ]
+        } else {
+            u_t
+        };
+        Control {
+            u_mpc_t,
+            u_mpc_r,
+            u_r,
+            wrench: [
+                thrust,
+                self.inertia[0] * u_r[0],
+                self.inertia[1] * u_r[1],
+                self.inertia[2] * u_r[2],
+            ],
+            obs_t,
         }
     }
 
@@ -734,39 +771,11 @@ impl HoverLoop {
                 y[OMEGA + 2],
             ];
             let d_t = obs_t.estimate(&x_t);
-            let du_t = self.translation.apply(&x_t, &u_t_prev, &[0.0; 3]);
-            let mut u_t = [0.0; 3];
-            let mut force = [0.0; 3];
-            for i in 0..3 {
-                u_t_prev[i] += du_t[i];
-                u_t[i] = u_t_prev[i] - d_t[i];
-                force[i] = self.mass * u_t[i] + self.drag * y[V + i];
-            }
-            let eta_c = [-force[1] / t0, force[0] / t0, 0.0];
             let d_r = obs_r.estimate(&x_r);
-            let du_r = self.rotation.apply(&x_r, &u_r_prev, &eta_c);
-            let mut u_r = [0.0; 3];
-            for i in 0..3 {
-                u_r_prev[i] += du_r[i];
-                u_r[i] = u_r_prev[i] - d_r[i];
-            }
-            let wc = DVector::from_vec(vec![
-                force[2],
-                self.inertia[0] * u_r[0],
-                self.inertia[1] * u_r[1],
-                self.inertia[2] * u_r[2],
-            ]);
-            let a_t = if self.realized {
-                let kk = t0 / self.mass;
-                let kd = self.drag / self.mass;
-                [
-                    kk * y[ETA + 1] - kd * y[V],
-                    -kk * y[ETA] - kd * y[V + 1],
-                    force[2] / self.mass - kd * y[V + 2],
-                ]
-            } else {
-                u_t
-            };
+            let ctl = self.control(t0, &y, &u_t_prev, &u_r_prev, &d_t, &d_r);
+            (u_t_prev, u_r_prev) = (ctl.u_mpc_t, ctl.u_mpc_r);
+            let (a_t, u_r) = (ctl.obs_t, ctl.u_r);
+            let wc = DVector::from_column_slice(&ctl.wrench);
             obs_t.propagate(&a_t);
             obs_r.propagate(&u_r);
             x = &ad * &x + &bd * &wc;
