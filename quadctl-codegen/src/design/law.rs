@@ -84,40 +84,44 @@ impl MpcLaw for DesignLaw {
         let z = [x[0], x[1], x[2]];
         let mut du = [0.0; 3];
         let rows = self.hp + 1 - self.hw.min(self.hp + 1);
+        let s0 = preview.at(0, z);
         for k in &self.kernels {
-            if k.coupled {
-                // g = p = 3, n = 6.
-                let s0 = preview.at(0, z);
-                for (i, d) in du.iter_mut().enumerate() {
-                    let mut acc = 0.0;
-                    for r in 0..rows {
-                        let s = preview.at(self.hw + r, z);
+            // One pass over the preview per kernel; each output sums in sample order.
+            let mut acc = [0.0; 3];
+            for r in 0..rows {
+                let s = preview.at(self.hw + r, z);
+                if k.coupled {
+                    // g = p = 3, n = 6.
+                    for (i, a) in acc.iter_mut().enumerate() {
                         for (j, sj) in s.iter().enumerate() {
-                            acc += k.preview[i * rows * 3 + r * 3 + j] * sj;
+                            *a += k.preview[i * rows * 3 + r * 3 + j] * sj;
                         }
                     }
+                } else {
+                    for &a in &k.axes {
+                        acc[a] += k.preview[r] * s[a];
+                    }
+                }
+            }
+            if k.coupled {
+                for (i, (d, a)) in du.iter_mut().zip(acc).enumerate() {
+                    let mut a = a;
                     for j in 0..3 {
-                        acc -= k.shaping[i * 3 + j] * s0[j];
-                        acc -= k.input[i * 3 + j] * u_prev[j];
+                        a -= k.shaping[i * 3 + j] * s0[j];
+                        a -= k.input[i * 3 + j] * u_prev[j];
                     }
                     for (j, xj) in x.iter().enumerate() {
-                        acc -= k.state[i * 6 + j] * xj;
+                        a -= k.state[i * 6 + j] * xj;
                     }
-                    *d = acc;
+                    *d = a;
                 }
             } else {
                 for &a in &k.axes {
-                    let states = axis_states(6, 3, a);
-                    let mut acc = 0.0;
-                    for r in 0..rows {
-                        acc += k.preview[r] * preview.at(self.hw + r, z)[a];
+                    let mut v = acc[a] - k.shaping[0] * s0[a];
+                    for (j, &st) in axis_states(6, 3, a).iter().enumerate() {
+                        v -= k.state[j] * x[st];
                     }
-                    acc -= k.shaping[0] * preview.at(0, z)[a];
-                    for (j, &s) in states.iter().enumerate() {
-                        acc -= k.state[j] * x[s];
-                    }
-                    acc -= k.input[0] * u_prev[a];
-                    du[a] = acc;
+                    du[a] = v - k.input[0] * u_prev[a];
                 }
             }
         }
