@@ -194,16 +194,18 @@ struct Flight {
     ripple: f64,
 }
 
-/// Fly `spec` with observer `kind` (the design's law from memory).
-fn fly(spec: &Spec, kind: quadctl_spec::ObserverKind, scenario: &Scenario) -> Option<Flight> {
-    let design = quadctl_codegen::design(spec).ok()?;
-    let mut params = quadctl_reference::core_params(spec);
+/// Fly the candidate's laws with `spec`'s core parameters and observer `kind` (the observer
+/// settings do not enter the MPC design, so one design serves every setting).
+fn fly(
+    cand: &Candidate,
+    spec: &Spec,
+    kind: quadctl_spec::ObserverKind,
+    scenario: &Scenario,
+) -> Option<Flight> {
+    let mut params = spec.core_params();
     params.observer.kind = kind.into();
-    let mut c = Core::new(
-        params,
-        DesignLaw::new(&design.translation),
-        DesignLaw::new(&design.rotation),
-    );
+    let (t, r) = &cand.laws;
+    let mut c = Core::new(params, t.clone(), r.clone());
     let r = quadctl_sim::run(&mut c, scenario, &quadctl_sim::RunOptions::default()).ok()?;
     Some(Flight {
         diverged: r.diverged,
@@ -217,6 +219,8 @@ fn fly(spec: &Spec, kind: quadctl_spec::ObserverKind, scenario: &Scenario) -> Op
 struct Candidate {
     point: MpcPoint,
     spec: Spec,
+    /// Its translational and rotational laws, designed once.
+    laws: (DesignLaw, DesignLaw),
     bandwidth: f64,
     delay_margin: i64,
 }
@@ -290,6 +294,7 @@ pub fn run(args: TuneArgs) -> CliResult {
                     .all(|&m| hover.delay_margin(m) > args.delay as i64);
                 (a.certified && slack).then(|| Candidate {
                     point: *p,
+                    laws: (DesignLaw::new(&d.translation), DesignLaw::new(&d.rotation)),
                     bandwidth: a.bandwidth_translation.unwrap_or(0.0),
                     delay_margin: a.delay_margin,
                     spec,
@@ -334,8 +339,8 @@ pub fn run(args: TuneArgs) -> CliResult {
         .map(|&(c, o)| {
             let mut spec = analysed[c].spec.clone();
             o.apply(&mut spec);
-            let f = fly(&spec, o.kind(), &scenario).and_then(|nominal| {
-                let late = fly(&spec, o.kind(), &delayed)?;
+            let f = fly(&analysed[c], &spec, o.kind(), &scenario).and_then(|nominal| {
+                let late = fly(&analysed[c], &spec, o.kind(), &delayed)?;
                 Some(Scored {
                     nominal,
                     delayed: late,
@@ -388,7 +393,7 @@ pub fn run(args: TuneArgs) -> CliResult {
                 let mut sc = scenario.clone();
                 sc.plant.delta_mass = m - sc.plant.mass;
                 sc.faults.delay_samples = delay;
-                let f = fly(&spec, k, &sc);
+                let f = fly(&analysed[c], &spec, k, &sc);
                 bar.inc(1);
                 match f {
                     Some(f) if !f.diverged => None,
@@ -413,8 +418,11 @@ pub fn run(args: TuneArgs) -> CliResult {
             &analysed[c],
             &picks[c],
             &args,
-            &grid,
-            &observers,
+            Searched {
+                mpc: grid.len(),
+                observers: observers.len(),
+                seed: scenario.seed,
+            },
         )?;
         output::write_new(&args.out, &text, args.force)?;
         let mut summary = format!(
@@ -551,6 +559,16 @@ fn describe_mpc(p: &MpcPoint) -> String {
     )
 }
 
+/// What the search covered, for the spec's header.
+struct Searched {
+    /// MPC candidates analysed.
+    mpc: usize,
+    /// Observer settings flown per kept candidate.
+    observers: usize,
+    /// The scenario's seed.
+    seed: u64,
+}
+
 /// The winner as a spec: the base spec's text with the tuned fields set (comments kept), a
 /// header saying how it was found, and an `[analysis]` table with what was certified.
 fn write_spec(
@@ -559,8 +577,7 @@ fn write_spec(
     cand: &Candidate,
     picks: &[Pick],
     args: &TuneArgs,
-    grid: &[MpcPoint],
-    observers: &[ObserverPoint],
+    searched: Searched,
 ) -> CliResult<String> {
     let source = match args.spec.as_deref() {
         Some(p) => inputs::read_text("spec", p)?,
@@ -657,17 +674,17 @@ fn write_spec(
         args.ripple,
         args.ripple_delayed,
         args.scenario,
-        grid.len(),
+        searched.mpc,
         args.mass.lo,
         args.mass.hi,
         args.delay,
         args.keep.max(1),
-        observers.len(),
+        searched.observers,
         args.ripple,
         args.ripple_delayed,
         cand.bandwidth,
         cand.delay_margin,
-        spec_seed(&args.scenario),
+        searched.seed,
     );
     for p in picks {
         let _ = writeln!(
@@ -694,8 +711,4 @@ fn write_spec(
         key.leaf_decor_mut().set_prefix("\n");
     }
     Ok(format!("{header}{doc}"))
-}
-
-fn spec_seed(scenario: &str) -> String {
-    inputs::load_scenario(scenario).map_or_else(|_| "?".into(), |s| s.scenario.seed.to_string())
 }
