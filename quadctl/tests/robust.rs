@@ -21,23 +21,28 @@ fn json(bytes: &[u8]) -> Value {
         .unwrap_or_else(|e| panic!("not JSON ({e}): {}", String::from_utf8_lossy(bytes)))
 }
 
+/// Run `cmd`, require success (its stderr otherwise) and parse its stdout as JSON.
+fn success_json(cmd: &mut Command) -> Value {
+    let out = cmd.output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    json(&out.stdout)
+}
+
 /// The paper's tracking over seeds 1–5 (README, "The paper, reproduced").
 const PAPER_ASTSMDO_ISE: f64 = 0.0253;
 const PAPER_ASTSMDO_IAE: f64 = 0.673;
 
 #[test]
 fn check_certifies_it() {
-    let out = quadctl()
-        .args(["check", "--json"])
-        .arg(repo("specs/robust.toml"))
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let v = success_json(
+        quadctl()
+            .args(["check", "--json"])
+            .arg(repo("specs/robust.toml")),
     );
-    let v = json(&out.stdout);
     assert_eq!(v["valid"], true);
     let c = &v["closed_loop"];
     assert_eq!(c["stable"], true, "{c}");
@@ -51,19 +56,13 @@ fn check_certifies_it() {
 #[test]
 fn every_controller_flies_the_paper_scenario_with_little_ripple() {
     let dir = tempfile::tempdir().unwrap();
-    let out = quadctl()
-        .args(["fly", "--json", "--spec"])
-        .arg(repo("specs/robust.toml"))
-        .arg("--out")
-        .arg(dir.path())
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let v = success_json(
+        quadctl()
+            .args(["fly", "--json", "--spec"])
+            .arg(repo("specs/robust.toml"))
+            .arg("--out")
+            .arg(dir.path()),
     );
-    let v = json(&out.stdout);
     let runs = v["runs"].as_array().unwrap();
     assert_eq!(runs.len(), 4);
     for r in runs {

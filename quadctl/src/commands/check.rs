@@ -116,15 +116,8 @@ fn json_invalid(json: bool, e: CliError) -> CliError {
     e
 }
 
-fn finite(x: f64) -> Value {
-    if x.is_finite() {
-        json!(x)
-    } else {
-        Value::Null
-    }
-}
-
-/// The `closed_loop` object of `check --json`.
+/// The `closed_loop` object of `check --json` (a figure that is not finite is `null`, as
+/// serde_json writes it).
 pub fn closed_loop_json(a: &Analysis) -> Value {
     let [lo, hi] = a.stable_mass.unwrap_or([None, None]);
     let observer = a.observer.as_ref().map(|ob| {
@@ -134,9 +127,9 @@ pub fn closed_loop_json(a: &Analysis) -> Value {
             ObserverPrediction::Cycle(c) => {
                 df["limit_cycle"] = json!({
                     "group": c.group,
-                    "frequency_hz": finite(c.frequency),
+                    "frequency_hz": c.frequency,
                     "sigma_amplitude": c.sigma,
-                    "ripple": finite(c.ripple),
+                    "ripple": c.ripple,
                     "alpha1": c.alpha1,
                 });
             }
@@ -146,28 +139,28 @@ pub fn closed_loop_json(a: &Analysis) -> Value {
         let simulated = ob.simulated.as_ref().map(|s| {
             json!({
                 "diverged": s.diverged,
-                "ripple": finite(s.ripple),
-                "frequency_hz": finite(s.frequency),
-                "sigma_max": s.sigma.map(finite),
-                "alpha1": s.alpha1.map(finite),
+                "ripple": s.ripple,
+                "frequency_hz": s.frequency,
+                "sigma_max": s.sigma,
+                "alpha1": s.alpha1,
             })
         });
         json!({
             "kind": ob.kind.as_str(),
-            "ripple": ob.simulated.as_ref().map(|s| finite(s.ripple)),
+            "ripple": ob.simulated.as_ref().map(|s| s.ripple),
             "simulated": simulated,
             "describing_function": df,
         })
     });
     json!({
         "stable": a.stable,
-        "spectral_radius": finite(a.spectral_radius),
+        "spectral_radius": a.spectral_radius,
         "truth_mass": a.truth_mass,
         "stable_mass": if a.stable_mass.is_some() { json!([lo, hi]) } else { Value::Null },
         "delay_margin": a.delay_margin,
-        "bandwidth_translation": a.bandwidth_translation.map(finite),
-        "bandwidth_rotation": a.bandwidth_rotation.map(finite),
-        "separation": a.separation().map(finite),
+        "bandwidth_translation": a.bandwidth_translation,
+        "bandwidth_rotation": a.bandwidth_rotation,
+        "separation": a.separation(),
         "certified": a.certified,
         "rotor_time_constant": a.inputs.rotor_time_constant,
         "certified_mass": a.inputs.mass_range,
