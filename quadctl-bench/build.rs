@@ -2,7 +2,7 @@
 //! downstream crate would; `src/generated.rs` includes them.
 
 fn main() {
-    let specs = ["../specs/paper.toml", "../specs/paper-constrained.toml"];
+    let specs = ["specs/paper.toml", "specs/paper-constrained.toml"];
     if let Err(e) = quadctl_codegen::Config::new().compile(&specs) {
         // A build script reports by failing; the message names the spec and key.
         eprintln!("error: {e}");

@@ -6,9 +6,9 @@ use std::path::PathBuf;
 fn main() {
     let manifest = PathBuf::from(std::env::var_os("CARGO_MANIFEST_DIR").unwrap_or_default());
     let specs = [
-        manifest.join("../specs/paper.toml"),
-        manifest.join("../specs/paper-constrained.toml"),
-        manifest.join("../specs/robust.toml"),
+        manifest.join("specs/paper.toml"),
+        manifest.join("specs/paper-constrained.toml"),
+        manifest.join("specs/robust.toml"),
     ];
     if let Err(e) = quadctl_codegen::Config::new().compile(&specs) {
         eprintln!("error: cannot compile the shipped specs into quadctl: {e}");

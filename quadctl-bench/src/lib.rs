@@ -13,6 +13,13 @@
 //! `specs/paper-constrained.toml` ([`generated`]), as a downstream crate would.
 //!
 //! Timings are only meaningful from a release build; [`Machine::profile`] says which.
+//!
+//! ```
+//! // A smoke run of every case (counts too small for the figures to mean much).
+//! let report = quadctl_bench::run_report(&quadctl_bench::BenchOptions::quick())?;
+//! assert!(report.cases.iter().any(|c| c.name == "generated_step"));
+//! # Ok::<(), quadctl_bench::BenchError>(())
+//! ```
 #![warn(missing_docs)]
 
 pub mod bare;

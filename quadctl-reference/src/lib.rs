@@ -38,12 +38,15 @@
 //! Δu = 0; an optimum with no active bound is
 //! `Unconstrained` (as the generated solver reports it), otherwise `Optimal { active, iterations }`.
 //!
-//! ```no_run
-//! # fn demo(spec: &quadctl_spec::Spec) -> Result<(), quadctl_reference::ReferenceError> {
-//! use quadctl_runtime::Controller;
-//! let mut ctl = quadctl_reference::reference_controller(spec)?;
-//! let cmd = ctl.step(&quadctl_runtime::Measurement::default(), &[[0.0, 0.0, 2.0]]);
-//! # let _ = cmd; Ok(()) }
+//! ```
+//! use quadctl_runtime::{CommandStatus, Controller, Measurement};
+//! let spec = quadctl_spec::Spec::paper();
+//! let mut ctl = quadctl_reference::reference_controller(&spec)?;
+//! // At rest on the ground, asked to climb to 2 m: more thrust than the 5 kg weight.
+//! let cmd = ctl.step(&Measurement::default(), &[[0.0, 0.0, 2.0]]);
+//! assert_eq!(cmd.status, CommandStatus::Ok);
+//! assert!(cmd.thrust > spec.vehicle.mass * spec.vehicle.gravity);
+//! # Ok::<(), quadctl_reference::ReferenceError>(())
 //! ```
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]

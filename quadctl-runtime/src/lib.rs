@@ -78,5 +78,5 @@ pub use crate::core::Core;
 /// Whether this build takes square roots with `std`'s vectorisable intrinsic (feature `std`)
 /// rather than libm's; the values are the same bits either way. Bench reports print it.
 pub const STD_SQRT: bool = cfg!(feature = "std");
-pub use observer::Observer;
+pub use observer::{Observer, MAX_SUBSTEPS};
 pub use preview_sum::{held_window_sum, preview_window_sum, window_sum};

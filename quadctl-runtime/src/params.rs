@@ -1,10 +1,9 @@
 //! Parameters of the nonlinear parts, in a form generated code can write as a `const`.
 
 /// Which disturbance observer runs (see the spec's `[observer]`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum ObserverKind {
     /// MPC alone.
-    #[default]
     None,
     /// First-order sliding-mode observer, d̂ = α·sgn σ.
     Smdo,
@@ -14,24 +13,104 @@ pub enum ObserverKind {
     Astsmdo,
 }
 
+impl ObserverKind {
+    /// All kinds, MPC alone first (the paper's tables list them in the reverse order).
+    pub const ALL: [ObserverKind; 4] = [
+        ObserverKind::None,
+        ObserverKind::Smdo,
+        ObserverKind::Stsmdo,
+        ObserverKind::Astsmdo,
+    ];
+
+    /// Every value with its spec spelling, in the order the spec's docs list them.
+    pub const SPELLINGS: [(&'static str, ObserverKind); 4] = [
+        ("none", ObserverKind::None),
+        ("smdo", ObserverKind::Smdo),
+        ("stsmdo", ObserverKind::Stsmdo),
+        ("astsmdo", ObserverKind::Astsmdo),
+    ];
+
+    /// The spec spelling.
+    pub fn as_str(self) -> &'static str {
+        match Self::SPELLINGS.iter().find(|(_, v)| *v == self) {
+            Some((name, _)) => name,
+            None => "",
+        }
+    }
+
+    /// The value a spec spelling names.
+    pub fn parse(spelling: &str) -> Option<Self> {
+        Self::SPELLINGS
+            .iter()
+            .find(|(name, _)| *name == spelling)
+            .map(|(_, v)| *v)
+    }
+}
+
 /// Discretisation of the observer ODEs.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Discretization {
     /// Explicit Euler.
-    #[default]
     Euler,
     /// Semi-implicit super-twisting (implicit |σ|^½ term, sign at the implicit σ).
     SemiImplicit,
 }
 
+impl Discretization {
+    /// Every value with its spec spelling, in the order the spec's docs list them.
+    pub const SPELLINGS: [(&'static str, Discretization); 2] = [
+        ("euler", Discretization::Euler),
+        ("semi_implicit", Discretization::SemiImplicit),
+    ];
+
+    /// The spec spelling.
+    pub fn as_str(self) -> &'static str {
+        match Self::SPELLINGS.iter().find(|(_, v)| *v == self) {
+            Some((name, _)) => name,
+            None => "",
+        }
+    }
+
+    /// The value a spec spelling names.
+    pub fn parse(spelling: &str) -> Option<Self> {
+        Self::SPELLINGS
+            .iter()
+            .find(|(name, _)| *name == spelling)
+            .map(|(_, v)| *v)
+    }
+}
+
 /// Thrust magnitude choice of the dynamic inversion.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum ThrustMode {
     /// T = (R·e3)·T_E.
-    #[default]
     Projection,
     /// T = |T_E|.
     Norm,
+}
+
+impl ThrustMode {
+    /// Every value with its spec spelling, in the order the spec's docs list them.
+    pub const SPELLINGS: [(&'static str, ThrustMode); 2] = [
+        ("projection", ThrustMode::Projection),
+        ("norm", ThrustMode::Norm),
+    ];
+
+    /// The spec spelling.
+    pub fn as_str(self) -> &'static str {
+        match Self::SPELLINGS.iter().find(|(_, v)| *v == self) {
+            Some((name, _)) => name,
+            None => "",
+        }
+    }
+
+    /// The value a spec spelling names.
+    pub fn parse(spelling: &str) -> Option<Self> {
+        Self::SPELLINGS
+            .iter()
+            .find(|(name, _)| *name == spelling)
+            .map(|(_, v)| *v)
+    }
 }
 
 /// Nominal vehicle model used by the dynamic inversion and the allocation.
@@ -110,16 +189,39 @@ pub struct CoreParams {
 
 /// Which input the observers integrate (the paper's Algorithm 1 does not say; the spec's
 /// `observer.input`, also [`crate::Core::set_observer_input`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum ObserverInput {
     /// The compensated command u = u_mpc − d̂ (Algorithm 1 read literally). Everything between
     /// the command and the plant (attitude lag, tilt limit, rotor clipping) then counts as
     /// disturbance, and compensating it feeds back through that lag.
-    #[default]
     Commanded,
     /// The pseudo-acceleration the clipped rotor commands give the nominal model at the measured
     /// state: translation (T·R(η)·e3 − k_d·v)/m − g·e3 with T = b·Σω_cmd², rotation
     /// Φ̇·ω + Φ·J⁻¹·(M − ω×Jω) with M from the clipped ω_cmd. The observers then see only what the
     /// nominal model misses (mass, wind, rotor lag), not the inner loop's lag or the limits.
     Realized,
+}
+
+impl ObserverInput {
+    /// Every value with its spec spelling, in the order the spec's docs list them.
+    pub const SPELLINGS: [(&'static str, ObserverInput); 2] = [
+        ("commanded", ObserverInput::Commanded),
+        ("realized", ObserverInput::Realized),
+    ];
+
+    /// The spec spelling.
+    pub fn as_str(self) -> &'static str {
+        match Self::SPELLINGS.iter().find(|(_, v)| *v == self) {
+            Some((name, _)) => name,
+            None => "",
+        }
+    }
+
+    /// The value a spec spelling names.
+    pub fn parse(spelling: &str) -> Option<Self> {
+        Self::SPELLINGS
+            .iter()
+            .find(|(name, _)| *name == spelling)
+            .map(|(_, v)| *v)
+    }
 }

@@ -12,6 +12,29 @@
 //! Every transcendental function goes through `libm`, and every random number through the
 //! crate's own xoshiro256** generator, so a scenario and a seed give the same flight on
 //! every platform.
+//!
+//! ```
+//! use quadctl_runtime::{Command, Controller, Measurement};
+//!
+//! /// Every rotor at the speed that carries the scenario's 7 kg: no feedback at all.
+//! struct Open(f64);
+//! impl Controller for Open {
+//!     fn sample_time(&self) -> f64 { 0.01 }
+//!     fn preview_len(&self) -> usize { 0 }
+//!     fn step(&mut self, _: &Measurement, _: &[[f64; 3]]) -> Command {
+//!         Command { w_cmd: [self.0; 4], ..Command::default() }
+//!     }
+//!     fn reset(&mut self) {}
+//! }
+//!
+//! let scenario = quadctl_spec::Scenario::paper();
+//! let hover = (7.0 * 9.81 / (4.0 * 3.0e-6_f64)).sqrt();
+//! let options = quadctl_sim::RunOptions { duration: Some(1.0), ..Default::default() };
+//! let flight = quadctl_sim::run(&mut Open(hover), &scenario, &options)?;
+//! // Started on the orbit, it drifts off the circle as the set-point moves on.
+//! assert!(flight.metrics.ise > 0.0 && flight.metrics.ise.is_finite());
+//! # Ok::<(), quadctl_sim::SimError>(())
+//! ```
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 

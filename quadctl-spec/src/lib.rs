@@ -28,16 +28,16 @@ pub use spec::{
 };
 
 /// The paper's controller spec (`specs/paper.toml`), embedded.
-pub const PAPER_SPEC: &str = include_str!("../../specs/paper.toml");
+pub const PAPER_SPEC: &str = include_str!("../specs/paper.toml");
 /// The paper's spec with bounds on u and Δu (`specs/paper-constrained.toml`), embedded.
-pub const PAPER_CONSTRAINED_SPEC: &str = include_str!("../../specs/paper-constrained.toml");
+pub const PAPER_CONSTRAINED_SPEC: &str = include_str!("../specs/paper-constrained.toml");
 /// A tuning of the paper's vehicle that flies cleanly (`specs/robust.toml`, found by
 /// `quadctl tune`), embedded.
-pub const ROBUST_SPEC: &str = include_str!("../../specs/robust.toml");
+pub const ROBUST_SPEC: &str = include_str!("../specs/robust.toml");
 /// The paper's flight (`specs/scenarios/paper.toml`), embedded.
-pub const PAPER_SCENARIO: &str = include_str!("../../specs/scenarios/paper.toml");
+pub const PAPER_SCENARIO: &str = include_str!("../specs/scenarios/paper.toml");
 /// Take-off from rest at the origin (`specs/scenarios/takeoff.toml`), embedded.
-pub const TAKEOFF_SCENARIO: &str = include_str!("../../specs/scenarios/takeoff.toml");
+pub const TAKEOFF_SCENARIO: &str = include_str!("../specs/scenarios/takeoff.toml");
 
 impl Spec {
     /// The paper's controller (Tables 1 and 2), from [`PAPER_SPEC`].

@@ -5,8 +5,9 @@
 /// the condensed Hessian of one axis is already (3·H_u)² doubles and the preview 3·H_p.
 pub const MAX_HORIZON: usize = 2000;
 
-/// Largest number of observer integration substeps per controller sample.
-pub const MAX_SUBSTEPS: usize = 1000;
+/// Largest number of observer integration substeps per controller sample: the runtime
+/// observer's own limit, so an accepted spec never runs fewer substeps than it asks for.
+pub const MAX_SUBSTEPS: usize = quadctl_runtime::MAX_SUBSTEPS as usize;
 
 /// Largest iteration cap of the generated dual active-set solver.
 pub const MAX_ITERATIONS: usize = 10_000;

@@ -6,6 +6,10 @@
 /// A per-axis 3-vector (x, y, z) or (roll, pitch, yaw).
 pub type Vec3 = [f64; 3];
 
+/// The observer, discretisation, observer-input and thrust-mode choices: the runtime's own
+/// enums, so a spec's value is the value the generated controller runs with.
+pub use quadctl_runtime::{Discretization, ObserverInput, ObserverKind, ThrustMode};
+
 /// A validated controller spec: one `*.toml` file.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Spec {
@@ -83,68 +87,6 @@ pub struct Constraints {
     pub max_iterations: usize,
 }
 
-/// Which disturbance observer compensates the MPC.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum ObserverKind {
-    /// No observer: MPC alone.
-    None,
-    /// First-order sliding-mode disturbance observer.
-    Smdo,
-    /// Super-twisting sliding-mode disturbance observer.
-    Stsmdo,
-    /// Adaptive super-twisting sliding-mode disturbance observer (the paper's proposal).
-    Astsmdo,
-}
-
-impl ObserverKind {
-    /// All kinds, in the paper's table order reversed (MPC first).
-    pub const ALL: [ObserverKind; 4] = [
-        ObserverKind::None,
-        ObserverKind::Smdo,
-        ObserverKind::Stsmdo,
-        ObserverKind::Astsmdo,
-    ];
-    /// The spec spelling (`none`, `smdo`, `stsmdo`, `astsmdo`).
-    pub fn as_str(self) -> &'static str {
-        match self {
-            ObserverKind::None => "none",
-            ObserverKind::Smdo => "smdo",
-            ObserverKind::Stsmdo => "stsmdo",
-            ObserverKind::Astsmdo => "astsmdo",
-        }
-    }
-    /// Parse the spec spelling.
-    pub fn parse(s: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|k| k.as_str() == s)
-    }
-}
-
-/// How the observer's differential equations are discretised.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Discretization {
-    /// Explicit (forward) Euler, as a MATLAB fixed-step model would run it.
-    Euler,
-    /// Semi-implicit super-twisting: the |σ|^½ term solved implicitly, the sign of the
-    /// integral term taken at the implicit σ (no overshoot through σ = 0).
-    SemiImplicit,
-}
-
-impl Discretization {
-    /// All discretisations.
-    pub const ALL: [Discretization; 2] = [Discretization::Euler, Discretization::SemiImplicit];
-    /// Parse the spec spelling.
-    pub fn parse(s: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|k| k.as_str() == s)
-    }
-    /// The spec spelling (`euler`, `semi_implicit`).
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Discretization::Euler => "euler",
-            Discretization::SemiImplicit => "semi_implicit",
-        }
-    }
-}
-
 /// Observer settings (Table 2 gains plus the choices the paper leaves open).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ObserverSpec {
@@ -183,58 +125,6 @@ pub struct ObserverSpec {
     /// Which input the observers integrate (`observer.input`; not in the paper; default
     /// `realized`).
     pub input: ObserverInput,
-}
-
-/// Which input the observers integrate: Algorithm 1 does not say.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum ObserverInput {
-    /// The compensated command u = u_mpc − d̂ (Algorithm 1 read literally): the inner loop's lag,
-    /// the tilt limit and rotor clipping all count as disturbance.
-    Commanded,
-    /// The pseudo-acceleration the clipped rotor commands give the nominal model at the measured
-    /// state: the observers see only what the nominal model misses (mass, wind, rotor lag).
-    Realized,
-}
-
-impl ObserverInput {
-    /// All values.
-    pub const ALL: [ObserverInput; 2] = [ObserverInput::Commanded, ObserverInput::Realized];
-    /// The spec spelling (`commanded`, `realized`).
-    pub fn as_str(self) -> &'static str {
-        match self {
-            ObserverInput::Commanded => "commanded",
-            ObserverInput::Realized => "realized",
-        }
-    }
-    /// Parse the spec spelling.
-    pub fn parse(s: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|k| k.as_str() == s)
-    }
-}
-
-/// How the thrust magnitude T is taken from the desired force T_E.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum ThrustMode {
-    /// T = (R·e3)·T_E: the component of T_E along the current body z axis.
-    Projection,
-    /// T = |T_E|.
-    Norm,
-}
-
-impl ThrustMode {
-    /// All thrust modes.
-    pub const ALL: [ThrustMode; 2] = [ThrustMode::Projection, ThrustMode::Norm];
-    /// Parse the spec spelling.
-    pub fn parse(s: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|k| k.as_str() == s)
-    }
-    /// The spec spelling (`projection`, `norm`).
-    pub fn as_str(self) -> &'static str {
-        match self {
-            ThrustMode::Projection => "projection",
-            ThrustMode::Norm => "norm",
-        }
-    }
 }
 
 /// Dynamic-inversion settings.

@@ -4,45 +4,7 @@
 
 use quadctl_runtime as rt;
 
-use crate::model::{Discretization, ObserverInput, ObserverKind, Spec, ThrustMode};
-
-impl From<ObserverKind> for rt::ObserverKind {
-    fn from(k: ObserverKind) -> Self {
-        match k {
-            ObserverKind::None => rt::ObserverKind::None,
-            ObserverKind::Smdo => rt::ObserverKind::Smdo,
-            ObserverKind::Stsmdo => rt::ObserverKind::Stsmdo,
-            ObserverKind::Astsmdo => rt::ObserverKind::Astsmdo,
-        }
-    }
-}
-
-impl From<Discretization> for rt::Discretization {
-    fn from(d: Discretization) -> Self {
-        match d {
-            Discretization::Euler => rt::Discretization::Euler,
-            Discretization::SemiImplicit => rt::Discretization::SemiImplicit,
-        }
-    }
-}
-
-impl From<ThrustMode> for rt::ThrustMode {
-    fn from(t: ThrustMode) -> Self {
-        match t {
-            ThrustMode::Projection => rt::ThrustMode::Projection,
-            ThrustMode::Norm => rt::ThrustMode::Norm,
-        }
-    }
-}
-
-impl From<ObserverInput> for rt::ObserverInput {
-    fn from(i: ObserverInput) -> Self {
-        match i {
-            ObserverInput::Commanded => rt::ObserverInput::Commanded,
-            ObserverInput::Realized => rt::ObserverInput::Realized,
-        }
-    }
-}
+use crate::model::Spec;
 
 impl Spec {
     /// The runtime core's parameters: vehicle, observer, inversion, T_s.
@@ -70,9 +32,9 @@ impl Spec {
                 rotor_speed_max: v.rotor_speed_max,
             },
             observer: rt::ObserverParams {
-                kind: o.kind.into(),
-                substeps: u32::try_from(o.substeps).unwrap_or(u32::MAX),
-                discretization: o.discretization.into(),
+                kind: o.kind,
+                substeps: u32::try_from(o.substeps).unwrap_or(rt::MAX_SUBSTEPS),
+                discretization: o.discretization,
                 smdo_alpha: o.smdo_alpha,
                 stsmdo_alpha1: o.stsmdo_alpha1,
                 stsmdo_alpha2: o.stsmdo_alpha2,
@@ -85,9 +47,9 @@ impl Spec {
                 alpha1_max: o.astsmdo_alpha1_max,
                 d_hat_max: o.d_hat_max,
                 smdo_filter: o.smdo_filter,
-                input: o.input.into(),
+                input: o.input,
             },
-            thrust: self.inversion.thrust.into(),
+            thrust: self.inversion.thrust,
             max_tilt: self.inversion.max_tilt,
         }
     }

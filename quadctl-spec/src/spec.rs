@@ -19,25 +19,6 @@ pub const DEFAULT_ROTOR_SPEED_MAX: f64 = 4000.0;
 /// (`analysis.rotor_time_constant`; Table 1's plant value).
 pub const DEFAULT_ROTOR_TIME_CONSTANT: f64 = 0.01;
 
-const OBSERVER_KINDS: [(&str, ObserverKind); 4] = [
-    ("none", ObserverKind::None),
-    ("smdo", ObserverKind::Smdo),
-    ("stsmdo", ObserverKind::Stsmdo),
-    ("astsmdo", ObserverKind::Astsmdo),
-];
-const DISCRETIZATIONS: [(&str, Discretization); 2] = [
-    ("euler", Discretization::Euler),
-    ("semi_implicit", Discretization::SemiImplicit),
-];
-const OBSERVER_INPUTS: [(&str, ObserverInput); 2] = [
-    ("commanded", ObserverInput::Commanded),
-    ("realized", ObserverInput::Realized),
-];
-const THRUST_MODES: [(&str, ThrustMode); 2] = [
-    ("projection", ThrustMode::Projection),
-    ("norm", ThrustMode::Norm),
-];
-
 /// Parse and validate a controller spec. `file` is used only in messages.
 ///
 /// Every problem in the file is reported, in file order; the parser never panics.
@@ -118,7 +99,12 @@ fn read_spec(ctx: &mut Ctx<'_>, root: &mut Section<'_>) -> Option<Spec> {
         o
     });
     let inversion = root.table_or_empty(ctx, "inversion").and_then(|mut s| {
-        let thrust = s.choice_or(ctx, "thrust", ThrustMode::Projection, &THRUST_MODES);
+        let thrust = s.choice_or(
+            ctx,
+            "thrust",
+            ThrustMode::Projection,
+            &ThrustMode::SPELLINGS,
+        );
         let max_tilt = s.number_or(ctx, "max_tilt", 0.6, Rule::TILT);
         s.finish(ctx);
         Some(InversionSpec {
@@ -292,17 +278,22 @@ fn read_constraints(ctx: &mut Ctx<'_>, s: &mut Section<'_>) -> Option<Constraint
 }
 
 fn read_observer(ctx: &mut Ctx<'_>, s: &mut Section<'_>) -> Option<ObserverSpec> {
-    let kind = s.choice_or(ctx, "kind", ObserverKind::Astsmdo, &OBSERVER_KINDS);
+    let kind = s.choice_or(ctx, "kind", ObserverKind::Astsmdo, &ObserverKind::SPELLINGS);
     let max = MAX_SUBSTEPS as i64;
     let substeps = s.integer_or(ctx, "substeps", 1, 1, max, &format!("1..={max}"));
     let discretization = s.choice_or(
         ctx,
         "discretization",
         Discretization::Euler,
-        &DISCRETIZATIONS,
+        &Discretization::SPELLINGS,
     );
     let d_hat_max = s.number_or(ctx, "d_hat_max", 50.0, Rule::POSITIVE);
-    let input = s.choice_or(ctx, "input", ObserverInput::Realized, &OBSERVER_INPUTS);
+    let input = s.choice_or(
+        ctx,
+        "input",
+        ObserverInput::Realized,
+        &ObserverInput::SPELLINGS,
+    );
 
     let smdo = s.table_or_empty(ctx, "smdo").and_then(|mut t| {
         let alpha = t.number_or(ctx, "alpha", 5.0, Rule::POSITIVE);

@@ -267,11 +267,14 @@ fn enum_spellings_round_trip() {
     for k in ObserverKind::ALL {
         assert_eq!(ObserverKind::parse(k.as_str()), Some(k));
     }
-    for k in Discretization::ALL {
-        assert_eq!(Discretization::parse(k.as_str()), Some(k));
+    for (name, k) in Discretization::SPELLINGS {
+        assert_eq!((Discretization::parse(name), k.as_str()), (Some(k), name));
     }
-    for k in ThrustMode::ALL {
-        assert_eq!(ThrustMode::parse(k.as_str()), Some(k));
+    for (name, k) in ThrustMode::SPELLINGS {
+        assert_eq!((ThrustMode::parse(name), k.as_str()), (Some(k), name));
+    }
+    for (name, k) in ObserverInput::SPELLINGS {
+        assert_eq!((ObserverInput::parse(name), k.as_str()), (Some(k), name));
     }
     for k in WindModel::ALL {
         assert_eq!(WindModel::parse(k.as_str()), Some(k));
