@@ -1,4 +1,4 @@
-//! The fault study of issue 8: the four controllers of `specs/paper.toml` (MPC alone and with
+//! The fault study: the four controllers of `specs/paper.toml` (MPC alone and with
 //! SMDO, STSMDO, ASTSMDO, switched by `Core::set_observer`) fly the paper's scenario under one
 //! fault at a time, several wind seeds each, and a Markdown table of the means is printed.
 //!
@@ -31,7 +31,7 @@ fn rotor(efficiency: f64) -> impl Fn(&mut Scenario) {
     }
 }
 
-/// The faults of issue 8, each alone on top of the paper's flight (7 kg truth, Dryden gusts).
+/// The faults studied, each alone on top of the paper's flight (7 kg truth, Dryden gusts).
 fn cases() -> Vec<Case> {
     vec![
         Case {

@@ -1,4 +1,4 @@
-//! Time the generated laws and the whole controller step (issue 7's budget: ≤ 1 µs for the
+//! Time the generated laws and the whole controller step (the budget: ≤ 1 µs for the
 //! paper's unconstrained step).
 //!
 //! `cargo run -p generated-examples --example step_time --release`

@@ -1,4 +1,4 @@
-//! The paper's claim on its own scenario (issue 3): over five wind seeds of the full 100 s
+//! The paper's claim on its own scenario: over five wind seeds of the full 100 s
 //! flight, tracking improves MPC → STSMDO → ASTSMDO, no controller diverges, and the
 //! super-twisting observers cost no extra rotor effort (E_r within 1 % of MPC's).
 //!

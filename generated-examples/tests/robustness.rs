@@ -1,4 +1,4 @@
-//! Robustness of the generated controllers (issue 8): bad measurements mid-flight, bounded
+//! Robustness of the generated controllers: bad measurements mid-flight, bounded
 //! internal state under random extreme inputs, and flights under the simulator's faults.
 //!
 //! # The fault envelope

@@ -1,5 +1,5 @@
 //! Criterion bench of the whole paper scenario: the generated paper controller with each of
-//! the four observers × 100 s of flight (issue 7: ≤ 1 s wall), and the plant's RK4 step on
+//! the four observers × 100 s of flight (target: ≤ 1 s wall), and the plant's RK4 step on
 //! the recorded rotor commands (quadctl-sim's own bench, `cargo bench -p quadctl-sim`, times
 //! it on a fixed input). `cargo bench -p quadctl-bench --bench scenario`.
 

@@ -1,4 +1,4 @@
-//! The scaling study of issue 7: writes `docs/scaling.csv` and `docs/scaling.svg`.
+//! The scaling study: writes `docs/scaling.csv` and `docs/scaling.svg`.
 //!
 //! `cargo run --release -p quadctl-bench --example scaling [-- --kernel] [--unconstrained-only]`
 //! (`-- --replot` redraws the SVG from the committed CSV).

@@ -1,6 +1,6 @@
 //! The "bare kernel": the least arithmetic the paper's unconstrained step needs, as plain
 //! loops over arrays of the generated controller's sizes. It is the floor the generated step
-//! is compared against (issue 7: within 3×).
+//! is compared against (target: within 3×).
 //!
 //! Per sample, for each of the three axes:
 //! - translation: H_p preview multiply-adds (gain_i · s_p(k+i), i = 1..=H_p), plus the

@@ -1,4 +1,4 @@
-//! quadctl-bench: the benchmark cases of issue 7, usable from criterion (`cargo bench -p
+//! quadctl-bench: the side-by-side benchmark cases, usable from criterion (`cargo bench -p
 //! quadctl-bench`) and from the CLI (`quadctl bench [--json]` calls [`run_report`]).
 //!
 //! - [`run_report`] times every case of [`CASES`] in-process, side by side in one run, on

@@ -31,7 +31,7 @@ impl CaseResult {
     }
 }
 
-/// The ratios of medians the issue's targets are stated in.
+/// The ratios of medians the performance targets are stated in.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Ratios {
     /// `reference_step` / `generated_step`.
@@ -135,7 +135,7 @@ pub struct Flight {
     pub t_end: f64,
 }
 
-/// One of issue 7's targets, checked against the report.
+/// One of the performance targets, checked against the report.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Target {
     /// What is claimed.
@@ -220,7 +220,7 @@ impl BenchReport {
         self.case(name).map_or(f64::NAN, |c| c.timing.median_ns)
     }
 
-    /// Issue 7's targets against this report (medians).
+    /// The performance targets against this report (medians).
     pub fn targets(&self) -> Vec<Target> {
         vec![
             Target {
@@ -313,7 +313,7 @@ impl BenchReport {
             "  generated / bare kernel               {:>10.2}",
             r.generated_over_bare
         );
-        let _ = writeln!(out, "\ntargets (issue 7)");
+        let _ = writeln!(out, "\nperformance targets");
         for t in self.targets() {
             let _ = writeln!(
                 out,

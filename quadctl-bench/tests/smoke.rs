@@ -1,5 +1,5 @@
 //! `run_report` with tiny counts: every case is there, with finite positive times, and the
-//! JSON has exactly the keys issue 7 names (extra top-level keys allowed).
+//! JSON has exactly the documented keys (extra top-level keys allowed).
 
 use quadctl_bench::{run_report, BenchOptions, CASES};
 

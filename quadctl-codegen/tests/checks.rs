@@ -1,4 +1,4 @@
-//! The build-time checks of a design (issue 8, `design::stability`): cond(H) past its limit is
+//! The build-time checks of a design (`design::stability`): cond(H) past its limit is
 //! refused and reported, an unstable nominal closed loop is warned about (and refusable), and a
 //! subsystem whose constants would be absurd is refused before it is designed.
 
@@ -239,8 +239,8 @@ fn a_near_singular_hessian_is_refused_with_its_condition_number() {
         }
         other => panic!("expected NotPositiveDefinite, got {:?}", other.map(|_| ())),
     }
-    // An accepted design reports its cond(H): the paper's translation, ≈ 7.3e5 as the peers
-    // measured it (MEASURED.md), within 1 %.
+    // An accepted design reports its cond(H): the paper's translation, ≈ 7.3e5 as peer solvers
+    // measured it on the same QP, within 1 %.
     let d = design(&Spec::paper()).expect("designs");
     let report = d.report();
     assert!(

@@ -225,7 +225,7 @@ fn the_paper_decouples_into_one_shared_kernel() {
         assert_eq!(sub.kernels[0].axes, vec![0, 1, 2]);
         assert_eq!(sub.kernels[0].condensed.h.nrows(), sub.problem.mpc.hu);
     }
-    // The peer figure for the paper's translational H (MEASURED.md): ≈ 7.3e5.
+    // The peer solvers' figure for the paper's translational H: ≈ 7.3e5.
     assert!(
         (d.translation.cond_h / 7.3e5 - 1.0).abs() < 0.01,
         "cond(H) = {:e}",

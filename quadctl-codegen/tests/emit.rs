@@ -244,7 +244,7 @@ fn count_floats(expr: &syn::Expr) -> usize {
 
 #[test]
 fn the_paper_constants_fit_the_budget() {
-    // Issue 7's budget: the paper spec's constant data within 16 KB.
+    // The paper spec's constant data within its 16 KB budget (a `quadctl bench` target).
     let d = quadctl_codegen::design(&quadctl_spec::Spec::paper()).expect("designs");
     assert!(d.const_bytes() <= 16 * 1024, "{} B", d.const_bytes());
 }

@@ -6,8 +6,8 @@ use crate::ReferenceError;
 
 /// Clarabel settings and bookkeeping choices of a [`ClarabelMpc`](crate::ClarabelMpc).
 ///
-/// Clarabel's defaults (1e-8) are not accurate enough for an exact reference (MEASURED.md:
-/// 1e-2 relative error on the condensed QP); the defaults here are 1e-10 on the sparse form.
+/// Clarabel's defaults (1e-8) are not accurate enough for an exact reference (measured: 1e-2
+/// relative error on the condensed QP); the defaults here are 1e-10 on the sparse form.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ReferenceSettings {
     /// Absolute duality-gap tolerance (default 1e-10).

@@ -9,8 +9,8 @@ use quadctl_reference::{
 use quadctl_runtime::{self as rt, Controller, MpcLaw, Preview};
 use quadctl_spec::*;
 
-/// The paper's spec (Table 1, Table 2, PAPER.md defaults), built in code with distinct values
-/// where the mapping could swap fields.
+/// The paper's spec (Table 1, Table 2, quadctl-spec/FORMAT.md defaults), built in code with
+/// distinct values where the mapping could swap fields.
 fn spec() -> Spec {
     Spec {
         name: "paper".into(),

@@ -1,4 +1,4 @@
-//! Bad measurements mid-flight in the reference controller (issue 8): NaN, ±∞ and absurd values
+//! Bad measurements mid-flight in the reference controller: NaN, ±∞ and absurd values
 //! in every measurement field get the documented safe command, flagged in its status; the
 //! controller's state is untouched (held inputs and observers equal a clone's that never saw the
 //! bad sample), and the next valid sample carries on exactly as the clone does. The same checks for

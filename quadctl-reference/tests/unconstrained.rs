@@ -69,7 +69,7 @@ fn paper_rotation_matches_closed_form() {
     check(&spec, 0.01, 4, 10, 1e-7, &ReferenceSettings::default());
 }
 
-/// The paper's translational MPC: 90 moves, condition number of H ≈ 7e5 (MEASURED.md).
+/// The paper's translational MPC: 90 moves, condition number of H ≈ 7e5.
 #[test]
 fn paper_translation_matches_closed_form() {
     let spec = mpc(1.5, 150, 30, 1, [1.0; 3], [1e-3; 3]);

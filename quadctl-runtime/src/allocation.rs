@@ -1,4 +1,5 @@
-//! Control allocation: (T, M) to rotor speed commands, through the inverse of PAPER.md's G.
+//! Control allocation: (T, M) to rotor speed commands, through the inverse of G (docs/model.md,
+//! "Rotor allocation", eqs. 9, 12).
 //!
 //! G maps squared rotor speeds to the wrench: T = b·Σω_i², Mx = L·b·(ω4² − ω2²),
 //! My = L·b·(ω1² − ω3²), Mz = d·(−ω1² + ω2² − ω3² + ω4²). Its inverse per rotor (f_i = b·ω_i²):

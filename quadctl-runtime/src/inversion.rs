@@ -1,5 +1,5 @@
 //! Dynamic inversion: the pseudo-accelerations u_t, u_r become a force T_E, an attitude
-//! command η_c, a thrust magnitude T and a body moment M (PAPER.md, "Dynamic inversion").
+//! command η_c, a thrust magnitude T and a body moment M (docs/model.md, "Dynamic inversion").
 //!
 //! Conventions: inertial frame z up, Euler angles η = (φ, θ, ψ) ZYX, R = Rz(ψ)·Ry(θ)·Rx(φ),
 //! η̇ = Φ(η)·ω. Every function is total: it returns finite numbers for finite inputs
@@ -9,7 +9,7 @@ use crate::linalg::{cross, dot, hadamard, mat_vec, norm, sub, Mat3};
 use crate::params::{ThrustMode, VehicleParams};
 
 /// sin and cos of the three Euler angles, computed once per sample and shared by every kernel
-/// below (each of them used to call `sincos` on the same angles again).
+/// below, so that no kernel takes `sincos` of the same angles again.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Trig {
     /// sin φ.
@@ -223,8 +223,8 @@ pub fn translational_force(vehicle: &VehicleParams, u_t: &[f64; 3], v: &[f64; 3]
 /// The attitude command η_c = (φ_c, θ_c, 0) that points the body z axis along `force` at yaw `psi`:
 /// θ_c = atan2(T_X cψ + T_Y sψ, T_Z), φ_c = atan2((T_X sψ − T_Y cψ)·cos θ_c, T_Z).
 ///
-/// PAPER.md's formula is used as written: R(φ_c, θ_c, ψ)·e3 ∥ T_E holds exactly (no mirror image;
-/// `tests/inversion.rs` checks it). `psi` is the measured yaw, so the tilt is right for the
+/// docs/model.md, "Attitude command", eq. 26, as written: R(φ_c, θ_c, ψ)·e3 ∥ T_E holds exactly
+/// (no mirror image; `tests/inversion.rs` checks it). `psi` is the measured yaw, so the tilt is right for the
 /// heading the vehicle has now. |φ_c| and |θ_c| are then limited to `max_tilt` (which breaks the
 /// parallelism on purpose when T_E asks for more tilt, or points down).
 pub fn attitude_command(force: &[f64; 3], psi: f64, max_tilt: f64) -> [f64; 3] {

@@ -1,4 +1,4 @@
-//! Reference-trajectory shaping (PAPER.md, "MPC"): the MPC tracks
+//! Reference-trajectory shaping (docs/model.md, "Reference trajectory", eq. 27): the MPC tracks
 //! r(k+i|k) = s_p(k+i) − exp(−i·Ts/T_ref)·(s_p(k) − z(k)),
 //! a first-order approach from the current output z(k) to the set-point preview.
 

@@ -90,8 +90,8 @@ fn rotation_inversion_is_exact() {
     }
 }
 
-/// PAPER.md's φ_c formula as written: R(φ_c, θ_c, ψ)·e3 ∥ T_E to 1e-12 (no mirror image),
-/// at any yaw, and for ψ = 0 that is R(η_c)·e3 itself.
+/// The φ_c of docs/model.md, "Attitude command", eq. 26: R(φ_c, θ_c, ψ)·e3 ∥ T_E to 1e-12
+/// (no mirror image), at any yaw, and for ψ = 0 that is R(η_c)·e3 itself.
 #[test]
 fn attitude_command_points_along_force() {
     let mut rng = Rng(3);
@@ -132,7 +132,8 @@ fn attitude_command_points_along_force() {
     assert!(checked > 1000);
 }
 
-/// The command equals PAPER.md's formula θ_c = atan2(T_X cψ + T_Y sψ, T_Z),
+/// The command equals docs/model.md, "Attitude command", eq. 26:
+/// θ_c = atan2(T_X cψ + T_Y sψ, T_Z),
 /// φ_c = atan2((T_X sψ − T_Y cψ)·cos θ_c, T_Z), clamped, to 1e-15 rad: thrust up (where the
 /// kernel takes atan(y/x) and φ_c's y/x as across/r) and thrust down or sideways (atan2).
 #[test]
@@ -197,7 +198,8 @@ fn thrust_is_never_negative() {
     }
 }
 
-/// R is orthonormal with R·e3 = PAPER.md's body axis; Φ·Φ⁻¹ = I.
+/// R is orthonormal with R·e3 the body axis of docs/model.md, "Conventions and frames", eq. 5;
+/// Φ·Φ⁻¹ = I.
 #[test]
 fn kinematics_are_consistent() {
     let mut rng = Rng(6);

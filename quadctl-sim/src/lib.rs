@@ -1,7 +1,7 @@
 //! quadctl-sim: the shared plant simulator of quadctl.
 //!
-//! - [`plant`]: the 6-DOF quadrotor of PAPER.md (body drag, mass variation, rotor lag and
-//!   limits, the allocation matrix G, wind force and moment), fixed-step RK4.
+//! - [`plant`]: the 6-DOF quadrotor of docs/model.md, "Plant" (body drag, mass variation,
+//!   rotor lag and limits, the allocation matrix G, wind force and moment), fixed-step RK4.
 //! - [`dryden`]: Dryden turbulence (MIL-F-8785C low altitude, MIL-HDBK-1797 option),
 //!   exactly discretised, seeded and reproducible on every platform, plus a mean wind.
 //! - [`trajectory`]: set-point trajectories (circle, hover, step, figure-eight) with the

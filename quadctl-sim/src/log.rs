@@ -83,7 +83,7 @@ fn solve_token(s: SolveStatus) -> Option<&'static str> {
 }
 
 impl LogRow {
-    /// The CSV header (the issue's required columns first, then the extras for plots).
+    /// The CSV header (state, rotors, forces, wind and error first, then the extras for plots).
     pub const HEADER: &'static str = "t,x,y,z,vx,vy,vz,phi,theta,psi,p,q,r,w1,w2,w3,w4,\
 w1_cmd,w2_cmd,w3_cmd,w4_cmd,f1,f2,f3,f4,wind_x,wind_y,wind_z,err,\
 xd,yd,zd,phi_c,theta_c,psi_c,thrust,mx,my,mz,ut_x,ut_y,ut_z,ur_x,ur_y,ur_z,\

@@ -1,4 +1,4 @@
-//! The quadrotor plant of PAPER.md ("the truth"), integrated with fixed-step RK4.
+//! The quadrotor plant of docs/model.md, "Plant" ("the truth"), integrated with fixed-step RK4.
 //!
 //! State: position p and inertial velocity v, ZYX Euler angles η, body rates ω, rotor speeds
 //! w₁..w₄ (rad/s). With M = m + Δm the true mass:
@@ -207,7 +207,8 @@ impl Plant {
         )
     }
 
-    /// The inverse of G as rotor forces fᵢ = b·wᵢ² (PAPER.md):
+    /// The inverse of G as rotor forces fᵢ = b·wᵢ² (docs/model.md, "Rotor allocation",
+    /// eq. 9):
     /// f1 = T/4 + My/(2L) − b·Mz/(4d), f2 = T/4 − Mx/(2L) + b·Mz/(4d),
     /// f3 = T/4 − My/(2L) − b·Mz/(4d), f4 = T/4 + Mx/(2L) + b·Mz/(4d).
     pub fn allocate(&self, thrust: f64, moment: &[f64; 3]) -> [f64; 4] {

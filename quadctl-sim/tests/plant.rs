@@ -291,7 +291,8 @@ fn accelerations_match_the_time_derivative_of_the_rates() {
 
 #[test]
 fn hover_thrust_of_the_nominal_mass_leaves_the_matched_mass_disturbance() {
-    // Thrust for 5 kg on a 7 kg truth: v̇_z = −Δm/(m+Δm)·g (PAPER.md's d_t with u_t = 0).
+    // Thrust for 5 kg on a 7 kg truth: v̇_z = −Δm/(m+Δm)·g, the d_t of docs/model.md,
+    // "Dynamic inversion", eq. 18, with u_t = 0.
     let plant = plant_with(|_| {});
     let w_nominal = (5.0 * 9.81 / (4.0 * 3.0e-6f64)).sqrt();
     let x = PlantState {

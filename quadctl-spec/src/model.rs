@@ -154,7 +154,7 @@ pub struct ObserverSpec {
     pub substeps: usize,
     /// Discretisation of the observer ODEs (default `euler`).
     pub discretization: Discretization,
-    /// SMDO gain α (Table 2 / PAPER.md: 5).
+    /// SMDO gain α (Table 2: 5; docs/model.md, "SMDO").
     pub smdo_alpha: f64,
     /// STSMDO gain α1 (Table 2: 2).
     pub stsmdo_alpha1: f64,
@@ -306,7 +306,7 @@ pub struct Scenario {
     pub faults: Faults,
 }
 
-/// Faults injected in simulation (issue 8); every field defaults to "no fault".
+/// Faults injected in simulation; every field defaults to "no fault".
 #[derive(Debug, Clone, PartialEq)]
 pub struct Faults {
     /// One rotor loses thrust efficiency from a given time.

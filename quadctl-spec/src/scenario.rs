@@ -9,7 +9,8 @@ use crate::reader::{Ctx, Rule, Section};
 use crate::spec::{DEFAULT_GRAVITY, DEFAULT_ROTOR_SPEED_MAX};
 use crate::{fields, SpecErrors};
 
-/// Default flight duration in s (PAPER.md: Table 4's E_r implies about 100 s).
+/// Default flight duration in s (Table 4's E_r implies about 100 s; docs/model.md,
+/// "Scenario and metrics").
 pub const DEFAULT_DURATION: f64 = 100.0;
 /// Default plant RK4 step in s.
 pub const DEFAULT_DT: f64 = 0.001;

@@ -148,7 +148,8 @@ fn constrained_spec_is_the_paper_plus_bounds() {
     assert!(c.rotation.constraints.is_some());
 }
 
-/// Per-rotor forces of the paper's allocation (PAPER.md) for thrust T and moments M.
+/// Per-rotor forces of the paper's allocation (docs/model.md, "Rotor allocation", eq. 9) for
+/// thrust T and moments M.
 fn rotor_forces(t: f64, m: [f64; 3], arm: f64, b: f64, d: f64) -> [f64; 4] {
     let (mx, my, mz) = (m[0], m[1], m[2]);
     [

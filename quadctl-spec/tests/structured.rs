@@ -1,4 +1,4 @@
-//! Structured TOML documents through the whole front end (issue 8): random documents of
+//! Structured TOML documents through the whole front end: random documents of
 //! tables, keys and values of every TOML type, and typed mutations of `specs/paper.toml`, go
 //! through `parse_spec` and, when they validate, through quadctl-codegen's `generate`. Never
 //! a panic; every rejection names the problem: a spec error of a well-formed document names a

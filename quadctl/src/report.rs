@@ -74,7 +74,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn shape_matches_the_issue() {
+    fn shape_has_the_documented_keys() {
         let m = Metrics {
             ise: 1.0,
             iae: 2.0,

@@ -35,7 +35,8 @@ pub struct PaperRow {
     pub er: f64,
 }
 
-/// The paper's numbers (Komiyama et al. 2025, Tables 3 and 4; PAPER.md).
+/// The paper's numbers (Komiyama et al. 2025, Tables 3 and 4;
+/// docs/model.md, "Scenario and metrics").
 pub fn paper_row(c: ControllerArg) -> PaperRow {
     match c {
         ControllerArg::Mpc => PaperRow {

@@ -88,9 +88,8 @@ pub fn generated(file: &str) -> Option<GeneratedSpec> {
 /// The reference's solver settings for the comparisons: its defaults (Clarabel tolerances
 /// 1e-10, the active-set polish on). The suite compares against the controller a user gets.
 ///
-/// History: before the reference picked an independent subset of degenerate active rows and
-/// posed its QP relative to z(k), its polish failed on degenerate optima (u(k−1) on a bound)
-/// and the suite ran Clarabel at 1e-14 to stay within its tolerances; it no longer needs to.
+/// The defaults suffice because the reference polishes on an independent subset of degenerate
+/// active rows and poses its QP relative to z(k) (tests/README.md, "The reference's settings").
 pub fn reference_settings() -> ReferenceSettings {
     ReferenceSettings::default()
 }

@@ -56,7 +56,7 @@ pub struct ScalingOptions {
 }
 
 impl Default for ScalingOptions {
-    /// The sweep, both specs, in-process kernels.
+    /// The sweep of `docs/scaling.md`, both specs, in-process kernels.
     fn default() -> Self {
         ScalingOptions {
             prediction: vec![10, 50, 150, 500],

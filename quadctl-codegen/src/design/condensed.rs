@@ -2,7 +2,7 @@
 //!
 //! X̂ = Ψ·x(k) + Υ·u(k−1) + Θ·ΔU over the rows i = H_w … H_p, the Hessian
 //! H = Θ_zᵀQΘ_z + R, its Cholesky factor, the gain K = H⁻¹Θ_zᵀQ and the folded products the
-//! run-time step needs (PAPER.md, "MPC").
+//! run-time step needs (docs/model.md, "Condensed form", eq. 34).
 
 use nalgebra::{DMatrix, DVector};
 

@@ -1,4 +1,4 @@
-//! Build-time checks of a subsystem's design beyond the Hessian's condition number (issue 8):
+//! Build-time checks of a subsystem's design beyond the Hessian's condition number:
 //! the size of the code it would emit, and the stability of its nominal closed loop.
 //!
 //! The Hessian is checked where it is factored ([`MAX_CONDITION`](super::MAX_CONDITION), in

@@ -81,7 +81,8 @@ pub struct Condensed {
     pub f: Vec<f64>,
 }
 
-/// Builds H and f by explicit powers of A (A^i, Σ A^j B), exactly as PAPER.md writes them.
+/// Builds H and f by explicit powers of A (A^i, Σ A^j B), as written in docs/model.md,
+/// "Condensed form", eq. 34.
 pub fn condensed(
     spec: &MpcSpec,
     ts: f64,

@@ -1,5 +1,5 @@
 //! Test data shared by the runtime's integration tests: Table 1/2 parameters, a tiny RNG, and
-//! the nominal rigid body of PAPER.md written out independently of the crate.
+//! the nominal rigid body of docs/model.md, "Plant", written out independently of the crate.
 #![allow(dead_code)]
 
 use quadctl_runtime::{
@@ -77,7 +77,7 @@ pub const fn core_params(kind: ObserverKind, discretization: Discretization) -> 
     }
 }
 
-/// R(η)·e3 as PAPER.md writes it.
+/// R(η)·e3 as docs/model.md, "Conventions and frames", eq. 5, writes it.
 pub fn body_z(eta: &[f64; 3]) -> [f64; 3] {
     let (sf, cf) = eta[0].sin_cos();
     let (st, ct) = eta[1].sin_cos();
@@ -156,7 +156,8 @@ impl std::ops::Neg for Dual {
     }
 }
 
-/// η̇ = Φ(η)·ω with PAPER.md's Φ, in dual numbers: the dual part is d/dt(Φ(η)·ω) along (η̇, ω̇).
+/// η̇ = Φ(η)·ω with the Φ of docs/model.md, "Conventions and frames", eq. 6, in dual numbers:
+/// the dual part is d/dt(Φ(η)·ω) along (η̇, ω̇).
 pub fn euler_rates_dual(eta: [Dual; 3], omega: [Dual; 3]) -> [Dual; 3] {
     let (sf, cf) = (eta[0].sin(), eta[0].cos());
     let (st, ct) = (eta[1].sin(), eta[1].cos());
