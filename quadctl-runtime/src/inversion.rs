@@ -224,9 +224,9 @@ pub fn translational_force(vehicle: &VehicleParams, u_t: &[f64; 3], v: &[f64; 3]
 /// θ_c = atan2(T_X cψ + T_Y sψ, T_Z), φ_c = atan2((T_X sψ − T_Y cψ)·cos θ_c, T_Z).
 ///
 /// docs/model.md, "Attitude command", eq. 26, as written: R(φ_c, θ_c, ψ)·e3 ∥ T_E holds exactly
-/// (no mirror image; `tests/inversion.rs` checks it). `psi` is the measured yaw, so the tilt is right for the
-/// heading the vehicle has now. |φ_c| and |θ_c| are then limited to `max_tilt` (which breaks the
-/// parallelism on purpose when T_E asks for more tilt, or points down).
+/// (no mirror image; `tests/inversion.rs` checks it). `psi` is the measured yaw, so the tilt is
+/// right for the heading the vehicle has now. |φ_c| and |θ_c| are then limited to `max_tilt`
+/// (which breaks the parallelism on purpose when T_E asks for more tilt, or points down).
 pub fn attitude_command(force: &[f64; 3], psi: f64, max_tilt: f64) -> [f64; 3] {
     let (sp, cp) = libm::sincos(psi);
     attitude_command_sincos(force, sp, cp, max_tilt)

@@ -1,5 +1,6 @@
 //! Sliding-mode disturbance observers (SMDO, STSMDO, ASTSMDO; docs/model.md,
-//! "Disturbance observers"), three independent axes of a double integrator z̈ = u + d per subsystem.
+//! "Disturbance observers"), three independent axes of a double integrator z̈ = u + d per
+//! subsystem.
 //!
 //! Per axis the observer state is x̂ = (ẑ, ẑ̇), the integral term d̂ (super-twisting kinds) and the
 //! adaptive gain α1 (ASTSMDO). With e_o = x − x̂ the sliding variable is σ = e_pos + e_vel and

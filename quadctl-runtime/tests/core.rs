@@ -324,8 +324,8 @@ fn reset_and_set_observer_restart() {
 }
 
 /// The plant of docs/model.md, "Plant" (7 kg truth against the 5 kg model, no wind,
-/// instantaneous rotors), under a Core with PD laws. Returns the final position error and the largest one over the
-/// last 2 s.
+/// instantaneous rotors), under a Core with PD laws. Returns the final position error and the
+/// largest one over the last 2 s.
 fn fly(kind: ObserverKind, disc: Discretization, substeps: u32, input: ObserverInput) -> f64 {
     let mut params = core_params(kind, disc);
     params.observer.substeps = substeps;

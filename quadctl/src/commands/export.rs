@@ -2,7 +2,8 @@
 //!
 //! Each subsystem gives the full 6-state, 3-input matrices of docs/model.md, "Condensed form",
 //! whatever structure the compiler found: x = (z, ż), ΔU stacked move by move (ΔU = (Δu(k),
-//! Δu(k+1), …), 3 entries each), prediction rows i = H_w … H_p (6 state rows each, or 3 output rows for K1's columns).
+//! Δu(k+1), …), 3 entries each), prediction rows i = H_w … H_p (6 state rows each, or 3 output
+//! rows for K1's columns).
 //! A and B come from codegen's design; Ψ, Υ, Θ are its state predictions; H and K1 are
 //! assembled from its kernels (per-axis kernels are placed back at their axis's indices).
 
