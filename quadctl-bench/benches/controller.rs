@@ -8,6 +8,7 @@ use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use quadctl_bench::timing::{timed_calls, Case};
+use quadctl_bench::qp_replay::QpReplay;
 use quadctl_bench::Fixtures;
 
 fn fixtures() -> Fixtures {
@@ -50,6 +51,21 @@ fn generated(c: &mut Criterion) {
     group.finish();
 }
 
+/// The take-off's QPs alone (the whole 30 s), warm and cold.
+fn qp(c: &mut Criterion) {
+    let flight = match quadctl_bench::qp_replay::record_takeoff(None) {
+        Ok(f) => f,
+        Err(e) => panic!("recording the take-off failed: {e}"),
+    };
+    let mut group = c.benchmark_group("qp");
+    group
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(3));
+    bench(&mut group, "qp_take_off_warm", QpReplay::new(&flight, false));
+    bench(&mut group, "qp_take_off_cold", QpReplay::new(&flight, true));
+    group.finish();
+}
+
 fn reference(c: &mut Criterion) {
     let f = fixtures();
     let mut group = c.benchmark_group("reference");
@@ -69,5 +85,5 @@ fn reference(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, generated, reference);
+criterion_group!(benches, generated, qp, reference);
 criterion_main!(benches);

@@ -21,6 +21,7 @@ pub mod fixtures;
 pub mod flight;
 pub mod generated;
 mod machine;
+pub mod qp_replay;
 pub mod replay;
 mod report;
 pub mod scaling;
@@ -32,7 +33,9 @@ pub mod timing;
 pub use error::BenchError;
 pub use fixtures::{fly_four, Fixtures, PlantCase, DEFAULT_WINDOW};
 pub use machine::{parse_cpuinfo, Machine};
-pub use report::{BenchReport, Bytes, CaseResult, Constraints, Flight, Ratios, Target};
+pub use report::{
+    BenchReport, Bytes, CaseResult, Constraints, Flight, QpPasses, Ratios, Target,
+};
 pub use scaling::{scaling, ScalingOptions, ScalingReport, ScalingRow};
 pub use stack::{measure_stack, step_stack};
 pub use suite::{run_report, BenchOptions, CASES};

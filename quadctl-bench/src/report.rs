@@ -4,6 +4,7 @@
 use serde_json::{json, Value};
 
 use crate::generated::{paper, paper_constrained};
+use crate::qp_replay::QpPass;
 use crate::replay::ConstraintCount;
 use crate::stack::step_stack;
 use crate::timing::Timing;
@@ -124,6 +125,15 @@ pub struct Constraints {
     pub reference_active: ConstraintCount,
 }
 
+/// What the untimed passes of the QP cases found.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct QpPasses {
+    /// `qp_take_off_warm`.
+    pub warm: QpPass,
+    /// `qp_take_off_cold`.
+    pub cold: QpPass,
+}
+
 /// One flight of `paper_scenario`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Flight {
@@ -170,6 +180,8 @@ pub struct BenchReport {
     pub bytes: Bytes,
     /// Active constraints of the constrained cases.
     pub constraints: Constraints,
+    /// What the QP cases' solves did.
+    pub qp: QpPasses,
     /// The flights of the last `paper_scenario` run.
     pub flights: Vec<Flight>,
     /// Samples of each recorded flight (scenario/controller, samples).
@@ -183,6 +195,7 @@ impl BenchReport {
     pub fn new(
         cases: Vec<CaseResult>,
         bytes: Bytes,
+        qp: QpPasses,
         constraints: Constraints,
         flights: Vec<Flight>,
         recordings: Vec<(String, usize)>,
@@ -205,6 +218,7 @@ impl BenchReport {
             ratios,
             bytes,
             constraints,
+            qp,
             flights,
             recordings,
             machine,
@@ -220,7 +234,21 @@ impl BenchReport {
         self.case(name).map_or(f64::NAN, |c| c.timing.median_ns)
     }
 
-    /// Issue 7's targets against this report (medians).
+    fn p99(&self, name: &str) -> f64 {
+        self.case(name).map_or(f64::NAN, |c| c.timing.p99_ns)
+    }
+
+    /// `qp_take_off_warm`'s median over `bare_kernel`'s.
+    pub fn qp_warm_over_bare(&self) -> f64 {
+        self.median("qp_take_off_warm") / self.median("bare_kernel")
+    }
+
+    /// `qp_take_off_warm`'s p99 over its median.
+    pub fn qp_warm_p99_over_median(&self) -> f64 {
+        self.p99("qp_take_off_warm") / self.median("qp_take_off_warm")
+    }
+
+    /// The targets against this report (medians unless the claim says otherwise).
     pub fn targets(&self) -> Vec<Target> {
         vec![
             Target {
@@ -245,6 +273,30 @@ impl BenchReport {
                 claim: "constrained step, active ≤ 20 µs (ns)",
                 value: self.median("generated_step_constrained_active"),
                 bound: 20_000.0,
+                at_most: true,
+            },
+            Target {
+                claim: "constrained step, active ≤ 8 µs (ns)",
+                value: self.median("generated_step_constrained_active"),
+                bound: 8_000.0,
+                at_most: true,
+            },
+            Target {
+                claim: "QP take-off warm / bare kernel ≤ 40",
+                value: self.qp_warm_over_bare(),
+                bound: 40.0,
+                at_most: true,
+            },
+            Target {
+                claim: "QP take-off warm, p99 / median ≤ 2.5",
+                value: self.qp_warm_p99_over_median(),
+                bound: 2.5,
+                at_most: true,
+            },
+            Target {
+                claim: "QP take-off cold ≤ 75 µs (ns)",
+                value: self.median("qp_take_off_cold"),
+                bound: 75_000.0,
                 at_most: true,
             },
             Target {
@@ -313,7 +365,17 @@ impl BenchReport {
             "  generated / bare kernel               {:>10.2}",
             r.generated_over_bare
         );
-        let _ = writeln!(out, "\ntargets (issue 7)");
+        let _ = writeln!(
+            out,
+            "  QP take-off warm / bare kernel        {:>10.2}",
+            self.qp_warm_over_bare()
+        );
+        let _ = writeln!(
+            out,
+            "  QP take-off warm, p99 / median        {:>10.2}",
+            self.qp_warm_p99_over_median()
+        );
+        let _ = writeln!(out, "\ntargets");
         for t in self.targets() {
             let _ = writeln!(
                 out,
@@ -427,6 +489,12 @@ impl BenchReport {
                 "generated_step_constrained_active": count(&self.constraints.active),
                 "reference_step_constrained": count(&self.constraints.reference_active),
             },
+            "qp": {
+                "warm_over_bare": number(self.qp_warm_over_bare()),
+                "warm_p99_over_median": number(self.qp_warm_p99_over_median()),
+                "warm": qp_pass(&self.qp.warm),
+                "cold": qp_pass(&self.qp.cold),
+            },
             "flights": self.flights.iter().map(|f| json!({
                 "observer": f.observer, "diverged": f.diverged, "t_end": number(f.t_end),
             })).collect::<Vec<_>>(),
@@ -435,6 +503,19 @@ impl BenchReport {
             })).collect::<Vec<_>>(),
         })
     }
+}
+
+fn qp_pass(p: &QpPass) -> Value {
+    json!({
+        "samples": p.samples,
+        "solved": p.solved,
+        "active_total": p.active_total,
+        "active_max": p.active_max,
+        "iterations_total": p.iterations_total,
+        "iterations_max": p.iterations_max,
+        "fallbacks": p.fallbacks,
+        "max_deviation": number(p.max_deviation),
+    })
 }
 
 /// A JSON number, or `null` for NaN and infinities (JSON has neither).

@@ -7,13 +7,14 @@
 use std::time::Duration;
 
 use crate::fixtures::{fly_four, Fixtures};
+use crate::qp_replay::{QpPass, QpReplay};
 use crate::replay::ConstraintCount;
-use crate::report::{BenchReport, Bytes, CaseResult, Constraints};
+use crate::report::{BenchReport, Bytes, CaseResult, Constraints, QpPasses};
 use crate::timing::{summarize, time_case, time_interleaved, time_runs, Plan};
 use crate::{BenchError, Machine};
 
 /// The case names of a [`BenchReport`], in report order.
-pub const CASES: [&str; 10] = [
+pub const CASES: [&str; 12] = [
     "generated_step",
     "generated_translation_mpc",
     "generated_rotation_mpc",
@@ -22,6 +23,8 @@ pub const CASES: [&str; 10] = [
     "reference_step",
     "reference_step_constrained",
     "bare_kernel",
+    "qp_take_off_warm",
+    "qp_take_off_cold",
     "plant_rk4_step",
     "paper_scenario",
 ];
@@ -50,6 +53,11 @@ pub struct BenchOptions {
     /// Rounds the controller cases' batches are spread over, side by side
     /// ([`crate::timing::time_interleaved`]).
     pub rounds: usize,
+    /// Seconds of the take-off recorded for the QP cases (`None`: the scenario's 30 s).
+    pub qp_seconds: Option<f64>,
+    /// Passes over the take-off's QPs of each QP case (each sample's time is its median over
+    /// the passes).
+    pub qp_passes: usize,
 }
 
 impl Default for BenchOptions {
@@ -66,6 +74,8 @@ impl Default for BenchOptions {
             scenario_runs: 3,
             scenario_duration: None,
             rounds: 10,
+            qp_seconds: None,
+            qp_passes: 5,
         }
     }
 }
@@ -85,6 +95,8 @@ impl BenchOptions {
             scenario_runs: 1,
             scenario_duration: Some(0.05),
             rounds: 2,
+            qp_seconds: Some(0.3),
+            qp_passes: 1,
         }
     }
 
@@ -205,6 +217,20 @@ pub fn run_report(options: &BenchOptions) -> Result<BenchReport, BenchError> {
             crate::bare::HP_R
         ),
     ));
+    let qp_flight = crate::qp_replay::record_takeoff(options.qp_seconds)?;
+    let mut qp_warm = QpReplay::new(&qp_flight, false);
+    let mut qp_cold = QpReplay::new(&qp_flight, true);
+    let (warm_pass, cold_pass) = (qp_warm.pass(), qp_cold.pass());
+    cases.push(CaseResult::new(
+        "qp_take_off_warm",
+        qp_warm.time_samples(options.qp_passes),
+        format!("translation QPs, 3 axes a sample, warm: {}", describe_qp(&warm_pass)),
+    ));
+    cases.push(CaseResult::new(
+        "qp_take_off_cold",
+        qp_cold.time_samples(options.qp_passes),
+        format!("the same, reset before each sample: {}", describe_qp(&cold_pass)),
+    ));
     cases.push(CaseResult::new(
         "plant_rk4_step",
         time_case(&mut f.plant()?, &fast),
@@ -234,6 +260,10 @@ pub fn run_report(options: &BenchOptions) -> Result<BenchReport, BenchError> {
     Ok(BenchReport::new(
         cases,
         Bytes::measure_on(&f),
+        QpPasses {
+            warm: warm_pass,
+            cold: cold_pass,
+        },
         Constraints {
             paper: paper_count,
             inactive,
@@ -249,9 +279,27 @@ pub fn run_report(options: &BenchOptions) -> Result<BenchReport, BenchError> {
                 f.paper_constrained.len(),
             ),
             ("takeoff/paper-constrained".to_string(), f.takeoff.len()),
+            (
+                "takeoff/paper-constrained (QP cases)".to_string(),
+                qp_flight.len(),
+            ),
         ],
         Machine::current(),
     ))
+}
+
+fn describe_qp(p: &QpPass) -> String {
+    format!(
+        "{} samples, {} solved, {:.1} active/sample (max {}), {:.1} iterations/sample (max {}), {} fallbacks, max |Δu − flown| {:.1e}",
+        p.samples,
+        p.solved,
+        p.active_total as f64 / p.samples.max(1) as f64,
+        p.active_max,
+        p.iterations_total as f64 / p.samples.max(1) as f64,
+        p.iterations_max,
+        p.fallbacks,
+        p.max_deviation
+    )
 }
 
 fn describe(c: &ConstraintCount) -> String {

@@ -102,3 +102,24 @@ fn cpuinfo_gives_the_model_and_the_processor_count() {
     );
     assert_eq!(quadctl_bench::parse_cpuinfo(""), ("unknown".to_string(), 0));
 }
+
+#[test]
+fn the_qp_replay_reproduces_the_flown_moves_and_solves_on_active_bounds() {
+    // One second of the take-off: the bounds are active from the first samples on.
+    let flight = match quadctl_bench::qp_replay::record_takeoff(Some(1.0)) {
+        Ok(f) => f,
+        Err(e) => panic!("recording the take-off failed: {e}"),
+    };
+    let mut warm = quadctl_bench::qp_replay::QpReplay::new(&flight, false);
+    let pass = warm.pass();
+    assert_eq!(pass.samples, flight.len());
+    // Same inputs, same law state as in flight: the same first moves, bit for bit.
+    assert_eq!(pass.max_deviation, 0.0, "{pass:?}");
+    assert!(pass.solved > pass.samples / 2, "{pass:?}");
+    assert_eq!(pass.fallbacks, 0, "{pass:?}");
+    // Cold solves reach the same optimum (unique: H is positive definite), to rounding.
+    let mut cold = quadctl_bench::qp_replay::QpReplay::new(&flight, true);
+    let cold_pass = cold.pass();
+    assert!(cold_pass.max_deviation < 1e-9, "{cold_pass:?}");
+    assert!(cold_pass.iterations_total > pass.iterations_total, "{cold_pass:?} {pass:?}");
+}

@@ -87,8 +87,18 @@ pub fn law(s: &SubsystemDesign, rt: &TokenStream) -> TokenStream {
     let body = match (coupled, constrained) {
         (false, false) => axis_solve(s, &names, rt),
         (true, false) => coupled_solve(&names, rt),
-        (false, true) => axis_qp_solve(s, &names, rt),
-        (true, true) => coupled_qp_solve(&names, rt),
+        (_, true) => {
+            let (gradients, step) = if coupled {
+                coupled_qp_solve(&names, rt)
+            } else {
+                axis_qp_solve(s, &names, rt)
+            };
+            items.extend(qp_methods(s, &names, rt, gradients, step));
+            quote! {
+                let g = Self::qp_gradients(x, u_prev, preview);
+                self.solve_qp(&g, u_prev)
+            }
+        }
     };
     let ty = &names.ty;
     let hp = names.public("HP");
@@ -101,14 +111,21 @@ pub fn law(s: &SubsystemDesign, rt: &TokenStream) -> TokenStream {
     } else {
         quote! {}
     };
+    let prologue = if constrained {
+        quote! {}
+    } else {
+        quote! {
+            let z = [x[0], x[1], x[2]];
+            let s0 = preview.at(0, z);
+        }
+    };
     items.extend(quote! {
         impl #rt::MpcLaw for #ty {
             fn horizon(&self) -> usize {
                 #hp
             }
             fn solve(&mut self, x: &[f64; 6], u_prev: &[f64; 3], preview: #rt::Preview<'_>) -> ([f64; 3], #rt::SolveStatus) {
-                let z = [x[0], x[1], x[2]];
-                let s0 = preview.at(0, z);
+                #prologue
                 #body
             }
             fn reset(&mut self) {
@@ -643,10 +660,11 @@ fn coupled_solve(n: &Names, rt: &TokenStream) -> TokenStream {
     }
 }
 
-fn axis_qp_solve(s: &SubsystemDesign, n: &Names, rt: &TokenStream) -> TokenStream {
+/// The per-axis bounded law: its QPs' linear terms, and the steps on them.
+fn axis_qp_solve(s: &SubsystemDesign, n: &Names, rt: &TokenStream) -> (TokenStream, TokenStream) {
     let hw = n.public("HW");
     let Structure::Decoupled { axis_kernel } = &s.structure else {
-        return quote! {};
+        return (quote! { [] }, quote! { ([0.0; 3], #rt::SolveStatus::InvalidInput) });
     };
     let (bounds, du_rows, iters) = (
         n.shared("BOUNDS"),
@@ -680,25 +698,30 @@ fn axis_qp_solve(s: &SubsystemDesign, n: &Names, rt: &TokenStream) -> TokenStrea
             let #g = #rt::law::gradient(&#l[#ai], &#sh, &#st, &#inp, &[s0[#ai]], &[#(x[#xs]),*], &[u_prev[#ai]]);
         });
         steps.push(quote! {
-            let (#d, #st_a) = #rt::law::qp_step(&#qp, &#g, &[u_prev[#ai]], &[#bounds[#ai]], #du_rows, #iters, &mut self.workspaces[#ai]);
+            let (#d, #st_a) = #rt::law::qp_step(&#qp, #g, &[u_prev[#ai]], &[#bounds[#ai]], #du_rows, #iters, &mut self.workspaces[#ai]);
             self.qp_ran[#ai] = !matches!(#st_a, #rt::SolveStatus::Unconstrained);
         });
     }
     let gs: Vec<Ident> = (0..3usize).map(|a| format_ident!("g{}", a)).collect();
     out.extend(quote! {
         #(#grads)*
+        [#(#gs),*]
+    });
+    let step = quote! {
+        let [g0, g1, g2] = g;
         // Nothing is solved (and no warm start is touched) unless every input was finite.
-        if !(#(#rt::law::all_finite(&#gs))&&*) {
+        if !(#(#rt::law::all_finite(#gs))&&*) {
             self.qp_ran = [false; 3];
             return ([0.0; 3], #rt::SolveStatus::InvalidInput);
         }
         #(#steps)*
         ([d0[0], d1[0], d2[0]], #rt::law::merge(#rt::law::merge(status0, status1), status2))
-    });
-    out
+    };
+    (out, step)
 }
 
-fn coupled_qp_solve(n: &Names, rt: &TokenStream) -> TokenStream {
+/// The coupled bounded law: its QP's linear term, and the step on it.
+fn coupled_qp_solve(n: &Names, rt: &TokenStream) -> (TokenStream, TokenStream) {
     let hw = n.public("HW");
     let (bounds, du_rows, iters) = (
         n.shared("BOUNDS"),
@@ -713,15 +736,52 @@ fn coupled_qp_solve(n: &Names, rt: &TokenStream) -> TokenStream {
         n.kernel(0, "LIN_INPUT"),
         n.kernel(0, "QP"),
     );
-    quote! {
+    let gradients = quote! {
         let l = #rt::law::coupled_linear(&#pv, &#sum, #hw, preview, z);
-        let g = #rt::law::gradient(&l, &#sh, &#st, &#inp, &s0, x, u_prev);
-        if !#rt::law::all_finite(&g) {
+        [#rt::law::gradient(&l, &#sh, &#st, &#inp, &s0, x, u_prev)]
+    };
+    let step = quote! {
+        let [g] = g;
+        if !#rt::law::all_finite(g) {
             self.qp_ran = [false; 1];
             return ([0.0; 3], #rt::SolveStatus::InvalidInput);
         }
-        let (du, status) = #rt::law::qp_step(&#qp, &g, u_prev, &#bounds, #du_rows, #iters, &mut self.workspaces[0]);
+        let (du, status) = #rt::law::qp_step(&#qp, g, u_prev, &#bounds, #du_rows, #iters, &mut self.workspaces[0]);
         self.qp_ran[0] = !matches!(status, #rt::SolveStatus::Unconstrained);
         (du, status)
+    };
+    (gradients, step)
+}
+
+/// The bounded law's `qp_gradients` and `solve_qp`, which its `solve` runs in turn (public so
+/// that the QP alone can be timed and checked on recorded linear terms).
+fn qp_methods(
+    s: &SubsystemDesign,
+    n: &Names,
+    rt: &TokenStream,
+    gradients: TokenStream,
+    step: TokenStream,
+) -> TokenStream {
+    let ty = &n.ty;
+    let vars = usize_lit(s.qp_variables());
+    let count = usize_lit(qp_count(s));
+    quote! {
+        impl #ty {
+            /// The linear term g of each QP `solve` hands the solver (one per axis, or one for
+            /// the coupled kernel), for the same inputs as `solve`.
+            #[inline]
+            pub fn qp_gradients(x: &[f64; 6], u_prev: &[f64; 3], preview: #rt::Preview<'_>) -> [[f64; #vars]; #count] {
+                let z = [x[0], x[1], x[2]];
+                let s0 = preview.at(0, z);
+                #gradients
+            }
+
+            /// The bounded step on given linear terms (from [`Self::qp_gradients`]): the second
+            /// half of `solve`, warm-started from the last solve.
+            #[inline]
+            pub fn solve_qp(&mut self, g: &[[f64; #vars]; #count], u_prev: &[f64; 3]) -> ([f64; 3], #rt::SolveStatus) {
+                #step
+            }
+        }
     }
 }
