@@ -7,8 +7,8 @@
 use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use quadctl_bench::timing::{timed_calls, Case};
 use quadctl_bench::qp_replay::QpReplay;
+use quadctl_bench::timing::{timed_calls, Case};
 use quadctl_bench::Fixtures;
 
 fn fixtures() -> Fixtures {
@@ -61,7 +61,11 @@ fn qp(c: &mut Criterion) {
     group
         .warm_up_time(Duration::from_millis(500))
         .measurement_time(Duration::from_secs(3));
-    bench(&mut group, "qp_take_off_warm", QpReplay::new(&flight, false));
+    bench(
+        &mut group,
+        "qp_take_off_warm",
+        QpReplay::new(&flight, false),
+    );
     bench(&mut group, "qp_take_off_cold", QpReplay::new(&flight, true));
     group.finish();
 }

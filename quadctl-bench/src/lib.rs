@@ -33,9 +33,7 @@ pub mod timing;
 pub use error::BenchError;
 pub use fixtures::{fly_four, Fixtures, PlantCase, DEFAULT_WINDOW};
 pub use machine::{parse_cpuinfo, Machine};
-pub use report::{
-    BenchReport, Bytes, CaseResult, Constraints, Flight, QpPasses, Ratios, Target,
-};
+pub use report::{BenchReport, Bytes, CaseResult, Constraints, Flight, QpPasses, Ratios, Target};
 pub use scaling::{scaling, ScalingOptions, ScalingReport, ScalingRow};
 pub use stack::{measure_stack, step_stack};
 pub use suite::{run_report, BenchOptions, CASES};

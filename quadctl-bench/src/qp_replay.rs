@@ -21,9 +21,9 @@ use quadctl_spec::Scenario;
 
 use crate::flight::{record, Recording};
 use crate::generated::paper_constrained::{self, TranslationMpc, TRANSLATION_HU};
-use crate::BenchError;
 use crate::replay::law_inputs;
 use crate::timing::{summarize, Case, Timing};
+use crate::BenchError;
 
 /// The take-off scenario flown by the generated constrained controller for `seconds`
 /// (`None`: the scenario's 30 s), every sample recorded.
@@ -59,7 +59,8 @@ pub struct QpReplay {
 pub struct QpPass {
     /// Samples replayed.
     pub samples: usize,
-    /// Samples in which some axis ran the solver (its unconstrained minimum broke a bound).
+    /// Of samples 1.. (the timed ones; so for every count below): samples in which some axis
+    /// ran the solver (its unconstrained minimum broke a bound).
     pub solved: usize,
     /// Active bounds, summed over axes and samples.
     pub active_total: u64,
@@ -69,9 +70,11 @@ pub struct QpPass {
     pub iterations_total: u64,
     /// Most solver iterations in one sample (3 axes).
     pub iterations_max: u32,
+    /// The 99th percentile of the solver iterations of a sample (3 axes).
+    pub iterations_p99: u32,
     /// Samples that ended on a fallback (iteration limit, infeasible).
     pub fallbacks: usize,
-    /// Largest |Δu_replay − Δu_flown| over samples and axes.
+    /// Largest |Δu_replay − Δu_flown| over all samples and axes.
     pub max_deviation: f64,
 }
 
@@ -130,11 +133,21 @@ impl QpReplay {
     pub fn pass(&mut self) -> QpPass {
         quadctl_runtime::MpcLaw::reset(&mut self.law);
         let mut pass = QpPass::default();
+        let mut sample_iterations = Vec::with_capacity(self.len());
         for i in 0..self.len() {
             let Some((du, status)) = self.solve(i) else {
                 continue;
             };
             pass.samples += 1;
+            if let Some(f) = self.flown.get(i) {
+                for (a, b) in du.iter().zip(f) {
+                    pass.max_deviation = pass.max_deviation.max((a - b).abs());
+                }
+            }
+            // Sample 0 is a cold start in either replay, and untimed: not counted.
+            if i == 0 {
+                continue;
+            }
             match status {
                 SolveStatus::Optimal { active, iterations } => {
                     pass.solved += 1;
@@ -142,16 +155,18 @@ impl QpReplay {
                     pass.active_max = pass.active_max.max(u32::from(active));
                     pass.iterations_total += u64::from(iterations);
                     pass.iterations_max = pass.iterations_max.max(u32::from(iterations));
+                    sample_iterations.push(u32::from(iterations));
                 }
-                SolveStatus::Unconstrained => {}
+                SolveStatus::Unconstrained => sample_iterations.push(0),
                 _ => pass.fallbacks += 1,
             }
-            if let Some(f) = self.flown.get(i) {
-                for (a, b) in du.iter().zip(f) {
-                    pass.max_deviation = pass.max_deviation.max((a - b).abs());
-                }
-            }
         }
+        sample_iterations.sort_unstable();
+        let rank = (0.99 * sample_iterations.len() as f64).ceil() as usize;
+        pass.iterations_p99 = sample_iterations
+            .get(rank.clamp(1, sample_iterations.len().max(1)) - 1)
+            .copied()
+            .unwrap_or(0);
         pass
     }
 

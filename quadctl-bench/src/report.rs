@@ -513,6 +513,7 @@ fn qp_pass(p: &QpPass) -> Value {
         "active_max": p.active_max,
         "iterations_total": p.iterations_total,
         "iterations_max": p.iterations_max,
+        "iterations_p99": p.iterations_p99,
         "fallbacks": p.fallbacks,
         "max_deviation": number(p.max_deviation),
     })

@@ -224,12 +224,18 @@ pub fn run_report(options: &BenchOptions) -> Result<BenchReport, BenchError> {
     cases.push(CaseResult::new(
         "qp_take_off_warm",
         qp_warm.time_samples(options.qp_passes),
-        format!("translation QPs, 3 axes a sample, warm: {}", describe_qp(&warm_pass)),
+        format!(
+            "translation QPs, 3 axes a sample, warm: {}",
+            describe_qp(&warm_pass)
+        ),
     ));
     cases.push(CaseResult::new(
         "qp_take_off_cold",
         qp_cold.time_samples(options.qp_passes),
-        format!("the same, reset before each sample: {}", describe_qp(&cold_pass)),
+        format!(
+            "the same, reset before each sample: {}",
+            describe_qp(&cold_pass)
+        ),
     ));
     cases.push(CaseResult::new(
         "plant_rk4_step",
@@ -290,12 +296,13 @@ pub fn run_report(options: &BenchOptions) -> Result<BenchReport, BenchError> {
 
 fn describe_qp(p: &QpPass) -> String {
     format!(
-        "{} samples, {} solved, {:.1} active/sample (max {}), {:.1} iterations/sample (max {}), {} fallbacks, max |Δu − flown| {:.1e}",
+        "{} samples, {} solved, {:.1} active/sample (max {}), {:.1} iterations/sample (p99 {}, max {}), {} fallbacks, max |Δu − flown| {:.1e}",
         p.samples,
         p.solved,
         p.active_total as f64 / p.samples.max(1) as f64,
         p.active_max,
         p.iterations_total as f64 / p.samples.max(1) as f64,
+        p.iterations_p99,
         p.iterations_max,
         p.fallbacks,
         p.max_deviation

@@ -115,11 +115,14 @@ fn the_qp_replay_reproduces_the_flown_moves_and_solves_on_active_bounds() {
     assert_eq!(pass.samples, flight.len());
     // Same inputs, same law state as in flight: the same first moves, bit for bit.
     assert_eq!(pass.max_deviation, 0.0, "{pass:?}");
-    assert!(pass.solved > pass.samples / 2, "{pass:?}");
+    assert!(2 * pass.solved > pass.samples, "{pass:?}");
     assert_eq!(pass.fallbacks, 0, "{pass:?}");
     // Cold solves reach the same optimum (unique: H is positive definite), to rounding.
     let mut cold = quadctl_bench::qp_replay::QpReplay::new(&flight, true);
     let cold_pass = cold.pass();
     assert!(cold_pass.max_deviation < 1e-9, "{cold_pass:?}");
-    assert!(cold_pass.iterations_total > pass.iterations_total, "{cold_pass:?} {pass:?}");
+    assert!(
+        cold_pass.iterations_total > pass.iterations_total,
+        "{cold_pass:?} {pass:?}"
+    );
 }

@@ -212,9 +212,13 @@ pub fn all_finite(values: &[f64]) -> bool {
 /// constraints taken so far, is clipped to the first-move bounds and applied (the
 /// unconstrained first move only if that iterate were not finite; the solver reports a
 /// breakdown as 0, i.e. hold u(k−1)).
+///
+/// `data` are the generated constants: being `'static`, the solver knows them by their
+/// addresses ([`qp::solve_static_from`]) and keeps its factorization from one sample to the
+/// next without checking their contents.
 #[inline]
 pub fn qp_step<const N: usize, const M: usize, const A: usize>(
-    data: &QpData<'_, N, M>,
+    data: &'static QpData<'static, N, M>,
     g: &[f64; N],
     u_prev: &[f64; A],
     bounds: &[[f64; 4]; A],
@@ -223,7 +227,7 @@ pub fn qp_step<const N: usize, const M: usize, const A: usize>(
     ws: &mut QpWorkspace<N, M>,
 ) -> ([f64; A], SolveStatus) {
     let mut moves = [0.0; N];
-    qp::unconstrained(data.j, g, &mut moves);
+    qp::unconstrained_static(data, g, ws, &mut moves);
     let mut first = [0.0; A];
     for (f, m) in first.iter_mut().zip(&moves) {
         *f = *m;
@@ -260,7 +264,8 @@ pub fn qp_step<const N: usize, const M: usize, const A: usize>(
     }
     let mut x = [0.0; N];
     // The unconstrained minimum is already in `moves`: the solver starts from it.
-    let outcome = qp::solve_from(data, g, &moves, &lower, &upper, max_iterations, ws, &mut x);
+    let outcome =
+        qp::solve_static_from(data, g, &moves, &lower, &upper, max_iterations, ws, &mut x);
     let status = match outcome.status {
         QpStatus::Optimal => {
             for (f, m) in first.iter_mut().zip(&x) {

@@ -39,11 +39,16 @@
 //!
 //! The workspace remembers the active set (rows, sides and order) at the end of each solve,
 //! and, when that solve was optimal, its factorization (`J Q`, `R`) together with the identity
-//! of the data (addresses and a checksum of `J` and the rows). The next solve with the same
-//! data reuses the factorization: from the unconstrained minimum it moves straight to the
+//! of the data: for `'static` data ([`solve_static_from`], the generated constants) their
+//! addresses, which no other data can take and whose contents cannot change; for borrowed data
+//! ([`solve`], [`solve_from`]) the addresses and a checksum of `J` and the rows. The next
+//! solve with the same data reuses the factorization: from the unconstrained minimum it moves straight to the
 //! minimum on the remembered active set and computes its multipliers (`O(qN)`, no rotations);
-//! constraints whose bound is now infinite or whose multiplier comes out negative are dropped
-//! (with the usual down-dating) until every multiplier is nonnegative. That point is a valid
+//! a constraint whose multiplier comes out negative while the unconstrained minimum breaks the
+//! other side of its row (a receding-horizon plan that reversed) changes sides, once, which
+//! negates its column of `R` and needs no rotation either; constraints whose bound is now
+//! infinite or whose multiplier is (still) negative are dropped (with the usual down-dating)
+//! until every multiplier is nonnegative. That point is a valid
 //! Goldfarb–Idnani start (active constraints at equality, `x` their constrained minimum,
 //! multipliers ≥ 0), and the solve continues with the most violated constraint. Without a
 //! reusable factorization (other data, or the last solve was not optimal) the solve starts from
@@ -54,10 +59,20 @@
 //! a cold start's; the warm start only saves work (in a steady receding-horizon loop the active
 //! set repeats and the solve takes no step at all). [`QpWorkspace::reset`] forgets both.
 //!
+//! # Structured rows
+//!
+//! The rows are classified once per data: a unit row `e_c` (an MPC's Δu bound) is read as
+//! `x_c`, a row of ones spaced evenly from the first block (an MPC's u bound, the running sum
+//! of one axis's moves) as a running sum of `x`, and any other row as a dense product. The
+//! search for the most violated row then costs `O(N + M)` instead of `O(N M)`; a row's value
+//! differs from its dense product by rounding only (the running sums add its nonzero terms
+//! in column order).
+//!
 //! # Iterations
 //!
 //! One iteration is one step of the method: a constraint added, or one dropped (with or without
-//! a primal move). Moving to the minimum on a reused active set (see above) is not counted. When `max_iterations` steps have been taken and a constraint is still
+//! a primal move). Moving to the minimum on a reused active set (see above) is not counted.
+//! When `max_iterations` steps have been taken and a constraint is still
 //! violated, [`solve`] returns [`QpStatus::IterationLimit`] with `x` at the current iterate,
 //! which satisfies the constraints active at that point but not necessarily the others. The
 //! generated controller then applies [`clip_first_move`] to the first move.
@@ -175,27 +190,48 @@ pub struct QpWorkspace<const N: usize, const M: usize> {
     factored: bool,
     /// The data the factorization belongs to.
     key: DataKey,
+    /// The row kinds of the data identified by `kinds_key`.
+    kinds: [RowKind; M],
+    /// The stride of the running-sum rows of `kinds` (0: none).
+    stride: usize,
+    /// Whether the `J` of the data identified by `kinds_key` is upper triangular.
+    upper: bool,
+    /// The data `kinds` and `upper` belong to.
+    kinds_key: DataKey,
 }
 
-/// Identifies the data a factorization was computed for: its addresses and a checksum of its
-/// contents (the checksum catches new contents at a reused address, e.g. data on the stack).
+/// Identifies the data a factorization (and a row layout) was computed for.
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct DataKey {
-    j: usize,
-    a: usize,
-    sum: f64,
-    weighted: f64,
+enum DataKey {
+    /// Nothing computed yet.
+    None,
+    /// `'static` data ([`solve_static_from`]): its addresses identify it, since its contents
+    /// can never change and its memory is never reused.
+    Static { j: usize, a: usize },
+    /// Borrowed data: its addresses and a checksum of its contents (the checksum catches new
+    /// contents at a reused address, e.g. data on the stack).
+    Hashed {
+        j: usize,
+        a: usize,
+        sum: f64,
+        weighted: f64,
+    },
 }
-
-const NO_KEY: DataKey = DataKey {
-    j: 0,
-    a: 0,
-    sum: 0.0,
-    weighted: 0.0,
-};
 
 impl DataKey {
-    fn of<const N: usize, const M: usize>(data: &QpData<N, M>) -> Self {
+    fn addresses<const N: usize, const M: usize>(data: &QpData<N, M>) -> (usize, usize) {
+        (
+            data.j as *const [[f64; N]; N] as usize,
+            data.a as *const [[f64; N]; M] as usize,
+        )
+    }
+
+    fn of_static<const N: usize, const M: usize>(data: &'static QpData<'static, N, M>) -> Self {
+        let (j, a) = Self::addresses(data);
+        Self::Static { j, a }
+    }
+
+    fn hashed<const N: usize, const M: usize>(data: &QpData<N, M>) -> Self {
         // Row checksums weighted by position, so that moved entries change the key too.
         let (mut sum, mut weighted) = (0.0, 0.0);
         let mut w = 1.0;
@@ -211,13 +247,70 @@ impl DataKey {
             weighted += w * t;
             w += 0.414_213_562_373_095_1;
         }
-        Self {
-            j: data.j as *const [[f64; N]; N] as usize,
-            a: data.a as *const [[f64; N]; M] as usize,
+        let (j, a) = Self::addresses(data);
+        Self::Hashed {
+            j,
+            a,
             sum,
             weighted,
         }
     }
+}
+
+/// The shape of one constraint row, found once per data: the MPC's rows are unit vectors
+/// (Δu rows) and running sums of one axis's moves (u rows), whose values are read off `x`
+/// or its running sums instead of a dense product.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum RowKind {
+    /// Any row.
+    Dense,
+    /// `e_col`.
+    Unit(usize),
+    /// Ones at `last`, `last − stride`, … down to the first block (`stride` is the
+    /// workspace's), `count` of them.
+    Sum { last: usize, count: usize },
+}
+
+/// The row kinds of `data`, and the stride of its running-sum rows (0 when it has none).
+fn classify<const N: usize, const M: usize>(
+    data: &QpData<N, M>,
+    kinds: &mut [RowKind; M],
+) -> usize {
+    let mut stride = 0;
+    for (kind, row) in kinds.iter_mut().zip(data.a.iter()) {
+        *kind = RowKind::Dense;
+        // Every entry 0 or 1, the ones evenly spaced from the first block.
+        if !row.iter().all(|&v| v == 0.0 || v == 1.0) {
+            continue;
+        }
+        let mut ones = row
+            .iter()
+            .enumerate()
+            .filter(|(_, &v)| v == 1.0)
+            .map(|(c, _)| c);
+        let Some(first) = ones.next() else {
+            continue;
+        };
+        let Some(second) = ones.next() else {
+            *kind = RowKind::Unit(first);
+            continue;
+        };
+        let step = second - first;
+        if first >= step || (stride != 0 && step != stride) {
+            continue;
+        }
+        let (mut last, mut count, mut even) = (second, 2, true);
+        for c in ones {
+            even &= c == last + step;
+            last = c;
+            count += 1;
+        }
+        if even {
+            stride = step;
+            *kind = RowKind::Sum { last, count };
+        }
+    }
+    stride
 }
 
 impl<const N: usize, const M: usize> Default for QpWorkspace<N, M> {
@@ -245,7 +338,24 @@ impl<const N: usize, const M: usize> QpWorkspace<N, M> {
             warm: [NO_ENTRY; N],
             warm_len: 0,
             factored: false,
-            key: NO_KEY,
+            key: DataKey::None,
+            kinds: [RowKind::Dense; M],
+            stride: 0,
+            upper: false,
+            kinds_key: DataKey::None,
+        }
+    }
+
+    /// Classify the rows of `data` (identified by `key`) unless already done.
+    fn know(&mut self, data: &QpData<N, M>, key: DataKey) {
+        if self.kinds_key != key {
+            self.stride = classify(data, &mut self.kinds);
+            self.upper = data
+                .j
+                .iter()
+                .enumerate()
+                .all(|(i, row)| row.iter().take(i).all(|&v| v == 0.0));
+            self.kinds_key = key;
         }
     }
 
@@ -293,6 +403,45 @@ impl<const N: usize, const M: usize> QpWorkspace<N, M> {
 /// `x = −J Jᵀ g`: the unconstrained minimum of ½ xᵀHx + gᵀx for `H⁻¹ = J Jᵀ`.
 pub fn unconstrained<const N: usize>(j: &[[f64; N]; N], g: &[f64; N], x: &mut [f64; N]) {
     unconstrained_with(j, g, x, &mut [0.0; N]);
+}
+
+/// [`unconstrained`] for `'static` data, with the workspace's knowledge of the data: when
+/// `J` is upper triangular (as the generated `J = L⁻ᵀ` is) only its upper triangle is read.
+pub fn unconstrained_static<const N: usize, const M: usize>(
+    data: &'static QpData<'static, N, M>,
+    g: &[f64; N],
+    ws: &mut QpWorkspace<N, M>,
+    x: &mut [f64; N],
+) {
+    ws.know(data, DataKey::of_static(data));
+    if ws.upper {
+        unconstrained_upper(data.j, g, x, &mut ws.d);
+    } else {
+        unconstrained_with(data.j, g, x, &mut ws.d);
+    }
+}
+
+/// [`unconstrained_with`] for an upper-triangular `J`: the same sums without the zeros.
+fn unconstrained_upper<const N: usize>(
+    j: &[[f64; N]; N],
+    g: &[f64; N],
+    x: &mut [f64; N],
+    w: &mut [f64; N],
+) {
+    *w = [0.0; N];
+    for (i, (row, gi)) in j.iter().zip(g).enumerate() {
+        if let (Some(wt), Some(rt)) = (w.get_mut(i..), row.get(i..)) {
+            for (wk, jik) in wt.iter_mut().zip(rt) {
+                *wk += jik * gi;
+            }
+        }
+    }
+    for (i, (xi, row)) in x.iter_mut().zip(j).enumerate() {
+        *xi = match (row.get(i..), w.get(i..)) {
+            (Some(rt), Some(wt)) => -dot_slice(rt, wt),
+            _ => 0.0,
+        };
+    }
 }
 
 /// [`unconstrained`] with caller-provided scratch `w` (receives `Jᵀg`).
@@ -370,7 +519,40 @@ pub fn solve_from<const N: usize, const M: usize>(
     ws: &mut QpWorkspace<N, M>,
     x: &mut [f64; N],
 ) -> QpOutcome {
-    let key = DataKey::of(data);
+    let key = DataKey::hashed(data);
+    solve_keyed(data, key, g, x0, lower, upper, max_iterations, ws, x)
+}
+
+/// [`solve_from`] for `'static` data (the generated constants): the data are identified by
+/// their addresses alone, with no checksum of their contents to recompute every solve.
+#[allow(clippy::too_many_arguments)]
+pub fn solve_static_from<const N: usize, const M: usize>(
+    data: &'static QpData<'static, N, M>,
+    g: &[f64; N],
+    x0: &[f64; N],
+    lower: &[f64; M],
+    upper: &[f64; M],
+    max_iterations: usize,
+    ws: &mut QpWorkspace<N, M>,
+    x: &mut [f64; N],
+) -> QpOutcome {
+    let key = DataKey::of_static(data);
+    solve_keyed(data, key, g, x0, lower, upper, max_iterations, ws, x)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn solve_keyed<const N: usize, const M: usize>(
+    data: &QpData<N, M>,
+    key: DataKey,
+    g: &[f64; N],
+    x0: &[f64; N],
+    lower: &[f64; M],
+    upper: &[f64; M],
+    max_iterations: usize,
+    ws: &mut QpWorkspace<N, M>,
+    x: &mut [f64; N],
+) -> QpOutcome {
+    ws.know(data, key);
     let reuse = ws.factored && ws.key == key;
     ws.factored = false;
     ws.key = key;
@@ -431,6 +613,9 @@ fn restart<const N: usize, const M: usize>(
     x: &mut [f64; N],
 ) -> bool {
     ws.state = [None; M];
+    // x = x₀ until the end: the running-sum rows read their values off once.
+    let sums = RunningSums::of(x, ws.stride);
+    let mut may_flip = true;
     loop {
         let q = ws.q.min(N);
         // w (in ws.n) = b_A − N_Aᵀx₀, with the one-sided normals n = ±a.
@@ -449,32 +634,74 @@ fn restart<const N: usize, const M: usize>(
                 gone = Some(k);
                 break;
             }
-            *wk = b - sign * dot(a, x);
+            let kind = ws.kinds.get(e.row).copied().unwrap_or(RowKind::Dense);
+            *wk = b - sign * sums.row(kind, ws.stride, a, x, 0.0).0;
         }
         if let Some(k) = gone {
             remove(ws, k);
             continue;
         }
-        // y (in ws.z) = R⁻ᵀ w by forward substitution; u = R⁻¹ y.
+        // y (in ws.z) = R⁻ᵀ w by forward substitution, row by row of R (each solved entry
+        // is taken out of the later ones at once, over contiguous memory); u = R⁻¹ y.
         ws.z = [0.0; N];
         for i in 0..q {
-            let mut s = ws.n.get(i).copied().unwrap_or(0.0);
-            for k in 0..i {
-                let rki = ws.r.get(k).and_then(|row| row.get(i)).copied();
-                s -= rki.unwrap_or(0.0) * ws.z.get(k).copied().unwrap_or(0.0);
-            }
-            let diag = ws.r.get(i).and_then(|row| row.get(i)).copied();
-            let diag = diag.unwrap_or(0.0);
+            let (Some(row), Some(&s)) = (ws.r.get(i), ws.n.get(i)) else {
+                return false;
+            };
+            let diag = row.get(i).copied().unwrap_or(0.0);
             if diag == 0.0 {
                 return false;
             }
+            let yi = s / diag;
             if let Some(zi) = ws.z.get_mut(i) {
-                *zi = s / diag;
+                *zi = yi;
+            }
+            let later = (i + 1).min(q)..q;
+            if let (Some(rest), Some(r_rest)) = (ws.n.get_mut(later.clone()), row.get(later)) {
+                for (w, r) in rest.iter_mut().zip(r_rest) {
+                    *w -= r * yi;
+                }
             }
         }
         back_substitute(&ws.r, &ws.z, q, &mut ws.u);
         if !ws.u.iter().take(q).all(|v| v.is_finite()) {
             return false;
+        }
+        // Once: a constraint whose multiplier turned negative while x₀ breaks the other side
+        // of its row (the plan reversed) changes sides. That negates its normal, i.e. its
+        // column of R, so the factorization stays valid with no rotation; the multipliers are
+        // then recomputed, and any still negative are dropped below.
+        if may_flip {
+            may_flip = false;
+            let mut flipped = false;
+            for (k, e) in ws.act.iter_mut().enumerate().take(q) {
+                if !ws.u.get(k).is_some_and(|&v| v < 0.0) {
+                    continue;
+                }
+                let (Some(a), Some(&lo), Some(&up)) =
+                    (data.a.get(e.row), lower.get(e.row), upper.get(e.row))
+                else {
+                    continue;
+                };
+                let kind = ws.kinds.get(e.row).copied().unwrap_or(RowKind::Dense);
+                let (ax, scale) = sums.row(kind, ws.stride, a, x, 0.0);
+                let other = match e.side {
+                    Side::Lower => Side::Upper,
+                    Side::Upper => Side::Lower,
+                };
+                if side_violation(ax, scale, lo, up, other).is_some() {
+                    e.side = other;
+                    for row in ws.r.iter_mut().take(k + 1) {
+                        if let Some(v) = row.get_mut(k) {
+                            *v = -*v;
+                        }
+                    }
+                    flipped = true;
+                }
+            }
+            if flipped {
+                continue;
+            }
         }
         // Drop the negative multipliers (from the back, so positions stay valid) and redo.
         let mut dropped = false;
@@ -536,9 +763,12 @@ fn run<const N: usize, const M: usize>(
         let (Some(&lo), Some(&up)) = (lower.get(e.row), upper.get(e.row)) else {
             continue;
         };
-        let already = ws.state.get(e.row).copied().flatten().is_some();
-        let (ax, scale) = row_value(row, x, ws.path);
-        if already || side_violation(ax, scale, lo, up, e.side).is_none() {
+        if ws.state.get(e.row).copied().flatten().is_some() {
+            continue;
+        }
+        let kind = ws.kinds.get(e.row).copied().unwrap_or(RowKind::Dense);
+        let (ax, scale) = row_eval(kind, ws.stride, row, x, ws.path);
+        if side_violation(ax, scale, lo, up, e.side).is_none() {
             continue;
         }
         if let Err(stop) = add(data, e, lower, upper, max_iterations, ws, x, iterations) {
@@ -567,14 +797,112 @@ impl From<Stop> for QpStatus {
 /// `(aᵀx, Σ_j |a_j x_j| + ‖a‖₁ · path)`: the row's value and the scale of its rounding error
 /// (`path` = Σ t ‖z‖∞ of the steps so far).
 fn row_value<const N: usize>(a: &[f64; N], x: &[f64; N], path: f64) -> (f64, f64) {
-    let (mut ax, mut ax_abs, mut a_abs) = (0.0, 0.0, 0.0);
-    for (aj, xj) in a.iter().zip(x) {
-        let t = aj * xj;
-        ax += t;
-        ax_abs += fabs(t);
-        a_abs += fabs(*aj);
+    // Four partial sums each, so that the sums are not one chain of dependent additions.
+    let (mut ax, mut ax_abs, mut a_abs) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
+    let (mut ca, mut cx) = (a.chunks_exact(LANES), x.chunks_exact(LANES));
+    for (ac, xc) in (&mut ca).zip(&mut cx) {
+        for (((s, t), u), (aj, xj)) in ax
+            .iter_mut()
+            .zip(ax_abs.iter_mut())
+            .zip(a_abs.iter_mut())
+            .zip(ac.iter().zip(xc))
+        {
+            let v = aj * xj;
+            *s += v;
+            *t += fabs(v);
+            *u += fabs(*aj);
+        }
     }
-    (ax, ax_abs + a_abs * path)
+    let (mut tail, mut tail_abs, mut tail_a) = (0.0, 0.0, 0.0);
+    for (aj, xj) in ca.remainder().iter().zip(cx.remainder()) {
+        let v = aj * xj;
+        tail += v;
+        tail_abs += fabs(v);
+        tail_a += fabs(*aj);
+    }
+    (
+        lane_sum(ax) + tail,
+        lane_sum(ax_abs) + tail_abs + (lane_sum(a_abs) + tail_a) * path,
+    )
+}
+
+/// [`row_value`] by the row's kind: a unit row reads one entry, a running-sum row adds its
+/// entries of `x` in column order (the same sums, in the same order, as
+/// [`RunningSums`]).
+fn row_eval<const N: usize>(
+    kind: RowKind,
+    stride: usize,
+    a: &[f64; N],
+    x: &[f64; N],
+    path: f64,
+) -> (f64, f64) {
+    match kind {
+        RowKind::Unit(c) => {
+            let v = x.get(c).copied().unwrap_or(0.0);
+            (v, fabs(v) + path)
+        }
+        RowKind::Sum { last, count } if stride > 0 => {
+            let (mut ax, mut ax_abs) = (0.0, 0.0);
+            for v in x.iter().skip(last % stride).step_by(stride).take(count) {
+                ax += v;
+                ax_abs += fabs(*v);
+            }
+            (ax, ax_abs + count as f64 * path)
+        }
+        _ => row_value(a, x, path),
+    }
+}
+
+/// Running sums of `x` and `|x|` along a stride: entry `c` sums the entries `c`, `c − stride`,
+/// … of the first block, i.e. the value of the running-sum row that ends at `c`.
+struct RunningSums<const N: usize> {
+    value: [f64; N],
+    abs: [f64; N],
+}
+
+impl<const N: usize> RunningSums<N> {
+    fn of(x: &[f64; N], stride: usize) -> Self {
+        let mut sums = RunningSums {
+            value: [0.0; N],
+            abs: [0.0; N],
+        };
+        if stride == 0 {
+            return sums;
+        }
+        for (c, &xc) in x.iter().enumerate() {
+            let back = c.checked_sub(stride);
+            let prev = back.and_then(|b| sums.value.get(b)).copied().unwrap_or(0.0);
+            let prev_abs = back.and_then(|b| sums.abs.get(b)).copied().unwrap_or(0.0);
+            if let (Some(v), Some(a)) = (sums.value.get_mut(c), sums.abs.get_mut(c)) {
+                *v = prev + xc;
+                *a = prev_abs + fabs(xc);
+            }
+        }
+        sums
+    }
+
+    /// [`row_eval`] with the running-sum rows read off these sums (of the same `x`).
+    #[inline]
+    fn row(
+        &self,
+        kind: RowKind,
+        stride: usize,
+        a: &[f64; N],
+        x: &[f64; N],
+        path: f64,
+    ) -> (f64, f64) {
+        match kind {
+            RowKind::Unit(c) => {
+                let v = x.get(c).copied().unwrap_or(0.0);
+                (v, fabs(v) + path)
+            }
+            RowKind::Sum { last, count } if stride > 0 => (
+                self.value.get(last).copied().unwrap_or(0.0),
+                self.abs.get(last).copied().unwrap_or(0.0) + count as f64 * path,
+            ),
+            _ => row_value(a, x, path),
+        }
+    }
 }
 
 /// The violation `b − nᵀx` of side `side` of a row whose value is `(ax, scale)`, when it
@@ -598,12 +926,19 @@ fn most_violated<const N: usize, const M: usize>(
     x: &[f64; N],
 ) -> Option<Entry> {
     let mut best: Option<(Entry, f64)> = None;
-    let rows = data.a.iter().zip(lower).zip(upper).zip(&ws.state);
-    for (i, (((a, &lo), &up), st)) in rows.enumerate() {
+    let sums = RunningSums::of(x, ws.stride);
+    let rows = data
+        .a
+        .iter()
+        .zip(lower)
+        .zip(upper)
+        .zip(&ws.state)
+        .zip(&ws.kinds);
+    for (i, ((((a, &lo), &up), st), kind)) in rows.enumerate() {
         if st.is_some() || (lo.is_infinite() && up.is_infinite()) {
             continue;
         }
-        let (ax, scale) = row_value(a, x, ws.path);
+        let (ax, scale) = sums.row(*kind, ws.stride, a, x, ws.path);
         for side in [Side::Lower, Side::Upper] {
             if let Some(v) = side_violation(ax, scale, lo, up, side) {
                 if best.is_none_or(|(_, bv)| v > bv) {
@@ -649,6 +984,7 @@ fn add<const N: usize, const M: usize>(
     }
     // Rate rows (±e_i) and short prefix sums: gather the few entries instead of a dense dot.
     let sparse = 4 * nnz <= N;
+    let kind = ws.kinds.get(p.row).copied().unwrap_or(RowKind::Dense);
     // Multiplier of p, built up over the dual steps.
     let mut u_p = 0.0;
     loop {
@@ -659,7 +995,10 @@ fn add<const N: usize, const M: usize>(
         // d = (JQ)ᵀ n.
         let nz = ws.nz.get(..nnz).unwrap_or(&[]);
         for (dk, col) in ws.d.iter_mut().zip(&ws.jqt) {
-            *dk = if sparse {
+            *dk = if let (RowKind::Sum { last, .. }, 1) = (kind, ws.stride) {
+                // A running sum of consecutive moves: ± the sum of the column's head.
+                sign * col.get(..=last).map_or(0.0, sum_slice)
+            } else if sparse {
                 nz.iter()
                     .map(|&i| {
                         col.get(i).copied().unwrap_or(0.0) * ws.n.get(i).copied().unwrap_or(0.0)
@@ -676,8 +1015,9 @@ fn add<const N: usize, const M: usize>(
                 *zi += cj * dk;
             }
         }
-        let dz: f64 = ws.d.iter().skip(q).map(|d| d * d).sum(); // = zᵀn
-        let dd: f64 = ws.d.iter().map(|d| d * d).sum();
+        let (d1, d2) = ws.d.split_at(q.min(N));
+        let dz = dot_slice(d2, d2); // = zᵀn
+        let dd = dot_slice(d1, d1) + dz;
         // r = R⁻¹ d₁: how the active multipliers change per unit of u_p.
         back_substitute(&ws.r, &ws.d, q, &mut ws.rv);
         // Dual (partial) step: the first active multiplier to reach zero.
@@ -700,7 +1040,7 @@ fn add<const N: usize, const M: usize>(
         } else {
             // After partial steps p may already hold; a zero step still adds it, keeping the
             // multiplier it has gathered.
-            (b - dot(&ws.n, x)).max(0.0) / dz
+            (b - sign * row_eval(kind, ws.stride, a, x, 0.0).0).max(0.0) / dz
         };
         if t1 == f64::INFINITY && t2 == f64::INFINITY {
             // n = N r with r ≤ 0 (or n = 0) and nothing to drop: every x with the active
@@ -739,13 +1079,11 @@ fn back_substitute<const N: usize>(r: &[[f64; N]; N], d: &[f64; N], q: usize, ou
         let (Some(row), Some(&di)) = (r.get(i), d.get(i)) else {
             continue;
         };
-        let s: f64 = row
-            .iter()
-            .zip(out.iter())
-            .skip(i + 1)
-            .take(q - i - 1)
-            .map(|(a, b)| a * b)
-            .sum();
+        let later = (i + 1).min(q)..q;
+        let s = match (row.get(later.clone()), out.get(later)) {
+            (Some(r), Some(o)) => dot_slice(r, o),
+            _ => 0.0,
+        };
         let diag = row.get(i).copied().unwrap_or(0.0);
         if let Some(o) = out.get_mut(i) {
             // diag ≠ 0 by the dependence test; guard anyway so no NaN can appear.
@@ -804,17 +1142,19 @@ fn remove<const N: usize, const M: usize>(ws: &mut QpWorkspace<N, M>, k: usize) 
             *st = None;
         }
     }
-    // Shift columns k+1..q of R (rows 0..=col) and the list one place left.
-    for row in ws.r.iter_mut().take(q) {
-        if let Some(tail) = row.get_mut(k..q) {
-            tail.rotate_left(1);
+    // Shift columns k+1..q of R one place left (row i holds columns i.. only, so it shifts
+    // from column max(k + 1, i)), and the list with them; column q − 1 is left stale.
+    for (i, row) in ws.r.iter_mut().enumerate().take(q) {
+        let from = (k + 1).max(i);
+        if let Some(seg) = row.get_mut(from - 1..q) {
+            seg.copy_within(1.., 0);
         }
     }
-    if let Some(tail) = ws.act.get_mut(k..q) {
-        tail.rotate_left(1);
+    if let Some(seg) = ws.act.get_mut(k..q) {
+        seg.copy_within(1.., 0);
     }
-    if let Some(tail) = ws.u.get_mut(k..q) {
-        tail.rotate_left(1);
+    if let Some(seg) = ws.u.get_mut(k..q) {
+        seg.copy_within(1.., 0);
     }
     // R is now upper Hessenberg in columns k..q−1: zero the subdiagonal.
     for j in k..q - 1 {
@@ -888,6 +1228,48 @@ fn rotate_rows<const N: usize>(
     }
 }
 
+/// Partial sums of the dot products (independent chains of additions; the compiler keeps
+/// them in vector registers).
+const LANES: usize = 4;
+
+#[inline]
+fn lane_sum([a, b, c, d]: [f64; LANES]) -> f64 {
+    (a + b) + (c + d)
+}
+
+#[inline]
 fn dot<const N: usize>(a: &[f64; N], b: &[f64; N]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
+    dot_slice(a, b)
+}
+
+/// `Σ a_i`, in [`LANES`] partial sums.
+#[inline]
+fn sum_slice(a: &[f64]) -> f64 {
+    let mut acc = [0.0; LANES];
+    let mut chunks = a.chunks_exact(LANES);
+    for c in &mut chunks {
+        for (s, v) in acc.iter_mut().zip(c) {
+            *s += v;
+        }
+    }
+    lane_sum(acc) + chunks.remainder().iter().sum::<f64>()
+}
+
+/// `Σ a_i b_i` for slices of the same length, in [`LANES`] partial sums.
+#[inline]
+fn dot_slice(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0; LANES];
+    let (mut ca, mut cb) = (a.chunks_exact(LANES), b.chunks_exact(LANES));
+    for (x, y) in (&mut ca).zip(&mut cb) {
+        for (s, (xi, yi)) in acc.iter_mut().zip(x.iter().zip(y)) {
+            *s += xi * yi;
+        }
+    }
+    let tail: f64 = ca
+        .remainder()
+        .iter()
+        .zip(cb.remainder())
+        .map(|(x, y)| x * y)
+        .sum();
+    lane_sum(acc) + tail
 }

@@ -664,7 +664,10 @@ fn coupled_solve(n: &Names, rt: &TokenStream) -> TokenStream {
 fn axis_qp_solve(s: &SubsystemDesign, n: &Names, rt: &TokenStream) -> (TokenStream, TokenStream) {
     let hw = n.public("HW");
     let Structure::Decoupled { axis_kernel } = &s.structure else {
-        return (quote! { [] }, quote! { ([0.0; 3], #rt::SolveStatus::InvalidInput) });
+        return (
+            quote! { [] },
+            quote! { ([0.0; 3], #rt::SolveStatus::InvalidInput) },
+        );
     };
     let (bounds, du_rows, iters) = (
         n.shared("BOUNDS"),
