@@ -44,11 +44,8 @@
 //! ([`solve`], [`solve_from`]) the addresses and a checksum of `J` and the rows. The next
 //! solve with the same data reuses the factorization: from the unconstrained minimum it moves straight to the
 //! minimum on the remembered active set and computes its multipliers (`O(qN)`, no rotations);
-//! a constraint whose multiplier comes out negative while the unconstrained minimum breaks the
-//! other side of its row (a receding-horizon plan that reversed) changes sides, once, which
-//! negates its column of `R` and needs no rotation either; constraints whose bound is now
-//! infinite or whose multiplier is (still) negative are dropped (with the usual down-dating)
-//! until every multiplier is nonnegative. That point is a valid
+//! constraints whose bound is now infinite or whose multiplier comes out negative are dropped
+//! (with the usual down-dating) until every multiplier is nonnegative. That point is a valid
 //! Goldfarb–Idnani start (active constraints at equality, `x` their constrained minimum,
 //! multipliers ≥ 0), and the solve continues with the most violated constraint. Without a
 //! reusable factorization (other data, or the last solve was not optimal) the solve starts from
@@ -615,7 +612,6 @@ fn restart<const N: usize, const M: usize>(
     ws.state = [None; M];
     // x = x₀ until the end: the running-sum rows read their values off once.
     let sums = RunningSums::of(x, ws.stride);
-    let mut may_flip = true;
     loop {
         let q = ws.q.min(N);
         // w (in ws.n) = b_A − N_Aᵀx₀, with the one-sided normals n = ±a.
@@ -666,42 +662,6 @@ fn restart<const N: usize, const M: usize>(
         back_substitute(&ws.r, &ws.z, q, &mut ws.u);
         if !ws.u.iter().take(q).all(|v| v.is_finite()) {
             return false;
-        }
-        // Once: a constraint whose multiplier turned negative while x₀ breaks the other side
-        // of its row (the plan reversed) changes sides. That negates its normal, i.e. its
-        // column of R, so the factorization stays valid with no rotation; the multipliers are
-        // then recomputed, and any still negative are dropped below.
-        if may_flip {
-            may_flip = false;
-            let mut flipped = false;
-            for (k, e) in ws.act.iter_mut().enumerate().take(q) {
-                if !ws.u.get(k).is_some_and(|&v| v < 0.0) {
-                    continue;
-                }
-                let (Some(a), Some(&lo), Some(&up)) =
-                    (data.a.get(e.row), lower.get(e.row), upper.get(e.row))
-                else {
-                    continue;
-                };
-                let kind = ws.kinds.get(e.row).copied().unwrap_or(RowKind::Dense);
-                let (ax, scale) = sums.row(kind, ws.stride, a, x, 0.0);
-                let other = match e.side {
-                    Side::Lower => Side::Upper,
-                    Side::Upper => Side::Lower,
-                };
-                if side_violation(ax, scale, lo, up, other).is_some() {
-                    e.side = other;
-                    for row in ws.r.iter_mut().take(k + 1) {
-                        if let Some(v) = row.get_mut(k) {
-                            *v = -*v;
-                        }
-                    }
-                    flipped = true;
-                }
-            }
-            if flipped {
-                continue;
-            }
         }
         // Drop the negative multipliers (from the back, so positions stay valid) and redo.
         let mut dropped = false;
