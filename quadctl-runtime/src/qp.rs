@@ -42,9 +42,9 @@
 //! of the data: for `'static` data ([`solve_static_from`], the generated constants) their
 //! addresses, which no other data can take and whose contents cannot change; for borrowed data
 //! ([`solve`], [`solve_from`]) the addresses and a checksum of `J` and the rows. The next
-//! solve with the same data reuses the factorization: from the unconstrained minimum it moves straight to the
-//! minimum on the remembered active set and computes its multipliers (`O(qN)`, no rotations);
-//! constraints whose bound is now infinite or whose multiplier comes out negative are dropped
+//! solve with the same data reuses the factorization: from the unconstrained minimum it moves
+//! straight to the minimum on the remembered active set and computes its multipliers (`O(qN)`,
+//! no rotations); constraints whose bound is now infinite or whose multiplier comes out negative are dropped
 //! (with the usual down-dating) until every multiplier is nonnegative. That point is a valid
 //! Goldfarb–Idnani start (active constraints at equality, `x` their constrained minimum,
 //! multipliers ≥ 0), and the solve continues with the most violated constraint. Without a

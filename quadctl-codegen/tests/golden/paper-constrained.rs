@@ -7988,16 +7988,15 @@ pub mod paper_constrained {
                 })
         }
     }
-    impl ::quadctl_runtime::MpcLaw for TranslationMpc {
-        fn horizon(&self) -> usize {
-            TRANSLATION_HP
-        }
-        fn solve(
-            &mut self,
+    impl TranslationMpc {
+        /// The linear term g of each QP `solve` hands the solver (one per axis, or one for
+        /// the coupled kernel), for the same inputs as `solve`.
+        #[inline]
+        pub fn qp_gradients(
             x: &[f64; 6],
             u_prev: &[f64; 3],
             preview: ::quadctl_runtime::Preview<'_>,
-        ) -> ([f64; 3], ::quadctl_runtime::SolveStatus) {
+        ) -> [[f64; 30]; 3] {
             let z = [x[0], x[1], x[2]];
             let s0 = preview.at(0, z);
             let l0 = ::quadctl_runtime::law::axis_linear(
@@ -8034,16 +8033,27 @@ pub mod paper_constrained {
                 &[x[2], x[5]],
                 &[u_prev[2]],
             );
-            if !(::quadctl_runtime::law::all_finite(&g0)
-                && ::quadctl_runtime::law::all_finite(&g1)
-                && ::quadctl_runtime::law::all_finite(&g2))
+            [g0, g1, g2]
+        }
+        /// The bounded step on given linear terms (from [`Self::qp_gradients`]): the second
+        /// half of `solve`, warm-started from the last solve.
+        #[inline]
+        pub fn solve_qp(
+            &mut self,
+            g: &[[f64; 30]; 3],
+            u_prev: &[f64; 3],
+        ) -> ([f64; 3], ::quadctl_runtime::SolveStatus) {
+            let [g0, g1, g2] = g;
+            if !(::quadctl_runtime::law::all_finite(g0)
+                && ::quadctl_runtime::law::all_finite(g1)
+                && ::quadctl_runtime::law::all_finite(g2))
             {
                 self.qp_ran = [false; 3];
                 return ([0.0; 3], ::quadctl_runtime::SolveStatus::InvalidInput);
             }
             let (d0, status0) = ::quadctl_runtime::law::qp_step(
                 &T0_QP,
-                &g0,
+                g0,
                 &[u_prev[0]],
                 &[T_BOUNDS[0]],
                 T_DU_ROWS,
@@ -8055,7 +8065,7 @@ pub mod paper_constrained {
             );
             let (d1, status1) = ::quadctl_runtime::law::qp_step(
                 &T0_QP,
-                &g1,
+                g1,
                 &[u_prev[1]],
                 &[T_BOUNDS[1]],
                 T_DU_ROWS,
@@ -8067,7 +8077,7 @@ pub mod paper_constrained {
             );
             let (d2, status2) = ::quadctl_runtime::law::qp_step(
                 &T0_QP,
-                &g2,
+                g2,
                 &[u_prev[2]],
                 &[T_BOUNDS[2]],
                 T_DU_ROWS,
@@ -8084,6 +8094,20 @@ pub mod paper_constrained {
                     status2,
                 ),
             )
+        }
+    }
+    impl ::quadctl_runtime::MpcLaw for TranslationMpc {
+        fn horizon(&self) -> usize {
+            TRANSLATION_HP
+        }
+        fn solve(
+            &mut self,
+            x: &[f64; 6],
+            u_prev: &[f64; 3],
+            preview: ::quadctl_runtime::Preview<'_>,
+        ) -> ([f64; 3], ::quadctl_runtime::SolveStatus) {
+            let g = Self::qp_gradients(x, u_prev, preview);
+            self.solve_qp(&g, u_prev)
         }
         fn reset(&mut self) {
             ::quadctl_runtime::law::reset_workspaces(&mut self.workspaces);
@@ -8208,16 +8232,15 @@ pub mod paper_constrained {
                 })
         }
     }
-    impl ::quadctl_runtime::MpcLaw for RotationMpc {
-        fn horizon(&self) -> usize {
-            ROTATION_HP
-        }
-        fn solve(
-            &mut self,
+    impl RotationMpc {
+        /// The linear term g of each QP `solve` hands the solver (one per axis, or one for
+        /// the coupled kernel), for the same inputs as `solve`.
+        #[inline]
+        pub fn qp_gradients(
             x: &[f64; 6],
             u_prev: &[f64; 3],
             preview: ::quadctl_runtime::Preview<'_>,
-        ) -> ([f64; 3], ::quadctl_runtime::SolveStatus) {
+        ) -> [[f64; 3]; 3] {
             let z = [x[0], x[1], x[2]];
             let s0 = preview.at(0, z);
             let l0 = ::quadctl_runtime::law::axis_linear(
@@ -8254,16 +8277,27 @@ pub mod paper_constrained {
                 &[x[2], x[5]],
                 &[u_prev[2]],
             );
-            if !(::quadctl_runtime::law::all_finite(&g0)
-                && ::quadctl_runtime::law::all_finite(&g1)
-                && ::quadctl_runtime::law::all_finite(&g2))
+            [g0, g1, g2]
+        }
+        /// The bounded step on given linear terms (from [`Self::qp_gradients`]): the second
+        /// half of `solve`, warm-started from the last solve.
+        #[inline]
+        pub fn solve_qp(
+            &mut self,
+            g: &[[f64; 3]; 3],
+            u_prev: &[f64; 3],
+        ) -> ([f64; 3], ::quadctl_runtime::SolveStatus) {
+            let [g0, g1, g2] = g;
+            if !(::quadctl_runtime::law::all_finite(g0)
+                && ::quadctl_runtime::law::all_finite(g1)
+                && ::quadctl_runtime::law::all_finite(g2))
             {
                 self.qp_ran = [false; 3];
                 return ([0.0; 3], ::quadctl_runtime::SolveStatus::InvalidInput);
             }
             let (d0, status0) = ::quadctl_runtime::law::qp_step(
                 &R0_QP,
-                &g0,
+                g0,
                 &[u_prev[0]],
                 &[R_BOUNDS[0]],
                 R_DU_ROWS,
@@ -8275,7 +8309,7 @@ pub mod paper_constrained {
             );
             let (d1, status1) = ::quadctl_runtime::law::qp_step(
                 &R0_QP,
-                &g1,
+                g1,
                 &[u_prev[1]],
                 &[R_BOUNDS[1]],
                 R_DU_ROWS,
@@ -8287,7 +8321,7 @@ pub mod paper_constrained {
             );
             let (d2, status2) = ::quadctl_runtime::law::qp_step(
                 &R0_QP,
-                &g2,
+                g2,
                 &[u_prev[2]],
                 &[R_BOUNDS[2]],
                 R_DU_ROWS,
@@ -8304,6 +8338,20 @@ pub mod paper_constrained {
                     status2,
                 ),
             )
+        }
+    }
+    impl ::quadctl_runtime::MpcLaw for RotationMpc {
+        fn horizon(&self) -> usize {
+            ROTATION_HP
+        }
+        fn solve(
+            &mut self,
+            x: &[f64; 6],
+            u_prev: &[f64; 3],
+            preview: ::quadctl_runtime::Preview<'_>,
+        ) -> ([f64; 3], ::quadctl_runtime::SolveStatus) {
+            let g = Self::qp_gradients(x, u_prev, preview);
+            self.solve_qp(&g, u_prev)
         }
         fn reset(&mut self) {
             ::quadctl_runtime::law::reset_workspaces(&mut self.workspaces);
