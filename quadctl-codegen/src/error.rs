@@ -67,8 +67,8 @@ impl fmt::Display for Error {
             Error::NotPositiveDefinite { subsystem, cond } => write!(
                 f,
                 "`{subsystem}`: the MPC Hessian H = Θ_zᵀQΘ_z + R is not positive definite enough to \
-                 factor (cond(H) = {cond:.3e}, limit {:.0e}); make `{subsystem}.r` positive or \
-                 penalise more samples (`{subsystem}.q`, `{subsystem}.hw`)",
+                 factor (cond(H) = {cond:.3e}, limit {:.0e}); make `{subsystem}.r` larger against \
+                 `{subsystem}.q`, or penalise more samples (`{subsystem}.hw` smaller)",
                 crate::design::MAX_CONDITION
             ),
             Error::Io { path, source } => write!(f, "{}: {source}", path.display()),

@@ -332,3 +332,19 @@ fn the_size_floor_never_exceeds_the_design() {
         }
     }
 }
+
+#[test]
+fn an_overflowing_sample_time_is_blamed_on_the_top_level_key() {
+    // The reader bounds sample_time; a Spec built in code is not. The model's matrix
+    // exponential overflows at T_s = 1e300, and the error names `sample_time`, the spec's
+    // top-level key, not `translation.sample_time`.
+    let mut spec = Spec::paper();
+    spec.sample_time = 1e300;
+    match design(&spec) {
+        Err(Error::Design { key, message }) => {
+            assert_eq!(key, "sample_time", "{message}");
+            assert!(message.contains("overflowed"), "{message}");
+        }
+        other => panic!("expected a Design error, got {:?}", other.map(|_| ())),
+    }
+}

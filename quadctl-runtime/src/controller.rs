@@ -12,8 +12,10 @@ pub trait Controller {
     fn sample_time(&self) -> f64;
     /// Number of preview points after s_p(k) that the translational MPC uses (H_p).
     fn preview_len(&self) -> usize;
-    /// One controller step at sample k. `preview[0]` = s_p(k), `preview[i]` = s_p(k+i),
-    /// i = 1..=H_p; a shorter slice holds its last point.
+    /// One controller step at sample k. `preview` holds H_p + 1 points: `preview[0]` = s_p(k),
+    /// `preview[i]` = s_p(k+i), i = 1..=H_p. Another length sets
+    /// [`Command::preview_mismatch`](crate::Command::preview_mismatch) (a shorter slice is held
+    /// at its last point, a longer one cut: the command is defined but not to be trusted).
     fn step(&mut self, measurement: &Measurement, preview: &[[f64; 3]]) -> Command;
     /// Back to the state after construction (u(k−1) = 0, observers at rest).
     fn reset(&mut self);

@@ -206,6 +206,7 @@ impl<T: MpcLaw, R: MpcLaw> Core<T, R> {
                 SolveStatus::InvalidInput,
             ),
             status: CommandStatus::InvalidMeasurement,
+            preview_mismatch: false,
         }
     }
 }
@@ -287,6 +288,7 @@ impl<T: MpcLaw, R: MpcLaw> Controller for Core<T, R> {
             translation: diagnostics(&self.observer_t, du_t, self.u_mpc_t, status_t),
             rotation: diagnostics(&self.observer_r, du_r, self.u_mpc_r, status_r),
             status: CommandStatus::Ok,
+            preview_mismatch: preview.len() != self.translation.horizon() + 1,
         }
     }
     fn reset(&mut self) {

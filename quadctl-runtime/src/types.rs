@@ -17,7 +17,8 @@ pub struct Measurement {
 #[derive(Debug, Clone, Copy)]
 pub enum Preview<'a> {
     /// `s[0]` = s_p(k), `s[i]` = s_p(k+i); a short slice holds its last point; an empty one
-    /// means "hold the current output" (zero tracking error).
+    /// means "hold the current output" (zero tracking error). [`crate::Controller::step`]
+    /// flags a preview that is not H_p + 1 points long ([`Command::preview_mismatch`]).
     Samples(&'a [[f64; 3]]),
     /// s_p held constant over the horizon (the rotational loop's η_c).
     Constant([f64; 3]),
@@ -114,4 +115,8 @@ pub struct Command {
     pub rotation: SubsystemDiagnostics,
     /// Overall status.
     pub status: CommandStatus,
+    /// The preview did not hold H_p + 1 points s_p(k) … s_p(k+H_p): the command was computed
+    /// with a shorter one held at its last point (an empty one holding the current position)
+    /// or a longer one cut, and should not be trusted.
+    pub preview_mismatch: bool,
 }

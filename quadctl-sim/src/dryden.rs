@@ -125,6 +125,15 @@ impl Turbulence {
         non_negative("faults.gust_scale", gust_scale)?;
         if wind.model != WindModel::None {
             positive("wind.airspeed", wind.airspeed)?;
+            // τ = L/V: a vanishing airspeed makes the filters' time constants overflow and the
+            // gusts NaN, a huge one makes them white noise the plant step cannot resolve.
+            if !(MIN_AIRSPEED..=MAX_AIRSPEED).contains(&wind.airspeed) {
+                return Err(SimError::InvalidParameter {
+                    name: "wind.airspeed",
+                    value: wind.airspeed,
+                    expected: "an airspeed in 0.1..=1000 m/s",
+                });
+            }
         }
         let s = intensities(wind.altitude, wind.w20);
         let length = match wind.model {
@@ -279,6 +288,11 @@ impl SecondOrder {
         ];
     }
 }
+
+/// Smallest airspeed the Dryden filters accept, m/s.
+pub const MIN_AIRSPEED: f64 = 0.1;
+/// Largest airspeed the Dryden filters accept, m/s.
+pub const MAX_AIRSPEED: f64 = 1000.0;
 
 /// The wind generator: mean wind plus Dryden gusts, sampled at the plant step.
 #[derive(Debug, Clone)]

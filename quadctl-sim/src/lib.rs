@@ -1,6 +1,6 @@
 //! quadctl-sim: the shared plant simulator of quadctl.
 //!
-//! - [`plant`]: the 6-DOF quadrotor of PAPER.md (body drag, mass variation, rotor lag and
+//! - [`plant`]: the 6-DOF quadrotor of docs/model.md (body drag, mass variation, rotor lag and
 //!   limits, the allocation matrix G, wind force and moment), fixed-step RK4.
 //! - [`dryden`]: Dryden turbulence (MIL-F-8785C low altitude, MIL-HDBK-1797 option),
 //!   exactly discretised, seeded and reproducible on every platform, plus a mean wind.
@@ -15,6 +15,7 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod counts;
 pub mod dryden;
 mod error;
 pub mod kinematics;
@@ -25,6 +26,7 @@ pub mod rng;
 pub mod run;
 pub mod trajectory;
 
+pub use counts::{SampleCounts, DEGRADED_FRACTION};
 pub use dryden::{intensities, scale_lengths, Turbulence, WindField};
 pub use error::SimError;
 pub use log::{write_csv, LogRow};

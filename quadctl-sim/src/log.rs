@@ -3,7 +3,7 @@
 //! Units are SI: m, m/s (inertial velocity), rad, rad/s (body rates, rotor speeds), N, N·m;
 //! the wind is the inertial wind velocity (mean + gust). `dt_*`/`dr_*` are the TRUE matched
 //! disturbances v̇ − u_t and η̈ − u_r, with u = u_mpc − d̂ as the controller applied it.
-//! `status` is `ok`, or the first abnormal one of `invalid_measurement`, then the
+//! `status` is `ok`, or the first abnormal one of `invalid_measurement`, `invalid_preview`, then the
 //! translational (`t_`) and rotational (`r_`) solve status (`iteration_limit`, `infeasible`,
 //! `solver_failed`, `invalid_input`); `saturated` is the bit mask of clipped rotor commands.
 
@@ -70,6 +70,8 @@ pub struct LogRow {
     pub status_r: SolveStatus,
     /// Bit mask of saturated rotor commands (bit i = rotor i+1).
     pub saturated: u8,
+    /// The preview was not H_p + 1 points long ([`quadctl_runtime::Command::preview_mismatch`]).
+    pub preview_mismatch: bool,
 }
 
 fn solve_token(s: SolveStatus) -> Option<&'static str> {
@@ -95,6 +97,9 @@ sigma_t_x,sigma_t_y,sigma_t_z,sigma_r_x,sigma_r_y,sigma_r_z,status,saturated";
     pub fn status_token(&self) -> String {
         if self.command_status == CommandStatus::InvalidMeasurement {
             return "invalid_measurement".to_string();
+        }
+        if self.preview_mismatch {
+            return "invalid_preview".to_string();
         }
         if let Some(s) = solve_token(self.status_t) {
             return format!("t_{s}");

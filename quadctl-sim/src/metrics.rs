@@ -16,6 +16,7 @@
 //! score any step has ripple 0 with [`Metrics::ripple_samples`] = 0 ("not measured",
 //! [`Metrics::ripple_measured`] is `None`).
 
+use crate::counts::SampleCounts;
 use crate::error::{non_negative, positive, SimError};
 
 /// Time from which the ripple is scored, s (the paper's transients are over by then).
@@ -45,6 +46,9 @@ pub struct Metrics {
     pub ripple_rotor: [f64; 4],
     /// Plant steps the ripple was scored over; 0 means the flight was too short to measure it.
     pub ripple_samples: u64,
+    /// Failed solves, iteration-limit hits, invalid measurements and clipped commands over the
+    /// controller samples ([`crate::counts`]).
+    pub counts: SampleCounts,
 }
 
 impl Metrics {

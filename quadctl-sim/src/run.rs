@@ -261,6 +261,7 @@ pub fn run<C: Controller + ?Sized>(
             let m = sensor.measure(&x);
             trajectory.preview(t, ts, hp, &mut preview);
             let cmd: Command = controller.step(&m, &preview);
+            metrics.counts.record(&cmd);
             if !cmd.w_cmd.iter().all(|w| w.is_finite()) {
                 reason = Some(format!(
                     "controller returned a non-finite rotor command at t = {t:.3} s"
@@ -377,5 +378,6 @@ fn log_row(
         status_t: tr.status,
         status_r: ro.status,
         saturated: cmd.saturated,
+        preview_mismatch: cmd.preview_mismatch,
     }
 }

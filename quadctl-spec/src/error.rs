@@ -3,6 +3,8 @@
 use std::fmt;
 use std::ops::Range;
 
+use crate::limits::MAX_SNIPPET_CHARS;
+
 /// One problem in a spec or scenario file.
 ///
 /// `line` and `column` are 1-based (the column counts characters, as editors and rustc do);
@@ -203,14 +205,46 @@ fn snippet(source: &str, span: &Range<usize>, line: usize) -> Option<(String, St
     if col > text.len() {
         return None;
     }
+    let end = (span.end - line_start).min(text.len());
+    let (text, col, end) = window(text, col, end);
     // Keep tabs in the padding so the caret lines up however the terminal renders them.
     let pad: String = text[..col]
         .chars()
         .map(|c| if c == '\t' { '\t' } else { ' ' })
         .collect();
-    let end = (span.end - line_start).min(text.len());
     let width = text[col..end].chars().count().max(1);
-    Some((text.to_owned(), format!("{pad}{}", "^".repeat(width))))
+    Some((text, format!("{pad}{}", "^".repeat(width))))
+}
+
+/// `text` if it is at most [`MAX_SNIPPET_CHARS`] long, else a window of that many characters
+/// starting a little before byte `col`, with `…` where it was cut; `col` and `end` (bytes) are
+/// moved into the window.
+fn window(text: &str, col: usize, end: usize) -> (String, usize, usize) {
+    if text.chars().count() <= MAX_SNIPPET_CHARS {
+        return (text.to_owned(), col, end);
+    }
+    let floor = |mut i: usize| {
+        i = i.min(text.len());
+        while !text.is_char_boundary(i) {
+            i -= 1;
+        }
+        i
+    };
+    // Start up to 20 characters before the error.
+    let start = text[..col]
+        .char_indices()
+        .rev()
+        .nth(19)
+        .map_or(0, |(i, _)| i);
+    let stop = text[start..]
+        .char_indices()
+        .nth(MAX_SNIPPET_CHARS)
+        .map_or(text.len(), |(i, _)| start + i);
+    let lead = if start > 0 { "…" } else { "" };
+    let tail = if stop < text.len() { "…" } else { "" };
+    let shown = format!("{lead}{}{tail}", &text[start..stop]);
+    let shift = |i: usize| floor(i.clamp(start, stop)) - start + lead.len();
+    (shown, shift(col), shift(end).max(shift(col)))
 }
 
 #[cfg(test)]
@@ -235,6 +269,32 @@ mod tests {
         // A reversed or out-of-range span collapses to an empty one at the end.
         let reversed = std::ops::Range { start: 5, end: 2 };
         assert_eq!(clamp_span(src, reversed), 2..2);
+    }
+
+    #[test]
+    fn a_long_line_is_cut_to_a_window_around_the_error() {
+        let src = format!("x = [{}]\nq = bad\n", "1, ".repeat(100_000));
+        let at = src.len() - 12;
+        let e = SpecError::new("p.toml", &src, "x", at..at + 3, "x", "y");
+        let long = SpecError::new("p.toml", &src, "x", 2..3, "x", "y");
+        for r in [e.render(&src), long.render(&src)] {
+            assert!(r.len() < 1000, "{} bytes", r.len());
+        }
+        let r = long.render(&src);
+        let lines: Vec<&str> = r.lines().collect();
+        // The caret sits under `=` (column 3 of the shown text, after `1 | `).
+        assert!(lines[3].starts_with("1 | x = [1, 1,"), "{r}");
+        assert!(lines[3].ends_with('…'), "{r}");
+        assert_eq!(lines[4], "  |   ^", "{r}");
+        let mid = format!("{}X{}", "a".repeat(500), "b".repeat(500));
+        let e = SpecError::new("p.toml", &mid, "k", 500..501, "x", "y");
+        let r = e.render(&mid);
+        let lines: Vec<&str> = r.lines().collect();
+        let shown = lines[3].trim_start_matches("1 | ");
+        let caret = lines[4].trim_start_matches("  | ");
+        assert!(shown.starts_with('…') && shown.ends_with('…'), "{r}");
+        let x_at = shown.chars().position(|c| c == 'X').unwrap();
+        assert_eq!(caret.chars().count(), x_at + 1, "{r}");
     }
 
     #[test]

@@ -11,6 +11,7 @@ use std::ops::Range;
 use toml_edit::{Document, Item, TableLike, Value};
 
 use crate::error::SpecError;
+use crate::limits::MAX_ERRORS;
 use crate::model::Vec3;
 
 /// Where errors are collected while one file is read.
@@ -40,6 +41,10 @@ pub(crate) struct Ctx<'s> {
     file: &'s str,
     source: &'s str,
     errors: Vec<SpecError>,
+    /// Errors past [`MAX_ERRORS`], counted but not located (locating each is O(file)).
+    omitted: usize,
+    /// The span of the first of them.
+    first_omitted: Option<Range<usize>>,
 }
 
 impl<'s> Ctx<'s> {
@@ -48,6 +53,8 @@ impl<'s> Ctx<'s> {
             file,
             source,
             errors: Vec::new(),
+            omitted: 0,
+            first_omitted: None,
         }
     }
 
@@ -71,6 +78,11 @@ impl<'s> Ctx<'s> {
         found: impl Into<String>,
         suggestion: Option<String>,
     ) {
+        if self.errors.len() >= MAX_ERRORS {
+            self.omitted += 1;
+            self.first_omitted.get_or_insert(span);
+            return;
+        }
         let e = SpecError::new(self.file, self.source, key, span, expected, found)
             .with_suggestion(suggestion);
         self.errors.push(e);
@@ -130,6 +142,17 @@ impl<'s> Ctx<'s> {
         } else {
             // Stable: errors at one position keep the order they were found in.
             self.errors.sort_by_key(|e| e.span.start);
+            if let Some(span) = self.first_omitted.take() {
+                let n = self.omitted;
+                self.errors.push(SpecError::new(
+                    self.file,
+                    self.source,
+                    "",
+                    span.start..span.start,
+                    format!("at most {MAX_ERRORS} errors shown per file"),
+                    format!("{n} more from here on, not shown; fix the ones above first"),
+                ));
+            }
             Err(crate::SpecErrors {
                 errors: self.errors,
             })
@@ -180,30 +203,46 @@ pub(crate) struct Rule {
     pub(crate) ok: fn(f64) -> bool,
     /// "a number > 0", used as the `expected` text.
     pub(crate) text: &'static str,
+    /// A plausibility range `lo..=hi` checked after `ok`: a value outside is told which way to
+    /// change (`limits` holds the ranges, FORMAT.md documents them).
+    pub(crate) range: Option<(f64, f64)>,
 }
 
 impl Rule {
     pub(crate) const FINITE: Rule = Rule {
         ok: |_| true,
         text: "a finite number",
+        range: None,
     };
     pub(crate) const POSITIVE: Rule = Rule {
         ok: |x| x > 0.0,
         text: "a number > 0",
+        range: None,
     };
     pub(crate) const NON_NEGATIVE: Rule = Rule {
         ok: |x| x >= 0.0,
         text: "a number >= 0",
+        range: None,
     };
     /// (0, 1]: an efficiency.
     pub(crate) const FRACTION: Rule = Rule {
         ok: |x| x > 0.0 && x <= 1.0,
         text: "a number in (0, 1]",
+        range: None,
     };
+    /// A positive number within the plausibility range `range` (the text names it).
+    pub(crate) const fn plausible(lo: f64, hi: f64, text: &'static str) -> Rule {
+        Rule {
+            ok: |x| x > 0.0,
+            text,
+            range: Some((lo, hi)),
+        }
+    }
     /// (0, π/2): a tilt limit.
     pub(crate) const TILT: Rule = Rule {
         ok: |x| x > 0.0 && x < std::f64::consts::FRAC_PI_2,
         text: "an angle in (0, pi/2) rad",
+        range: None,
     };
 }
 
@@ -417,6 +456,18 @@ fn number_value(
         let found = ctx.text(&span);
         ctx.error(path, span, rule.text, found);
         return None;
+    }
+    if let Some((lo, hi)) = rule.range {
+        if !(lo..=hi).contains(&x) {
+            let way = if x < lo {
+                format!("too small: make it larger, at least {lo:e}")
+            } else {
+                format!("too large: make it smaller, at most {hi:e}")
+            };
+            let found = format!("{} ({way})", ctx.text(&span));
+            ctx.error(path, span, rule.text, found);
+            return None;
+        }
     }
     Some(x)
 }

@@ -9,7 +9,7 @@ use crate::reader::{Ctx, Rule, Section};
 use crate::spec::{DEFAULT_GRAVITY, DEFAULT_ROTOR_SPEED_MAX};
 use crate::{fields, SpecErrors};
 
-/// Default flight duration in s (PAPER.md: Table 4's E_r implies about 100 s).
+/// Default flight duration in s (docs/model.md: Table 4's E_r implies about 100 s).
 pub const DEFAULT_DURATION: f64 = 100.0;
 /// Default plant RK4 step in s.
 pub const DEFAULT_DT: f64 = 0.001;
@@ -65,7 +65,12 @@ const TRAJECTORY_KINDS: [(&str, TrajectoryKind); 4] = [
 const TILT_ANGLE: Rule = Rule {
     ok: |x| x.abs() < FRAC_PI_2,
     text: "an angle in (-pi/2, pi/2) rad",
+    range: None,
 };
+
+/// The Dryden filters' airspeed (τ = L/V): below 0.1 m/s the time constants overflow and the
+/// gusts turn NaN (the simulator refuses the same range).
+const AIRSPEED: Rule = Rule::plausible(0.1, 1000.0, "an airspeed in 0.1..=1000 m/s");
 
 /// Parse and validate a scenario. `file` is used only in messages; a relative
 /// `plant.from_spec` is read from the current directory (see [`parse_scenario_in`]).
@@ -474,7 +479,7 @@ fn read_wind(ctx: &mut Ctx<'_>, s: &mut Section<'_>, plant_drag: f64) -> Option<
     let model = s.choice(ctx, "model", &WIND_MODELS);
     let altitude = s.number_or(ctx, "altitude", DEFAULT_WIND_ALTITUDE, Rule::POSITIVE);
     let w20 = s.number_or(ctx, "w20", DEFAULT_W20, Rule::NON_NEGATIVE);
-    let airspeed = s.number_or(ctx, "airspeed", DEFAULT_AIRSPEED, Rule::POSITIVE);
+    let airspeed = s.number_or(ctx, "airspeed", DEFAULT_AIRSPEED, AIRSPEED);
     let mean = s.vec3_or(ctx, "mean", [0.0; 3], Rule::FINITE);
     let coupling = s.choice_or(ctx, "coupling", WindCoupling::Drag, &COUPLINGS);
     let drag = s.number_or(ctx, "drag", plant_drag, Rule::NON_NEGATIVE);

@@ -2,7 +2,8 @@
 
 use crate::fields;
 use crate::limits::{
-    DEFAULT_MAX_ITERATIONS, MAX_ANALYSIS_DELAY, MAX_HORIZON, MAX_ITERATIONS, MAX_SUBSTEPS,
+    plausible, DEFAULT_MAX_ITERATIONS, MAX_ANALYSIS_DELAY, MAX_HORIZON, MAX_ITERATIONS,
+    MAX_SUBSTEPS,
 };
 use crate::model::*;
 use crate::reader::{Ctx, Rule, Section};
@@ -37,6 +38,76 @@ const THRUST_MODES: [(&str, ThrustMode); 2] = [
     ("projection", ThrustMode::Projection),
     ("norm", ThrustMode::Norm),
 ];
+
+/// The plausibility rules (ranges in [`plausible`], documented in FORMAT.md).
+const SAMPLE_TIME: Rule = Rule::plausible(
+    plausible::SAMPLE_TIME.0,
+    plausible::SAMPLE_TIME.1,
+    "a sample time in 1e-5..=1 s",
+);
+const TREF: Rule = Rule::plausible(
+    plausible::TREF.0,
+    plausible::TREF.1,
+    "a time in 1e-4..=1e4 s",
+);
+const WEIGHT_Q: Rule = Rule {
+    ok: |x| x >= 0.0,
+    text: "a weight in 0..=1e10",
+    range: Some(plausible::Q),
+};
+const WEIGHT_R: Rule = Rule::plausible(plausible::R.0, plausible::R.1, "a weight in 1e-14..=1e10");
+const MASS: Rule = Rule::plausible(
+    plausible::MASS.0,
+    plausible::MASS.1,
+    "a mass in 1e-3..=1e4 kg",
+);
+const ARM_LENGTH: Rule = Rule::plausible(
+    plausible::ARM_LENGTH.0,
+    plausible::ARM_LENGTH.1,
+    "a length in 1e-3..=100 m",
+);
+const INERTIA: Rule = Rule::plausible(
+    plausible::INERTIA.0,
+    plausible::INERTIA.1,
+    "an inertia in 1e-9..=1e5 kg·m²",
+);
+const DRAG: Rule = Rule::plausible(
+    plausible::DRAG.0,
+    plausible::DRAG.1,
+    "a drag coefficient in 1e-9..=1e4 N·s/m",
+);
+const LIFT_COEFFICIENT: Rule = Rule::plausible(
+    plausible::LIFT_COEFFICIENT.0,
+    plausible::LIFT_COEFFICIENT.1,
+    "a lift coefficient in 1e-12..=1 N·s²",
+);
+const DRAG_COEFFICIENT: Rule = Rule::plausible(
+    plausible::DRAG_COEFFICIENT.0,
+    plausible::DRAG_COEFFICIENT.1,
+    "a rotor drag coefficient in 1e-15..=1 N·m·s²",
+);
+const GRAVITY: Rule = Rule::plausible(
+    plausible::GRAVITY.0,
+    plausible::GRAVITY.1,
+    "a gravity in 0.1..=100 m/s²",
+);
+const ROTOR_SPEED_MAX: Rule = Rule::plausible(
+    plausible::ROTOR_SPEED_MAX.0,
+    plausible::ROTOR_SPEED_MAX.1,
+    "a rotor speed in 1..=1e6 rad/s",
+);
+/// Lower bounds on u and Δu: u = 0 (hover) and Δu = 0 must be feasible, or every solve fails.
+const LOWER_BOUND: Rule = Rule {
+    ok: |x| x <= 0.0,
+    text: "a bound <= 0 (u = 0 is hover, where u(k-1) starts, and Δu = 0 holds it: bounds that exclude 0 make every solve infeasible)",
+    range: None,
+};
+/// Upper bounds on u and Δu (see [`LOWER_BOUND`]).
+const UPPER_BOUND: Rule = Rule {
+    ok: |x| x >= 0.0,
+    text: "a bound >= 0 (u = 0 is hover, where u(k-1) starts, and Δu = 0 holds it: bounds that exclude 0 make every solve infeasible)",
+    range: None,
+};
 
 /// Parse and validate a controller spec. `file` is used only in messages.
 ///
@@ -104,7 +175,7 @@ fn default_observer_placeholder() -> ObserverSpec {
 /// Read every field (recording errors) and assemble the spec if all are valid.
 fn read_spec(ctx: &mut Ctx<'_>, root: &mut Section<'_>) -> Option<Spec> {
     let name = fields::name(ctx, root);
-    let sample_time = root.number_or(ctx, "sample_time", DEFAULT_SAMPLE_TIME, Rule::POSITIVE);
+    let sample_time = root.number_or(ctx, "sample_time", DEFAULT_SAMPLE_TIME, SAMPLE_TIME);
     let vehicle = root.table(ctx, "vehicle", true).and_then(|mut s| {
         let v = read_vehicle(ctx, &mut s);
         s.finish(ctx);
@@ -187,18 +258,18 @@ fn read_analysis(
 }
 
 fn read_vehicle(ctx: &mut Ctx<'_>, s: &mut Section<'_>) -> Option<Vehicle> {
-    let mass = s.number(ctx, "mass", Rule::POSITIVE);
-    let arm_length = s.number(ctx, "arm_length", Rule::POSITIVE);
-    let inertia = s.vec3(ctx, "inertia", Rule::POSITIVE, false);
-    let drag = s.number(ctx, "drag", Rule::POSITIVE);
-    let lift_coefficient = s.number(ctx, "lift_coefficient", Rule::POSITIVE);
-    let drag_coefficient = s.number(ctx, "drag_coefficient", Rule::POSITIVE);
-    let gravity = s.number_or(ctx, "gravity", DEFAULT_GRAVITY, Rule::POSITIVE);
+    let mass = s.number(ctx, "mass", MASS);
+    let arm_length = s.number(ctx, "arm_length", ARM_LENGTH);
+    let inertia = s.vec3(ctx, "inertia", INERTIA, false);
+    let drag = s.number(ctx, "drag", DRAG);
+    let lift_coefficient = s.number(ctx, "lift_coefficient", LIFT_COEFFICIENT);
+    let drag_coefficient = s.number(ctx, "drag_coefficient", DRAG_COEFFICIENT);
+    let gravity = s.number_or(ctx, "gravity", DEFAULT_GRAVITY, GRAVITY);
     let rotor_speed_max = s.number_or(
         ctx,
         "rotor_speed_max",
         DEFAULT_ROTOR_SPEED_MAX,
-        Rule::POSITIVE,
+        ROTOR_SPEED_MAX,
     );
     Some(Vehicle {
         mass: mass?,
@@ -215,7 +286,7 @@ fn read_vehicle(ctx: &mut Ctx<'_>, s: &mut Section<'_>) -> Option<Vehicle> {
 fn read_mpc(ctx: &mut Ctx<'_>, root: &mut Section<'_>, key: &'static str) -> Option<MpcSpec> {
     let mut s = root.table(ctx, key, true)?;
     let max = MAX_HORIZON as i64;
-    let tref = s.number(ctx, "tref", Rule::POSITIVE);
+    let tref = s.number(ctx, "tref", TREF);
     let hp = s.integer(ctx, "hp", 1, max, &format!("1..={max}"));
     // Against hp when it is valid, else against the global limit (no error on a guess).
     let (hi, range) = match hp {
@@ -224,8 +295,8 @@ fn read_mpc(ctx: &mut Ctx<'_>, root: &mut Section<'_>, key: &'static str) -> Opt
     };
     let hu = s.integer(ctx, "hu", 1, hi, &range);
     let hw = s.integer_or(ctx, "hw", 1, 1, hi, &range);
-    let q = s.vec3(ctx, "q", Rule::NON_NEGATIVE, true);
-    let r = s.vec3(ctx, "r", Rule::POSITIVE, true);
+    let q = s.vec3(ctx, "q", WEIGHT_Q, true);
+    let r = s.vec3(ctx, "r", WEIGHT_R, true);
     let constraints = match s.table(ctx, "constraints", false) {
         Some(mut c) => {
             let out = read_constraints(ctx, &mut c);
@@ -249,14 +320,15 @@ fn read_mpc(ctx: &mut Ctx<'_>, root: &mut Section<'_>, key: &'static str) -> Opt
 }
 
 fn read_constraints(ctx: &mut Ctx<'_>, s: &mut Section<'_>) -> Option<Constraints> {
-    let bound = |ctx: &mut Ctx<'_>, s: &mut Section<'_>, key: &'static str| match s.get(key) {
-        Some(e) => e.vec3(ctx, Rule::FINITE, false).map(Some),
-        None => Some(None),
-    };
-    let u_min = bound(ctx, s, "u_min");
-    let u_max = bound(ctx, s, "u_max");
-    let du_min = bound(ctx, s, "du_min");
-    let du_max = bound(ctx, s, "du_max");
+    let bound =
+        |ctx: &mut Ctx<'_>, s: &mut Section<'_>, key: &'static str, rule: Rule| match s.get(key) {
+            Some(e) => e.vec3(ctx, rule, false).map(Some),
+            None => Some(None),
+        };
+    let u_min = bound(ctx, s, "u_min", LOWER_BOUND);
+    let u_max = bound(ctx, s, "u_max", UPPER_BOUND);
+    let du_min = bound(ctx, s, "du_min", LOWER_BOUND);
+    let du_max = bound(ctx, s, "du_max", UPPER_BOUND);
     let max = MAX_ITERATIONS as i64;
     let max_iterations = s.integer_or(
         ctx,

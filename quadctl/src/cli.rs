@@ -24,6 +24,7 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Fly a scenario with one or more controllers; print Tables 3 and 4; write logs, metrics and plots.
+    #[command(after_help = FLY_HELP)]
     Fly(FlyArgs),
     /// Validate a spec: print a summary, or every error rustc-style (exit 1 when invalid).
     Check(CheckArgs),
@@ -60,7 +61,13 @@ pub struct TuneArgs {
     #[arg(long, default_value = "paper", value_name = "paper|takeoff|FILE")]
     pub scenario: String,
     /// Truth masses (kg) to certify and fly, `LO..HI`.
-    #[arg(long, value_parser = parse_float_range, default_value = "4..10", value_name = "LO..HI")]
+    #[arg(
+        long,
+        value_parser = parse_float_range,
+        default_value = "4..10",
+        value_name = "LO..HI",
+        allow_hyphen_values = true
+    )]
     pub mass: FloatRange,
     /// Measurement delay (samples) to certify and fly.
     #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(usize))]
@@ -96,17 +103,28 @@ pub struct BenchArgs {
     pub quick: bool,
 }
 
+const FLY_HELP: &str = "\
+Exit codes: 0 done; 1 invalid spec or scenario, or a failed run; 2 usage; 3 done and written, but
+a run is DEGRADED: more than 1 % of its controller samples had a failed solve (infeasible,
+solver failed, invalid input), an invalid measurement or a preview of the wrong length. The
+samples table, --json and metrics.json give the counts (failed_solves, iteration_limits,
+invalid_measurements, invalid_previews, clipped). A run whose logs would need more than 2 GB
+(duration / sample_time samples × controllers × about 2.6 kB) is refused up front.";
+
 const REPLAY_HELP: &str = "\
 Input, one JSON object per line (blank lines skipped):
   {\"t\": s, \"p\": [3], \"v\": [3], \"eta\": [3], \"omega\": [3]}
-  with an optional \"preview\": [[x, y, z], ...] (H_p points); without it the scenario's
-  trajectory gives s_p(t + i*Ts), i = 0..=H_p.
+  with an optional \"preview\": [[x, y, z], ...] of exactly H_p + 1 points s_p(k), s_p(k+1),
+  ..., s_p(k+H_p) (the first is the set-point now; another length is an error); without it the
+  scenario's trajectory gives s_p(t + i*Ts), i = 0..=H_p.
 Output on stdout, one object per input line:
   {\"t\", \"translation\": {\"du\": [3], \"u_mpc\": [3], \"d_hat\": [3]}, \"rotation\": {...},
    \"eta_c\": [3], \"thrust\": N, \"moment\": [3], \"w_cmd\": [4], \"status\": str}
-  status: ok | invalid_measurement | t_<s> | r_<s> (translational or rotational solve status
+  status: ok | invalid_measurement | invalid_preview | t_<s> | r_<s> (translational or rotational solve status
   s = iteration_limit, infeasible, solver_failed, invalid_input), as in the flight logs.
-The controller's state carries over from line to line, as in flight.";
+The controller's state carries over from line to line, as in flight. A bad line (not JSON of
+that shape, a preview of another length, longer than 1 MiB) stops the output there; every bad
+line is then reported as FILE:LINE:COLUMN: what, and the exit code is 1.";
 
 const SWEEP_HELP: &str = "\
 Runs are numbered in the fixed order seed, then mass, then controller. --shard i/n keeps the
@@ -190,9 +208,14 @@ pub struct FlyArgs {
     /// Wind seed (default: the scenario's).
     #[arg(long)]
     pub seed: Option<u64>,
-    /// Output directory for the CSV logs, metrics.json and the SVG plots.
+    /// Output directory for the CSV logs, metrics.json, the SVG plots and manifest.json
+    /// (which lists the run's files; a folder without it holds no complete run). Locked while
+    /// the run writes; the files of an earlier run listed in its manifest are replaced.
     #[arg(long, value_name = "DIR", default_value = "results")]
     pub out: PathBuf,
+    /// Replace files in --out that no earlier quadctl run wrote.
+    #[arg(long)]
+    pub force: bool,
     /// Print one JSON object on stdout instead of the tables.
     #[arg(long)]
     pub json: bool,
@@ -329,7 +352,7 @@ pub struct SweepArgs {
     pub seeds: SeedRange,
     /// Cargo mass Δm in kg over `LO..HI` (both ends included), in `--mass-steps` values;
     /// default the scenario's Δm. Example: `--mass-variation 0..4 --mass-steps 5` flies 5, 6, 7, 8, 9 kg.
-    #[arg(long, value_parser = parse_float_range, value_name = "LO..HI")]
+    #[arg(long, value_parser = parse_float_range, value_name = "LO..HI", allow_hyphen_values = true)]
     pub mass_variation: Option<FloatRange>,
     /// Number of evenly spaced mass values in `--mass-variation`.
     #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..=1000))]

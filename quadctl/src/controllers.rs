@@ -223,4 +223,34 @@ mod tests {
             }
         }
     }
+
+    /// `Controller::step` flags a preview that is not H_p + 1 points long, for the generated
+    /// and the reference implementation alike; the right length is not flagged.
+    #[test]
+    fn step_flags_a_preview_of_the_wrong_length() {
+        let spec = Spec::paper();
+        let m = rt::Measurement {
+            p: [0.0, 5.0, 2.0],
+            ..rt::Measurement::default()
+        };
+        for imp in [ImplArg::Generated, ImplArg::Reference] {
+            let f = Factory::new(&spec, "x", imp).unwrap();
+            let mut c = f.build(rt::ObserverKind::None).unwrap();
+            let hp = c.preview_len();
+            assert_eq!(hp, 150);
+            for (n, flagged) in [
+                (0, true),
+                (1, true),
+                (hp, true),
+                (hp + 1, false),
+                (hp + 2, true),
+            ] {
+                c.reset();
+                let preview = vec![[0.0, 5.0, 2.0]; n];
+                let cmd = c.step(&m, &preview);
+                assert_eq!(cmd.preview_mismatch, flagged, "{imp:?}, {n} points");
+                assert_eq!(cmd.status, rt::CommandStatus::Ok, "{imp:?}, {n} points");
+            }
+        }
+    }
 }

@@ -8,6 +8,10 @@ use std::process::ExitCode;
 pub const EXIT_USAGE: u8 = 2;
 /// Exit code of an invalid spec or scenario, or of a command that failed at run time.
 pub const EXIT_FAILURE: u8 = 1;
+/// Exit code of a command that finished and wrote its outputs, but with at least one run
+/// `degraded`: more than 1 % of its controller samples failed or were invalid
+/// (`quadctl_sim::counts`), so its numbers are not the controller's.
+pub const EXIT_DEGRADED: u8 = 3;
 
 /// What went wrong, ready to print.
 #[derive(Debug)]
@@ -37,6 +41,14 @@ impl CliError {
             detail: String::new(),
         }
     }
+    /// A finished run whose results are degraded (exit 3; printed as a warning).
+    pub fn degraded(message: impl Into<String>) -> Self {
+        CliError {
+            code: EXIT_DEGRADED,
+            message: message.into(),
+            detail: String::new(),
+        }
+    }
     /// Attach a block printed before the message.
     pub fn with_detail(mut self, detail: impl Into<String>) -> Self {
         self.detail = detail.into();
@@ -49,7 +61,12 @@ impl CliError {
             eprintln!("{}", self.detail.trim_end());
             eprintln!();
         }
-        eprintln!("error: {}", self.message);
+        let word = if self.code == EXIT_DEGRADED {
+            "warning"
+        } else {
+            "error"
+        };
+        eprintln!("{word}: {}", self.message);
         ExitCode::from(self.code)
     }
 }

@@ -1,8 +1,9 @@
 //! The quadctl command: fly, check, generate, export, wind, replay, sweep, merge, bench, tune.
 //!
 //! Every error is one line on stderr (what, where, what to do) and an exit code: 2 for usage
-//! (as clap's own), 1 for an invalid spec or a failed run. A panic would be a bug: it is caught,
-//! reported in one line, and exits 70.
+//! (as clap's own), 1 for an invalid spec or a failed run, 3 for a run that finished and wrote
+//! its outputs but is `degraded` (more than 1 % of its samples failed or were invalid; `fly`,
+//! `sweep`). A panic would be a bug: it is caught, reported in one line, and exits 70.
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
@@ -11,6 +12,7 @@ mod commands;
 mod controllers;
 mod error;
 mod generated;
+mod outdir;
 mod output;
 mod plots;
 mod ranges;

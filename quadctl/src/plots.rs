@@ -4,8 +4,6 @@
 //! or to read them. Long series are reduced to at most [`MAX_POINTS`] points per line by a
 //! min/max decimation that keeps the envelope of chattering signals (the SMDO's d̂).
 
-use std::path::{Path, PathBuf};
-
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -67,9 +65,9 @@ const AXIS_COLORS: [RGBColor; 4] = [
 ];
 const REF_COLOR: RGBColor = RGBColor(0x40, 0x40, 0x40);
 
-/// Write Figures 4–9 for the runs into `dir`; returns the files written.
+/// Figures 4–9 for the runs as (file name, SVG text); the caller writes them.
 /// Figure 9 (adaptive gains) is drawn for the first adaptive run only, as in the paper.
-pub fn write_all(dir: &Path, runs: &[RunSeries]) -> Result<Vec<PathBuf>, String> {
+pub fn render_all(runs: &[RunSeries]) -> Result<Vec<(&'static str, String)>, String> {
     if runs.is_empty() {
         return Ok(Vec::new());
     }
@@ -98,31 +96,29 @@ pub fn write_all(dir: &Path, runs: &[RunSeries]) -> Result<Vec<PathBuf>, String>
         ),
     ];
     for (name, caption, panels) in figures {
-        let path = dir.join(name);
-        draw(&path, caption, &panels, cols, (560, 360))?;
-        files.push(path);
+        files.push((name, draw(name, caption, &panels, cols, (560, 360))?));
     }
     let panels: Vec<Panel> = runs.iter().flat_map(disturbance_panels).collect();
-    let path = dir.join("fig8_disturbances.svg");
-    draw(
-        &path,
+    let name = "fig8_disturbances.svg";
+    let svg = draw(
+        name,
         "Figure 8: disturbances D (solid) and estimates D^ (dashed)",
         &panels,
         2,
         (560, 300),
     )?;
-    files.push(path);
+    files.push((name, svg));
     if let Some(run) = runs.iter().find(|r| r.adaptive) {
         let panels = gain_panels(run);
-        let path = dir.join("fig9_adaptive_gains.svg");
-        draw(
-            &path,
+        let name = "fig9_adaptive_gains.svg";
+        let svg = draw(
+            name,
             &format!("Figure 9: adaptive gains of {}", run.label),
             &panels,
             2,
             (560, 360),
         )?;
-        files.push(path);
+        files.push((name, svg));
     }
     Ok(files)
 }
@@ -303,16 +299,17 @@ fn pad((lo, hi): (f64, f64)) -> (f64, f64) {
 }
 
 fn draw(
-    path: &Path,
+    name: &str,
     caption: &str,
     panels: &[Panel],
     cols: usize,
     size: (u32, u32),
-) -> Result<(), String> {
+) -> Result<String, String> {
     let rows = panels.len().div_ceil(cols).max(1);
-    let root = SVGBackend::new(path, (size.0 * cols as u32, size.1 * rows as u32 + 40))
+    let mut svg = String::new();
+    let root = SVGBackend::with_string(&mut svg, (size.0 * cols as u32, size.1 * rows as u32 + 40))
         .into_drawing_area();
-    let err = |e: &dyn std::fmt::Display| format!("cannot draw `{}`: {e}", path.display());
+    let err = |e: &dyn std::fmt::Display| format!("cannot draw `{name}`: {e}");
     root.fill(&WHITE).map_err(|e| err(&e))?;
     let body = root
         .titled(caption, ("sans-serif", 22))
@@ -322,7 +319,10 @@ fn draw(
         draw_panel(area, panel).map_err(|e| err(&e))?;
     }
     root.present().map_err(|e| err(&e))?;
-    Ok(())
+    drop(areas);
+    drop(body);
+    drop(root);
+    Ok(svg)
 }
 
 fn draw_panel(
@@ -417,26 +417,27 @@ mod tests {
 
     #[test]
     fn writes_every_figure_as_svg_with_text_elements() {
-        let dir = tempfile::tempdir().unwrap();
         let runs = [series("MPC", false, 300), series("MPC+ASTSMDO", true, 300)];
-        let files = write_all(dir.path(), &runs).unwrap();
+        let files = render_all(&runs).unwrap();
         assert_eq!(files.len(), 6);
-        for f in &files {
-            let svg = std::fs::read_to_string(f).unwrap();
-            assert!(svg.starts_with("<svg"), "{}", f.display());
-            assert!(svg.contains("<text"), "{}: no text elements", f.display());
-            assert!(svg.contains("<polyline"), "{}: no lines", f.display());
+        for (f, svg) in &files {
+            assert!(svg.starts_with("<svg"), "{f}");
+            assert!(svg.contains("<text"), "{f}: no text elements");
+            assert!(svg.contains("<polyline"), "{f}: no lines");
         }
-        let fig8 = std::fs::read_to_string(dir.path().join("fig8_disturbances.svg")).unwrap();
+        let fig8 = &files
+            .iter()
+            .find(|(f, _)| *f == "fig8_disturbances.svg")
+            .unwrap()
+            .1;
         assert!(fig8.contains("MPC+ASTSMDO (rotational)"));
     }
 
     #[test]
     fn no_adaptive_run_no_figure_9() {
-        let dir = tempfile::tempdir().unwrap();
-        let files = write_all(dir.path(), &[series("MPC", false, 50)]).unwrap();
+        let files = render_all(&[series("MPC", false, 50)]).unwrap();
         assert_eq!(files.len(), 5);
-        assert!(!dir.path().join("fig9_adaptive_gains.svg").exists());
+        assert!(files.iter().all(|(f, _)| *f != "fig9_adaptive_gains.svg"));
     }
 
     #[test]

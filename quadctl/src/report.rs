@@ -40,6 +40,20 @@ pub struct RunReport {
     pub ripple: Option<f64>,
     /// Whether the run stopped early.
     pub diverged: bool,
+    /// Whether more than 1 % of the samples failed or were invalid.
+    pub degraded: bool,
+    /// Controller samples flown.
+    pub samples: u64,
+    /// Samples with a failed solve (infeasible, solver failed, invalid input).
+    pub failed_solves: u64,
+    /// Samples with a solve at its iteration cap.
+    pub iteration_limits: u64,
+    /// Samples whose measurement was refused.
+    pub invalid_measurements: u64,
+    /// Samples whose preview was not H_p + 1 points.
+    pub invalid_previews: u64,
+    /// Samples with a clipped rotor command.
+    pub clipped: u64,
 }
 
 impl RunReport {
@@ -55,6 +69,13 @@ impl RunReport {
             rotor_integrals: m.rotor,
             ripple: m.ripple,
             diverged: m.diverged,
+            degraded: m.degraded(),
+            samples: m.counts.samples,
+            failed_solves: m.counts.failed_solves,
+            iteration_limits: m.counts.iteration_limits,
+            invalid_measurements: m.counts.invalid_measurements,
+            invalid_previews: m.counts.invalid_previews,
+            clipped: m.counts.clipped,
         }
     }
 }
@@ -82,6 +103,11 @@ mod tests {
             rotor: [0.5; 4],
             ripple: Some(2.5),
             diverged: false,
+            counts: quadctl_sim::SampleCounts {
+                samples: 100,
+                failed_solves: 2,
+                ..Default::default()
+            },
         };
         let short = Metrics { ripple: None, ..m };
         let r = FlyReport {
@@ -100,7 +126,9 @@ mod tests {
         assert_eq!(v["runs"][0]["ripple"], 2.5);
         assert!(v["runs"][1]["ripple"].is_null());
         let keys: Vec<&String> = v["runs"][0].as_object().unwrap().keys().collect();
-        assert_eq!(keys.len(), 9, "{keys:?}");
+        assert_eq!(keys.len(), 16, "{keys:?}");
+        assert_eq!(v["runs"][0]["degraded"], true);
+        assert_eq!(v["runs"][0]["failed_solves"], 2);
         assert_eq!(v.as_object().unwrap().len(), 4);
     }
 }

@@ -2,6 +2,8 @@
 
 use std::fmt::Write as _;
 
+use quadctl_sim::SampleCounts;
+
 use crate::cli::ControllerArg;
 
 /// The metrics of one run that the tables show.
@@ -20,6 +22,16 @@ pub struct Metrics {
     pub ripple: Option<f64>,
     /// The run stopped early (non-finite state or error beyond the scenario's bound).
     pub diverged: bool,
+    /// Failed solves, iteration-limit hits, invalid measurements and clipped commands.
+    pub counts: SampleCounts,
+}
+
+impl Metrics {
+    /// More than 1 % of the samples failed or were invalid
+    /// ([`quadctl_sim::DEGRADED_FRACTION`]): the run's numbers are not the controller's.
+    pub fn degraded(&self) -> bool {
+        self.counts.degraded()
+    }
 }
 
 /// The paper's Table 3 (ISE, IAE) and Table 4 (f1..f4, E_r) for one controller.
@@ -35,7 +47,7 @@ pub struct PaperRow {
     pub er: f64,
 }
 
-/// The paper's numbers (Komiyama et al. 2025, Tables 3 and 4; PAPER.md).
+/// The paper's numbers (Komiyama et al. 2025, Tables 3 and 4; docs/model.md).
 pub fn paper_row(c: ControllerArg) -> PaperRow {
     match c {
         ControllerArg::Mpc => PaperRow {
@@ -101,6 +113,17 @@ pub fn sig4(x: f64) -> String {
     format!("{x:.decimals$}")
 }
 
+/// `x` as Rust prints it when it is of ordinary size (`100`, `0.25`), in exponent form
+/// otherwise (`1e300` instead of 301 digits, `1e-9`).
+pub fn num(x: f64) -> String {
+    let a = x.abs();
+    if x == 0.0 || !x.is_finite() || (1e-4..1e9).contains(&a) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
 /// Tables 3 and 4 for the runs (in the order given). With `with_paper`, each controller gets
 /// a second row with the paper's numbers.
 pub fn render(runs: &[(ControllerArg, Metrics)], with_paper: bool) -> String {
@@ -119,7 +142,7 @@ pub fn render(runs: &[(ControllerArg, Metrics)], with_paper: bool) -> String {
             "ours",
             sig4(m.ise),
             sig4(m.iae),
-            if m.diverged { "  DIVERGED" } else { "" }
+            flag(m)
         );
         if with_paper {
             let p = paper_row(*c);
@@ -155,7 +178,7 @@ pub fn render(runs: &[(ControllerArg, Metrics)], with_paper: bool) -> String {
             sig4(m.rotor[3]),
             sig4(m.er),
             ripple_cell(m.ripple),
-            if m.diverged { "  DIVERGED" } else { "" }
+            flag(m)
         );
         if with_paper {
             // The paper does not report a ripple.
@@ -184,6 +207,54 @@ pub fn render(runs: &[(ControllerArg, Metrics)], with_paper: bool) -> String {
     s
 }
 
+/// What follows a run's row: `  DIVERGED`, `  DEGRADED`, both, or nothing.
+fn flag(m: &Metrics) -> String {
+    let mut f = String::new();
+    if m.diverged {
+        f.push_str("  DIVERGED");
+    }
+    if m.degraded() {
+        f.push_str("  DEGRADED");
+    }
+    f
+}
+
+/// The samples table: per run, the samples flown and how many failed, hit the iteration cap,
+/// were refused as invalid or had a clipped rotor command.
+pub fn render_samples(runs: &[(ControllerArg, Metrics)]) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "Samples: failed solves, iteration-limit hits, invalid measurements or previews, clipped commands"
+    );
+    let _ = writeln!(
+        s,
+        "{:<14} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9}",
+        "controller", "samples", "failed", "iter-cap", "invalid", "preview", "clipped"
+    );
+    for (c, m) in runs {
+        let k = &m.counts;
+        let _ = writeln!(
+            s,
+            "{:<14} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9}{}",
+            title(*c),
+            k.samples,
+            k.failed_solves,
+            k.iteration_limits,
+            k.invalid_measurements,
+            k.invalid_previews,
+            k.clipped,
+            if m.degraded() { "  DEGRADED" } else { "" }
+        );
+    }
+    let _ = writeln!(
+        s,
+        "(a run with more than {} % of its samples failed, invalid or with a bad preview is DEGRADED)",
+        quadctl_sim::DEGRADED_FRACTION * 100.0
+    );
+    s
+}
+
 /// A ripple cell: [`sig4`], or `-` when not measured.
 pub fn ripple_cell(ripple: Option<f64>) -> String {
     ripple.map_or_else(|| "-".to_string(), sig4)
@@ -201,6 +272,15 @@ mod tests {
         assert_eq!(sig4(6913.4), "6913");
         assert_eq!(sig4(1.5e7), "1.500e7");
         assert_eq!(sig4(f64::NAN), "NaN");
+    }
+
+    #[test]
+    fn num_keeps_ordinary_numbers_and_shortens_huge_ones() {
+        assert_eq!(num(100.0), "100");
+        assert_eq!(num(0.25), "0.25");
+        assert_eq!(num(1e300), "1e300");
+        assert_eq!(num(-2.5e-12), "-2.5e-12");
+        assert!(num(f64::MAX).len() < 30);
     }
 
     #[test]
@@ -227,6 +307,7 @@ mod tests {
             rotor: [1.0; 4],
             ripple: Some(0.0625),
             diverged: true,
+            counts: SampleCounts::default(),
         };
         let short = Metrics { ripple: None, ..m };
         let runs = [(ControllerArg::Mpc, m), (ControllerArg::Astsmdo, short)];

@@ -317,11 +317,11 @@ pub fn design_subsystem(problem: &SubsystemProblem) -> Result<SubsystemDesign, E
     check_problem(problem)?;
     stability::check_size(problem)?;
     let (a, b) = c2d::zoh(&problem.a_c, &problem.b_c, problem.ts).ok_or_else(|| {
-        design_error(
-            problem,
-            "sample_time",
-            "the matrix exponential of the model overflowed",
-        )
+        // The sample time is the spec's top-level key, shared by both subsystems.
+        Error::Design {
+            key: "sample_time".into(),
+            message: "the matrix exponential of the model overflowed".into(),
+        }
     })?;
     let bounds = bounds(problem)?;
     let kinds = bounds.map(|b| b.kinds);

@@ -41,12 +41,7 @@ pub fn run(args: CheckArgs) -> CliResult {
     let spec = &spec;
     let design = match quadctl_codegen::design(spec) {
         Ok(d) => d,
-        Err(e) => {
-            return Err(json_invalid(
-                args.json,
-                inputs::codegen_error(&loaded.label, &e),
-            ))
-        }
+        Err(e) => return Err(json_invalid(args.json, inputs::codegen_error(&loaded, &e))),
     };
     let truth = args.truth_mass.unwrap_or(spec.vehicle.mass);
     let analysis = closed_loop::analyse(&design, &LoopInputs::from_spec(spec), truth, true);

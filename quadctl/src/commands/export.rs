@@ -1,6 +1,6 @@
 //! `quadctl export FILE --format json`: a spec's design as row-major nested arrays.
 //!
-//! Each subsystem gives the full 6-state, 3-input matrices of PAPER.md, whatever structure the
+//! Each subsystem gives the full 6-state, 3-input matrices of docs/model.md, whatever structure the
 //! compiler found: x = (z, ż), ΔU stacked move by move (ΔU = (Δu(k), Δu(k+1), …), 3 entries
 //! each), prediction rows i = H_w … H_p (6 state rows each, or 3 output rows for K1's columns).
 //! A and B come from codegen's design; Ψ, Υ, Θ are its state predictions; H and K1 are
@@ -18,8 +18,8 @@ use crate::output;
 /// Run `quadctl export`.
 pub fn run(args: ExportArgs) -> CliResult {
     let loaded = inputs::load_spec(&args.file)?;
-    let design = quadctl_codegen::design(&loaded.spec)
-        .map_err(|e| inputs::codegen_error(&loaded.label, &e))?;
+    let design =
+        quadctl_codegen::design(&loaded.spec).map_err(|e| inputs::codegen_error(&loaded, &e))?;
     let value = json!({
         "spec": loaded.spec.name,
         "translation": subsystem(&design.translation)?,
@@ -28,6 +28,9 @@ pub fn run(args: ExportArgs) -> CliResult {
     let mut text = serde_json::to_string_pretty(&value)
         .map_err(|e| CliError::failure(format!("cannot encode the design as JSON: {e}")))?;
     text.push('\n');
+    if let Some(out) = args.output.as_deref() {
+        output::not_an_input(out, &[&args.file])?;
+    }
     output::emit(&text, args.output.as_deref())
 }
 

@@ -1,6 +1,7 @@
 //! `quadctl fly`: the paper's experiment. Each controller flies the scenario (in parallel);
 //! Tables 3 and 4 go to stdout beside the paper's, and `--out` gets one CSV log per run,
-//! `metrics.json` (the `--json` object) and the SVG Figures 4–9.
+//! `metrics.json` (the `--json` object), the SVG Figures 4–9 and `manifest.json`, under a lock
+//! ([`crate::outdir`]). A run with degraded samples exits 3 after writing everything.
 
 use std::cell::Cell;
 use std::path::Path;
@@ -14,6 +15,7 @@ use crate::cli::{ControllerArg, FlyArgs};
 use crate::commands::inputs;
 use crate::controllers::{controller_observer, Factory};
 use crate::error::{write_error, CliError, CliResult};
+use crate::outdir::OutDir;
 use crate::output;
 use crate::plots::{self, RunSeries};
 use crate::report::{FlyReport, RunReport};
@@ -21,6 +23,16 @@ use crate::tables::{self, Metrics};
 
 /// Progress units per run.
 const UNITS: u64 = 1000;
+
+/// The most memory a `fly` may need for its logs, CSVs and figures, bytes; a longer run is
+/// refused up front with the estimate.
+pub const MAX_FLY_BYTES: f64 = 2.0 * 1024.0 * 1024.0 * 1024.0;
+
+/// Bytes per logged controller sample and controller: the log row, its CSV text (≈ 70 numbers
+/// of up to 24 characters) and the figures' copy of it.
+fn bytes_per_sample() -> f64 {
+    (std::mem::size_of::<LogRow>() + 70 * 24 + 40 * 8) as f64
+}
 
 /// Run `quadctl fly`.
 pub fn run(args: FlyArgs) -> CliResult {
@@ -30,11 +42,32 @@ pub fn run(args: FlyArgs) -> CliResult {
         sc.scenario.seed = seed;
     }
     let controllers = dedup(&args.controllers);
+    let samples = (sc.scenario.duration / spec.spec.sample_time).ceil() + 1.0;
+    let estimate = samples * controllers.len() as f64 * bytes_per_sample();
+    if !(estimate <= MAX_FLY_BYTES) {
+        return Err(CliError::usage(format!(
+            "`{}` flies {} s: {samples:.0} samples × {} controllers need about {:.1} GB for the logs,              CSVs and figures, more than the {:.0} GB limit; shorten `duration` or use `quadctl sweep`              (no logs)",
+            sc.label,
+            tables::num(sc.scenario.duration),
+            controllers.len(),
+            estimate / 1e9,
+            MAX_FLY_BYTES / 1e9
+        )));
+    }
     let factory = Factory::new(&spec.spec, &spec.label, args.implementation)?;
     if let Some(note) = &factory.note {
         eprintln!("{note}");
     }
-    output::create_dir(&args.out)?;
+    let scenario_path = std::path::PathBuf::from(&args.scenario);
+    let mut inputs_list: Vec<&Path> = Vec::new();
+    if let Some(p) = args.spec.as_deref() {
+        inputs_list.push(p);
+    }
+    if scenario_path.exists() {
+        inputs_list.push(&scenario_path);
+    }
+    let mut out = OutDir::lock(&args.out, &inputs_list)?;
+    out.check(&file_names(&controllers), args.force)?;
 
     let bar = output::progress(controllers.len() as u64 * UNITS, args.json, "flying");
     let flights: Vec<CliResult<RunResult>> = controllers
@@ -71,23 +104,59 @@ pub fn run(args: FlyArgs) -> CliResult {
             );
         }
     }
+    let degraded = degraded_warnings(&metrics);
 
-    for (c, r) in &flights {
-        write_log(&args.out.join(log_name(*c)), &r.log)?;
-    }
-    output::emit(&report.to_json(), Some(&args.out.join("metrics.json")))?;
     let series: Vec<RunSeries> = flights
         .iter()
         .map(|(c, r)| series(*c, r, &spec.spec, &sc.scenario))
         .collect();
-    let figures = plots::write_all(&args.out, &series).map_err(CliError::failure)?;
+    let figures = plots::render_all(&series).map_err(CliError::failure)?;
+    let mut names: Vec<String> = flights.iter().map(|(c, _)| log_name(*c)).collect();
+    names.push("metrics.json".into());
+    names.extend(figures.iter().map(|(n, _)| n.to_string()));
+    debug_assert_eq!(names, file_names(&controllers));
+    for gone in out.begin(&names, args.force)? {
+        eprintln!(
+            "note: removed `{gone}` of the previous run in {}",
+            args.out.display()
+        );
+    }
+    for (c, r) in &flights {
+        let mut csv = Vec::new();
+        let name = log_name(*c);
+        quadctl_sim::write_csv(&r.log, &mut csv).map_err(|e| write_error(&out.path(&name), &e))?;
+        out.write(&name, &csv)?;
+    }
+    out.write("metrics.json", report.to_json().as_bytes())?;
+    for (name, svg) in &figures {
+        out.write(name, svg.as_bytes())?;
+    }
+    out.finish(vec![
+        ("spec".into(), spec.label.clone()),
+        ("scenario".into(), sc.label.clone()),
+        ("seed".into(), sc.scenario.seed.to_string()),
+        ("implementation".into(), implementation.into()),
+        (
+            "controllers".into(),
+            controllers
+                .iter()
+                .map(|c| tables::label(*c))
+                .collect::<Vec<_>>()
+                .join(","),
+        ),
+    ])?;
 
     if args.json {
-        return output::stdout(&report.to_json());
+        output::stdout(&report.to_json())?;
+        return degraded.map_or(Ok(()), Err);
     }
     let mut text = format!(
         "quadctl fly: spec `{}`, scenario `{}` ({} s, seed {}), {} implementation\n\n",
-        spec.label, sc.label, sc.scenario.duration, sc.scenario.seed, implementation
+        spec.label,
+        sc.label,
+        tables::num(sc.scenario.duration),
+        sc.scenario.seed,
+        implementation
     );
     text.push_str(&tables::render(&metrics, sc.is_paper));
     if !sc.is_paper {
@@ -96,13 +165,73 @@ pub fn run(args: FlyArgs) -> CliResult {
             sc.label
         ));
     }
+    text.push('\n');
+    text.push_str(&tables::render_samples(&metrics));
     text.push_str(&format!(
-        "\nwrote {} CSV logs, metrics.json and {} SVG figures to {}\n",
-        flights.len(),
-        figures.len(),
+        "\nwrote {}, metrics.json, {} and manifest.json to {}\n",
+        plural(flights.len(), "CSV log"),
+        plural(figures.len(), "SVG figure"),
         args.out.display()
     ));
-    output::stdout(&text)
+    output::stdout(&text)?;
+    degraded.map_or(Ok(()), Err)
+}
+
+/// The files a run of `controllers` writes, manifest aside (the figures as
+/// [`plots::render_all`] draws them: 4–8 always, 9 with an adaptive run).
+fn file_names(controllers: &[ControllerArg]) -> Vec<String> {
+    let mut names: Vec<String> = controllers.iter().map(|c| log_name(*c)).collect();
+    names.push("metrics.json".into());
+    for f in [
+        "fig4_trajectory.svg",
+        "fig5_position.svg",
+        "fig6_euler.svg",
+        "fig7_thrust.svg",
+        "fig8_disturbances.svg",
+    ] {
+        names.push(f.into());
+    }
+    if controllers.contains(&ControllerArg::Astsmdo) {
+        names.push("fig9_adaptive_gains.svg".into());
+    }
+    names
+}
+
+/// `1 CSV log`, `4 CSV logs`.
+pub fn plural(n: usize, what: &str) -> String {
+    format!("{n} {what}{}", if n == 1 { "" } else { "s" })
+}
+
+/// One warning line per degraded run on stderr, and the exit-3 error if any run was.
+pub fn degraded_warnings(runs: &[(ControllerArg, Metrics)]) -> Option<CliError> {
+    let mut n = 0;
+    for (c, m) in runs {
+        if m.degraded() {
+            n += 1;
+            let k = &m.counts;
+            eprintln!(
+                "warning: {} is DEGRADED: of {} samples, {} failed solves, {} invalid measurements, \
+                 {} bad previews ({} iteration-limit hits, {} clipped commands); its metrics are not \
+                 the controller's",
+                tables::title(*c),
+                k.samples,
+                k.failed_solves,
+                k.invalid_measurements,
+                k.invalid_previews,
+                k.iteration_limits,
+                k.clipped
+            );
+        }
+    }
+    (n > 0).then(|| {
+        CliError::degraded(format!(
+            "{} of {} degraded (more than {} % of the samples failed or invalid); exit {}",
+            n,
+            plural(runs.len(), "run"),
+            quadctl_sim::DEGRADED_FRACTION * 100.0,
+            crate::error::EXIT_DEGRADED
+        ))
+    })
 }
 
 /// The controllers in the order given, each once.
@@ -158,17 +287,13 @@ pub fn metrics_of(r: &RunResult) -> Metrics {
         rotor: m.rotor,
         ripple: m.ripple_measured(),
         diverged: r.diverged,
+        counts: m.counts,
     }
 }
 
 /// `mpc.csv`, `mpc_smdo.csv`, ...
 fn log_name(c: ControllerArg) -> String {
     format!("{}.csv", tables::label(c).replace('+', "_"))
-}
-
-fn write_log(path: &Path, rows: &[LogRow]) -> CliResult {
-    let file = std::fs::File::create(path).map_err(|e| write_error(path, &e))?;
-    quadctl_sim::write_csv(rows, std::io::BufWriter::new(file)).map_err(|e| write_error(path, &e))
 }
 
 /// What the figures need of a run. D_t = (m+Δm)·d_t against D̂_t = m·d̂_t (true mass against the

@@ -119,7 +119,8 @@ pub fn run(args: MergeArgs) -> CliResult {
     );
     text.push_str(&sweep::summary(&outcomes, &controllers, &masses));
     let _ = writeln!(text, "\nwrote {}", path.display());
-    output::stdout(&text)
+    output::stdout(&text)?;
+    sweep::degraded_error(&outcomes).map_or(Ok(()), Err)
 }
 
 /// An inconsistent input: "`file`:line: what".
@@ -287,6 +288,25 @@ fn parse_row(line: &str) -> Result<(Outcome, String), String> {
         _ => Some(num(16)?),
     };
     num(3)?; // The total mass is derived from Δm; only its syntax is checked.
+    let counts = quadctl_sim::SampleCounts {
+        samples: int(17)?,
+        failed_solves: int(18)?,
+        iteration_limits: int(19)?,
+        invalid_measurements: int(20)?,
+        invalid_previews: int(21)?,
+        clipped: int(22)?,
+    };
+    let degraded = match col(23) {
+        "true" => true,
+        "false" => false,
+        other => return Err(format!("`{other}` (degraded) is not true or false")),
+    };
+    if degraded != counts.degraded() {
+        return Err(format!(
+            "`degraded` is {degraded} but the counts make it {}",
+            counts.degraded()
+        ));
+    }
     let outcome = Outcome {
         job: Job {
             index: usize::try_from(int(0)?).map_err(|_| "run number too large".to_string())?,
@@ -301,6 +321,7 @@ fn parse_row(line: &str) -> Result<(Outcome, String), String> {
             rotor: [num(9)?, num(10)?, num(11)?, num(12)?],
             ripple,
             diverged,
+            counts,
         },
         max_error: num(13)?,
         t_end: num(14)?,
@@ -322,12 +343,23 @@ mod tests {
 
     #[test]
     fn a_row_parses_back() {
-        let (o, imp) =
-            parse_row("3,2,0.5,7.5,mpc+astsmdo,generated,1,2,3,4,5,6,7,0.1,1,false,").unwrap();
+        let (o, imp) = parse_row(
+            "3,2,0.5,7.5,mpc+astsmdo,generated,1,2,3,4,5,6,7,0.1,1,false,,100,2,0,0,0,5,true",
+        )
+        .unwrap();
         assert_eq!(imp, "generated");
         assert_eq!((o.job.index, o.job.seed, o.job.delta_mass), (3, 2, 0.5));
         assert_eq!(o.job.controller, ControllerArg::Astsmdo);
         assert_eq!(o.metrics.ripple, None);
+        assert_eq!(
+            (o.metrics.counts.failed_solves, o.metrics.counts.clipped),
+            (2, 5)
+        );
+        assert!(o.metrics.degraded());
+        assert!(parse_row(
+            "3,2,0.5,7.5,mpc+astsmdo,generated,1,2,3,4,5,6,7,0.1,1,false,,100,2,0,0,0,5,false"
+        )
+        .is_err());
         assert!(parse_row("3,2").is_err());
         assert!(parse_row("3,2,0.5,7.5,pid,generated,1,2,3,4,5,6,7,0.1,1,false,").is_err());
     }

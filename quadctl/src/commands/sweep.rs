@@ -25,9 +25,11 @@ use crate::tables::{self, sig4, Metrics};
 /// The most runs one sweep (before sharding) takes.
 const MAX_RUNS: u64 = 10_000_000;
 
-/// The header of `sweep.csv`; `ripple` goes last so the older columns keep their positions.
-pub const CSV_HEADER: &str =
-    "run,seed,delta_mass,mass,controller,impl,ise,iae,er,f1,f2,f3,f4,max_error,t_end,diverged,ripple";
+/// The header of `sweep.csv`; newer columns go last so the older ones keep their positions:
+/// `ripple`, then the sample counts and `degraded` ([`quadctl_sim::counts`]).
+pub const CSV_HEADER: &str = "run,seed,delta_mass,mass,controller,impl,ise,iae,er,f1,f2,f3,f4,\
+max_error,t_end,diverged,ripple,samples,failed_solves,iteration_limits,invalid_measurements,\
+invalid_previews,clipped,degraded";
 
 /// One run of the sweep.
 #[derive(Debug, Clone, Copy)]
@@ -121,6 +123,7 @@ pub fn run(args: SweepArgs) -> CliResult {
         None => "sweep.csv".to_string(),
     };
     let path = args.out.join(name);
+    output::not_an_input(&path, &sweep_inputs(&args))?;
     output::emit(
         &csv(&outcomes, mass_nominal, factory.implementation.as_str()),
         Some(&path),
@@ -143,7 +146,33 @@ pub fn run(args: SweepArgs) -> CliResult {
     );
     text.push_str(&summary(&outcomes, &controllers, &masses));
     let _ = writeln!(text, "\nwrote {}", path.display());
-    output::stdout(&text)
+    output::stdout(&text)?;
+    degraded_error(&outcomes).map_or(Ok(()), Err)
+}
+
+/// The exit-3 error (and a warning line) when some runs are degraded.
+pub fn degraded_error(outcomes: &[Outcome]) -> Option<CliError> {
+    let bad: Vec<&Outcome> = outcomes.iter().filter(|o| o.metrics.degraded()).collect();
+    let first = bad.first()?;
+    Some(CliError::degraded(format!(
+        "{} of {} runs degraded (more than {} % of the samples failed or invalid; the `degraded` \
+         column of sweep.csv), first run {} ({} seed {}, Δm {} kg); exit {}",
+        bad.len(),
+        outcomes.len(),
+        quadctl_sim::DEGRADED_FRACTION * 100.0,
+        first.job.index,
+        tables::title(first.job.controller),
+        first.job.seed,
+        tables::num(first.job.delta_mass),
+        crate::error::EXIT_DEGRADED
+    )))
+}
+
+/// The files a sweep reads.
+fn sweep_inputs(args: &SweepArgs) -> Vec<&std::path::Path> {
+    let mut v: Vec<&std::path::Path> = args.spec.iter().map(|p| p.as_path()).collect();
+    v.push(std::path::Path::new(&args.scenario));
+    v
 }
 
 fn fly(factory: &Factory, base: &Scenario, job: &Job) -> CliResult<Outcome> {
@@ -179,7 +208,7 @@ fn csv(outcomes: &[Outcome], mass_nominal: f64, implementation: &str) -> String 
         let m = &o.metrics;
         let _ = writeln!(
             s,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             o.job.index,
             o.job.seed,
             o.job.delta_mass,
@@ -196,7 +225,14 @@ fn csv(outcomes: &[Outcome], mass_nominal: f64, implementation: &str) -> String 
             o.max_error,
             o.t_end,
             m.diverged,
-            m.ripple.map_or_else(String::new, |r| r.to_string())
+            m.ripple.map_or_else(String::new, |r| r.to_string()),
+            m.counts.samples,
+            m.counts.failed_solves,
+            m.counts.iteration_limits,
+            m.counts.invalid_measurements,
+            m.counts.invalid_previews,
+            m.counts.clipped,
+            m.degraded()
         );
     }
     s
@@ -222,10 +258,11 @@ pub fn summary(outcomes: &[Outcome], controllers: &[ControllerArg], masses: &[f6
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "{:<13} {:>7} {:>9}  {:>26}  {:>26}  {:>26}  {:>29}",
+        "{:<13} {:>7} {:>9} {:>9}  {:>26}  {:>26}  {:>26}  {:>29}",
         "controller",
         "Δm kg",
         "diverged",
+        "degraded",
         "ISE mean / p95 / worst",
         "IAE mean / p95 / worst",
         "E_r mean / p95 / worst",
@@ -257,10 +294,15 @@ pub fn summary(outcomes: &[Outcome], controllers: &[ControllerArg], masses: &[f6
             };
             let _ = writeln!(
                 s,
-                "{:<13} {:>7} {:>9}  {:>26}  {:>26}  {:>26}  {:>29}",
+                "{:<13} {:>7} {:>9} {:>9}  {:>26}  {:>26}  {:>26}  {:>29}",
                 tables::title(c),
-                mass.map_or_else(|| "-".to_string(), |m| format!("{m}")),
+                mass.map_or_else(|| "-".to_string(), tables::num),
                 format!("{}/{}", runs.len() - ok.len(), runs.len()),
+                format!(
+                    "{}/{}",
+                    runs.iter().filter(|o| o.metrics.degraded()).count(),
+                    runs.len()
+                ),
                 cell(&|m| Some(m.ise)),
                 cell(&|m| Some(m.iae)),
                 cell(&|m| Some(m.er)),
@@ -270,7 +312,7 @@ pub fn summary(outcomes: &[Outcome], controllers: &[ControllerArg], masses: &[f6
     }
     let _ = writeln!(
         s,
-        "(statistics over the runs that did not diverge; p95 is the nearest-rank 95th percentile; \
+        "(statistics over the runs that did not diverge, degraded ones included; p95 is the nearest-rank 95th percentile; \
          ripple - when no run flew past {} s)",
         quadctl_sim::RIPPLE_START + quadctl_sim::RIPPLE_WINDOW / 2.0
     );

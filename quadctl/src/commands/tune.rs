@@ -243,6 +243,9 @@ struct Pick {
 
 /// Run `quadctl tune`.
 pub fn run(args: TuneArgs) -> CliResult {
+    let mut read: Vec<&std::path::Path> = args.spec.iter().map(|p| p.as_path()).collect();
+    read.push(std::path::Path::new(&args.scenario));
+    output::not_an_input(&args.out, &read)?;
     if args.out.exists() && !args.force {
         return Err(CliError::usage(format!(
             "`{}` exists; give another --out or --force to replace it",

@@ -70,11 +70,24 @@ pub fn run(args: WindArgs) -> CliResult {
         tb.sigma[0], tb.sigma[1], tb.sigma[2]
     );
 
+    // The rows go to a temporary file renamed onto `-o` at the end (a killed run leaves the
+    // old file whole).
     let mut sink = Sink::open(args.output.as_deref())?;
     sink.write("t,u,v,w\n")?;
     let mut line = String::with_capacity(96);
     for k in 0..samples as u64 {
         let g = field.gust();
+        if !g.iter().all(|x| x.is_finite()) {
+            // Never NaN in the output: the temporary file is dropped, an earlier `-o` file stays.
+            return Err(CliError::usage(format!(
+                "wind: the gusts are not finite at t = {} s with these options (altitude {} m, \
+                 W20 {} m/s, airspeed {} m/s); use values of the Dryden model's range",
+                k as f64 * dt,
+                wind.altitude,
+                wind.w20,
+                wind.airspeed
+            )));
+        }
         line.clear();
         use std::fmt::Write as _;
         let _ = writeln!(line, "{},{},{},{}", k as f64 * dt, g[0], g[1], g[2]);

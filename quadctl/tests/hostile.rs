@@ -1,0 +1,759 @@
+//! The command as a hostile user drives it: results that would look fine and are not, data that
+//! would be lost or mixed, inputs without bounds, misleading words. Each test is one case; the
+//! flights are a fraction of a second so the file runs in seconds.
+//!
+//! `QUADCTL_BIN=/path/to/quadctl cargo test -p quadctl --test hostile` runs the same checks
+//! against another build of the binary.
+
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+fn bin() -> PathBuf {
+    match std::env::var_os("QUADCTL_BIN") {
+        Some(p) => PathBuf::from(p),
+        None => PathBuf::from(env!("CARGO_BIN_EXE_quadctl")),
+    }
+}
+
+fn quadctl(args: &[&str]) -> Command {
+    let mut c = Command::new(bin());
+    c.args(args);
+    c
+}
+
+/// Run with a time limit (a hang is a failure, not a stuck test run).
+fn run_limited(mut cmd: Command, limit: Duration) -> Output {
+    let mut child = cmd
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("quadctl runs");
+    let start = Instant::now();
+    loop {
+        if child.try_wait().expect("wait").is_some() {
+            return child.wait_with_output().expect("output");
+        }
+        if start.elapsed() > limit {
+            let _ = child.kill();
+            let out = child.wait_with_output().expect("output");
+            panic!(
+                "quadctl did not finish within {limit:?}; stderr: {}",
+                tail(&out.stderr)
+            );
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+fn run(cmd: Command) -> Output {
+    run_limited(cmd, Duration::from_secs(120))
+}
+
+fn tail(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(&bytes[bytes.len().saturating_sub(2000)..]).into_owned()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn repo(path: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(path)
+}
+
+fn paper_spec() -> String {
+    std::fs::read_to_string(repo("specs/paper.toml")).unwrap()
+}
+
+/// `text` with the line starting `key =` (the first after `[section]`) replaced.
+fn set(text: &str, section: &str, key: &str, value: &str) -> String {
+    let mut out = String::new();
+    let mut in_section = section.is_empty();
+    let mut done = false;
+    for line in text.lines() {
+        let t = line.trim_start();
+        if t.starts_with('[') {
+            in_section = t.starts_with(&format!("[{section}]"));
+        }
+        let is_key = t.starts_with(&format!("{key} ")) || t.starts_with(&format!("{key}="));
+        if in_section && !done && is_key {
+            out.push_str(&format!("{key} = {value}\n"));
+            done = true;
+        } else {
+            out.push_str(line);
+            out.push('\n');
+        }
+    }
+    assert!(done, "no `{key}` in [{section}]");
+    out
+}
+
+/// The hover scenario cut to `seconds`, its set-point at `point`.
+fn hover_scenario(dir: &Path, seconds: f64, point: &str) -> PathBuf {
+    let text = std::fs::read_to_string(repo("specs/scenarios/hover.toml")).unwrap();
+    let text = set(&text, "", "duration", &format!("{seconds:?}"));
+    let text = set(&text, "trajectory", "point", point);
+    let path = dir.join("hover-short.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn json(text: &str) -> serde_json::Value {
+    serde_json::from_str(text).unwrap_or_else(|e| panic!("not JSON ({e}): {text}"))
+}
+
+// ------------------------------------------------------------- results that look fine
+
+/// Every sample beyond the measurement plausibility bounds: the controller never runs. The run
+/// is DEGRADED, says so per controller, counts the samples, and exits 3.
+#[test]
+fn a_flight_whose_every_measurement_is_invalid_is_degraded_and_exits_3() {
+    let dir = tempfile::tempdir().unwrap();
+    let sc = hover_scenario(dir.path(), 0.3, "[2.0e5, 0.0, 2.0]");
+    let out = dir.path().join("out");
+    let o = run(quadctl(&["fly", "--controllers", "mpc", "--json", "--out"])
+        .arg(&out)
+        .arg("--scenario")
+        .arg(&sc));
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(err.contains("warning: MPC is DEGRADED"), "{err}");
+    let v = json(&stdout(&o));
+    let r = &v["runs"][0];
+    assert_eq!(r["degraded"], true);
+    assert_eq!(r["samples"], 30);
+    assert_eq!(r["invalid_measurements"], 30);
+    // metrics.json says the same.
+    let m = json(&std::fs::read_to_string(out.join("metrics.json")).unwrap());
+    assert_eq!(m["runs"][0]["degraded"], true);
+    // The table shows it too.
+    let o = run(
+        quadctl(&["fly", "--controllers", "mpc", "--force", "--out"])
+            .arg(&out)
+            .arg("--scenario")
+            .arg(&sc),
+    );
+    assert_eq!(o.status.code(), Some(3));
+    let text = stdout(&o);
+    assert!(text.contains("DEGRADED"), "{text}");
+    assert!(text.contains("Samples:"), "{text}");
+}
+
+/// A clean flight is not degraded, exits 0 and reports zero failures.
+#[test]
+fn a_clean_flight_reports_zero_failures_and_exits_0() {
+    let dir = tempfile::tempdir().unwrap();
+    let sc = hover_scenario(dir.path(), 0.3, "[0.0, 0.0, 2.0]");
+    let o = run(quadctl(&["fly", "--controllers", "mpc", "--json", "--out"])
+        .arg(dir.path().join("out"))
+        .arg("--scenario")
+        .arg(&sc));
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let v = json(&stdout(&o));
+    let r = &v["runs"][0];
+    assert_eq!(r["degraded"], false);
+    assert_eq!(r["samples"], 30);
+    assert_eq!(r["failed_solves"], 0);
+    assert_eq!(r["invalid_measurements"], 0);
+}
+
+/// The sweep's CSV carries the counts and `degraded`; the sweep exits 3.
+#[test]
+fn a_degraded_sweep_says_so_in_the_csv_and_exits_3() {
+    let dir = tempfile::tempdir().unwrap();
+    let sc = hover_scenario(dir.path(), 0.2, "[2.0e5, 0.0, 2.0]");
+    let out = dir.path().join("out");
+    let o = run(
+        quadctl(&["sweep", "--seeds", "1..3", "--controllers", "mpc", "--out"])
+            .arg(&out)
+            .arg("--scenario")
+            .arg(&sc),
+    );
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    let csv = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    for row in lines {
+        let cells: Vec<&str> = row.split(',').collect();
+        assert_eq!(cells[col("degraded")], "true", "{row}");
+        assert_eq!(cells[col("invalid_measurements")], "20", "{row}");
+    }
+    assert!(stdout(&o).contains("degraded"), "{}", stdout(&o));
+}
+
+/// Bounds that exclude u = 0: every solve would fail; `check` refuses them at the key.
+#[test]
+fn check_refuses_bounds_that_exclude_hover() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(repo("specs/paper-constrained.toml")).unwrap();
+    let text = set(&text, "translation.constraints", "u_min", "[1.0, 1.0, 1.0]");
+    let text = set(&text, "translation.constraints", "u_max", "[1.5, 1.5, 1.5]");
+    let spec = write(dir.path(), "bounds.toml", &text);
+    let o = run(quadctl(&["check"]).arg(&spec));
+    assert_eq!(o.status.code(), Some(1), "{}", stdout(&o));
+    let err = stderr(&o);
+    let line = text.lines().position(|l| l.starts_with("u_min")).unwrap() + 1;
+    assert!(
+        err.contains(&format!("bounds.toml:{line}:")),
+        "no line:col of u_min: {err}"
+    );
+    assert!(err.contains("translation.constraints.u_min[0]"), "{err}");
+    assert!(err.contains("a bound <= 0"), "{err}");
+}
+
+/// `r = 1e300` and other absurd numbers: refused at the key's line:col with the way to change.
+#[test]
+fn check_refuses_absurd_numbers_and_says_which_way() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases = [
+        ("translation", "r", "1.0e300", "make it smaller"),
+        ("", "sample_time", "1.0e-9", "make it larger"),
+        ("vehicle", "mass", "1.0e7", "make it smaller"),
+        ("vehicle", "lift_coefficient", "1.0e-30", "make it larger"),
+        ("rotation", "q", "1.0e40", "make it smaller"),
+    ];
+    for (section, key, value, way) in cases {
+        let text = set(&paper_spec(), section, key, value);
+        let spec = write(dir.path(), "absurd.toml", &text);
+        let o = run(quadctl(&["check"]).arg(&spec));
+        assert_eq!(o.status.code(), Some(1), "{key} = {value}: {}", stdout(&o));
+        let err = stderr(&o);
+        let full = if section.is_empty() {
+            key.to_string()
+        } else {
+            format!("{section}.{key}")
+        };
+        assert!(err.contains(&full), "{key}: {err}");
+        assert!(err.contains(way), "{key} = {value}: {err}");
+        assert!(err.contains("absurd.toml:"), "{err}");
+    }
+}
+
+/// `wind --airspeed 1e-160` used to write NaN; it is refused.
+#[test]
+fn wind_with_a_vanishing_airspeed_is_refused_not_nan() {
+    let o = run(quadctl(&[
+        "wind",
+        "--airspeed",
+        "1e-160",
+        "--duration",
+        "1",
+    ]));
+    assert_eq!(o.status.code(), Some(2), "{}", tail(&o.stdout));
+    assert!(!stdout(&o).contains("NaN"));
+    assert!(stderr(&o).contains("airspeed"), "{}", stderr(&o));
+    let o = run(quadctl(&["wind", "--airspeed", "5", "--duration", "1"]));
+    assert_eq!(o.status.code(), Some(0));
+    assert!(!stdout(&o).contains("NaN"));
+}
+
+// ------------------------------------------------------------- replay previews
+
+fn replay_line(preview_points: Option<usize>) -> String {
+    let preview = match preview_points {
+        Some(n) => format!(", \"preview\": [{}]", vec!["[0.0, 0.0, 2.0]"; n].join(", ")),
+        None => String::new(),
+    };
+    format!(
+        "{{\"t\": 0.0, \"p\": [0.0, 0.0, 2.0], \"v\": [0.0, 0.0, 0.0], \"eta\": [0.0, 0.0, 0.0], \"omega\": [0.0, 0.0, 0.0]{preview}}}\n"
+    )
+}
+
+/// The paper's translational H_p.
+const HP: usize = 150;
+
+#[test]
+fn replay_accepts_exactly_hp_plus_one_preview_points() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write(dir.path(), "ok.jsonl", &replay_line(Some(HP + 1)).repeat(3));
+    let o = run(quadctl(&["replay", "--input"]).arg(&input));
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert_eq!(out.lines().count(), 3);
+    assert!(out.lines().all(|l| json(l)["status"] == "ok"), "{out}");
+}
+
+#[test]
+fn replay_rejects_a_preview_of_another_length_naming_line_and_expectation() {
+    let dir = tempfile::tempdir().unwrap();
+    for n in [0, 1, HP, HP + 2, 1000] {
+        let text = format!("{}{}", replay_line(Some(HP + 1)), replay_line(Some(n)));
+        let input = write(dir.path(), "bad.jsonl", &text);
+        let o = run(quadctl(&["replay", "--input"]).arg(&input));
+        assert_eq!(o.status.code(), Some(1), "n = {n}: {}", stdout(&o));
+        let err = stderr(&o);
+        assert!(err.contains("bad.jsonl:2:"), "n = {n}: {err}");
+        assert!(
+            err.contains(&format!("`preview` has {n} point")),
+            "n = {n}: {err}"
+        );
+        assert!(err.contains("H_p + 1 = 151"), "n = {n}: {err}");
+        // The good first line was replayed, the bad one was not.
+        assert_eq!(stdout(&o).lines().count(), 1, "n = {n}");
+    }
+}
+
+#[test]
+fn replay_reports_every_bad_line_with_one_position_each() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = format!(
+        "{}{{\"t\": 0.1, \"p\": [0.0, 0.0]}}\n{}not json\n{}",
+        replay_line(None),
+        replay_line(None),
+        replay_line(Some(3))
+    );
+    let input = write(dir.path(), "many.jsonl", &text);
+    let o = run(quadctl(&["replay", "--input"]).arg(&input));
+    assert_eq!(o.status.code(), Some(1));
+    let err = stderr(&o);
+    for line in [2, 4, 5] {
+        assert!(
+            err.contains(&format!("many.jsonl:{line}:")),
+            "{line}: {err}"
+        );
+    }
+    assert!(err.contains("3 bad lines"), "{err}");
+    // One position per report: no second "at line L column C" from the JSON parser.
+    assert!(!err.contains(" at line "), "{err}");
+    assert_eq!(
+        stdout(&o).lines().count(),
+        1,
+        "replay stops at the first bad line"
+    );
+}
+
+#[test]
+fn replay_help_says_hp_plus_one_points() {
+    let o = run(quadctl(&["replay", "--help"]));
+    let help = stdout(&o);
+    assert!(help.contains("H_p + 1 points"), "{help}");
+    assert!(!help.contains("(H_p points)"), "{help}");
+}
+
+/// A line longer than the cap is reported, not held in memory.
+#[test]
+fn replay_refuses_an_overlong_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let long = format!("{{\"t\": 0.0, \"junk\": \"{}\"}}\n", "x".repeat(3 << 20));
+    let input = write(dir.path(), "long.jsonl", &long);
+    let o = run(quadctl(&["replay", "--input"]).arg(&input));
+    assert_eq!(o.status.code(), Some(1));
+    let err = stderr(&o);
+    assert!(
+        err.contains("long.jsonl:1:1: the line is longer than"),
+        "{}",
+        &err[..err.len().min(500)]
+    );
+    assert!(err.len() < 4000, "{} bytes of stderr", err.len());
+}
+
+// ------------------------------------------------------------- data lost or mixed
+
+#[test]
+fn generate_and_export_never_overwrite_the_input_spec() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = write(dir.path(), "spec.toml", &paper_spec());
+    let link = dir.path().join("link.rs");
+    std::os::unix::fs::symlink(&spec, &link).unwrap();
+    for cmd in ["generate", "export"] {
+        for out in [&spec, &link] {
+            let o = run(quadctl(&[cmd]).arg(&spec).arg("-o").arg(out));
+            assert_eq!(o.status.code(), Some(2), "{cmd} -o {}", out.display());
+            assert!(stderr(&o).contains("is the input"), "{}", stderr(&o));
+            assert_eq!(std::fs::read_to_string(&spec).unwrap(), paper_spec());
+        }
+    }
+    // Another path is fine, and written whole.
+    let out = dir.path().join("paper.rs");
+    let o = run(quadctl(&["generate"]).arg(&spec).arg("-o").arg(&out));
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(std::fs::read_to_string(&out)
+        .unwrap()
+        .contains("pub fn controller"));
+}
+
+fn fly_into(out: &Path, sc: &Path, controllers: &str, extra: &[&str]) -> Output {
+    run(quadctl(&["fly", "--json", "--controllers", controllers])
+        .args(extra)
+        .arg("--out")
+        .arg(out)
+        .arg("--scenario")
+        .arg(sc))
+}
+
+fn manifest_files(out: &Path) -> Vec<String> {
+    let m = json(&std::fs::read_to_string(out.join("manifest.json")).unwrap());
+    m["files"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["name"].as_str().unwrap().to_string())
+        .collect()
+}
+
+/// A second run with fewer controllers leaves no file of the first beside its own, and the
+/// manifest lists exactly the files of the last run.
+#[test]
+fn a_second_fly_into_the_same_folder_leaves_no_stale_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let sc = hover_scenario(dir.path(), 0.2, "[0.0, 0.0, 2.0]");
+    let out = dir.path().join("out");
+    let o = fly_into(&out, &sc, "mpc,astsmdo", &[]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(out.join("mpc_astsmdo.csv").exists());
+    assert!(out.join("fig9_adaptive_gains.svg").exists());
+    let o = fly_into(&out, &sc, "mpc", &[]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(
+        !out.join("mpc_astsmdo.csv").exists(),
+        "stale CSV of the first run"
+    );
+    assert!(
+        !out.join("fig9_adaptive_gains.svg").exists(),
+        "stale figure"
+    );
+    let mut listed = manifest_files(&out);
+    listed.push("manifest.json".into());
+    listed.sort();
+    let mut present: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    present.sort();
+    assert_eq!(present, listed);
+    let m = json(&std::fs::read_to_string(out.join("metrics.json")).unwrap());
+    assert_eq!(m["runs"].as_array().unwrap().len(), 1);
+}
+
+/// A file in `--out` that no quadctl run wrote is not replaced without `--force`; a symbolic
+/// link there is replaced, its target never written.
+#[test]
+fn fly_neither_clobbers_foreign_files_nor_follows_symlinks() {
+    let dir = tempfile::tempdir().unwrap();
+    let sc = hover_scenario(dir.path(), 0.2, "[0.0, 0.0, 2.0]");
+    let out = dir.path().join("out");
+    std::fs::create_dir(&out).unwrap();
+    let precious = write(dir.path(), "precious.txt", "keep me\n");
+    std::os::unix::fs::symlink(&precious, out.join("mpc.csv")).unwrap();
+    let o = fly_into(&out, &sc, "mpc", &[]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--force"), "{}", stderr(&o));
+    assert_eq!(std::fs::read_to_string(&precious).unwrap(), "keep me\n");
+    let o = fly_into(&out, &sc, "mpc", &["--force"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_eq!(std::fs::read_to_string(&precious).unwrap(), "keep me\n");
+    let meta = std::fs::symlink_metadata(out.join("mpc.csv")).unwrap();
+    assert!(
+        meta.file_type().is_file(),
+        "the link was replaced by the log"
+    );
+}
+
+/// While a run holds the folder's lock a second run refuses, naming it; a lock left by a
+/// process that is gone is taken over.
+#[test]
+fn a_second_fly_into_a_locked_folder_refuses() {
+    let dir = tempfile::tempdir().unwrap();
+    let sc = hover_scenario(dir.path(), 0.2, "[0.0, 0.0, 2.0]");
+    let out = dir.path().join("out");
+    std::fs::create_dir(&out).unwrap();
+    // This test process is alive: its pid stands for a run in progress.
+    write(&out, ".quadctl.lock", &format!("{}\n", std::process::id()));
+    let o = fly_into(&out, &sc, "mpc", &[]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(err.contains("in use by another quadctl run"), "{err}");
+    assert!(
+        err.contains(&format!("pid {}", std::process::id())),
+        "{err}"
+    );
+    assert!(!out.join("mpc.csv").exists());
+    // A pid that cannot be running.
+    write(&out, ".quadctl.lock", "4294967295\n");
+    let o = fly_into(&out, &sc, "mpc", &[]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(!out.join(".quadctl.lock").exists(), "the lock is released");
+}
+
+/// Two runs started together into one folder: one writes, the other refuses; the folder holds
+/// one complete run.
+#[test]
+fn two_concurrent_flies_do_not_interleave() {
+    let dir = tempfile::tempdir().unwrap();
+    let sc = hover_scenario(dir.path(), 1.0, "[0.0, 0.0, 2.0]");
+    let out = dir.path().join("out");
+    let spawn = || {
+        quadctl(&["fly", "--json", "--controllers", "mpc", "--out"])
+            .arg(&out)
+            .arg("--scenario")
+            .arg(&sc)
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap()
+    };
+    let (a, b) = (spawn(), spawn());
+    let (a, b) = (a.wait_with_output().unwrap(), b.wait_with_output().unwrap());
+    let codes = [a.status.code(), b.status.code()];
+    assert!(codes.contains(&Some(0)), "{codes:?}");
+    for o in [&a, &b] {
+        if o.status.code() != Some(0) {
+            assert!(
+                stderr(o).contains("in use by another quadctl run"),
+                "{}",
+                stderr(o)
+            );
+        }
+    }
+    let csv = std::fs::read_to_string(out.join("mpc.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 101, "one header and 100 samples");
+}
+
+/// `wind -o F` killed mid-way leaves F as it was (the rows go to a temporary file first).
+#[test]
+fn a_killed_wind_leaves_the_old_output_whole() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = write(dir.path(), "gusts.csv", "old\n");
+    let mut child = quadctl(&["wind", "--duration", "5e4", "--dt", "0.001", "-o"])
+        .arg(&f)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(700));
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert_eq!(std::fs::read_to_string(&f).unwrap(), "old\n");
+    // Finished, it is replaced whole.
+    let o = run(quadctl(&["wind", "--duration", "1", "--dt", "0.5", "-o"]).arg(&f));
+    assert_eq!(o.status.code(), Some(0));
+    let text = std::fs::read_to_string(&f).unwrap();
+    assert!(
+        text.starts_with("t,u,v,w\n") && text.lines().count() == 4,
+        "{text}"
+    );
+    // The killed run's temporary file is the only other file; the next run of that pid would
+    // replace it, and it is hidden.
+    let others: Vec<String> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n != "gusts.csv")
+        .collect();
+    assert!(
+        others
+            .iter()
+            .all(|n| n.starts_with(".gusts.csv.") && n.ends_with(".tmp")),
+        "{others:?}"
+    );
+}
+
+#[test]
+fn a_dangling_symlink_as_out_is_named_as_such() {
+    let dir = tempfile::tempdir().unwrap();
+    let sc = hover_scenario(dir.path(), 0.1, "[0.0, 0.0, 2.0]");
+    let out = dir.path().join("out");
+    std::os::unix::fs::symlink(dir.path().join("nowhere"), &out).unwrap();
+    let o = fly_into(&out, &sc, "mpc", &[]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(err.contains("dangling symbolic link"), "{err}");
+    assert!(!err.contains("File exists"), "{err}");
+}
+
+// ------------------------------------------------------------- unbounded inputs
+
+#[test]
+fn check_of_a_special_file_neither_reads_forever_nor_blocks() {
+    let o = run_limited(quadctl(&["check", "/dev/zero"]), Duration::from_secs(20));
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("not a regular file"), "{}", stderr(&o));
+    let dir = tempfile::tempdir().unwrap();
+    let fifo = dir.path().join("fifo");
+    let made = Command::new("mkfifo").arg(&fifo).status();
+    if made.is_ok_and(|s| s.success()) {
+        let o = run_limited(quadctl(&["check"]).arg(&fifo), Duration::from_secs(20));
+        assert_eq!(o.status.code(), Some(1));
+        assert!(stderr(&o).contains("not a regular file"), "{}", stderr(&o));
+        let o = run_limited(
+            quadctl(&["fly", "--scenario"]).arg(&fifo),
+            Duration::from_secs(20),
+        );
+        assert_eq!(o.status.code(), Some(1));
+    }
+}
+
+#[test]
+fn a_spec_over_the_size_cap_is_refused_unread() {
+    let dir = tempfile::tempdir().unwrap();
+    let big = format!("{}\n# {}\n", paper_spec(), "x".repeat(2 << 20));
+    let spec = write(dir.path(), "big.toml", &big);
+    let o = run(quadctl(&["check"]).arg(&spec));
+    assert_eq!(o.status.code(), Some(1));
+    let err = stderr(&o);
+    assert!(err.contains("more than the 1048576 bytes"), "{err}");
+}
+
+/// 20,000 unknown keys: the errors shown are capped, the rest counted, and it ends promptly.
+#[test]
+fn many_unknown_keys_are_capped_and_linear() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut text = paper_spec();
+    for k in 0..20_000 {
+        text.push_str(&format!("unknown_{k} = 1\n"));
+    }
+    // The keys land in the last table of the file; either way they are unknown.
+    let spec = write(dir.path(), "keys.toml", &text);
+    let o = run_limited(quadctl(&["check"]).arg(&spec), Duration::from_secs(60));
+    assert_eq!(o.status.code(), Some(1));
+    let err = stderr(&o);
+    assert_eq!(
+        err.matches("\nerror: ").count() + usize::from(err.starts_with("error: ")),
+        102,
+        "100 shown, the note, the summary"
+    );
+    assert!(
+        err.contains("19900 more from here on"),
+        "{}",
+        &err[err.len().saturating_sub(800)..]
+    );
+}
+
+/// A long line is cut around the error in the caret view.
+#[test]
+fn a_long_line_does_not_flood_stderr() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = set(
+        &paper_spec(),
+        "translation",
+        "q",
+        &format!("[1.0, 1.0, \"{}\"]", "y".repeat(500_000)),
+    );
+    let spec = write(dir.path(), "wide.toml", &text);
+    let o = run(quadctl(&["check"]).arg(&spec));
+    assert_eq!(o.status.code(), Some(1));
+    let err = stderr(&o);
+    assert!(err.len() < 20_000, "{} bytes of stderr", err.len());
+    assert!(err.contains('…'), "{err}");
+}
+
+/// A duration whose logs would need far more memory than the limit is refused up front.
+#[test]
+fn a_flight_too_long_to_log_is_refused_with_the_estimate() {
+    let dir = tempfile::tempdir().unwrap();
+    let sc = hover_scenario(dir.path(), 1.0e6, "[0.0, 0.0, 2.0]");
+    let o = run_limited(
+        quadctl(&["fly", "--out"])
+            .arg(dir.path().join("out"))
+            .arg("--scenario")
+            .arg(&sc),
+        Duration::from_secs(20),
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(err.contains("GB"), "{err}");
+    assert!(err.contains("shorten `duration`"), "{err}");
+    assert!(
+        !dir.path().join("out").exists(),
+        "refused before anything was written"
+    );
+}
+
+// ------------------------------------------------------------- words
+
+#[test]
+fn a_non_utf8_spec_exits_1_everywhere_without_mentioning_json() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = dir.path().join("latin1.toml");
+    std::fs::File::create(&spec)
+        .unwrap()
+        .write_all(b"name = \"caf\xe9\"\n")
+        .unwrap();
+    for args in [vec!["check"], vec!["generate"], vec!["export"]] {
+        let o = run(quadctl(&args).arg(&spec));
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {}", stderr(&o));
+        let err = stderr(&o);
+        assert!(err.contains("not UTF-8"), "{err}");
+        assert!(!err.contains("JSON"), "{err}");
+    }
+    let o = run(quadctl(&["fly", "--spec"]).arg(&spec));
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+}
+
+/// A design error names the key's line and column and says which way to go.
+#[test]
+fn design_errors_have_a_position_and_a_direction() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = set(&paper_spec(), "rotation", "r", "1.0e-13");
+    let text = set(&text, "rotation", "q", "1.0e8");
+    let spec = write(dir.path(), "ill.toml", &text);
+    let o = run(quadctl(&["check"]).arg(&spec));
+    assert_eq!(o.status.code(), Some(1), "{}", stdout(&o));
+    let err = stderr(&o);
+    let line = text.lines().position(|l| l == "[rotation]").unwrap() + 1;
+    assert!(err.contains(&format!("ill.toml:{line}:")), "{err}");
+    assert!(err.contains("make `rotation.r` larger"), "{err}");
+    assert!(!err.contains("make `rotation.r` positive"), "{err}");
+}
+
+#[test]
+fn one_log_is_one_csv_log() {
+    let dir = tempfile::tempdir().unwrap();
+    let sc = hover_scenario(dir.path(), 0.1, "[0.0, 0.0, 2.0]");
+    let o = run(quadctl(&["fly", "--controllers", "mpc", "--out"])
+        .arg(dir.path().join("out"))
+        .arg("--scenario")
+        .arg(&sc));
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(text.contains("wrote 1 CSV log,"), "{text}");
+    assert!(!text.contains("1 CSV logs"), "{text}");
+}
+
+#[test]
+fn a_negative_mass_variation_is_a_value_not_a_flag() {
+    let dir = tempfile::tempdir().unwrap();
+    let sc = hover_scenario(dir.path(), 0.1, "[0.0, 0.0, 2.0]");
+    let o = run(quadctl(&[
+        "sweep",
+        "--seeds",
+        "1",
+        "--controllers",
+        "mpc",
+        "--mass-steps",
+        "2",
+        "--mass-variation",
+        "-2..0",
+        "--out",
+    ])
+    .arg(dir.path().join("out"))
+    .arg("--scenario")
+    .arg(&sc));
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(stdout(&o).contains("[-2.0, 0.0]"), "{}", stdout(&o));
+}
+
+#[test]
+fn huge_numbers_are_printed_in_exponent_form() {
+    let dir = tempfile::tempdir().unwrap();
+    let sc = hover_scenario(dir.path(), 1.0e300, "[0.0, 0.0, 2.0]");
+    let o = run(quadctl(&["fly", "--out"])
+        .arg(dir.path().join("out"))
+        .arg("--scenario")
+        .arg(&sc));
+    let err = stderr(&o);
+    assert!(!err.contains(&"0".repeat(50)), "{err}");
+    assert!(o.status.code() != Some(0), "{err}");
+}
