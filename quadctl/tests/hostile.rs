@@ -8,7 +8,7 @@
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 fn bin() -> PathBuf {
     match std::env::var_os("QUADCTL_BIN") {
@@ -23,31 +23,30 @@ fn quadctl(args: &[&str]) -> Command {
     c
 }
 
-/// Run with a time limit (a hang is a failure, not a stuck test run).
-fn run_limited(mut cmd: Command, limit: Duration) -> Output {
-    let mut child = cmd
+/// Run with a time limit (a hang is a failure, not a stuck test run). The outputs are read
+/// while it runs, so a full pipe never blocks it.
+fn run_limited(mut cmd: impl std::borrow::BorrowMut<Command>, limit: Duration) -> Output {
+    let child = cmd
+        .borrow_mut()
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
         .expect("quadctl runs");
-    let start = Instant::now();
-    loop {
-        if child.try_wait().expect("wait").is_some() {
-            return child.wait_with_output().expect("output");
+    let pid = child.id();
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        let _ = tx.send(child.wait_with_output());
+    });
+    match rx.recv_timeout(limit) {
+        Ok(out) => out.expect("output"),
+        Err(_) => {
+            let _ = Command::new("kill").arg("-9").arg(pid.to_string()).status();
+            panic!("quadctl did not finish within {limit:?}");
         }
-        if start.elapsed() > limit {
-            let _ = child.kill();
-            let out = child.wait_with_output().expect("output");
-            panic!(
-                "quadctl did not finish within {limit:?}; stderr: {}",
-                tail(&out.stderr)
-            );
-        }
-        std::thread::sleep(Duration::from_millis(20));
     }
 }
 
-fn run(cmd: Command) -> Output {
+fn run(cmd: impl std::borrow::BorrowMut<Command>) -> Output {
     run_limited(cmd, Duration::from_secs(120))
 }
 
@@ -696,13 +695,18 @@ fn a_non_utf8_spec_exits_1_everywhere_without_mentioning_json() {
 #[test]
 fn design_errors_have_a_position_and_a_direction() {
     let dir = tempfile::tempdir().unwrap();
-    let text = set(&paper_spec(), "rotation", "r", "1.0e-13");
-    let text = set(&text, "rotation", "q", "1.0e8");
+    // One penalised sample (H_w = H_p): H's smallest eigenvalue is r, cond(H) ≈ 5e13.
+    let text = set(&paper_spec(), "rotation", "r", "1.0e-14");
+    let text = set(&text, "rotation", "hw", "10");
     let spec = write(dir.path(), "ill.toml", &text);
     let o = run(quadctl(&["check"]).arg(&spec));
     assert_eq!(o.status.code(), Some(1), "{}", stdout(&o));
     let err = stderr(&o);
-    let line = text.lines().position(|l| l == "[rotation]").unwrap() + 1;
+    let line = text
+        .lines()
+        .position(|l| l.starts_with("[rotation]"))
+        .unwrap()
+        + 1;
     assert!(err.contains(&format!("ill.toml:{line}:")), "{err}");
     assert!(err.contains("make `rotation.r` larger"), "{err}");
     assert!(!err.contains("make `rotation.r` positive"), "{err}");
@@ -748,12 +752,23 @@ fn a_negative_mass_variation_is_a_value_not_a_flag() {
 #[test]
 fn huge_numbers_are_printed_in_exponent_form() {
     let dir = tempfile::tempdir().unwrap();
-    let sc = hover_scenario(dir.path(), 1.0e300, "[0.0, 0.0, 2.0]");
-    let o = run(quadctl(&["fly", "--out"])
-        .arg(dir.path().join("out"))
-        .arg("--scenario")
-        .arg(&sc));
-    let err = stderr(&o);
-    assert!(!err.contains(&"0".repeat(50)), "{err}");
-    assert!(o.status.code() != Some(0), "{err}");
+    let sc = hover_scenario(dir.path(), 0.1, "[0.0, 0.0, 2.0]");
+    let o = run(quadctl(&[
+        "sweep",
+        "--seeds",
+        "1",
+        "--controllers",
+        "mpc",
+        "--mass-steps",
+        "2",
+        "--mass-variation",
+        "0..1e300",
+        "--out",
+    ])
+    .arg(dir.path().join("out"))
+    .arg("--scenario")
+    .arg(&sc));
+    let text = format!("{}{}", stdout(&o), stderr(&o));
+    assert!(!text.contains(&"0".repeat(50)), "{text}");
+    assert!(stdout(&o).contains("1e300"), "{text}");
 }

@@ -68,7 +68,8 @@ pub fn run(args: SweepArgs) -> CliResult {
     let mass_nominal = sc.scenario.plant.mass;
     if let Some(dm) = masses.iter().find(|dm| mass_nominal + **dm <= 0.0) {
         return Err(CliError::usage(format!(
-            "--mass-variation: Δm = {dm} kg leaves the vehicle with no mass (m = {mass_nominal} kg); keep Δm > −m"
+            "--mass-variation: Δm = {} kg leaves the vehicle with no mass (m = {mass_nominal} kg); keep Δm > −m",
+            tables::num(*dm)
         )));
     }
     let controllers = dedup(&args.controllers);
@@ -190,7 +191,7 @@ fn fly(factory: &Factory, base: &Scenario, job: &Job) -> CliResult<Outcome> {
             "cannot fly `{}` (seed {}, Δm {} kg) with {}: {e}",
             scenario.name,
             job.seed,
-            job.delta_mass,
+            tables::num(job.delta_mass),
             tables::title(job.controller)
         ))
     })?;
