@@ -359,7 +359,14 @@ fn replay_gives_one_line_per_input_and_carries_state() {
             r#"{{"t": {t}, "p": [0.1, 5.0, 2.0], "v": [0.3, 0.0, 0.0], "eta": [0, 0, 0], "omega": [0, 0, 0]}}"#
         )
     };
-    let with_preview = r#"{"t": 0.03, "p": [0.1, 5.0, 2.0], "v": [0.3, 0, 0], "eta": [0, 0, 0], "omega": [0, 0, 0], "preview": [[0.0, 5.0, 2.0], [0.01, 5.0, 2.0]]}"#;
+    // H_p + 1 = 151 points: s_p(k) = (0, 5, 2), then (0.01, 5, 2) held.
+    let points: Vec<&str> = std::iter::once("[0.0, 5.0, 2.0]")
+        .chain(std::iter::repeat_n("[0.01, 5.0, 2.0]", 150))
+        .collect();
+    let with_preview = format!(
+        r#"{{"t": 0.03, "p": [0.1, 5.0, 2.0], "v": [0.3, 0, 0], "eta": [0, 0, 0], "omega": [0, 0, 0], "preview": [{}]}}"#,
+        points.join(", ")
+    );
     std::fs::write(
         &input,
         format!("{}\n{}\n\n{}\n", line(0.0), line(0.01), with_preview),
@@ -708,12 +715,16 @@ fn sweep_two_seeds_writes_every_run_and_summarises() {
     assert_eq!(rows.len(), 4, "2 seeds × 2 controllers:\n{csv}");
     let seeds: Vec<&str> = rows.iter().map(|r| r.split(',').nth(1).unwrap()).collect();
     assert_eq!(seeds, ["1", "1", "2", "2"]);
-    // The last column is the ripple, empty for a run too short to measure it.
+    // The ripple column is empty for a run too short to measure it; the sample counts and
+    // `degraded` follow it.
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let ripple = header.iter().position(|h| *h == "ripple").unwrap();
+    assert_eq!(header[ripple - 1], "diverged", "{csv}");
+    assert_eq!(header.last(), Some(&"degraded"), "{csv}");
     assert!(
-        csv.lines().next().unwrap().ends_with(",diverged,ripple"),
+        rows.iter().all(|r| r.split(',').nth(ripple) == Some("")),
         "{csv}"
     );
-    assert!(rows.iter().all(|r| r.ends_with(',')), "{csv}");
 }
 
 #[test]

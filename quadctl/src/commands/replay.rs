@@ -346,8 +346,12 @@ mod tests {
             let mut expected: Vec<Result<Vec<u8>, ()>> = Vec::new();
             let body = input.strip_suffix(b"\n").unwrap_or(&input);
             if !input.is_empty() {
-                for l in body.split(|&b| b == b'\n') {
-                    let l = l.strip_suffix(b"\r").unwrap_or(l);
+                let pieces: Vec<&[u8]> = body.split(|&b| b == b'\n').collect();
+                let last_open = !input.ends_with(b"\n");
+                for (i, l) in pieces.iter().enumerate() {
+                    // A `\r` is stripped before a newline only, as `str::lines` does.
+                    let terminated = !(last_open && i + 1 == pieces.len());
+                    let l = if terminated { l.strip_suffix(b"\r").unwrap_or(l) } else { l };
                     expected.push(if l.len() > cap { Err(()) } else { Ok(l.to_vec()) });
                 }
             }
