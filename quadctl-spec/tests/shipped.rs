@@ -148,7 +148,8 @@ fn constrained_spec_is_the_paper_plus_bounds() {
     assert!(c.rotation.constraints.is_some());
 }
 
-/// Per-rotor forces of the paper's allocation (PAPER.md) for thrust T and moments M.
+/// Per-rotor forces of the paper's allocation (docs/model.md, "Rotor allocation", eq. 9) for
+/// thrust T and moments M.
 fn rotor_forces(t: f64, m: [f64; 3], arm: f64, b: f64, d: f64) -> [f64; 4] {
     let (mx, my, mz) = (m[0], m[1], m[2]);
     [
@@ -267,11 +268,14 @@ fn enum_spellings_round_trip() {
     for k in ObserverKind::ALL {
         assert_eq!(ObserverKind::parse(k.as_str()), Some(k));
     }
-    for k in Discretization::ALL {
-        assert_eq!(Discretization::parse(k.as_str()), Some(k));
+    for (name, k) in Discretization::SPELLINGS {
+        assert_eq!((Discretization::parse(name), k.as_str()), (Some(k), name));
     }
-    for k in ThrustMode::ALL {
-        assert_eq!(ThrustMode::parse(k.as_str()), Some(k));
+    for (name, k) in ThrustMode::SPELLINGS {
+        assert_eq!((ThrustMode::parse(name), k.as_str()), (Some(k), name));
+    }
+    for (name, k) in ObserverInput::SPELLINGS {
+        assert_eq!((ObserverInput::parse(name), k.as_str()), (Some(k), name));
     }
     for k in WindModel::ALL {
         assert_eq!(WindModel::parse(k.as_str()), Some(k));
