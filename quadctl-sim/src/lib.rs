@@ -38,6 +38,7 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod counts;
 pub mod dryden;
 mod error;
 pub mod kinematics;
@@ -48,6 +49,7 @@ pub mod rng;
 pub mod run;
 pub mod trajectory;
 
+pub use counts::{SampleCounts, DEGRADED_FRACTION};
 pub use dryden::{intensities, scale_lengths, Turbulence, WindField};
 pub use error::SimError;
 pub use log::{write_csv, LogRow};

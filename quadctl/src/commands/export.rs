@@ -19,8 +19,8 @@ use crate::output;
 /// Run `quadctl export`.
 pub fn run(args: ExportArgs) -> CliResult {
     let loaded = inputs::load_spec(&args.file)?;
-    let design = quadctl_codegen::design(&loaded.spec)
-        .map_err(|e| inputs::codegen_error(&loaded.label, &e))?;
+    let design =
+        quadctl_codegen::design(&loaded.spec).map_err(|e| inputs::codegen_error(&loaded, &e))?;
     let value = json!({
         "spec": loaded.spec.name,
         "translation": subsystem(&design.translation)?,
@@ -29,6 +29,9 @@ pub fn run(args: ExportArgs) -> CliResult {
     let mut text = serde_json::to_string_pretty(&value)
         .map_err(|e| CliError::failure(format!("cannot encode the design as JSON: {e}")))?;
     text.push('\n');
+    if let Some(out) = args.output.as_deref() {
+        output::not_an_input(out, &[&args.file])?;
+    }
     output::emit(&text, args.output.as_deref())
 }
 
