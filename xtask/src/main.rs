@@ -1,0 +1,48 @@
+//! Project automation, in the cargo xtask convention (`cargo xtask <command>`):
+//!
+//! - `embedded [--json] [--trace-steps N]`: build the firmware for the Cortex-M4F and the
+//!   Cortex-M7, run every build in QEMU, check its commands bit for bit against the host build
+//!   of the same controller on the same recorded flight, and report instructions per step,
+//!   flash, RAM and stack ([`embedded`]);
+//! - `record`: fly the simulator and write the firmware's recorded flights,
+//!   `firmware/src/sequence.rs` ([`record`]).
+
+mod cases;
+mod elf;
+mod embedded;
+mod qemu;
+mod record;
+mod report;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+const USAGE: &str = "usage: cargo xtask embedded [--json] [--trace-steps N]
+       cargo xtask record";
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let result = match args.first().map(String::as_str) {
+        Some("embedded") => {
+            embedded::Options::parse(&args[1..]).and_then(|o| embedded::run(&root(), &o))
+        }
+        Some("record") if args.len() == 1 => record::run(&root()),
+        _ => Err(USAGE.to_string()),
+    };
+    match result {
+        Ok(true) => ExitCode::SUCCESS,
+        Ok(false) => ExitCode::FAILURE,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// The workspace root (this crate's parent directory).
+fn root() -> PathBuf {
+    let manifest = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    manifest
+        .parent()
+        .map_or(manifest.clone(), |p| p.to_path_buf())
+}
