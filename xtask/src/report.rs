@@ -193,10 +193,10 @@ pub fn table(rows: &[Row]) -> String {
         }
         if let Some(t) = &r.trace {
             s += &format!(
-                "{name}: exec trace of steps 0..{}: {:?} instructions ({} from SysTick at most){}\n",
+                "{name}: exec trace of steps 0..{}: {:?} instructions, at most {} from the SysTick figures{}\n",
                 t.exact.len(),
                 t.exact,
-                if t.max_difference == 0 { "equal to".to_string() } else { format!("{} off", t.max_difference) },
+                t.max_difference,
                 if t.agrees { "" } else { ": DISAGREE" }
             );
         }
