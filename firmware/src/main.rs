@@ -9,7 +9,7 @@
 //! - `STACK <bytes>`: the deepest stack use below the stepping loop's frame;
 //! - `END`, and a semihosting exit (status 0; 1 on any failure).
 //!
-//! Which controller: exactly one of the features `paper`, `paper-f32`, `takeoff`.
+//! Which controller: exactly one of the features `paper`, `takeoff`.
 #![no_std]
 #![no_main]
 
@@ -28,8 +28,10 @@ use quadctl_runtime::Controller;
 
 use line::Line;
 
-#[cfg(not(any(feature = "paper", feature = "paper-f32", feature = "takeoff")))]
-compile_error!("enable one of the features `paper`, `paper-f32`, `takeoff`");
+#[cfg(not(any(feature = "paper", feature = "takeoff")))]
+compile_error!("enable one of the features `paper`, `takeoff`");
+#[cfg(all(feature = "paper", feature = "takeoff"))]
+compile_error!("enable only one of the features `paper`, `takeoff`");
 
 /// SysTick is a 24-bit down-counter.
 const SYSTICK_MASK: u32 = 0x00ff_ffff;
