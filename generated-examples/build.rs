@@ -3,7 +3,9 @@
 //! - `capped`: the constrained paper spec with an iteration cap of 1 (the solver's fallback);
 //! - `window`: `specs/window.toml` (H_w > 1: the penalty window starts later);
 //! - `coupled`: small horizons with an x–y cross weight in Q, which no spec can express, so
-//!   the design falls back to the full 3-axis form (bounded translation, free rotation).
+//!   the design falls back to the full 3-axis form (bounded translation, free rotation);
+//! - `same_<spec>_<precision>`: every shipped unconstrained spec at f64 and at f32, which
+//!   `tests/in_memory.rs` holds bit for bit to the design's law run from memory.
 
 use std::path::Path;
 
@@ -41,8 +43,30 @@ fn build() -> Result<(), Box<dyn std::error::Error>> {
         "window_fixture.rs",
         &quadctl_codegen::generate_file(window)?,
     )?;
+    for file in SAME_SPECS {
+        let path = format!("../specs/{file}.toml");
+        println!("cargo:rerun-if-changed={path}");
+        let base = quadctl_spec::load_spec(Path::new(&path))?;
+        for precision in [quadctl_spec::Precision::F64, quadctl_spec::Precision::F32] {
+            let mut spec = base.clone();
+            spec.precision = precision;
+            spec.name = format!("{}_{}", file.replace('-', "_"), precision.as_str());
+            let code = quadctl_codegen::generate(&spec)?;
+            write(&out_dir, &format!("same_{}.rs", spec.name), &code)?;
+        }
+    }
     Ok(())
 }
+
+/// The shipped specs without bounds (`specs/<name>.toml`).
+const SAME_SPECS: [&str; 6] = [
+    "paper",
+    "robust",
+    "hover-small",
+    "per-axis",
+    "semi-implicit",
+    "window",
+];
 
 include!("fixtures/coupled.rs");
 

@@ -238,13 +238,17 @@ fn count_floats(expr: &syn::Expr) -> usize {
     match expr {
         syn::Expr::Array(a) => a.elems.iter().map(count_floats).sum(),
         syn::Expr::Lit(_) | syn::Expr::Unary(_) | syn::Expr::Path(_) => 1,
+        // A kernel's gains: its fields' values; the reference to its preview table is counted
+        // with that table.
+        syn::Expr::Struct(s) => s.fields.iter().map(|f| count_floats(&f.expr)).sum(),
+        syn::Expr::Reference(_) => 0,
         other => panic!("unexpected constant expression {}", quote!(#other)),
     }
 }
 
 #[test]
 fn the_paper_constants_fit_the_budget() {
-    // Issue 7's budget: the paper spec's constant data within 16 KB.
+    // The paper spec's constant data within 16 KB.
     let d = quadctl_codegen::design(&quadctl_spec::Spec::paper()).expect("designs");
     assert!(d.const_bytes() <= 16 * 1024, "{} B", d.const_bytes());
 }

@@ -9,7 +9,7 @@ use quadctl_reference::{
 use quadctl_runtime::{self as rt, Controller, MpcLaw, Preview};
 use quadctl_spec::*;
 
-/// The paper's spec (Table 1, Table 2, PAPER.md defaults), built in code with distinct values
+/// The paper's spec (Table 1, Table 2, docs/model.md defaults), built in code with distinct values
 /// where the mapping could swap fields.
 fn spec() -> Spec {
     Spec {
@@ -50,6 +50,8 @@ fn spec() -> Spec {
             max_tilt: 0.6,
         },
         analysis: AnalysisSpec::default_for(5.0),
+        precision: quadctl_spec::Precision::F64,
+        error_box: quadctl_spec::ErrorBox::default(),
     }
 }
 

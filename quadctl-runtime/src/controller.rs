@@ -1,35 +1,37 @@
 //! The two traits every controller meets: [`Controller`] (the whole step) and [`MpcLaw`]
-//! (one subsystem's MPC, generated or solved at run time).
+//! (one subsystem's MPC, generated or solved at run time), both in the controller's float type
+//! `F` (`f64` by default).
 
+use crate::real::Real;
 use crate::types::{Command, Measurement, Preview, SolveStatus};
 
 /// A complete quadrotor controller: measurement and set-point preview in, rotor commands out.
 ///
 /// Implemented by generated controllers and by the Clarabel reference alike, so the
 /// simulator and the comparison tests treat them the same.
-pub trait Controller {
-    /// Controller sample time Ts, s.
+pub trait Controller<F: Real = f64> {
+    /// Controller sample time Ts, s, as the design has it (in `f64` whatever `F` is).
     fn sample_time(&self) -> f64;
     /// Number of preview points after s_p(k) that the translational MPC uses (H_p).
     fn preview_len(&self) -> usize;
     /// One controller step at sample k. `preview[0]` = s_p(k), `preview[i]` = s_p(k+i),
     /// i = 1..=H_p; a shorter slice holds its last point.
-    fn step(&mut self, measurement: &Measurement, preview: &[[f64; 3]]) -> Command;
+    fn step(&mut self, measurement: &Measurement<F>, preview: &[[F; 3]]) -> Command<F>;
     /// Back to the state after construction (u(k−1) = 0, observers at rest).
     fn reset(&mut self);
 }
 
 /// One subsystem's MPC: given x(k) = (z, ż), u(k−1) and the set-point, the first move Δu(k|k).
-pub trait MpcLaw {
+pub trait MpcLaw<F: Real = f64> {
     /// Prediction horizon H_p.
     fn horizon(&self) -> usize;
     /// Solve for Δu(k|k). `x` = (z, ż) ∈ R⁶, `u_prev` = u_mpc(k−1).
     fn solve(
         &mut self,
-        x: &[f64; 6],
-        u_prev: &[f64; 3],
-        preview: Preview<'_>,
-    ) -> ([f64; 3], SolveStatus);
+        x: &[F; 6],
+        u_prev: &[F; 3],
+        preview: Preview<'_, F>,
+    ) -> ([F; 3], SolveStatus);
     /// Forget warm-start data.
     fn reset(&mut self);
 }

@@ -1,4 +1,5 @@
-//! The shared controller pipeline (the paper's Algorithm 1), around two MPC laws.
+//! The shared controller pipeline (the paper's Algorithm 1, docs/model.md), around two MPC
+//! laws, in the controller's float type `F`.
 //!
 //! Per sample:
 //! 1. Validate the measurement ([`measurement_is_valid`]). If it is not finite or absurd, return
@@ -27,6 +28,7 @@ use crate::inversion::{
 use crate::linalg::{all_finite, clamp_abs, finite_or_zero};
 use crate::observer::Observer;
 use crate::params::{CoreParams, ObserverInput, ObserverKind};
+use crate::real::Real;
 use crate::types::{
     Command, CommandStatus, Measurement, Preview, SolveStatus, SubsystemDiagnostics,
 };
@@ -46,16 +48,17 @@ pub const MIN_COS_THETA: f64 = 1e-3;
 pub const U_MPC_MAX: f64 = 1e3;
 
 /// Whether a measurement is finite and within the plausibility bounds above (per component).
-pub fn measurement_is_valid(m: &Measurement) -> bool {
-    within_bounds(m) && libm::fabs(libm::cos(m.eta[1])) >= MIN_COS_THETA
+pub fn measurement_is_valid<F: Real>(m: &Measurement<F>) -> bool {
+    within_bounds(m) && m.eta[1].cos().fabs() >= F::from_f64(MIN_COS_THETA)
 }
 
 /// The per-component part of [`measurement_is_valid`] (the step checks cos θ on its own [`Trig`]).
-fn within_bounds(m: &Measurement) -> bool {
+fn within_bounds<F: Real>(m: &Measurement<F>) -> bool {
     // |x| ≤ limit is false for NaN and ±∞ (the limits are finite), so it is the finiteness
     // check too; `&` instead of `&&` keeps the twelve comparisons branch-free.
-    let within = |a: &[f64; 3], limit: f64| {
-        (libm::fabs(a[0]) <= limit) & (libm::fabs(a[1]) <= limit) & (libm::fabs(a[2]) <= limit)
+    let within = |a: &[F; 3], limit: f64| {
+        let limit = F::from_f64(limit);
+        (a[0].fabs() <= limit) & (a[1].fabs() <= limit) & (a[2].fabs() <= limit)
     };
     within(&m.p, MAX_POSITION)
         & within(&m.v, MAX_VELOCITY)
@@ -64,49 +67,52 @@ fn within_bounds(m: &Measurement) -> bool {
 }
 
 /// The shared pipeline around two MPC laws: observers, dynamic inversion, attitude command,
-/// allocation. Generated and reference controllers are both a `Core<T, R>`.
+/// allocation. Generated and reference controllers are both a `Core<T, R>` (`F` = f64); an
+/// `f32` build is a `Core<T, R, f32>`, the same code in single precision.
 ///
 /// Everything is held by value (no references, no heap), so a `Core` can live in a `static`.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Core<T: MpcLaw, R: MpcLaw> {
-    params: CoreParams,
+pub struct Core<T: MpcLaw<F>, R: MpcLaw<F>, F: Real = f64> {
+    params: CoreParams<F>,
     translation: T,
     rotation: R,
-    observer_t: Observer,
-    observer_r: Observer,
-    u_mpc_t: [f64; 3],
-    u_mpc_r: [f64; 3],
-    /// The vehicle's divisions, done once (see [`Derived`]).
-    derived: Derived,
+    observer_t: Observer<F>,
+    observer_r: Observer<F>,
+    u_mpc_t: [F; 3],
+    u_mpc_r: [F; 3],
+    /// The vehicle's divisions (see [`Derived`]), done at the first step: `new` is a `const
+    /// fn`, and a generic `const fn` cannot divide.
+    derived: Option<Derived<F>>,
 }
 
 /// What the step would otherwise divide by on every sample: divisions are the slowest
 /// arithmetic it has, and these depend on the vehicle only.
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct Derived {
+struct Derived<F> {
     /// G⁻¹ and G.
-    allocator: Allocator,
+    allocator: Allocator<F>,
     /// 1/m.
-    inv_mass: f64,
+    inv_mass: F,
     /// J⁻¹ (diagonal).
-    inv_inertia: [f64; 3],
+    inv_inertia: [F; 3],
 }
 
-impl Derived {
-    const fn new(params: &CoreParams) -> Self {
+impl<F: Real> Derived<F> {
+    fn new(params: &CoreParams<F>) -> Self {
         let v = &params.vehicle;
+        let one = F::ONE;
         Derived {
             allocator: Allocator::new(v),
-            inv_mass: 1.0 / v.mass,
-            inv_inertia: [1.0 / v.inertia[0], 1.0 / v.inertia[1], 1.0 / v.inertia[2]],
+            inv_mass: one / v.mass,
+            inv_inertia: [one / v.inertia[0], one / v.inertia[1], one / v.inertia[2]],
         }
     }
 }
 
-impl<T: MpcLaw, R: MpcLaw> Core<T, R> {
+impl<T: MpcLaw<F>, R: MpcLaw<F>, F: Real> Core<T, R, F> {
     /// A controller at rest (u(k−1) = 0, observers reset). `const`, so a `Core` can be built
     /// in a `static` or `const` initialiser.
-    pub const fn new(params: CoreParams, translation: T, rotation: R) -> Self {
+    pub const fn new(params: CoreParams<F>, translation: T, rotation: R) -> Self {
         let observer = Observer::new(&params.observer, params.sample_time);
         Core {
             params,
@@ -114,9 +120,20 @@ impl<T: MpcLaw, R: MpcLaw> Core<T, R> {
             rotation,
             observer_t: observer,
             observer_r: observer,
-            u_mpc_t: [0.0; 3],
-            u_mpc_r: [0.0; 3],
-            derived: Derived::new(&params),
+            u_mpc_t: [F::ZERO; 3],
+            u_mpc_r: [F::ZERO; 3],
+            derived: None,
+        }
+    }
+    /// The vehicle's divisions, from the first step on.
+    fn derived(&mut self) -> Derived<F> {
+        match self.derived {
+            Some(d) => d,
+            None => {
+                let d = Derived::new(&self.params);
+                self.derived = Some(d);
+                d
+            }
         }
     }
     /// The same Core with the observers fed by `input` (see [`ObserverInput`]).
@@ -135,7 +152,7 @@ impl<T: MpcLaw, R: MpcLaw> Core<T, R> {
         self.params.observer.input
     }
     /// The parameters it was built with.
-    pub fn params(&self) -> &CoreParams {
+    pub fn params(&self) -> &CoreParams<F> {
         &self.params
     }
     /// Switch the observer kind (resets the observers).
@@ -161,47 +178,52 @@ impl<T: MpcLaw, R: MpcLaw> Core<T, R> {
         &mut self.rotation
     }
     /// The translational observer.
-    pub fn translation_observer(&self) -> &Observer {
+    pub fn translation_observer(&self) -> &Observer<F> {
         &self.observer_t
     }
     /// The rotational observer.
-    pub fn rotation_observer(&self) -> &Observer {
+    pub fn rotation_observer(&self) -> &Observer<F> {
         &self.observer_r
     }
     /// The held MPC outputs (u_mpc,t, u_mpc,r) = u_mpc(k−1) for the next sample.
-    pub fn u_mpc(&self) -> ([f64; 3], [f64; 3]) {
+    pub fn u_mpc(&self) -> ([F; 3], [F; 3]) {
         (self.u_mpc_t, self.u_mpc_r)
     }
 
     /// The safe command: level hover at the nominal mass (T = m·g, M = 0, equal rotor speeds,
     /// η_c = 0), with status [`CommandStatus::InvalidMeasurement`], Δu = 0, both solve statuses
     /// [`SolveStatus::InvalidInput`], and the held u_mpc and observer values as diagnostics.
-    pub fn safe_command(&self) -> Command {
+    pub fn safe_command(&self) -> Command<F> {
         let v = &self.params.vehicle;
+        let zero = F::ZERO;
         let thrust = v.mass * v.gravity;
         let thrust = if thrust.is_finite() {
-            thrust.max(0.0)
+            thrust.max(zero)
         } else {
-            0.0
+            zero
         };
-        let moment = [0.0; 3];
-        let alloc = self.derived.allocator.allocate(thrust, &moment);
+        let moment = [zero; 3];
+        let allocator = match &self.derived {
+            Some(d) => d.allocator,
+            None => Allocator::new(v),
+        };
+        let alloc = allocator.allocate(thrust, &moment);
         Command {
             w_cmd: alloc.w_cmd,
             thrust,
             moment,
-            eta_c: [0.0; 3],
-            force: [0.0, 0.0, thrust],
+            eta_c: [zero; 3],
+            force: [zero, zero, thrust],
             saturated: alloc.saturated,
             translation: diagnostics(
                 &self.observer_t,
-                [0.0; 3],
+                [zero; 3],
                 self.u_mpc_t,
                 SolveStatus::InvalidInput,
             ),
             rotation: diagnostics(
                 &self.observer_r,
-                [0.0; 3],
+                [zero; 3],
                 self.u_mpc_r,
                 SolveStatus::InvalidInput,
             ),
@@ -210,22 +232,23 @@ impl<T: MpcLaw, R: MpcLaw> Core<T, R> {
     }
 }
 
-impl<T: MpcLaw, R: MpcLaw> Controller for Core<T, R> {
+impl<T: MpcLaw<F>, R: MpcLaw<F>, F: Real> Controller<F> for Core<T, R, F> {
     fn sample_time(&self) -> f64 {
-        self.params.sample_time
+        self.params.sample_time.to_f64()
     }
     fn preview_len(&self) -> usize {
         self.translation.horizon()
     }
-    fn step(&mut self, m: &Measurement, preview: &[[f64; 3]]) -> Command {
+    fn step(&mut self, m: &Measurement<F>, preview: &[[F; 3]]) -> Command<F> {
         if !within_bounds(m) {
             return self.safe_command();
         }
         // sin/cos of η once per sample: every kernel below takes them from here.
         let trig = Trig::new(&m.eta);
-        if libm::fabs(trig.ct) < MIN_COS_THETA {
+        if trig.ct.fabs() < F::from_f64(MIN_COS_THETA) {
             return self.safe_command();
         }
+        let d = self.derived();
         let vehicle = self.params.vehicle;
 
         // Translation.
@@ -262,7 +285,6 @@ impl<T: MpcLaw, R: MpcLaw> Controller for Core<T, R> {
         // Last guard before the command leaves (only non-finite vehicle parameters could trip
         // it), here and on η_c and the force below.
         let moment = finite_or_zero(kin.moment(&vehicle, &u_r));
-        let d = &self.derived;
         let alloc = d.allocator.allocate(thrust, &moment);
 
         let (obs_t, obs_r) = match self.params.observer.input {
@@ -294,43 +316,45 @@ impl<T: MpcLaw, R: MpcLaw> Controller for Core<T, R> {
         self.rotation.reset();
         self.observer_t.reset();
         self.observer_r.reset();
-        self.u_mpc_t = [0.0; 3];
-        self.u_mpc_r = [0.0; 3];
+        self.u_mpc_t = [F::ZERO; 3];
+        self.u_mpc_r = [F::ZERO; 3];
+        self.derived = None;
     }
 }
 
 /// A law's move, or Δu = 0 with [`SolveStatus::InvalidInput`] when it is not finite.
-fn checked((du, status): ([f64; 3], SolveStatus)) -> ([f64; 3], SolveStatus) {
+fn checked<F: Real>((du, status): ([F; 3], SolveStatus)) -> ([F; 3], SolveStatus) {
     if all_finite(&du) {
         (du, status)
     } else {
-        ([0.0; 3], SolveStatus::InvalidInput)
+        ([F::ZERO; 3], SolveStatus::InvalidInput)
     }
 }
 
 /// u_mpc(k) = u_mpc(k−1) + Δu, each component limited to ±U_MPC_MAX.
-fn advance(u: &[f64; 3], du: &[f64; 3]) -> [f64; 3] {
+fn advance<F: Real>(u: &[F; 3], du: &[F; 3]) -> [F; 3] {
+    let limit = F::from_f64(U_MPC_MAX);
     [
-        clamp_abs(u[0] + du[0], U_MPC_MAX),
-        clamp_abs(u[1] + du[1], U_MPC_MAX),
-        clamp_abs(u[2] + du[2], U_MPC_MAX),
+        clamp_abs(u[0] + du[0], limit),
+        clamp_abs(u[1] + du[1], limit),
+        clamp_abs(u[2] + du[2], limit),
     ]
 }
 
-fn minus(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
+fn minus<F: Real>(a: &[F; 3], b: &[F; 3]) -> [F; 3] {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
 
-fn stack(a: &[f64; 3], b: &[f64; 3]) -> [f64; 6] {
+fn stack<F: Real>(a: &[F; 3], b: &[F; 3]) -> [F; 6] {
     [a[0], a[1], a[2], b[0], b[1], b[2]]
 }
 
-fn diagnostics(
-    observer: &Observer,
-    du: [f64; 3],
-    u_mpc: [f64; 3],
+fn diagnostics<F: Real>(
+    observer: &Observer<F>,
+    du: [F; 3],
+    u_mpc: [F; 3],
     status: SolveStatus,
-) -> SubsystemDiagnostics {
+) -> SubsystemDiagnostics<F> {
     SubsystemDiagnostics {
         du,
         u_mpc,

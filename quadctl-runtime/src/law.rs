@@ -1,5 +1,6 @@
-//! The spec-independent steps of a generated MPC law: preview sums, the QP's linear term, one
-//! kernel's constrained step and the merge of kernel statuses.
+//! The spec-independent steps of a generated bounded MPC law: the QP's linear term, one
+//! kernel's constrained step and the merge of kernel statuses (the unconstrained law is
+//! [`crate::first_move`]).
 //!
 //! A generated module holds the gains as constants and calls these with them; every size is a
 //! const generic, so the compiler checks each call against the tables' lengths. All loops run
@@ -25,55 +26,6 @@ pub fn from_sample<'a>(preview: &Preview<'a>, first: usize) -> impl Iterator<Ite
         Preview::Constant(_) => &[],
     };
     samples.iter().skip(first)
-}
-
-/// Σ_i g_i·s_p(k+first+i) per axis, the preview held at its last point.
-///
-/// `gain[i]` = [g_i; 3] and `sum` = Σ_i g_i (for a constant preview). A sampled preview goes
-/// through [`crate::preview_window_sum`], the loop the benchmark's floor runs too.
-#[inline]
-pub fn axis_preview<const P: usize>(
-    gain: &[[f64; 3]; P],
-    sum: f64,
-    first: usize,
-    preview: Preview<'_>,
-    z: [f64; 3],
-) -> [f64; 3] {
-    match preview {
-        Preview::Constant(c) => [sum * c[0], sum * c[1], sum * c[2]],
-        Preview::Samples(s) => crate::preview_window_sum(gain, s, first, z),
-    }
-}
-
-/// Σ_i gain_i·s_p(k+first+i) with a 3 × 3 gain per sample, the preview held at its last point.
-///
-/// `gain[i]` is row-major and `sum` = Σ_i gain_i (for a constant preview).
-#[inline]
-pub fn coupled_preview<const P: usize>(
-    gain: &[[[f64; 3]; 3]; P],
-    sum: &[[f64; 3]; 3],
-    first: usize,
-    preview: Preview<'_>,
-    z: [f64; 3],
-) -> [f64; 3] {
-    let mut acc = [0.0; 3];
-    let held = match preview {
-        Preview::Constant(c) => {
-            for (a, row) in acc.iter_mut().zip(sum) {
-                *a = row[0] * c[0] + row[1] * c[1] + row[2] * c[2];
-            }
-            return acc;
-        }
-        Preview::Samples(s) => hold(s, z),
-    };
-    let mut samples = from_sample(&preview, first);
-    for block in gain {
-        let p = samples.next().unwrap_or(&held);
-        for (a, row) in acc.iter_mut().zip(block) {
-            *a += row[0] * p[0] + row[1] * p[1] + row[2] * p[2];
-        }
-    }
-    acc
 }
 
 /// Σ_i G_i·s_p(k+first+i) for the three axes at once, one row of the result per axis.
@@ -351,40 +303,6 @@ mod tests {
         };
         assert_eq!(got, [2.0, 3.0]);
         assert_eq!(from_sample(&Preview::Constant([1.0; 3]), 0).count(), 0);
-    }
-
-    #[test]
-    fn axis_preview_scales_a_constant_and_holds_a_short_preview() {
-        let gain = [[1.0; 3], [2.0; 3], [3.0; 3]];
-        let c = axis_preview(&gain, 6.0, 1, Preview::Constant([1.0, 2.0, 3.0]), Z);
-        assert_eq!(c, [6.0, 12.0, 18.0]);
-        // Window from sample 1: s(1) = 1, then held at s(1) = 1 (the last point).
-        let s = [[9.0; 3], [1.0, 2.0, 3.0]];
-        let h = axis_preview(&gain, 6.0, 1, Preview::Samples(&s), Z);
-        assert_eq!(h, [6.0, 12.0, 18.0]);
-        // An empty preview holds z(k).
-        let e = axis_preview(&gain, 6.0, 0, Preview::Samples(&[]), Z);
-        assert_eq!(e, [6.0 * Z[0], 6.0 * Z[1], 6.0 * Z[2]]);
-    }
-
-    #[test]
-    fn coupled_preview_is_the_block_sum() {
-        let block = [[1.0, 0.0, 2.0], [0.0, 1.0, 0.0], [0.5, 0.0, 1.0]];
-        let gain = [block, block];
-        let mut sum = block;
-        for (sr, br) in sum.iter_mut().zip(&block) {
-            for (s, b) in sr.iter_mut().zip(br) {
-                *s += b;
-            }
-        }
-        let p = [1.0, 2.0, 3.0];
-        let c = coupled_preview(&gain, &sum, 0, Preview::Constant(p), Z);
-        assert_eq!(c, [14.0, 4.0, 7.0]);
-        // One sample, then held: the same as the constant preview.
-        let s = coupled_preview(&gain, &sum, 0, Preview::Samples(&[p]), Z);
-        assert_eq!(s, c);
-        let e = coupled_preview(&gain, &sum, 0, Preview::Samples(&[]), [1.0, 0.0, 0.0]);
-        assert_eq!(e, [2.0, 0.0, 1.0]);
     }
 
     #[test]

@@ -1,8 +1,12 @@
 //! quadctl-runtime: the nonlinear parts every quadctl controller shares.
 //!
 //! `#![no_std]`, no allocation, no panics: dynamic inversion, attitude command, allocation,
-//! the sliding-mode disturbance observers, reference shaping, the dual active-set QP kernel,
-//! and the [`Controller`] / [`MpcLaw`] traits that generated and reference controllers implement.
+//! the sliding-mode disturbance observers, reference shaping, the unconstrained MPC law, the
+//! dual active-set QP kernel, and the [`Controller`] / [`MpcLaw`] traits that generated and
+//! reference controllers implement.
+//!
+//! Everything but the QP kernel is generic over the float type ([`Real`]: `f64`, the default,
+//! or `f32` for single-precision FPUs); the QP runs in `f64`.
 //!
 //! Generated modules (quadctl-codegen, quadctl-macros) put these parts together into a
 //! [`Core`]; each also works alone. The control allocation of a vehicle, for instance:
@@ -54,12 +58,14 @@ extern crate std;
 
 pub mod allocation;
 pub mod controller;
+pub mod first_move;
 pub mod inversion;
 pub mod law;
 mod linalg;
 pub mod observer;
 pub mod params;
 pub mod preview_sum;
+pub mod real;
 pub mod shaping;
 pub mod types;
 
@@ -68,6 +74,7 @@ pub use params::{
     CoreParams, Discretization, ObserverInput, ObserverKind, ObserverParams, ThrustMode,
     VehicleParams,
 };
+pub use real::Real;
 pub use types::{Command, CommandStatus, Measurement, Preview, SolveStatus, SubsystemDiagnostics};
 
 pub mod core;

@@ -1,4 +1,4 @@
-//! Sliding-mode disturbance observers (SMDO, STSMDO, ASTSMDO; PAPER.md "Disturbance observers"),
+//! Sliding-mode disturbance observers (SMDO, STSMDO, ASTSMDO; docs/model.md, "Disturbance observers"),
 //! three independent axes of a double integrator z̈ = u + d per subsystem.
 //!
 //! Per axis the observer state is x̂ = (ẑ, ẑ̇), the integral term d̂ (super-twisting kinds) and the
@@ -62,6 +62,7 @@
 
 use crate::linalg::{all_finite, clamp_abs, finite_or_zero, finite_zero, sgn};
 use crate::params::{Discretization, ObserverKind, ObserverParams};
+use crate::real::Real;
 
 /// `$body` once per axis with `$i` the constant 0, 1, then 2: the lanes unrolled, so every
 /// index is a constant the compiler checks against the arrays' length (none can fail).
@@ -90,36 +91,36 @@ pub const MAX_SUBSTEPS: u32 = 1000;
 
 /// One axis' state.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-struct Axis {
+struct Axis<F = f64> {
     /// ẑ.
-    pos: f64,
+    pos: F,
     /// ẑ̇.
-    vel: f64,
+    vel: F,
     /// The super-twisting integral term.
-    d_int: f64,
+    d_int: F,
     /// The adaptive gain α1 (ASTSMDO).
-    alpha1: f64,
+    alpha1: F,
     /// σ at the last sample.
-    sigma: f64,
+    sigma: F,
     /// d̂ returned at the last sample.
-    d_hat: f64,
+    d_hat: F,
 }
 
 /// The three axes' states, lane-wise (one array per field), so that the per-sample kernel
 /// loads two axes with one vector load; the general loop works on one [`Axis`] at a time.
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct Lanes {
-    pos: [f64; 3],
-    vel: [f64; 3],
-    d_int: [f64; 3],
-    alpha1: [f64; 3],
-    sigma: [f64; 3],
-    d_hat: [f64; 3],
+struct Lanes<F = f64> {
+    pos: [F; 3],
+    vel: [F; 3],
+    d_int: [F; 3],
+    alpha1: [F; 3],
+    sigma: [F; 3],
+    d_hat: [F; 3],
 }
 
-impl Lanes {
+impl<F: Real> Lanes<F> {
     /// Every axis in the same state.
-    const fn splat(a: Axis) -> Self {
+    const fn splat(a: Axis<F>) -> Self {
         Lanes {
             pos: [a.pos; 3],
             vel: [a.vel; 3],
@@ -131,10 +132,10 @@ impl Lanes {
     }
 
     /// Axis `i` (0..3).
-    fn get(&self, i: usize) -> Axis {
+    fn get(&self, i: usize) -> Axis<F> {
         debug_assert!(i < 3, "axis {i} of 3");
         // Callers pass a constant axis: the `get`s fold away; NaN stands for "no such axis".
-        let at = |lane: &[f64; 3]| lane.get(i).copied().unwrap_or(f64::NAN);
+        let at = |lane: &[F; 3]| lane.get(i).copied().unwrap_or(F::NAN);
         Axis {
             pos: at(&self.pos),
             vel: at(&self.vel),
@@ -146,9 +147,9 @@ impl Lanes {
     }
 
     /// Set axis `i` (0..3).
-    fn set(&mut self, i: usize, a: Axis) {
+    fn set(&mut self, i: usize, a: Axis<F>) {
         debug_assert!(i < 3, "axis {i} of 3");
-        let put = |lane: &mut [f64; 3], v: f64| {
+        let put = |lane: &mut [F; 3], v: F| {
             if let Some(slot) = lane.get_mut(i) {
                 *slot = v;
             }
@@ -164,36 +165,36 @@ impl Lanes {
 
 /// The gains one substep uses.
 #[derive(Clone, Copy)]
-struct Gains {
+struct Gains<F = f64> {
     /// SMDO α, or the super-twisting α1.
-    alpha1: f64,
+    alpha1: F,
     /// The super-twisting α2 (0 for SMDO).
-    alpha2: f64,
+    alpha2: F,
 }
 
 /// A three-axis disturbance observer for one subsystem (translation or rotation).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Observer {
-    params: ObserverParams,
-    sample_time: f64,
-    axes: Lanes,
+pub struct Observer<F = f64> {
+    params: ObserverParams<F>,
+    sample_time: F,
+    axes: Lanes<F>,
     /// The input held over the current interval.
-    u: [f64; 3],
+    u: [F; 3],
     /// The measurement (z, ż) at the last `estimate`.
-    x_prev: [f64; 6],
+    x_prev: [F; 6],
     /// Whether x̂ has been started at a measurement.
     started: bool,
 }
 
-impl Observer {
+impl<F: Real> Observer<F> {
     /// An observer at rest (started at the first measurement it sees).
-    pub const fn new(params: &ObserverParams, sample_time: f64) -> Self {
+    pub const fn new(params: &ObserverParams<F>, sample_time: F) -> Self {
         Observer {
             params: *params,
             sample_time,
             axes: Lanes::splat(Axis::REST),
-            u: [0.0; 3],
-            x_prev: [0.0; 6],
+            u: [F::ZERO; 3],
+            x_prev: [F::ZERO; 6],
             started: false,
         }
     }
@@ -215,13 +216,13 @@ impl Observer {
     }
 
     /// The settings it runs with.
-    pub fn params(&self) -> &ObserverParams {
+    pub fn params(&self) -> &ObserverParams<F> {
         &self.params
     }
 
     /// Take the measurement x_k = (z, ż): integrate the interval since the previous one (see the
     /// module docs), compute σ_k, adapt the gains, and return d̂_k for compensation.
-    pub fn estimate(&mut self, x_meas: &[f64; 6]) -> [f64; 3] {
+    pub fn estimate(&mut self, x_meas: &[F; 6]) -> [F; 3] {
         if !all_finite(x_meas) {
             return self.d_hat();
         }
@@ -230,9 +231,9 @@ impl Observer {
 
     /// [`Observer::estimate`] for a measurement the caller has checked to be finite (the Core
     /// has, with its bounds on every measured quantity): the same, without checking again.
-    pub(crate) fn estimate_finite(&mut self, x_meas: &[f64; 6]) -> [f64; 3] {
+    pub(crate) fn estimate_finite(&mut self, x_meas: &[F; 6]) -> [F; 3] {
         if self.params.kind == ObserverKind::None {
-            return [0.0; 3];
+            return [F::ZERO; 3];
         }
         if !self.started {
             self.start(x_meas);
@@ -257,8 +258,8 @@ impl Observer {
     #[inline(always)]
     fn each_axis(
         &mut self,
-        x_meas: &[f64; 6],
-        interval: impl Fn(&mut Axis, &ObserverParams, &Ends, f64),
+        x_meas: &[F; 6],
+        interval: impl Fn(&mut Axis<F>, &ObserverParams<F>, &Ends<F>, F),
     ) {
         let params = &self.params;
         let ts = self.sample_time;
@@ -284,7 +285,7 @@ impl Observer {
     /// constant and no branch per axis, so that the compiler runs two axes per SSE2
     /// instruction (the square roots too, with the `std` feature).
     #[inline(always)]
-    fn euler_lanes(&mut self, kind: ObserverKind, x_meas: &[f64; 6]) {
+    fn euler_lanes(&mut self, kind: ObserverKind, x_meas: &[F; 6]) {
         let p = &self.params;
         let h = self.sample_time;
         let (z0, v0) = split(&self.x_prev);
@@ -298,13 +299,13 @@ impl Observer {
             d_hat: d_prev,
         } = self.axes;
 
-        let mut sigma = [0.0; 3];
-        let mut s = [0.0; 3];
-        let mut root = [0.0; 3];
+        let mut sigma = [F::ZERO; 3];
+        let mut s = [F::ZERO; 3];
+        let mut root = [F::ZERO; 3];
         per_axis!(i => {
             sigma[i] = (z0[i] - pos[i]) + (v0[i] - vel[i]);
             s[i] = sgn(sigma[i]);
-            root[i] = crate::linalg::sqrt(libm::fabs(sigma[i]));
+            root[i] = sigma[i].fabs().sqrt();
         });
         per_axis!(i => {
             let g = p.gains_of(kind, alpha1[i]);
@@ -319,8 +320,8 @@ impl Observer {
                 alpha1[i] = adapt(p, alpha1[i], sigma[i], h);
             }
         });
-        let mut sigma_k = [0.0; 3];
-        let mut d_hat = [0.0; 3];
+        let mut sigma_k = [F::ZERO; 3];
+        let mut d_hat = [F::ZERO; 3];
         per_axis!(i => {
             sigma_k[i] = (z1[i] - pos[i]) + (v1[i] - vel[i]);
             d_hat[i] = match kind {
@@ -329,7 +330,7 @@ impl Observer {
                     p,
                     h,
                     d_prev[i],
-                    (0.0 + p.smdo_alpha * sgn(sigma_k[i])) / 1.0,
+                    (F::ZERO + p.smdo_alpha * sgn(sigma_k[i])) / F::ONE,
                 ),
                 _ => d_int[i],
             };
@@ -344,14 +345,14 @@ impl Observer {
         };
         // x − x is +0 for a finite x and NaN otherwise, so one sum per axis and one test for
         // all three tell whether any axis must restart (a branch per value costs more).
-        let mut bad = [0.0; 3];
+        let mut bad = [F::ZERO; 3];
         per_axis!(i => {
             bad[i] = (finite_zero(pos[i]) + finite_zero(vel[i]))
                 + (finite_zero(d_int[i]) + finite_zero(alpha1[i]));
         });
-        if (bad[0] + bad[1]) + bad[2] != 0.0 {
+        if (bad[0] + bad[1]) + bad[2] != F::ZERO {
             per_axis!(i => {
-                if bad[i] != 0.0 {
+                if bad[i] != F::ZERO {
                     self.axes.set(i, Axis::started(p, z1[i], v1[i]));
                 }
             });
@@ -359,44 +360,44 @@ impl Observer {
     }
 
     /// Record the input u_k actually applied (u_mpc − d̂) for the interval that follows.
-    pub fn propagate(&mut self, u_applied: &[f64; 3]) {
+    pub fn propagate(&mut self, u_applied: &[F; 3]) {
         self.u = finite_or_zero(*u_applied);
     }
 
     /// d̂ at the last sample, per axis.
-    pub fn d_hat(&self) -> [f64; 3] {
+    pub fn d_hat(&self) -> [F; 3] {
         self.axes.d_hat
     }
 
     /// σ at the last sample, per axis (semi-implicit: the implicit, end-of-step σ).
-    pub fn sigma(&self) -> [f64; 3] {
+    pub fn sigma(&self) -> [F; 3] {
         self.axes.sigma
     }
 
     /// The gain α1 per axis: SMDO α, STSMDO α1, ASTSMDO the adapted α1; 0 for `None`.
-    pub fn alpha1(&self) -> [f64; 3] {
+    pub fn alpha1(&self) -> [F; 3] {
         // The kind once, not per axis: this runs in every step's diagnostics.
         match self.params.kind {
             ObserverKind::Astsmdo => self.axes.alpha1,
-            kind => [self.params.gains_of(kind, 0.0).alpha1; 3],
+            kind => [self.params.gains_of(kind, F::ZERO).alpha1; 3],
         }
     }
 
     /// The gain α2 per axis: STSMDO α2, ASTSMDO λ·α1; 0 for SMDO and `None`.
-    pub fn alpha2(&self) -> [f64; 3] {
+    pub fn alpha2(&self) -> [F; 3] {
         match self.params.kind {
             ObserverKind::Astsmdo => self.axes.alpha1.map(|a| self.params.lambda * a),
-            kind => [self.params.gains_of(kind, 0.0).alpha2; 3],
+            kind => [self.params.gains_of(kind, F::ZERO).alpha2; 3],
         }
     }
 
     /// The estimated state x̂ = (ẑ, ẑ̇).
-    pub fn state(&self) -> [f64; 6] {
+    pub fn state(&self) -> [F; 6] {
         let Lanes { pos, vel, .. } = self.axes;
         [pos[0], pos[1], pos[2], vel[0], vel[1], vel[2]]
     }
 
-    fn start(&mut self, x: &[f64; 6]) {
+    fn start(&mut self, x: &[F; 6]) {
         let params = self.params;
         let (z, v) = split(x);
         per_axis!(i => {
@@ -408,27 +409,27 @@ impl Observer {
 }
 
 /// (z, ż) of a stacked state.
-fn split(x: &[f64; 6]) -> ([f64; 3], [f64; 3]) {
+fn split<F: Real>(x: &[F; 6]) -> ([F; 3], [F; 3]) {
     ([x[0], x[1], x[2]], [x[3], x[4], x[5]])
 }
 
-impl ObserverParams {
+impl<F: Real> ObserverParams<F> {
     /// The gains in force for a given adaptive α1.
-    fn gains(&self, alpha1: f64) -> Gains {
+    fn gains(&self, alpha1: F) -> Gains<F> {
         self.gains_of(self.kind, alpha1)
     }
 
     /// The gains of observer `kind` (inlined, so a constant `kind` leaves no branch).
     #[inline(always)]
-    fn gains_of(&self, kind: ObserverKind, alpha1: f64) -> Gains {
+    fn gains_of(&self, kind: ObserverKind, alpha1: F) -> Gains<F> {
         match kind {
             ObserverKind::None => Gains {
-                alpha1: 0.0,
-                alpha2: 0.0,
+                alpha1: F::ZERO,
+                alpha2: F::ZERO,
             },
             ObserverKind::Smdo => Gains {
                 alpha1: self.smdo_alpha,
-                alpha2: 0.0,
+                alpha2: F::ZERO,
             },
             ObserverKind::Stsmdo => Gains {
                 alpha1: self.stsmdo_alpha1,
@@ -443,86 +444,86 @@ impl ObserverParams {
 }
 
 /// The two measurements that bound one sample interval.
-struct Ends {
-    z0: f64,
-    v0: f64,
-    z1: f64,
-    v1: f64,
-    ts: f64,
+struct Ends<F = f64> {
+    z0: F,
+    v0: F,
+    z1: F,
+    v1: F,
+    ts: F,
 }
 
-impl Ends {
+impl<F: Real> Ends<F> {
     /// The cubic Hermite interpolant (position, velocity) at t_k + τ·Ts, τ ∈ [0, 1].
-    fn at(&self, tau: f64) -> (f64, f64) {
+    fn at(&self, tau: F) -> (F, F) {
+        let c = F::from_f64;
+        let (one, two, three, four, six) = (F::ONE, c(2.0), c(3.0), c(4.0), c(6.0));
         let t2 = tau * tau;
         let t3 = t2 * tau;
         let (h00, h10, h01, h11) = (
-            2.0 * t3 - 3.0 * t2 + 1.0,
-            t3 - 2.0 * t2 + tau,
-            3.0 * t2 - 2.0 * t3,
+            two * t3 - three * t2 + one,
+            t3 - two * t2 + tau,
+            three * t2 - two * t3,
             t3 - t2,
         );
         let (d00, d10, d01, d11) = (
-            6.0 * t2 - 6.0 * tau,
-            3.0 * t2 - 4.0 * tau + 1.0,
-            6.0 * tau - 6.0 * t2,
-            3.0 * t2 - 2.0 * tau,
+            six * t2 - six * tau,
+            three * t2 - four * tau + one,
+            six * tau - six * t2,
+            three * t2 - two * tau,
         );
         let z = h00 * self.z0 + h10 * self.ts * self.v0 + h01 * self.z1 + h11 * self.ts * self.v1;
         // d/dt = (1/Ts)·d/dτ; the position terms carry 1/Ts, the velocity terms not.
-        let dz = if self.ts > 0.0 {
+        let dz = if self.ts > F::ZERO {
             (d00 * self.z0 + d01 * self.z1) / self.ts
         } else {
-            0.0
+            F::ZERO
         };
         let v = dz + d10 * self.v0 + d11 * self.v1;
         (z, v)
     }
 }
 
-impl Axis {
+impl<F: Real> Axis<F> {
     /// Before the first measurement.
-    const REST: Axis = Axis {
-        pos: 0.0,
-        vel: 0.0,
-        d_int: 0.0,
-        alpha1: 0.0,
-        sigma: 0.0,
-        d_hat: 0.0,
+    const REST: Axis<F> = Axis {
+        pos: F::ZERO,
+        vel: F::ZERO,
+        d_int: F::ZERO,
+        alpha1: F::ZERO,
+        sigma: F::ZERO,
+        d_hat: F::ZERO,
     };
 
     /// An axis started at the measurement (σ = 0, d̂ = 0, α1 = α1(0) ≤ α1_max).
-    fn started(params: &ObserverParams, z: f64, v: f64) -> Self {
+    fn started(params: &ObserverParams<F>, z: F, v: F) -> Self {
         Axis {
             pos: z,
             vel: v,
-            d_int: 0.0,
+            d_int: F::ZERO,
             alpha1: params.alpha1_init.min(params.alpha1_max),
-            sigma: 0.0,
-            d_hat: 0.0,
+            sigma: F::ZERO,
+            d_hat: F::ZERO,
         }
     }
 
     /// The general loop: `n` substeps of either discretisation.
-    fn substeps(&mut self, params: &ObserverParams, ends: &Ends, u: f64, n: u32) {
-        let h = ends.ts / f64::from(n);
+    fn substeps(&mut self, params: &ObserverParams<F>, ends: &Ends<F>, u: F, n: u32) {
+        let h = ends.ts / F::from_u32(n);
+        let half = F::from_f64(0.5);
         // SMDO: the sum of α·s over the substep ends (see `d_hat` below).
-        let mut smdo_sum = 0.0;
+        let mut smdo_sum = F::ZERO;
         for j in 0..n {
             let g = params.gains(self.alpha1);
             let sigma_for_adaptation = match params.discretization {
                 Discretization::Euler => {
-                    let (zm, vm) = ends.at(f64::from(j) / f64::from(n));
+                    let (zm, vm) = ends.at(F::from_u32(j) / F::from_u32(n));
                     let sigma = (zm - self.pos) + (vm - self.vel);
                     if j > 0 {
                         smdo_sum += g.alpha1 * sgn(sigma);
                     }
                     let w = match params.kind {
                         ObserverKind::Smdo => g.alpha1 * sgn(sigma),
-                        _ => {
-                            self.d_int
-                                + g.alpha1 * crate::linalg::sqrt(libm::fabs(sigma)) * sgn(sigma)
-                        }
+                        _ => self.d_int + g.alpha1 * sigma.fabs().sqrt() * sgn(sigma),
                     };
                     self.pos += h * self.vel;
                     self.vel += h * (u + w);
@@ -531,18 +532,18 @@ impl Axis {
                     sigma
                 }
                 Discretization::SemiImplicit => {
-                    let (zm, vm) = ends.at(f64::from(j + 1) / f64::from(n));
+                    let (zm, vm) = ends.at(F::from_u32(j + 1) / F::from_u32(n));
                     let base = match params.kind {
-                        ObserverKind::Smdo => 0.0,
+                        ObserverKind::Smdo => F::ZERO,
                         _ => self.d_int,
                     };
-                    let pos_f = self.pos + h * self.vel + 0.5 * h * h * (u + base);
+                    let pos_f = self.pos + h * self.vel + half * h * h * (u + base);
                     let vel_f = self.vel + h * (u + base);
                     let sigma_f = (zm - pos_f) + (vm - vel_f);
-                    let c = h + 0.5 * h * h;
+                    let c = h + half * h * h;
                     // SMDO: only the set-valued term, of size α (a = 0, b = c·α).
                     let (a, b, rate) = match params.kind {
-                        ObserverKind::Smdo => (0.0, c * g.alpha1, g.alpha1),
+                        ObserverKind::Smdo => (F::ZERO, c * g.alpha1, g.alpha1),
                         _ => (c * g.alpha1, c * h * g.alpha2, h * g.alpha2),
                     };
                     let (r, s) = implicit_sign(sigma_f, a, b);
@@ -551,7 +552,7 @@ impl Axis {
                         _ => g.alpha1 * r * s + rate * s,
                     };
                     smdo_sum += g.alpha1 * s;
-                    self.pos = pos_f + 0.5 * h * h * w;
+                    self.pos = pos_f + half * h * h * w;
                     self.vel = vel_f + h * w;
                     if params.kind != ObserverKind::Smdo {
                         self.d_int = clamp_abs(self.d_int + rate * s, params.d_hat_max);
@@ -571,9 +572,9 @@ impl Axis {
     fn finish(
         &mut self,
         kind: ObserverKind,
-        params: &ObserverParams,
-        ends: &Ends,
-        smdo_sum: f64,
+        params: &ObserverParams<F>,
+        ends: &Ends<F>,
+        smdo_sum: F,
         n: u32,
     ) {
         let (zm, vm) = (ends.z1, ends.v1);
@@ -582,11 +583,11 @@ impl Axis {
         // (Euler: s = sgn σ there, the last one being σ_k; semi-implicit: the implicit s⁺), so
         // one substep gives the paper's α·sgn σ_k and several do not alias the substep chatter.
         let d = match (kind, params.discretization) {
-            (ObserverKind::None, _) => 0.0,
+            (ObserverKind::None, _) => F::ZERO,
             (ObserverKind::Smdo, Discretization::Euler) => {
-                (smdo_sum + params.smdo_alpha * sgn(self.sigma)) / f64::from(n)
+                (smdo_sum + params.smdo_alpha * sgn(self.sigma)) / F::from_u32(n)
             }
-            (ObserverKind::Smdo, Discretization::SemiImplicit) => smdo_sum / f64::from(n),
+            (ObserverKind::Smdo, Discretization::SemiImplicit) => smdo_sum / F::from_u32(n),
             // Already within ±d_hat_max: every update of d_int clamps it.
             _ => {
                 self.d_hat = self.d_int;
@@ -601,8 +602,8 @@ impl Axis {
 /// over `smdo_filter` seconds (backward Euler, so any filter constant is stable; 0 keeps the
 /// paper's raw output), then limited to ±`d_hat_max`. `d_prev` is the last sample's d̂.
 #[inline(always)]
-fn smdo_output(params: &ObserverParams, ts: f64, d_prev: f64, d: f64) -> f64 {
-    let d = if params.smdo_filter > 0.0 {
+fn smdo_output<F: Real>(params: &ObserverParams<F>, ts: F, d_prev: F, d: F) -> F {
+    let d = if params.smdo_filter > F::ZERO {
         let k = ts / (params.smdo_filter + ts);
         d_prev + k * (d - d_prev)
     } else {
@@ -614,16 +615,16 @@ fn smdo_output(params: &ObserverParams, ts: f64, d_prev: f64, d: f64) -> f64 {
 /// Solve σ⁺ = σ_f − a·|σ⁺|^½·s − b·s, s ∈ Sgn(σ⁺), a, b ≥ 0, for (r, s) = (|σ⁺|^½, s).
 /// σ⁺ = 0 with s = σ_f/b when |σ_f| ≤ b (b > 0); otherwise s = sgn σ_f and r the positive root
 /// of r² + a·r + b − |σ_f| = 0, in the form without cancellation.
-fn implicit_sign(sigma_f: f64, a: f64, b: f64) -> (f64, f64) {
-    let mag = libm::fabs(sigma_f);
-    if b > 0.0 && mag <= b {
-        return (0.0, sigma_f / b);
+fn implicit_sign<F: Real>(sigma_f: F, a: F, b: F) -> (F, F) {
+    let mag = sigma_f.fabs();
+    if b > F::ZERO && mag <= b {
+        return (F::ZERO, sigma_f / b);
     }
-    let q = mag - b.max(0.0);
-    let r = if q > 0.0 {
-        2.0 * q / (a + crate::linalg::sqrt(a * a + 4.0 * q))
+    let q = mag - b.max(F::ZERO);
+    let r = if q > F::ZERO {
+        F::from_f64(2.0) * q / (a + (a * a + F::from_f64(4.0) * q).sqrt())
     } else {
-        0.0
+        F::ZERO
     };
     (r, sgn(sigma_f))
 }
@@ -632,9 +633,8 @@ fn implicit_sign(sigma_f: f64, a: f64, b: f64) -> (f64, f64) {
 /// branches computed and one selected (the same value as the law as written, both being pure;
 /// a test holds it to that form), so that the lane-wise kernel runs the axes side by side.
 #[inline(always)]
-fn adapt(params: &ObserverParams, alpha1: f64, sigma: f64, h: f64) -> f64 {
-    let down =
-        (alpha1 + h * params.kappa1 * sgn(libm::fabs(sigma) - params.mu)).max(params.alpha_m);
+fn adapt<F: Real>(params: &ObserverParams<F>, alpha1: F, sigma: F, h: F) -> F {
+    let down = (alpha1 + h * params.kappa1 * sgn(sigma.fabs() - params.mu)).max(params.alpha_m);
     let up = alpha1 + h * params.kappa2;
     let next = if alpha1 > params.alpha_m { down } else { up };
     next.min(params.alpha1_max)

@@ -1,4 +1,7 @@
-//! Parameters of the nonlinear parts, in a form generated code can write as a `const`.
+//! Parameters of the nonlinear parts, in a form generated code can write as a `const`, in the
+//! controller's float type `F`.
+
+use crate::real::Real;
 
 /// Which disturbance observer runs (see the spec's `[observer]`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -36,28 +39,28 @@ pub enum ThrustMode {
 
 /// Nominal vehicle model used by the dynamic inversion and the allocation.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct VehicleParams {
+pub struct VehicleParams<F = f64> {
     /// Nominal mass m, kg.
-    pub mass: f64,
+    pub mass: F,
     /// Arm length L, m.
-    pub arm_length: f64,
+    pub arm_length: F,
     /// Diagonal inertia J, kg·m².
-    pub inertia: [f64; 3],
+    pub inertia: [F; 3],
     /// Body drag k_d.
-    pub drag: f64,
+    pub drag: F,
     /// Rotor lift coefficient b.
-    pub lift_coefficient: f64,
+    pub lift_coefficient: F,
     /// Rotor yaw-drag coefficient d.
-    pub drag_coefficient: f64,
+    pub drag_coefficient: F,
     /// Gravity g, m/s².
-    pub gravity: f64,
+    pub gravity: F,
     /// Rotor speed limit, rad/s.
-    pub rotor_speed_max: f64,
+    pub rotor_speed_max: F,
 }
 
 /// Observer gains and settings (all kinds; `kind` picks the one that runs).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ObserverParams {
+pub struct ObserverParams<F = f64> {
     /// The observer that runs.
     pub kind: ObserverKind,
     /// Integration substeps per controller sample (≥ 1).
@@ -65,47 +68,47 @@ pub struct ObserverParams {
     /// Discretisation.
     pub discretization: Discretization,
     /// SMDO α.
-    pub smdo_alpha: f64,
+    pub smdo_alpha: F,
     /// STSMDO α1.
-    pub stsmdo_alpha1: f64,
+    pub stsmdo_alpha1: F,
     /// STSMDO α2.
-    pub stsmdo_alpha2: f64,
+    pub stsmdo_alpha2: F,
     /// ASTSMDO κ1.
-    pub kappa1: f64,
+    pub kappa1: F,
     /// ASTSMDO κ2.
-    pub kappa2: f64,
+    pub kappa2: F,
     /// ASTSMDO α_m.
-    pub alpha_m: f64,
+    pub alpha_m: F,
     /// ASTSMDO μ.
-    pub mu: f64,
+    pub mu: F,
     /// ASTSMDO λ.
-    pub lambda: f64,
+    pub lambda: F,
     /// ASTSMDO initial α1.
-    pub alpha1_init: f64,
+    pub alpha1_init: F,
     /// ASTSMDO upper bound on α1.
-    pub alpha1_max: f64,
+    pub alpha1_max: F,
     /// Bound on |d̂| per axis.
-    pub d_hat_max: f64,
+    pub d_hat_max: F,
     /// Time constant of the low-pass filter on SMDO's α·sgn σ, s (0 = the paper's unfiltered
     /// output). The filtered switching term is the equivalent output injection (Utkin).
-    pub smdo_filter: f64,
+    pub smdo_filter: F,
     /// Which input the observers integrate.
     pub input: ObserverInput,
 }
 
 /// Everything the shared controller core needs besides the two MPC laws.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct CoreParams {
+pub struct CoreParams<F = f64> {
     /// Controller sample time Ts, s.
-    pub sample_time: f64,
+    pub sample_time: F,
     /// Nominal vehicle.
-    pub vehicle: VehicleParams,
+    pub vehicle: VehicleParams<F>,
     /// Observer (the same settings for both subsystems).
-    pub observer: ObserverParams,
+    pub observer: ObserverParams<F>,
     /// Thrust magnitude choice.
     pub thrust: ThrustMode,
     /// Largest commanded tilt, rad.
-    pub max_tilt: f64,
+    pub max_tilt: F,
 }
 
 /// Which input the observers integrate (the paper's Algorithm 1 does not say; the spec's
@@ -122,4 +125,60 @@ pub enum ObserverInput {
     /// Φ̇·ω + Φ·J⁻¹·(M − ω×Jω) with M from the clipped ω_cmd. The observers then see only what the
     /// nominal model misses (mass, wind, rotor lag), not the inner loop's lag or the limits.
     Realized,
+}
+
+impl VehicleParams<f64> {
+    /// The same vehicle in `G`, each value rounded to nearest.
+    pub fn cast<G: Real>(&self) -> VehicleParams<G> {
+        let c = G::from_f64;
+        VehicleParams {
+            mass: c(self.mass),
+            arm_length: c(self.arm_length),
+            inertia: self.inertia.map(c),
+            drag: c(self.drag),
+            lift_coefficient: c(self.lift_coefficient),
+            drag_coefficient: c(self.drag_coefficient),
+            gravity: c(self.gravity),
+            rotor_speed_max: c(self.rotor_speed_max),
+        }
+    }
+}
+
+impl ObserverParams<f64> {
+    /// The same settings in `G`, each value rounded to nearest.
+    pub fn cast<G: Real>(&self) -> ObserverParams<G> {
+        let c = G::from_f64;
+        ObserverParams {
+            kind: self.kind,
+            substeps: self.substeps,
+            discretization: self.discretization,
+            smdo_alpha: c(self.smdo_alpha),
+            stsmdo_alpha1: c(self.stsmdo_alpha1),
+            stsmdo_alpha2: c(self.stsmdo_alpha2),
+            kappa1: c(self.kappa1),
+            kappa2: c(self.kappa2),
+            alpha_m: c(self.alpha_m),
+            mu: c(self.mu),
+            lambda: c(self.lambda),
+            alpha1_init: c(self.alpha1_init),
+            alpha1_max: c(self.alpha1_max),
+            d_hat_max: c(self.d_hat_max),
+            smdo_filter: c(self.smdo_filter),
+            input: self.input,
+        }
+    }
+}
+
+impl CoreParams<f64> {
+    /// The same parameters in `G`, each value rounded to nearest: the `f32` controller of a
+    /// spec designed in `f64` (what an emitted `f32` module writes as its `PARAMS`).
+    pub fn cast<G: Real>(&self) -> CoreParams<G> {
+        CoreParams {
+            sample_time: G::from_f64(self.sample_time),
+            vehicle: self.vehicle.cast(),
+            observer: self.observer.cast(),
+            thrust: self.thrust,
+            max_tilt: G::from_f64(self.max_tilt),
+        }
+    }
 }

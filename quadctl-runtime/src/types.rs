@@ -1,32 +1,48 @@
-//! The data that crosses the controller boundary: measurements in, commands out.
+//! The data that crosses the controller boundary: measurements in, commands out, in the
+//! controller's float type `F` (`f64` unless the spec asks for `f32`).
+
+use crate::real::Real;
 
 /// What the controller measures at a sample.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Measurement {
+pub struct Measurement<F = f64> {
     /// Position in the inertial frame E (z up), m.
-    pub p: [f64; 3],
+    pub p: [F; 3],
     /// Inertial velocity, m/s.
-    pub v: [f64; 3],
+    pub v: [F; 3],
     /// Euler angles (φ, θ, ψ), ZYX, rad.
-    pub eta: [f64; 3],
+    pub eta: [F; 3],
     /// Body rates (p, q, r), rad/s.
-    pub omega: [f64; 3],
+    pub omega: [F; 3],
+}
+
+impl Measurement<f64> {
+    /// The same measurement in `G`, each value rounded to nearest.
+    pub fn cast<G: Real>(&self) -> Measurement<G> {
+        let c = |a: &[f64; 3]| a.map(G::from_f64);
+        Measurement {
+            p: c(&self.p),
+            v: c(&self.v),
+            eta: c(&self.eta),
+            omega: c(&self.omega),
+        }
+    }
 }
 
 /// The set-point an MPC sees over its horizon.
 #[derive(Debug, Clone, Copy)]
-pub enum Preview<'a> {
+pub enum Preview<'a, F = f64> {
     /// `s[0]` = s_p(k), `s[i]` = s_p(k+i); a short slice holds its last point; an empty one
     /// means "hold the current output" (zero tracking error).
-    Samples(&'a [[f64; 3]]),
+    Samples(&'a [[F; 3]]),
     /// s_p held constant over the horizon (the rotational loop's η_c).
-    Constant([f64; 3]),
+    Constant([F; 3]),
 }
 
-impl Preview<'_> {
+impl<F: Copy> Preview<'_, F> {
     /// s_p(k+i), holding the last available point; `fallback` when there is none.
     #[inline]
-    pub fn at(&self, i: usize, fallback: [f64; 3]) -> [f64; 3] {
+    pub fn at(&self, i: usize, fallback: [F; 3]) -> [F; 3] {
         match self {
             Preview::Samples(s) => match s.get(i) {
                 Some(p) => *p,
@@ -65,19 +81,19 @@ pub enum SolveStatus {
 
 /// Diagnostics of one subsystem (translation or rotation) at one sample.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct SubsystemDiagnostics {
+pub struct SubsystemDiagnostics<F = f64> {
     /// First move Δu(k|k).
-    pub du: [f64; 3],
+    pub du: [F; 3],
     /// MPC output u_mpc(k) = u_mpc(k−1) + Δu(k|k).
-    pub u_mpc: [f64; 3],
+    pub u_mpc: [F; 3],
     /// Disturbance estimate d̂ (pseudo-acceleration units).
-    pub d_hat: [f64; 3],
+    pub d_hat: [F; 3],
     /// Observer gain α1 per axis (SMDO: α; ASTSMDO: the adapted gain).
-    pub alpha1: [f64; 3],
+    pub alpha1: [F; 3],
     /// Observer gain α2 per axis.
-    pub alpha2: [f64; 3],
+    pub alpha2: [F; 3],
     /// Sliding variable σ per axis.
-    pub sigma: [f64; 3],
+    pub sigma: [F; 3],
     /// The MPC's solve status.
     pub status: SolveStatus,
 }
@@ -95,23 +111,57 @@ pub enum CommandStatus {
 
 /// What the controller commands at a sample (held by the plant until the next one).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Command {
+pub struct Command<F = f64> {
     /// Rotor speed commands ω_i,cmd, rad/s, after the speed limit.
-    pub w_cmd: [f64; 4],
+    pub w_cmd: [F; 4],
     /// Thrust magnitude T, N.
-    pub thrust: f64,
+    pub thrust: F,
     /// Body moment M, N·m.
-    pub moment: [f64; 3],
+    pub moment: [F; 3],
     /// Attitude command η_c (ψ_c = 0), rad.
-    pub eta_c: [f64; 3],
+    pub eta_c: [F; 3],
     /// Desired force T_E in the inertial frame, N.
-    pub force: [f64; 3],
+    pub force: [F; 3],
     /// Rotors whose command was clipped (to 0 or ω_max), bit i for rotor i+1.
     pub saturated: u8,
     /// Translational diagnostics.
-    pub translation: SubsystemDiagnostics,
+    pub translation: SubsystemDiagnostics<F>,
     /// Rotational diagnostics.
-    pub rotation: SubsystemDiagnostics,
+    pub rotation: SubsystemDiagnostics<F>,
     /// Overall status.
     pub status: CommandStatus,
+}
+
+impl<F: Real> SubsystemDiagnostics<F> {
+    /// The same diagnostics as `f64` (exact).
+    pub fn widen(&self) -> SubsystemDiagnostics<f64> {
+        let w = |a: &[F; 3]| a.map(F::to_f64);
+        SubsystemDiagnostics {
+            du: w(&self.du),
+            u_mpc: w(&self.u_mpc),
+            d_hat: w(&self.d_hat),
+            alpha1: w(&self.alpha1),
+            alpha2: w(&self.alpha2),
+            sigma: w(&self.sigma),
+            status: self.status,
+        }
+    }
+}
+
+impl<F: Real> Command<F> {
+    /// The same command as `f64` (exact): what a simulator in `f64` applies.
+    pub fn widen(&self) -> Command<f64> {
+        let w = |a: &[F; 3]| a.map(F::to_f64);
+        Command {
+            w_cmd: self.w_cmd.map(F::to_f64),
+            thrust: self.thrust.to_f64(),
+            moment: w(&self.moment),
+            eta_c: w(&self.eta_c),
+            force: w(&self.force),
+            saturated: self.saturated,
+            translation: self.translation.widen(),
+            rotation: self.rotation.widen(),
+            status: self.status,
+        }
+    }
 }

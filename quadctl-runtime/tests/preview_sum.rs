@@ -83,6 +83,6 @@ fn preview_sums_agree_with_a_plain_sum_and_with_each_other() {
 
 #[test]
 fn an_empty_window_sums_to_zero() {
-    assert_eq!(window_sum::<0>(&[], &[]), [0.0; 3]);
-    assert_eq!(held_window_sum::<0>(&[], &[], [1.0; 3]), [0.0; 3]);
+    assert_eq!(window_sum::<f64>(&[], &[]), [0.0; 3]);
+    assert_eq!(held_window_sum::<f64>(&[], &[], [1.0; 3]), [0.0; 3]);
 }

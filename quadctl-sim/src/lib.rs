@@ -1,6 +1,6 @@
 //! quadctl-sim: the shared plant simulator of quadctl.
 //!
-//! - [`plant`]: the 6-DOF quadrotor of PAPER.md (body drag, mass variation, rotor lag and
+//! - [`plant`]: the 6-DOF quadrotor of docs/model.md (body drag, mass variation, rotor lag and
 //!   limits, the allocation matrix G, wind force and moment), fixed-step RK4.
 //! - [`dryden`]: Dryden turbulence (MIL-F-8785C low altitude, MIL-HDBK-1797 option),
 //!   exactly discretised, seeded and reproducible on every platform, plus a mean wind.
@@ -20,6 +20,7 @@ mod error;
 pub mod kinematics;
 pub mod log;
 pub mod metrics;
+pub mod narrow;
 pub mod plant;
 pub mod rng;
 pub mod run;
@@ -29,6 +30,7 @@ pub use dryden::{intensities, scale_lengths, Turbulence, WindField};
 pub use error::SimError;
 pub use log::{write_csv, LogRow};
 pub use metrics::{Metrics, RippleMeter, RIPPLE_START, RIPPLE_WINDOW};
+pub use narrow::Narrow;
 pub use plant::{Accelerations, Plant, PlantInput, PlantState};
 pub use run::{run, RunOptions, RunResult};
 pub use trajectory::{AnyTrajectory, Trajectory};

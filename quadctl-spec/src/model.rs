@@ -26,6 +26,68 @@ pub struct Spec {
     /// What the whole-loop stability analysis certifies against (`[analysis]`; not part of
     /// the generated controller).
     pub analysis: AnalysisSpec,
+    /// The float type the generated controller runs in (`precision`; default `"f64"`). The
+    /// design is computed in f64 either way.
+    pub precision: Precision,
+    /// The input box over which the build bounds the f32 move's deviation from the f64 one
+    /// (`[error_bound]`; not part of the generated controller).
+    pub error_box: ErrorBox,
+}
+
+/// The float type of the generated constants and the runtime kernels.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Precision {
+    /// IEEE-754 double precision (the default).
+    #[default]
+    F64,
+    /// IEEE-754 single precision, for single-precision FPUs (Cortex-M4F class). Unconstrained
+    /// laws only: the QP kernel runs in f64.
+    F32,
+}
+
+impl Precision {
+    /// The spelling in a spec and on the command line.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Precision::F64 => "f64",
+            Precision::F32 => "f32",
+        }
+    }
+}
+
+/// The box of MPC inputs over which the build bounds |Δu_f32 − Δu_f64| (`[error_bound]`).
+///
+/// Every input of a law is taken anywhere in its interval, independently: the translational
+/// law sees positions and set-points in ±`position`, velocities in ±`velocity` and u(k−1) in
+/// ±`translation_input`; the rotational law sees angles and its set-point η_c in ±`angle`,
+/// angle rates in ±`angle_rate` and u(k−1) in ±`rotation_input`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ErrorBox {
+    /// Largest |position| and |set-point| per axis, m (> 0; default 10).
+    pub position: f64,
+    /// Largest |velocity| per axis, m/s (> 0; default 5).
+    pub velocity: f64,
+    /// Largest |Euler angle| and |η_c| per axis, rad (> 0; default 1).
+    pub angle: f64,
+    /// Largest |Euler angle rate| per axis, rad/s (> 0; default 5).
+    pub angle_rate: f64,
+    /// Largest |u_mpc,t(k−1)| per axis, m/s² (> 0; default 20).
+    pub translation_input: f64,
+    /// Largest |u_mpc,r(k−1)| per axis, rad/s² (> 0; default 100).
+    pub rotation_input: f64,
+}
+
+impl Default for ErrorBox {
+    fn default() -> Self {
+        ErrorBox {
+            position: 10.0,
+            velocity: 5.0,
+            angle: 1.0,
+            angle_rate: 5.0,
+            translation_input: 20.0,
+            rotation_input: 100.0,
+        }
+    }
 }
 
 /// Nominal vehicle parameters (controller side).
@@ -154,7 +216,7 @@ pub struct ObserverSpec {
     pub substeps: usize,
     /// Discretisation of the observer ODEs (default `euler`).
     pub discretization: Discretization,
-    /// SMDO gain α (Table 2 / PAPER.md: 5).
+    /// SMDO gain α (Table 2: 5).
     pub smdo_alpha: f64,
     /// STSMDO gain α1 (Table 2: 2).
     pub stsmdo_alpha1: f64,
@@ -306,7 +368,7 @@ pub struct Scenario {
     pub faults: Faults,
 }
 
-/// Faults injected in simulation (issue 8); every field defaults to "no fault".
+/// Faults injected in simulation; every field defaults to "no fault".
 #[derive(Debug, Clone, PartialEq)]
 pub struct Faults {
     /// One rotor loses thrust efficiency from a given time.

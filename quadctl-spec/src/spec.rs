@@ -77,6 +77,8 @@ fn placeholder() -> Spec {
             max_tilt: 0.6,
         },
         analysis: AnalysisSpec::default_for(1.0),
+        precision: Precision::F64,
+        error_box: ErrorBox::default(),
     }
 }
 
@@ -133,6 +135,12 @@ fn read_spec(ctx: &mut Ctx<'_>, root: &mut Section<'_>) -> Option<Spec> {
         s.finish(ctx);
         a
     });
+    let precision = read_precision(ctx, root, &translation, &rotation);
+    let error_box = root.table_or_empty(ctx, "error_bound").and_then(|mut s| {
+        let b = read_error_box(ctx, &mut s);
+        s.finish(ctx);
+        b
+    });
     Some(Spec {
         name: name?,
         sample_time: sample_time?,
@@ -142,6 +150,61 @@ fn read_spec(ctx: &mut Ctx<'_>, root: &mut Section<'_>) -> Option<Spec> {
         observer: observer?,
         inversion: inversion?,
         analysis: analysis?,
+        precision: precision?,
+        error_box: error_box?,
+    })
+}
+
+const PRECISIONS: [(&str, Precision); 2] = [("f64", Precision::F64), ("f32", Precision::F32)];
+
+/// `precision`; f32 with bounds on either MPC is an error at the key (the QP kernel is f64).
+fn read_precision(
+    ctx: &mut Ctx<'_>,
+    root: &mut Section<'_>,
+    translation: &Option<MpcSpec>,
+    rotation: &Option<MpcSpec>,
+) -> Option<Precision> {
+    let Some(entry) = root.get("precision") else {
+        return Some(Precision::F64);
+    };
+    let precision = entry.choice(ctx, &PRECISIONS)?;
+    let bounded = [translation, rotation]
+        .iter()
+        .any(|m| m.as_ref().is_some_and(|m| m.constraints.is_some()));
+    if precision == Precision::F32 && bounded {
+        let found = ctx.text(&entry.span);
+        ctx.error(
+            &entry.path,
+            entry.span.clone(),
+            "\"f64\" for a spec with bounds (f32 is available for unconstrained laws; the QP runs in f64)",
+            found,
+        );
+        return None;
+    }
+    Some(precision)
+}
+
+/// `[error_bound]`: the input box of the f32 error bound.
+fn read_error_box(ctx: &mut Ctx<'_>, s: &mut Section<'_>) -> Option<ErrorBox> {
+    let d = ErrorBox::default();
+    let position = s.number_or(ctx, "position", d.position, Rule::POSITIVE);
+    let velocity = s.number_or(ctx, "velocity", d.velocity, Rule::POSITIVE);
+    let angle = s.number_or(ctx, "angle", d.angle, Rule::POSITIVE);
+    let angle_rate = s.number_or(ctx, "angle_rate", d.angle_rate, Rule::POSITIVE);
+    let translation_input = s.number_or(
+        ctx,
+        "translation_input",
+        d.translation_input,
+        Rule::POSITIVE,
+    );
+    let rotation_input = s.number_or(ctx, "rotation_input", d.rotation_input, Rule::POSITIVE);
+    Some(ErrorBox {
+        position: position?,
+        velocity: velocity?,
+        angle: angle?,
+        angle_rate: angle_rate?,
+        translation_input: translation_input?,
+        rotation_input: rotation_input?,
     })
 }
 

@@ -172,6 +172,25 @@ impl ImplArg {
     }
 }
 
+/// A controller's float type.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum PrecisionArg {
+    /// Double precision.
+    F64,
+    /// Single precision.
+    F32,
+}
+
+impl PrecisionArg {
+    /// The spec's value.
+    pub fn precision(self) -> quadctl_spec::Precision {
+        match self {
+            PrecisionArg::F64 => quadctl_spec::Precision::F64,
+            PrecisionArg::F32 => quadctl_spec::Precision::F32,
+        }
+    }
+}
+
 /// `quadctl fly`.
 #[derive(Debug, Args)]
 pub struct FlyArgs {
@@ -187,6 +206,10 @@ pub struct FlyArgs {
     /// Implementation.
     #[arg(long = "impl", value_enum, default_value_t = ImplArg::Generated)]
     pub implementation: ImplArg,
+    /// Float type of the controller (default: the spec's `precision`); f32 flies the
+    /// single-precision build (unconstrained specs).
+    #[arg(long, value_enum)]
+    pub precision: Option<PrecisionArg>,
     /// Wind seed (default: the scenario's).
     #[arg(long)]
     pub seed: Option<u64>,

@@ -1,11 +1,12 @@
 //! Which controller flies: one compiled in by build.rs, the design's law held in memory (both
-//! the generated implementation), or the Clarabel reference built at run time. All are a
-//! runtime `Core` behind the `Controller` trait; the observer kind is switched with
-//! `Core::set_observer`.
+//! the generated implementation: the in-memory law runs the emitted module's runtime kernels
+//! and is its law bit for bit, at either precision), or the Clarabel reference built at run
+//! time. All are a runtime `Core` behind the `Controller` trait (an f32 one behind
+//! `quadctl_sim::Narrow`); the observer kind is switched with `Core::set_observer`.
 
 use quadctl_codegen::design::law::DesignLaw;
 use quadctl_runtime::{self as rt, Controller};
-use quadctl_spec::Spec;
+use quadctl_spec::{Precision, Spec};
 
 use crate::cli::{ControllerArg, ImplArg};
 use crate::error::{CliError, CliResult};
@@ -60,12 +61,18 @@ enum Source {
     Compiled(fn(rt::CoreParams) -> Boxed, Box<rt::CoreParams>),
     /// The design's unconstrained law run from memory (a spec not compiled in).
     InMemory(Box<(DesignLaw, DesignLaw, rt::CoreParams)>),
+    /// The same in single precision (`precision = "f32"`), with the design's sample time.
+    InMemory32(Box<(DesignLaw<f32>, DesignLaw<f32>, rt::CoreParams<f32>, f64)>),
     Reference(Box<Spec>),
 }
 
 impl Factory {
-    /// The factory for `spec` (`label` names it in messages).
+    /// The factory for `spec` (`label` names it in messages), in the spec's precision.
     pub fn new(spec: &Spec, label: &str, requested: ImplArg) -> CliResult<Factory> {
+        let bounded = spec.translation.constraints.is_some() || spec.rotation.constraints.is_some();
+        if spec.precision == Precision::F32 {
+            return Self::single(spec, label, requested, bounded);
+        }
         if requested == ImplArg::Generated {
             if let Some(c) = compiled()
                 .iter()
@@ -81,7 +88,6 @@ impl Factory {
                 });
             }
         }
-        let bounded = spec.translation.constraints.is_some() || spec.rotation.constraints.is_some();
         if requested == ImplArg::Generated && !bounded {
             // The same law the generated module computes, from the design held in memory.
             let design = quadctl_codegen::design(spec)
@@ -117,6 +123,32 @@ impl Factory {
         })
     }
 
+    /// The f32 build of `spec`: its in-memory law and the runtime in single precision.
+    fn single(spec: &Spec, label: &str, requested: ImplArg, bounded: bool) -> CliResult<Factory> {
+        if requested == ImplArg::Reference {
+            return Err(CliError::usage(format!(
+                "`{label}`: precision f32 flies the generated law; the reference (Clarabel) runs in f64"
+            )));
+        }
+        if bounded {
+            return Err(CliError::usage(format!(
+                "`{label}`: f32 is available for unconstrained laws; the QP runs in f64"
+            )));
+        }
+        let design = quadctl_codegen::design(spec)
+            .map_err(|e| CliError::failure(format!("`{label}` cannot be compiled: {e}")))?;
+        Ok(Factory {
+            source: Source::InMemory32(Box::new((
+                DesignLaw::new(&design.translation),
+                DesignLaw::new(&design.rotation),
+                spec.core_params().cast(),
+                spec.sample_time,
+            ))),
+            implementation: ImplArg::Generated,
+            note: None,
+        })
+    }
+
     /// A controller at rest with observer `kind`.
     pub fn build(&self, kind: rt::ObserverKind) -> CliResult<Boxed> {
         match &self.source {
@@ -130,6 +162,13 @@ impl Factory {
                 let mut params = *params;
                 params.observer.kind = kind;
                 Ok(Box::new(rt::Core::new(params, t.clone(), r.clone())))
+            }
+            Source::InMemory32(laws) => {
+                let (t, r, params, ts) = &**laws;
+                let mut params = *params;
+                params.observer.kind = kind;
+                let core = rt::Core::new(params, t.clone(), r.clone());
+                Ok(Box::new(quadctl_sim::Narrow::new(core, *ts)))
             }
             Source::Reference(spec) => {
                 let mut c = quadctl_reference::reference_controller(spec).map_err(|e| {

@@ -1,49 +1,62 @@
 //! The unconstrained MPC law of a design, run from memory: the folded first-move gains of
-//! every kernel, evaluated as the generated unconstrained law evaluates them, with no code
-//! generation. It is what `quadctl tune` flies its candidates with.
+//! every kernel, held in the law's float type, evaluated by the very runtime kernels
+//! ([`quadctl_runtime::first_move`]) the generated module calls with its constants. Its moves
+//! are the emitted module's, bit for bit, at either precision. It is what `quadctl fly`
+//! flies for a spec not compiled into it, and what `quadctl tune` flies its candidates with.
 //!
 //! Δu = Σ_i P_i·s_p(k+i) − S·s_p(k) − X·x − U·u(k−1) per kernel (see `gains`); the preview
 //! is held at its last point, and an empty one holds z(k).
 
-use quadctl_runtime::{MpcLaw, Preview, SolveStatus};
+use nalgebra::DMatrix;
+use quadctl_runtime::first_move::{self, AxisGains, CoupledGains};
+use quadctl_runtime::{MpcLaw, Preview, Real, SolveStatus};
 
-use super::structure::{axis_states, Structure};
+use super::structure::Structure;
 use super::SubsystemDesign;
 
-/// One kernel's gains, row-major.
+/// One kernel's gains, rounded to `F` as the emitted constants are.
 #[derive(Debug, Clone, PartialEq)]
-struct KernelGains {
-    /// The axes this kernel computes (all three when coupled).
-    axes: Vec<usize>,
-    /// Whether the kernel spans all axes at once.
-    coupled: bool,
-    /// g × (rows·p): gain on s_p(k+i), i = H_w..=H_p, one p-block per sample.
-    preview: Vec<f64>,
-    /// g × p: gain on s_p(k).
-    shaping: Vec<f64>,
-    /// g × n: gain on the kernel's states.
-    state: Vec<f64>,
-    /// g × g: gain on u(k−1) of the kernel's inputs.
-    input: Vec<f64>,
+enum KernelGains<F> {
+    /// A per-axis kernel serving `axes`.
+    Axis {
+        axes: Vec<usize>,
+        /// [g_i; 3] per sample.
+        preview: Vec<[F; 3]>,
+        preview_sum: F,
+        shaping: F,
+        state: [F; 2],
+        input: F,
+    },
+    /// A kernel over the three axes at once.
+    Coupled {
+        /// 3 × 3 block per sample, row-major.
+        preview: Vec<[[F; 3]; 3]>,
+        preview_sum: [[F; 3]; 3],
+        shaping: [[F; 3]; 3],
+        state: [[F; 6]; 3],
+        input: [[F; 3]; 3],
+    },
 }
 
-/// The unconstrained law of one subsystem, from its design.
+/// The unconstrained law of one subsystem, from its design, in `F` (f64 unless asked).
 #[derive(Debug, Clone, PartialEq)]
-pub struct DesignLaw {
+pub struct DesignLaw<F = f64> {
     hp: usize,
     hw: usize,
-    kernels: Vec<KernelGains>,
+    kernels: Vec<KernelGains<F>>,
 }
 
-fn row_major(m: &nalgebra::DMatrix<f64>) -> Vec<f64> {
-    let mut v = Vec::with_capacity(m.len());
-    for i in 0..m.nrows() {
-        v.extend(m.row(i).iter());
-    }
-    v
+/// Entry (i, j) of `m` rounded to `F` (0 outside the matrix).
+fn at<F: Real>(m: &DMatrix<f64>, i: usize, j: usize) -> F {
+    F::from_f64(m.get((i, j)).copied().unwrap_or(0.0))
 }
 
-impl DesignLaw {
+/// Rows 0..R, columns `offset..offset + C` of `m`, rounded to `F`.
+fn block<F: Real, const R: usize, const C: usize>(m: &DMatrix<f64>, offset: usize) -> [[F; C]; R] {
+    core::array::from_fn(|i| core::array::from_fn(|j| at(m, i, offset + j)))
+}
+
+impl<F: Real> DesignLaw<F> {
     /// The unconstrained law of `design` (a bounded design's law away from its bounds).
     pub fn new(design: &SubsystemDesign) -> Self {
         let coupled = matches!(design.structure, Structure::Coupled);
@@ -52,13 +65,28 @@ impl DesignLaw {
             .iter()
             .map(|k| {
                 let f = &k.first_move;
-                KernelGains {
-                    axes: k.axes.clone(),
-                    coupled,
-                    preview: row_major(&f.preview),
-                    shaping: row_major(&f.shaping),
-                    state: row_major(&f.state),
-                    input: row_major(&f.input),
+                if coupled {
+                    let p = k.condensed.outputs().max(1);
+                    KernelGains::Coupled {
+                        preview: (0..f.preview.ncols() / p)
+                            .map(|r| block::<F, 3, 3>(&f.preview, r * p))
+                            .collect(),
+                        preview_sum: block(&f.preview_sum, 0),
+                        shaping: block(&f.shaping, 0),
+                        state: block(&f.state, 0),
+                        input: block(&f.input, 0),
+                    }
+                } else {
+                    KernelGains::Axis {
+                        axes: k.axes.clone(),
+                        preview: (0..f.preview.ncols())
+                            .map(|i| [at(&f.preview, 0, i); 3])
+                            .collect(),
+                        preview_sum: at(&f.preview_sum, 0, 0),
+                        shaping: at(&f.shaping, 0, 0),
+                        state: [at(&f.state, 0, 0), at(&f.state, 0, 1)],
+                        input: at(&f.input, 0, 0),
+                    }
                 }
             })
             .collect();
@@ -70,66 +98,56 @@ impl DesignLaw {
     }
 }
 
-impl MpcLaw for DesignLaw {
+impl<F: Real> MpcLaw<F> for DesignLaw<F> {
     fn horizon(&self) -> usize {
         self.hp
     }
 
     fn solve(
         &mut self,
-        x: &[f64; 6],
-        u_prev: &[f64; 3],
-        preview: Preview<'_>,
-    ) -> ([f64; 3], SolveStatus) {
-        let z = [x[0], x[1], x[2]];
-        let mut du = [0.0; 3];
-        let rows = self.hp + 1 - self.hw.min(self.hp + 1);
-        let s0 = preview.at(0, z);
+        x: &[F; 6],
+        u_prev: &[F; 3],
+        preview: Preview<'_, F>,
+    ) -> ([F; 3], SolveStatus) {
+        let mut du = [F::ZERO; 3];
         for k in &self.kernels {
-            // One pass over the preview per kernel; each output sums in sample order.
-            let mut acc = [0.0; 3];
-            for r in 0..rows {
-                let s = preview.at(self.hw + r, z);
-                if k.coupled {
-                    // g = p = 3, n = 6.
-                    for (i, a) in acc.iter_mut().enumerate() {
-                        for (j, sj) in s.iter().enumerate() {
-                            *a += k.preview[i * rows * 3 + r * 3 + j] * sj;
-                        }
-                    }
-                } else {
-                    for &a in &k.axes {
-                        acc[a] += k.preview[r] * s[a];
-                    }
+            match k {
+                KernelGains::Axis {
+                    axes,
+                    preview: table,
+                    preview_sum,
+                    shaping,
+                    state,
+                    input,
+                } => {
+                    let gains = AxisGains {
+                        preview: table,
+                        preview_sum: *preview_sum,
+                        shaping: *shaping,
+                        state: *state,
+                        input: *input,
+                    };
+                    first_move::axis_moves(&gains, axes, self.hw, x, u_prev, preview, &mut du);
                 }
-            }
-            if k.coupled {
-                for (i, (d, a)) in du.iter_mut().zip(acc).enumerate() {
-                    let mut a = a;
-                    for j in 0..3 {
-                        a -= k.shaping[i * 3 + j] * s0[j];
-                        a -= k.input[i * 3 + j] * u_prev[j];
-                    }
-                    for (j, xj) in x.iter().enumerate() {
-                        a -= k.state[i * 6 + j] * xj;
-                    }
-                    *d = a;
-                }
-            } else {
-                for &a in &k.axes {
-                    let mut v = acc[a] - k.shaping[0] * s0[a];
-                    for (j, &st) in axis_states(6, 3, a).iter().enumerate() {
-                        v -= k.state[j] * x[st];
-                    }
-                    du[a] = v - k.input[0] * u_prev[a];
+                KernelGains::Coupled {
+                    preview: table,
+                    preview_sum,
+                    shaping,
+                    state,
+                    input,
+                } => {
+                    let gains = CoupledGains {
+                        preview: table,
+                        preview_sum: *preview_sum,
+                        shaping: *shaping,
+                        state: *state,
+                        input: *input,
+                    };
+                    du = first_move::coupled_moves(&gains, self.hw, x, u_prev, preview);
                 }
             }
         }
-        if du.iter().all(|v| v.is_finite()) {
-            (du, SolveStatus::Unconstrained)
-        } else {
-            ([0.0; 3], SolveStatus::InvalidInput)
-        }
+        first_move::finished(du)
     }
 
     fn reset(&mut self) {}
@@ -146,7 +164,7 @@ mod tests {
         for spec in [quadctl_spec::Spec::paper()] {
             let d = crate::design(&spec).unwrap();
             for sub in [&d.translation, &d.rotation] {
-                let mut law = DesignLaw::new(sub);
+                let mut law = DesignLaw::<f64>::new(sub);
                 let mut seed = 0x1234_5678_u64;
                 let mut rnd = || {
                     seed ^= seed << 13;

@@ -8,6 +8,7 @@
 pub mod c2d;
 pub mod closed_loop;
 pub mod condensed;
+pub mod error_bound;
 pub mod gains;
 pub mod law;
 mod report;
@@ -180,6 +181,14 @@ impl SubsystemDesign {
         self.constants() * F64_BYTES
     }
 
+    /// Bytes of constant data in a module of `precision` (a bounded law is f64 at any).
+    pub fn const_bytes_in(&self, precision: quadctl_spec::Precision) -> usize {
+        match (precision, &self.bounds) {
+            (quadctl_spec::Precision::F32, None) => self.constants() * 4,
+            _ => self.const_bytes(),
+        }
+    }
+
     /// Variables of one QP (H_u per axis, or 3·H_u coupled).
     pub fn qp_variables(&self) -> usize {
         self.kernels
@@ -270,6 +279,12 @@ impl Design {
     /// Bytes of constant data in the generated code (both subsystems).
     pub fn const_bytes(&self) -> usize {
         self.translation.const_bytes() + self.rotation.const_bytes()
+    }
+
+    /// [`Design::const_bytes`] for a module in `precision` (an f32 module's unconstrained
+    /// gains take 4 bytes each; a bounded law stays f64).
+    pub fn const_bytes_in(&self, precision: quadctl_spec::Precision) -> usize {
+        self.translation.const_bytes_in(precision) + self.rotation.const_bytes_in(precision)
     }
 
     /// Sizes, bytes, condition numbers and structure, for `quadctl check`.

@@ -1,14 +1,19 @@
 //! One subsystem's `MpcLaw`: its constants, its struct and its `solve`.
 //!
 //! Four shapes, from the design's structure and bounds: per-axis or coupled kernels, each
-//! unconstrained (a closed-form first move) or constrained (the QP's linear term, then the
-//! runtime's dual active-set solver).
+//! unconstrained (a closed-form first move, [`quadctl_runtime::first_move`], in the spec's
+//! precision) or constrained (the QP's linear term, then the runtime's dual active-set solver,
+//! in f64).
 
 use nalgebra::DMatrix;
 use proc_macro2::{Ident, Literal, TokenStream};
 use quote::{format_ident, quote};
 
-use super::literal::{columns, f64_tokens, rows, vector};
+use quadctl_spec::Precision;
+
+use super::literal::{
+    columns, f64_tokens, float_tokens, float_type, rows, rows_in, vector, vector_in,
+};
 use crate::design::{structure::axis_states, Kernel, QpGains, Structure, SubsystemDesign};
 
 /// Axis names of the translational and the rotational subsystem.
@@ -67,20 +72,28 @@ fn axes_text(subsystem: &str, axes: &[usize]) -> String {
     format!("{noun} {}", list.join(", "))
 }
 
-/// The subsystem's items; its `solve` calls the runtime's [`quadctl_runtime::law`] steps.
-pub fn law(s: &SubsystemDesign, rt: &TokenStream) -> TokenStream {
+/// The subsystem's items; its `solve` calls the runtime's [`quadctl_runtime::first_move`] or
+/// [`quadctl_runtime::law`] steps. A bounded law is f64 whatever `precision` says (the spec
+/// reader refuses f32 with bounds).
+pub fn law(s: &SubsystemDesign, rt: &TokenStream, precision: Precision) -> TokenStream {
     let names = Names::new(s.name());
-    let mut items = public_consts(s, &names);
+    let mut items = public_consts(s, &names, precision);
     let coupled = s.structure == Structure::Coupled;
     let constrained = s.bounds.is_some() && s.kernels.iter().all(|k| k.qp.is_some());
+    let precision = if constrained {
+        Precision::F64
+    } else {
+        precision
+    };
+    let fty = float_type(precision);
     if constrained {
         items.extend(qp_shared(s, &names, rt));
     }
     for (k, kernel) in s.kernels.iter().enumerate() {
         items.extend(match (coupled, &kernel.qp) {
             (_, Some(qp)) if constrained => qp_kernel_consts(s, &names, k, kernel, qp, coupled, rt),
-            (true, _) => coupled_kernel_consts(s, &names, k, kernel),
-            (false, _) => axis_kernel_consts(s, &names, k, kernel),
+            (true, _) => coupled_kernel_consts(s, &names, k, kernel, rt, precision),
+            (false, _) => axis_kernel_consts(s, &names, k, kernel, rt, precision),
         });
     }
     items.extend(law_struct(s, &names, rt, constrained));
@@ -102,13 +115,11 @@ pub fn law(s: &SubsystemDesign, rt: &TokenStream) -> TokenStream {
         quote! {}
     };
     items.extend(quote! {
-        impl #rt::MpcLaw for #ty {
+        impl #rt::MpcLaw<#fty> for #ty {
             fn horizon(&self) -> usize {
                 #hp
             }
-            fn solve(&mut self, x: &[f64; 6], u_prev: &[f64; 3], preview: #rt::Preview<'_>) -> ([f64; 3], #rt::SolveStatus) {
-                let z = [x[0], x[1], x[2]];
-                let s0 = preview.at(0, z);
+            fn solve(&mut self, x: &[#fty; 6], u_prev: &[#fty; 3], preview: #rt::Preview<'_, #fty>) -> ([#fty; 3], #rt::SolveStatus) {
                 #body
             }
             fn reset(&mut self) {
@@ -119,7 +130,7 @@ pub fn law(s: &SubsystemDesign, rt: &TokenStream) -> TokenStream {
     items
 }
 
-fn public_consts(s: &SubsystemDesign, n: &Names) -> TokenStream {
+fn public_consts(s: &SubsystemDesign, n: &Names, precision: Precision) -> TokenStream {
     let mpc = &s.problem.mpc;
     let (hp, hu, hw) = (usize_lit(mpc.hp), usize_lit(mpc.hu), usize_lit(mpc.hw));
     let (hp_i, hu_i, hw_i) = (n.public("HP"), n.public("HU"), n.public("HW"));
@@ -129,7 +140,7 @@ fn public_consts(s: &SubsystemDesign, n: &Names) -> TokenStream {
         n.public("CONSTRAINED"),
     );
     let cond = f64_tokens(s.cond_h);
-    let bytes = usize_lit(s.const_bytes());
+    let bytes = usize_lit(s.const_bytes_in(precision));
     let constrained = s.bounds.is_some();
     let title = &n.title;
     let doc_hp = format!(" {title} MPC prediction horizon H_p (samples).");
@@ -162,8 +173,8 @@ fn public_consts(s: &SubsystemDesign, n: &Names) -> TokenStream {
 }
 
 /// `[[v; 3], …]`: each value once per axis.
-fn tripled(values: &[f64]) -> TokenStream {
-    let items = values.iter().map(|v| vector(&[*v; 3]));
+fn tripled(values: &[f64], precision: Precision) -> TokenStream {
+    let items = values.iter().map(|v| vector_in(&[*v; 3], precision));
     quote!([#(#items),*])
 }
 
@@ -172,58 +183,54 @@ fn row(m: &DMatrix<f64>, i: usize) -> Vec<f64> {
     (0..m.ncols()).map(|j| m[(i, j)]).collect()
 }
 
-fn axis_kernel_consts(s: &SubsystemDesign, n: &Names, k: usize, kernel: &Kernel) -> TokenStream {
+fn axis_kernel_consts(
+    s: &SubsystemDesign,
+    n: &Names,
+    k: usize,
+    kernel: &Kernel,
+    rt: &TokenStream,
+    precision: Precision,
+) -> TokenStream {
     let f = &kernel.first_move;
+    let fty = float_type(precision);
     let np = usize_lit(f.preview.ncols());
-    let states = usize_lit(f.state.ncols());
     let (pv, sum, sh, st, inp) = (
         // Each gain once per axis, so that the table lines up with the preview's (x, y, z)
         // (see `quadctl_runtime::preview_sum`).
-        tripled(&row(&f.preview, 0)),
-        f64_tokens(f.preview_sum[(0, 0)]),
-        f64_tokens(f.shaping[(0, 0)]),
-        vector(&row(&f.state, 0)),
-        f64_tokens(f.input[(0, 0)]),
+        tripled(&row(&f.preview, 0), precision),
+        float_tokens(f.preview_sum[(0, 0)], precision),
+        float_tokens(f.shaping[(0, 0)], precision),
+        vector_in(&row(&f.state, 0), precision),
+        float_tokens(f.input[(0, 0)], precision),
     );
-    let (pv_i, sum_i, sh_i, st_i, in_i) = (
-        n.kernel(k, "PREVIEW"),
-        n.kernel(k, "PREVIEW_SUM"),
-        n.kernel(k, "SHAPING"),
-        n.kernel(k, "STATE"),
-        n.kernel(k, "INPUT"),
-    );
+    let (pv_i, gains_i) = (n.kernel(k, "PREVIEW"), n.kernel(k, "GAINS"));
     let who = format!(
         "{} kernel {k} ({})",
         s.name(),
         axes_text(s.name(), &kernel.axes)
     );
-    let docs = [
-        format!(
-            " {who}: gain on s_p(k+i), i = H_w ..= H_p (first row of K = H⁻¹Θ_zᵀQ), once per axis."
-        ),
-        format!(" {who}: Σ_i of the preview gain (a constant set-point)."),
-        format!(" {who}: gain on s_p(k) from the reference shaping, Σ_i K1_i·exp(−i·Ts/T_ref)."),
-        format!(" {who}: gain on the axis state (z_a, ż_a): K1·Ψ_z minus the shaping gain on z_a."),
-        format!(" {who}: gain on u(k−1), K1·Υ_z."),
-    ];
-    let [d0, d1, d2, d3, d4] = &docs;
+    let d0 = format!(
+        " {who}: gain on s_p(k+i), i = H_w ..= H_p (first row of K = H⁻¹Θ_zᵀQ), once per axis."
+    );
+    let d1 =
+        format!(" {who}: the folded first-move gains (preview, Σ preview, shaping, state, input).");
     quote! {
         #[doc = #d0]
-        static #pv_i: [[f64; 3]; #np] = #pv;
+        static #pv_i: [[#fty; 3]; #np] = #pv;
         #[doc = #d1]
-        const #sum_i: f64 = #sum;
-        #[doc = #d2]
-        const #sh_i: f64 = #sh;
-        #[doc = #d3]
-        static #st_i: [f64; #states] = #st;
-        #[doc = #d4]
-        const #in_i: f64 = #inp;
+        static #gains_i: #rt::first_move::AxisGains<'static, #fty> = #rt::first_move::AxisGains {
+            preview: &#pv_i,
+            preview_sum: #sum,
+            shaping: #sh,
+            state: #st,
+            input: #inp,
+        };
     }
 }
 
-/// A p × p block per penalised sample, row-major: `[[[f64; p]; rows_of_gain]; samples]`.
-fn sample_blocks(m: &DMatrix<f64>, p: usize) -> TokenStream {
-    let blocks = (0..m.ncols() / p).map(|r| rows(&m.columns(r * p, p).into_owned()));
+/// A p × p block per penalised sample, row-major: `[[[F; p]; rows_of_gain]; samples]`.
+fn sample_blocks(m: &DMatrix<f64>, p: usize, precision: Precision) -> TokenStream {
+    let blocks = (0..m.ncols() / p).map(|r| rows_in(&m.columns(r * p, p).into_owned(), precision));
     quote!([#(#blocks),*])
 }
 
@@ -233,46 +240,42 @@ fn sample_columns(m: &DMatrix<f64>, p: usize) -> TokenStream {
     quote!([#(#blocks),*])
 }
 
-fn coupled_kernel_consts(s: &SubsystemDesign, n: &Names, k: usize, kernel: &Kernel) -> TokenStream {
+fn coupled_kernel_consts(
+    s: &SubsystemDesign,
+    n: &Names,
+    k: usize,
+    kernel: &Kernel,
+    rt: &TokenStream,
+    precision: Precision,
+) -> TokenStream {
     let f = &kernel.first_move;
+    let fty = float_type(precision);
     let p = kernel.condensed.outputs();
     let np = usize_lit(f.preview.ncols() / p);
     let (pv, sum, sh, st, inp) = (
-        sample_blocks(&f.preview, p),
-        rows(&f.preview_sum),
-        rows(&f.shaping),
-        rows(&f.state),
-        rows(&f.input),
+        sample_blocks(&f.preview, p, precision),
+        rows_in(&f.preview_sum, precision),
+        rows_in(&f.shaping, precision),
+        rows_in(&f.state, precision),
+        rows_in(&f.input, precision),
     );
-    let (pv_i, sum_i, sh_i, st_i, in_i) = (
-        n.kernel(k, "PREVIEW"),
-        n.kernel(k, "PREVIEW_SUM"),
-        n.kernel(k, "SHAPING"),
-        n.kernel(k, "STATE"),
-        n.kernel(k, "INPUT"),
-    );
+    let (pv_i, gains_i) = (n.kernel(k, "PREVIEW"), n.kernel(k, "GAINS"));
     let who = format!("{} coupled kernel", s.name());
-    let docs = [
-        format!(
-            " {who}: 3 × 3 gain on s_p(k+i) per sample i = H_w ..= H_p (first block row of K)."
-        ),
-        format!(" {who}: Σ_i of the preview gains."),
-        format!(" {who}: gain on s_p(k) from the reference shaping."),
-        format!(" {who}: gain on x = (z, ż), the shaping gain on z folded in."),
-        format!(" {who}: gain on u(k−1)."),
-    ];
-    let [d0, d1, d2, d3, d4] = &docs;
+    let d0 = format!(
+        " {who}: 3 × 3 gain on s_p(k+i) per sample i = H_w ..= H_p (first block row of K)."
+    );
+    let d1 = format!(" {who}: the folded first-move gains (preview, Σ preview, shaping, state with the shaping gain on z folded in, input).");
     quote! {
         #[doc = #d0]
-        static #pv_i: [[[f64; 3]; 3]; #np] = #pv;
+        static #pv_i: [[[#fty; 3]; 3]; #np] = #pv;
         #[doc = #d1]
-        static #sum_i: [[f64; 3]; 3] = #sum;
-        #[doc = #d2]
-        static #sh_i: [[f64; 3]; 3] = #sh;
-        #[doc = #d3]
-        static #st_i: [[f64; 6]; 3] = #st;
-        #[doc = #d4]
-        static #in_i: [[f64; 3]; 3] = #inp;
+        static #gains_i: #rt::first_move::CoupledGains<'static, #fty> = #rt::first_move::CoupledGains {
+            preview: &#pv_i,
+            preview_sum: #sum,
+            shaping: #sh,
+            state: #st,
+            input: #inp,
+        };
     }
 }
 
@@ -576,70 +579,29 @@ fn axis_solve(s: &SubsystemDesign, n: &Names, rt: &TokenStream) -> TokenStream {
     let Structure::Decoupled { axis_kernel } = &s.structure else {
         return quote! {};
     };
-    let mut out = TokenStream::new();
-    for (k, _) in s.kernels.iter().enumerate() {
-        let (pv, sum) = (n.kernel(k, "PREVIEW"), n.kernel(k, "PREVIEW_SUM"));
-        let p = format_ident!("p{}", k);
-        out.extend(quote! { let #p = #rt::law::axis_preview(&#pv, #sum, #hw, preview, z); });
-    }
-    let terms = axis_kernel.iter().enumerate().map(|(a, &k)| {
-        let (sh, st, inp) = (
-            n.kernel(k, "SHAPING"),
-            n.kernel(k, "STATE"),
-            n.kernel(k, "INPUT"),
-        );
-        let p = format_ident!("p{}", k);
-        let ai = lit_index(a);
-        let state = axis_states(6, 3, a).into_iter().enumerate().map(|(j, si)| {
-            let (j, si) = (lit_index(j), lit_index(si));
-            quote!(#st[#j] * x[#si])
-        });
-        quote!(#p[#ai] - #sh * s0[#ai] - (#(#state)+*) - #inp * u_prev[#ai])
-    });
-    out.extend(quote! {
-        let du = [#(#terms),*];
-        if du[0].is_finite() && du[1].is_finite() && du[2].is_finite() {
-            (du, #rt::SolveStatus::Unconstrained)
-        } else {
-            ([0.0; 3], #rt::SolveStatus::InvalidInput)
+    let calls = (0..s.kernels.len()).map(|k| {
+        let gains = n.kernel(k, "GAINS");
+        let axes = axis_kernel
+            .iter()
+            .enumerate()
+            .filter(|(_, &kk)| kk == k)
+            .map(|(a, _)| lit_index(a));
+        quote! {
+            #rt::first_move::axis_moves(&#gains, &[#(#axes),*], #hw, x, u_prev, preview, &mut du);
         }
     });
-    out
+    quote! {
+        let mut du = [0.0; 3];
+        #(#calls)*
+        #rt::first_move::finished(du)
+    }
 }
 
 fn coupled_solve(n: &Names, rt: &TokenStream) -> TokenStream {
     let hw = n.public("HW");
-    let (pv, sum, sh, st, inp) = (
-        n.kernel(0, "PREVIEW"),
-        n.kernel(0, "PREVIEW_SUM"),
-        n.kernel(0, "SHAPING"),
-        n.kernel(0, "STATE"),
-        n.kernel(0, "INPUT"),
-    );
-    let terms = (0..3).map(|r| {
-        let ri = lit_index(r);
-        let sh_terms = (0..3).map(|c| {
-            let ci = lit_index(c);
-            quote!(#sh[#ri][#ci] * s0[#ci])
-        });
-        let st_terms = (0..6).map(|c| {
-            let ci = lit_index(c);
-            quote!(#st[#ri][#ci] * x[#ci])
-        });
-        let in_terms = (0..3).map(|c| {
-            let ci = lit_index(c);
-            quote!(#inp[#ri][#ci] * u_prev[#ci])
-        });
-        quote!(p[#ri] - (#(#sh_terms)+*) - (#(#st_terms)+*) - (#(#in_terms)+*))
-    });
+    let gains = n.kernel(0, "GAINS");
     quote! {
-        let p = #rt::law::coupled_preview(&#pv, &#sum, #hw, preview, z);
-        let du = [#(#terms),*];
-        if du[0].is_finite() && du[1].is_finite() && du[2].is_finite() {
-            (du, #rt::SolveStatus::Unconstrained)
-        } else {
-            ([0.0; 3], #rt::SolveStatus::InvalidInput)
-        }
+        #rt::first_move::finished(#rt::first_move::coupled_moves(&#gains, #hw, x, u_prev, preview))
     }
 }
 
@@ -653,7 +615,10 @@ fn axis_qp_solve(s: &SubsystemDesign, n: &Names, rt: &TokenStream) -> TokenStrea
         n.shared("DU_ROWS"),
         n.public("MAX_ITERATIONS"),
     );
-    let mut out = TokenStream::new();
+    let mut out = quote! {
+        let z = [x[0], x[1], x[2]];
+        let s0 = preview.at(0, z);
+    };
     for (k, _) in s.kernels.iter().enumerate() {
         let (pv, sum) = (n.kernel(k, "LIN_PREVIEW"), n.kernel(k, "LIN_PREVIEW_SUM"));
         let l = format_ident!("l{}", k);
@@ -714,6 +679,8 @@ fn coupled_qp_solve(n: &Names, rt: &TokenStream) -> TokenStream {
         n.kernel(0, "QP"),
     );
     quote! {
+        let z = [x[0], x[1], x[2]];
+        let s0 = preview.at(0, z);
         let l = #rt::law::coupled_linear(&#pv, &#sum, #hw, preview, z);
         let g = #rt::law::gradient(&l, &#sh, &#st, &#inp, &s0, x, u_prev);
         if !#rt::law::all_finite(&g) {

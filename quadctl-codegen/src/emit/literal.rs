@@ -1,4 +1,5 @@
-//! f64 constants as Rust tokens that parse back to the same bits.
+//! f64 constants as Rust tokens that parse back to the same bits, or, for an `f32` module, to
+//! the f32 nearest to the design's f64 value.
 //!
 //! Rust's `{:?}` of an f64 is the shortest decimal that round-trips (`0.01`, `1e-7`,
 //! `-2.5e16`), and rustc parses float literals correctly rounded, so the literal is exact and
@@ -6,6 +7,7 @@
 
 use nalgebra::DMatrix;
 use proc_macro2::{Span, TokenStream};
+use quadctl_spec::Precision;
 use quote::quote;
 
 /// The decimal text of |v| for a finite v: shortest round-trip form, always a float literal.
@@ -40,17 +42,75 @@ pub fn f64_tokens(v: f64) -> TokenStream {
     }
 }
 
+/// `v` rounded to the nearest f32, as an expression that parses back to that f32: the
+/// shortest decimal that round-trips in f32, so an unsuffixed literal in an f32 context is
+/// exactly `v as f32`.
+pub fn f32_tokens(v: f64) -> TokenStream {
+    let w = v as f32;
+    if w.is_nan() {
+        return quote!(f32::NAN);
+    }
+    if w.is_infinite() {
+        return if w > 0.0 {
+            quote!(f32::INFINITY)
+        } else {
+            quote!(f32::NEG_INFINITY)
+        };
+    }
+    let text = format!("{:?}", w.abs());
+    let text = if text.contains(['.', 'e', 'E']) {
+        text
+    } else {
+        format!("{text}.0")
+    };
+    let lit = syn::LitFloat::new(&text, Span::call_site());
+    if w.is_sign_negative() {
+        quote!(-#lit)
+    } else {
+        quote!(#lit)
+    }
+}
+
+/// One design value in the module's float type.
+pub fn float_tokens(v: f64, precision: Precision) -> TokenStream {
+    match precision {
+        Precision::F64 => f64_tokens(v),
+        Precision::F32 => f32_tokens(v),
+    }
+}
+
+/// The module's float type, `f64` or `f32`.
+pub fn float_type(precision: Precision) -> TokenStream {
+    match precision {
+        Precision::F64 => quote!(f64),
+        Precision::F32 => quote!(f32),
+    }
+}
+
 /// `[a, b, ...]` of f64s.
 pub fn vector<'a>(values: impl IntoIterator<Item = &'a f64>) -> TokenStream {
-    let items = values.into_iter().map(|v| f64_tokens(*v));
+    vector_in(values, Precision::F64)
+}
+
+/// `[a, b, ...]` in the module's float type.
+pub fn vector_in<'a>(
+    values: impl IntoIterator<Item = &'a f64>,
+    precision: Precision,
+) -> TokenStream {
+    let items = values.into_iter().map(|v| float_tokens(*v, precision));
     quote!([#(#items),*])
 }
 
 /// A matrix as row-major `[[..]; rows]` (nalgebra stores columns: index explicitly).
 pub fn rows(m: &DMatrix<f64>) -> TokenStream {
+    rows_in(m, Precision::F64)
+}
+
+/// [`rows`] in the module's float type.
+pub fn rows_in(m: &DMatrix<f64>, precision: Precision) -> TokenStream {
     let rows = (0..m.nrows()).map(|i| {
         let row: Vec<f64> = (0..m.ncols()).map(|j| m[(i, j)]).collect();
-        vector(row.iter())
+        vector_in(row.iter(), precision)
     });
     quote!([#(#rows),*])
 }

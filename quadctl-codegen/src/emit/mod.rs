@@ -1,6 +1,6 @@
 //! From a [`Design`] to Rust: quote → syn::File → prettyplease.
 //!
-//! The module names only `core` items (through the prelude: `f64`, `Default`, `Option`) and
+//! The module names only `core` items (through the prelude: `f64`, `f32`, `Default`) and
 //! the runtime crate, holds `const` data only, and its functions index nothing that could
 //! fail: it has no loops (the loops are the runtime's [`quadctl_runtime::law`] steps, called
 //! with the constants), and every literal index is into an array whose length the compiler
@@ -11,11 +11,12 @@ pub mod literal;
 mod params;
 
 use proc_macro2::TokenStream;
-use quadctl_spec::ObserverKind;
+use quadctl_spec::{ObserverKind, Precision};
 use quote::{format_ident, quote};
 
 pub use params::core_params_tokens;
 
+use crate::design::error_bound::move_error_bound;
 use crate::design::Design;
 use crate::{Error, ModuleOptions};
 
@@ -81,13 +82,16 @@ pub fn module(
         r.structure.describe(),
         design.const_bytes()
     );
+    let precision = spec.precision;
+    let fty = literal::float_type(precision);
     let params = core_params_tokens(spec, &rt)?;
     let ts = literal::f64_tokens(spec.sample_time);
-    let bytes = proc_macro2::Literal::usize_unsuffixed(design.const_bytes());
+    let bytes = proc_macro2::Literal::usize_unsuffixed(design.const_bytes_in(precision));
     let name = &spec.name;
+    let precision_docs = precision_docs(design);
 
-    let translation = law::law(t, &rt);
-    let rotation = law::law(r, &rt);
+    let translation = law::law(t, &rt, precision);
+    let rotation = law::law(r, &rt, precision);
     let (tty, rty) = (
         format_ident!("TranslationMpc"),
         format_ident!("RotationMpc"),
@@ -97,6 +101,7 @@ pub fn module(
         #[doc = #title]
         #[doc = ""]
         #[doc = #provenance]
+        #(#[doc = #precision_docs])*
         pub mod #ident {
             // Gains are whatever the design gives; one may look like a named constant.
             #![allow(clippy::approx_constant, clippy::unreadable_literal, clippy::excessive_precision)]
@@ -112,13 +117,13 @@ pub fn module(
             /// Bytes of constant data of both MPCs.
             pub const CONST_BYTES: usize = #bytes;
             /// The nonlinear core's parameters (vehicle, observer, inversion).
-            pub const PARAMS: #rt::CoreParams = #params;
+            pub const PARAMS: #rt::CoreParams<#fty> = #params;
 
             #translation
             #rotation
 
             /// The whole controller: the runtime's core around the two generated MPC laws.
-            pub type Controller = #rt::Core<#tty, #rty>;
+            pub type Controller = #rt::Core<#tty, #rty, #fty>;
 
             /// A controller at rest (u(k−1) = 0, observers reset).
             pub fn controller() -> Controller {
@@ -126,6 +131,37 @@ pub fn module(
             }
         }
     })
+}
+
+/// The module's doc paragraph on its float type: nothing for f64; for f32 the build-time bound
+/// on the moves' deviation from the f64 law over the spec's `[error_bound]` box.
+fn precision_docs(design: &Design) -> Vec<String> {
+    if design.spec.precision == Precision::F64 {
+        return Vec::new();
+    }
+    let b = &design.spec.error_box;
+    let mut docs = vec![
+        String::new(),
+        " Single precision: the constants and the runtime kernels are f32 (the design is f64). \
+         Over the input box of `[error_bound]` (|z|, |s_p| ≤ "
+            .to_string()
+            + &format!(
+                "{} m, |ż| ≤ {} m/s, |u(k−1)| ≤ {} m/s² translation; |η|, |η_c| ≤ {} rad, |η̇| ≤ {} rad/s, \
+                 |u(k−1)| ≤ {} rad/s² rotation) the first move Δu differs from the f64 law's by at most:",
+                b.position, b.velocity, b.translation_input, b.angle, b.angle_rate, b.rotation_input
+            ),
+    ];
+    for (s, unit) in [(&design.translation, "m/s²"), (&design.rotation, "rad/s²")] {
+        let e = move_error_bound(s, b);
+        docs.push(format!(
+            " - {}: {:.3e} {unit} ({:.3e} of the move's scale, the largest |Δu| over the box, {:.3e} {unit}).",
+            s.name(),
+            e.bound(),
+            e.relative(),
+            e.max_scale()
+        ));
+    }
+    docs
 }
 
 /// The formatted file: header line, then the module.

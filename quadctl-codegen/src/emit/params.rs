@@ -6,15 +6,19 @@ use quadctl_runtime as rt;
 use quadctl_spec::Spec;
 use quote::quote;
 
-use super::literal::{f64_tokens, vector};
+use super::literal::{float_tokens, vector_in};
 use crate::Error;
 
-/// `RT::CoreParams { .. }` for `spec`, with `rt` the runtime crate's path.
+/// `RT::CoreParams { .. }` for `spec`, with `rt` the runtime crate's path and `F` the
+/// spec's precision (an f32 value is the f32 nearest to the spec's, as
+/// [`rt::CoreParams::cast`] gives it).
 pub fn core_params_tokens(spec: &Spec, rt: &TokenStream) -> Result<TokenStream, Error> {
     let p = spec.core_params();
     let v = &p.vehicle;
     let o = &p.observer;
-    let f = f64_tokens;
+    let precision = spec.precision;
+    let f = |x: f64| float_tokens(x, precision);
+    let vector = |x: &[f64; 3]| vector_in(x, precision);
     let kind = match o.kind {
         rt::ObserverKind::None => quote!(None),
         rt::ObserverKind::Smdo => quote!(Smdo),

@@ -19,7 +19,7 @@ pub mod paper_constrained {
     /// Bytes of constant data of both MPCs.
     pub const CONST_BYTES: usize = 59568;
     /// The nonlinear core's parameters (vehicle, observer, inversion).
-    pub const PARAMS: ::quadctl_runtime::CoreParams = ::quadctl_runtime::CoreParams {
+    pub const PARAMS: ::quadctl_runtime::CoreParams<f64> = ::quadctl_runtime::CoreParams {
         sample_time: 0.01,
         vehicle: ::quadctl_runtime::VehicleParams {
             mass: 5.0,
@@ -7988,7 +7988,7 @@ pub mod paper_constrained {
                 })
         }
     }
-    impl ::quadctl_runtime::MpcLaw for TranslationMpc {
+    impl ::quadctl_runtime::MpcLaw<f64> for TranslationMpc {
         fn horizon(&self) -> usize {
             TRANSLATION_HP
         }
@@ -7996,7 +7996,7 @@ pub mod paper_constrained {
             &mut self,
             x: &[f64; 6],
             u_prev: &[f64; 3],
-            preview: ::quadctl_runtime::Preview<'_>,
+            preview: ::quadctl_runtime::Preview<'_, f64>,
         ) -> ([f64; 3], ::quadctl_runtime::SolveStatus) {
             let z = [x[0], x[1], x[2]];
             let s0 = preview.at(0, z);
@@ -8208,7 +8208,7 @@ pub mod paper_constrained {
                 })
         }
     }
-    impl ::quadctl_runtime::MpcLaw for RotationMpc {
+    impl ::quadctl_runtime::MpcLaw<f64> for RotationMpc {
         fn horizon(&self) -> usize {
             ROTATION_HP
         }
@@ -8216,7 +8216,7 @@ pub mod paper_constrained {
             &mut self,
             x: &[f64; 6],
             u_prev: &[f64; 3],
-            preview: ::quadctl_runtime::Preview<'_>,
+            preview: ::quadctl_runtime::Preview<'_, f64>,
         ) -> ([f64; 3], ::quadctl_runtime::SolveStatus) {
             let z = [x[0], x[1], x[2]];
             let s0 = preview.at(0, z);
@@ -8311,7 +8311,7 @@ pub mod paper_constrained {
         }
     }
     /// The whole controller: the runtime's core around the two generated MPC laws.
-    pub type Controller = ::quadctl_runtime::Core<TranslationMpc, RotationMpc>;
+    pub type Controller = ::quadctl_runtime::Core<TranslationMpc, RotationMpc, f64>;
     /// A controller at rest (u(k−1) = 0, observers reset).
     pub fn controller() -> Controller {
         ::quadctl_runtime::Core::new(PARAMS, TranslationMpc::new(), RotationMpc::new())

@@ -19,7 +19,7 @@ pub mod paper {
     /// Bytes of constant data of both MPCs.
     pub const CONST_BYTES: usize = 3920;
     /// The nonlinear core's parameters (vehicle, observer, inversion).
-    pub const PARAMS: ::quadctl_runtime::CoreParams = ::quadctl_runtime::CoreParams {
+    pub const PARAMS: ::quadctl_runtime::CoreParams<f64> = ::quadctl_runtime::CoreParams {
         sample_time: 0.01,
         vehicle: ::quadctl_runtime::VehicleParams {
             mass: 5.0,
@@ -217,14 +217,14 @@ pub mod paper {
         [0.24955455062522475, 0.24955455062522475, 0.24955455062522475],
         [0.26573621456436736, 0.26573621456436736, 0.26573621456436736],
     ];
-    /// translation kernel 0 (axes x, y, z): Σ_i of the preview gain (a constant set-point).
-    const T0_PREVIEW_SUM: f64 = 29.56629719281378;
-    /// translation kernel 0 (axes x, y, z): gain on s_p(k) from the reference shaping, Σ_i K1_i·exp(−i·Ts/T_ref).
-    const T0_SHAPING: f64 = 26.92664438059023;
-    /// translation kernel 0 (axes x, y, z): gain on the axis state (z_a, ż_a): K1·Ψ_z minus the shaping gain on z_a.
-    static T0_STATE: [f64; 2] = [2.6396528122235523, 4.071902397657388];
-    /// translation kernel 0 (axes x, y, z): gain on u(k−1), K1·Υ_z.
-    const T0_INPUT: f64 = 0.2678427646470582;
+    /// translation kernel 0 (axes x, y, z): the folded first-move gains (preview, Σ preview, shaping, state, input).
+    static T0_GAINS: ::quadctl_runtime::first_move::AxisGains<'static, f64> = ::quadctl_runtime::first_move::AxisGains {
+        preview: &T0_PREVIEW,
+        preview_sum: 29.56629719281378,
+        shaping: 26.92664438059023,
+        state: [2.6396528122235523, 4.071902397657388],
+        input: 0.2678427646470582,
+    };
     /// The translation MPC law (H_p 150, H_u 30; decoupled, 3 axes share 1 kernel; unconstrained: closed-form first move).
     #[derive(Debug, Clone)]
     pub struct TranslationMpc {
@@ -242,7 +242,7 @@ pub mod paper {
             Self::new()
         }
     }
-    impl ::quadctl_runtime::MpcLaw for TranslationMpc {
+    impl ::quadctl_runtime::MpcLaw<f64> for TranslationMpc {
         fn horizon(&self) -> usize {
             TRANSLATION_HP
         }
@@ -250,30 +250,19 @@ pub mod paper {
             &mut self,
             x: &[f64; 6],
             u_prev: &[f64; 3],
-            preview: ::quadctl_runtime::Preview<'_>,
+            preview: ::quadctl_runtime::Preview<'_, f64>,
         ) -> ([f64; 3], ::quadctl_runtime::SolveStatus) {
-            let z = [x[0], x[1], x[2]];
-            let s0 = preview.at(0, z);
-            let p0 = ::quadctl_runtime::law::axis_preview(
-                &T0_PREVIEW,
-                T0_PREVIEW_SUM,
+            let mut du = [0.0; 3];
+            ::quadctl_runtime::first_move::axis_moves(
+                &T0_GAINS,
+                &[0, 1, 2],
                 TRANSLATION_HW,
+                x,
+                u_prev,
                 preview,
-                z,
+                &mut du,
             );
-            let du = [
-                p0[0] - T0_SHAPING * s0[0] - (T0_STATE[0] * x[0] + T0_STATE[1] * x[3])
-                    - T0_INPUT * u_prev[0],
-                p0[1] - T0_SHAPING * s0[1] - (T0_STATE[0] * x[1] + T0_STATE[1] * x[4])
-                    - T0_INPUT * u_prev[1],
-                p0[2] - T0_SHAPING * s0[2] - (T0_STATE[0] * x[2] + T0_STATE[1] * x[5])
-                    - T0_INPUT * u_prev[2],
-            ];
-            if du[0].is_finite() && du[1].is_finite() && du[2].is_finite() {
-                (du, ::quadctl_runtime::SolveStatus::Unconstrained)
-            } else {
-                ([0.0; 3], ::quadctl_runtime::SolveStatus::InvalidInput)
-            }
+            ::quadctl_runtime::first_move::finished(du)
         }
         fn reset(&mut self) {}
     }
@@ -302,14 +291,14 @@ pub mod paper {
         [17.91346370588418, 17.91346370588418, 17.91346370588418],
         [21.60822521205479, 21.60822521205479, 21.60822521205479],
     ];
-    /// rotation kernel 0 (axes roll, pitch, yaw): Σ_i of the preview gain (a constant set-point).
-    const R0_PREVIEW_SUM: f64 = 89.63419963993431;
-    /// rotation kernel 0 (axes roll, pitch, yaw): gain on s_p(k) from the reference shaping, Σ_i K1_i·exp(−i·Ts/T_ref).
-    const R0_SHAPING: f64 = 42.595272332436984;
-    /// rotation kernel 0 (axes roll, pitch, yaw): gain on the axis state (z_a, ż_a): K1·Ψ_z minus the shaping gain on z_a.
-    static R0_STATE: [f64; 2] = [47.038927307497325, 6.881673139650202];
-    /// rotation kernel 0 (axes roll, pitch, yaw): gain on u(k−1), K1·Υ_z.
-    const R0_INPUT: f64 = 0.2843145113086055;
+    /// rotation kernel 0 (axes roll, pitch, yaw): the folded first-move gains (preview, Σ preview, shaping, state, input).
+    static R0_GAINS: ::quadctl_runtime::first_move::AxisGains<'static, f64> = ::quadctl_runtime::first_move::AxisGains {
+        preview: &R0_PREVIEW,
+        preview_sum: 89.63419963993431,
+        shaping: 42.595272332436984,
+        state: [47.038927307497325, 6.881673139650202],
+        input: 0.2843145113086055,
+    };
     /// The rotation MPC law (H_p 10, H_u 3; decoupled, 3 axes share 1 kernel; unconstrained: closed-form first move).
     #[derive(Debug, Clone)]
     pub struct RotationMpc {
@@ -327,7 +316,7 @@ pub mod paper {
             Self::new()
         }
     }
-    impl ::quadctl_runtime::MpcLaw for RotationMpc {
+    impl ::quadctl_runtime::MpcLaw<f64> for RotationMpc {
         fn horizon(&self) -> usize {
             ROTATION_HP
         }
@@ -335,35 +324,24 @@ pub mod paper {
             &mut self,
             x: &[f64; 6],
             u_prev: &[f64; 3],
-            preview: ::quadctl_runtime::Preview<'_>,
+            preview: ::quadctl_runtime::Preview<'_, f64>,
         ) -> ([f64; 3], ::quadctl_runtime::SolveStatus) {
-            let z = [x[0], x[1], x[2]];
-            let s0 = preview.at(0, z);
-            let p0 = ::quadctl_runtime::law::axis_preview(
-                &R0_PREVIEW,
-                R0_PREVIEW_SUM,
+            let mut du = [0.0; 3];
+            ::quadctl_runtime::first_move::axis_moves(
+                &R0_GAINS,
+                &[0, 1, 2],
                 ROTATION_HW,
+                x,
+                u_prev,
                 preview,
-                z,
+                &mut du,
             );
-            let du = [
-                p0[0] - R0_SHAPING * s0[0] - (R0_STATE[0] * x[0] + R0_STATE[1] * x[3])
-                    - R0_INPUT * u_prev[0],
-                p0[1] - R0_SHAPING * s0[1] - (R0_STATE[0] * x[1] + R0_STATE[1] * x[4])
-                    - R0_INPUT * u_prev[1],
-                p0[2] - R0_SHAPING * s0[2] - (R0_STATE[0] * x[2] + R0_STATE[1] * x[5])
-                    - R0_INPUT * u_prev[2],
-            ];
-            if du[0].is_finite() && du[1].is_finite() && du[2].is_finite() {
-                (du, ::quadctl_runtime::SolveStatus::Unconstrained)
-            } else {
-                ([0.0; 3], ::quadctl_runtime::SolveStatus::InvalidInput)
-            }
+            ::quadctl_runtime::first_move::finished(du)
         }
         fn reset(&mut self) {}
     }
     /// The whole controller: the runtime's core around the two generated MPC laws.
-    pub type Controller = ::quadctl_runtime::Core<TranslationMpc, RotationMpc>;
+    pub type Controller = ::quadctl_runtime::Core<TranslationMpc, RotationMpc, f64>;
     /// A controller at rest (u(k−1) = 0, observers reset).
     pub fn controller() -> Controller {
         ::quadctl_runtime::Core::new(PARAMS, TranslationMpc::new(), RotationMpc::new())

@@ -19,7 +19,7 @@ pub mod per_axis {
     /// Bytes of constant data of both MPCs.
     pub const CONST_BYTES: usize = 11480;
     /// The nonlinear core's parameters (vehicle, observer, inversion).
-    pub const PARAMS: ::quadctl_runtime::CoreParams = ::quadctl_runtime::CoreParams {
+    pub const PARAMS: ::quadctl_runtime::CoreParams<f64> = ::quadctl_runtime::CoreParams {
         sample_time: 0.01,
         vehicle: ::quadctl_runtime::VehicleParams {
             mass: 5.0,
@@ -217,14 +217,14 @@ pub mod per_axis {
         [0.24955455062522475, 0.24955455062522475, 0.24955455062522475],
         [0.26573621456436736, 0.26573621456436736, 0.26573621456436736],
     ];
-    /// translation kernel 0 (axis x): Σ_i of the preview gain (a constant set-point).
-    const T0_PREVIEW_SUM: f64 = 29.56629719281378;
-    /// translation kernel 0 (axis x): gain on s_p(k) from the reference shaping, Σ_i K1_i·exp(−i·Ts/T_ref).
-    const T0_SHAPING: f64 = 26.92664438059023;
-    /// translation kernel 0 (axis x): gain on the axis state (z_a, ż_a): K1·Ψ_z minus the shaping gain on z_a.
-    static T0_STATE: [f64; 2] = [2.6396528122235523, 4.071902397657388];
-    /// translation kernel 0 (axis x): gain on u(k−1), K1·Υ_z.
-    const T0_INPUT: f64 = 0.2678427646470582;
+    /// translation kernel 0 (axis x): the folded first-move gains (preview, Σ preview, shaping, state, input).
+    static T0_GAINS: ::quadctl_runtime::first_move::AxisGains<'static, f64> = ::quadctl_runtime::first_move::AxisGains {
+        preview: &T0_PREVIEW,
+        preview_sum: 29.56629719281378,
+        shaping: 26.92664438059023,
+        state: [2.6396528122235523, 4.071902397657388],
+        input: 0.2678427646470582,
+    };
     /// translation kernel 1 (axis y): gain on s_p(k+i), i = H_w ..= H_p (first row of K = H⁻¹Θ_zᵀQ), once per axis.
     static T1_PREVIEW: [[f64; 3]; 150] = [
         [0.03660786176812061, 0.03660786176812061, 0.03660786176812061],
@@ -378,14 +378,14 @@ pub mod per_axis {
         [0.24955455062332366, 0.24955455062332366, 0.24955455062332366],
         [0.2657362145622171, 0.2657362145622171, 0.2657362145622171],
     ];
-    /// translation kernel 1 (axis y): Σ_i of the preview gain (a constant set-point).
-    const T1_PREVIEW_SUM: f64 = 29.56629719268416;
-    /// translation kernel 1 (axis y): gain on s_p(k) from the reference shaping, Σ_i K1_i·exp(−i·Ts/T_ref).
-    const T1_SHAPING: f64 = 26.926644380475267;
-    /// translation kernel 1 (axis y): gain on the axis state (z_a, ż_a): K1·Ψ_z minus the shaping gain on z_a.
-    static T1_STATE: [f64; 2] = [2.639652812208894, 4.07190239763489];
-    /// translation kernel 1 (axis y): gain on u(k−1), K1·Υ_z.
-    const T1_INPUT: f64 = 0.26784276464571716;
+    /// translation kernel 1 (axis y): the folded first-move gains (preview, Σ preview, shaping, state, input).
+    static T1_GAINS: ::quadctl_runtime::first_move::AxisGains<'static, f64> = ::quadctl_runtime::first_move::AxisGains {
+        preview: &T1_PREVIEW,
+        preview_sum: 29.56629719268416,
+        shaping: 26.926644380475267,
+        state: [2.639652812208894, 4.07190239763489],
+        input: 0.26784276464571716,
+    };
     /// translation kernel 2 (axis z): gain on s_p(k+i), i = H_w ..= H_p (first row of K = H⁻¹Θ_zᵀQ), once per axis.
     static T2_PREVIEW: [[f64; 3]; 150] = [
         [0.03660786176812061, 0.03660786176812061, 0.03660786176812061],
@@ -539,14 +539,14 @@ pub mod per_axis {
         [0.24955455062332366, 0.24955455062332366, 0.24955455062332366],
         [0.2657362145622171, 0.2657362145622171, 0.2657362145622171],
     ];
-    /// translation kernel 2 (axis z): Σ_i of the preview gain (a constant set-point).
-    const T2_PREVIEW_SUM: f64 = 29.56629719268416;
-    /// translation kernel 2 (axis z): gain on s_p(k) from the reference shaping, Σ_i K1_i·exp(−i·Ts/T_ref).
-    const T2_SHAPING: f64 = 26.926644380475267;
-    /// translation kernel 2 (axis z): gain on the axis state (z_a, ż_a): K1·Ψ_z minus the shaping gain on z_a.
-    static T2_STATE: [f64; 2] = [2.639652812208894, 4.07190239763489];
-    /// translation kernel 2 (axis z): gain on u(k−1), K1·Υ_z.
-    const T2_INPUT: f64 = 0.26784276464571716;
+    /// translation kernel 2 (axis z): the folded first-move gains (preview, Σ preview, shaping, state, input).
+    static T2_GAINS: ::quadctl_runtime::first_move::AxisGains<'static, f64> = ::quadctl_runtime::first_move::AxisGains {
+        preview: &T2_PREVIEW,
+        preview_sum: 29.56629719268416,
+        shaping: 26.926644380475267,
+        state: [2.639652812208894, 4.07190239763489],
+        input: 0.26784276464571716,
+    };
     /// The translation MPC law (H_p 150, H_u 30; decoupled, 3 axes in 3 kernels; unconstrained: closed-form first move).
     #[derive(Debug, Clone)]
     pub struct TranslationMpc {
@@ -564,7 +564,7 @@ pub mod per_axis {
             Self::new()
         }
     }
-    impl ::quadctl_runtime::MpcLaw for TranslationMpc {
+    impl ::quadctl_runtime::MpcLaw<f64> for TranslationMpc {
         fn horizon(&self) -> usize {
             TRANSLATION_HP
         }
@@ -572,44 +572,37 @@ pub mod per_axis {
             &mut self,
             x: &[f64; 6],
             u_prev: &[f64; 3],
-            preview: ::quadctl_runtime::Preview<'_>,
+            preview: ::quadctl_runtime::Preview<'_, f64>,
         ) -> ([f64; 3], ::quadctl_runtime::SolveStatus) {
-            let z = [x[0], x[1], x[2]];
-            let s0 = preview.at(0, z);
-            let p0 = ::quadctl_runtime::law::axis_preview(
-                &T0_PREVIEW,
-                T0_PREVIEW_SUM,
+            let mut du = [0.0; 3];
+            ::quadctl_runtime::first_move::axis_moves(
+                &T0_GAINS,
+                &[0],
                 TRANSLATION_HW,
+                x,
+                u_prev,
                 preview,
-                z,
+                &mut du,
             );
-            let p1 = ::quadctl_runtime::law::axis_preview(
-                &T1_PREVIEW,
-                T1_PREVIEW_SUM,
+            ::quadctl_runtime::first_move::axis_moves(
+                &T1_GAINS,
+                &[1],
                 TRANSLATION_HW,
+                x,
+                u_prev,
                 preview,
-                z,
+                &mut du,
             );
-            let p2 = ::quadctl_runtime::law::axis_preview(
-                &T2_PREVIEW,
-                T2_PREVIEW_SUM,
+            ::quadctl_runtime::first_move::axis_moves(
+                &T2_GAINS,
+                &[2],
                 TRANSLATION_HW,
+                x,
+                u_prev,
                 preview,
-                z,
+                &mut du,
             );
-            let du = [
-                p0[0] - T0_SHAPING * s0[0] - (T0_STATE[0] * x[0] + T0_STATE[1] * x[3])
-                    - T0_INPUT * u_prev[0],
-                p1[1] - T1_SHAPING * s0[1] - (T1_STATE[0] * x[1] + T1_STATE[1] * x[4])
-                    - T1_INPUT * u_prev[1],
-                p2[2] - T2_SHAPING * s0[2] - (T2_STATE[0] * x[2] + T2_STATE[1] * x[5])
-                    - T2_INPUT * u_prev[2],
-            ];
-            if du[0].is_finite() && du[1].is_finite() && du[2].is_finite() {
-                (du, ::quadctl_runtime::SolveStatus::Unconstrained)
-            } else {
-                ([0.0; 3], ::quadctl_runtime::SolveStatus::InvalidInput)
-            }
+            ::quadctl_runtime::first_move::finished(du)
         }
         fn reset(&mut self) {}
     }
@@ -638,14 +631,14 @@ pub mod per_axis {
         [17.91346370588418, 17.91346370588418, 17.91346370588418],
         [21.60822521205479, 21.60822521205479, 21.60822521205479],
     ];
-    /// rotation kernel 0 (axes roll, pitch): Σ_i of the preview gain (a constant set-point).
-    const R0_PREVIEW_SUM: f64 = 89.63419963993431;
-    /// rotation kernel 0 (axes roll, pitch): gain on s_p(k) from the reference shaping, Σ_i K1_i·exp(−i·Ts/T_ref).
-    const R0_SHAPING: f64 = 42.595272332436984;
-    /// rotation kernel 0 (axes roll, pitch): gain on the axis state (z_a, ż_a): K1·Ψ_z minus the shaping gain on z_a.
-    static R0_STATE: [f64; 2] = [47.038927307497325, 6.881673139650202];
-    /// rotation kernel 0 (axes roll, pitch): gain on u(k−1), K1·Υ_z.
-    const R0_INPUT: f64 = 0.2843145113086055;
+    /// rotation kernel 0 (axes roll, pitch): the folded first-move gains (preview, Σ preview, shaping, state, input).
+    static R0_GAINS: ::quadctl_runtime::first_move::AxisGains<'static, f64> = ::quadctl_runtime::first_move::AxisGains {
+        preview: &R0_PREVIEW,
+        preview_sum: 89.63419963993431,
+        shaping: 42.595272332436984,
+        state: [47.038927307497325, 6.881673139650202],
+        input: 0.2843145113086055,
+    };
     /// rotation kernel 1 (axis yaw): gain on s_p(k+i), i = H_w ..= H_p (first row of K = H⁻¹Θ_zᵀQ), once per axis.
     static R1_PREVIEW: [[f64; 3]; 10] = [
         [0.10986228704117958, 0.10986228704117958, 0.10986228704117958],
@@ -659,14 +652,14 @@ pub mod per_axis {
         [7.715587357850281, 7.715587357850281, 7.715587357850281],
         [9.471183623531813, 9.471183623531813, 9.471183623531813],
     ];
-    /// rotation kernel 1 (axis yaw): Σ_i of the preview gain (a constant set-point).
-    const R1_PREVIEW_SUM: f64 = 37.152928815957196;
-    /// rotation kernel 1 (axis yaw): gain on s_p(k) from the reference shaping, Σ_i K1_i·exp(−i·Ts/T_ref).
-    const R1_SHAPING: f64 = 17.39385514215131;
-    /// rotation kernel 1 (axis yaw): gain on the axis state (z_a, ż_a): K1·Ψ_z minus the shaping gain on z_a.
-    static R1_STATE: [f64; 2] = [19.759073673805887, 2.90194338697267];
-    /// rotation kernel 1 (axis yaw): gain on u(k−1), K1·Υ_z.
-    const R1_INPUT: f64 = 0.12110170367056339;
+    /// rotation kernel 1 (axis yaw): the folded first-move gains (preview, Σ preview, shaping, state, input).
+    static R1_GAINS: ::quadctl_runtime::first_move::AxisGains<'static, f64> = ::quadctl_runtime::first_move::AxisGains {
+        preview: &R1_PREVIEW,
+        preview_sum: 37.152928815957196,
+        shaping: 17.39385514215131,
+        state: [19.759073673805887, 2.90194338697267],
+        input: 0.12110170367056339,
+    };
     /// The rotation MPC law (H_p 10, H_u 3; decoupled, 3 axes in 2 kernels; unconstrained: closed-form first move).
     #[derive(Debug, Clone)]
     pub struct RotationMpc {
@@ -684,7 +677,7 @@ pub mod per_axis {
             Self::new()
         }
     }
-    impl ::quadctl_runtime::MpcLaw for RotationMpc {
+    impl ::quadctl_runtime::MpcLaw<f64> for RotationMpc {
         fn horizon(&self) -> usize {
             ROTATION_HP
         }
@@ -692,42 +685,33 @@ pub mod per_axis {
             &mut self,
             x: &[f64; 6],
             u_prev: &[f64; 3],
-            preview: ::quadctl_runtime::Preview<'_>,
+            preview: ::quadctl_runtime::Preview<'_, f64>,
         ) -> ([f64; 3], ::quadctl_runtime::SolveStatus) {
-            let z = [x[0], x[1], x[2]];
-            let s0 = preview.at(0, z);
-            let p0 = ::quadctl_runtime::law::axis_preview(
-                &R0_PREVIEW,
-                R0_PREVIEW_SUM,
+            let mut du = [0.0; 3];
+            ::quadctl_runtime::first_move::axis_moves(
+                &R0_GAINS,
+                &[0, 1],
                 ROTATION_HW,
+                x,
+                u_prev,
                 preview,
-                z,
+                &mut du,
             );
-            let p1 = ::quadctl_runtime::law::axis_preview(
-                &R1_PREVIEW,
-                R1_PREVIEW_SUM,
+            ::quadctl_runtime::first_move::axis_moves(
+                &R1_GAINS,
+                &[2],
                 ROTATION_HW,
+                x,
+                u_prev,
                 preview,
-                z,
+                &mut du,
             );
-            let du = [
-                p0[0] - R0_SHAPING * s0[0] - (R0_STATE[0] * x[0] + R0_STATE[1] * x[3])
-                    - R0_INPUT * u_prev[0],
-                p0[1] - R0_SHAPING * s0[1] - (R0_STATE[0] * x[1] + R0_STATE[1] * x[4])
-                    - R0_INPUT * u_prev[1],
-                p1[2] - R1_SHAPING * s0[2] - (R1_STATE[0] * x[2] + R1_STATE[1] * x[5])
-                    - R1_INPUT * u_prev[2],
-            ];
-            if du[0].is_finite() && du[1].is_finite() && du[2].is_finite() {
-                (du, ::quadctl_runtime::SolveStatus::Unconstrained)
-            } else {
-                ([0.0; 3], ::quadctl_runtime::SolveStatus::InvalidInput)
-            }
+            ::quadctl_runtime::first_move::finished(du)
         }
         fn reset(&mut self) {}
     }
     /// The whole controller: the runtime's core around the two generated MPC laws.
-    pub type Controller = ::quadctl_runtime::Core<TranslationMpc, RotationMpc>;
+    pub type Controller = ::quadctl_runtime::Core<TranslationMpc, RotationMpc, f64>;
     /// A controller at rest (u(k−1) = 0, observers reset).
     pub fn controller() -> Controller {
         ::quadctl_runtime::Core::new(PARAMS, TranslationMpc::new(), RotationMpc::new())

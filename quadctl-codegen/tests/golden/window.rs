@@ -19,7 +19,7 @@ pub mod window {
     /// Bytes of constant data of both MPCs.
     pub const CONST_BYTES: usize = 3800;
     /// The nonlinear core's parameters (vehicle, observer, inversion).
-    pub const PARAMS: ::quadctl_runtime::CoreParams = ::quadctl_runtime::CoreParams {
+    pub const PARAMS: ::quadctl_runtime::CoreParams<f64> = ::quadctl_runtime::CoreParams {
         sample_time: 0.01,
         vehicle: ::quadctl_runtime::VehicleParams {
             mass: 5.0,
@@ -213,14 +213,14 @@ pub mod window {
         [0.249749994319415, 0.249749994319415, 0.249749994319415],
         [0.2659443870306727, 0.2659443870306727, 0.2659443870306727],
     ];
-    /// translation kernel 0 (axes x, y, z): Σ_i of the preview gain (a constant set-point).
-    const T0_PREVIEW_SUM: f64 = 28.705398877379412;
-    /// translation kernel 0 (axes x, y, z): gain on s_p(k) from the reference shaping, Σ_i K1_i·exp(−i·Ts/T_ref).
-    const T0_SHAPING: f64 = 26.082675455080143;
-    /// translation kernel 0 (axes x, y, z): gain on the axis state (z_a, ż_a): K1·Ψ_z minus the shaping gain on z_a.
-    static T0_STATE: [f64; 2] = [2.62272342229927, 4.046269280782321];
-    /// translation kernel 0 (axes x, y, z): gain on u(k−1), K1·Υ_z.
-    const T0_INPUT: f64 = 0.2675574135855866;
+    /// translation kernel 0 (axes x, y, z): the folded first-move gains (preview, Σ preview, shaping, state, input).
+    static T0_GAINS: ::quadctl_runtime::first_move::AxisGains<'static, f64> = ::quadctl_runtime::first_move::AxisGains {
+        preview: &T0_PREVIEW,
+        preview_sum: 28.705398877379412,
+        shaping: 26.082675455080143,
+        state: [2.62272342229927, 4.046269280782321],
+        input: 0.2675574135855866,
+    };
     /// The translation MPC law (H_p 150, H_u 30; decoupled, 3 axes share 1 kernel; unconstrained: closed-form first move).
     #[derive(Debug, Clone)]
     pub struct TranslationMpc {
@@ -238,7 +238,7 @@ pub mod window {
             Self::new()
         }
     }
-    impl ::quadctl_runtime::MpcLaw for TranslationMpc {
+    impl ::quadctl_runtime::MpcLaw<f64> for TranslationMpc {
         fn horizon(&self) -> usize {
             TRANSLATION_HP
         }
@@ -246,30 +246,19 @@ pub mod window {
             &mut self,
             x: &[f64; 6],
             u_prev: &[f64; 3],
-            preview: ::quadctl_runtime::Preview<'_>,
+            preview: ::quadctl_runtime::Preview<'_, f64>,
         ) -> ([f64; 3], ::quadctl_runtime::SolveStatus) {
-            let z = [x[0], x[1], x[2]];
-            let s0 = preview.at(0, z);
-            let p0 = ::quadctl_runtime::law::axis_preview(
-                &T0_PREVIEW,
-                T0_PREVIEW_SUM,
+            let mut du = [0.0; 3];
+            ::quadctl_runtime::first_move::axis_moves(
+                &T0_GAINS,
+                &[0, 1, 2],
                 TRANSLATION_HW,
+                x,
+                u_prev,
                 preview,
-                z,
+                &mut du,
             );
-            let du = [
-                p0[0] - T0_SHAPING * s0[0] - (T0_STATE[0] * x[0] + T0_STATE[1] * x[3])
-                    - T0_INPUT * u_prev[0],
-                p0[1] - T0_SHAPING * s0[1] - (T0_STATE[0] * x[1] + T0_STATE[1] * x[4])
-                    - T0_INPUT * u_prev[1],
-                p0[2] - T0_SHAPING * s0[2] - (T0_STATE[0] * x[2] + T0_STATE[1] * x[5])
-                    - T0_INPUT * u_prev[2],
-            ];
-            if du[0].is_finite() && du[1].is_finite() && du[2].is_finite() {
-                (du, ::quadctl_runtime::SolveStatus::Unconstrained)
-            } else {
-                ([0.0; 3], ::quadctl_runtime::SolveStatus::InvalidInput)
-            }
+            ::quadctl_runtime::first_move::finished(du)
         }
         fn reset(&mut self) {}
     }
@@ -297,14 +286,14 @@ pub mod window {
         [17.913784221769557, 17.913784221769557, 17.913784221769557],
         [21.60861183630284, 21.60861183630284, 21.60861183630284],
     ];
-    /// rotation kernel 0 (axes roll, pitch, yaw): Σ_i of the preview gain (a constant set-point).
-    const R0_PREVIEW_SUM: f64 = 89.27795426899688;
-    /// rotation kernel 0 (axes roll, pitch, yaw): gain on s_p(k) from the reference shaping, Σ_i K1_i·exp(−i·Ts/T_ref).
-    const R0_SHAPING: f64 = 42.272239168283996;
-    /// rotation kernel 0 (axes roll, pitch, yaw): gain on the axis state (z_a, ż_a): K1·Ψ_z minus the shaping gain on z_a.
-    static R0_STATE: [f64; 2] = [47.005715100712884, 6.8782177782230445];
-    /// rotation kernel 0 (axes roll, pitch, yaw): gain on u(k−1), K1·Υ_z.
-    const R0_INPUT: f64 = 0.28430170593652193;
+    /// rotation kernel 0 (axes roll, pitch, yaw): the folded first-move gains (preview, Σ preview, shaping, state, input).
+    static R0_GAINS: ::quadctl_runtime::first_move::AxisGains<'static, f64> = ::quadctl_runtime::first_move::AxisGains {
+        preview: &R0_PREVIEW,
+        preview_sum: 89.27795426899688,
+        shaping: 42.272239168283996,
+        state: [47.005715100712884, 6.8782177782230445],
+        input: 0.28430170593652193,
+    };
     /// The rotation MPC law (H_p 10, H_u 3; decoupled, 3 axes share 1 kernel; unconstrained: closed-form first move).
     #[derive(Debug, Clone)]
     pub struct RotationMpc {
@@ -322,7 +311,7 @@ pub mod window {
             Self::new()
         }
     }
-    impl ::quadctl_runtime::MpcLaw for RotationMpc {
+    impl ::quadctl_runtime::MpcLaw<f64> for RotationMpc {
         fn horizon(&self) -> usize {
             ROTATION_HP
         }
@@ -330,35 +319,24 @@ pub mod window {
             &mut self,
             x: &[f64; 6],
             u_prev: &[f64; 3],
-            preview: ::quadctl_runtime::Preview<'_>,
+            preview: ::quadctl_runtime::Preview<'_, f64>,
         ) -> ([f64; 3], ::quadctl_runtime::SolveStatus) {
-            let z = [x[0], x[1], x[2]];
-            let s0 = preview.at(0, z);
-            let p0 = ::quadctl_runtime::law::axis_preview(
-                &R0_PREVIEW,
-                R0_PREVIEW_SUM,
+            let mut du = [0.0; 3];
+            ::quadctl_runtime::first_move::axis_moves(
+                &R0_GAINS,
+                &[0, 1, 2],
                 ROTATION_HW,
+                x,
+                u_prev,
                 preview,
-                z,
+                &mut du,
             );
-            let du = [
-                p0[0] - R0_SHAPING * s0[0] - (R0_STATE[0] * x[0] + R0_STATE[1] * x[3])
-                    - R0_INPUT * u_prev[0],
-                p0[1] - R0_SHAPING * s0[1] - (R0_STATE[0] * x[1] + R0_STATE[1] * x[4])
-                    - R0_INPUT * u_prev[1],
-                p0[2] - R0_SHAPING * s0[2] - (R0_STATE[0] * x[2] + R0_STATE[1] * x[5])
-                    - R0_INPUT * u_prev[2],
-            ];
-            if du[0].is_finite() && du[1].is_finite() && du[2].is_finite() {
-                (du, ::quadctl_runtime::SolveStatus::Unconstrained)
-            } else {
-                ([0.0; 3], ::quadctl_runtime::SolveStatus::InvalidInput)
-            }
+            ::quadctl_runtime::first_move::finished(du)
         }
         fn reset(&mut self) {}
     }
     /// The whole controller: the runtime's core around the two generated MPC laws.
-    pub type Controller = ::quadctl_runtime::Core<TranslationMpc, RotationMpc>;
+    pub type Controller = ::quadctl_runtime::Core<TranslationMpc, RotationMpc, f64>;
     /// A controller at rest (u(k−1) = 0, observers reset).
     pub fn controller() -> Controller {
         ::quadctl_runtime::Core::new(PARAMS, TranslationMpc::new(), RotationMpc::new())

@@ -2,6 +2,7 @@
 //! one JSON object) or every error.
 
 use quadctl_codegen::design::closed_loop::{self, Analysis, LoopInputs, ObserverPrediction};
+use quadctl_codegen::design::error_bound::{move_error_bound, MoveErrorBound};
 use serde_json::{json, Value};
 
 use crate::cli::CheckArgs;
@@ -51,11 +52,15 @@ pub fn run(args: CheckArgs) -> CliResult {
     let truth = args.truth_mass.unwrap_or(spec.vehicle.mass);
     let analysis = closed_loop::analyse(&design, &LoopInputs::from_spec(spec), truth, true);
     let required = spec.analysis.require && !analysis.problems().is_empty();
+    let bounds = [&design.translation, &design.rotation]
+        .map(|s| (s.name().to_string(), move_error_bound(s, &spec.error_box)));
     if args.json {
         let mut v = json!({
             "valid": !required,
             "spec": loaded.label,
             "closed_loop": closed_loop_json(&analysis),
+            "precision": spec.precision.as_str(),
+            "move_error_bound": bound_json(&bounds),
         });
         if required {
             v["errors"] = json!(analysis.problems());
@@ -85,6 +90,7 @@ pub fn run(args: CheckArgs) -> CliResult {
             spec.inversion.thrust.as_str(),
             spec.inversion.max_tilt,
         );
+        text.push_str(&bound_text(spec.precision, &bounds));
         // A nominal MPC loop that is not stable on its own model is worth knowing but not
         // fatal (short horizons of a sound design can be).
         for w in quadctl_codegen::design::stability::warnings(&design) {
@@ -107,6 +113,43 @@ pub fn run(args: CheckArgs) -> CliResult {
 }
 
 /// In JSON mode an invalid spec still prints one object (`"valid": false`) on stdout.
+/// `move_error_bound` of `check --json`: per subsystem the bound on |Δu_f32 − Δu_f64| over
+/// the spec's `[error_bound]` box (largest over the axes, and per axis), the move's scale and
+/// their ratio.
+fn bound_json(bounds: &[(String, MoveErrorBound)]) -> Value {
+    let mut v = json!({});
+    for (name, b) in bounds {
+        v[name.as_str()] = json!({
+            "bound": b.bound(),
+            "per_axis": b.per_axis,
+            "scale": b.max_scale(),
+            "relative": b.relative(),
+            "terms": b.terms,
+        });
+    }
+    v
+}
+
+/// The text line of the f32 move error bound.
+fn bound_text(precision: quadctl_spec::Precision, bounds: &[(String, MoveErrorBound)]) -> String {
+    let parts: Vec<String> = bounds
+        .iter()
+        .map(|(name, b)| {
+            format!(
+                "{name} {:.3e} ({:.2e} of the move's scale {:.3e})",
+                b.bound(),
+                b.relative(),
+                b.max_scale()
+            )
+        })
+        .collect();
+    format!(
+        "  precision {}; f32 move error bound |du_f32 - du_f64| over [error_bound]: {}\n",
+        precision.as_str(),
+        parts.join(", ")
+    )
+}
+
 fn json_invalid(json: bool, e: CliError) -> CliError {
     if json {
         let v = json!({"valid": false, "errors": [e.to_string()], "closed_loop": Value::Null});

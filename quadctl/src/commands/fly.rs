@@ -24,7 +24,10 @@ const UNITS: u64 = 1000;
 
 /// Run `quadctl fly`.
 pub fn run(args: FlyArgs) -> CliResult {
-    let spec = inputs::spec_or_paper(args.spec.as_deref())?;
+    let mut spec = inputs::spec_or_paper(args.spec.as_deref())?;
+    if let Some(p) = args.precision {
+        spec.spec.precision = p.precision();
+    }
     let mut sc = inputs::load_scenario(&args.scenario)?;
     if let Some(seed) = args.seed {
         sc.scenario.seed = seed;

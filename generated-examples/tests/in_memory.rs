@@ -1,0 +1,160 @@
+//! The design's law held in memory (quadctl-codegen's `DesignLaw`, what `quadctl fly --spec`
+//! flies for a spec not compiled in) is the emitted module's law bit for bit, for every
+//! shipped unconstrained spec at both precisions: the same moves on a dense sample of inputs
+//! (full, short, empty and constant previews), the same `CoreParams`, and the same flight.
+
+use quadctl_codegen::design::law::DesignLaw;
+use quadctl_runtime::{Controller, Core, CoreParams, MpcLaw, ObserverKind, Preview, Real};
+use quadctl_sim::{run, Narrow, RunOptions};
+use quadctl_spec::{Precision, Scenario, Spec};
+
+// Test fixtures: only their laws and parameters are used here.
+#[allow(dead_code)]
+mod same {
+    include!(concat!(env!("OUT_DIR"), "/same_paper_f64.rs"));
+    include!(concat!(env!("OUT_DIR"), "/same_paper_f32.rs"));
+    include!(concat!(env!("OUT_DIR"), "/same_robust_f64.rs"));
+    include!(concat!(env!("OUT_DIR"), "/same_robust_f32.rs"));
+    include!(concat!(env!("OUT_DIR"), "/same_hover_small_f64.rs"));
+    include!(concat!(env!("OUT_DIR"), "/same_hover_small_f32.rs"));
+    include!(concat!(env!("OUT_DIR"), "/same_per_axis_f64.rs"));
+    include!(concat!(env!("OUT_DIR"), "/same_per_axis_f32.rs"));
+    include!(concat!(env!("OUT_DIR"), "/same_semi_implicit_f64.rs"));
+    include!(concat!(env!("OUT_DIR"), "/same_semi_implicit_f32.rs"));
+    include!(concat!(env!("OUT_DIR"), "/same_window_f64.rs"));
+    include!(concat!(env!("OUT_DIR"), "/same_window_f32.rs"));
+}
+
+/// xorshift64*: deterministic random numbers in [−1, 1).
+struct Rng(u64);
+
+impl Rng {
+    fn unit(&mut self) -> f64 {
+        let mut x = self.0;
+        x ^= x >> 12;
+        x ^= x << 25;
+        x ^= x >> 27;
+        self.0 = x;
+        (x.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    }
+    fn vec3<F: Real>(&mut self, s: f64) -> [F; 3] {
+        [(); 3].map(|_| F::from_f64(self.unit() * s))
+    }
+}
+
+fn spec(file: &str, precision: Precision) -> Spec {
+    let path = format!("{}/../specs/{file}.toml", env!("CARGO_MANIFEST_DIR"));
+    let mut spec = quadctl_spec::load_spec(std::path::Path::new(&path))
+        .unwrap_or_else(|e| panic!("{path}: {e}"));
+    spec.precision = precision;
+    spec
+}
+
+/// Both laws give the same bits on a dense sample of inputs.
+fn same_moves<F: Real>(name: &str, emitted: &mut impl MpcLaw<F>, memory: &mut DesignLaw<F>) {
+    assert_eq!(emitted.horizon(), memory.horizon(), "{name}");
+    let hp = emitted.horizon();
+    let mut rng = Rng(0x9E37_79B9_7F4A_7C15 ^ hp as u64);
+    for k in 0..4000 {
+        let (z, v): ([F; 3], [F; 3]) = (rng.vec3(5.0), rng.vec3(3.0));
+        let x = [z[0], z[1], z[2], v[0], v[1], v[2]];
+        let u: [F; 3] = rng.vec3(10.0);
+        // Full previews mostly; every tenth one short (held), empty or constant.
+        let len = match k % 10 {
+            0 => (k / 10) % (hp + 2),
+            _ => hp + 1,
+        };
+        let samples: Vec<[F; 3]> = (0..len).map(|_| rng.vec3(5.0)).collect();
+        let preview = if k % 10 == 5 {
+            Preview::Constant(rng.vec3(1.0))
+        } else {
+            Preview::Samples(&samples)
+        };
+        let (a, sa) = emitted.solve(&x, &u, preview);
+        let (b, sb) = memory.solve(&x, &u, preview);
+        assert_eq!(sa, sb, "{name}: status at sample {k}");
+        assert_eq!(
+            a.map(|v| v.to_f64().to_bits()),
+            b.map(|v| v.to_f64().to_bits()),
+            "{name}: move at sample {k}"
+        );
+    }
+}
+
+/// The laws, the core's parameters and a flight of the paper scenario's first 10 s with every
+/// observer, all bit for bit.
+fn same_controller<F: Real, T, R>(
+    file: &str,
+    precision: Precision,
+    params: CoreParams<F>,
+    make: fn() -> (T, R),
+) where
+    T: MpcLaw<F> + Clone,
+    R: MpcLaw<F> + Clone,
+    Core<T, R, F>: Controller<F>,
+{
+    let spec = spec(file, precision);
+    let name = format!("{file} ({})", precision.as_str());
+    let design = quadctl_codegen::design(&spec).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let (mut t, mut r) = make();
+    let mut mt = DesignLaw::<F>::new(&design.translation);
+    let mut mr = DesignLaw::<F>::new(&design.rotation);
+    same_moves(&format!("{name} translation"), &mut t, &mut mt);
+    same_moves(&format!("{name} rotation"), &mut r, &mut mr);
+    assert_eq!(spec.core_params().cast::<F>(), params, "{name}: PARAMS");
+
+    let options = RunOptions {
+        duration: Some(10.0),
+        log: true,
+        ..RunOptions::default()
+    };
+    let scenario = Scenario::paper();
+    for kind in [
+        ObserverKind::None,
+        ObserverKind::Smdo,
+        ObserverKind::Stsmdo,
+        ObserverKind::Astsmdo,
+    ] {
+        let mut p = params;
+        p.observer.kind = kind;
+        let (t, r) = make();
+        let mut emitted = Narrow::new(Core::new(p, t, r), spec.sample_time);
+        let mut memory = Narrow::new(Core::new(p, mt.clone(), mr.clone()), spec.sample_time);
+        let a = run(&mut emitted, &scenario, &options).expect("flies");
+        let b = run(&mut memory, &scenario, &options).expect("flies");
+        assert!(!a.log.is_empty(), "{name}: no log");
+        assert_eq!(a, b, "{name} {kind:?}: the flights differ");
+    }
+}
+
+macro_rules! same {
+    ($test:ident, $file:literal, $f64:ident, $f32:ident) => {
+        #[test]
+        fn $test() {
+            same_controller($file, Precision::F64, same::$f64::PARAMS, || {
+                (
+                    same::$f64::TranslationMpc::new(),
+                    same::$f64::RotationMpc::new(),
+                )
+            });
+            same_controller($file, Precision::F32, same::$f32::PARAMS, || {
+                (
+                    same::$f32::TranslationMpc::new(),
+                    same::$f32::RotationMpc::new(),
+                )
+            });
+        }
+    };
+}
+
+same!(paper, "paper", paper_f64, paper_f32);
+same!(robust, "robust", robust_f64, robust_f32);
+same!(hover_small, "hover-small", hover_small_f64, hover_small_f32);
+same!(per_axis, "per-axis", per_axis_f64, per_axis_f32);
+same!(
+    semi_implicit,
+    "semi-implicit",
+    semi_implicit_f64,
+    semi_implicit_f32
+);
+same!(window, "window", window_f64, window_f32);
