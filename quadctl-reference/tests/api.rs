@@ -50,6 +50,8 @@ fn spec() -> Spec {
             max_tilt: 0.6,
         },
         analysis: AnalysisSpec::default_for(5.0),
+        precision: quadctl_spec::Precision::F64,
+        error_box: quadctl_spec::ErrorBox::default(),
     }
 }
 

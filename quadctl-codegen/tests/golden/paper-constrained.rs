@@ -19,7 +19,7 @@ pub mod paper_constrained {
     /// Bytes of constant data of both MPCs.
     pub const CONST_BYTES: usize = 59568;
     /// The nonlinear core's parameters (vehicle, observer, inversion).
-    pub const PARAMS: ::quadctl_runtime::CoreParams = ::quadctl_runtime::CoreParams {
+    pub const PARAMS: ::quadctl_runtime::CoreParams<f64> = ::quadctl_runtime::CoreParams {
         sample_time: 0.01,
         vehicle: ::quadctl_runtime::VehicleParams {
             mass: 5.0,
@@ -8359,7 +8359,7 @@ pub mod paper_constrained {
         }
     }
     /// The whole controller: the runtime's core around the two generated MPC laws.
-    pub type Controller = ::quadctl_runtime::Core<TranslationMpc, RotationMpc>;
+    pub type Controller = ::quadctl_runtime::Core<TranslationMpc, RotationMpc, f64>;
     /// A controller at rest (u(k−1) = 0, observers reset).
     pub fn controller() -> Controller {
         ::quadctl_runtime::Core::new(PARAMS, TranslationMpc::new(), RotationMpc::new())
