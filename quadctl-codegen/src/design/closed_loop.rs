@@ -734,7 +734,7 @@ impl HoverLoop {
         use quadctl_runtime::Observer;
         let (ad, bd) = self.plant(mt)?;
         let mut params = spec.core_params().observer;
-        params.kind = kind.into();
+        params.kind = kind;
         let h = self.ts;
         let mut obs_t = Observer::new(&params, h);
         let mut obs_r = Observer::new(&params, h);

@@ -44,9 +44,10 @@ pub fn run(args: FlyArgs) -> CliResult {
     let controllers = dedup(&args.controllers);
     let samples = (sc.scenario.duration / spec.spec.sample_time).ceil() + 1.0;
     let estimate = samples * controllers.len() as f64 * bytes_per_sample();
-    if !(estimate <= MAX_FLY_BYTES) {
+    // NaN (an absurd duration) is refused too.
+    if estimate.is_nan() || estimate > MAX_FLY_BYTES {
         return Err(CliError::usage(format!(
-            "`{}` flies {} s: {samples:.0} samples × {} controllers need about {:.1} GB for the logs,              CSVs and figures, more than the {:.0} GB limit; shorten `duration` or use `quadctl sweep`              (no logs)",
+            "`{}` flies {} s: {samples:.0} samples × {} controllers need about {:.1} GB for the logs, CSVs and figures, more than the {:.0} GB limit; shorten `duration` or use `quadctl sweep` (no logs)",
             sc.label,
             tables::num(sc.scenario.duration),
             controllers.len(),

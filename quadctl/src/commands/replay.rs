@@ -183,8 +183,8 @@ pub fn run(args: ReplayArgs) -> CliResult {
     let spec = inputs::spec_or_paper(args.spec.as_deref())?;
     let scenario = inputs::load_scenario(&args.scenario)?;
     let kind = match args.observer {
-        None => quadctl_runtime::ObserverKind::from(spec.spec.observer.kind),
-        Some(o) => quadctl_runtime::ObserverKind::from(o.kind()),
+        None => spec.spec.observer.kind,
+        Some(o) => o.kind(),
     };
     let factory = Factory::new(&spec.spec, &spec.label, args.implementation)?;
     if let Some(note) = &factory.note {

@@ -203,7 +203,7 @@ fn fly(
     scenario: &Scenario,
 ) -> Option<Flight> {
     let mut params = spec.core_params();
-    params.observer.kind = kind.into();
+    params.observer.kind = kind;
     let (t, r) = &cand.laws;
     let mut c = Core::new(params, t.clone(), r.clone());
     let r = quadctl_sim::run(&mut c, scenario, &quadctl_sim::RunOptions::default()).ok()?;
