@@ -1107,14 +1107,14 @@ fn remove<const N: usize, const M: usize>(ws: &mut QpWorkspace<N, M>, k: usize) 
     for (i, row) in ws.r.iter_mut().enumerate().take(q) {
         let from = (k + 1).max(i);
         if let Some(seg) = row.get_mut(from - 1..q) {
-            seg.copy_within(1.., 0);
+            shift_left(seg);
         }
     }
     if let Some(seg) = ws.act.get_mut(k..q) {
-        seg.copy_within(1.., 0);
+        shift_left(seg);
     }
     if let Some(seg) = ws.u.get_mut(k..q) {
-        seg.copy_within(1.., 0);
+        shift_left(seg);
     }
     // R is now upper Hessenberg in columns k..q−1: zero the subdiagonal.
     for j in k..q - 1 {
@@ -1148,6 +1148,13 @@ fn givens(a: f64, b: f64) -> Option<(f64, f64, f64)> {
         hypot(a, b)
     };
     Some((a / h, b / h, h))
+}
+
+/// Every element one place left, the last left as it was (an empty slice stays empty).
+fn shift_left<T: Copy>(seg: &mut [T]) {
+    if seg.len() > 1 {
+        seg.copy_within(1.., 0);
+    }
 }
 
 /// Columns `(k, k+1)` of `J Q`, stored as rows `(k, k+1)` of `mt = (J Q)ᵀ`, ←
