@@ -166,6 +166,7 @@ impl<F: Real> Command<F> {
             translation: self.translation.widen(),
             rotation: self.rotation.widen(),
             status: self.status,
+            preview_mismatch: self.preview_mismatch,
         }
     }
 }
