@@ -79,7 +79,7 @@ pub fn module_name(spec_name: &str) -> String {
 /// spec.name = "demo".into();
 /// let code = quadctl_codegen::generate(&spec)?;
 /// assert!(code.contains("pub mod demo"));
-/// assert!(code.contains("impl ::quadctl_runtime::MpcLaw for TranslationMpc"));
+/// assert!(code.contains("impl ::quadctl_runtime::MpcLaw<f64> for TranslationMpc"));
 /// # Ok::<(), quadctl_codegen::Error>(())
 /// ```
 pub fn generate(spec: &Spec) -> Result<String, Error> {

@@ -16,7 +16,7 @@
 //! use quadctl_runtime::VehicleParams;
 //!
 //! // The nominal vehicle of `specs/paper.toml`.
-//! let vehicle = VehicleParams {
+//! let vehicle: VehicleParams<f64> = VehicleParams {
 //!     mass: 5.0,
 //!     arm_length: 0.5,
 //!     inertia: [0.3125, 0.3125, 0.625],

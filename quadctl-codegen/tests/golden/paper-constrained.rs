@@ -8096,7 +8096,7 @@ pub mod paper_constrained {
             )
         }
     }
-    impl ::quadctl_runtime::MpcLaw for TranslationMpc {
+    impl ::quadctl_runtime::MpcLaw<f64> for TranslationMpc {
         fn horizon(&self) -> usize {
             TRANSLATION_HP
         }
@@ -8104,7 +8104,7 @@ pub mod paper_constrained {
             &mut self,
             x: &[f64; 6],
             u_prev: &[f64; 3],
-            preview: ::quadctl_runtime::Preview<'_>,
+            preview: ::quadctl_runtime::Preview<'_, f64>,
         ) -> ([f64; 3], ::quadctl_runtime::SolveStatus) {
             let g = Self::qp_gradients(x, u_prev, preview);
             self.solve_qp(&g, u_prev)
@@ -8340,7 +8340,7 @@ pub mod paper_constrained {
             )
         }
     }
-    impl ::quadctl_runtime::MpcLaw for RotationMpc {
+    impl ::quadctl_runtime::MpcLaw<f64> for RotationMpc {
         fn horizon(&self) -> usize {
             ROTATION_HP
         }
@@ -8348,7 +8348,7 @@ pub mod paper_constrained {
             &mut self,
             x: &[f64; 6],
             u_prev: &[f64; 3],
-            preview: ::quadctl_runtime::Preview<'_>,
+            preview: ::quadctl_runtime::Preview<'_, f64>,
         ) -> ([f64; 3], ::quadctl_runtime::SolveStatus) {
             let g = Self::qp_gradients(x, u_prev, preview);
             self.solve_qp(&g, u_prev)
