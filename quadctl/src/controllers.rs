@@ -57,12 +57,15 @@ pub struct Factory {
     pub note: Option<String>,
 }
 
+/// The f32 laws (translation, rotation), the f32 core parameters and the f64 sample time.
+type Single = (DesignLaw<f32>, DesignLaw<f32>, rt::CoreParams<f32>, f64);
+
 enum Source {
     Compiled(fn(rt::CoreParams) -> Boxed, Box<rt::CoreParams>),
     /// The design's unconstrained law run from memory (a spec not compiled in).
     InMemory(Box<(DesignLaw, DesignLaw, rt::CoreParams)>),
     /// The same in single precision (`precision = "f32"`), with the design's sample time.
-    InMemory32(Box<(DesignLaw<f32>, DesignLaw<f32>, rt::CoreParams<f32>, f64)>),
+    InMemory32(Box<Single>),
     Reference(Box<Spec>),
 }
 
