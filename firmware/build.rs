@@ -14,6 +14,11 @@ fn main() {
 fn build() -> Result<(), Box<dyn std::error::Error>> {
     quadctl_codegen::Config::new()
         .compile(&["../specs/paper.toml", "../specs/paper-constrained.toml"])?;
+    // The paper controller once more in single precision, for the M4F's FPU.
+    quadctl_codegen::Config::new()
+        .precision(quadctl_codegen::Precision::F32)
+        .module_name("paper", "paper_f32")
+        .compile(&["../specs/paper.toml"])?;
 
     // Only the bare-metal binary links with cortex-m-rt; a host build of the library has no use
     // for the memory layout.

@@ -2,9 +2,10 @@
 //!
 //! The rotor commands are printed as they are; the rest of the command (thrust, moment,
 //! attitude command, force, both subsystems' diagnostics and statuses) goes into a 64-bit
-//! FNV-1a digest of the bit patterns, so a difference in any bit of any value shows.
+//! FNV-1a digest of the bit patterns, so a difference in any bit of any value shows. An f32
+//! value enters as its exact widening to f64, so its bits are kept whole.
 
-use quadctl_runtime::{Command, CommandStatus, SolveStatus, SubsystemDiagnostics};
+use quadctl_runtime::{Command, CommandStatus, Real, SolveStatus, SubsystemDiagnostics};
 
 /// FNV-1a, 64 bits, over little-endian words.
 #[derive(Debug, Clone, Copy)]
@@ -21,11 +22,11 @@ impl Fnv {
             .fold(self.0, |h, b| (h ^ u64::from(*b)).wrapping_mul(Self::PRIME)))
     }
 
-    fn floats(self, values: &[f64]) -> Self {
-        values.iter().fold(self, |h, v| h.word(v.to_bits()))
+    fn floats<F: Real>(self, values: &[F]) -> Self {
+        values.iter().fold(self, |h, v| h.word(bits(*v)))
     }
 
-    fn subsystem(self, d: &SubsystemDiagnostics) -> Self {
+    fn subsystem<F: Real>(self, d: &SubsystemDiagnostics<F>) -> Self {
         self.floats(&d.du)
             .floats(&d.u_mpc)
             .floats(&d.d_hat)
@@ -50,20 +51,25 @@ pub fn solve_status_word(s: SolveStatus) -> u64 {
     }
 }
 
-/// The rotor speed commands' bits.
-pub fn rotor_bits(cmd: &Command) -> [u64; 4] {
-    cmd.w_cmd.map(f64::to_bits)
+/// The bits of `v` widened to f64 (exact for f32).
+fn bits<F: Real>(v: F) -> u64 {
+    v.to_f64().to_bits()
+}
+
+/// The rotor speed commands' bits (of their f64 widening).
+pub fn rotor_bits<F: Real>(cmd: &Command<F>) -> [u64; 4] {
+    cmd.w_cmd.map(bits)
 }
 
 /// The digest of everything in `cmd` (rotor commands included).
-pub fn digest(cmd: &Command) -> u64 {
+pub fn digest<F: Real>(cmd: &Command<F>) -> u64 {
     let status = match cmd.status {
         CommandStatus::Ok => 0,
         CommandStatus::InvalidMeasurement => 1,
     };
     Fnv(Fnv::OFFSET)
         .floats(&cmd.w_cmd)
-        .word(cmd.thrust.to_bits())
+        .word(bits(cmd.thrust))
         .floats(&cmd.moment)
         .floats(&cmd.eta_c)
         .floats(&cmd.force)

@@ -9,7 +9,7 @@
 //! - `STACK <bytes>`: the deepest stack use below the stepping loop's frame;
 //! - `END`, and a semihosting exit (status 0; 1 on any failure).
 //!
-//! Which controller: exactly one of the features `paper`, `takeoff`.
+//! Which controller: exactly one of the features `paper`, `paper-f32`, `takeoff`.
 #![no_std]
 #![no_main]
 
@@ -24,14 +24,18 @@ use cortex_m::peripheral::SYST;
 use cortex_m_rt::entry;
 use cortex_m_semihosting::{debug, hio};
 use firmware::{digest, Flight};
-use quadctl_runtime::Controller;
+use quadctl_runtime::{Controller, Real};
 
 use line::Line;
 
-#[cfg(not(any(feature = "paper", feature = "takeoff")))]
-compile_error!("enable one of the features `paper`, `takeoff`");
-#[cfg(all(feature = "paper", feature = "takeoff"))]
-compile_error!("enable only one of the features `paper`, `takeoff`");
+#[cfg(not(any(feature = "paper", feature = "paper-f32", feature = "takeoff")))]
+compile_error!("enable one of the features `paper`, `paper-f32`, `takeoff`");
+#[cfg(any(
+    all(feature = "paper", feature = "paper-f32"),
+    all(feature = "paper", feature = "takeoff"),
+    all(feature = "paper-f32", feature = "takeoff")
+))]
+compile_error!("enable only one of the features `paper`, `paper-f32`, `takeoff`");
 
 /// SysTick is a 24-bit down-counter.
 const SYSTICK_MASK: u32 = 0x00ff_ffff;
@@ -83,6 +87,14 @@ fn run() -> Result<(), ()> {
             .ok_or(())?;
         run_case(&mut out, &firmware::PAPER, "f64", c)?;
     }
+    #[cfg(feature = "paper-f32")]
+    {
+        let c = cortex_m::singleton!(
+            : firmware::paper_f32::Controller = firmware::paper_f32::controller()
+        )
+        .ok_or(())?;
+        run_case(&mut out, &firmware::PAPER_F32, "f32", c)?;
+    }
     #[cfg(feature = "takeoff")]
     {
         let c = cortex_m::singleton!(
@@ -96,9 +108,9 @@ fn run() -> Result<(), ()> {
 
 /// Step `controller` through `flight`, one `S` line a step, then the `STACK` line.
 #[inline(never)]
-fn run_case<C: Controller>(
+fn run_case<F: Real, C: Controller<F>>(
     out: &mut hio::HostStream,
-    flight: &Flight,
+    flight: &Flight<F>,
     precision: &str,
     controller: &mut C,
 ) -> Result<(), ()> {

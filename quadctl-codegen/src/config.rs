@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 
 use proc_macro2::TokenStream;
 
-use crate::{emit, file_name, module_name, Error, ModuleOptions};
+use crate::{emit, file_name, module_name, Error, ModuleOptions, Precision};
 
 /// Compile spec files into Rust modules from a `build.rs`.
 ///
@@ -38,6 +38,7 @@ pub struct Config {
     runtime: Option<String>,
     emit_rerun: bool,
     require_closed_loop: Option<bool>,
+    precision: Option<Precision>,
     /// (spec name or path as given, module name), in call order.
     module_names: Vec<(String, String)>,
 }
@@ -50,6 +51,7 @@ impl Config {
             runtime: None,
             emit_rerun: true,
             require_closed_loop: None,
+            precision: None,
             module_names: Vec::new(),
         }
     }
@@ -71,6 +73,33 @@ impl Config {
     /// Overrides every spec's `analysis.require`; unset, each spec decides.
     pub fn require_closed_loop(&mut self, on: bool) -> &mut Self {
         self.require_closed_loop = Some(on);
+        self
+    }
+
+    /// Emit every spec at `precision` instead of its `precision` field: the constants and the
+    /// runtime kernels in that float type, the design still computed in f64. Unset, each spec
+    /// decides. [`compile`](Config::compile) fails for a spec with bounds at f32 (its QP runs
+    /// in f64). With [`module_name`](Config::module_name), one spec can be built at both
+    /// precisions side by side:
+    ///
+    /// ```
+    /// # let dir = tempfile::tempdir()?;
+    /// # let spec = dir.path().join("paper.toml");
+    /// # std::fs::write(&spec, quadctl_spec::PAPER_SPEC)?;
+    /// use quadctl_codegen::{Config, Precision};
+    ///
+    /// Config::new().out_dir(dir.path()).compile(&[&spec])?;
+    /// let written = Config::new()
+    ///     .out_dir(dir.path())
+    ///     .precision(Precision::F32)
+    ///     .module_name("paper", "paper_f32")
+    ///     .compile(&[&spec])?;
+    /// let code = std::fs::read_to_string(&written[0])?;
+    /// assert!(code.contains("pub mod paper_f32") && code.contains("MpcLaw<f32>"));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn precision(&mut self, precision: Precision) -> &mut Self {
+        self.precision = Some(precision);
         self
     }
 
@@ -137,7 +166,19 @@ impl Config {
             if self.emit_rerun {
                 println!("cargo:rerun-if-changed={}", spec_path.display());
             }
-            let (spec, source) = crate::load_spec(spec_path)?;
+            let (mut spec, source) = crate::load_spec(spec_path)?;
+            if let Some(precision) = self.precision {
+                let bounded =
+                    spec.translation.constraints.is_some() || spec.rotation.constraints.is_some();
+                if precision == Precision::F32 && bounded {
+                    return Err(Error::Config(format!(
+                        "precision(F32) for {}: the spec has bounds, and its QP runs in f64 \
+                         (f32 is available for unconstrained laws)",
+                        spec_path.display()
+                    )));
+                }
+                spec.precision = precision;
+            }
             let chosen = self
                 .module_names
                 .iter()

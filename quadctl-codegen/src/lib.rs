@@ -34,6 +34,8 @@ pub use config::Config;
 pub use design::{design, Design, DesignReport};
 pub use emit::core_params_tokens;
 pub use error::Error;
+/// The float type of emitted constants and kernels ([`Config::precision`]).
+pub use quadctl_spec::Precision;
 
 /// Options of [`generate_module`].
 #[derive(Debug, Clone, Default)]

@@ -247,3 +247,47 @@ fn an_unstable_closed_loop_is_refused_when_required() {
         .compile(&[specs_dir().join("robust.toml")])
         .expect("robust.toml is certified");
 }
+
+#[test]
+fn the_precision_override_emits_what_the_spec_field_would() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let paper = specs_dir().join("paper.toml");
+    let written = Config::new()
+        .out_dir(dir.path())
+        .rerun_if_changed(false)
+        .precision(quadctl_codegen::Precision::F32)
+        .module_name("paper", "paper")
+        .compile(&[&paper])
+        .expect("compiles");
+    let overridden = std::fs::read_to_string(&written[0]).expect("written");
+
+    // The same spec with `precision = "f32"` written in it.
+    let text = std::fs::read_to_string(&paper).expect("spec").replacen(
+        "sample_time = ",
+        "precision = \"f32\"\nsample_time = ",
+        1,
+    );
+    let field = dir.path().join("field");
+    std::fs::create_dir(&field).expect("dir");
+    std::fs::write(field.join("paper.toml"), text).expect("write");
+    let written = Config::new()
+        .out_dir(&field)
+        .rerun_if_changed(false)
+        .compile(&[field.join("paper.toml")])
+        .expect("compiles");
+    let from_field = std::fs::read_to_string(&written[0]).expect("written");
+    assert!(overridden.contains("MpcLaw<f32>"));
+    assert_eq!(overridden, from_field);
+
+    // A spec with bounds stays f64: its QP has no f32 form.
+    let err = Config::new()
+        .out_dir(dir.path())
+        .rerun_if_changed(false)
+        .precision(quadctl_codegen::Precision::F32)
+        .compile(&[specs_dir().join("paper-constrained.toml")])
+        .expect_err("bounds at f32");
+    assert!(
+        matches!(&err, Error::Config(m) if m.contains("paper-constrained.toml") && m.contains("bounds")),
+        "{err}"
+    );
+}

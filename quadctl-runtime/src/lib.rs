@@ -67,6 +67,7 @@ pub mod params;
 pub mod preview_sum;
 pub mod real;
 pub mod shaping;
+mod trig32;
 pub mod types;
 
 pub use controller::{Controller, MpcLaw};

@@ -83,7 +83,7 @@ pub trait Real:
 }
 
 macro_rules! real {
-    ($t:ident, $u:expr, $tiny:expr, $huge:expr, $sqrt:ident, $fabs:ident, $sincos:ident, $cos:ident, $atan:ident, $atan2:ident, $exp:ident) => {
+    ($t:ident, $u:expr, $tiny:expr, $huge:expr, $sqrt:ident, $fabs:ident, $sincos:path, $cos:path, $atan:ident, $atan2:ident, $exp:ident) => {
         impl Real for $t {
             const ZERO: Self = 0.0;
             const ONE: Self = 1.0;
@@ -120,11 +120,11 @@ macro_rules! real {
             }
             #[inline(always)]
             fn sin_cos(self) -> (Self, Self) {
-                libm::$sincos(self)
+                $sincos(self)
             }
             #[inline(always)]
             fn cos(self) -> Self {
-                libm::$cos(self)
+                $cos(self)
             }
             #[inline(always)]
             fn atan(self) -> Self {
@@ -165,8 +165,8 @@ real!(
     1e100,
     sqrt,
     fabs,
-    sincos,
-    cos,
+    libm::sincos,
+    libm::cos,
     atan,
     atan2,
     exp
@@ -178,8 +178,8 @@ real!(
     1e18,
     sqrtf,
     fabsf,
-    sincosf,
-    cosf,
+    crate::trig32::sin_cos,
+    crate::trig32::cos,
     atanf,
     atan2f,
     expf

@@ -2,13 +2,15 @@
 //! the host run that each one is checked against.
 
 use firmware::{digest, Flight};
-use quadctl_runtime::Controller;
+use quadctl_runtime::{Controller, Real};
 
 /// One controller on one flight.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Case {
     /// `specs/paper.toml`, f64, on the paper's orbit.
     Paper,
+    /// `specs/paper.toml` emitted in f32, on the paper's orbit rounded to f32.
+    PaperF32,
     /// `specs/paper-constrained.toml`, f64, on the take-off from rest.
     Takeoff,
 }
@@ -25,12 +27,13 @@ pub struct StepBits {
 
 impl Case {
     /// Every case, in report order.
-    pub const ALL: [Case; 2] = [Case::Paper, Case::Takeoff];
+    pub const ALL: [Case; 3] = [Case::Paper, Case::PaperF32, Case::Takeoff];
 
     /// The firmware feature that selects it.
     pub fn feature(self) -> &'static str {
         match self {
             Case::Paper => "paper",
+            Case::PaperF32 => "paper-f32",
             Case::Takeoff => "takeoff",
         }
     }
@@ -38,7 +41,7 @@ impl Case {
     /// The spec file it is generated from.
     pub fn spec(self) -> &'static str {
         match self {
-            Case::Paper => "paper.toml",
+            Case::Paper | Case::PaperF32 => "paper.toml",
             Case::Takeoff => "paper-constrained.toml",
         }
     }
@@ -47,31 +50,36 @@ impl Case {
     pub fn precision(self) -> &'static str {
         match self {
             Case::Paper | Case::Takeoff => "f64",
+            Case::PaperF32 => "f32",
         }
     }
 
-    /// The recorded flight it steps through.
-    pub fn flight(self) -> &'static Flight {
+    /// The name of the recorded flight it steps through.
+    pub fn flight_name(self) -> &'static str {
         match self {
-            Case::Paper => &firmware::PAPER,
-            Case::Takeoff => &firmware::TAKEOFF,
+            Case::Paper => firmware::PAPER.name,
+            Case::PaperF32 => firmware::PAPER_F32.name,
+            Case::Takeoff => firmware::TAKEOFF.name,
         }
     }
 
     /// The same controller built for the host, stepped through the same flight.
     pub fn host(self) -> Vec<StepBits> {
         match self {
-            Case::Paper => host_run(&mut firmware::paper::controller(), self.flight()),
+            Case::Paper => host_run(&mut firmware::paper::controller(), &firmware::PAPER),
+            Case::PaperF32 => {
+                host_run(&mut firmware::paper_f32::controller(), &firmware::PAPER_F32)
+            }
             Case::Takeoff => host_run(
                 &mut firmware::paper_constrained::controller(),
-                self.flight(),
+                &firmware::TAKEOFF,
             ),
         }
     }
 }
 
 /// Step `controller` through `flight` exactly as the firmware does.
-fn host_run<C: Controller>(controller: &mut C, flight: &Flight) -> Vec<StepBits> {
+fn host_run<F: Real, C: Controller<F>>(controller: &mut C, flight: &Flight<F>) -> Vec<StepBits> {
     let hp = controller.preview_len();
     (0..flight.steps())
         .filter_map(|k| {

@@ -77,18 +77,20 @@ impl Row {
     /// Bit-identical to the host in every step, and as many steps.
     pub fn matches_host(&self) -> bool {
         self.first_mismatch.is_none()
-            && self.printed_case.0 == self.case.flight().name
+            && self.printed_case.0 == self.case.flight_name()
             && self.printed_case.1 == self.case.precision()
             && self.printed_case.2 == self.steps
     }
 
     /// Every check of the row holds (the targets are not checks): the host's bits, no panic
-    /// path, the two instruction counts agree, and the M7 does f64 in hardware.
+    /// path, the two instruction counts agree, the M7 does f64 in hardware, and an f32 build
+    /// does all its arithmetic on the FPU (no soft-float of either width).
     pub fn passed(&self) -> bool {
         self.matches_host()
             && self.panic_symbols.is_empty()
             && self.trace.as_ref().is_none_or(|t| t.agrees)
             && !(self.cpu == Cpu::M7 && self.soft_f64)
+            && !(self.case.precision() == "f32" && (self.soft_f64 || self.soft_f32))
     }
 
     /// The targets that apply to this row, each with whether it is met.
@@ -137,7 +139,7 @@ pub fn json(rows: &[Row]) -> String {
                 "stack_bytes": r.stack,
                 "matches_host": r.matches_host(),
                 "spec": r.case.spec(),
-                "flight": r.case.flight().name,
+                "flight": r.case.flight_name(),
                 "steps": r.steps,
                 "instructions_per_tick": r.per_tick,
                 "trace_instructions": r.trace.as_ref().map(|t| t.exact.clone()),
@@ -165,7 +167,7 @@ pub fn table(rows: &[Row]) -> String {
             r.cpu.name(),
             r.case.precision(),
             r.case.spec(),
-            r.case.flight().name,
+            r.case.flight_name(),
             r.median(),
             r.max(),
             r.flash,
@@ -180,7 +182,7 @@ pub fn table(rows: &[Row]) -> String {
             "{} {} {}",
             r.cpu.name(),
             r.case.precision(),
-            r.case.flight().name
+            r.case.flight_name()
         );
         if let Some(k) = r.first_mismatch {
             s += &format!("{name}: commands differ from the host's from step {k}\n");
