@@ -155,7 +155,12 @@ fn read_scenario(ctx: &mut Ctx<'_>, root: &mut Section<'_>, dir: &Path) -> Optio
             format!("{dt} (the default)")
         };
         if dt > duration {
-            let found = format!("{dt_text} (duration = {duration})");
+            // As written (a tiny duration printed in full would be hundreds of digits).
+            let duration_text = match &duration_entry {
+                Some(e) => ctx.text(&e.span),
+                None => format!("{duration} (the default)"),
+            };
+            let found = format!("{dt_text} (duration = {duration_text})");
             ctx.error(&path, span, "a step <= duration", found);
         } else if duration / dt > MAX_PLANT_STEPS {
             let found = format!("{dt_text} ({:.3e} steps)", duration / dt);

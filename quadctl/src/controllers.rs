@@ -9,6 +9,7 @@ use quadctl_runtime::{self as rt, Controller};
 use quadctl_spec::{Precision, Spec};
 
 use crate::cli::{ControllerArg, ImplArg};
+use crate::commands::inputs::{self, LoadedSpec};
 use crate::error::{CliError, CliResult};
 
 /// A controller ready to fly.
@@ -67,11 +68,14 @@ enum Source {
 }
 
 impl Factory {
-    /// The factory for `spec` (`label` names it in messages), in the spec's precision.
-    pub fn new(spec: &Spec, label: &str, requested: ImplArg) -> CliResult<Factory> {
+    /// The factory for `loaded` in its spec's precision. A spec whose design fails (what
+    /// `quadctl check` refuses) is refused here too, at the line and column of the key
+    /// responsible, before anything flies.
+    pub fn new(loaded: &LoadedSpec, requested: ImplArg) -> CliResult<Factory> {
+        let (spec, label) = (&loaded.spec, loaded.label.as_str());
         let bounded = spec.translation.constraints.is_some() || spec.rotation.constraints.is_some();
         if spec.precision == Precision::F32 {
-            return Self::single(spec, label, requested, bounded);
+            return Self::single(loaded, requested, bounded);
         }
         if requested == ImplArg::Generated {
             if let Some(c) = compiled()
@@ -88,10 +92,13 @@ impl Factory {
                 });
             }
         }
+        // The design `check` makes; the reference flies the same problem, so a design that
+        // cannot be made (an ill-conditioned Hessian, a value it cannot design for) is no
+        // controller either.
+        let design =
+            quadctl_codegen::design(spec).map_err(|e| inputs::codegen_error(loaded, &e))?;
         if requested == ImplArg::Generated && !bounded {
             // The same law the generated module computes, from the design held in memory.
-            let design = quadctl_codegen::design(spec)
-                .map_err(|e| CliError::failure(format!("`{label}` cannot be compiled: {e}")))?;
             return Ok(Factory {
                 source: Source::InMemory(Box::new((
                     DesignLaw::new(&design.translation),
@@ -103,11 +110,7 @@ impl Factory {
             });
         }
         // Fail now, not in the middle of a batch of runs.
-        quadctl_reference::reference_controller(spec).map_err(|e| {
-            CliError::failure(format!(
-                "cannot build the reference controller of `{label}`: {e}"
-            ))
-        })?;
+        quadctl_reference::reference_controller(spec).map_err(|e| reference_error(loaded, &e))?;
         let note = (requested == ImplArg::Generated).then(|| {
             let names: Vec<&str> = compiled().iter().map(|c| c.name).collect();
             format!(
@@ -123,8 +126,9 @@ impl Factory {
         })
     }
 
-    /// The f32 build of `spec`: its in-memory law and the runtime in single precision.
-    fn single(spec: &Spec, label: &str, requested: ImplArg, bounded: bool) -> CliResult<Factory> {
+    /// The f32 build of `loaded`: its in-memory law and the runtime in single precision.
+    fn single(loaded: &LoadedSpec, requested: ImplArg, bounded: bool) -> CliResult<Factory> {
+        let (spec, label) = (&loaded.spec, loaded.label.as_str());
         if requested == ImplArg::Reference {
             return Err(CliError::usage(format!(
                 "`{label}`: precision f32 flies the generated law; the reference (Clarabel) runs in f64"
@@ -135,8 +139,8 @@ impl Factory {
                 "`{label}`: f32 is available for unconstrained laws; the QP runs in f64"
             )));
         }
-        let design = quadctl_codegen::design(spec)
-            .map_err(|e| CliError::failure(format!("`{label}` cannot be compiled: {e}")))?;
+        let design =
+            quadctl_codegen::design(spec).map_err(|e| inputs::codegen_error(loaded, &e))?;
         Ok(Factory {
             source: Source::InMemory32(Box::new((
                 DesignLaw::new(&design.translation),
@@ -181,10 +185,36 @@ impl Factory {
     }
 }
 
+/// A reference controller that cannot be built, at the line and column of the spec value it
+/// names when it names one.
+fn reference_error(loaded: &LoadedSpec, e: &quadctl_reference::ReferenceError) -> CliError {
+    let at = match e {
+        quadctl_reference::ReferenceError::InvalidSpec { field, .. } => {
+            quadctl_spec::key_position(&loaded.source, field)
+        }
+        _ => None,
+    }
+    .map(|(line, col)| format!("{}:{line}:{col}: ", loaded.label))
+    .unwrap_or_default();
+    CliError::failure(format!(
+        "{at}cannot build the reference controller of `{}`: {e}",
+        loaded.label
+    ))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use quadctl_spec as spec;
+
+    /// `spec` as if read from a file called `label` (no source text: no positions).
+    fn loaded(spec: Spec, label: &str) -> LoadedSpec {
+        LoadedSpec {
+            spec,
+            label: label.into(),
+            source: String::new(),
+        }
+    }
 
     #[test]
     fn same_controller_compares_only_what_the_mpc_laws_are_generated_from() {
@@ -207,26 +237,26 @@ mod tests {
     #[test]
     fn factory_flies_generated_for_built_in_specs_and_the_reference_otherwise() {
         for spec in [Spec::paper(), Spec::paper_constrained()] {
-            let f = Factory::new(&spec, "x", ImplArg::Generated).unwrap();
+            let f = Factory::new(&loaded(spec.clone(), "x"), ImplArg::Generated).unwrap();
             assert_eq!(f.implementation, ImplArg::Generated, "{}", spec.name);
             assert!(f.note.is_none());
         }
         // Another unconstrained spec flies its own law from memory, not the reference.
         let mut other = Spec::paper();
         other.rotation.hp = 12;
-        let f = Factory::new(&other, "other.toml", ImplArg::Generated).unwrap();
+        let f = Factory::new(&loaded(other.clone(), "other.toml"), ImplArg::Generated).unwrap();
         assert_eq!(f.implementation, ImplArg::Generated);
         assert!(f.note.is_none());
         // A bounded one not compiled in falls back to the reference, and says so.
         let mut bounded = Spec::paper_constrained();
         bounded.rotation.hp = 12;
-        let f = Factory::new(&bounded, "other.toml", ImplArg::Generated).unwrap();
+        let f = Factory::new(&loaded(bounded.clone(), "other.toml"), ImplArg::Generated).unwrap();
         assert_eq!(f.implementation, ImplArg::Reference);
         assert!(f
             .note
             .as_deref()
             .is_some_and(|n| n.contains("other.toml") && n.contains("paper")));
-        let f = Factory::new(&Spec::paper(), "x", ImplArg::Reference).unwrap();
+        let f = Factory::new(&loaded(Spec::paper(), "x"), ImplArg::Reference).unwrap();
         assert_eq!(f.implementation, ImplArg::Reference);
         assert!(f.note.is_none(), "asked for the reference: nothing to say");
     }
@@ -236,8 +266,8 @@ mod tests {
     #[test]
     fn generated_and_reference_agree_on_a_step() {
         let spec = Spec::paper();
-        let generated = Factory::new(&spec, "x", ImplArg::Generated).unwrap();
-        let reference = Factory::new(&spec, "x", ImplArg::Reference).unwrap();
+        let generated = Factory::new(&loaded(spec.clone(), "x"), ImplArg::Generated).unwrap();
+        let reference = Factory::new(&loaded(spec.clone(), "x"), ImplArg::Reference).unwrap();
         let m = rt::Measurement {
             p: [0.2, 4.9, 1.9],
             v: [0.3, 0.0, 0.1],
@@ -273,7 +303,7 @@ mod tests {
             ..rt::Measurement::default()
         };
         for imp in [ImplArg::Generated, ImplArg::Reference] {
-            let f = Factory::new(&spec, "x", imp).unwrap();
+            let f = Factory::new(&loaded(spec.clone(), "x"), imp).unwrap();
             let mut c = f.build(rt::ObserverKind::None).unwrap();
             let hp = c.preview_len();
             assert_eq!(hp, 150);

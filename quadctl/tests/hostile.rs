@@ -211,6 +211,20 @@ fn check_refuses_bounds_that_exclude_hover() {
     );
     assert!(err.contains("translation.constraints.u_min[0]"), "{err}");
     assert!(err.contains("a bound <= 0"), "{err}");
+    // `fly` refuses it at the same place instead of flying every solve into failure.
+    let sc = hover_scenario(dir.path(), 0.1, "[0.0, 0.0, 2.0]");
+    let o = run(quadctl(&["fly", "--controllers", "mpc", "--spec"])
+        .arg(&spec)
+        .arg("--scenario")
+        .arg(&sc)
+        .arg("--out")
+        .arg(dir.path().join("out")));
+    assert_eq!(o.status.code(), Some(1), "{}", stdout(&o));
+    assert!(
+        stderr(&o).contains(&format!("bounds.toml:{line}:")),
+        "{}",
+        stderr(&o)
+    );
 }
 
 /// `r = 1e300` and other absurd numbers: refused at the key's line:col with the way to change.
@@ -238,6 +252,28 @@ fn check_refuses_absurd_numbers_and_says_which_way() {
         assert!(err.contains(&full), "{key}: {err}");
         assert!(err.contains(way), "{key} = {value}: {err}");
         assert!(err.contains("absurd.toml:"), "{err}");
+    }
+}
+
+/// A top-level `sample_time` so large that the model's matrix exponential would overflow is
+/// blamed as `sample_time`, at its own line, not as `translation.sample_time`.
+#[test]
+fn the_top_level_sample_time_is_blamed_as_itself() {
+    let dir = tempfile::tempdir().unwrap();
+    for value in ["1.0e300", "1.0e200"] {
+        let text = set(&paper_spec(), "", "sample_time", value);
+        let spec = write(dir.path(), "ts.toml", &text);
+        let o = run(quadctl(&["check"]).arg(&spec));
+        assert_eq!(o.status.code(), Some(1), "{value}: {}", stdout(&o));
+        let err = stderr(&o);
+        let at = format!("ts.toml:{}:", line_of(&text, "", "sample_time"));
+        assert!(err.contains(&at), "{value}: no {at} in {err}");
+        assert!(
+            err.contains("`sample_time`") || err.contains(" sample_time:"),
+            "{err}"
+        );
+        assert!(!err.contains("translation.sample_time"), "{value}: {err}");
+        assert!(!err.contains("rotation.sample_time"), "{value}: {err}");
     }
 }
 
@@ -340,6 +376,22 @@ fn replay_help_says_hp_plus_one_points() {
     let help = stdout(&o);
     assert!(help.contains("H_p + 1 points"), "{help}");
     assert!(!help.contains("(H_p points)"), "{help}");
+}
+
+/// A misspelt field (here `preveiw`) is refused at its column, not ignored: ignored, the
+/// scenario's trajectory would fly instead of the recorded preview.
+#[test]
+fn replay_refuses_a_field_it_does_not_know() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = replay_line(Some(HP + 1));
+    let typo = good.replace("\"preview\"", "\"preveiw\"");
+    let input = write(dir.path(), "typo.jsonl", &format!("{good}{typo}"));
+    let o = run(quadctl(&["replay", "--input"]).arg(&input));
+    assert_eq!(o.status.code(), Some(1), "{}", stdout(&o));
+    let err = stderr(&o);
+    assert!(err.contains("typo.jsonl:2:"), "{err}");
+    assert!(err.contains("unknown field `preveiw`"), "{err}");
+    assert_eq!(stdout(&o).lines().count(), 1, "the good line was replayed");
 }
 
 /// A line longer than the cap is reported, not held in memory.
@@ -487,38 +539,89 @@ fn a_second_fly_into_a_locked_folder_refuses() {
     assert!(!out.join(".quadctl.lock").exists(), "the lock is released");
 }
 
-/// Two runs started together into one folder: one writes, the other refuses; the folder holds
-/// one complete run.
+/// Two runs started together into one folder, each long enough (four controllers, 30 s) that
+/// they overlap: exactly one writes, the other refuses naming the lock; the folder holds one
+/// complete run.
 #[test]
 fn two_concurrent_flies_do_not_interleave() {
     let dir = tempfile::tempdir().unwrap();
-    let sc = hover_scenario(dir.path(), 1.0, "[0.0, 0.0, 2.0]");
+    let sc = hover_scenario(dir.path(), 30.0, "[0.0, 0.0, 2.0]");
     let out = dir.path().join("out");
     let spawn = || {
-        quadctl(&["fly", "--json", "--controllers", "mpc", "--out"])
-            .arg(&out)
-            .arg("--scenario")
-            .arg(&sc)
-            .stdout(Stdio::null())
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap()
+        quadctl(&[
+            "fly",
+            "--json",
+            "--controllers",
+            "mpc,smdo,stsmdo,astsmdo",
+            "--out",
+        ])
+        .arg(&out)
+        .arg("--scenario")
+        .arg(&sc)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
     };
     let (a, b) = (spawn(), spawn());
     let (a, b) = (a.wait_with_output().unwrap(), b.wait_with_output().unwrap());
     let codes = [a.status.code(), b.status.code()];
-    assert!(codes.contains(&Some(0)), "{codes:?}");
-    for o in [&a, &b] {
-        if o.status.code() != Some(0) {
-            assert!(
-                stderr(o).contains("in use by another quadctl run"),
-                "{}",
-                stderr(o)
-            );
-        }
+    assert_eq!(
+        codes.iter().filter(|c| **c == Some(0)).count(),
+        1,
+        "exactly one run may write the folder: {codes:?}\n{}\n{}",
+        stderr(&a),
+        stderr(&b)
+    );
+    let refused = if a.status.code() == Some(0) { &b } else { &a };
+    assert_eq!(refused.status.code(), Some(1), "{}", stderr(refused));
+    assert!(
+        stderr(refused).contains("in use by another quadctl run"),
+        "{}",
+        stderr(refused)
+    );
+    for name in ["mpc.csv", "mpc_astsmdo.csv"] {
+        let csv = std::fs::read_to_string(out.join(name)).unwrap();
+        assert_eq!(
+            csv.lines().count(),
+            3001,
+            "{name}: one header and 3000 samples"
+        );
+    }
+}
+
+/// A second run replaces the first run's files by rename, never rewrites them in place: a hard
+/// link to the first run's files (what a reader holding them open sees) still reads them whole.
+#[test]
+fn fly_replaces_its_files_whole_never_in_place() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let sc = hover_scenario(dir.path(), 0.2, "[0.0, 0.0, 2.0]");
+    let o = fly_into(&out, &sc, "mpc", &[]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let mut held = Vec::new();
+    for name in ["mpc.csv", "metrics.json"] {
+        let link = dir.path().join(format!("held-{name}"));
+        std::fs::hard_link(out.join(name), &link).unwrap();
+        held.push((name, link, std::fs::read_to_string(out.join(name)).unwrap()));
+    }
+    let sc = hover_scenario(dir.path(), 0.3, "[0.0, 0.0, 2.0]");
+    let o = fly_into(&out, &sc, "mpc", &[]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    for (name, link, first) in held {
+        assert_eq!(
+            std::fs::read_to_string(&link).unwrap(),
+            first,
+            "{name} was rewritten in place"
+        );
+        assert_ne!(
+            std::fs::read_to_string(out.join(name)).unwrap(),
+            first,
+            "{name}"
+        );
     }
     let csv = std::fs::read_to_string(out.join("mpc.csv")).unwrap();
-    assert_eq!(csv.lines().count(), 101, "one header and 100 samples");
+    assert_eq!(csv.lines().count(), 31, "one header and 30 samples");
 }
 
 /// `wind -o F` killed mid-way leaves F as it was (the rows go to a temporary file first).
@@ -712,6 +815,125 @@ fn design_errors_have_a_position_and_a_direction() {
     assert!(!err.contains("make `rotation.r` positive"), "{err}");
 }
 
+/// The 1-based line of `key =` in `[section]` of `text`.
+fn line_of(text: &str, section: &str, key: &str) -> usize {
+    let mut in_section = section.is_empty();
+    for (i, line) in text.lines().enumerate() {
+        let t = line.trim_start();
+        if t.starts_with('[') {
+            in_section = t.starts_with(&format!("[{section}]"));
+        } else if in_section
+            && (t.starts_with(&format!("{key} ")) || t.starts_with(&format!("{key}=")))
+        {
+            return i + 1;
+        }
+    }
+    panic!("no `{key}` in [{section}]")
+}
+
+/// `fly`, `replay` and `sweep` of a spec whose design `check` refuses: refused too, with either
+/// implementation, at the same line:col and direction as `check`, before anything is written.
+#[test]
+fn fly_replay_and_sweep_give_design_errors_a_position() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = set(&paper_spec(), "rotation", "r", "1.0e-14");
+    let text = set(&text, "rotation", "hw", "10");
+    let spec = write(dir.path(), "ill.toml", &text);
+    let line = text
+        .lines()
+        .position(|l| l.starts_with("[rotation]"))
+        .unwrap()
+        + 1;
+    let sc = hover_scenario(dir.path(), 0.1, "[0.0, 0.0, 2.0]");
+    let input = write(dir.path(), "in.jsonl", &replay_line(Some(HP + 1)));
+    let out = dir.path().join("out");
+    for imp in ["generated", "reference"] {
+        let runs = [
+            run(
+                quadctl(&["fly", "--controllers", "mpc", "--impl", imp, "--spec"])
+                    .arg(&spec)
+                    .arg("--scenario")
+                    .arg(&sc)
+                    .arg("--out")
+                    .arg(&out),
+            ),
+            run(quadctl(&["replay", "--impl", imp, "--spec"])
+                .arg(&spec)
+                .arg("--input")
+                .arg(&input)),
+            run(quadctl(&[
+                "sweep",
+                "--seeds",
+                "1",
+                "--controllers",
+                "mpc",
+                "--impl",
+                imp,
+                "--spec",
+            ])
+            .arg(&spec)
+            .arg("--scenario")
+            .arg(&sc)
+            .arg("--out")
+            .arg(&out)),
+        ];
+        for (cmd, o) in ["fly", "replay", "sweep"].iter().zip(runs) {
+            let err = stderr(&o);
+            assert_eq!(o.status.code(), Some(1), "{cmd} --impl {imp}: {err}");
+            assert!(
+                err.contains(&format!("ill.toml:{line}:")),
+                "{cmd} --impl {imp}: {err}"
+            );
+            assert!(
+                err.contains("make `rotation.r` larger"),
+                "{cmd} --impl {imp}: {err}"
+            );
+            assert!(stdout(&o).is_empty(), "{cmd} --impl {imp}: {}", stdout(&o));
+            assert!(!out.exists(), "{cmd} --impl {imp} wrote `--out`");
+        }
+    }
+}
+
+/// A spec `check` refuses as implausible is refused by `fly`, `replay` and `sweep` at the
+/// value's line:col.
+#[test]
+fn fly_replay_and_sweep_refuse_implausible_specs_at_the_key() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = set(&paper_spec(), "translation", "r", "1.0e300");
+    let spec = write(dir.path(), "absurd.toml", &text);
+    let at = format!("absurd.toml:{}:", line_of(&text, "translation", "r"));
+    let sc = hover_scenario(dir.path(), 0.1, "[0.0, 0.0, 2.0]");
+    let input = write(dir.path(), "in.jsonl", &replay_line(Some(HP + 1)));
+    let out = dir.path().join("out");
+    let runs = [
+        run(quadctl(&["fly", "--controllers", "mpc", "--spec"])
+            .arg(&spec)
+            .arg("--scenario")
+            .arg(&sc)
+            .arg("--out")
+            .arg(&out)),
+        run(quadctl(&["replay", "--spec"])
+            .arg(&spec)
+            .arg("--input")
+            .arg(&input)),
+        run(
+            quadctl(&["sweep", "--seeds", "1", "--controllers", "mpc", "--spec"])
+                .arg(&spec)
+                .arg("--scenario")
+                .arg(&sc)
+                .arg("--out")
+                .arg(&out),
+        ),
+    ];
+    for (cmd, o) in ["fly", "replay", "sweep"].iter().zip(runs) {
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{cmd}: {err}");
+        assert!(err.contains(&at), "{cmd}: no {at} in {err}");
+        assert!(err.contains("make it smaller"), "{cmd}: {err}");
+        assert!(!out.exists(), "{cmd} wrote `--out`");
+    }
+}
+
 #[test]
 fn one_log_is_one_csv_log() {
     let dir = tempfile::tempdir().unwrap();
@@ -747,6 +969,21 @@ fn a_negative_mass_variation_is_a_value_not_a_flag() {
     .arg(&sc));
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(stdout(&o).contains("[-2.0, 0.0]"), "{}", stdout(&o));
+}
+
+/// A tiny `duration` below `dt` is quoted as written, not printed with hundreds of digits.
+#[test]
+fn a_tiny_duration_is_quoted_as_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let sc = hover_scenario(dir.path(), 1.0e-300, "[0.0, 0.0, 2.0]");
+    let o = run(quadctl(&["fly", "--controllers", "mpc", "--out"])
+        .arg(dir.path().join("out"))
+        .arg("--scenario")
+        .arg(&sc));
+    assert_eq!(o.status.code(), Some(1), "{}", stdout(&o));
+    let err = stderr(&o);
+    assert!(err.contains("(duration = 1e-300)"), "{err}");
+    assert!(!err.contains(&"0".repeat(50)), "{err}");
 }
 
 #[test]

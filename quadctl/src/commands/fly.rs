@@ -58,7 +58,7 @@ pub fn run(args: FlyArgs) -> CliResult {
             MAX_FLY_BYTES / 1e9
         )));
     }
-    let factory = Factory::new(&spec.spec, &spec.label, args.implementation)?;
+    let factory = Factory::new(&spec, args.implementation)?;
     if let Some(note) = &factory.note {
         eprintln!("{note}");
     }

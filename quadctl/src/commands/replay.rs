@@ -111,8 +111,10 @@ fn parse_line(line: &str, hp: usize) -> Result<InLine, (usize, String)> {
     Ok(input)
 }
 
-/// One input line.
+/// One input line. A field of another name is refused: a misspelt `preview` would otherwise
+/// fly the scenario's trajectory instead, without a word.
 #[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
 struct InLine {
     t: f64,
     p: [f64; 3],
@@ -186,7 +188,7 @@ pub fn run(args: ReplayArgs) -> CliResult {
         None => spec.spec.observer.kind,
         Some(o) => o.kind(),
     };
-    let factory = Factory::new(&spec.spec, &spec.label, args.implementation)?;
+    let factory = Factory::new(&spec, args.implementation)?;
     if let Some(note) = &factory.note {
         eprintln!("{note}");
     }

@@ -101,7 +101,7 @@ pub fn run(args: SweepArgs) -> CliResult {
     if let Some(shard) = args.shard {
         jobs.retain(|j| shard.owns(j.index));
     }
-    let factory = Factory::new(&spec.spec, &spec.label, args.implementation)?;
+    let factory = Factory::new(&spec, args.implementation)?;
     if let Some(note) = &factory.note {
         eprintln!("{note}");
     }

@@ -6,12 +6,13 @@
 //!    analysed; those certified stable over `--mass` at `--delay` samples are ranked by the
 //!    translational bandwidth (a faster outer loop tracks better) and the best few kept.
 //! 2. **Flights**: each kept MPC is flown on the scenario with every observer setting of the
-//!    grid, per kind; a setting qualifies when it does not diverge and its rotor thrust ripple is
-//!    at most `--ripple`; the qualifying one with the smallest ISE wins its kind (when none
+//!    grid, per kind; a flight that diverged or is `degraded` (more than 1 % of its samples
+//!    failed or invalid, [`quadctl_sim::counts`]: its figures are not the controller's) rules its
+//!    setting out; a setting qualifies when its rotor thrust ripple is at most `--ripple`; the qualifying one with the smallest ISE wins its kind (when none
 //!    qualifies, the one with the smallest ripple, and the trade-off is printed).
 //! 3. **Robustness**: the MPC whose ASTSMDO flies best is flown with its four controllers at
-//!    masses over `--mass` and at `--delay` samples; the first MPC with no divergence anywhere
-//!    is written, with a comment saying how it was found.
+//!    masses over `--mass` and at `--delay` samples; the first MPC with no divergence and no
+//!    degraded flight anywhere is written, with a comment saying how it was found.
 //!
 //! Candidates fly the design's unconstrained law from memory ([`DesignLaw`]), on every core.
 
@@ -189,9 +190,27 @@ fn with_mpc(base: &Spec, p: &MpcPoint) -> Spec {
 #[derive(Debug, Clone, Copy)]
 struct Flight {
     diverged: bool,
+    /// More than 1 % of the controller samples failed or were invalid.
+    degraded: bool,
     ise: f64,
     iae: f64,
     ripple: f64,
+}
+
+impl Flight {
+    /// Whether its figures may be compared: it neither diverged nor is degraded.
+    fn sound(&self) -> bool {
+        !self.diverged && !self.degraded
+    }
+
+    /// What makes it unsound, for the messages.
+    fn fault(&self) -> &'static str {
+        match (self.diverged, self.degraded) {
+            (true, _) => "diverged",
+            (false, true) => "degraded",
+            (false, false) => "sound",
+        }
+    }
 }
 
 /// Fly the candidate's laws with `spec`'s core parameters and observer `kind` (the observer
@@ -209,6 +228,7 @@ fn fly(
     let r = quadctl_sim::run(&mut c, scenario, &quadctl_sim::RunOptions::default()).ok()?;
     Some(Flight {
         diverged: r.diverged,
+        degraded: r.metrics.counts.degraded(),
         ise: r.metrics.ise,
         iae: r.metrics.iae,
         ripple: r.metrics.ripple,
@@ -354,6 +374,19 @@ pub fn run(args: TuneArgs) -> CliResult {
         })
         .collect();
     bar.finish_and_clear();
+    let (mut diverged, mut degraded) = (0, 0);
+    for f in flights.iter().filter_map(|(_, _, f)| f.as_ref()) {
+        for flight in [f.nominal, f.delayed] {
+            diverged += usize::from(flight.diverged);
+            degraded += usize::from(!flight.diverged && flight.degraded);
+        }
+    }
+    say(format!(
+        "flights: {} of {} diverged and {} were degraded (more than 1 % of the samples failed or invalid); their settings are ruled out",
+        diverged,
+        2 * jobs.len(),
+        degraded
+    ));
     let kinds = quadctl_spec::ObserverKind::ALL;
     let picks: Vec<Vec<Pick>> = (0..analysed.len())
         .map(|c| {
@@ -368,6 +401,15 @@ pub fn run(args: TuneArgs) -> CliResult {
     let mut order: Vec<usize> = (0..analysed.len())
         .filter(|&c| picks[c].len() == kinds.len())
         .collect();
+    if order.is_empty() {
+        return Err(CliError::failure(format!(
+            "no kept MPC candidate has, for every observer kind, a setting that flew the scenario \
+             without diverging or being degraded ({diverged} of {} flights diverged, {degraded} \
+             were degraded: more than 1 % of their samples failed or were invalid); check the \
+             scenario with `quadctl fly`",
+            2 * jobs.len()
+        )));
+    }
     order.sort_by(|&a, &b| {
         let (qa, ia) = astsmdo_score(&picks[a]);
         let (qb, ib) = astsmdo_score(&picks[b]);
@@ -399,15 +441,23 @@ pub fn run(args: TuneArgs) -> CliResult {
                 let f = fly(&analysed[c], &spec, k, &sc);
                 bar.inc(1);
                 match f {
-                    Some(f) if !f.diverged => None,
-                    _ => Some(format!("{} at {m:.2} kg, delay {delay}", k.as_str())),
+                    Some(f) if f.sound() => None,
+                    Some(f) => Some(format!(
+                        "{} {} at {m:.2} kg, delay {delay}",
+                        k.as_str(),
+                        f.fault()
+                    )),
+                    None => Some(format!(
+                        "{} failed to fly at {m:.2} kg, delay {delay}",
+                        k.as_str()
+                    )),
                 }
             })
             .collect();
         bar.finish_and_clear();
         if !failed.is_empty() {
             say(format!(
-                "candidate {} diverged in {} of {} robustness flights (e.g. {}); next",
+                "candidate {} diverged or was degraded in {} of {} robustness flights (e.g. {}); next",
                 describe_mpc(&analysed[c].point),
                 failed.len(),
                 runs.len(),
@@ -429,9 +479,10 @@ pub fn run(args: TuneArgs) -> CliResult {
         )?;
         output::write_new(&args.out, &text, args.force)?;
         let mut summary = format!(
-            "wrote {}: {}\n",
+            "wrote {}: {}\n  ruled out: {diverged} diverged and {degraded} degraded of {} observer flights\n",
             args.out.display(),
-            describe_mpc(&analysed[c].point)
+            describe_mpc(&analysed[c].point),
+            2 * jobs.len()
         );
         for p in &picks[c] {
             let _ = writeln!(
@@ -453,7 +504,7 @@ pub fn run(args: TuneArgs) -> CliResult {
         return output::stdout(&summary);
     }
     Err(CliError::failure(
-        "every certified candidate diverged somewhere in the robustness flights; see the lines above",
+        "every certified candidate diverged or was degraded somewhere in the robustness flights; see the lines above",
     ))
 }
 
@@ -467,7 +518,7 @@ fn astsmdo_score(picks: &[Pick]) -> (bool, f64) {
 }
 
 /// The best setting of kind `k` on candidate `c`: smallest ISE among those that flew, both
-/// ways, without divergence and with ripple ≤ `target` (≤ `delayed_target` with the delay);
+/// ways, neither diverged nor degraded, and with ripple ≤ `target` (≤ `delayed_target` with the delay);
 /// else, of those that flew, the smallest ripple.
 fn best_of(
     flights: &[(usize, ObserverPoint, Option<Scored>)],
@@ -480,7 +531,7 @@ fn best_of(
         .iter()
         .filter(|(cc, o, _)| *cc == c && o.kind() == k)
         .filter_map(|(_, o, f)| {
-            f.filter(|f| !f.nominal.diverged && !f.delayed.diverged)
+            f.filter(|f| f.nominal.sound() && f.delayed.sound())
                 .map(|f| (*o, f))
         })
         .collect();
@@ -527,14 +578,14 @@ fn best_of(
 }
 
 /// SMDO's trade-off on candidate `c`: per filter constant, the gain with the least ISE among
-/// those that flew, and its ripple.
+/// those that flew soundly both ways, and its ripple.
 fn smdo_trade_off(flights: &[(usize, ObserverPoint, Option<Scored>)], c: usize) -> String {
     let mut rows: Vec<(f64, f64, Flight)> = Vec::new();
     for (cc, o, f) in flights {
         let (ObserverPoint::Smdo { alpha, filter }, Some(f)) = (o, f) else {
             continue;
         };
-        if *cc != c || f.nominal.diverged {
+        if *cc != c || !(f.nominal.sound() && f.delayed.sound()) {
             continue;
         }
         match rows.iter_mut().find(|r| r.0 == *filter) {
@@ -714,4 +765,79 @@ fn write_spec(
         key.leaf_decor_mut().set_prefix("\n");
     }
     Ok(format!("{header}{doc}"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn flight(ise: f64, ripple: f64, diverged: bool, degraded: bool) -> Flight {
+        Flight {
+            diverged,
+            degraded,
+            ise,
+            iae: ise,
+            ripple,
+        }
+    }
+
+    fn smdo(alpha: f64) -> ObserverPoint {
+        ObserverPoint::Smdo { alpha, filter: 0.1 }
+    }
+
+    /// The degraded and the diverged settings fly "better" (less ISE, less ripple) than the sound
+    /// one; neither is picked, nor listed in the SMDO trade-off.
+    #[test]
+    fn a_degraded_or_diverged_setting_is_never_picked() {
+        let sound = flight(1.0, 0.5, false, false);
+        let flights = vec![
+            (
+                0,
+                smdo(3.0),
+                Some(Scored {
+                    nominal: flight(1e-6, 0.0, false, true),
+                    delayed: flight(1e-6, 0.0, false, false),
+                }),
+            ),
+            (
+                0,
+                smdo(4.0),
+                Some(Scored {
+                    nominal: flight(1e-3, 0.01, false, false),
+                    delayed: flight(1e-3, 0.01, false, true),
+                }),
+            ),
+            (
+                0,
+                smdo(5.0),
+                Some(Scored {
+                    nominal: flight(1e-3, 0.01, true, false),
+                    delayed: flight(1e-3, 0.01, false, false),
+                }),
+            ),
+            (
+                0,
+                smdo(8.0),
+                Some(Scored {
+                    nominal: sound,
+                    delayed: sound,
+                }),
+            ),
+        ];
+        let kind = quadctl_spec::ObserverKind::Smdo;
+        // Within the targets: the sound one qualifies.
+        let p = best_of(&flights, 0, kind, 1.0, 1.0).unwrap();
+        assert_eq!(p.point, smdo(8.0));
+        assert!(p.qualified);
+        // Beyond them: still the sound one, as the quietest of those that may be compared.
+        let p = best_of(&flights, 0, kind, 0.1, 0.1).unwrap();
+        assert_eq!(p.point, smdo(8.0));
+        assert!(!p.qualified);
+        // Only unsound flights: no pick at all.
+        assert!(best_of(&flights[..3], 0, kind, 1.0, 1.0).is_none());
+        let table = smdo_trade_off(&flights, 0);
+        assert!(table.contains("alpha 8"), "{table}");
+        assert!(!table.contains("alpha 3 "), "{table}");
+        assert!(!table.contains("alpha 5 "), "{table}");
+    }
 }
