@@ -1,9 +1,7 @@
 //! Compile the shipped specs into controller modules in OUT_DIR, as a downstream crate would,
-//! plus three test fixtures (not part of the library, included by the tests only):
+//! plus test fixtures (not part of the library, included by the tests only):
 //! - `capped`: the constrained paper spec with an iteration cap of 1 (the solver's fallback);
 //! - `window`: `specs/window.toml` (H_w > 1: the penalty window starts later);
-//! - `coupled`: small horizons with an x–y cross weight in Q, which no spec can express, so
-//!   the design falls back to the full 3-axis form (bounded translation, free rotation);
 //! - `same_<spec>_<precision>`: every shipped unconstrained spec at f64 and at f32, which
 //!   `tests/in_memory.rs` holds bit for bit to the design's law run from memory.
 
@@ -34,8 +32,6 @@ fn build() -> Result<(), Box<dyn std::error::Error>> {
         "capped_fixture.rs",
         &quadctl_codegen::generate(&capped)?,
     )?;
-    write(&out_dir, "coupled_fixture.rs", &coupled()?)?;
-    println!("cargo:rerun-if-changed=fixtures/coupled.rs");
     let window = Path::new("../specs/window.toml");
     println!("cargo:rerun-if-changed={}", window.display());
     write(
@@ -67,18 +63,6 @@ const SAME_SPECS: [&str; 6] = [
     "semi-implicit",
     "window",
 ];
-
-include!("fixtures/coupled.rs");
-
-/// The coupled fixture's module (see `fixtures/coupled.rs`).
-fn coupled() -> Result<String, Box<dyn std::error::Error>> {
-    use quadctl_codegen::design::design_subsystem;
-    let mut design = quadctl_codegen::design(&coupled_spec())?;
-    design.translation = design_subsystem(&coupled_problem("translation"))?;
-    design.rotation = design_subsystem(&coupled_problem("rotation"))?;
-    let options = quadctl_codegen::ModuleOptions::default();
-    Ok(quadctl_codegen::emit::file(&design, "coupled", &options)?)
-}
 
 /// Write only when the content changed (no needless rebuilds of the tests).
 fn write(dir: &str, name: &str, code: &str) -> std::io::Result<()> {

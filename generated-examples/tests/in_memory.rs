@@ -1,10 +1,15 @@
-//! The design's law held in memory (quadctl-codegen's `DesignLaw`, what `quadctl fly --spec`
-//! flies for a spec not compiled in) is the emitted module's law bit for bit, for every
-//! shipped unconstrained spec at both precisions: the same moves on a dense sample of inputs
-//! (full, short, empty and constant previews), the same `CoreParams`, and the same flight.
+//! The design's law held in memory (quadctl-codegen's `DesignLaw` and `DesignQpLaw`, what
+//! `quadctl fly --spec` flies for a spec not compiled in) is the emitted module's law bit for
+//! bit: every shipped unconstrained spec at both precisions, and the bounded ones (the
+//! paper's constrained spec, and the same with an iteration cap of 1, whose solver stops
+//! early): the same moves on a dense sample of inputs (full, short, empty and constant
+//! previews; for the bounded laws inputs large enough to make bounds active, in sequence, so
+//! that the warm starts are compared too), the same `CoreParams`, and the same flight.
 
-use quadctl_codegen::design::law::DesignLaw;
-use quadctl_runtime::{Controller, Core, CoreParams, MpcLaw, ObserverKind, Preview, Real};
+use quadctl_codegen::design::law::{DesignLaw, DesignQpLaw};
+use quadctl_runtime::{
+    Controller, Core, CoreParams, MpcLaw, ObserverKind, Preview, Real, SolveStatus,
+};
 use quadctl_sim::{run, Narrow, RunOptions};
 use quadctl_spec::{Precision, Scenario, Spec};
 
@@ -23,6 +28,7 @@ mod same {
     include!(concat!(env!("OUT_DIR"), "/same_semi_implicit_f32.rs"));
     include!(concat!(env!("OUT_DIR"), "/same_window_f64.rs"));
     include!(concat!(env!("OUT_DIR"), "/same_window_f32.rs"));
+    include!(concat!(env!("OUT_DIR"), "/capped_fixture.rs"));
 }
 
 /// xorshift64*: deterministic random numbers in [−1, 1).
@@ -50,23 +56,29 @@ fn spec(file: &str, precision: Precision) -> Spec {
     spec
 }
 
-/// Both laws give the same bits on a dense sample of inputs.
-fn same_moves<F: Real>(name: &str, emitted: &mut impl MpcLaw<F>, memory: &mut DesignLaw<F>) {
+/// Both laws give the same bits on a dense sample of inputs (`scale` scales them).
+fn same_moves<F: Real>(
+    name: &str,
+    emitted: &mut impl MpcLaw<F>,
+    memory: &mut impl MpcLaw<F>,
+    scale: f64,
+) -> Vec<SolveStatus> {
     assert_eq!(emitted.horizon(), memory.horizon(), "{name}");
     let hp = emitted.horizon();
     let mut rng = Rng(0x9E37_79B9_7F4A_7C15 ^ hp as u64);
+    let mut statuses = Vec::new();
     for k in 0..4000 {
-        let (z, v): ([F; 3], [F; 3]) = (rng.vec3(5.0), rng.vec3(3.0));
+        let (z, v): ([F; 3], [F; 3]) = (rng.vec3(5.0 * scale), rng.vec3(3.0 * scale));
         let x = [z[0], z[1], z[2], v[0], v[1], v[2]];
-        let u: [F; 3] = rng.vec3(10.0);
+        let u: [F; 3] = rng.vec3(10.0 * scale);
         // Full previews mostly; every tenth one short (held), empty or constant.
         let len = match k % 10 {
             0 => (k / 10) % (hp + 2),
             _ => hp + 1,
         };
-        let samples: Vec<[F; 3]> = (0..len).map(|_| rng.vec3(5.0)).collect();
+        let samples: Vec<[F; 3]> = (0..len).map(|_| rng.vec3(5.0 * scale)).collect();
         let preview = if k % 10 == 5 {
-            Preview::Constant(rng.vec3(1.0))
+            Preview::Constant(rng.vec3(scale))
         } else {
             Preview::Samples(&samples)
         };
@@ -78,7 +90,9 @@ fn same_moves<F: Real>(name: &str, emitted: &mut impl MpcLaw<F>, memory: &mut De
             b.map(|v| v.to_f64().to_bits()),
             "{name}: move at sample {k}"
         );
+        statuses.push(sa);
     }
+    statuses
 }
 
 /// The laws, the core's parameters and a flight of the paper scenario's first 10 s with every
@@ -99,8 +113,8 @@ fn same_controller<F: Real, T, R>(
     let (mut t, mut r) = make();
     let mut mt = DesignLaw::<F>::new(&design.translation);
     let mut mr = DesignLaw::<F>::new(&design.rotation);
-    same_moves(&format!("{name} translation"), &mut t, &mut mt);
-    same_moves(&format!("{name} rotation"), &mut r, &mut mr);
+    same_moves(&format!("{name} translation"), &mut t, &mut mt, 1.0);
+    same_moves(&format!("{name} rotation"), &mut r, &mut mr, 1.0);
     assert_eq!(spec.core_params().cast::<F>(), params, "{name}: PARAMS");
 
     let options = RunOptions {
@@ -158,3 +172,102 @@ same!(
     semi_implicit_f32
 );
 same!(window, "window", window_f64, window_f32);
+
+/// A bounded spec's laws from memory against its emitted module: dense inputs that make the
+/// bounds active (every status the solver gives is compared, and some must be a solve), then
+/// a flight of the take-off scenario, whose start saturates the translation, with every
+/// observer, every command bit for bit.
+fn same_bounded<T, R>(name: &str, spec: &Spec, params: CoreParams, make: fn() -> (T, R))
+where
+    T: MpcLaw<f64> + Clone,
+    R: MpcLaw<f64> + Clone,
+{
+    let design = quadctl_codegen::design(spec).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let memory = || {
+        (
+            DesignQpLaw::new(&design.translation).expect("bounded translation"),
+            DesignQpLaw::new(&design.rotation).expect("bounded rotation"),
+        )
+    };
+    let (mut t, mut r) = make();
+    let (mut mt, mut mr) = memory();
+    for (sub, statuses) in [
+        ("translation", same_moves(name, &mut t, &mut mt, 1.0)),
+        ("rotation", same_moves(name, &mut r, &mut mr, 1.0)),
+    ] {
+        let solved = statuses
+            .iter()
+            .filter(|s| !matches!(s, SolveStatus::Unconstrained))
+            .count();
+        assert!(
+            solved >= 1000,
+            "{name} {sub}: bounds active in {solved} of {} samples only",
+            statuses.len()
+        );
+    }
+    assert_eq!(spec.core_params(), params, "{name}: PARAMS");
+
+    let scenario_path = format!(
+        "{}/../specs/scenarios/takeoff.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let scenario = quadctl_spec::load_scenario(std::path::Path::new(&scenario_path))
+        .unwrap_or_else(|e| panic!("{scenario_path}: {e}"));
+    let options = RunOptions {
+        duration: Some(10.0),
+        log: true,
+        ..RunOptions::default()
+    };
+    for kind in [
+        ObserverKind::None,
+        ObserverKind::Smdo,
+        ObserverKind::Stsmdo,
+        ObserverKind::Astsmdo,
+    ] {
+        let mut p = params;
+        p.observer.kind = kind;
+        let (t, r) = make();
+        let (mt, mr) = memory();
+        let mut emitted = Core::new(p, t, r);
+        let mut from_memory = Core::new(p, mt, mr);
+        let a = run(&mut emitted, &scenario, &options).expect("flies");
+        let b = run(&mut from_memory, &scenario, &options).expect("flies");
+        assert!(!a.log.is_empty(), "{name}: no log");
+        assert_eq!(a, b, "{name} {kind:?}: the flights differ");
+    }
+}
+
+#[test]
+fn paper_constrained() {
+    let spec = spec("paper-constrained", Precision::F64);
+    same_bounded(
+        "paper-constrained",
+        &spec,
+        generated_examples::paper_constrained::PARAMS,
+        || {
+            (
+                generated_examples::paper_constrained::TranslationMpc::new(),
+                generated_examples::paper_constrained::RotationMpc::new(),
+            )
+        },
+    );
+}
+
+/// The iteration cap of 1 stops the solver early: the fallback (the clipped first move of
+/// the iterate) is the same too.
+#[test]
+fn capped() {
+    let mut spec = spec("paper-constrained", Precision::F64);
+    spec.name = "capped".into();
+    for mpc in [&mut spec.translation, &mut spec.rotation] {
+        if let Some(c) = mpc.constraints.as_mut() {
+            c.max_iterations = 1;
+        }
+    }
+    same_bounded("capped", &spec, same::capped::PARAMS, || {
+        (
+            same::capped::TranslationMpc::new(),
+            same::capped::RotationMpc::new(),
+        )
+    });
+}

@@ -333,10 +333,7 @@ impl<const N: usize, const M: usize> AxisZeroQp<N, M> {
         preview: &[f64],
     ) -> Self {
         let b = sub.bounds.expect("bounded");
-        let k = match &sub.structure {
-            quadctl_codegen::design::Structure::Decoupled { axis_kernel } => axis_kernel[0],
-            other => panic!("per-axis subsystem expected, got {other:?}"),
-        };
+        let k = sub.structure.axis_kernel[0];
         let kernel = &sub.kernels[k];
         let (cd, gains) = (&kernel.condensed, kernel.qp.as_ref().expect("qp"));
         assert_eq!((gains.j.nrows(), gains.rows.nrows()), (N, M));

@@ -2,8 +2,8 @@
 //!
 //! Three stages:
 //! - [`design()`] (f64, nalgebra): exact ZOH, Maciejowski's condensed form, the Hessian and its
-//!   Cholesky factor, the structure of the problem (per-axis kernels, shared when identical, or
-//!   the full coupled form), the folded run-time gains, and the bounded QP's data.
+//!   Cholesky factor, the structure of the problem (per-axis kernels, shared when identical),
+//!   the folded run-time gains, and the bounded QP's data.
 //! - emission ([`generate`], [`generate_module`]): quote → syn → prettyplease. The module uses
 //!   only `core` and the runtime crate, holds `const` data only, does not allocate, has no
 //!   `unsafe` and no index that can fail; the same spec gives byte-identical output.

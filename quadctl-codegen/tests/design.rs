@@ -1,6 +1,6 @@
 //! The design against independent constructions: c2d against closed forms, the condensed
 //! matrices against explicit loops on a small case, the folded first move against the dense
-//! definition, the structure detection on decoupled and coupled problems.
+//! definition, the structure detection (a problem that links two axes is refused).
 
 // Explicit index loops are the point here: an independent construction of the matrices.
 #![allow(clippy::needless_range_loop)]
@@ -215,7 +215,7 @@ fn the_paper_decouples_into_one_shared_kernel() {
     for sub in [&d.translation, &d.rotation] {
         assert_eq!(
             sub.structure,
-            Structure::Decoupled {
+            Structure {
                 axis_kernel: vec![0, 0, 0]
             },
             "{}",
@@ -240,7 +240,7 @@ fn different_axis_weights_give_separate_kernels() {
     let d = design::design(&spec).expect("designs");
     assert_eq!(
         d.translation.structure,
-        Structure::Decoupled {
+        Structure {
             axis_kernel: vec![0, 0, 1]
         }
     );
@@ -264,41 +264,22 @@ fn different_axis_weights_give_separate_kernels() {
 }
 
 #[test]
-fn a_coupling_weight_falls_back_to_the_full_form() {
+fn a_problem_that_links_two_axes_is_refused_by_key() {
     let spec = paper();
     let mut problem = SubsystemProblem::from_spec("rotation", spec.sample_time, &spec.rotation);
     // An x–y cross weight in Q: the spec format cannot say it, the design must notice it.
     problem.q[(0, 1)] = 2e3;
     problem.q[(1, 0)] = 2e3;
-    let sub = design::design_subsystem(&problem).expect("designs");
-    assert_eq!(sub.structure, Structure::Coupled);
-    assert_eq!(sub.kernels.len(), 1);
-    assert_eq!(sub.kernels[0].condensed.h.nrows(), 3 * spec.rotation.hu);
-    let mut rng = Rng::new(11);
-    for len in [11, 4, 0] {
-        let x = [
-            rng.unit(),
-            rng.unit(),
-            rng.unit(),
-            rng.unit(),
-            rng.unit(),
-            rng.unit(),
-        ];
-        let u_prev = rng.vec3(1.0);
-        let pv = preview(&mut rng, len);
-        let folded = sub.first_move(&x, &u_prev, &pv);
-        let dense = sub.dense_first_move(&x, &u_prev, &pv).expect("dense");
-        assert!(rel_err(&folded, &dense) <= 1e-9, "{folded:?} vs {dense:?}");
-    }
+    let err = design::design_subsystem(&problem).expect_err("a linked problem");
+    let text = err.to_string();
+    assert!(
+        text.contains("rotation.q") && text.contains("links two axes"),
+        "{text}"
+    );
     // A coupling entry in B also counts (exact zeros decide, not a tolerance).
     let mut problem = SubsystemProblem::from_spec("rotation", spec.sample_time, &spec.rotation);
     problem.b_c[(4, 0)] = 1e-9;
-    assert_eq!(
-        design::design_subsystem(&problem)
-            .expect("designs")
-            .structure,
-        Structure::Coupled
-    );
+    assert!(design::design_subsystem(&problem).is_err());
 }
 
 #[test]

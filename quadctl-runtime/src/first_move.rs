@@ -28,21 +28,6 @@ pub struct AxisGains<'a, F = f64> {
     pub input: F,
 }
 
-/// The folded gains of a kernel that spans the three axes at once (rows: the three moves).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct CoupledGains<'a, F = f64> {
-    /// 3 × 3 gain on s_p(k+i) per sample i = H_w ..= H_p, row-major.
-    pub preview: &'a [[[F; 3]; 3]],
-    /// Σ_i of the preview gains.
-    pub preview_sum: [[F; 3]; 3],
-    /// Gain on s_p(k) from the reference shaping.
-    pub shaping: [[F; 3]; 3],
-    /// Gain on x = (z, ż), the shaping gain on z folded in.
-    pub state: [[F; 6]; 3],
-    /// Gain on u(k−1).
-    pub input: [[F; 3]; 3],
-}
-
 /// Σ_i g_i·s_p(k+first+i) per axis, the preview held at its last point.
 ///
 /// `gain[i]` = [g_i; 3] and `sum` = Σ_i g_i (for a constant preview). A sampled preview goes
@@ -59,41 +44,6 @@ pub fn axis_preview<F: Real>(
         Preview::Constant(c) => [sum * c[0], sum * c[1], sum * c[2]],
         Preview::Samples(s) => preview_window_sum(gain, s, first, z),
     }
-}
-
-/// Σ_i gain_i·s_p(k+first+i) with a 3 × 3 gain per sample, the preview held at its last point.
-///
-/// `gain[i]` is row-major and `sum` = Σ_i gain_i (for a constant preview).
-#[inline]
-pub fn coupled_preview<F: Real>(
-    gain: &[[[F; 3]; 3]],
-    sum: &[[F; 3]; 3],
-    first: usize,
-    preview: Preview<'_, F>,
-    z: [F; 3],
-) -> [F; 3] {
-    let mut acc = [F::ZERO; 3];
-    let samples = match preview {
-        Preview::Constant(c) => {
-            for (a, row) in acc.iter_mut().zip(sum) {
-                *a = dot(row, &c);
-            }
-            return acc;
-        }
-        Preview::Samples(s) => s,
-    };
-    let held = match samples.last() {
-        Some(p) => *p,
-        None => z,
-    };
-    let mut next = samples.iter().skip(first);
-    for block in gain {
-        let p = next.next().unwrap_or(&held);
-        for (a, row) in acc.iter_mut().zip(block) {
-            *a += dot(row, p);
-        }
-    }
-    acc
 }
 
 /// The first moves of the axes `axes` (0 = x or roll, 1, 2) of one per-axis kernel, written
@@ -128,33 +78,6 @@ pub fn axis_moves<F: Real>(
     }
 }
 
-/// The first move of a coupled kernel: Δu = p − S·s_p(k) − X·x − U·u(k−1), each product row
-/// by row, left to right.
-#[inline]
-pub fn coupled_moves<F: Real>(
-    gains: &CoupledGains<'_, F>,
-    first: usize,
-    x: &[F; 6],
-    u_prev: &[F; 3],
-    preview: Preview<'_, F>,
-) -> [F; 3] {
-    let z = [x[0], x[1], x[2]];
-    let s0 = preview.at(0, z);
-    let p = coupled_preview(gains.preview, &gains.preview_sum, first, preview, z);
-    let mut du = [F::ZERO; 3];
-    for (r, d) in du.iter_mut().enumerate() {
-        if let (Some(pr), Some(sh), Some(st), Some(inp)) = (
-            p.get(r),
-            gains.shaping.get(r),
-            gains.state.get(r),
-            gains.input.get(r),
-        ) {
-            *d = *pr - dot(sh, &s0) - dot(st, x) - dot(inp, u_prev);
-        }
-    }
-    du
-}
-
 /// The law's answer for the moves `du`: them with [`SolveStatus::Unconstrained`] when all
 /// are finite, else Δu = 0 with [`SolveStatus::InvalidInput`].
 #[inline]
@@ -164,14 +87,6 @@ pub fn finished<F: Real>(du: [F; 3]) -> ([F; 3], SolveStatus) {
     } else {
         ([F::ZERO; 3], SolveStatus::InvalidInput)
     }
-}
-
-/// a·b summed left to right: ((a₀b₀ + a₁b₁) + a₂b₂) + …
-#[inline(always)]
-fn dot<F: Real, const N: usize>(a: &[F; N], b: &[F; N]) -> F {
-    let mut terms = a.iter().zip(b).map(|(a, b)| *a * *b);
-    let first = terms.next().unwrap_or(F::ZERO);
-    terms.fold(first, |acc, t| acc + t)
 }
 
 #[cfg(test)]
@@ -192,26 +107,6 @@ mod tests {
         // An empty preview holds z(k).
         let e = axis_preview(&gain, 6.0, 0, Preview::Samples(&[]), Z);
         assert_eq!(e, [6.0 * Z[0], 6.0 * Z[1], 6.0 * Z[2]]);
-    }
-
-    #[test]
-    fn coupled_preview_is_the_block_sum() {
-        let block = [[1.0, 0.0, 2.0], [0.0, 1.0, 0.0], [0.5, 0.0, 1.0]];
-        let gain = [block, block];
-        let mut sum = block;
-        for (sr, br) in sum.iter_mut().zip(&block) {
-            for (s, b) in sr.iter_mut().zip(br) {
-                *s += b;
-            }
-        }
-        let p = [1.0, 2.0, 3.0];
-        let c = coupled_preview(&gain, &sum, 0, Preview::Constant(p), Z);
-        assert_eq!(c, [14.0, 4.0, 7.0]);
-        // One sample, then held: the same as the constant preview.
-        let s = coupled_preview(&gain, &sum, 0, Preview::Samples(&[p]), Z);
-        assert_eq!(s, c);
-        let e = coupled_preview(&gain, &sum, 0, Preview::Samples(&[]), [1.0, 0.0, 0.0]);
-        assert_eq!(e, [2.0, 0.0, 1.0]);
     }
 
     /// The per-axis move is the law written out, for the axes asked and no other.
@@ -237,24 +132,6 @@ mod tests {
         assert_eq!(finished(du).1, SolveStatus::Unconstrained);
         du[1] = f64::NAN;
         assert_eq!(finished(du), ([0.0; 3], SolveStatus::InvalidInput));
-    }
-
-    #[test]
-    fn coupled_moves_is_the_folded_law() {
-        let block = [[1.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, 0.0, 3.0]];
-        let table = [block];
-        let gains = CoupledGains {
-            preview: &table,
-            preview_sum: block,
-            shaping: block,
-            state: [[1.0, 0.0, 0.0, 1.0, 0.0, 0.0]; 3],
-            input: block,
-        };
-        let x = [1.0, 2.0, 3.0, 0.5, 0.5, 0.5];
-        let u = [1.0, 1.0, 1.0];
-        let du = coupled_moves(&gains, 0, &x, &u, Preview::Constant([2.0, 2.0, 2.0]));
-        // p − S·s0 = 0 (same gain, same point), then −(x₀ + ż₀) − U·u.
-        assert_eq!(du, [-1.5 - 1.0, -1.5 - 2.0, -1.5 - 3.0]);
     }
 
     /// f32 runs the same code: with values exact in both types the results agree exactly.

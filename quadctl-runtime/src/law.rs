@@ -1,12 +1,14 @@
-//! The spec-independent steps of a generated bounded MPC law: the QP's linear term, one
-//! kernel's constrained step and the merge of kernel statuses (the unconstrained law is
+//! The spec-independent steps of a bounded MPC law: the QP's linear term, one axis's
+//! constrained step and the merge of axis statuses (the unconstrained law is
 //! [`crate::first_move`]).
 //!
-//! A generated module holds the gains as constants and calls these with them; every size is a
-//! const generic, so the compiler checks each call against the tables' lengths. All loops run
-//! over const-sized arrays through iterators: no index can fail.
+//! A generated module holds the gains as constants and calls these with them; a design held
+//! in memory calls the same functions with its tables (the step through [`qp_step_heap`],
+//! feature `alloc`), so the two give the same bits. The tables are slices of rows, of any
+//! length (a length mismatch is a caller's bug, caught by `debug_assert!`); all loops run
+//! through iterators: no index can fail.
 
-use crate::qp::{self, QpData, QpStatus, QpWorkspace};
+use crate::qp::{self, Data, DataKey, QpData, QpStatus, QpWorkspace, Ws};
 use crate::{Preview, SolveStatus};
 
 /// The point a short preview holds: its last sample, or `z` (z(k)) when it is empty.
@@ -28,19 +30,22 @@ pub fn from_sample<'a>(preview: &Preview<'a>, first: usize) -> impl Iterator<Ite
     samples.iter().skip(first)
 }
 
-/// Σ_i G_i·s_p(k+first+i) for the three axes at once, one row of the result per axis.
+/// Σ_i G_i·s_p(k+first+i) for the three axes at once, one row of `out` per axis.
 ///
-/// `gain[i]` is the column of G for sample i, `sum` = Σ_i G_i (for a constant preview).
+/// `gain[i]` is the column of G for sample i, `sum` = Σ_i G_i (for a constant preview); every
+/// row of `out` has the columns' length.
 #[inline]
-pub fn axis_linear<const N: usize, const P: usize>(
-    gain: &[[f64; N]; P],
-    sum: &[f64; N],
+pub fn axis_linear<R: AsRef<[f64]>, O: AsMut<[f64]>>(
+    gain: &[R],
+    sum: &[f64],
     first: usize,
     preview: Preview<'_>,
     z: [f64; 3],
-) -> [[f64; N]; 3] {
-    let mut acc = [[0.0; N]; 3];
-    let [ax, ay, az] = &mut acc;
+    out: &mut [O; 3],
+) {
+    let [ax, ay, az] = out;
+    let (ax, ay, az) = (ax.as_mut(), ay.as_mut(), az.as_mut());
+    debug_assert!(ax.len() == sum.len() && ay.len() == sum.len() && az.len() == sum.len());
     let held = match preview {
         Preview::Constant(c) => {
             for (((s, x), y), w) in sum
@@ -53,14 +58,18 @@ pub fn axis_linear<const N: usize, const P: usize>(
                 *y = s * c[1];
                 *w = s * c[2];
             }
-            return acc;
+            return;
         }
         Preview::Samples(s) => hold(s, z),
     };
+    ax.fill(0.0);
+    ay.fill(0.0);
+    az.fill(0.0);
     let mut samples = from_sample(&preview, first);
     for column in gain {
         let p = samples.next().unwrap_or(&held);
         for (((g, x), y), w) in column
+            .as_ref()
             .iter()
             .zip(ax.iter_mut())
             .zip(ay.iter_mut())
@@ -71,78 +80,41 @@ pub fn axis_linear<const N: usize, const P: usize>(
             *w += g * p[2];
         }
     }
-    acc
 }
 
-/// Σ_i G_i·s_p(k+first+i) over all three axes, the preview held at its last point.
-///
-/// `gain[i]` holds the three columns of G_i, `sum` = Σ_i G_i (for a constant preview).
-#[inline]
-pub fn coupled_linear<const N: usize, const P: usize>(
-    gain: &[[[f64; N]; 3]; P],
-    sum: &[[f64; N]; 3],
-    first: usize,
-    preview: Preview<'_>,
-    z: [f64; 3],
-) -> [f64; N] {
-    let mut acc = [0.0; N];
-    let (columns, p): (&[[f64; N]; 3], [f64; 3]) = match preview {
-        Preview::Constant(c) => (sum, c),
-        Preview::Samples(s) => {
-            let held = hold(s, z);
-            let mut samples = from_sample(&preview, first);
-            for block in gain {
-                let p = samples.next().unwrap_or(&held);
-                for (column, pc) in block.iter().zip(p) {
-                    for (a, g) in acc.iter_mut().zip(column) {
-                        *a += g * pc;
-                    }
-                }
-            }
-            return acc;
-        }
-    };
-    for (column, pc) in columns.iter().zip(&p) {
-        for (a, g) in acc.iter_mut().zip(column) {
-            *a += g * pc;
-        }
-    }
-    acc
-}
-
-/// The QP's linear term g = −f.
+/// The QP's linear term g = −f, into `g`.
 ///
 /// f = linear − Σ shaping·s_p(k) − Σ state·x − Σ input·u(k−1), each gain stored as its
-/// columns.
+/// columns (one per entry of `s0`, `x`, `u_prev`), every column of `g`'s length.
 #[inline]
-pub fn gradient<const N: usize, const P: usize, const S: usize, const I: usize>(
-    linear: &[f64; N],
-    shaping: &[[f64; N]; P],
-    state: &[[f64; N]; S],
-    input: &[[f64; N]; I],
-    s0: &[f64; P],
-    x: &[f64; S],
-    u_prev: &[f64; I],
-) -> [f64; N] {
-    let mut g = [0.0; N];
+#[allow(clippy::too_many_arguments)]
+pub fn gradient<R: AsRef<[f64]>>(
+    linear: &[f64],
+    shaping: &[R],
+    state: &[R],
+    input: &[R],
+    s0: &[f64],
+    x: &[f64],
+    u_prev: &[f64],
+    g: &mut [f64],
+) {
+    debug_assert!(linear.len() == g.len());
+    debug_assert!(
+        shaping.len() == s0.len() && state.len() == x.len() && input.len() == u_prev.len()
+    );
     for (gc, l) in g.iter_mut().zip(linear) {
         *gc = -l;
     }
-    add_columns(&mut g, shaping, s0);
-    add_columns(&mut g, state, x);
-    add_columns(&mut g, input, u_prev);
-    g
+    add_columns(g, shaping, s0);
+    add_columns(g, state, x);
+    add_columns(g, input, u_prev);
 }
 
 /// acc += Σ_k columns_k·v_k, column by column.
 #[inline]
-pub fn add_columns<const N: usize, const K: usize>(
-    acc: &mut [f64; N],
-    columns: &[[f64; N]; K],
-    v: &[f64; K],
-) {
+pub fn add_columns<R: AsRef<[f64]>>(acc: &mut [f64], columns: &[R], v: &[f64]) {
     for (column, vk) in columns.iter().zip(v) {
-        for (a, c) in acc.iter_mut().zip(column) {
+        for (a, c) in acc.iter_mut().zip(column.as_ref()) {
             *a += c * vk;
         }
     }
@@ -154,57 +126,132 @@ pub fn all_finite(values: &[f64]) -> bool {
     values.iter().all(|v| v.is_finite())
 }
 
-/// One kernel's constrained first move (min ½ΔUᵀHΔU + gᵀΔU under the bounds) and its status.
+/// One axis's constrained first move (min ½ΔUᵀHΔU + gᵀΔU under the bounds) and its status.
 ///
-/// The kernel has `A` axes (its `N` variables are ordered by move, then axis),
-/// `bounds[a]` = (Δu_min, Δu_max, u_min, u_max) of its axis `a`, and the first `N` rows bound
-/// Δu when `du_rows`, the rest bound u. The unconstrained optimum is taken when it meets every
-/// bound; otherwise the dual active-set solver runs. When it stops without an optimum
-/// (iteration cap, infeasible bounds) the first move of its current iterate, which meets the
-/// constraints taken so far, is clipped to the first-move bounds and applied (the
-/// unconstrained first move only if that iterate were not finite; the solver reports a
-/// breakdown as 0, i.e. hold u(k−1)).
+/// The QP's `N` variables are the axis's moves, `bounds` = (Δu_min, Δu_max, u_min, u_max),
+/// and the first `N` rows bound Δu when `du_rows`, the rest bound u. The unconstrained
+/// optimum is taken when it meets every bound; otherwise the dual active-set solver runs.
+/// When it stops without an optimum (iteration cap, infeasible bounds) the first move of its
+/// current iterate, which meets the constraints taken so far, is clipped to the first-move
+/// bounds and applied (the unconstrained first move only if that iterate were not finite;
+/// the solver reports a breakdown as 0, i.e. hold u(k−1)).
 ///
 /// `data` are the generated constants: being `'static`, the solver knows them by their
 /// addresses ([`qp::solve_static_from`]) and keeps its factorization from one sample to the
 /// next without checking their contents.
 #[inline]
-pub fn qp_step<const N: usize, const M: usize, const A: usize>(
+pub fn qp_step<const N: usize, const M: usize>(
     data: &'static QpData<'static, N, M>,
     g: &[f64; N],
-    u_prev: &[f64; A],
-    bounds: &[[f64; 4]; A],
+    u_prev: f64,
+    bounds: &[f64; 4],
     du_rows: bool,
     max_iterations: usize,
     ws: &mut QpWorkspace<N, M>,
-) -> ([f64; A], SolveStatus) {
-    let mut moves = [0.0; N];
-    qp::unconstrained_static(data, g, ws, &mut moves);
-    let mut first = [0.0; A];
-    for (f, m) in first.iter_mut().zip(&moves) {
-        *f = *m;
+) -> (f64, SolveStatus) {
+    let (mut moves, mut x) = ([0.0; N], [0.0; N]);
+    let (mut lower, mut upper) = ([0.0; M], [0.0; M]);
+    let scratch = Scratch {
+        moves: &mut moves,
+        iterate: &mut x,
+        lower: &mut lower,
+        upper: &mut upper,
+    };
+    let step = Step {
+        u_prev,
+        bounds,
+        du_rows,
+        max_iterations,
+    };
+    step.run(
+        data.view(),
+        DataKey::of_static(data),
+        g,
+        &mut ws.lend(),
+        scratch,
+    )
+}
+
+/// [`qp_step`] for a QP whose sizes are known at run time only (a design held in memory):
+/// the same step, the same operations. `g` has the QP's variables.
+#[cfg(feature = "alloc")]
+#[inline]
+pub fn qp_step_heap(
+    qp: &mut qp::HeapQp,
+    g: &[f64],
+    u_prev: f64,
+    bounds: &[f64; 4],
+    du_rows: bool,
+    max_iterations: usize,
+) -> (f64, SolveStatus) {
+    let (data, mut ws, s) = qp.lend_step();
+    if g.len() != s.moves.len() {
+        return (0.0, SolveStatus::InvalidInput);
     }
-    // u along the horizon, axis by axis: the bounds hold when no move leaves them.
-    // (`get` with a wrapping axis counter: no index can fail, even for odd sizes.)
-    let mut u = *u_prev;
-    let mut admissible = true;
-    let mut axis = 0;
-    for du in &moves {
-        if let (Some(ua), Some(b)) = (u.get_mut(axis), bounds.get(axis)) {
-            *ua += du;
-            admissible &= *du >= b[0] && *du <= b[1] && *ua >= b[2] && *ua <= b[3];
+    let scratch = Scratch {
+        moves: s.moves,
+        iterate: s.iterate,
+        lower: s.lower,
+        upper: s.upper,
+    };
+    let step = Step {
+        u_prev,
+        bounds,
+        du_rows,
+        max_iterations,
+    };
+    step.run(data, DataKey::Owned, g, &mut ws, scratch)
+}
+
+/// The scratch of [`Step::run`]: the unconstrained moves and the iterate (the QP's
+/// variables), the row bounds (its rows).
+struct Scratch<'a> {
+    moves: &'a mut [f64],
+    iterate: &'a mut [f64],
+    lower: &'a mut [f64],
+    upper: &'a mut [f64],
+}
+
+/// The axis's side of a bounded step.
+struct Step<'a> {
+    u_prev: f64,
+    bounds: &'a [f64; 4],
+    du_rows: bool,
+    max_iterations: usize,
+}
+
+impl Step<'_> {
+    /// The bounded step behind [`qp_step`] and `qp_step_heap`.
+    fn run(
+        &self,
+        data: Data<'_>,
+        key: DataKey,
+        g: &[f64],
+        ws: &mut Ws<'_>,
+        scratch: Scratch<'_>,
+    ) -> (f64, SolveStatus) {
+        let Scratch {
+            moves,
+            iterate: x,
+            lower,
+            upper,
+        } = scratch;
+        let (up, b) = (self.u_prev, self.bounds);
+        let n = moves.len();
+        qp::unconstrained_known(data, key, g, ws, moves);
+        let mut first = moves.first().copied().unwrap_or(0.0);
+        // u along the horizon: the bounds hold when no move leaves them.
+        let mut u = up;
+        let mut admissible = true;
+        for du in moves.iter() {
+            u += du;
+            admissible &= *du >= b[0] && *du <= b[1] && u >= b[2] && u <= b[3];
         }
-        axis = if axis + 1 >= A { 0 } else { axis + 1 };
-    }
-    if admissible {
-        return (first, SolveStatus::Unconstrained);
-    }
-    let mut lower = [0.0; M];
-    let mut upper = [0.0; M];
-    let mut axis = 0;
-    for (i, (lo, hi)) in lower.iter_mut().zip(upper.iter_mut()).enumerate() {
-        if let (Some(b), Some(up)) = (bounds.get(axis), u_prev.get(axis)) {
-            if du_rows && i < N {
+        if admissible {
+            return (first, SolveStatus::Unconstrained);
+        }
+        for (i, (lo, hi)) in lower.iter_mut().zip(upper.iter_mut()).enumerate() {
+            if self.du_rows && i < n {
                 *lo = b[0];
                 *hi = b[1];
             } else {
@@ -212,39 +259,42 @@ pub fn qp_step<const N: usize, const M: usize, const A: usize>(
                 *hi = b[3] - up;
             }
         }
-        axis = if axis + 1 >= A { 0 } else { axis + 1 };
-    }
-    let mut x = [0.0; N];
-    // The unconstrained minimum is already in `moves`: the solver starts from it.
-    let outcome =
-        qp::solve_static_from(data, g, &moves, &lower, &upper, max_iterations, ws, &mut x);
-    let status = match outcome.status {
-        QpStatus::Optimal => {
-            for (f, m) in first.iter_mut().zip(&x) {
-                *f = *m;
+        x.fill(0.0);
+        // The unconstrained minimum is already in `moves`: the solver starts from it.
+        let outcome = qp::solve_keyed(
+            data,
+            key,
+            g,
+            moves,
+            lower,
+            upper,
+            self.max_iterations,
+            ws,
+            x,
+        );
+        let status = match outcome.status {
+            QpStatus::Optimal => {
+                return (
+                    x.first().copied().unwrap_or(0.0),
+                    SolveStatus::Optimal {
+                        active: outcome.active,
+                        iterations: outcome.iterations,
+                    },
+                );
             }
-            return (
-                first,
-                SolveStatus::Optimal {
-                    active: outcome.active,
-                    iterations: outcome.iterations,
-                },
-            );
+            QpStatus::IterationLimit => SolveStatus::IterationLimit,
+            QpStatus::Infeasible => SolveStatus::Infeasible,
+        };
+        // The iterate, not the unconstrained move: the latter can point away from the
+        // constrained optimum, the iterate has already moved towards it.
+        if x.iter().all(|v| v.is_finite()) {
+            first = x.first().copied().unwrap_or(0.0);
         }
-        QpStatus::IterationLimit => SolveStatus::IterationLimit,
-        QpStatus::Infeasible => SolveStatus::Infeasible,
-    };
-    // The iterate, not the unconstrained move: the latter can point away from the
-    // constrained optimum, the iterate has already moved towards it.
-    if x.iter().all(|v| v.is_finite()) {
-        for (f, m) in first.iter_mut().zip(&x) {
-            *f = *m;
-        }
+        (
+            qp::clip_first_move(first, up, b[0], b[1], b[2], b[3]),
+            status,
+        )
     }
-    for ((f, up), b) in first.iter_mut().zip(u_prev).zip(bounds) {
-        *f = qp::clip_first_move(*f, *up, b[0], b[1], b[2], b[3]);
-    }
-    (first, status)
 }
 
 /// The status of a subsystem from two of its kernels' statuses.
@@ -314,31 +364,29 @@ mod tests {
     fn axis_linear_gives_one_row_per_axis() {
         let gain = [[1.0, 2.0], [3.0, 4.0]];
         let sum = [4.0, 6.0];
-        let c = axis_linear(&gain, &sum, 0, Preview::Constant([1.0, 2.0, 3.0]), Z);
+        let mut c = [[9.0; 2]; 3];
+        axis_linear(
+            &gain,
+            &sum,
+            0,
+            Preview::Constant([1.0, 2.0, 3.0]),
+            Z,
+            &mut c,
+        );
         assert_eq!(c, [[4.0, 6.0], [8.0, 12.0], [12.0, 18.0]]);
         let s = [[1.0, 2.0, 3.0], [0.0, 1.0, 0.0]];
-        let l = axis_linear(&gain, &sum, 0, Preview::Samples(&s), Z);
+        let mut l = [[9.0; 2]; 3];
+        axis_linear(&gain, &sum, 0, Preview::Samples(&s), Z, &mut l);
         assert_eq!(l, [[1.0, 2.0], [5.0, 8.0], [3.0, 6.0]]);
-        let e = axis_linear(&gain, &sum, 5, Preview::Samples(&s), Z);
+        let mut e = [[9.0; 2]; 3];
+        axis_linear(&gain, &sum, 5, Preview::Samples(&s), Z, &mut e);
         assert_eq!(e, [[0.0, 0.0], [4.0, 6.0], [0.0, 0.0]]);
     }
 
     #[test]
-    fn coupled_linear_is_g_times_the_samples() {
-        let block = [[1.0, 0.0], [0.0, 2.0], [1.0, 1.0]];
-        let gain = [block];
-        let p = [1.0, 2.0, 3.0];
-        let c = coupled_linear(&gain, &block, 0, Preview::Constant(p), Z);
-        assert_eq!(c, [4.0, 7.0]);
-        let s = coupled_linear(&gain, &block, 0, Preview::Samples(&[p]), Z);
-        assert_eq!(s, c);
-        let e = coupled_linear(&gain, &block, 0, Preview::Samples(&[]), [0.0, 0.0, 1.0]);
-        assert_eq!(e, [1.0, 1.0]);
-    }
-
-    #[test]
     fn gradient_negates_the_linear_term_and_adds_the_columns() {
-        let g = gradient(
+        let mut g = [9.0; 2];
+        gradient(
             &[1.0, 2.0],
             &[[1.0, 0.0]],
             &[[0.0, 1.0], [1.0, 1.0]],
@@ -346,6 +394,7 @@ mod tests {
             &[3.0],
             &[1.0, 2.0],
             &[0.5],
+            &mut g,
         );
         assert_eq!(g, [-1.0 + 3.0 + 2.0 + 1.0, -2.0 + 1.0 + 2.0]);
         assert!(all_finite(&g));
@@ -377,18 +426,18 @@ mod tests {
     #[test]
     fn qp_step_takes_an_admissible_unconstrained_move() {
         let mut ws = QpWorkspace::new();
-        let bounds = [[-1.0, 1.0, -10.0, 10.0]];
-        let (du, status) = qp_step(&DATA, &[-0.5, -0.25], &[0.0], &bounds, true, 10, &mut ws);
-        assert_eq!(du, [0.5]);
+        let bounds = [-1.0, 1.0, -10.0, 10.0];
+        let (du, status) = qp_step(&DATA, &[-0.5, -0.25], 0.0, &bounds, true, 10, &mut ws);
+        assert_eq!(du, 0.5);
         assert_eq!(status, SolveStatus::Unconstrained);
     }
 
     #[test]
     fn qp_step_solves_when_a_bound_is_hit() {
         let mut ws = QpWorkspace::new();
-        let bounds = [[-1.0, 1.0, -10.0, 10.0]];
-        let (du, status) = qp_step(&DATA, &[-2.0, 0.0], &[0.0], &bounds, true, 10, &mut ws);
-        assert!((du[0] - 1.0).abs() < 1e-12, "{du:?}");
+        let bounds = [-1.0, 1.0, -10.0, 10.0];
+        let (du, status) = qp_step(&DATA, &[-2.0, 0.0], 0.0, &bounds, true, 10, &mut ws);
+        assert!((du - 1.0).abs() < 1e-12, "{du:?}");
         assert!(
             matches!(status, SolveStatus::Optimal { active: 1, .. }),
             "{status:?}"
@@ -402,8 +451,8 @@ mod tests {
     fn qp_step_clips_the_first_move_when_infeasible() {
         let mut ws = QpWorkspace::new();
         // u_min > u_max: no point meets the u rows.
-        let bounds = [[-1.0, 1.0, 2.0, 1.0]];
-        let (du, status) = qp_step(&DATA, &[-0.5, 0.0], &[0.0], &bounds, true, 10, &mut ws);
+        let bounds = [-1.0, 1.0, 2.0, 1.0];
+        let (du, status) = qp_step(&DATA, &[-0.5, 0.0], 0.0, &bounds, true, 10, &mut ws);
         assert!(
             matches!(
                 status,
@@ -411,6 +460,44 @@ mod tests {
             ),
             "{status:?}"
         );
-        assert!(du[0].is_finite() && (-1.0..=1.0).contains(&du[0]), "{du:?}");
+        assert!(du.is_finite() && (-1.0..=1.0).contains(&du), "{du:?}");
+    }
+
+    /// The heap form of the step gives the fixed form's bits, warm start included, on a
+    /// sequence of linear terms that makes bounds active, leaves them and makes them
+    /// active again.
+    #[cfg(feature = "alloc")]
+    #[test]
+    fn qp_step_heap_is_qp_step_bit_for_bit() {
+        static J3: [[f64; 3]; 3] = [[0.9, -0.2, 0.1], [0.0, 0.8, -0.3], [0.0, 0.0, 0.7]];
+        static ROWS3: [[f64; 3]; 6] = [
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, 0.0, 1.0],
+            [1.0, 0.0, 0.0],
+            [1.0, 1.0, 0.0],
+            [1.0, 1.0, 1.0],
+        ];
+        static DATA3: QpData<'static, 3, 6> = QpData { j: &J3, a: &ROWS3 };
+        let mut ws = QpWorkspace::new();
+        let mut heap =
+            qp::HeapQp::new(J3.as_flattened().to_vec(), ROWS3.as_flattened().to_vec(), 3).unwrap();
+        let bounds = [-0.4, 0.4, -0.9, 0.8];
+        let mut solved = 0;
+        for k in 0..200 {
+            let t = k as f64 * 0.173;
+            let g = [2.0 * t.sin(), -1.5 * (0.7 * t).cos(), 0.8 * (1.3 * t).sin()];
+            let u = 0.5 * (0.31 * t).sin();
+            let fixed = qp_step(&DATA3, &g, u, &bounds, true, 20, &mut ws);
+            let dynamic = qp_step_heap(&mut heap, &g, u, &bounds, true, 20);
+            assert_eq!(fixed.0.to_bits(), dynamic.0.to_bits(), "sample {k}");
+            assert_eq!(fixed.1, dynamic.1, "sample {k}");
+            assert!(ws.active().eq(heap.active()), "sample {k}");
+            solved += usize::from(matches!(fixed.1, SolveStatus::Optimal { .. }));
+        }
+        assert!(
+            solved > 20,
+            "the bounds were active in {solved} samples only"
+        );
     }
 }

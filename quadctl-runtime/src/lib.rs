@@ -56,6 +56,9 @@
 #[cfg(feature = "std")]
 extern crate std;
 
+#[cfg(feature = "alloc")]
+extern crate alloc;
+
 pub mod allocation;
 pub mod controller;
 pub mod first_move;

@@ -82,6 +82,17 @@
 //! and a numerical breakdown that would make `x` non-finite is reported as `Infeasible` with
 //! `x = 0`. `data` (the build-time constants) is assumed finite.
 
+//!
+//! # Sizes
+//!
+//! One implementation serves two callers: the generated laws, whose data and workspaces are
+//! sized at compile time ([`QpData`], [`QpWorkspace`]), and the host-side laws run from a
+//! design held in memory, whose sizes are known at run time only ([`HeapQp`], with the
+//! `alloc` feature). Both lend the same kernel flat row-major views of their storage, so
+//! both run the same operations in the same order and give the same bits.
+
+#[cfg(feature = "alloc")]
+use alloc::{boxed::Box, vec, vec::Vec};
 use libm::{fabs, hypot, sqrt};
 
 /// Relative tolerance of the violation test (see the module documentation).
@@ -101,6 +112,59 @@ pub struct QpData<'a, const N: usize, const M: usize> {
     pub j: &'a [[f64; N]; N],
     /// Constraint rows `a_i`, row-major: row `i` bounds `a[i] · x`.
     pub a: &'a [[f64; N]; M],
+}
+
+impl<const N: usize, const M: usize> QpData<'_, N, M> {
+    /// The flat view the kernel works on.
+    pub(crate) fn view(&self) -> Data<'_> {
+        Data {
+            n: N,
+            j: self.j.as_flattened(),
+            a: self.a.as_flattened(),
+        }
+    }
+}
+
+/// A QP's data as flat row-major slices: `J` (`n × n`) and the rows (`m × n`).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Data<'a> {
+    /// Variables.
+    n: usize,
+    j: &'a [f64],
+    a: &'a [f64],
+}
+
+/// The rows of a flat row-major matrix with `n` columns (none when `n` is 0).
+#[inline]
+fn rows_of(m: &[f64], n: usize) -> core::slice::ChunksExact<'_, f64> {
+    // A zero-width matrix has no rows; `max(1)` keeps `chunks_exact` from its panic path.
+    m.get(..if n == 0 { 0 } else { m.len() })
+        .unwrap_or(&[])
+        .chunks_exact(n.max(1))
+}
+
+/// [`rows_of`], mutably.
+#[inline]
+fn rows_of_mut(m: &mut [f64], n: usize) -> core::slice::ChunksExactMut<'_, f64> {
+    let len = if n == 0 { 0 } else { m.len() };
+    m.get_mut(..len)
+        .unwrap_or(&mut [])
+        .chunks_exact_mut(n.max(1))
+}
+
+/// Row `i` of a flat row-major matrix with `n` columns.
+#[inline]
+fn row_of(m: &[f64], n: usize, i: usize) -> Option<&[f64]> {
+    m.get(i.checked_mul(n)?..(i + 1).checked_mul(n)?)
+}
+
+/// Entry `(i, j)` of a flat row-major matrix with `n` columns (`None` outside it).
+#[inline]
+fn entry(m: &[f64], n: usize, i: usize, j: usize) -> Option<f64> {
+    if j >= n {
+        return None;
+    }
+    m.get(i.checked_mul(n)?.checked_add(j)?).copied()
 }
 
 /// Which bound of a two-sided row is active.
@@ -138,7 +202,7 @@ pub struct QpOutcome {
 
 /// One active constraint: a row and the side of it that holds with equality.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-struct Entry {
+pub(crate) struct Entry {
     row: usize,
     side: Side,
 }
@@ -146,6 +210,39 @@ struct Entry {
 const NO_ENTRY: Entry = Entry {
     row: 0,
     side: Side::Lower,
+};
+
+/// The scalars of a workspace (its arrays are in [`QpWorkspace`] or [`HeapQp`]).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Meta {
+    /// Σ t ‖z‖∞ over the primal steps of this solve (scales the violation tolerance).
+    path: f64,
+    /// Number of active constraints (`q ≤ N`).
+    q: usize,
+    /// Length of the warm list.
+    warm_len: usize,
+    /// Whether `jqt`, `r` and `act[..q]` are the factorization of an optimal active set of the
+    /// data identified by `key`, reusable by the next solve.
+    factored: bool,
+    /// The data the factorization belongs to.
+    key: DataKey,
+    /// The stride of the running-sum rows of `kinds` (0: none).
+    stride: usize,
+    /// Whether the `J` of the data identified by `kinds_key` is upper triangular.
+    upper: bool,
+    /// The data `kinds` and `upper` belong to.
+    kinds_key: DataKey,
+}
+
+const META: Meta = Meta {
+    path: 0.0,
+    q: 0,
+    warm_len: 0,
+    factored: false,
+    key: DataKey::None,
+    stride: 0,
+    upper: false,
+    kinds_key: DataKey::None,
 };
 
 /// All scratch of [`solve`], sized at compile time; it lives inside the controller, not on the
@@ -160,8 +257,6 @@ pub struct QpWorkspace<const N: usize, const M: usize> {
     r: [[f64; N]; N],
     /// Multipliers of the active constraints (nonnegative), in active-list order.
     u: [f64; N],
-    /// Σ t ‖z‖∞ over the primal steps of this solve (scales the violation tolerance).
-    path: f64,
     /// Scratch: normal `n` of the candidate constraint (`nᵀx ≥ b`).
     n: [f64; N],
     /// Scratch: indices of the nonzero entries of `n` (the first `nnz`).
@@ -172,34 +267,45 @@ pub struct QpWorkspace<const N: usize, const M: usize> {
     z: [f64; N],
     /// Scratch: dual step direction `R⁻¹ d₁`.
     rv: [f64; N],
+    /// Scratch: running sums of `x` and of `|x|` along the rows' stride.
+    sums: [f64; N],
+    /// Scratch: the running sums of `|x|`.
+    sums_abs: [f64; N],
     /// Active list, in the order the constraints were added.
     act: [Entry; N],
-    /// Number of active constraints (`q ≤ N`).
-    q: usize,
     /// Which side of each row is active, if any.
     state: [Option<Side>; M],
     /// The active list kept for the next solve's warm start.
     warm: [Entry; N],
-    /// Length of `warm`.
-    warm_len: usize,
-    /// Whether `jqt`, `r` and `act[..q]` are the factorization of an optimal active set of the
-    /// data identified by `key`, reusable by the next solve.
-    factored: bool,
-    /// The data the factorization belongs to.
-    key: DataKey,
-    /// The row kinds of the data identified by `kinds_key`.
+    /// The row kinds of the data identified by `meta.kinds_key`.
     kinds: [RowKind; M],
-    /// The stride of the running-sum rows of `kinds` (0: none).
-    stride: usize,
-    /// Whether the `J` of the data identified by `kinds_key` is upper triangular.
-    upper: bool,
-    /// The data `kinds` and `upper` belong to.
-    kinds_key: DataKey,
+    /// Counts, flags and the identity of the data.
+    meta: Meta,
+}
+
+/// A workspace lent to the kernel as slices (`n` variables, `m` rows).
+pub(crate) struct Ws<'a> {
+    n: usize,
+    jqt: &'a mut [f64],
+    r: &'a mut [f64],
+    u: &'a mut [f64],
+    nv: &'a mut [f64],
+    nz: &'a mut [usize],
+    d: &'a mut [f64],
+    z: &'a mut [f64],
+    rv: &'a mut [f64],
+    sums: &'a mut [f64],
+    sums_abs: &'a mut [f64],
+    act: &'a mut [Entry],
+    state: &'a mut [Option<Side>],
+    warm: &'a mut [Entry],
+    kinds: &'a mut [RowKind],
+    meta: &'a mut Meta,
 }
 
 /// Identifies the data a factorization (and a row layout) was computed for.
 #[derive(Debug, Clone, Copy, PartialEq)]
-enum DataKey {
+pub(crate) enum DataKey {
     /// Nothing computed yet.
     None,
     /// `'static` data ([`solve_static_from`]): its addresses identify it, since its contents
@@ -213,26 +319,29 @@ enum DataKey {
         sum: f64,
         weighted: f64,
     },
+    /// The data a [`HeapQp`] owns: they never change while it lives and no other data
+    /// reach its workspace.
+    #[cfg(feature = "alloc")]
+    Owned,
 }
 
 impl DataKey {
-    fn addresses<const N: usize, const M: usize>(data: &QpData<N, M>) -> (usize, usize) {
-        (
-            data.j as *const [[f64; N]; N] as usize,
-            data.a as *const [[f64; N]; M] as usize,
-        )
+    fn addresses(data: Data<'_>) -> (usize, usize) {
+        (data.j.as_ptr() as usize, data.a.as_ptr() as usize)
     }
 
-    fn of_static<const N: usize, const M: usize>(data: &'static QpData<'static, N, M>) -> Self {
-        let (j, a) = Self::addresses(data);
+    pub(crate) fn of_static<const N: usize, const M: usize>(
+        data: &'static QpData<'static, N, M>,
+    ) -> Self {
+        let (j, a) = Self::addresses(data.view());
         Self::Static { j, a }
     }
 
-    fn hashed<const N: usize, const M: usize>(data: &QpData<N, M>) -> Self {
+    fn hashed(data: Data<'_>) -> Self {
         // Row checksums weighted by position, so that moved entries change the key too.
         let (mut sum, mut weighted) = (0.0, 0.0);
         let mut w = 1.0;
-        for row in data.j.iter().chain(data.a.iter()) {
+        for row in rows_of(data.j, data.n).chain(rows_of(data.a, data.n)) {
             let (mut s, mut t) = (0.0, 0.0);
             let mut c = 1.0;
             for v in row {
@@ -258,7 +367,7 @@ impl DataKey {
 /// (Δu rows) and running sums of one axis's moves (u rows), whose values are read off `x`
 /// or its running sums instead of a dense product.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum RowKind {
+pub(crate) enum RowKind {
     /// Any row.
     Dense,
     /// `e_col`.
@@ -269,12 +378,9 @@ enum RowKind {
 }
 
 /// The row kinds of `data`, and the stride of its running-sum rows (0 when it has none).
-fn classify<const N: usize, const M: usize>(
-    data: &QpData<N, M>,
-    kinds: &mut [RowKind; M],
-) -> usize {
+fn classify(data: Data<'_>, kinds: &mut [RowKind]) -> usize {
     let mut stride = 0;
-    for (kind, row) in kinds.iter_mut().zip(data.a.iter()) {
+    for (kind, row) in kinds.iter_mut().zip(rows_of(data.a, data.n)) {
         *kind = RowKind::Dense;
         // Every entry 0 or 1, the ones evenly spaced from the first block.
         if !row.iter().all(|&v| v == 0.0 || v == 1.0) {
@@ -323,83 +429,252 @@ impl<const N: usize, const M: usize> QpWorkspace<N, M> {
             jqt: [[0.0; N]; N],
             r: [[0.0; N]; N],
             u: [0.0; N],
-            path: 0.0,
             n: [0.0; N],
             nz: [0; N],
             d: [0.0; N],
             z: [0.0; N],
             rv: [0.0; N],
+            sums: [0.0; N],
+            sums_abs: [0.0; N],
             act: [NO_ENTRY; N],
-            q: 0,
             state: [None; M],
             warm: [NO_ENTRY; N],
-            warm_len: 0,
-            factored: false,
-            key: DataKey::None,
             kinds: [RowKind::Dense; M],
-            stride: 0,
-            upper: false,
-            kinds_key: DataKey::None,
+            meta: META,
         }
     }
 
-    /// Classify the rows of `data` (identified by `key`) unless already done.
-    fn know(&mut self, data: &QpData<N, M>, key: DataKey) {
-        if self.kinds_key != key {
-            self.stride = classify(data, &mut self.kinds);
-            self.upper = data
-                .j
-                .iter()
-                .enumerate()
-                .all(|(i, row)| row.iter().take(i).all(|&v| v == 0.0));
-            self.kinds_key = key;
+    /// The workspace as the kernel's slices.
+    pub(crate) fn lend(&mut self) -> Ws<'_> {
+        Ws {
+            n: N,
+            jqt: self.jqt.as_flattened_mut(),
+            r: self.r.as_flattened_mut(),
+            u: &mut self.u,
+            nv: &mut self.n,
+            nz: &mut self.nz,
+            d: &mut self.d,
+            z: &mut self.z,
+            rv: &mut self.rv,
+            sums: &mut self.sums,
+            sums_abs: &mut self.sums_abs,
+            act: &mut self.act,
+            state: &mut self.state,
+            warm: &mut self.warm,
+            kinds: &mut self.kinds,
+            meta: &mut self.meta,
         }
     }
 
     /// Forget the warm-start active set (the next solve is a cold start).
     pub fn reset(&mut self) {
-        self.q = 0;
-        self.warm_len = 0;
-        self.state = [None; M];
-        self.factored = false;
+        self.lend().reset();
     }
 
     /// The active set at the end of the last solve, in the order the constraints were added:
     /// `(row, side)`.
     pub fn active(&self) -> impl Iterator<Item = (usize, Side)> + '_ {
-        self.act.iter().take(self.q).map(|e| (e.row, e.side))
+        self.act.iter().take(self.meta.q).map(|e| (e.row, e.side))
     }
 
     /// The multipliers λ ≥ 0 of [`active`](Self::active), in the same order. At the optimum
     /// `H x + g = Σ_lower λ a_i − Σ_upper λ a_i`.
     pub fn multipliers(&self) -> impl Iterator<Item = f64> + '_ {
-        self.u.iter().take(self.q).copied()
+        self.u.iter().take(self.meta.q).copied()
+    }
+}
+
+impl Ws<'_> {
+    /// Classify the rows of `data` (identified by `key`) unless already done.
+    fn know(&mut self, data: Data<'_>, key: DataKey) {
+        if self.meta.kinds_key != key {
+            self.meta.stride = classify(data, self.kinds);
+            self.meta.upper = rows_of(data.j, data.n)
+                .enumerate()
+                .all(|(i, row)| row.iter().take(i).all(|&v| v == 0.0));
+            self.meta.kinds_key = key;
+        }
+    }
+
+    /// Forget the warm-start active set.
+    fn reset(&mut self) {
+        self.meta.q = 0;
+        self.meta.warm_len = 0;
+        self.state.fill(None);
+        self.meta.factored = false;
     }
 
     /// Start a solve: `J Q = J`, nothing active (the warm list is kept).
-    fn begin(&mut self, j: &[[f64; N]; N]) {
-        for (i, row) in j.iter().enumerate() {
-            for (col, &v) in self.jqt.iter_mut().zip(row) {
+    fn begin(&mut self, j: &[f64]) {
+        let n = self.n;
+        for (i, row) in rows_of(j, n).enumerate() {
+            for (col, &v) in rows_of_mut(self.jqt, n).zip(row) {
                 if let Some(c) = col.get_mut(i) {
                     *c = v;
                 }
             }
         }
-        self.q = 0;
-        self.path = 0.0;
-        self.state = [None; M];
+        self.meta.q = 0;
+        self.meta.path = 0.0;
+        self.state.fill(None);
     }
 
     /// Remember the active list for the next warm start.
     fn remember(&mut self) {
-        self.warm = self.act;
-        self.warm_len = self.q;
+        for (w, a) in self.warm.iter_mut().zip(self.act.iter()) {
+            *w = *a;
+        }
+        self.meta.warm_len = self.meta.q;
+    }
+
+    /// Running sums of `x` into `sums`, `sums_abs` (see [`running_sums`]).
+    fn sum_up(&mut self, x: &[f64]) {
+        running_sums(x, self.meta.stride, self.sums, self.sums_abs);
+    }
+}
+
+/// A QP whose sizes are known at run time only, with its data and workspace on the heap:
+/// the bounded law of a design held in memory. It runs the kernel the generated laws run
+/// (with `'static` data of the same values it gives the same bits, warm start included).
+#[cfg(feature = "alloc")]
+#[derive(Debug, Clone)]
+pub struct HeapQp {
+    n: usize,
+    m: usize,
+    j: Box<[f64]>,
+    a: Box<[f64]>,
+    jqt: Box<[f64]>,
+    r: Box<[f64]>,
+    u: Box<[f64]>,
+    nv: Box<[f64]>,
+    nz: Box<[usize]>,
+    d: Box<[f64]>,
+    z: Box<[f64]>,
+    rv: Box<[f64]>,
+    sums: Box<[f64]>,
+    sums_abs: Box<[f64]>,
+    act: Box<[Entry]>,
+    state: Box<[Option<Side>]>,
+    warm: Box<[Entry]>,
+    kinds: Box<[RowKind]>,
+    meta: Meta,
+    /// The bounded step's scratch: the unconstrained moves and the iterate (`n` each), the
+    /// row bounds (`m` each).
+    moves: Box<[f64]>,
+    iterate: Box<[f64]>,
+    lower: Box<[f64]>,
+    upper: Box<[f64]>,
+}
+
+/// The scratch of one bounded step (see [`crate::law`]).
+#[cfg(feature = "alloc")]
+pub(crate) struct StepScratch<'a> {
+    pub(crate) moves: &'a mut [f64],
+    pub(crate) iterate: &'a mut [f64],
+    pub(crate) lower: &'a mut [f64],
+    pub(crate) upper: &'a mut [f64],
+}
+
+#[cfg(feature = "alloc")]
+impl HeapQp {
+    /// The QP with `J` (`n × n`, row-major) and `rows` (`m × n`, row-major) for `n` = `j`'s
+    /// row count; `None` when the lengths do not fit together.
+    pub fn new(j: Vec<f64>, rows: Vec<f64>, n: usize) -> Option<Self> {
+        if j.len() != n.checked_mul(n)? || n == 0 || rows.len() % n != 0 {
+            return None;
+        }
+        let m = rows.len() / n;
+        Some(HeapQp {
+            n,
+            m,
+            j: j.into_boxed_slice(),
+            a: rows.into_boxed_slice(),
+            jqt: vec![0.0; n * n].into_boxed_slice(),
+            r: vec![0.0; n * n].into_boxed_slice(),
+            u: vec![0.0; n].into_boxed_slice(),
+            nv: vec![0.0; n].into_boxed_slice(),
+            nz: vec![0; n].into_boxed_slice(),
+            d: vec![0.0; n].into_boxed_slice(),
+            z: vec![0.0; n].into_boxed_slice(),
+            rv: vec![0.0; n].into_boxed_slice(),
+            sums: vec![0.0; n].into_boxed_slice(),
+            sums_abs: vec![0.0; n].into_boxed_slice(),
+            act: vec![NO_ENTRY; n].into_boxed_slice(),
+            state: vec![None; m].into_boxed_slice(),
+            warm: vec![NO_ENTRY; n].into_boxed_slice(),
+            kinds: vec![RowKind::Dense; m].into_boxed_slice(),
+            meta: META,
+            moves: vec![0.0; n].into_boxed_slice(),
+            iterate: vec![0.0; n].into_boxed_slice(),
+            lower: vec![0.0; m].into_boxed_slice(),
+            upper: vec![0.0; m].into_boxed_slice(),
+        })
+    }
+
+    /// Variables.
+    pub fn variables(&self) -> usize {
+        self.n
+    }
+
+    /// Constraint rows.
+    pub fn rows(&self) -> usize {
+        self.m
+    }
+
+    /// Forget the warm-start active set (the next solve is a cold start).
+    pub fn reset(&mut self) {
+        self.lend().1.reset();
+    }
+
+    /// [`Self::lend`] with the bounded step's scratch.
+    pub(crate) fn lend_step(&mut self) -> (Data<'_>, Ws<'_>, StepScratch<'_>) {
+        let scratch = StepScratch {
+            moves: &mut self.moves,
+            iterate: &mut self.iterate,
+            lower: &mut self.lower,
+            upper: &mut self.upper,
+        };
+        let data = Data {
+            n: self.n,
+            j: &self.j,
+            a: &self.a,
+        };
+        let ws = Ws {
+            n: self.n,
+            jqt: &mut self.jqt,
+            r: &mut self.r,
+            u: &mut self.u,
+            nv: &mut self.nv,
+            nz: &mut self.nz,
+            d: &mut self.d,
+            z: &mut self.z,
+            rv: &mut self.rv,
+            sums: &mut self.sums,
+            sums_abs: &mut self.sums_abs,
+            act: &mut self.act,
+            state: &mut self.state,
+            warm: &mut self.warm,
+            kinds: &mut self.kinds,
+            meta: &mut self.meta,
+        };
+        (data, ws, scratch)
+    }
+
+    /// The active set at the end of the last solve, as [`QpWorkspace::active`].
+    pub fn active(&self) -> impl Iterator<Item = (usize, Side)> + '_ {
+        self.act.iter().take(self.meta.q).map(|e| (e.row, e.side))
+    }
+
+    /// The data and the workspace, as the kernel's views.
+    fn lend(&mut self) -> (Data<'_>, Ws<'_>) {
+        let (data, ws, _) = self.lend_step();
+        (data, ws)
     }
 }
 
 /// `x = −J Jᵀ g`: the unconstrained minimum of ½ xᵀHx + gᵀx for `H⁻¹ = J Jᵀ`.
 pub fn unconstrained<const N: usize>(j: &[[f64; N]; N], g: &[f64; N], x: &mut [f64; N]) {
-    unconstrained_with(j, g, x, &mut [0.0; N]);
+    unconstrained_with(j.as_flattened(), N, g, x, &mut [0.0; N]);
 }
 
 /// [`unconstrained`] for `'static` data, with the workspace's knowledge of the data: when
@@ -410,30 +685,36 @@ pub fn unconstrained_static<const N: usize, const M: usize>(
     ws: &mut QpWorkspace<N, M>,
     x: &mut [f64; N],
 ) {
-    ws.know(data, DataKey::of_static(data));
-    if ws.upper {
-        unconstrained_upper(data.j, g, x, &mut ws.d);
+    unconstrained_known(data.view(), DataKey::of_static(data), g, &mut ws.lend(), x);
+}
+
+/// [`unconstrained_static`] on the kernel's views.
+pub(crate) fn unconstrained_known(
+    data: Data<'_>,
+    key: DataKey,
+    g: &[f64],
+    ws: &mut Ws<'_>,
+    x: &mut [f64],
+) {
+    ws.know(data, key);
+    if ws.meta.upper {
+        unconstrained_upper(data.j, data.n, g, x, ws.d);
     } else {
-        unconstrained_with(data.j, g, x, &mut ws.d);
+        unconstrained_with(data.j, data.n, g, x, ws.d);
     }
 }
 
 /// [`unconstrained_with`] for an upper-triangular `J`: the same sums without the zeros.
-fn unconstrained_upper<const N: usize>(
-    j: &[[f64; N]; N],
-    g: &[f64; N],
-    x: &mut [f64; N],
-    w: &mut [f64; N],
-) {
-    *w = [0.0; N];
-    for (i, (row, gi)) in j.iter().zip(g).enumerate() {
+fn unconstrained_upper(j: &[f64], n: usize, g: &[f64], x: &mut [f64], w: &mut [f64]) {
+    w.fill(0.0);
+    for (i, (row, gi)) in rows_of(j, n).zip(g).enumerate() {
         if let (Some(wt), Some(rt)) = (w.get_mut(i..), row.get(i..)) {
             for (wk, jik) in wt.iter_mut().zip(rt) {
                 *wk += jik * gi;
             }
         }
     }
-    for (i, (xi, row)) in x.iter_mut().zip(j).enumerate() {
+    for (i, (xi, row)) in x.iter_mut().zip(rows_of(j, n)).enumerate() {
         *xi = match (row.get(i..), w.get(i..)) {
             (Some(rt), Some(wt)) => -dot_slice(rt, wt),
             _ => 0.0,
@@ -442,21 +723,16 @@ fn unconstrained_upper<const N: usize>(
 }
 
 /// [`unconstrained`] with caller-provided scratch `w` (receives `Jᵀg`).
-fn unconstrained_with<const N: usize>(
-    j: &[[f64; N]; N],
-    g: &[f64; N],
-    x: &mut [f64; N],
-    w: &mut [f64; N],
-) {
+fn unconstrained_with(j: &[f64], n: usize, g: &[f64], x: &mut [f64], w: &mut [f64]) {
     // w = Jᵀ g, accumulated row by row so that J is read in storage order.
-    *w = [0.0; N];
-    for (row, gi) in j.iter().zip(g) {
+    w.fill(0.0);
+    for (row, gi) in rows_of(j, n).zip(g) {
         for (wk, jik) in w.iter_mut().zip(row) {
             *wk += jik * gi;
         }
     }
-    for (xi, row) in x.iter_mut().zip(j) {
-        *xi = -dot(row, w);
+    for (xi, row) in x.iter_mut().zip(rows_of(j, n)) {
+        *xi = -dot_slice(row, w);
     }
 }
 
@@ -498,7 +774,7 @@ pub fn solve<const N: usize, const M: usize>(
     x: &mut [f64; N],
 ) -> QpOutcome {
     let mut x0 = [0.0; N];
-    unconstrained_with(data.j, g, &mut x0, &mut ws.d);
+    unconstrained_with(data.j.as_flattened(), N, g, &mut x0, &mut ws.d);
     solve_from(data, g, &x0, lower, upper, max_iterations, ws, x)
 }
 
@@ -516,8 +792,19 @@ pub fn solve_from<const N: usize, const M: usize>(
     ws: &mut QpWorkspace<N, M>,
     x: &mut [f64; N],
 ) -> QpOutcome {
-    let key = DataKey::hashed(data);
-    solve_keyed(data, key, g, x0, lower, upper, max_iterations, ws, x)
+    let view = data.view();
+    let key = DataKey::hashed(view);
+    solve_keyed(
+        view,
+        key,
+        g,
+        x0,
+        lower,
+        upper,
+        max_iterations,
+        &mut ws.lend(),
+        x,
+    )
 }
 
 /// [`solve_from`] for `'static` data (the generated constants): the data are identified by
@@ -534,29 +821,43 @@ pub fn solve_static_from<const N: usize, const M: usize>(
     x: &mut [f64; N],
 ) -> QpOutcome {
     let key = DataKey::of_static(data);
-    solve_keyed(data, key, g, x0, lower, upper, max_iterations, ws, x)
+    solve_keyed(
+        data.view(),
+        key,
+        g,
+        x0,
+        lower,
+        upper,
+        max_iterations,
+        &mut ws.lend(),
+        x,
+    )
 }
 
+/// The solve behind every entry point, on the kernel's views (`g`, `x0`, `x` of `n`
+/// entries, `lower`, `upper` of `m`).
 #[allow(clippy::too_many_arguments)]
-fn solve_keyed<const N: usize, const M: usize>(
-    data: &QpData<N, M>,
+pub(crate) fn solve_keyed(
+    data: Data<'_>,
     key: DataKey,
-    g: &[f64; N],
-    x0: &[f64; N],
-    lower: &[f64; M],
-    upper: &[f64; M],
+    g: &[f64],
+    x0: &[f64],
+    lower: &[f64],
+    upper: &[f64],
     max_iterations: usize,
-    ws: &mut QpWorkspace<N, M>,
-    x: &mut [f64; N],
+    ws: &mut Ws<'_>,
+    x: &mut [f64],
 ) -> QpOutcome {
+    debug_assert!(g.len() == data.n && x0.len() == data.n && x.len() == data.n);
+    debug_assert!(lower.len() == ws.state.len() && upper.len() == ws.state.len());
     ws.know(data, key);
-    let reuse = ws.factored && ws.key == key;
-    ws.factored = false;
-    ws.key = key;
+    let reuse = ws.meta.factored && ws.meta.key == key;
+    ws.meta.factored = false;
+    ws.meta.key = key;
     if !reuse {
         ws.begin(data.j);
     }
-    *x = *x0;
+    copy(x, x0);
     let usable = g.iter().all(|v| v.is_finite())
         && lower.iter().zip(upper).all(|(&lo, &up)| {
             !lo.is_nan()
@@ -571,7 +872,7 @@ fn solve_keyed<const N: usize, const M: usize>(
         if reuse && !restart(data, lower, upper, ws, x) {
             // Numerical trouble in the reused factorization: start afresh.
             ws.begin(data.j);
-            *x = *x0;
+            copy(x, x0);
         }
         run(data, lower, upper, max_iterations, ws, x, &mut iterations)
     } else {
@@ -581,15 +882,23 @@ fn solve_keyed<const N: usize, const M: usize>(
     let status = if x.iter().all(|v| v.is_finite()) {
         status
     } else {
-        *x = [0.0; N];
+        x.fill(0.0);
         QpStatus::Infeasible
     };
-    ws.factored = status == QpStatus::Optimal;
+    ws.meta.factored = status == QpStatus::Optimal;
     ws.remember();
     QpOutcome {
         status,
         iterations: u16::try_from(iterations).unwrap_or(u16::MAX),
-        active: u16::try_from(ws.q).unwrap_or(u16::MAX),
+        active: u16::try_from(ws.meta.q).unwrap_or(u16::MAX),
+    }
+}
+
+/// `to = from`, entry by entry (the two have the same length).
+#[inline]
+fn copy(to: &mut [f64], from: &[f64]) {
+    for (t, f) in to.iter_mut().zip(from) {
+        *t = *f;
     }
 }
 
@@ -602,23 +911,18 @@ fn solve_keyed<const N: usize, const M: usize>(
 ///
 /// With `JᵀN_A = Q₁R` (the factorization): `N_Aᵀ H⁻¹ N_A = RᵀR`, so for `w = b_A − N_Aᵀx₀`
 /// the multipliers are `u = R⁻¹R⁻ᵀw` and the point is `x = x₀ + J Q₁ R⁻ᵀw`.
-fn restart<const N: usize, const M: usize>(
-    data: &QpData<N, M>,
-    lower: &[f64; M],
-    upper: &[f64; M],
-    ws: &mut QpWorkspace<N, M>,
-    x: &mut [f64; N],
-) -> bool {
-    ws.state = [None; M];
+fn restart(data: Data<'_>, lower: &[f64], upper: &[f64], ws: &mut Ws<'_>, x: &mut [f64]) -> bool {
+    let n = ws.n;
+    ws.state.fill(None);
     // x = x₀ until the end: the running-sum rows read their values off once.
-    let sums = RunningSums::of(x, ws.stride);
+    ws.sum_up(x);
     loop {
-        let q = ws.q.min(N);
-        // w (in ws.n) = b_A − N_Aᵀx₀, with the one-sided normals n = ±a.
+        let q = ws.meta.q.min(n);
+        // w (in ws.nv) = b_A − N_Aᵀx₀, with the one-sided normals n = ±a.
         let mut gone = None;
-        for (k, (e, wk)) in ws.act.iter().zip(ws.n.iter_mut()).take(q).enumerate() {
+        for (k, (e, wk)) in ws.act.iter().zip(ws.nv.iter_mut()).take(q).enumerate() {
             let (Some(a), Some(&lo), Some(&up)) =
-                (data.a.get(e.row), lower.get(e.row), upper.get(e.row))
+                (row_of(data.a, n, e.row), lower.get(e.row), upper.get(e.row))
             else {
                 return false;
             };
@@ -631,7 +935,7 @@ fn restart<const N: usize, const M: usize>(
                 break;
             }
             let kind = ws.kinds.get(e.row).copied().unwrap_or(RowKind::Dense);
-            *wk = b - sign * sums.row(kind, ws.stride, a, x, 0.0).0;
+            *wk = b - sign * summed_row(ws.sums, ws.sums_abs, kind, ws.meta.stride, a, x, 0.0).0;
         }
         if let Some(k) = gone {
             remove(ws, k);
@@ -639,9 +943,9 @@ fn restart<const N: usize, const M: usize>(
         }
         // y (in ws.z) = R⁻ᵀ w by forward substitution, row by row of R (each solved entry
         // is taken out of the later ones at once, over contiguous memory); u = R⁻¹ y.
-        ws.z = [0.0; N];
+        ws.z.fill(0.0);
         for i in 0..q {
-            let (Some(row), Some(&s)) = (ws.r.get(i), ws.n.get(i)) else {
+            let (Some(row), Some(&s)) = (row_of(ws.r, n, i), ws.nv.get(i)) else {
                 return false;
             };
             let diag = row.get(i).copied().unwrap_or(0.0);
@@ -653,13 +957,13 @@ fn restart<const N: usize, const M: usize>(
                 *zi = yi;
             }
             let later = (i + 1).min(q)..q;
-            if let (Some(rest), Some(r_rest)) = (ws.n.get_mut(later.clone()), row.get(later)) {
+            if let (Some(rest), Some(r_rest)) = (ws.nv.get_mut(later.clone()), row.get(later)) {
                 for (w, r) in rest.iter_mut().zip(r_rest) {
                     *w -= r * yi;
                 }
             }
         }
-        back_substitute(&ws.r, &ws.z, q, &mut ws.u);
+        back_substitute(ws.r, n, ws.z, q, ws.u);
         if !ws.u.iter().take(q).all(|v| v.is_finite()) {
             return false;
         }
@@ -675,19 +979,19 @@ fn restart<const N: usize, const M: usize>(
             continue;
         }
         // x = x₀ + J Q₁ y (the step accumulated in ws.d, column by column).
-        ws.d = [0.0; N];
-        for (col, &yk) in ws.jqt.iter().zip(&ws.z).take(q) {
+        ws.d.fill(0.0);
+        for (col, &yk) in rows_of(ws.jqt, n).zip(ws.z.iter()).take(q) {
             for (di, ci) in ws.d.iter_mut().zip(col) {
                 *di += ci * yk;
             }
         }
         let mut step: f64 = 0.0;
-        for (xi, di) in x.iter_mut().zip(&ws.d) {
+        for (xi, di) in x.iter_mut().zip(ws.d.iter()) {
             *xi += di;
             step = step.max(fabs(*di));
         }
         // The drift scale of the violation test, as after one primal step of that size.
-        ws.path = step;
+        ws.meta.path = step;
         for e in ws.act.iter().take(q) {
             if let Some(st) = ws.state.get_mut(e.row) {
                 *st = Some(e.side);
@@ -704,20 +1008,21 @@ enum Stop {
 }
 
 /// The main loop after validation: warm list first, then most violated first.
-fn run<const N: usize, const M: usize>(
-    data: &QpData<N, M>,
-    lower: &[f64; M],
-    upper: &[f64; M],
+fn run(
+    data: Data<'_>,
+    lower: &[f64],
+    upper: &[f64],
     max_iterations: usize,
-    ws: &mut QpWorkspace<N, M>,
-    x: &mut [f64; N],
+    ws: &mut Ws<'_>,
+    x: &mut [f64],
     iterations: &mut usize,
 ) -> QpStatus {
-    for w in 0..ws.warm_len.min(N) {
+    let n = ws.n;
+    for w in 0..ws.meta.warm_len.min(n) {
         let Some(&e) = ws.warm.get(w) else {
             continue;
         };
-        let Some(row) = data.a.get(e.row) else {
+        let Some(row) = row_of(data.a, n, e.row) else {
             continue;
         };
         let (Some(&lo), Some(&up)) = (lower.get(e.row), upper.get(e.row)) else {
@@ -727,7 +1032,7 @@ fn run<const N: usize, const M: usize>(
             continue;
         }
         let kind = ws.kinds.get(e.row).copied().unwrap_or(RowKind::Dense);
-        let (ax, scale) = row_eval(kind, ws.stride, row, x, ws.path);
+        let (ax, scale) = row_eval(kind, ws.meta.stride, row, x, ws.meta.path);
         if side_violation(ax, scale, lo, up, e.side).is_none() {
             continue;
         }
@@ -756,7 +1061,7 @@ impl From<Stop> for QpStatus {
 
 /// `(aᵀx, Σ_j |a_j x_j| + ‖a‖₁ · path)`: the row's value and the scale of its rounding error
 /// (`path` = Σ t ‖z‖∞ of the steps so far).
-fn row_value<const N: usize>(a: &[f64; N], x: &[f64; N], path: f64) -> (f64, f64) {
+fn row_value(a: &[f64], x: &[f64], path: f64) -> (f64, f64) {
     // Four partial sums each, so that the sums are not one chain of dependent additions.
     let (mut ax, mut ax_abs, mut a_abs) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
     let (mut ca, mut cx) = (a.chunks_exact(LANES), x.chunks_exact(LANES));
@@ -788,14 +1093,8 @@ fn row_value<const N: usize>(a: &[f64; N], x: &[f64; N], path: f64) -> (f64, f64
 
 /// [`row_value`] by the row's kind: a unit row reads one entry, a running-sum row adds its
 /// entries of `x` in column order (the same sums, in the same order, as
-/// [`RunningSums`]).
-fn row_eval<const N: usize>(
-    kind: RowKind,
-    stride: usize,
-    a: &[f64; N],
-    x: &[f64; N],
-    path: f64,
-) -> (f64, f64) {
+/// [`running_sums`]).
+fn row_eval(kind: RowKind, stride: usize, a: &[f64], x: &[f64], path: f64) -> (f64, f64) {
     match kind {
         RowKind::Unit(c) => {
             let v = x.get(c).copied().unwrap_or(0.0);
@@ -813,55 +1112,46 @@ fn row_eval<const N: usize>(
     }
 }
 
-/// Running sums of `x` and `|x|` along a stride: entry `c` sums the entries `c`, `c − stride`,
-/// … of the first block, i.e. the value of the running-sum row that ends at `c`.
-struct RunningSums<const N: usize> {
-    value: [f64; N],
-    abs: [f64; N],
+/// Running sums of `x` and `|x|` along a stride into `value`, `abs`: entry `c` sums the
+/// entries `c`, `c − stride`, … of the first block, i.e. the value of the running-sum row
+/// that ends at `c` (left as they were when `stride` is 0: no row reads them then).
+fn running_sums(x: &[f64], stride: usize, value: &mut [f64], abs: &mut [f64]) {
+    if stride == 0 {
+        return;
+    }
+    for (c, &xc) in x.iter().enumerate() {
+        let back = c.checked_sub(stride);
+        let prev = back.and_then(|b| value.get(b)).copied().unwrap_or(0.0);
+        let prev_abs = back.and_then(|b| abs.get(b)).copied().unwrap_or(0.0);
+        if let (Some(v), Some(a)) = (value.get_mut(c), abs.get_mut(c)) {
+            *v = prev + xc;
+            *a = prev_abs + fabs(xc);
+        }
+    }
 }
 
-impl<const N: usize> RunningSums<N> {
-    fn of(x: &[f64; N], stride: usize) -> Self {
-        let mut sums = RunningSums {
-            value: [0.0; N],
-            abs: [0.0; N],
-        };
-        if stride == 0 {
-            return sums;
+/// [`row_eval`] with the running-sum rows read off `sums`, `sums_abs` (the
+/// [`running_sums`] of the same `x`).
+#[inline]
+fn summed_row(
+    sums: &[f64],
+    sums_abs: &[f64],
+    kind: RowKind,
+    stride: usize,
+    a: &[f64],
+    x: &[f64],
+    path: f64,
+) -> (f64, f64) {
+    match kind {
+        RowKind::Unit(c) => {
+            let v = x.get(c).copied().unwrap_or(0.0);
+            (v, fabs(v) + path)
         }
-        for (c, &xc) in x.iter().enumerate() {
-            let back = c.checked_sub(stride);
-            let prev = back.and_then(|b| sums.value.get(b)).copied().unwrap_or(0.0);
-            let prev_abs = back.and_then(|b| sums.abs.get(b)).copied().unwrap_or(0.0);
-            if let (Some(v), Some(a)) = (sums.value.get_mut(c), sums.abs.get_mut(c)) {
-                *v = prev + xc;
-                *a = prev_abs + fabs(xc);
-            }
-        }
-        sums
-    }
-
-    /// [`row_eval`] with the running-sum rows read off these sums (of the same `x`).
-    #[inline]
-    fn row(
-        &self,
-        kind: RowKind,
-        stride: usize,
-        a: &[f64; N],
-        x: &[f64; N],
-        path: f64,
-    ) -> (f64, f64) {
-        match kind {
-            RowKind::Unit(c) => {
-                let v = x.get(c).copied().unwrap_or(0.0);
-                (v, fabs(v) + path)
-            }
-            RowKind::Sum { last, count } if stride > 0 => (
-                self.value.get(last).copied().unwrap_or(0.0),
-                self.abs.get(last).copied().unwrap_or(0.0) + count as f64 * path,
-            ),
-            _ => row_value(a, x, path),
-        }
+        RowKind::Sum { last, count } if stride > 0 => (
+            sums.get(last).copied().unwrap_or(0.0),
+            sums_abs.get(last).copied().unwrap_or(0.0) + count as f64 * path,
+        ),
+        _ => row_value(a, x, path),
     }
 }
 
@@ -878,27 +1168,26 @@ fn side_violation(ax: f64, scale: f64, lower: f64, upper: f64, side: Side) -> Op
 }
 
 /// The most violated side among the rows with no active side, if any.
-fn most_violated<const N: usize, const M: usize>(
-    data: &QpData<N, M>,
-    lower: &[f64; M],
-    upper: &[f64; M],
-    ws: &QpWorkspace<N, M>,
-    x: &[f64; N],
+fn most_violated(
+    data: Data<'_>,
+    lower: &[f64],
+    upper: &[f64],
+    ws: &mut Ws<'_>,
+    x: &[f64],
 ) -> Option<Entry> {
     let mut best: Option<(Entry, f64)> = None;
-    let sums = RunningSums::of(x, ws.stride);
-    let rows = data
-        .a
-        .iter()
+    ws.sum_up(x);
+    let stride = ws.meta.stride;
+    let rows = rows_of(data.a, data.n)
         .zip(lower)
         .zip(upper)
-        .zip(&ws.state)
-        .zip(&ws.kinds);
+        .zip(ws.state.iter())
+        .zip(ws.kinds.iter());
     for (i, ((((a, &lo), &up), st), kind)) in rows.enumerate() {
         if st.is_some() || (lo.is_infinite() && up.is_infinite()) {
             continue;
         }
-        let (ax, scale) = sums.row(*kind, ws.stride, a, x, ws.path);
+        let (ax, scale) = summed_row(ws.sums, ws.sums_abs, *kind, stride, a, x, ws.meta.path);
         for side in [Side::Lower, Side::Upper] {
             if let Some(v) = side_violation(ax, scale, lo, up, side) {
                 if best.is_none_or(|(_, bv)| v > bv) {
@@ -913,17 +1202,19 @@ fn most_violated<const N: usize, const M: usize>(
 /// Goldfarb–Idnani steps for one violated constraint `p` until it is active (`Ok`), or the
 /// problem proves infeasible, or the iteration budget runs out.
 #[allow(clippy::too_many_arguments)]
-fn add<const N: usize, const M: usize>(
-    data: &QpData<N, M>,
+fn add(
+    data: Data<'_>,
     p: Entry,
-    lower: &[f64; M],
-    upper: &[f64; M],
+    lower: &[f64],
+    upper: &[f64],
     max_iterations: usize,
-    ws: &mut QpWorkspace<N, M>,
-    x: &mut [f64; N],
+    ws: &mut Ws<'_>,
+    x: &mut [f64],
     iterations: &mut usize,
 ) -> Result<(), Stop> {
-    let (Some(a), Some(&lo), Some(&up)) = (data.a.get(p.row), lower.get(p.row), upper.get(p.row))
+    let n = ws.n;
+    let (Some(a), Some(&lo), Some(&up)) =
+        (row_of(data.a, n, p.row), lower.get(p.row), upper.get(p.row))
     else {
         return Err(Stop::Infeasible);
     };
@@ -933,7 +1224,7 @@ fn add<const N: usize, const M: usize>(
         Side::Upper => (-1.0, -up),
     };
     let mut nnz = 0;
-    for (i, (nj, aj)) in ws.n.iter_mut().zip(a).enumerate() {
+    for (i, (nj, aj)) in ws.nv.iter_mut().zip(a).enumerate() {
         *nj = sign * aj;
         if *aj != 0.0 {
             if let Some(slot) = ws.nz.get_mut(nnz) {
@@ -943,7 +1234,7 @@ fn add<const N: usize, const M: usize>(
         }
     }
     // Rate rows (±e_i) and short prefix sums: gather the few entries instead of a dense dot.
-    let sparse = 4 * nnz <= N;
+    let sparse = 4 * nnz <= n;
     let kind = ws.kinds.get(p.row).copied().unwrap_or(RowKind::Dense);
     // Multiplier of p, built up over the dual steps.
     let mut u_p = 0.0;
@@ -951,40 +1242,41 @@ fn add<const N: usize, const M: usize>(
         if *iterations >= max_iterations {
             return Err(Stop::IterationLimit);
         }
-        let q = ws.q;
+        let q = ws.meta.q;
+        let stride = ws.meta.stride;
         // d = (JQ)ᵀ n.
         let nz = ws.nz.get(..nnz).unwrap_or(&[]);
-        for (dk, col) in ws.d.iter_mut().zip(&ws.jqt) {
-            *dk = if let (RowKind::Sum { last, .. }, 1) = (kind, ws.stride) {
+        for (dk, col) in ws.d.iter_mut().zip(rows_of(ws.jqt, n)) {
+            *dk = if let (RowKind::Sum { last, .. }, 1) = (kind, stride) {
                 // A running sum of consecutive moves: ± the sum of the column's head.
                 sign * col.get(..=last).map_or(0.0, sum_slice)
             } else if sparse {
                 nz.iter()
                     .map(|&i| {
-                        col.get(i).copied().unwrap_or(0.0) * ws.n.get(i).copied().unwrap_or(0.0)
+                        col.get(i).copied().unwrap_or(0.0) * ws.nv.get(i).copied().unwrap_or(0.0)
                     })
                     .sum()
             } else {
-                dot(col, &ws.n)
+                dot_slice(col, ws.nv)
             };
         }
         // z = J₂ d₂: the primal direction, orthogonal (in H) to the active normals.
-        ws.z = [0.0; N];
-        for (col, &dk) in ws.jqt.iter().zip(&ws.d).skip(q) {
+        ws.z.fill(0.0);
+        for (col, &dk) in rows_of(ws.jqt, n).zip(ws.d.iter()).skip(q) {
             for (zi, cj) in ws.z.iter_mut().zip(col) {
                 *zi += cj * dk;
             }
         }
-        let (d1, d2) = ws.d.split_at(q.min(N));
+        let (d1, d2) = ws.d.split_at(q.min(ws.d.len()));
         let dz = dot_slice(d2, d2); // = zᵀn
         let dd = dot_slice(d1, d1) + dz;
         // r = R⁻¹ d₁: how the active multipliers change per unit of u_p.
-        back_substitute(&ws.r, &ws.d, q, &mut ws.rv);
+        back_substitute(ws.r, n, ws.d, q, ws.rv);
         // Dual (partial) step: the first active multiplier to reach zero.
         let r_noise = NOISE_TOL * ws.rv.iter().take(q).fold(0.0, |m: f64, r| m.max(fabs(*r)));
         let mut t1 = f64::INFINITY;
         let mut drop_at = None;
-        for (k, (uk, rk)) in ws.u.iter().zip(&ws.rv).take(q).enumerate() {
+        for (k, (uk, rk)) in ws.u.iter().zip(ws.rv.iter()).take(q).enumerate() {
             if *rk > r_noise {
                 let t = uk / rk;
                 if t < t1 {
@@ -1000,7 +1292,7 @@ fn add<const N: usize, const M: usize>(
         } else {
             // After partial steps p may already hold; a zero step still adds it, keeping the
             // multiplier it has gathered.
-            (b - sign * row_eval(kind, ws.stride, a, x, 0.0).0).max(0.0) / dz
+            (b - sign * row_eval(kind, stride, a, x, 0.0).0).max(0.0) / dz
         };
         if t1 == f64::INFINITY && t2 == f64::INFINITY {
             // n = N r with r ≤ 0 (or n = 0) and nothing to drop: every x with the active
@@ -1011,13 +1303,13 @@ fn add<const N: usize, const M: usize>(
         let t = t1.min(t2);
         if !dependent {
             let mut z_max: f64 = 0.0;
-            for (xi, zi) in x.iter_mut().zip(&ws.z) {
+            for (xi, zi) in x.iter_mut().zip(ws.z.iter()) {
                 *xi += t * zi;
                 z_max = z_max.max(fabs(*zi));
             }
-            ws.path += t * z_max;
+            ws.meta.path += t * z_max;
         }
-        for (uk, rk) in ws.u.iter_mut().zip(&ws.rv).take(q) {
+        for (uk, rk) in ws.u.iter_mut().zip(ws.rv.iter()).take(q) {
             *uk = (*uk - t * rk).max(0.0);
         }
         u_p += t;
@@ -1032,11 +1324,11 @@ fn add<const N: usize, const M: usize>(
     }
 }
 
-/// Solve `R r = d[0..q]` for the upper-triangular `q × q` block of `R`.
-fn back_substitute<const N: usize>(r: &[[f64; N]; N], d: &[f64; N], q: usize, out: &mut [f64; N]) {
-    *out = [0.0; N];
-    for i in (0..q.min(N)).rev() {
-        let (Some(row), Some(&di)) = (r.get(i), d.get(i)) else {
+/// Solve `R r = d[0..q]` for the upper-triangular `q × q` block of `R` (`n × n`, flat).
+fn back_substitute(r: &[f64], n: usize, d: &[f64], q: usize, out: &mut [f64]) {
+    out.fill(0.0);
+    for i in (0..q.min(n)).rev() {
+        let (Some(row), Some(&di)) = (row_of(r, n, i), d.get(i)) else {
             continue;
         };
         let later = (i + 1).min(q)..q;
@@ -1054,12 +1346,13 @@ fn back_substitute<const N: usize>(r: &[[f64; N]; N], d: &[f64; N], q: usize, ou
 
 /// Make `p` active: rotate `d₂` onto its first entry (updating `JQ`), append `d[0..=q]` as
 /// the new column of `R`.
-fn append<const N: usize, const M: usize>(ws: &mut QpWorkspace<N, M>, p: Entry, u_p: f64) {
-    let q = ws.q;
-    if q >= N {
+fn append(ws: &mut Ws<'_>, p: Entry, u_p: f64) {
+    let n = ws.n;
+    let q = ws.meta.q;
+    if q >= n {
         return; // unreachable: a dependent constraint is never appended
     }
-    for k in (q + 1..N).rev() {
+    for k in (q + 1..n).rev() {
         let (Some(&a), Some(&b)) = (ws.d.get(k - 1), ws.d.get(k)) else {
             continue;
         };
@@ -1073,9 +1366,9 @@ fn append<const N: usize, const M: usize>(ws: &mut QpWorkspace<N, M>, p: Entry, 
             *dk1 = h;
             *dk = 0.0;
         }
-        rotate_columns(&mut ws.jqt, k - 1, c, s);
+        rotate_rows(ws.jqt, n, k - 1, 0, n, c, s);
     }
-    for (i, row) in ws.r.iter_mut().enumerate().take(q + 1) {
+    for (i, row) in rows_of_mut(ws.r, n).enumerate().take(q + 1) {
         if let (Some(rq), Some(&di)) = (row.get_mut(q), ws.d.get(i)) {
             *rq = di;
         }
@@ -1087,13 +1380,14 @@ fn append<const N: usize, const M: usize>(ws: &mut QpWorkspace<N, M>, p: Entry, 
     if let Some(st) = ws.state.get_mut(p.row) {
         *st = Some(p.side);
     }
-    ws.q = q + 1;
+    ws.meta.q = q + 1;
 }
 
 /// Drop the active constraint at list position `k`: delete column `k` of `R`, restore the
 /// triangle with Givens rotations on rows (applied to the columns of `JQ`), shift the list.
-fn remove<const N: usize, const M: usize>(ws: &mut QpWorkspace<N, M>, k: usize) {
-    let q = ws.q;
+fn remove(ws: &mut Ws<'_>, k: usize) {
+    let n = ws.n;
+    let q = ws.meta.q;
     if k >= q {
         return;
     }
@@ -1104,7 +1398,7 @@ fn remove<const N: usize, const M: usize>(ws: &mut QpWorkspace<N, M>, k: usize) 
     }
     // Shift columns k+1..q of R one place left (row i holds columns i.. only, so it shifts
     // from column max(k + 1, i)), and the list with them; column q − 1 is left stale.
-    for (i, row) in ws.r.iter_mut().enumerate().take(q) {
+    for (i, row) in rows_of_mut(ws.r, n).enumerate().take(q) {
         let from = (k + 1).max(i);
         if let Some(seg) = row.get_mut(from - 1..q) {
             shift_left(seg);
@@ -1118,19 +1412,15 @@ fn remove<const N: usize, const M: usize>(ws: &mut QpWorkspace<N, M>, k: usize) 
     }
     // R is now upper Hessenberg in columns k..q−1: zero the subdiagonal.
     for j in k..q - 1 {
-        let a = ws.r.get(j).and_then(|r| r.get(j)).copied().unwrap_or(0.0);
-        let b =
-            ws.r.get(j + 1)
-                .and_then(|r| r.get(j))
-                .copied()
-                .unwrap_or(0.0);
+        let a = entry(ws.r, n, j, j).unwrap_or(0.0);
+        let b = entry(ws.r, n, j + 1, j).unwrap_or(0.0);
         let Some((c, s, _)) = givens(a, b) else {
             continue;
         };
-        rotate_rows(&mut ws.r, j, j, q - 1, c, s);
-        rotate_columns(&mut ws.jqt, j, c, s);
+        rotate_rows(ws.r, n, j, j, q - 1, c, s);
+        rotate_rows(ws.jqt, n, j, 0, n, c, s);
     }
-    ws.q = q - 1;
+    ws.meta.q = q - 1;
 }
 
 /// The rotation `(c, s)` with `c a + s b = h = hypot(a, b)`, `−s a + c b = 0`; `None` when `b`
@@ -1157,37 +1447,17 @@ fn shift_left<T: Copy>(seg: &mut [T]) {
     }
 }
 
-/// Columns `(k, k+1)` of `J Q`, stored as rows `(k, k+1)` of `mt = (J Q)ᵀ`, ←
-/// `(c m_k + s m_{k+1}, −s m_k + c m_{k+1})`.
-fn rotate_columns<const N: usize>(mt: &mut [[f64; N]; N], k: usize, c: f64, s: f64) {
-    let Some([ck, ck1]) = mt
-        .get_mut(k..k + 2)
-        .and_then(|p| <&mut [[f64; N]; 2]>::try_from(p).ok())
+/// Rows `(j, j+1)` of the flat `n`-column matrix `m`, columns `from..to` ←
+/// `(c m_j + s m_{j+1}, −s m_j + c m_{j+1})`. On `(J Q)ᵀ` (all columns) it rotates columns
+/// `(j, j+1)` of `J Q`.
+fn rotate_rows(m: &mut [f64], n: usize, j: usize, from: usize, to: usize, c: f64, s: f64) {
+    let Some(pair) = j
+        .checked_mul(n)
+        .and_then(|start| m.get_mut(start..start.checked_add(2 * n)?))
     else {
         return;
     };
-    for (a, b) in ck.iter_mut().zip(ck1.iter_mut()) {
-        let (x, y) = (*a, *b);
-        *a = c * x + s * y;
-        *b = -s * x + c * y;
-    }
-}
-
-/// Rows `(j, j+1)` of `m`, columns `from..to` ← `(c m_j + s m_{j+1}, −s m_j + c m_{j+1})`.
-fn rotate_rows<const N: usize>(
-    m: &mut [[f64; N]; N],
-    j: usize,
-    from: usize,
-    to: usize,
-    c: f64,
-    s: f64,
-) {
-    let Some([top, bottom]) = m
-        .get_mut(j..j + 2)
-        .and_then(|p| <&mut [[f64; N]; 2]>::try_from(p).ok())
-    else {
-        return;
-    };
+    let (top, bottom) = pair.split_at_mut(n);
     for (a, b) in top.iter_mut().zip(bottom.iter_mut()).take(to).skip(from) {
         let (x, y) = (*a, *b);
         *a = c * x + s * y;
@@ -1202,11 +1472,6 @@ const LANES: usize = 4;
 #[inline]
 fn lane_sum([a, b, c, d]: [f64; LANES]) -> f64 {
     (a + b) + (c + d)
-}
-
-#[inline]
-fn dot<const N: usize>(a: &[f64; N], b: &[f64; N]) -> f64 {
-    dot_slice(a, b)
 }
 
 /// `Σ a_i`, in [`LANES`] partial sums.

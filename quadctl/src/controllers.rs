@@ -1,10 +1,10 @@
 //! Which controller flies: one compiled in by build.rs, the design's law held in memory (both
-//! the generated implementation: the in-memory law runs the emitted module's runtime kernels
-//! and is its law bit for bit, at either precision), or the Clarabel reference built at run
-//! time. All are a runtime `Core` behind the `Controller` trait (an f32 one behind
+//! the generated implementation: the in-memory law runs the emitted module's runtime kernels,
+//! its QP included, and is its law bit for bit, at either precision, bounded or not), or the
+//! Clarabel reference built at run time (`--impl reference`, the independent check). All are a runtime `Core` behind the `Controller` trait (an f32 one behind
 //! `quadctl_sim::Narrow`); the observer kind is switched with `Core::set_observer`.
 
-use quadctl_codegen::design::law::DesignLaw;
+use quadctl_codegen::design::law::{DesignLaw, SubsystemLaw};
 use quadctl_runtime::{self as rt, Controller};
 use quadctl_spec::{Precision, Spec};
 
@@ -16,8 +16,6 @@ pub type Boxed = Box<dyn Controller>;
 
 /// A controller compiled into this binary by build.rs.
 pub struct Compiled {
-    /// Which built-in spec it was generated from.
-    pub name: &'static str,
     /// That spec, parsed (what a user's spec is compared with).
     pub spec: fn() -> Spec,
     /// A controller at rest: the generated MPC laws around the given runtime parameters
@@ -50,11 +48,8 @@ pub fn same_controller(a: &Spec, b: &Spec) -> bool {
 /// Makes controllers of one spec with one implementation, any observer kind.
 pub struct Factory {
     source: Source,
-    /// The implementation that flies (the reference when a generated one was asked for a spec
-    /// that is not compiled in).
+    /// The implementation that flies: the one asked for.
     pub implementation: ImplArg,
-    /// Why the implementation differs from the one asked for, to print on stderr.
-    pub note: Option<String>,
 }
 
 /// The f32 laws (translation, rotation), the f32 core parameters and the f64 sample time.
@@ -62,8 +57,8 @@ type Single = (DesignLaw<f32>, DesignLaw<f32>, rt::CoreParams<f32>, f64);
 
 enum Source {
     Compiled(fn(rt::CoreParams) -> Boxed, Box<rt::CoreParams>),
-    /// The design's unconstrained law run from memory (a spec not compiled in).
-    InMemory(Box<(DesignLaw, DesignLaw, rt::CoreParams)>),
+    /// The design's law run from memory, bounded or not (a spec not compiled in).
+    InMemory(Box<(SubsystemLaw, SubsystemLaw, rt::CoreParams)>),
     /// The same in single precision (`precision = "f32"`), with the design's sample time.
     InMemory32(Box<Single>),
     Reference(Box<Spec>),
@@ -87,22 +82,20 @@ impl Factory {
                         Box::new(quadctl_reference::core_params(spec)),
                     ),
                     implementation: ImplArg::Generated,
-                    note: None,
                 });
             }
         }
-        if requested == ImplArg::Generated && !bounded {
+        if requested == ImplArg::Generated {
             // The same law the generated module computes, from the design held in memory.
             let design = quadctl_codegen::design(spec)
                 .map_err(|e| CliError::failure(format!("`{label}` cannot be compiled: {e}")))?;
             return Ok(Factory {
                 source: Source::InMemory(Box::new((
-                    DesignLaw::new(&design.translation),
-                    DesignLaw::new(&design.rotation),
+                    SubsystemLaw::new(&design.translation),
+                    SubsystemLaw::new(&design.rotation),
                     spec.core_params(),
                 ))),
                 implementation: ImplArg::Generated,
-                note: None,
             });
         }
         // Fail now, not in the middle of a batch of runs.
@@ -111,18 +104,9 @@ impl Factory {
                 "cannot build the reference controller of `{label}`: {e}"
             ))
         })?;
-        let note = (requested == ImplArg::Generated).then(|| {
-            let names: Vec<&str> = compiled().iter().map(|c| c.name).collect();
-            format!(
-                "note: `{label}` has bounds and is not one of the specs compiled into quadctl ({}); \
-                 flying the reference (Clarabel) implementation instead, which is much slower",
-                if names.is_empty() { "none".to_string() } else { names.join(", ") }
-            )
-        });
         Ok(Factory {
             source: Source::Reference(Box::new(spec.clone())),
             implementation: ImplArg::Reference,
-            note,
         })
     }
 
@@ -148,7 +132,6 @@ impl Factory {
                 spec.sample_time,
             ))),
             implementation: ImplArg::Generated,
-            note: None,
         })
     }
 
@@ -208,30 +191,24 @@ mod tests {
     }
 
     #[test]
-    fn factory_flies_generated_for_built_in_specs_and_the_reference_otherwise() {
+    fn factory_flies_the_implementation_asked_for() {
         for spec in [Spec::paper(), Spec::paper_constrained()] {
             let f = Factory::new(&spec, "x", ImplArg::Generated).unwrap();
             assert_eq!(f.implementation, ImplArg::Generated, "{}", spec.name);
-            assert!(f.note.is_none());
+            assert!(matches!(f.source, Source::Compiled(..)), "{}", spec.name);
         }
-        // Another unconstrained spec flies its own law from memory, not the reference.
+        // Specs not compiled in, unconstrained or bounded, fly their own law from memory.
         let mut other = Spec::paper();
         other.rotation.hp = 12;
-        let f = Factory::new(&other, "other.toml", ImplArg::Generated).unwrap();
-        assert_eq!(f.implementation, ImplArg::Generated);
-        assert!(f.note.is_none());
-        // A bounded one not compiled in falls back to the reference, and says so.
         let mut bounded = Spec::paper_constrained();
         bounded.rotation.hp = 12;
-        let f = Factory::new(&bounded, "other.toml", ImplArg::Generated).unwrap();
-        assert_eq!(f.implementation, ImplArg::Reference);
-        assert!(f
-            .note
-            .as_deref()
-            .is_some_and(|n| n.contains("other.toml") && n.contains("paper")));
+        for spec in [other, bounded] {
+            let f = Factory::new(&spec, "other.toml", ImplArg::Generated).unwrap();
+            assert_eq!(f.implementation, ImplArg::Generated);
+            assert!(matches!(f.source, Source::InMemory(..)));
+        }
         let f = Factory::new(&Spec::paper(), "x", ImplArg::Reference).unwrap();
         assert_eq!(f.implementation, ImplArg::Reference);
-        assert!(f.note.is_none(), "asked for the reference: nothing to say");
     }
 
     /// A generated controller and the reference of the same spec agree on one step: the

@@ -44,17 +44,14 @@ fn robust(params: CoreParams) -> Boxed {
 /// Every compiled-in controller, with the built-in spec it was generated from.
 pub static COMPILED: &[Compiled] = &[
     Compiled {
-        name: "paper",
         spec: Spec::paper,
         make: paper,
     },
     Compiled {
-        name: "paper-constrained",
         spec: Spec::paper_constrained,
         make: paper_constrained,
     },
     Compiled {
-        name: "robust",
         spec: Spec::robust,
         make: robust,
     },

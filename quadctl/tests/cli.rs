@@ -651,30 +651,57 @@ fn fly_with_a_spec_not_compiled_in_flies_its_own_law() {
 }
 
 #[test]
-fn fly_with_a_bounded_spec_not_compiled_in_says_so_and_uses_the_reference() {
+fn fly_with_a_bounded_spec_not_compiled_in_flies_its_own_bounded_law() {
     let dir = tempfile::tempdir().unwrap();
-    let scenario = short_scenario(dir.path(), 0.2);
+    let scenario = short_scenario(dir.path(), 0.5);
     let spec = dir.path().join("other.toml");
+    // The paper's bounded spec with another translational weight: not compiled in.
     std::fs::write(
         &spec,
-        quadctl_spec::PAPER_CONSTRAINED_SPEC.replacen("hu = 30", "hu = 20", 1),
+        quadctl_spec::PAPER_CONSTRAINED_SPEC.replacen("r = 1.0e-3 ", "r = 2.0e-3 ", 1),
     )
     .unwrap();
-    let out = quadctl()
-        .args(["fly", "--json", "--controllers", "mpc", "--spec"])
-        .arg(&spec)
-        .arg("--scenario")
-        .arg(&scenario)
-        .arg("--out")
-        .arg(dir.path().join("r"))
-        .assert()
-        .code(0)
-        .stderr(predicate::str::contains(
-            "not one of the specs compiled into quadctl",
-        ))
-        .get_output()
-        .clone();
-    assert_eq!(json(&out.stdout)["runs"][0]["impl"], "reference");
+    let fly = |implementation: &str, json_out: bool| {
+        let mut cmd = quadctl();
+        cmd.args([
+            "fly",
+            "--controllers",
+            "mpc,astsmdo",
+            "--impl",
+            implementation,
+        ]);
+        if json_out {
+            cmd.arg("--json");
+        }
+        cmd.arg("--spec")
+            .arg(&spec)
+            .arg("--scenario")
+            .arg(&scenario)
+            .arg("--out")
+            .arg(dir.path().join(format!("{implementation}-{json_out}")))
+            .assert()
+            .code(0)
+            .stderr(predicate::str::contains("reference").not())
+            .get_output()
+            .clone()
+    };
+    let table = String::from_utf8(fly("generated", false).stdout).unwrap();
+    assert!(table.contains("generated implementation"), "{table}");
+    let generated = json(&fly("generated", true).stdout);
+    let reference = json(&fly("reference", true).stdout);
+    for (g, r) in generated["runs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(reference["runs"].as_array().unwrap())
+    {
+        assert_eq!(g["impl"], "generated");
+        assert_eq!(r["impl"], "reference");
+        // The compiled bounded law and Clarabel on the same flight: the same metrics, to the
+        // reference solver's tolerance.
+        let (a, b) = (g["ise"].as_f64().unwrap(), r["ise"].as_f64().unwrap());
+        assert!((a - b).abs() <= 1e-4 * b.abs().max(1e-9), "{a} vs {b}");
+    }
 }
 
 #[test]

@@ -10,7 +10,7 @@
 //! the whole ΔU and the active set.
 
 use nalgebra::{DMatrix, DVector};
-use quadctl_codegen::design::{Kernel, Structure, SubsystemDesign};
+use quadctl_codegen::design::{Kernel, SubsystemDesign};
 use quadctl_reference::{BoundKind, BoundRow};
 use quadctl_runtime::qp::{self, QpData, QpStatus, QpWorkspace, Side};
 use quadctl_spec::Spec;
@@ -98,16 +98,8 @@ impl Mirror {
         let cap = self.max_iterations.unwrap_or(bounds.max_iterations);
         for kernel in &self.design.kernels {
             let gains = kernel.qp.as_ref()?;
-            let (axes, coupled): (Vec<usize>, bool) = match self.design.structure {
-                Structure::Coupled => (vec![0, 1, 2], true),
-                Structure::Decoupled { .. } => (kernel.axes.clone(), false),
-            };
-            let groups: Vec<Vec<usize>> = if coupled {
-                vec![axes]
-            } else {
-                axes.into_iter().map(|a| vec![a]).collect()
-            };
-            for group in groups {
+            // One QP per axis.
+            for group in kernel.axes.iter().map(|&a| vec![a]) {
                 let f = linear_term(kernel, &group, case);
                 let g: Vec<f64> = f.iter().map(|v| -v).collect();
                 let n = g.len();

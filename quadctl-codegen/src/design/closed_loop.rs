@@ -41,15 +41,13 @@
 //!   assumes σ nearly sinusoidal, which sampling at T_s and the super-twisting integral only
 //!   roughly give. Only explicit Euler at one substep is modelled.
 //! - At hover the design's per-axis laws make the loop split exactly into four independent
-//!   groups: x with pitch, y with roll, z (thrust) and yaw. The harmonic balance runs per
-//!   group; a coupled design is analysed as a whole for the linear figures and gets no
-//!   limit-cycle prediction.
+//!   groups: x with pitch, y with roll, z (thrust) and yaw. The spectral radius and the
+//!   harmonic balance run per group.
 
 use nalgebra::{Complex, DMatrix, DVector};
 use quadctl_spec::{ObserverInput, ObserverKind, Spec};
 
 use super::stability::eigenvalues;
-use super::structure::Structure;
 use super::{c2d, Design, SubsystemDesign};
 
 /// Slack on the spectral radius: ρ ≤ 1 + this counts as stable (an eigenvalue exactly 1 is
@@ -237,7 +235,6 @@ pub struct HoverLoop {
     rotation: LawGains,
     /// Translational and rotational nominal (A, B) and gains, for the bandwidths.
     nominal: [(DMatrix<f64>, DMatrix<f64>); 2],
-    decoupled: bool,
     ts: f64,
     mass: f64,
     inertia: [f64; 3],
@@ -255,9 +252,6 @@ impl HoverLoop {
     /// The loop of `design` with rotor time constant `tau` (s).
     pub fn new(design: &Design, tau: f64) -> Self {
         let v = &design.spec.vehicle;
-        let decoupled = [&design.translation, &design.rotation]
-            .iter()
-            .all(|s| matches!(s.structure, Structure::Decoupled { .. }));
         HoverLoop {
             translation: LawGains::of(&design.translation),
             rotation: LawGains::of(&design.rotation),
@@ -265,7 +259,6 @@ impl HoverLoop {
                 (design.translation.a.clone(), design.translation.b.clone()),
                 (design.rotation.a.clone(), design.rotation.b.clone()),
             ],
-            decoupled,
             ts: design.spec.sample_time,
             mass: v.mass,
             inertia: v.inertia,
@@ -276,11 +269,6 @@ impl HoverLoop {
             force_per_moment: 1.0 / (2.0 * v.arm_length),
             force_per_yaw: v.lift_coefficient / (4.0 * v.drag_coefficient),
         }
-    }
-
-    /// Whether the loop splits into the four [`GROUPS`] (both designs per axis).
-    pub fn decoupled(&self) -> bool {
-        self.decoupled
     }
 
     /// The plant's exact ZOH discretisation at T_s for truth mass `mt`: (A_d, B_d) over the
@@ -479,7 +467,7 @@ impl HoverLoop {
         }
     }
 
-    /// The state indices of one group (closed under the loop when [`HoverLoop::decoupled`]).
+    /// The state indices of one group (closed under the loop: both designs are per axis).
     pub fn group_states(group: &Group, delay: usize) -> Vec<usize> {
         let mut meas = Vec::new();
         if let Some(a) = group.translation {
@@ -507,20 +495,16 @@ impl HoverLoop {
         idx
     }
 
-    /// The spectral radius of the loop for `mt`, `delay` and `channels`: over the four groups
-    /// when the loop splits, of the whole matrix otherwise (∞ when it cannot be computed).
+    /// The spectral radius of the loop for `mt`, `delay` and `channels`, over the four groups
+    /// (∞ when it cannot be computed).
     pub fn spectral_radius(&self, mt: f64, delay: usize, channels: &[Channel; 6]) -> f64 {
         let Some(m) = self.matrix(mt, delay, channels) else {
             return f64::INFINITY;
         };
-        if self.decoupled {
-            GROUPS
-                .iter()
-                .map(|g| radius(&submatrix(&m, &Self::group_states(g, delay))))
-                .fold(0.0, f64::max)
-        } else {
-            radius(&m)
-        }
+        GROUPS
+            .iter()
+            .map(|g| radius(&submatrix(&m, &Self::group_states(g, delay))))
+            .fold(0.0, f64::max)
     }
 
     /// The spectral radius with no observer (the exact linear figure).
@@ -1227,9 +1211,6 @@ impl HoverLoop {
                 "only explicit Euler at one substep is modelled",
             );
         }
-        if !self.decoupled {
-            return ObserverPrediction::NotModelled("a coupled design is not split into groups");
-        }
         let gains = ObserverGains::of(spec);
         let mut best = ObserverPrediction::Converges;
         for group in GROUPS {
@@ -1564,7 +1545,6 @@ mod tests {
     #[test]
     fn the_loop_splits_into_the_four_groups() {
         let (_, h) = paper();
-        assert!(h.decoupled());
         let channels = [Channel::SuperTwisting { k1: 3.0, k2: 40.0 }; 6];
         for delay in [0, 2] {
             let m = h.matrix(7.0, delay, &channels).unwrap();

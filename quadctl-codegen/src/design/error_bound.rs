@@ -1,7 +1,7 @@
 //! A build-time bound on how far the single-precision MPC move can be from the double one.
 //!
 //! # The analysis
-//! Every unconstrained move is one dot product: per axis (per row of a coupled kernel)
+//! Every unconstrained move is one dot product: per axis
 //! Δu = Σ_j c_j·y_j over n terms, the c_j the folded gains (preview gains g_i, then −S, −X₀,
 //! −X₁, −U) and the y_j the inputs (the set-point samples s_p(k+i), s_p(k), z, ż, u(k−1)).
 //! The f64 law evaluates it with its f64 constants c_j on the f64 inputs; the f32 law with
@@ -27,7 +27,6 @@
 
 use quadctl_spec::ErrorBox;
 
-use super::structure::Structure;
 use super::SubsystemDesign;
 
 /// Unit roundoff of f32, 2⁻²⁴.
@@ -91,18 +90,13 @@ pub fn move_error_bound(s: &SubsystemDesign, b: &ErrorBox) -> MoveErrorBound {
     let mut per_axis = [0.0; 3];
     let mut scale = [0.0; 3];
     let mut terms = 0;
-    let coupled = s.structure == Structure::Coupled;
     for k in &s.kernels {
         let f = &k.first_move;
         let abs_sum = |m: &nalgebra::DMatrix<f64>, row: usize, cols: std::ops::Range<usize>| {
             cols.map(|j| m.get((row, j)).map_or(0.0, |v| v.abs()))
                 .sum::<f64>()
         };
-        let rows: Vec<(usize, usize)> = if coupled {
-            (0..3).map(|r| (r, r)).collect()
-        } else {
-            k.axes.iter().map(|&a| (0, a)).collect()
-        };
+        let rows: Vec<(usize, usize)> = k.axes.iter().map(|&a| (0, a)).collect();
         for (row, axis) in rows {
             let n_state = f.state.ncols();
             let half = n_state / 2;

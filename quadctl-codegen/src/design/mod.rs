@@ -2,7 +2,7 @@
 //! measurement, in f64 with nalgebra, before any code is emitted.
 //!
 //! [`design`] turns a validated [`Spec`] into a [`Design`]: per subsystem the exact ZOH model,
-//! the structure found (per-axis kernels, shared when identical, or the full coupled form),
+//! the structure found (per-axis kernels, shared when identical),
 //! each kernel's condensed matrices and factor, and the folded run-time gains.
 
 pub mod c2d;
@@ -109,7 +109,7 @@ impl Bounds {
     }
 }
 
-/// One kernel: the design shared by the axes in `axes` (or all axes together, coupled).
+/// One kernel: the design shared by the axes in `axes`.
 #[derive(Debug, Clone)]
 pub struct Kernel {
     /// The axes that use this kernel.
@@ -147,7 +147,7 @@ pub struct SubsystemDesign {
     pub a: DMatrix<f64>,
     /// Discrete B (ZOH).
     pub b: DMatrix<f64>,
-    /// Per-axis or coupled.
+    /// Which kernel each axis uses.
     pub structure: Structure,
     /// The kernels, in first-use order.
     pub kernels: Vec<Kernel>,
@@ -157,7 +157,28 @@ pub struct SubsystemDesign {
     pub bounds: Option<Bounds>,
 }
 
+/// The shape of a subsystem's run-time law; every choice between the two forms is a match
+/// on it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LawShape {
+    /// No bounds: the closed-form first move of each axis
+    /// ([`quadctl_runtime::first_move`]), in the spec's precision.
+    Unconstrained,
+    /// Bounds: one QP per axis, its linear term and the runtime's dual active-set step
+    /// ([`quadctl_runtime::law`]), in f64.
+    Constrained,
+}
+
 impl SubsystemDesign {
+    /// The law's shape: constrained exactly when the subsystem has bounds (every kernel then
+    /// holds its QP data).
+    pub fn shape(&self) -> LawShape {
+        match (&self.bounds, self.kernels.iter().all(|k| k.qp.is_some())) {
+            (Some(_), true) => LawShape::Constrained,
+            _ => LawShape::Unconstrained,
+        }
+    }
+
     /// `translation` or `rotation`.
     pub fn name(&self) -> &str {
         &self.problem.name
@@ -189,7 +210,7 @@ impl SubsystemDesign {
         }
     }
 
-    /// Variables of one QP (H_u per axis, or 3·H_u coupled).
+    /// Variables of one QP (H_u: one QP per axis).
     pub fn qp_variables(&self) -> usize {
         self.kernels
             .first()
@@ -210,33 +231,19 @@ impl SubsystemDesign {
     pub fn first_move(&self, x: &[f64; 6], u_prev: &[f64; 3], preview: &[[f64; 3]]) -> [f64; 3] {
         let mut du = [0.0; 3];
         for kernel in &self.kernels {
-            match &self.structure {
-                Structure::Coupled => {
-                    let xs = DVector::from_column_slice(x);
-                    let us = DVector::from_column_slice(u_prev);
-                    let pv: Vec<DVector<f64>> = preview
+            for &a in &kernel.axes {
+                let xs = DVector::from_vec(
+                    structure::axis_states(6, 3, a)
                         .iter()
-                        .map(|p| DVector::from_column_slice(p))
-                        .collect();
-                    let d = kernel.first_move.apply(&kernel.condensed, &xs, &us, &pv);
-                    du.iter_mut().zip(d.iter()).for_each(|(o, v)| *o = *v);
-                }
-                Structure::Decoupled { .. } => {
-                    for &a in &kernel.axes {
-                        let xs = DVector::from_vec(
-                            structure::axis_states(6, 3, a)
-                                .iter()
-                                .map(|&s| x[s])
-                                .collect(),
-                        );
-                        let us = DVector::from_element(1, u_prev[a]);
-                        let pv: Vec<DVector<f64>> = preview
-                            .iter()
-                            .map(|p| DVector::from_element(1, p[a]))
-                            .collect();
-                        du[a] = kernel.first_move.apply(&kernel.condensed, &xs, &us, &pv)[0];
-                    }
-                }
+                        .map(|&s| x[s])
+                        .collect(),
+                );
+                let us = DVector::from_element(1, u_prev[a]);
+                let pv: Vec<DVector<f64>> = preview
+                    .iter()
+                    .map(|p| DVector::from_element(1, p[a]))
+                    .collect();
+                du[a] = kernel.first_move.apply(&kernel.condensed, &xs, &us, &pv)[0];
             }
         }
         du
@@ -340,14 +347,17 @@ pub fn design_subsystem(problem: &SubsystemProblem) -> Result<SubsystemDesign, E
     })?;
     let bounds = bounds(problem)?;
     let kinds = bounds.map(|b| b.kinds);
-    let (structure, parts) = if structure::decouples(&a, &b, &problem.c, &problem.q, &problem.r) {
-        split_axes(problem, &a, &b)
-    } else {
-        (
-            Structure::Coupled,
-            vec![(vec![0, 1, 2], kernel_problem(problem, &a, &b, None))],
-        )
-    };
+    if !structure::decouples(&a, &b, &problem.c, &problem.q, &problem.r) {
+        // A spec's diagonal weights and per-axis model always decouple; only a hand-built
+        // problem can link two axes, and no law is emitted for that.
+        return Err(design_error(
+            problem,
+            "q",
+            "the problem links two axes (a non-diagonal weight or model entry); \
+             only per-axis problems are supported",
+        ));
+    }
+    let (structure, parts) = split_axes(problem, &a, &b);
 
     let mut kernels = Vec::with_capacity(parts.len());
     for (axes, kp) in parts {
@@ -368,7 +378,7 @@ pub fn design_subsystem(problem: &SubsystemProblem) -> Result<SubsystemDesign, E
             qp,
         });
     }
-    let cond_h = subsystem_condition(&structure, &kernels);
+    let cond_h = subsystem_condition(&kernels);
     let design = SubsystemDesign {
         problem: problem.clone(),
         a,
@@ -439,23 +449,18 @@ fn split_axes(
             }
         }
     }
-    (Structure::Decoupled { axis_kernel }, parts)
+    (Structure { axis_kernel }, parts)
 }
 
-/// cond₂ of the subsystem's whole H: over all kernels' eigenvalues when decoupled.
-fn subsystem_condition(structure: &Structure, kernels: &[Kernel]) -> f64 {
-    match structure {
-        Structure::Coupled => kernels.first().map_or(f64::NAN, |k| k.condensed.cond),
-        Structure::Decoupled { .. } => {
-            let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
-            for k in kernels {
-                let eig = k.condensed.h.clone().symmetric_eigen().eigenvalues;
-                lo = eig.iter().cloned().fold(lo, f64::min);
-                hi = eig.iter().cloned().fold(hi, f64::max);
-            }
-            hi / lo
-        }
+/// cond₂ of the subsystem's whole H: over all kernels' eigenvalues.
+fn subsystem_condition(kernels: &[Kernel]) -> f64 {
+    let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+    for k in kernels {
+        let eig = k.condensed.h.clone().symmetric_eigen().eigenvalues;
+        lo = eig.iter().cloned().fold(lo, f64::min);
+        hi = eig.iter().cloned().fold(hi, f64::max);
     }
+    hi / lo
 }
 
 fn check_problem(problem: &SubsystemProblem) -> Result<(), Error> {

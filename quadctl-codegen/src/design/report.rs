@@ -19,7 +19,7 @@ pub struct SubsystemReport {
     pub structure: Structure,
     /// Distinct kernels emitted.
     pub kernels: usize,
-    /// Variables of one kernel's problem (H_u per axis, 3·H_u coupled).
+    /// Variables of one kernel's problem (H_u: one per axis).
     pub variables: usize,
     /// Constraint rows of one kernel's QP (0 when unconstrained).
     pub constraint_rows: usize,
@@ -46,7 +46,7 @@ impl SubsystemReport {
             kernels: s.kernels.len(),
             variables: s.qp_variables(),
             constraint_rows: s.qp_rows(),
-            constrained: s.bounds.is_some(),
+            constrained: s.shape() == super::LawShape::Constrained,
             max_iterations: s.bounds.map_or(0, |b| b.max_iterations),
             cond_h: s.cond_h,
             kernel_cond_h: s

@@ -1,4 +1,4 @@
-//! Structure detection: does a subsystem's problem split into independent per-axis problems?
+//! Structure detection: a subsystem's problem splits into independent per-axis problems.
 //!
 //! Axis `a` of an `m`-input problem owns the states `a, a + m, a + 2m, …` (for x = (z, ż):
 //! its position and its velocity), input `a` and output `a`. The problem decouples when every
@@ -8,32 +8,23 @@
 
 use nalgebra::DMatrix;
 
-/// How a subsystem's MPC is laid out in the generated code.
+/// How a subsystem's MPC is laid out in the generated code: independent per-axis problems
+/// (every spec's problem decouples), axes with identical data sharing one kernel.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub enum Structure {
-    /// Independent per-axis problems; `axis_kernel[a]` is the kernel that axis `a` uses
-    /// (axes with identical data share one kernel).
-    Decoupled {
-        /// Kernel index per axis.
-        axis_kernel: Vec<usize>,
-    },
-    /// One kernel over all axes together (some entry couples two axes).
-    Coupled,
+pub struct Structure {
+    /// Kernel index per axis: `axis_kernel[a]` is the kernel that axis `a` uses.
+    pub axis_kernel: Vec<usize>,
 }
 
 impl Structure {
     /// A short human description, e.g. `decoupled, 3 axes share 1 kernel`.
     pub fn describe(&self) -> String {
-        match self {
-            Structure::Coupled => "coupled (full 3-axis form)".to_string(),
-            Structure::Decoupled { axis_kernel } => {
-                let kernels = axis_kernel.iter().max().map_or(0, |k| k + 1);
-                if kernels == 1 {
-                    format!("decoupled, {} axes share 1 kernel", axis_kernel.len())
-                } else {
-                    format!("decoupled, {} axes in {kernels} kernels", axis_kernel.len())
-                }
-            }
+        let axis_kernel = &self.axis_kernel;
+        let kernels = axis_kernel.iter().max().map_or(0, |k| k + 1);
+        if kernels == 1 {
+            format!("decoupled, {} axes share 1 kernel", axis_kernel.len())
+        } else {
+            format!("decoupled, {} axes in {kernels} kernels", axis_kernel.len())
         }
     }
 }

@@ -1,9 +1,8 @@
 //! One subsystem's `MpcLaw`: its constants, its struct and its `solve`.
 //!
-//! Four shapes, from the design's structure and bounds: per-axis or coupled kernels, each
-//! unconstrained (a closed-form first move, [`quadctl_runtime::first_move`], in the spec's
-//! precision) or constrained (the QP's linear term, then the runtime's dual active-set solver,
-//! in f64).
+//! Two shapes ([`LawShape`]): unconstrained (a closed-form first move per axis,
+//! [`quadctl_runtime::first_move`], in the spec's precision) or constrained (per axis the QP's
+//! linear term, then the runtime's dual active-set step, [`quadctl_runtime::law`], in f64).
 
 use nalgebra::DMatrix;
 use proc_macro2::{Ident, Literal, TokenStream};
@@ -11,10 +10,8 @@ use quote::{format_ident, quote};
 
 use quadctl_spec::Precision;
 
-use super::literal::{
-    columns, f64_tokens, float_tokens, float_type, rows, rows_in, vector, vector_in,
-};
-use crate::design::{structure::axis_states, Kernel, QpGains, Structure, SubsystemDesign};
+use super::literal::{columns, f64_tokens, float_tokens, float_type, rows, vector, vector_in};
+use crate::design::{structure::axis_states, Kernel, LawShape, QpGains, SubsystemDesign};
 
 /// Axis names of the translational and the rotational subsystem.
 const AXES: [[&str; 3]; 2] = [["x", "y", "z"], ["roll", "pitch", "yaw"]];
@@ -78,34 +75,29 @@ fn axes_text(subsystem: &str, axes: &[usize]) -> String {
 pub fn law(s: &SubsystemDesign, rt: &TokenStream, precision: Precision) -> TokenStream {
     let names = Names::new(s.name());
     let mut items = public_consts(s, &names, precision);
-    let coupled = s.structure == Structure::Coupled;
-    let constrained = s.bounds.is_some() && s.kernels.iter().all(|k| k.qp.is_some());
-    let precision = if constrained {
-        Precision::F64
-    } else {
-        precision
+    let shape = s.shape();
+    let precision = match shape {
+        LawShape::Constrained => Precision::F64,
+        LawShape::Unconstrained => precision,
     };
     let fty = float_type(precision);
-    if constrained {
-        items.extend(qp_shared(s, &names, rt));
-    }
-    for (k, kernel) in s.kernels.iter().enumerate() {
-        items.extend(match (coupled, &kernel.qp) {
-            (_, Some(qp)) if constrained => qp_kernel_consts(s, &names, k, kernel, qp, coupled, rt),
-            (true, _) => coupled_kernel_consts(s, &names, k, kernel, rt, precision),
-            (false, _) => axis_kernel_consts(s, &names, k, kernel, rt, precision),
-        });
-    }
-    items.extend(law_struct(s, &names, rt, constrained));
-    let body = match (coupled, constrained) {
-        (false, false) => axis_solve(s, &names, rt),
-        (true, false) => coupled_solve(&names, rt),
-        (_, true) => {
-            let (gradients, step) = if coupled {
-                coupled_qp_solve(&names, rt)
-            } else {
-                axis_qp_solve(s, &names, rt)
-            };
+    let body = match shape {
+        LawShape::Unconstrained => {
+            for (k, kernel) in s.kernels.iter().enumerate() {
+                items.extend(axis_kernel_consts(s, &names, k, kernel, rt, precision));
+            }
+            items.extend(law_struct(s, &names, rt, shape));
+            axis_solve(s, &names, rt)
+        }
+        LawShape::Constrained => {
+            items.extend(qp_shared(s, &names, rt));
+            for (k, kernel) in s.kernels.iter().enumerate() {
+                if let Some(qp) = &kernel.qp {
+                    items.extend(qp_kernel_consts(s, &names, k, kernel, qp, rt));
+                }
+            }
+            items.extend(law_struct(s, &names, rt, shape));
+            let (gradients, step) = axis_qp_solve(s, &names, rt);
             items.extend(qp_methods(s, &names, rt, gradients, step));
             quote! {
                 let g = Self::qp_gradients(x, u_prev, preview);
@@ -115,14 +107,12 @@ pub fn law(s: &SubsystemDesign, rt: &TokenStream, precision: Precision) -> Token
     };
     let ty = &names.ty;
     let hp = names.public("HP");
-    let kernels_n = usize_lit(qp_count(s));
-    let reset = if constrained {
-        quote! {
+    let reset = match shape {
+        LawShape::Constrained => quote! {
             #rt::law::reset_workspaces(&mut self.workspaces);
-            self.qp_ran = [false; #kernels_n];
-        }
-    } else {
-        quote! {}
+            self.qp_ran = [false; 3];
+        },
+        LawShape::Unconstrained => quote! {},
     };
     items.extend(quote! {
         impl #rt::MpcLaw<#fty> for #ty {
@@ -151,7 +141,7 @@ fn public_consts(s: &SubsystemDesign, n: &Names, precision: Precision) -> TokenS
     );
     let cond = f64_tokens(s.cond_h);
     let bytes = usize_lit(s.const_bytes_in(precision));
-    let constrained = s.bounds.is_some();
+    let constrained = s.shape() == LawShape::Constrained;
     let title = &n.title;
     let doc_hp = format!(" {title} MPC prediction horizon H_p (samples).");
     let doc_hu = format!(" {title} MPC control horizon H_u (moves).");
@@ -238,57 +228,6 @@ fn axis_kernel_consts(
     }
 }
 
-/// A p × p block per penalised sample, row-major: `[[[F; p]; rows_of_gain]; samples]`.
-fn sample_blocks(m: &DMatrix<f64>, p: usize, precision: Precision) -> TokenStream {
-    let blocks = (0..m.ncols() / p).map(|r| rows_in(&m.columns(r * p, p).into_owned(), precision));
-    quote!([#(#blocks),*])
-}
-
-/// The columns of a gain per penalised sample: `[[[f64; N]; p]; samples]`.
-fn sample_columns(m: &DMatrix<f64>, p: usize) -> TokenStream {
-    let blocks = (0..m.ncols() / p).map(|r| columns(&m.columns(r * p, p).into_owned()));
-    quote!([#(#blocks),*])
-}
-
-fn coupled_kernel_consts(
-    s: &SubsystemDesign,
-    n: &Names,
-    k: usize,
-    kernel: &Kernel,
-    rt: &TokenStream,
-    precision: Precision,
-) -> TokenStream {
-    let f = &kernel.first_move;
-    let fty = float_type(precision);
-    let p = kernel.condensed.outputs();
-    let np = usize_lit(f.preview.ncols() / p);
-    let (pv, sum, sh, st, inp) = (
-        sample_blocks(&f.preview, p, precision),
-        rows_in(&f.preview_sum, precision),
-        rows_in(&f.shaping, precision),
-        rows_in(&f.state, precision),
-        rows_in(&f.input, precision),
-    );
-    let (pv_i, gains_i) = (n.kernel(k, "PREVIEW"), n.kernel(k, "GAINS"));
-    let who = format!("{} coupled kernel", s.name());
-    let d0 = format!(
-        " {who}: 3 × 3 gain on s_p(k+i) per sample i = H_w ..= H_p (first block row of K)."
-    );
-    let d1 = format!(" {who}: the folded first-move gains (preview, Σ preview, shaping, state with the shaping gain on z folded in, input).");
-    quote! {
-        #[doc = #d0]
-        static #pv_i: [[[#fty; 3]; 3]; #np] = #pv;
-        #[doc = #d1]
-        static #gains_i: #rt::first_move::CoupledGains<'static, #fty> = #rt::first_move::CoupledGains {
-            preview: &#pv_i,
-            preview_sum: #sum,
-            shaping: #sh,
-            state: #st,
-            input: #inp,
-        };
-    }
-}
-
 /// QP constants shared by a subsystem's kernels: rows, bounds, iteration cap.
 fn qp_shared(s: &SubsystemDesign, n: &Names, _rt: &TokenStream) -> TokenStream {
     let (Some(b), Some(qp)) = (&s.bounds, s.kernels.first().and_then(|k| k.qp.as_ref())) else {
@@ -337,16 +276,13 @@ fn qp_kernel_consts(
     k: usize,
     kernel: &Kernel,
     qp: &QpGains,
-    coupled: bool,
     rt: &TokenStream,
 ) -> TokenStream {
     let l = &qp.linear;
-    let p = kernel.condensed.outputs();
     let vars = usize_lit(qp.j.nrows());
     let m = usize_lit(qp.rows.nrows());
-    let np = usize_lit(l.preview.ncols() / p);
-    let (pl, sl, stl, il) = (
-        usize_lit(p),
+    let np = usize_lit(l.preview.ncols());
+    let (sl, stl, il) = (
         usize_lit(l.shaping.ncols()),
         usize_lit(l.state.ncols()),
         usize_lit(l.input.ncols()),
@@ -361,30 +297,17 @@ fn qp_kernel_consts(
         n.kernel(k, "QP"),
     );
     let rows_i = n.shared("ROWS");
-    let who = if coupled {
-        format!("{} coupled kernel", s.name())
-    } else {
-        format!(
-            "{} kernel {k} ({})",
-            s.name(),
-            axes_text(s.name(), &kernel.axes)
-        )
-    };
-    let (pv_ty, pv, sum_ty, sum) = if coupled {
-        (
-            quote!([[[f64; #vars]; #pl]; #np]),
-            sample_columns(&l.preview, p),
-            quote!([[f64; #vars]; #pl]),
-            columns(&l.preview_sum),
-        )
-    } else {
-        (
-            quote!([[f64; #vars]; #np]),
-            columns(&l.preview),
-            quote!([f64; #vars]),
-            vector(&l.preview_sum.column(0).iter().copied().collect::<Vec<_>>()),
-        )
-    };
+    let who = format!(
+        "{} kernel {k} ({})",
+        s.name(),
+        axes_text(s.name(), &kernel.axes)
+    );
+    let (pv_ty, pv, sum_ty, sum) = (
+        quote!([[f64; #vars]; #np]),
+        columns(&l.preview),
+        quote!([f64; #vars]),
+        vector(&l.preview_sum.column(0).iter().copied().collect::<Vec<_>>()),
+    );
     let (j, sh, st, inp) = (
         rows(&qp.j),
         columns(&l.shaping),
@@ -419,7 +342,7 @@ fn qp_kernel_consts(
     }
 }
 
-fn law_struct(s: &SubsystemDesign, n: &Names, rt: &TokenStream, constrained: bool) -> TokenStream {
+fn law_struct(s: &SubsystemDesign, n: &Names, rt: &TokenStream, shape: LawShape) -> TokenStream {
     let ty = &n.ty;
     let doc = format!(
         " The {} MPC law (H_p {}, H_u {}; {}; {}).",
@@ -427,42 +350,39 @@ fn law_struct(s: &SubsystemDesign, n: &Names, rt: &TokenStream, constrained: boo
         s.problem.mpc.hp,
         s.problem.mpc.hu,
         s.structure.describe(),
-        if constrained {
-            "bounded: dual active-set QP"
-        } else {
-            "unconstrained: closed-form first move"
+        match shape {
+            LawShape::Constrained => "bounded: dual active-set QP",
+            LawShape::Unconstrained => "unconstrained: closed-form first move",
         }
     );
-    let (fields, init) = if constrained {
-        let vars = usize_lit(s.qp_variables());
-        let m = usize_lit(s.qp_rows());
-        let count_n = qp_count(s);
-        let count = usize_lit(count_n);
-        (
-            quote! {
-                /// Solver workspace (and warm-start active set) per QP.
-                workspaces: [#rt::qp::QpWorkspace<#vars, #m>; #count],
-                /// Per QP: the last solve ran the solver (its workspace holds that active set).
-                qp_ran: [bool; #count],
-            },
-            {
-                let each = (0..count_n).map(|_| quote!(#rt::qp::QpWorkspace::new()));
-                quote! { workspaces: [#(#each),*], qp_ran: [false; #count] }
-            },
-        )
-    } else {
-        (
+    let (fields, init, active_set) = match shape {
+        LawShape::Constrained => {
+            let vars = usize_lit(s.qp_variables());
+            let m = usize_lit(s.qp_rows());
+            let count_n = 3;
+            let count = usize_lit(count_n);
+            (
+                quote! {
+                    /// Solver workspace (and warm-start active set) per QP.
+                    workspaces: [#rt::qp::QpWorkspace<#vars, #m>; #count],
+                    /// Per QP: the last solve ran the solver (its workspace holds that active set).
+                    qp_ran: [bool; #count],
+                },
+                {
+                    let each = (0..count_n).map(|_| quote!(#rt::qp::QpWorkspace::new()));
+                    quote! { workspaces: [#(#each),*], qp_ran: [false; #count] }
+                },
+                active_set(s, n, rt),
+            )
+        }
+        LawShape::Unconstrained => (
             quote! {
                 /// The unconstrained law keeps no state.
                 _stateless: (),
             },
             quote! { _stateless: () },
-        )
-    };
-    let active_set = if constrained {
-        active_set(s, n, rt)
-    } else {
-        quote! {}
+            quote! {},
+        ),
     };
     quote! {
         #[doc = #doc]
@@ -488,14 +408,6 @@ fn law_struct(s: &SubsystemDesign, n: &Names, rt: &TokenStream, constrained: boo
     }
 }
 
-/// QPs a bounded law solves per sample: one per axis, or one for the coupled kernel.
-fn qp_count(s: &SubsystemDesign) -> usize {
-    match s.structure {
-        Structure::Coupled => 1,
-        Structure::Decoupled { .. } => 3,
-    }
-}
-
 /// The bounded law's `active_set` view (nothing for an unconstrained law).
 fn active_set(s: &SubsystemDesign, n: &Names, rt: &TokenStream) -> TokenStream {
     let (Some(_), Some(qp)) = (&s.bounds, s.kernels.first().and_then(|k| k.qp.as_ref())) else {
@@ -503,10 +415,9 @@ fn active_set(s: &SubsystemDesign, n: &Names, rt: &TokenStream) -> TokenStream {
     };
     let ty = &n.ty;
     let hu = s.problem.mpc.hu;
-    let coupled = s.structure == Structure::Coupled;
     // Rows of one QP: a block of Δu rows, then a block of u rows (either may be absent), each
-    // block one row per variable; variables run by move, then (coupled) axis.
-    let per_block = if coupled { 3 * hu } else { hu };
+    // block one row per move.
+    let per_block = hu;
     let blocks: Vec<&str> = [(qp.kinds.du, "Δu"), (qp.kinds.u, "u")]
         .iter()
         .filter(|(held, _)| *held)
@@ -520,13 +431,9 @@ fn active_set(s: &SubsystemDesign, n: &Names, rt: &TokenStream) -> TokenStream {
             format!("row − {lo}")
         };
         let last = if b + 1 == blocks.len() { "." } else { ";" };
-        if coupled {
-            format!(" - rows {lo}..{hi}: {what}(k+j|k) of axis `row % 3`, j = ({offset}) / 3{last}")
-        } else {
-            format!(" - rows {lo}..{hi}: {what}(k+j|k) of the axis, j = {offset}{last}")
-        }
+        format!(" - rows {lo}..{hi}: {what}(k+j|k) of the axis, j = {offset}{last}")
     });
-    let whose = if coupled { "the QP" } else { "the axis's QP" };
+    let whose = "the axis's QP";
     let doc: Vec<String> = [
         " The constraints the last `solve` held with equality, as `(axis, row, side)`: `axis`"
             .to_string(),
@@ -539,11 +446,7 @@ fn active_set(s: &SubsystemDesign, n: &Names, rt: &TokenStream) -> TokenStream {
     .chain(
         [
             "",
-            if coupled {
-                " One QP holds all three axes; its rows come in the order the solver added them."
-            } else {
-                " Each axis has its own QP: by axis, then in the order the solver added the rows."
-            },
+            " Each axis has its own QP: by axis, then in the order the solver added the rows.",
             " Empty when the last solve took the unconstrained optimum (it met every bound) or",
             " rejected its inputs (`InvalidInput`), and after `reset`. After `IterationLimit` or",
             " `Infeasible` it is the solver's last iterate's set, not an optimal one. No allocation.",
@@ -552,23 +455,13 @@ fn active_set(s: &SubsystemDesign, n: &Names, rt: &TokenStream) -> TokenStream {
         .map(String::from),
     )
     .collect();
-    let body = if coupled {
-        quote! {
-            self.workspaces
-                .iter()
-                .zip(self.qp_ran)
-                .filter(|(_, ran)| *ran)
-                .flat_map(|(ws, _)| ws.active().map(|(row, side)| (row % 3, row, side)))
-        }
-    } else {
-        quote! {
-            self.workspaces
-                .iter()
-                .zip(self.qp_ran)
-                .enumerate()
-                .filter(|(_, (_, ran))| *ran)
-                .flat_map(|(axis, (ws, _))| ws.active().map(move |(row, side)| (axis, row, side)))
-        }
+    let body = quote! {
+        self.workspaces
+            .iter()
+            .zip(self.qp_ran)
+            .enumerate()
+            .filter(|(_, (_, ran))| *ran)
+            .flat_map(|(axis, (ws, _))| ws.active().map(move |(row, side)| (axis, row, side)))
     };
     quote! {
         impl #ty {
@@ -586,9 +479,7 @@ fn lit_index(i: usize) -> Literal {
 
 fn axis_solve(s: &SubsystemDesign, n: &Names, rt: &TokenStream) -> TokenStream {
     let hw = n.public("HW");
-    let Structure::Decoupled { axis_kernel } = &s.structure else {
-        return quote! {};
-    };
+    let axis_kernel = &s.structure.axis_kernel;
     let calls = (0..s.kernels.len()).map(|k| {
         let gains = n.kernel(k, "GAINS");
         let axes = axis_kernel
@@ -607,33 +498,24 @@ fn axis_solve(s: &SubsystemDesign, n: &Names, rt: &TokenStream) -> TokenStream {
     }
 }
 
-fn coupled_solve(n: &Names, rt: &TokenStream) -> TokenStream {
-    let hw = n.public("HW");
-    let gains = n.kernel(0, "GAINS");
-    quote! {
-        #rt::first_move::finished(#rt::first_move::coupled_moves(&#gains, #hw, x, u_prev, preview))
-    }
-}
-
 /// The per-axis bounded law: its QPs' linear terms, and the steps on them.
 fn axis_qp_solve(s: &SubsystemDesign, n: &Names, rt: &TokenStream) -> (TokenStream, TokenStream) {
     let hw = n.public("HW");
-    let Structure::Decoupled { axis_kernel } = &s.structure else {
-        return (
-            quote! { [] },
-            quote! { ([0.0; 3], #rt::SolveStatus::InvalidInput) },
-        );
-    };
+    let axis_kernel = &s.structure.axis_kernel;
     let (bounds, du_rows, iters) = (
         n.shared("BOUNDS"),
         n.shared("DU_ROWS"),
         n.public("MAX_ITERATIONS"),
     );
+    let vars = usize_lit(s.qp_variables());
     let mut out = TokenStream::new();
     for (k, _) in s.kernels.iter().enumerate() {
         let (pv, sum) = (n.kernel(k, "LIN_PREVIEW"), n.kernel(k, "LIN_PREVIEW_SUM"));
         let l = format_ident!("l{}", k);
-        out.extend(quote! { let #l = #rt::law::axis_linear(&#pv, &#sum, #hw, preview, z); });
+        out.extend(quote! {
+            let mut #l = [[0.0; #vars]; 3];
+            #rt::law::axis_linear(&#pv, &#sum, #hw, preview, z, &mut #l);
+        });
     }
     let mut grads = Vec::new();
     let mut steps = Vec::new();
@@ -653,17 +535,18 @@ fn axis_qp_solve(s: &SubsystemDesign, n: &Names, rt: &TokenStream) -> (TokenStre
         let ai = lit_index(a);
         let xs = axis_states(6, 3, a).into_iter().map(lit_index);
         grads.push(quote! {
-            let #g = #rt::law::gradient(&#l[#ai], &#sh, &#st, &#inp, &[s0[#ai]], &[#(x[#xs]),*], &[u_prev[#ai]]);
+            #rt::law::gradient(&#l[#ai], &#sh, &#st, &#inp, &[s0[#ai]], &[#(x[#xs]),*], &[u_prev[#ai]], &mut g[#ai]);
         });
         steps.push(quote! {
-            let (#d, #st_a) = #rt::law::qp_step(&#qp, #g, &[u_prev[#ai]], &[#bounds[#ai]], #du_rows, #iters, &mut self.workspaces[#ai]);
+            let (#d, #st_a) = #rt::law::qp_step(&#qp, #g, u_prev[#ai], &#bounds[#ai], #du_rows, #iters, &mut self.workspaces[#ai]);
             self.qp_ran[#ai] = !matches!(#st_a, #rt::SolveStatus::Unconstrained);
         });
     }
     let gs: Vec<Ident> = (0..3usize).map(|a| format_ident!("g{}", a)).collect();
     out.extend(quote! {
+        let mut g = [[0.0; #vars]; 3];
         #(#grads)*
-        [#(#gs),*]
+        g
     });
     let step = quote! {
         let [g0, g1, g2] = g;
@@ -673,42 +556,9 @@ fn axis_qp_solve(s: &SubsystemDesign, n: &Names, rt: &TokenStream) -> (TokenStre
             return ([0.0; 3], #rt::SolveStatus::InvalidInput);
         }
         #(#steps)*
-        ([d0[0], d1[0], d2[0]], #rt::law::merge(#rt::law::merge(status0, status1), status2))
+        ([d0, d1, d2], #rt::law::merge(#rt::law::merge(status0, status1), status2))
     };
     (out, step)
-}
-
-/// The coupled bounded law: its QP's linear term, and the step on it.
-fn coupled_qp_solve(n: &Names, rt: &TokenStream) -> (TokenStream, TokenStream) {
-    let hw = n.public("HW");
-    let (bounds, du_rows, iters) = (
-        n.shared("BOUNDS"),
-        n.shared("DU_ROWS"),
-        n.public("MAX_ITERATIONS"),
-    );
-    let (pv, sum, sh, st, inp, qp) = (
-        n.kernel(0, "LIN_PREVIEW"),
-        n.kernel(0, "LIN_PREVIEW_SUM"),
-        n.kernel(0, "LIN_SHAPING"),
-        n.kernel(0, "LIN_STATE"),
-        n.kernel(0, "LIN_INPUT"),
-        n.kernel(0, "QP"),
-    );
-    let gradients = quote! {
-        let l = #rt::law::coupled_linear(&#pv, &#sum, #hw, preview, z);
-        [#rt::law::gradient(&l, &#sh, &#st, &#inp, &s0, x, u_prev)]
-    };
-    let step = quote! {
-        let [g] = g;
-        if !#rt::law::all_finite(g) {
-            self.qp_ran = [false; 1];
-            return ([0.0; 3], #rt::SolveStatus::InvalidInput);
-        }
-        let (du, status) = #rt::law::qp_step(&#qp, g, u_prev, &#bounds, #du_rows, #iters, &mut self.workspaces[0]);
-        self.qp_ran[0] = !matches!(status, #rt::SolveStatus::Unconstrained);
-        (du, status)
-    };
-    (gradients, step)
 }
 
 /// The bounded law's `qp_gradients` and `solve_qp`, which its `solve` runs in turn (public so
@@ -722,13 +572,12 @@ fn qp_methods(
 ) -> TokenStream {
     let ty = &n.ty;
     let vars = usize_lit(s.qp_variables());
-    let count = usize_lit(qp_count(s));
     quote! {
         impl #ty {
-            /// The linear term g of each QP `solve` hands the solver (one per axis, or one for
-            /// the coupled kernel), for the same inputs as `solve`.
+            /// The linear term g of each axis's QP `solve` hands the solver, for the same
+            /// inputs as `solve`.
             #[inline]
-            pub fn qp_gradients(x: &[f64; 6], u_prev: &[f64; 3], preview: #rt::Preview<'_>) -> [[f64; #vars]; #count] {
+            pub fn qp_gradients(x: &[f64; 6], u_prev: &[f64; 3], preview: #rt::Preview<'_>) -> [[f64; #vars]; 3] {
                 let z = [x[0], x[1], x[2]];
                 let s0 = preview.at(0, z);
                 #gradients
@@ -737,7 +586,7 @@ fn qp_methods(
             /// The bounded step on given linear terms (from [`Self::qp_gradients`]): the second
             /// half of `solve`, warm-started from the last solve.
             #[inline]
-            pub fn solve_qp(&mut self, g: &[[f64; #vars]; #count], u_prev: &[f64; 3]) -> ([f64; 3], #rt::SolveStatus) {
+            pub fn solve_qp(&mut self, g: &[[f64; #vars]; 3], u_prev: &[f64; 3]) -> ([f64; 3], #rt::SolveStatus) {
                 #step
             }
         }

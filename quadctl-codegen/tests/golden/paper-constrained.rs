@@ -7989,8 +7989,8 @@ pub mod paper_constrained {
         }
     }
     impl TranslationMpc {
-        /// The linear term g of each QP `solve` hands the solver (one per axis, or one for
-        /// the coupled kernel), for the same inputs as `solve`.
+        /// The linear term g of each axis's QP `solve` hands the solver, for the same
+        /// inputs as `solve`.
         #[inline]
         pub fn qp_gradients(
             x: &[f64; 6],
@@ -7999,14 +7999,17 @@ pub mod paper_constrained {
         ) -> [[f64; 30]; 3] {
             let z = [x[0], x[1], x[2]];
             let s0 = preview.at(0, z);
-            let l0 = ::quadctl_runtime::law::axis_linear(
+            let mut l0 = [[0.0; 30]; 3];
+            ::quadctl_runtime::law::axis_linear(
                 &T0_LIN_PREVIEW,
                 &T0_LIN_PREVIEW_SUM,
                 TRANSLATION_HW,
                 preview,
                 z,
+                &mut l0,
             );
-            let g0 = ::quadctl_runtime::law::gradient(
+            let mut g = [[0.0; 30]; 3];
+            ::quadctl_runtime::law::gradient(
                 &l0[0],
                 &T0_LIN_SHAPING,
                 &T0_LIN_STATE,
@@ -8014,8 +8017,9 @@ pub mod paper_constrained {
                 &[s0[0]],
                 &[x[0], x[3]],
                 &[u_prev[0]],
+                &mut g[0],
             );
-            let g1 = ::quadctl_runtime::law::gradient(
+            ::quadctl_runtime::law::gradient(
                 &l0[1],
                 &T0_LIN_SHAPING,
                 &T0_LIN_STATE,
@@ -8023,8 +8027,9 @@ pub mod paper_constrained {
                 &[s0[1]],
                 &[x[1], x[4]],
                 &[u_prev[1]],
+                &mut g[1],
             );
-            let g2 = ::quadctl_runtime::law::gradient(
+            ::quadctl_runtime::law::gradient(
                 &l0[2],
                 &T0_LIN_SHAPING,
                 &T0_LIN_STATE,
@@ -8032,8 +8037,9 @@ pub mod paper_constrained {
                 &[s0[2]],
                 &[x[2], x[5]],
                 &[u_prev[2]],
+                &mut g[2],
             );
-            [g0, g1, g2]
+            g
         }
         /// The bounded step on given linear terms (from [`Self::qp_gradients`]): the second
         /// half of `solve`, warm-started from the last solve.
@@ -8054,8 +8060,8 @@ pub mod paper_constrained {
             let (d0, status0) = ::quadctl_runtime::law::qp_step(
                 &T0_QP,
                 g0,
-                &[u_prev[0]],
-                &[T_BOUNDS[0]],
+                u_prev[0],
+                &T_BOUNDS[0],
                 T_DU_ROWS,
                 TRANSLATION_MAX_ITERATIONS,
                 &mut self.workspaces[0],
@@ -8066,8 +8072,8 @@ pub mod paper_constrained {
             let (d1, status1) = ::quadctl_runtime::law::qp_step(
                 &T0_QP,
                 g1,
-                &[u_prev[1]],
-                &[T_BOUNDS[1]],
+                u_prev[1],
+                &T_BOUNDS[1],
                 T_DU_ROWS,
                 TRANSLATION_MAX_ITERATIONS,
                 &mut self.workspaces[1],
@@ -8078,8 +8084,8 @@ pub mod paper_constrained {
             let (d2, status2) = ::quadctl_runtime::law::qp_step(
                 &T0_QP,
                 g2,
-                &[u_prev[2]],
-                &[T_BOUNDS[2]],
+                u_prev[2],
+                &T_BOUNDS[2],
                 T_DU_ROWS,
                 TRANSLATION_MAX_ITERATIONS,
                 &mut self.workspaces[2],
@@ -8088,7 +8094,7 @@ pub mod paper_constrained {
                 status2, ::quadctl_runtime::SolveStatus::Unconstrained
             );
             (
-                [d0[0], d1[0], d2[0]],
+                [d0, d1, d2],
                 ::quadctl_runtime::law::merge(
                     ::quadctl_runtime::law::merge(status0, status1),
                     status2,
@@ -8233,8 +8239,8 @@ pub mod paper_constrained {
         }
     }
     impl RotationMpc {
-        /// The linear term g of each QP `solve` hands the solver (one per axis, or one for
-        /// the coupled kernel), for the same inputs as `solve`.
+        /// The linear term g of each axis's QP `solve` hands the solver, for the same
+        /// inputs as `solve`.
         #[inline]
         pub fn qp_gradients(
             x: &[f64; 6],
@@ -8243,14 +8249,17 @@ pub mod paper_constrained {
         ) -> [[f64; 3]; 3] {
             let z = [x[0], x[1], x[2]];
             let s0 = preview.at(0, z);
-            let l0 = ::quadctl_runtime::law::axis_linear(
+            let mut l0 = [[0.0; 3]; 3];
+            ::quadctl_runtime::law::axis_linear(
                 &R0_LIN_PREVIEW,
                 &R0_LIN_PREVIEW_SUM,
                 ROTATION_HW,
                 preview,
                 z,
+                &mut l0,
             );
-            let g0 = ::quadctl_runtime::law::gradient(
+            let mut g = [[0.0; 3]; 3];
+            ::quadctl_runtime::law::gradient(
                 &l0[0],
                 &R0_LIN_SHAPING,
                 &R0_LIN_STATE,
@@ -8258,8 +8267,9 @@ pub mod paper_constrained {
                 &[s0[0]],
                 &[x[0], x[3]],
                 &[u_prev[0]],
+                &mut g[0],
             );
-            let g1 = ::quadctl_runtime::law::gradient(
+            ::quadctl_runtime::law::gradient(
                 &l0[1],
                 &R0_LIN_SHAPING,
                 &R0_LIN_STATE,
@@ -8267,8 +8277,9 @@ pub mod paper_constrained {
                 &[s0[1]],
                 &[x[1], x[4]],
                 &[u_prev[1]],
+                &mut g[1],
             );
-            let g2 = ::quadctl_runtime::law::gradient(
+            ::quadctl_runtime::law::gradient(
                 &l0[2],
                 &R0_LIN_SHAPING,
                 &R0_LIN_STATE,
@@ -8276,8 +8287,9 @@ pub mod paper_constrained {
                 &[s0[2]],
                 &[x[2], x[5]],
                 &[u_prev[2]],
+                &mut g[2],
             );
-            [g0, g1, g2]
+            g
         }
         /// The bounded step on given linear terms (from [`Self::qp_gradients`]): the second
         /// half of `solve`, warm-started from the last solve.
@@ -8298,8 +8310,8 @@ pub mod paper_constrained {
             let (d0, status0) = ::quadctl_runtime::law::qp_step(
                 &R0_QP,
                 g0,
-                &[u_prev[0]],
-                &[R_BOUNDS[0]],
+                u_prev[0],
+                &R_BOUNDS[0],
                 R_DU_ROWS,
                 ROTATION_MAX_ITERATIONS,
                 &mut self.workspaces[0],
@@ -8310,8 +8322,8 @@ pub mod paper_constrained {
             let (d1, status1) = ::quadctl_runtime::law::qp_step(
                 &R0_QP,
                 g1,
-                &[u_prev[1]],
-                &[R_BOUNDS[1]],
+                u_prev[1],
+                &R_BOUNDS[1],
                 R_DU_ROWS,
                 ROTATION_MAX_ITERATIONS,
                 &mut self.workspaces[1],
@@ -8322,8 +8334,8 @@ pub mod paper_constrained {
             let (d2, status2) = ::quadctl_runtime::law::qp_step(
                 &R0_QP,
                 g2,
-                &[u_prev[2]],
-                &[R_BOUNDS[2]],
+                u_prev[2],
+                &R_BOUNDS[2],
                 R_DU_ROWS,
                 ROTATION_MAX_ITERATIONS,
                 &mut self.workspaces[2],
@@ -8332,7 +8344,7 @@ pub mod paper_constrained {
                 status2, ::quadctl_runtime::SolveStatus::Unconstrained
             );
             (
-                [d0[0], d1[0], d2[0]],
+                [d0, d1, d2],
                 ::quadctl_runtime::law::merge(
                     ::quadctl_runtime::law::merge(status0, status1),
                     status2,

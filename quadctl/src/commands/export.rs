@@ -1,14 +1,14 @@
 //! `quadctl export FILE --format json`: a spec's design as row-major nested arrays.
 //!
 //! Each subsystem gives the full 6-state, 3-input matrices of docs/model.md, "Condensed form",
-//! whatever structure the compiler found: x = (z, ż), ΔU stacked move by move (ΔU = (Δu(k),
+//! assembled from the per-axis kernels: x = (z, ż), ΔU stacked move by move (ΔU = (Δu(k),
 //! Δu(k+1), …), 3 entries each), prediction rows i = H_w … H_p (6 state rows each, or 3 output
 //! rows for K1's columns).
 //! A and B come from codegen's design; Ψ, Υ, Θ are its state predictions; H and K1 are
 //! assembled from its kernels (per-axis kernels are placed back at their axis's indices).
 
 use nalgebra::DMatrix;
-use quadctl_codegen::design::{Structure, SubsystemDesign};
+use quadctl_codegen::design::SubsystemDesign;
 use serde_json::{json, Value};
 
 use crate::cli::ExportArgs;
@@ -108,32 +108,19 @@ fn assemble(s: &SubsystemDesign) -> CliResult<(DMatrix<f64>, DMatrix<f64>)> {
             s.name()
         ))
     };
-    match &s.structure {
-        Structure::Coupled => {
-            let kernel = s.kernels.first().ok_or_else(shape_error)?;
-            let cd = &kernel.condensed;
-            if cd.h.shape() != h.shape() || cd.k.nrows() < m || cd.k.ncols() != rows * m {
-                return Err(shape_error());
-            }
-            h.copy_from(&cd.h);
-            k1.copy_from(&cd.k.rows(0, m));
+    for kernel in &s.kernels {
+        let cd = &kernel.condensed;
+        if cd.h.shape() != (hu, hu) || cd.k.shape() != (hu, rows) {
+            return Err(shape_error());
         }
-        Structure::Decoupled { .. } => {
-            for kernel in &s.kernels {
-                let cd = &kernel.condensed;
-                if cd.h.shape() != (hu, hu) || cd.k.shape() != (hu, rows) {
-                    return Err(shape_error());
+        for &a in &kernel.axes {
+            for c1 in 0..hu {
+                for c2 in 0..hu {
+                    h[(c1 * m + a, c2 * m + a)] = cd.h[(c1, c2)];
                 }
-                for &a in &kernel.axes {
-                    for c1 in 0..hu {
-                        for c2 in 0..hu {
-                            h[(c1 * m + a, c2 * m + a)] = cd.h[(c1, c2)];
-                        }
-                    }
-                    for r in 0..rows {
-                        k1[(a, r * m + a)] = cd.k[(0, r)];
-                    }
-                }
+            }
+            for r in 0..rows {
+                k1[(a, r * m + a)] = cd.k[(0, r)];
             }
         }
     }

@@ -59,9 +59,6 @@ pub fn run(args: FlyArgs) -> CliResult {
         )));
     }
     let factory = Factory::new(&spec.spec, &spec.label, args.implementation)?;
-    if let Some(note) = &factory.note {
-        eprintln!("{note}");
-    }
     let scenario_path = std::path::PathBuf::from(&args.scenario);
     let mut inputs_list: Vec<&Path> = Vec::new();
     if let Some(p) = args.spec.as_deref() {

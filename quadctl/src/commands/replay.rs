@@ -187,9 +187,6 @@ pub fn run(args: ReplayArgs) -> CliResult {
         Some(o) => o.kind(),
     };
     let factory = Factory::new(&spec.spec, &spec.label, args.implementation)?;
-    if let Some(note) = &factory.note {
-        eprintln!("{note}");
-    }
     let mut controller = factory.build(kind)?;
     let trajectory = AnyTrajectory::from_spec(&scenario.scenario.trajectory);
     let (ts, hp) = (controller.sample_time(), controller.preview_len());

@@ -102,9 +102,6 @@ pub fn run(args: SweepArgs) -> CliResult {
         jobs.retain(|j| shard.owns(j.index));
     }
     let factory = Factory::new(&spec.spec, &spec.label, args.implementation)?;
-    if let Some(note) = &factory.note {
-        eprintln!("{note}");
-    }
     output::create_dir(&args.out)?;
 
     let bar = output::progress(jobs.len() as u64, false, "sweep");
