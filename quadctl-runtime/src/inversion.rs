@@ -242,7 +242,12 @@ pub fn attitude_command<F: Real>(force: &[F; 3], psi: F, max_tilt: F) -> [F; 3] 
 }
 
 /// [`attitude_command`] with (sin ψ, cos ψ) already known (the Core has them in its [`Trig`]).
-pub fn attitude_command_sincos<F: Real>(force: &[F; 3], sp: F, cp: F, max_tilt: F) -> [F; 3] {
+pub(crate) fn attitude_command_sincos<F: Real>(
+    force: &[F; 3],
+    sp: F,
+    cp: F,
+    max_tilt: F,
+) -> [F; 3] {
     let [tx, ty, tz] = *force;
     let along = tx * cp + ty * sp;
     let across = tx * sp - ty * cp;
@@ -279,7 +284,11 @@ pub fn thrust_magnitude<F: Real>(mode: ThrustMode, force: &[F; 3], eta: &[F; 3])
 
 /// [`thrust_magnitude`] at the attitude whose sines and cosines are `trig`.
 #[inline]
-pub fn thrust_magnitude_trig<F: Real>(mode: ThrustMode, force: &[F; 3], trig: &Trig<F>) -> F {
+pub(crate) fn thrust_magnitude_trig<F: Real>(
+    mode: ThrustMode,
+    force: &[F; 3],
+    trig: &Trig<F>,
+) -> F {
     let t = match mode {
         ThrustMode::Projection => dot(&trig.body_z(), force),
         ThrustMode::Norm => norm(force),
@@ -307,23 +316,13 @@ pub fn translational_accel<F: Real>(
     eta: &[F; 3],
     v: &[F; 3],
 ) -> [F; 3] {
-    translational_accel_trig(vehicle, thrust, &Trig::new(eta), v)
+    translational_accel_inv(vehicle, F::ONE / vehicle.mass, thrust, &Trig::new(eta), v)
 }
 
-/// [`translational_accel`] at the attitude whose sines and cosines are `trig`.
+/// [`translational_accel`] at the attitude whose sines and cosines are `trig`, with
+/// 1/m = `inv_m` already known (the Core holds both).
 #[inline]
-pub fn translational_accel_trig<F: Real>(
-    vehicle: &VehicleParams<F>,
-    thrust: F,
-    trig: &Trig<F>,
-    v: &[F; 3],
-) -> [F; 3] {
-    translational_accel_inv(vehicle, F::ONE / vehicle.mass, thrust, trig, v)
-}
-
-/// [`translational_accel_trig`] with 1/m = `inv_mass` already known (the Core holds it).
-#[inline]
-pub fn translational_accel_inv<F: Real>(
+pub(crate) fn translational_accel_inv<F: Real>(
     vehicle: &VehicleParams<F>,
     inv_m: F,
     thrust: F,

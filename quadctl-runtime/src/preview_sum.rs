@@ -88,11 +88,11 @@ fn accumulate<F: Real>(acc: &mut [[F; 2]; 3], g: &[F], p: &[F]) {
 }
 
 /// The axis sums from the lane pairs, plus an odd last sample (`g`, `p`: 3 values or none).
-#[inline(always)]
+///
+/// Not inlined: inlined, LLVM re-pairs the loop's lanes by axis to suit these sums, which
+/// turns its three plain vector loads into scalar gathers; a call keeps the loop's layout.
+#[inline(never)]
 fn finish<F: Real>(acc: [[F; 2]; 3], g: &[F], p: &[F]) -> [F; 3] {
-    // Without this barrier LLVM re-pairs the lanes by axis to suit the final sums, which
-    // turns the loop's three plain vector loads into scalar gathers.
-    let acc = core::hint::black_box(acc);
     let mut out = [
         acc[0][0] + acc[1][1],
         acc[0][1] + acc[2][0],

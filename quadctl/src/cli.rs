@@ -174,7 +174,7 @@ pub enum ObserverArg {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum ImplArg {
     /// The compiled law: built in by build.rs for the shipped specs, from the design held in
-    /// memory for any other unconstrained spec (a bounded one falls back to the reference).
+    /// memory for any other spec, bounded or not (the same runtime kernels, bit for bit).
     Generated,
     /// The Clarabel reference controller, built at run time (slow).
     Reference,
