@@ -1457,7 +1457,9 @@ fn rotate_rows(m: &mut [f64], n: usize, j: usize, from: usize, to: usize, c: f64
     else {
         return;
     };
-    let (top, bottom) = pair.split_at_mut(n);
+    let Some((top, bottom)) = pair.split_at_mut_checked(n) else {
+        return;
+    };
     for (a, b) in top.iter_mut().zip(bottom.iter_mut()).take(to).skip(from) {
         let (x, y) = (*a, *b);
         *a = c * x + s * y;
