@@ -128,15 +128,14 @@ fn run_case<F: Real, C: Controller<F>>(
     for k in 0..flight.steps() {
         let m = flight.measurement(k).ok_or(())?;
         let preview = flight.preview(k, hp);
-        let mut cmd = None;
-        let ticks = timed(|| {
-            step_begin();
-            cmd = Some(black_box(
-                controller.step(black_box(&m), black_box(preview)),
-            ));
-            step_end();
-        });
-        let cmd = cmd.ok_or(())?;
+        // The command stays where the step writes it: `black_box(&cmd)` makes it complete
+        // before the end mark without copying it (moving a ~400-byte value is not the step).
+        let t0 = SYST::get_current();
+        step_begin();
+        let cmd = controller.step(black_box(&m), black_box(preview));
+        black_box(&cmd);
+        step_end();
+        let ticks = elapsed(t0, SYST::get_current());
         let mut l = Line::new();
         l.text(b"S ").dec(k as u32).text(b" ").dec(ticks);
         for w in digest::rotor_bits(&cmd) {
@@ -155,7 +154,12 @@ fn run_case<F: Real, C: Controller<F>>(
 fn timed(f: impl FnOnce()) -> u32 {
     let t0 = SYST::get_current();
     f();
-    let t1 = SYST::get_current();
+    elapsed(t0, SYST::get_current())
+}
+
+/// SysTick ticks from the reading `t0` to the later reading `t1` (the counter counts down).
+#[inline(always)]
+fn elapsed(t0: u32, t1: u32) -> u32 {
     t0.wrapping_sub(t1) & SYSTICK_MASK
 }
 
