@@ -3,7 +3,7 @@
 //! [`crate::first_move`]).
 //!
 //! A generated module holds the gains as constants and calls these with them; a design held
-//! in memory calls the same functions with its tables (the step through [`qp_step_heap`],
+//! in memory calls the same functions with its tables (the step through `qp_step_heap`,
 //! feature `alloc`), so the two give the same bits. The tables are slices of rows, of any
 //! length (a length mismatch is a caller's bug, caught by `debug_assert!`); all loops run
 //! through iterators: no index can fail.

@@ -87,13 +87,14 @@
 //!
 //! One implementation serves two callers: the generated laws, whose data and workspaces are
 //! sized at compile time ([`QpData`], [`QpWorkspace`]), and the host-side laws run from a
-//! design held in memory, whose sizes are known at run time only ([`HeapQp`], with the
+//! design held in memory, whose sizes are known at run time only (`HeapQp`, with the
 //! `alloc` feature). Both lend the same kernel flat row-major views of their storage, so
 //! both run the same operations in the same order and give the same bits.
 
+use crate::real::sqrt_f64 as sqrt;
 #[cfg(feature = "alloc")]
 use alloc::{boxed::Box, vec, vec::Vec};
-use libm::{fabs, hypot, sqrt};
+use libm::{fabs, hypot};
 
 /// Relative tolerance of the violation test (see the module documentation).
 pub const VIOLATION_TOL: f64 = 1e-12;

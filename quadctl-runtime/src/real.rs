@@ -56,9 +56,10 @@ pub trait Real:
     fn to_f64(self) -> f64;
     /// `n` as this type (exact up to 2^24 for f32).
     fn from_u32(n: u32) -> Self;
-    /// √x, correctly rounded. With the crate's `std` feature the intrinsic the compiler can
-    /// vectorise; without, libm's (on x86_64 an `sqrtsd` in inline assembly, which it cannot).
-    /// The same bits either way.
+    /// √x, correctly rounded: the same bits whichever way it is computed. With the crate's
+    /// `std` feature the intrinsic the compiler can vectorise; on Arm with the features
+    /// `fpu-sqrt-f32` / `fpu-sqrt-f64` the FPU's `vsqrt`; otherwise libm's (on x86_64 an
+    /// `sqrtsd` in inline assembly, on Arm integer code).
     fn sqrt(self) -> Self;
     /// |x|.
     fn fabs(self) -> Self;
@@ -80,6 +81,40 @@ pub trait Real:
     fn max(self, other: Self) -> Self;
     /// The smaller (the other when one is NaN).
     fn min(self, other: Self) -> Self;
+}
+
+/// √x in f64, correctly rounded (see [`Real::sqrt`] for which implementation).
+#[inline(always)]
+pub(crate) fn sqrt_f64(x: f64) -> f64 {
+    #[cfg(feature = "std")]
+    {
+        x.sqrt()
+    }
+    #[cfg(all(not(feature = "std"), target_arch = "arm", feature = "fpu-sqrt-f64"))]
+    {
+        quadctl_fpu::sqrt_f64(x)
+    }
+    #[cfg(not(any(feature = "std", all(target_arch = "arm", feature = "fpu-sqrt-f64"))))]
+    {
+        libm::sqrt(x)
+    }
+}
+
+/// √x in f32, correctly rounded (see [`Real::sqrt`] for which implementation).
+#[inline(always)]
+pub(crate) fn sqrt_f32(x: f32) -> f32 {
+    #[cfg(feature = "std")]
+    {
+        x.sqrt()
+    }
+    #[cfg(all(not(feature = "std"), target_arch = "arm", feature = "fpu-sqrt-f32"))]
+    {
+        quadctl_fpu::sqrt_f32(x)
+    }
+    #[cfg(not(any(feature = "std", all(target_arch = "arm", feature = "fpu-sqrt-f32"))))]
+    {
+        libm::sqrtf(x)
+    }
 }
 
 macro_rules! real {
@@ -105,14 +140,7 @@ macro_rules! real {
             }
             #[inline(always)]
             fn sqrt(self) -> Self {
-                #[cfg(feature = "std")]
-                {
-                    std::primitive::$t::sqrt(self)
-                }
-                #[cfg(not(feature = "std"))]
-                {
-                    libm::$sqrt(self)
-                }
+                $sqrt(self)
             }
             #[inline(always)]
             fn fabs(self) -> Self {
@@ -163,7 +191,7 @@ real!(
     1.1102230246251565e-16,
     1e-100,
     1e100,
-    sqrt,
+    sqrt_f64,
     fabs,
     libm::sincos,
     libm::cos,
@@ -176,7 +204,7 @@ real!(
     5.960464477539063e-8,
     1e-18,
     1e18,
-    sqrtf,
+    sqrt_f32,
     fabsf,
     crate::trig32::sin_cos,
     crate::trig32::cos,

@@ -10,9 +10,10 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 /// The crates meant for crates.io, the CLI and the libraries it depends on included.
-const PUBLISHED: [&str; 8] = [
+const PUBLISHED: [&str; 9] = [
     "quadctl-spec",
     "quadctl-runtime",
+    "quadctl-fpu",
     "quadctl-codegen",
     "quadctl-macros",
     "quadctl-sim",

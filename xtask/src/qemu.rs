@@ -56,6 +56,15 @@ impl Cpu {
         }
     }
 
+    /// The firmware features for the square roots its FPU has: `vsqrt.f32` on both,
+    /// `vsqrt.f64` on the M7's double-precision FPU only.
+    pub fn fpu_features(self) -> &'static str {
+        match self {
+            Cpu::M4f => "fpu-sqrt-f32",
+            Cpu::M7 => "fpu-sqrt-f32,fpu-sqrt-f64",
+        }
+    }
+
     /// rustc's code generation flags for the CPU (the target is thumbv7em-none-eabihf).
     pub fn rustflags(self) -> &'static [&'static str] {
         match self {
