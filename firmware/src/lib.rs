@@ -8,7 +8,10 @@
 //! - [`PAPER`] and [`TAKEOFF`]: measurements recorded from the simulator (`cargo xtask record`);
 //!   [`PAPER_F32`]: the paper's, each value rounded to the nearest f32 as a single-precision
 //!   flight computer's sensor interface would give them;
-//! - [`digest`]: the words of a command the two sides compare.
+//! - [`digest`]: the words of a command the two sides compare;
+//! - [`sqrt_check`]: the build's square root against libm's, bit for bit (the `sqrt-check`
+//!   binary, `src/bin/sqrt-check.rs`);
+//! - [`line`]: the output lines of both binaries; on the target, the panic handler they share.
 #![no_std]
 #![warn(missing_docs)]
 // The only exception: the recorded tables are `#[no_mangle]` statics so that the size report
@@ -21,6 +24,10 @@ include!(concat!(env!("OUT_DIR"), "/paper_constrained.rs"));
 
 pub mod digest;
 pub mod flight;
+pub mod line;
+#[cfg(all(target_arch = "arm", target_os = "none"))]
+mod panic;
+pub mod sqrt_check;
 // Written by `cargo xtask record`, one table row a line; its `const` tables only initialise
 // the statics below.
 #[rustfmt::skip]

@@ -9,7 +9,14 @@ pub struct Line {
     len: usize,
 }
 
+impl Default for Line {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
 impl Line {
+    /// An empty line.
     pub fn new() -> Self {
         Line {
             buf: [0; CAPACITY],
@@ -25,6 +32,7 @@ impl Line {
         self
     }
 
+    /// `s` as it is.
     pub fn text(&mut self, s: &[u8]) -> &mut Self {
         for b in s {
             self.byte(*b);

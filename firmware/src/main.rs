@@ -13,20 +13,17 @@
 #![no_std]
 #![no_main]
 
-mod line;
 mod stack;
 
 use core::hint::black_box;
-use core::panic::PanicInfo;
 
 use cortex_m::peripheral::syst::SystClkSource;
 use cortex_m::peripheral::SYST;
 use cortex_m_rt::entry;
 use cortex_m_semihosting::{debug, hio};
+use firmware::line::Line;
 use firmware::{digest, Flight};
 use quadctl_runtime::{Controller, Real};
-
-use line::Line;
 
 #[cfg(not(any(feature = "paper", feature = "paper-f32", feature = "takeoff")))]
 compile_error!("enable one of the features `paper`, `paper-f32`, `takeoff`");
@@ -41,17 +38,6 @@ compile_error!("enable only one of the features `paper`, `paper-f32`, `takeoff`"
 const SYSTICK_MASK: u32 = 0x00ff_ffff;
 /// Iterations of the calibration loop (two instructions each).
 const CALIBRATION_ITERATIONS: u32 = 20_000;
-
-/// No panic path may be linked: this handler calls a symbol that exists nowhere, so a build
-/// in which any panic is still reachable after optimisation fails to link.
-#[panic_handler]
-fn panic(_: &PanicInfo) -> ! {
-    extern "Rust" {
-        fn firmware_has_a_panic_path() -> !;
-    }
-    // SAFETY: never called in a binary that links: the symbol does not exist.
-    unsafe { firmware_has_a_panic_path() }
-}
 
 #[entry]
 fn main() -> ! {

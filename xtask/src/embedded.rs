@@ -77,6 +77,7 @@ pub fn run(root: &Path, options: &Options) -> Result<bool, String> {
         .map(PathBuf::from)
         .unwrap_or_else(|| root.join("target"));
     let mut rows = Vec::new();
+    let mut sqrt_checks: Vec<(Cpu, Vec<qemu::SqrtCheck>)> = Vec::new();
     for case in Case::ALL {
         let host = case.host();
         for cpu in Cpu::ALL {
@@ -86,7 +87,15 @@ pub fn run(root: &Path, options: &Options) -> Result<bool, String> {
                 case.precision(),
                 case.feature()
             );
-            let elf_path = build(root, &target_dir, cpu, case)?;
+            let (elf_path, check_path) = build(root, &target_dir, cpu, case)?;
+            if !sqrt_checks.iter().any(|(c, _)| *c == cpu) {
+                sqrt_checks.push((cpu, qemu::sqrt_checks(&check_path, cpu)?));
+            }
+            let checks = sqrt_checks
+                .iter()
+                .find(|(c, _)| *c == cpu)
+                .map(|(_, v)| v.clone())
+                .unwrap_or_default();
             let elf = Elf::read(&elf_path)?;
             let output = qemu::run(&elf_path, cpu)?;
             let steps = options.trace_steps.min(output.steps.len());
@@ -105,7 +114,7 @@ pub fn run(root: &Path, options: &Options) -> Result<bool, String> {
             } else {
                 None
             };
-            rows.push(row(cpu, case, &elf, &output, &host, trace)?);
+            rows.push(row(cpu, case, &elf, &output, &host, trace, checks)?);
         }
     }
     let ok = rows.iter().all(Row::passed);
@@ -158,8 +167,14 @@ fn has_core(dir: &Path) -> bool {
     })
 }
 
-/// Build the firmware for `cpu` with `case`'s feature; the path of a copy of the image.
-fn build(root: &Path, target_dir: &Path, cpu: Cpu, case: Case) -> Result<PathBuf, String> {
+/// Build the firmware for `cpu` with `case`'s feature and the CPU's square roots; the paths of
+/// copies of the stepping image and of the square-root check's image.
+fn build(
+    root: &Path,
+    target_dir: &Path,
+    cpu: Cpu,
+    case: Case,
+) -> Result<(PathBuf, PathBuf), String> {
     let dir = target_dir.join("firmware").join(cpu.name());
     let flags: Vec<&str> = cpu.rustflags().iter().copied().chain(LINK_FLAGS).collect();
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
@@ -180,10 +195,17 @@ fn build(root: &Path, target_dir: &Path, cpu: Cpu, case: Case) -> Result<PathBuf
             case.feature()
         ));
     }
-    let built = dir.join(TARGET).join("release").join("firmware");
-    let copy = dir.join(format!("firmware-{}.elf", case.feature()));
-    std::fs::copy(&built, &copy).map_err(|e| format!("{}: {e}", built.display()))?;
-    Ok(copy)
+    let release = dir.join(TARGET).join("release");
+    let copy = |name: &str, to: String| -> Result<PathBuf, String> {
+        let built = release.join(name);
+        let to = dir.join(to);
+        std::fs::copy(&built, &to).map_err(|e| format!("{}: {e}", built.display()))?;
+        Ok(to)
+    };
+    Ok((
+        copy("firmware", format!("firmware-{}.elf", case.feature()))?,
+        copy("sqrt-check", "sqrt-check.elf".into())?,
+    ))
 }
 
 fn row(
@@ -193,6 +215,7 @@ fn row(
     output: &qemu::Output,
     host: &[StepBits],
     trace: Option<Vec<u64>>,
+    sqrt_checks: Vec<qemu::SqrtCheck>,
 ) -> Result<Row, String> {
     let (cal_instructions, cal_ticks) = output.calibration;
     if cal_ticks == 0 {
@@ -248,5 +271,6 @@ fn row(
         panic_symbols,
         first_mismatch,
         printed_case: output.case.clone(),
+        sqrt_checks,
     })
 }

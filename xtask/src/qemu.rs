@@ -65,6 +65,14 @@ impl Cpu {
         }
     }
 
+    /// The precisions whose square root is the FPU's (see [`Cpu::fpu_features`]).
+    pub fn fpu_sqrt_precisions(self) -> &'static [&'static str] {
+        match self {
+            Cpu::M4f => &["f32"],
+            Cpu::M7 => &["f32", "f64"],
+        }
+    }
+
     /// rustc's code generation flags for the CPU (the target is thumbv7em-none-eabihf).
     pub fn rustflags(self) -> &'static [&'static str] {
         match self {
@@ -101,6 +109,55 @@ fn base_command(elf: &Path, cpu: Cpu) -> Command {
 
 /// Run `elf` to its end and parse its output.
 pub fn run(elf: &Path, cpu: Cpu) -> Result<Output, String> {
+    let text = run_text(elf, cpu)?;
+    parse(&text).map_err(|e| format!("{QEMU} -M {}: {e}\noutput:\n{}", cpu.machine(), tail(&text)))
+}
+
+/// One `SQRT` line: the FPU's square root against libm's in one precision.
+#[derive(Debug, Clone)]
+pub struct SqrtCheck {
+    /// "f32" or "f64".
+    pub precision: String,
+    /// Inputs checked.
+    pub inputs: u64,
+    /// Inputs whose square root differs from libm's.
+    pub differing: u64,
+}
+
+/// Run the square-root check's image: its `SQRT` lines.
+pub fn sqrt_checks(elf: &Path, cpu: Cpu) -> Result<Vec<SqrtCheck>, String> {
+    let text = run_text(elf, cpu)?;
+    let mut checks = Vec::new();
+    let mut ended = false;
+    for line in text.lines() {
+        let fields: Vec<&str> = line.split_whitespace().collect();
+        match fields.as_slice() {
+            ["SQRT", precision, inputs, differing] => {
+                let n = |f: &str| {
+                    f.parse::<u64>()
+                        .map_err(|_| format!("unreadable line `{line}`"))
+                };
+                checks.push(SqrtCheck {
+                    precision: precision.to_string(),
+                    inputs: n(inputs)?,
+                    differing: n(differing)?,
+                });
+            }
+            ["END"] => ended = true,
+            _ => {}
+        }
+    }
+    if !ended {
+        return Err(format!(
+            "the square-root check did not finish (no END line)\noutput:\n{}",
+            tail(&text)
+        ));
+    }
+    Ok(checks)
+}
+
+/// Run an image to its semihosting exit; what it printed.
+fn run_text(elf: &Path, cpu: Cpu) -> Result<String, String> {
     let mut child = base_command(elf, cpu)
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
@@ -118,7 +175,7 @@ pub fn run(elf: &Path, cpu: Cpu) -> Result<Output, String> {
             tail(&text)
         ));
     }
-    parse(&text).map_err(|e| format!("{QEMU} -M {}: {e}\noutput:\n{}", cpu.machine(), tail(&text)))
+    Ok(text)
 }
 
 /// Instructions executed from entering `begin` to entering `end` (both addresses), for the
@@ -272,6 +329,7 @@ fn parse(text: &str) -> Result<Output, String> {
                 steps.push((dec(2)?, bits));
             }
             Some("STACK") => stack = Some(dec(1)?),
+
             Some("END") => ended = true,
             _ => {}
         }

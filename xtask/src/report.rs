@@ -3,7 +3,7 @@
 use serde_json::{json, Value};
 
 use crate::cases::Case;
-use crate::qemu::Cpu;
+use crate::qemu::{Cpu, SqrtCheck};
 
 /// The issue's targets: (cpu, precision, most instructions a step).
 const INSTRUCTION_TARGETS: [(Cpu, &str, u64); 2] =
@@ -44,6 +44,8 @@ pub struct Row {
     pub first_mismatch: Option<usize>,
     /// What the firmware said it ran (flight, precision, steps).
     pub printed_case: (String, String, usize),
+    /// The CPU's checks of the FPU's square root against libm's.
+    pub sqrt_checks: Vec<SqrtCheck>,
 }
 
 /// Exact counts of the first steps against the SysTick figures.
@@ -82,11 +84,25 @@ impl Row {
             && self.printed_case.2 == self.steps
     }
 
-    /// Every check of the row holds (the targets are not checks): the host's bits, no panic
-    /// path, the two instruction counts agree, the M7 does f64 in hardware, and an f32 build
-    /// does all its arithmetic on the FPU (no soft-float of either width).
+    /// Whether the FPU's square root gave libm's bits on every input the firmware checked, for
+    /// each precision the CPU takes it in (and only those were checked).
+    pub fn sqrt_matches_libm(&self) -> bool {
+        let wanted = self.cpu.fpu_sqrt_precisions();
+        self.sqrt_checks.len() == wanted.len()
+            && wanted.iter().all(|p| {
+                self.sqrt_checks
+                    .iter()
+                    .any(|c| c.precision == *p && c.inputs > 0 && c.differing == 0)
+            })
+    }
+
+    /// Every check of the row holds (the targets are not checks): the host's bits, the FPU's
+    /// square root is libm's, no panic path, the two instruction counts agree, the M7 does f64
+    /// in hardware, and an f32 build does all its arithmetic on the FPU (no soft-float of
+    /// either width).
     pub fn passed(&self) -> bool {
         self.matches_host()
+            && self.sqrt_matches_libm()
             && self.panic_symbols.is_empty()
             && self.trace.as_ref().is_none_or(|t| t.agrees)
             && !(self.cpu == Cpu::M7 && self.soft_f64)
@@ -148,6 +164,9 @@ pub fn json(rows: &[Row]) -> String {
                 "soft_float_f64": r.soft_f64,
                 "soft_float_f32": r.soft_f32,
                 "panic_symbols": r.panic_symbols.len(),
+                "fpu_sqrt_checks": r.sqrt_checks.iter().map(|c| {
+                    json!({"precision": c.precision, "inputs": c.inputs, "differing_from_libm": c.differing})
+                }).collect::<Vec<_>>(),
                 "issue_targets": goals,
             })
         })
@@ -202,6 +221,26 @@ pub fn table(rows: &[Row]) -> String {
                 if t.agrees { "" } else { ": DISAGREE" }
             );
         }
+        let checks: Vec<String> = r
+            .sqrt_checks
+            .iter()
+            .map(|c| {
+                format!(
+                    "{} {} of {} inputs differ from libm's",
+                    c.precision, c.differing, c.inputs
+                )
+            })
+            .collect();
+        s += &format!(
+            "{name}: FPU square root ({}): {}{}\n",
+            r.cpu.fpu_sqrt_precisions().join(", "),
+            checks.join("; "),
+            if r.sqrt_matches_libm() {
+                ""
+            } else {
+                ": FAILED"
+            }
+        );
         let soft = match (r.soft_f64, r.soft_f32) {
             (true, true) => "f64 and f32 soft-float linked",
             (true, false) => "f64 soft-float linked",
