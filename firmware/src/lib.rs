@@ -11,7 +11,8 @@
 //! - [`digest`]: the words of a command the two sides compare;
 //! - [`sqrt_check`]: the build's square root against libm's, bit for bit (the `sqrt-check`
 //!   binary, `src/bin/sqrt-check.rs`);
-//! - [`line`]: the output lines of both binaries; on the target, the panic handler they share.
+//! - [`line`]: the output lines of both binaries; on the target, `target`: the panic handler
+//!   and the exit they share.
 #![no_std]
 #![warn(missing_docs)]
 // The only exception: the recorded tables are `#[no_mangle]` statics so that the size report
@@ -25,9 +26,9 @@ include!(concat!(env!("OUT_DIR"), "/paper_constrained.rs"));
 pub mod digest;
 pub mod flight;
 pub mod line;
-#[cfg(all(target_arch = "arm", target_os = "none"))]
-mod panic;
 pub mod sqrt_check;
+#[cfg(all(target_arch = "arm", target_os = "none"))]
+pub mod target;
 // Written by `cargo xtask record`, one table row a line; its `const` tables only initialise
 // the statics below.
 #[rustfmt::skip]

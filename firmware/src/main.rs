@@ -20,7 +20,7 @@ use core::hint::black_box;
 use cortex_m::peripheral::syst::SystClkSource;
 use cortex_m::peripheral::SYST;
 use cortex_m_rt::entry;
-use cortex_m_semihosting::{debug, hio};
+use cortex_m_semihosting::hio;
 use firmware::line::Line;
 use firmware::{digest, Flight};
 use quadctl_runtime::{Controller, Real};
@@ -41,14 +41,7 @@ const CALIBRATION_ITERATIONS: u32 = 20_000;
 
 #[entry]
 fn main() -> ! {
-    let status = match run() {
-        Ok(()) => debug::EXIT_SUCCESS,
-        Err(()) => debug::EXIT_FAILURE,
-    };
-    debug::exit(status);
-    loop {
-        cortex_m::asm::wfi();
-    }
+    firmware::target::exit(run())
 }
 
 fn run() -> Result<(), ()> {

@@ -13,8 +13,7 @@ pub const DRAWS: u32 = 4096;
 
 /// (inputs checked, inputs whose f64 square root differs from libm's); NaN matches NaN.
 pub fn differing_f64() -> (u32, u32) {
-    let mut tally = Tally::default();
-    for x in [
+    let specials = [
         0.0,
         -0.0,
         1.0,
@@ -24,34 +23,26 @@ pub fn differing_f64() -> (u32, u32) {
         f64::MIN_POSITIVE,
         5e-324,
         f64::MAX,
-    ] {
-        tally.add(Real::sqrt(black_box(x)), libm::sqrt(x));
-    }
-    let mut state = SEED;
-    for _ in 0..DRAWS {
-        let r = next(&mut state);
+    ];
+    check(&specials, libm::sqrt, |r| {
         // A significand in [1, 2) and a random exponent: the roots of a square's neighbours
         // lie next to a rounding boundary.
         let m = f64::from_bits((r >> 12) | 0x3ff0_0000_0000_0000);
         let scale = f64::from_bits(((r & 0x3ff) + 0x200) << 52);
         let square = (m * m) * scale;
         let bits = square.to_bits();
-        for x in [
+        [
             f64::from_bits(r),
             square,
             f64::from_bits(bits.wrapping_add(1)),
             f64::from_bits(bits.wrapping_sub(1)),
-        ] {
-            tally.add(Real::sqrt(black_box(x)), libm::sqrt(x));
-        }
-    }
-    (tally.inputs, tally.differing)
+        ]
+    })
 }
 
 /// (inputs checked, inputs whose f32 square root differs from libm's); NaN matches NaN.
 pub fn differing_f32() -> (u32, u32) {
-    let mut tally = Tally::default();
-    for x in [
+    let specials = [
         0.0,
         -0.0,
         1.0,
@@ -61,26 +52,37 @@ pub fn differing_f32() -> (u32, u32) {
         f32::MIN_POSITIVE,
         1e-45,
         f32::MAX,
-    ] {
-        tally.add(Real::sqrt(black_box(x)), libm::sqrtf(x));
-    }
-    let mut state = SEED;
-    for _ in 0..DRAWS {
-        let r = next(&mut state);
+    ];
+    check(&specials, libm::sqrtf, |r| {
         let m = f32::from_bits(((r >> 41) as u32) | 0x3f80_0000);
         let scale = f32::from_bits((((r & 0x7f) + 0x40) as u32) << 23);
         let square = (m * m) * scale;
         let bits = square.to_bits();
-        for x in [
+        [
             f32::from_bits((r >> 32) as u32),
             square,
             f32::from_bits(bits.wrapping_add(1)),
             f32::from_bits(bits.wrapping_sub(1)),
-        ] {
-            tally.add(Real::sqrt(black_box(x)), libm::sqrtf(x));
+        ]
+    })
+}
+
+/// [`Real::sqrt`] against `libm` on `specials` and on the inputs `draw` makes of each of
+/// [`DRAWS`] random patterns: (inputs, differing).
+fn check<F: Real>(specials: &[F], libm: fn(F) -> F, draw: impl Fn(u64) -> [F; 4]) -> (u32, u32) {
+    let mut inputs = 0;
+    let mut differing = 0;
+    let mut state = SEED;
+    let drawn = (0..DRAWS).flat_map(|_| draw(next(&mut state)));
+    for x in specials.iter().copied().chain(drawn) {
+        let (ours, theirs) = (Real::sqrt(black_box(x)), libm(x));
+        inputs += 1;
+        let same = ours.to_f64().to_bits() == theirs.to_f64().to_bits();
+        if !(same || (ours.is_nan() && theirs.is_nan())) {
+            differing += 1;
         }
     }
-    (tally.inputs, tally.differing)
+    (inputs, differing)
 }
 
 const SEED: u64 = 0x9e37_79b9_7f4a_7c15;
@@ -91,20 +93,4 @@ fn next(state: &mut u64) -> u64 {
     *state ^= *state << 25;
     *state ^= *state >> 27;
     state.wrapping_mul(0x2545_f491_4f6c_dd1d)
-}
-
-#[derive(Default)]
-struct Tally {
-    inputs: u32,
-    differing: u32,
-}
-
-impl Tally {
-    fn add<F: Real>(&mut self, ours: F, libm: F) {
-        self.inputs += 1;
-        let same = ours.to_f64().to_bits() == libm.to_f64().to_bits();
-        if !(same || (ours.is_nan() && libm.is_nan())) {
-            self.differing += 1;
-        }
-    }
 }
