@@ -60,6 +60,16 @@
 //!   a non-finite input is recorded as 0. An axis whose state stops being finite (only possible
 //!   with non-finite parameters) restarts at the measurement.
 //! - Kind `None`: nothing runs, d̂ = 0, all diagnostics 0.
+//!
+//! # Error form
+//! The state kept per axis is the output error e_o = x_k − x̂_k against the last measurement,
+//! not x̂ itself, and an interval is integrated on ε = x_k − x̂ with the measurement's own
+//! displacement over the interval (Δz, Δż, from the interpolant's offset form) added at the end:
+//! σ = (Δz + ε_z) + (Δż + ε_ż), ε_z −= h·ẑ̇ with ẑ̇ = ż_k − ε_ż, ε_ż −= h·(u + w), and
+//! e_o = (z_k+1 − z_k, ż_k+1 − ż_k) + ε. Each rounding is then relative to |e_o| or to a
+//! step's increment, not to |x̂|: with x̂ itself, an f32 estimate of a position of 5 m rounds at
+//! 2.4e-7 m each sample, larger than the super-twisting observers' |σ| in a smooth flight.
+//! The ASTSMDO gain is a compensated sum for the same reason (see `adapt`).
 
 use crate::linalg::{all_finite, clamp_abs, finite_or_zero, finite_zero, sgn};
 use crate::params::{Discretization, ObserverKind, ObserverParams};
@@ -93,14 +103,16 @@ pub const MAX_SUBSTEPS: u32 = 1000;
 /// One axis' state.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 struct Axis<F = f64> {
-    /// ẑ.
-    pos: F,
-    /// ẑ̇.
-    vel: F,
+    /// z − ẑ at the last measurement.
+    e_pos: F,
+    /// ż − ẑ̇ at the last measurement.
+    e_vel: F,
     /// The super-twisting integral term.
     d_int: F,
     /// The adaptive gain α1 (ASTSMDO).
     alpha1: F,
+    /// What rounding dropped from α1's running sum: α1 is the unevaluated `alpha1 + alpha1_c`.
+    alpha1_c: F,
     /// σ at the last sample.
     sigma: F,
     /// d̂ returned at the last sample.
@@ -111,10 +123,11 @@ struct Axis<F = f64> {
 /// loads two axes with one vector load; the general loop works on one [`Axis`] at a time.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Lanes<F = f64> {
-    pos: [F; 3],
-    vel: [F; 3],
+    e_pos: [F; 3],
+    e_vel: [F; 3],
     d_int: [F; 3],
     alpha1: [F; 3],
+    alpha1_c: [F; 3],
     sigma: [F; 3],
     d_hat: [F; 3],
 }
@@ -123,10 +136,11 @@ impl<F: Real> Lanes<F> {
     /// Every axis in the same state.
     const fn splat(a: Axis<F>) -> Self {
         Lanes {
-            pos: [a.pos; 3],
-            vel: [a.vel; 3],
+            e_pos: [a.e_pos; 3],
+            e_vel: [a.e_vel; 3],
             d_int: [a.d_int; 3],
             alpha1: [a.alpha1; 3],
+            alpha1_c: [a.alpha1_c; 3],
             sigma: [a.sigma; 3],
             d_hat: [a.d_hat; 3],
         }
@@ -138,10 +152,11 @@ impl<F: Real> Lanes<F> {
         // Callers pass a constant axis: the `get`s fold away; NaN stands for "no such axis".
         let at = |lane: &[F; 3]| lane.get(i).copied().unwrap_or(F::NAN);
         Axis {
-            pos: at(&self.pos),
-            vel: at(&self.vel),
+            e_pos: at(&self.e_pos),
+            e_vel: at(&self.e_vel),
             d_int: at(&self.d_int),
             alpha1: at(&self.alpha1),
+            alpha1_c: at(&self.alpha1_c),
             sigma: at(&self.sigma),
             d_hat: at(&self.d_hat),
         }
@@ -155,10 +170,11 @@ impl<F: Real> Lanes<F> {
                 *slot = v;
             }
         };
-        put(&mut self.pos, a.pos);
-        put(&mut self.vel, a.vel);
+        put(&mut self.e_pos, a.e_pos);
+        put(&mut self.e_vel, a.e_vel);
         put(&mut self.d_int, a.d_int);
         put(&mut self.alpha1, a.alpha1);
+        put(&mut self.alpha1_c, a.alpha1_c);
         put(&mut self.sigma, a.sigma);
         put(&mut self.d_hat, a.d_hat);
     }
@@ -271,17 +287,18 @@ impl<F: Real> Observer<F> {
             let ends = Ends { z0, v0, z1, v1, ts };
             let mut axis = self.axes.get(i);
             interval(&mut axis, params, &ends, self.u[i]);
-            if !all_finite(&[axis.pos, axis.vel, axis.d_int, axis.alpha1]) {
-                axis = Axis::started(params, z1, v1);
+            if !all_finite(&[axis.e_pos, axis.e_vel, axis.d_int, axis.alpha1]) {
+                axis = Axis::started(params);
             }
             self.axes.set(i, axis);
         });
     }
 
     /// Explicit Euler with one substep (the paper's setting, every sample) on the three axes at
-    /// once: the general loop's arithmetic for n = 1 (at τ = 0 the Hermite interpolant is
-    /// (z_k, ż_k) exactly, h = Ts, the SMDO sum over the earlier substep ends is empty), per
-    /// axis the same operations in the same order, so the same bits (a unit test holds it to
+    /// once: the general loop's arithmetic for n = 1 (at τ = 0 the interpolant's offset is 0,
+    /// so σ = e_pos + e_vel up to the sign of a zero; h = Ts; the SMDO sum over the earlier
+    /// substep ends is empty), per axis the same operations in the same order, so the same
+    /// bits (a unit test holds it to
     /// [`Axis::substeps`]). It is laid out phase by phase over the lanes, with the kind a
     /// constant and no branch per axis, so that the compiler runs two axes per SSE2
     /// instruction (the square roots too, with the `std` feature).
@@ -292,10 +309,11 @@ impl<F: Real> Observer<F> {
         let (z0, v0) = split(&self.x_prev);
         let (z1, v1) = split(x_meas);
         let Lanes {
-            mut pos,
-            mut vel,
+            mut e_pos,
+            mut e_vel,
             mut d_int,
             mut alpha1,
+            mut alpha1_c,
             sigma: _,
             d_hat: d_prev,
         } = self.axes;
@@ -304,7 +322,7 @@ impl<F: Real> Observer<F> {
         let mut s = [F::ZERO; 3];
         let mut root = [F::ZERO; 3];
         per_axis!(i => {
-            sigma[i] = (z0[i] - pos[i]) + (v0[i] - vel[i]);
+            sigma[i] = e_pos[i] + e_vel[i];
             s[i] = sgn(sigma[i]);
             root[i] = sigma[i].fabs().sqrt();
         });
@@ -314,17 +332,19 @@ impl<F: Real> Observer<F> {
                 ObserverKind::Smdo => g.alpha1 * s[i],
                 _ => d_int[i] + g.alpha1 * root[i] * s[i],
             };
-            pos[i] += h * vel[i];
-            vel[i] += h * (self.u[i] + w);
+            let eps_z = e_pos[i] - h * (v0[i] - e_vel[i]);
+            let eps_v = e_vel[i] - h * (self.u[i] + w);
+            e_pos[i] = (z1[i] - z0[i]) + eps_z;
+            e_vel[i] = (v1[i] - v0[i]) + eps_v;
             d_int[i] = clamp_abs(d_int[i] + h * g.alpha2 * s[i], p.d_hat_max);
             if kind == ObserverKind::Astsmdo {
-                alpha1[i] = adapt(p, alpha1[i], sigma[i], h);
+                (alpha1[i], alpha1_c[i]) = adapt(p, (alpha1[i], alpha1_c[i]), sigma[i], h);
             }
         });
         let mut sigma_k = [F::ZERO; 3];
         let mut d_hat = [F::ZERO; 3];
         per_axis!(i => {
-            sigma_k[i] = (z1[i] - pos[i]) + (v1[i] - vel[i]);
+            sigma_k[i] = e_pos[i] + e_vel[i];
             d_hat[i] = match kind {
                 // `finish` with one substep: (0 + α·sgn σ_k)/1, filtered, clamped.
                 ObserverKind::Smdo => smdo_output(
@@ -337,10 +357,11 @@ impl<F: Real> Observer<F> {
             };
         });
         self.axes = Lanes {
-            pos,
-            vel,
+            e_pos,
+            e_vel,
             d_int,
             alpha1,
+            alpha1_c,
             sigma: sigma_k,
             d_hat,
         };
@@ -348,13 +369,13 @@ impl<F: Real> Observer<F> {
         // all three tell whether any axis must restart (a branch per value costs more).
         let mut bad = [F::ZERO; 3];
         per_axis!(i => {
-            bad[i] = (finite_zero(pos[i]) + finite_zero(vel[i]))
+            bad[i] = (finite_zero(e_pos[i]) + finite_zero(e_vel[i]))
                 + (finite_zero(d_int[i]) + finite_zero(alpha1[i]));
         });
         if (bad[0] + bad[1]) + bad[2] != F::ZERO {
             per_axis!(i => {
                 if bad[i] != F::ZERO {
-                    self.axes.set(i, Axis::started(p, z1[i], v1[i]));
+                    self.axes.set(i, Axis::started(p));
                 }
             });
         }
@@ -392,18 +413,22 @@ impl<F: Real> Observer<F> {
         }
     }
 
-    /// The estimated state x̂ = (ẑ, ẑ̇).
+    /// The estimated state x̂ = (ẑ, ẑ̇) at the last sample (the last measurement less e_o).
     pub fn state(&self) -> [F; 6] {
-        let Lanes { pos, vel, .. } = self.axes;
-        [pos[0], pos[1], pos[2], vel[0], vel[1], vel[2]]
+        let Lanes { e_pos, e_vel, .. } = self.axes;
+        let x = &self.x_prev;
+        [
+            x[0] - e_pos[0],
+            x[1] - e_pos[1],
+            x[2] - e_pos[2],
+            x[3] - e_vel[0],
+            x[4] - e_vel[1],
+            x[5] - e_vel[2],
+        ]
     }
 
     fn start(&mut self, x: &[F; 6]) {
-        let params = self.params;
-        let (z, v) = split(x);
-        per_axis!(i => {
-            self.axes.set(i, Axis::started(&params, z[i], v[i]));
-        });
+        self.axes = Lanes::splat(Axis::started(&self.params));
         self.x_prev = *x;
         self.started = true;
     }
@@ -454,32 +479,29 @@ struct Ends<F = f64> {
 }
 
 impl<F: Real> Ends<F> {
-    /// The cubic Hermite interpolant (position, velocity) at t_k + τ·Ts, τ ∈ [0, 1].
-    fn at(&self, tau: F) -> (F, F) {
+    /// The cubic Hermite interpolant (position, velocity) at t_k + τ·Ts, τ ∈ [0, 1], less
+    /// (z_k, ż_k): the measurement's displacement since the interval's start, in the form
+    /// that subtracts no large positions (h00 − 1 = −h01, d00 = −d01, d10 − 1 = 3τ² − 4τ).
+    fn offset_at(&self, tau: F) -> (F, F) {
         let c = F::from_f64;
-        let (one, two, three, four, six) = (F::ONE, c(2.0), c(3.0), c(4.0), c(6.0));
+        let (two, three, four, six) = (c(2.0), c(3.0), c(4.0), c(6.0));
         let t2 = tau * tau;
         let t3 = t2 * tau;
-        let (h00, h10, h01, h11) = (
-            two * t3 - three * t2 + one,
-            t3 - two * t2 + tau,
-            three * t2 - two * t3,
-            t3 - t2,
-        );
-        let (d00, d10, d01, d11) = (
-            six * t2 - six * tau,
-            three * t2 - four * tau + one,
+        let (h10, h01, h11) = (t3 - two * t2 + tau, three * t2 - two * t3, t3 - t2);
+        let (d10_less_one, d01, d11) = (
+            three * t2 - four * tau,
             six * tau - six * t2,
             three * t2 - two * tau,
         );
-        let z = h00 * self.z0 + h10 * self.ts * self.v0 + h01 * self.z1 + h11 * self.ts * self.v1;
-        // d/dt = (1/Ts)·d/dτ; the position terms carry 1/Ts, the velocity terms not.
-        let dz = if self.ts > F::ZERO {
-            (d00 * self.z0 + d01 * self.z1) / self.ts
+        let dz = self.z1 - self.z0;
+        let z = h01 * dz + (h10 * self.ts * self.v0 + h11 * self.ts * self.v1);
+        // d/dt = (1/Ts)·d/dτ; the position term carries 1/Ts, the velocity terms not.
+        let dz_dt = if self.ts > F::ZERO {
+            d01 * dz / self.ts
         } else {
             F::ZERO
         };
-        let v = dz + d10 * self.v0 + d11 * self.v1;
+        let v = dz_dt + (d10_less_one * self.v0 + d11 * self.v1);
         (z, v)
     }
 }
@@ -487,21 +509,23 @@ impl<F: Real> Ends<F> {
 impl<F: Real> Axis<F> {
     /// Before the first measurement.
     const REST: Axis<F> = Axis {
-        pos: F::ZERO,
-        vel: F::ZERO,
+        e_pos: F::ZERO,
+        e_vel: F::ZERO,
         d_int: F::ZERO,
         alpha1: F::ZERO,
+        alpha1_c: F::ZERO,
         sigma: F::ZERO,
         d_hat: F::ZERO,
     };
 
-    /// An axis started at the measurement (σ = 0, d̂ = 0, α1 = α1(0) ≤ α1_max).
-    fn started(params: &ObserverParams<F>, z: F, v: F) -> Self {
+    /// An axis started at the measurement (e_o = 0, σ = 0, d̂ = 0, α1 = α1(0) ≤ α1_max).
+    fn started(params: &ObserverParams<F>) -> Self {
         Axis {
-            pos: z,
-            vel: v,
+            e_pos: F::ZERO,
+            e_vel: F::ZERO,
             d_int: F::ZERO,
             alpha1: params.alpha1_init.min(params.alpha1_max),
+            alpha1_c: F::ZERO,
             sigma: F::ZERO,
             d_hat: F::ZERO,
         }
@@ -513,12 +537,14 @@ impl<F: Real> Axis<F> {
         let half = F::from_f64(0.5);
         // SMDO: the sum of α·s over the substep ends (see `d_hat` below).
         let mut smdo_sum = F::ZERO;
+        // ε = x_k − x̂ over the interval (the module docs, "Error form").
+        let (mut eps_z, mut eps_v) = (self.e_pos, self.e_vel);
         for j in 0..n {
             let g = params.gains(self.alpha1);
             let sigma_for_adaptation = match params.discretization {
                 Discretization::Euler => {
-                    let (zm, vm) = ends.at(F::from_u32(j) / F::from_u32(n));
-                    let sigma = (zm - self.pos) + (vm - self.vel);
+                    let (dzm, dvm) = ends.offset_at(F::from_u32(j) / F::from_u32(n));
+                    let sigma = (dzm + eps_z) + (dvm + eps_v);
                     if j > 0 {
                         smdo_sum += g.alpha1 * sgn(sigma);
                     }
@@ -526,21 +552,21 @@ impl<F: Real> Axis<F> {
                         ObserverKind::Smdo => g.alpha1 * sgn(sigma),
                         _ => self.d_int + g.alpha1 * sigma.fabs().sqrt() * sgn(sigma),
                     };
-                    self.pos += h * self.vel;
-                    self.vel += h * (u + w);
+                    eps_z -= h * (ends.v0 - eps_v);
+                    eps_v -= h * (u + w);
                     self.d_int =
                         clamp_abs(self.d_int + h * g.alpha2 * sgn(sigma), params.d_hat_max);
                     sigma
                 }
                 Discretization::SemiImplicit => {
-                    let (zm, vm) = ends.at(F::from_u32(j + 1) / F::from_u32(n));
+                    let (dzm, dvm) = ends.offset_at(F::from_u32(j + 1) / F::from_u32(n));
                     let base = match params.kind {
                         ObserverKind::Smdo => F::ZERO,
                         _ => self.d_int,
                     };
-                    let pos_f = self.pos + h * self.vel + half * h * h * (u + base);
-                    let vel_f = self.vel + h * (u + base);
-                    let sigma_f = (zm - pos_f) + (vm - vel_f);
+                    let eps_zf = eps_z - h * (ends.v0 - eps_v) - half * h * h * (u + base);
+                    let eps_vf = eps_v - h * (u + base);
+                    let sigma_f = (dzm + eps_zf) + (dvm + eps_vf);
                     let c = h + half * h * h;
                     // SMDO: only the set-valued term, of size α (a = 0, b = c·α).
                     let (a, b, rate) = match params.kind {
@@ -553,8 +579,8 @@ impl<F: Real> Axis<F> {
                         _ => g.alpha1 * r * s + rate * s,
                     };
                     smdo_sum += g.alpha1 * s;
-                    self.pos = pos_f + half * h * h * w;
-                    self.vel = vel_f + h * w;
+                    eps_z = eps_zf - half * h * h * w;
+                    eps_v = eps_vf - h * w;
                     if params.kind != ObserverKind::Smdo {
                         self.d_int = clamp_abs(self.d_int + rate * s, params.d_hat_max);
                     }
@@ -562,9 +588,16 @@ impl<F: Real> Axis<F> {
                 }
             };
             if params.kind == ObserverKind::Astsmdo {
-                self.alpha1 = adapt(params, self.alpha1, sigma_for_adaptation, h);
+                (self.alpha1, self.alpha1_c) = adapt(
+                    params,
+                    (self.alpha1, self.alpha1_c),
+                    sigma_for_adaptation,
+                    h,
+                );
             }
         }
+        self.e_pos = (ends.z1 - ends.z0) + eps_z;
+        self.e_vel = (ends.v1 - ends.v0) + eps_v;
         self.finish(params.kind, params, ends, smdo_sum, n);
     }
 
@@ -578,8 +611,7 @@ impl<F: Real> Axis<F> {
         smdo_sum: F,
         n: u32,
     ) {
-        let (zm, vm) = (ends.z1, ends.v1);
-        self.sigma = (zm - self.pos) + (vm - self.vel);
+        self.sigma = self.e_pos + self.e_vel;
         // SMDO's d̂ = α·sgn σ is the mean of α·s over the n substep ends of the interval
         // (Euler: s = sgn σ there, the last one being σ_k; semi-implicit: the implicit s⁺), so
         // one substep gives the paper's α·sgn σ_k and several do not alias the substep chatter.
@@ -630,15 +662,47 @@ fn implicit_sign<F: Real>(sigma_f: F, a: F, b: F) -> (F, F) {
     (r, sgn(sigma_f))
 }
 
-/// One step h of the ASTSMDO gain law, with the floor at α_m and the bound α1_max: both
-/// branches computed and one selected (the same value as the law as written, both being pure;
-/// a test holds it to that form), so that the lane-wise kernel runs the axes side by side.
+/// One step h of the ASTSMDO gain law, with the floor at α_m and the bound α1_max, on α1 held
+/// as the compensated sum (α1, c): the increment is selected, not branched on, so that the
+/// lane-wise kernel runs the axes side by side.
+///
+/// Compensated because the floor test α1 > α_m is exact: with a plain running sum, steps of
+/// ±h·κ that cancel leave α1 an ulp or two above α_m (in f32, 1 + 2⁻²² after going up and back
+/// down), which takes the decreasing branch once more where the law takes the increasing one.
+/// (α1, c) carries the sum of the rounded increments exactly, so it returns to α_m, and the
+/// tests against α_m and α1_max are on α1 + c. With c = 0 a step gives the law as written
+/// bit for bit (a test holds it to that form).
 #[inline(always)]
-fn adapt<F: Real>(params: &ObserverParams<F>, alpha1: F, sigma: F, h: F) -> F {
-    let down = (alpha1 + h * params.kappa1 * sgn(sigma.fabs() - params.mu)).max(params.alpha_m);
-    let up = alpha1 + h * params.kappa2;
-    let next = if alpha1 > params.alpha_m { down } else { up };
-    next.min(params.alpha1_max)
+fn adapt<F: Real>(params: &ObserverParams<F>, (alpha1, c): (F, F), sigma: F, h: F) -> (F, F) {
+    let above = (alpha1 - params.alpha_m) + c > F::ZERO;
+    let rate = if above {
+        params.kappa1 * sgn(sigma.fabs() - params.mu)
+    } else {
+        params.kappa2
+    };
+    let (sum, err) = two_sum(alpha1, h * rate + c);
+    // The decreasing branch stops at α_m.
+    let floored = above && (sum - params.alpha_m) + err <= F::ZERO;
+    let next = if floored {
+        (params.alpha_m, F::ZERO)
+    } else {
+        (sum, err)
+    };
+    if (next.0 - params.alpha1_max) + next.1 < F::ZERO {
+        next
+    } else {
+        (params.alpha1_max, F::ZERO)
+    }
+}
+
+/// a + b as (s, e), s = fl(a + b), e its rounding error: s + e = a + b exactly (Knuth's
+/// TwoSum, for any magnitudes, with no overflow).
+#[inline(always)]
+fn two_sum<F: Real>(a: F, b: F) -> (F, F) {
+    let s = a + b;
+    let b_virtual = s - a;
+    let a_virtual = s - b_virtual;
+    (s, (a - a_virtual) + (b - b_virtual))
 }
 
 /// [`adapt`] as the law is written, with a branch: the oracle of its test.
@@ -726,23 +790,31 @@ mod tests {
                             ts,
                         };
                         axis.substeps(&params, &ends, u[i], 1);
-                        if !all_finite(&[axis.pos, axis.vel, axis.d_int, axis.alpha1]) {
-                            *axis = Axis::started(&params, next[i], next[i + 3]);
+                        if !all_finite(&[axis.e_pos, axis.e_vel, axis.d_int, axis.alpha1]) {
+                            *axis = Axis::started(&params);
                         }
                         let fast = obs.axes.get(i);
                         assert_eq!(
-                            (fast.pos.to_bits(), fast.vel.to_bits(), fast.d_int.to_bits()),
-                            (axis.pos.to_bits(), axis.vel.to_bits(), axis.d_int.to_bits()),
+                            (
+                                fast.e_pos.to_bits(),
+                                fast.e_vel.to_bits(),
+                                fast.d_int.to_bits()
+                            ),
+                            (
+                                axis.e_pos.to_bits(),
+                                axis.e_vel.to_bits(),
+                                axis.d_int.to_bits()
+                            ),
                             "{kind:?} filter {filter} step {step} axis {i}"
                         );
                         assert_eq!(
                             (
-                                fast.alpha1.to_bits(),
+                                (fast.alpha1.to_bits(), fast.alpha1_c.to_bits()),
                                 fast.sigma.to_bits(),
                                 fast.d_hat.to_bits()
                             ),
                             (
-                                axis.alpha1.to_bits(),
+                                (axis.alpha1.to_bits(), axis.alpha1_c.to_bits()),
                                 axis.sigma.to_bits(),
                                 axis.d_hat.to_bits()
                             ),
@@ -752,8 +824,8 @@ mod tests {
                     }
                     if step == 301 && kind != ObserverKind::Smdo {
                         // √|σ| = ∞ there (SMDO's α·sgn σ stays finite and needs no restart).
-                        let y = obs.axes.get(1);
-                        assert_eq!((y.pos, y.vel, y.d_int), (next[1], next[4], 0.0));
+                        let (y, x_hat) = (obs.axes.get(1), obs.state());
+                        assert_eq!((x_hat[1], x_hat[4], y.d_int), (next[1], next[4], 0.0));
                         assert!(obs.axes.get(0).d_int != 0.0);
                     }
                     x = next;
@@ -774,10 +846,39 @@ mod tests {
             for sigma in [-2.0, -0.5, -0.1, 0.0, 0.1, 0.5, 2.0, f64::NAN] {
                 for h in [0.01, 1.0] {
                     let a = adapt_as_written(&params, alpha1, sigma, h);
-                    let b = adapt(&params, alpha1, sigma, h);
+                    let b = adapt(&params, (alpha1, 0.0), sigma, h).0;
                     assert_eq!(a.to_bits(), b.to_bits(), "α1 {alpha1} σ {sigma} h {h}");
                 }
             }
         }
+    }
+
+    /// In f32, α1 taken n steps up from α_m and n steps back down lands on α_m exactly and
+    /// takes the increasing branch next, for every n up to the cap; the plain running sum of
+    /// the same increments misses α_m for some n (so the check is not vacuous).
+    #[test]
+    fn compensated_gain_returns_to_the_floor() {
+        let mut params = table2(ObserverKind::Astsmdo);
+        params.alpha1_max = 20.0;
+        let p: ObserverParams<f32> = params.cast();
+        let (h, up, down) = (0.01_f32, 1.0_f32, 0.0_f32);
+        let step = h * p.kappa1;
+        let mut plain_missed = false;
+        for n in 1..=(19.0 / 0.05) as usize {
+            let mut a = (p.alpha_m, 0.0);
+            let mut plain = p.alpha_m;
+            for _ in 0..n {
+                a = adapt(&p, a, up, h);
+                plain += step;
+            }
+            for _ in 0..n {
+                a = adapt(&p, a, down, h);
+                plain -= step;
+            }
+            assert_eq!(a, (p.alpha_m, 0.0), "n {n}");
+            assert_eq!(adapt(&p, a, down, h).0, p.alpha_m + h * p.kappa2, "n {n}");
+            plain_missed |= plain > p.alpha_m;
+        }
+        assert!(plain_missed);
     }
 }
