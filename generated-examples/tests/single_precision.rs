@@ -1,9 +1,16 @@
 //! The f32 build of the paper spec flies the paper scenario as the f64 one does: the emitted
 //! single-precision module (constants and runtime kernels in f32, measurements rounded to
 //! f32 at its input) tracks the 100 s orbit with ISE and IAE within 1 % of the f64 module's
-//! for MPC and MPC+STSMDO. The chattering observers (SMDO, ASTSMDO) settle into a different
-//! switching pattern under any perturbation of their inputs (f64 fed f32-rounded measurements
-//! moves ASTSMDO's IAE by ≈ 2 %), so for them the test holds f32 to 25 %.
+//! for MPC and MPC+STSMDO, and ISE within 1 % for MPC+ASTSMDO (measured: MPC +9e-6 / +5e-6,
+//! STSMDO −4.6e-4 / −5.5e-4, ASTSMDO −0.26 % / −2.7 %, SMDO +10.5 % / +5.7 %).
+//!
+//! The switching observers' figures depend on their sign sequence, which no f32 build can
+//! reproduce over 100 s: the f64 controller fed the same f32-rounded measurements moves
+//! ASTSMDO's IAE by −1.3 % ± 0.9 % and SMDO's ISE by −7 % ± 11 % (20 runs, positions offset
+//! by k·1e-7 m, k = 1..20, before rounding), and f64 SMDO moves by +8 % ± 6 % under the
+//! offsets alone. Their bounds (ASTSMDO IAE 4 %, SMDO ISE 25 % and IAE 12 %) are from the f32
+//! build's spread over the same offsets (ASTSMDO IAE −1.7 % ± 0.8 %, at most 2.9 %; SMDO ISE
+//! −2 % ± 12 %, at most 22 %, IAE 0 % ± 6 %, at most 10 %), not from this one run.
 
 use quadctl_runtime::{Core, ObserverKind};
 use quadctl_sim::{run, Narrow, RunOptions};
@@ -20,11 +27,12 @@ mod same {
 fn f32_tracks_the_paper_orbit_as_f64_does() {
     let scenario = Scenario::paper();
     let options = RunOptions::default();
-    for (kind, tol) in [
-        (ObserverKind::None, 0.01),
-        (ObserverKind::Smdo, 0.25),
-        (ObserverKind::Stsmdo, 0.01),
-        (ObserverKind::Astsmdo, 0.25),
+    // (kind, ISE bound, IAE bound), relative to f64.
+    for (kind, tol_ise, tol_iae) in [
+        (ObserverKind::None, 0.01, 0.01),
+        (ObserverKind::Smdo, 0.25, 0.12),
+        (ObserverKind::Stsmdo, 0.01, 0.01),
+        (ObserverKind::Astsmdo, 0.01, 0.04),
     ] {
         let mut p64 = same::paper_f64::PARAMS;
         p64.observer.kind = kind;
@@ -60,13 +68,13 @@ fn f32_tracks_the_paper_orbit_as_f64_does() {
             mb.iae / ma.iae - 1.0
         );
         assert!(
-            (mb.ise - ma.ise).abs() <= tol * ma.ise,
+            (mb.ise - ma.ise).abs() <= tol_ise * ma.ise,
             "{kind:?}: ISE {} (f32) vs {} (f64)",
             mb.ise,
             ma.ise
         );
         assert!(
-            (mb.iae - ma.iae).abs() <= tol * ma.iae,
+            (mb.iae - ma.iae).abs() <= tol_iae * ma.iae,
             "{kind:?}: IAE {} (f32) vs {} (f64)",
             mb.iae,
             ma.iae
