@@ -65,6 +65,13 @@
 //! differs from its dense product by rounding only (the running sums add its nonzero terms
 //! in column order).
 //!
+//! When every row is a unit or running-sum row and `J` is upper triangular (the generated
+//! MPC laws), the same method runs on the structure of those rows instead of on a
+//! factorization of `J Q` ([`chain`]): the linear algebra of an active set of bounds on moves
+//! and on their running sums reduces to one small system per step, with one unknown per
+//! group of moves the active bounds leave free. The steps, tolerances and statuses are the
+//! same; the optimum agrees with the general kernel's to rounding.
+//!
 //! # Iterations
 //!
 //! One iteration is one step of the method: a constraint added, or one dropped (with or without
@@ -91,8 +98,11 @@
 //! `alloc` feature). Both lend the same kernel flat row-major views of their storage, so
 //! both run the same operations in the same order and give the same bits.
 
+mod chain;
+
 #[cfg(feature = "alloc")]
 use alloc::{boxed::Box, vec, vec::Vec};
+use chain::{Col, Run, COL, RUN};
 use libm::{fabs, hypot, sqrt};
 
 /// Relative tolerance of the violation test (see the module documentation).
@@ -230,6 +240,8 @@ pub(crate) struct Meta {
     stride: usize,
     /// Whether the `J` of the data identified by `kinds_key` is upper triangular.
     upper: bool,
+    /// Whether those data take the structured kernel ([`chain`]); `jqt` then holds `H`.
+    chain: bool,
     /// The data `kinds` and `upper` belong to.
     kinds_key: DataKey,
 }
@@ -242,6 +254,7 @@ const META: Meta = Meta {
     key: DataKey::None,
     stride: 0,
     upper: false,
+    chain: false,
     kinds_key: DataKey::None,
 };
 
@@ -279,6 +292,10 @@ pub struct QpWorkspace<const N: usize, const M: usize> {
     warm: [Entry; N],
     /// The row kinds of the data identified by `meta.kinds_key`.
     kinds: [RowKind; M],
+    /// Scratch of the structured kernel: each move's place in the active set's runs.
+    cols: [Col; N],
+    /// Scratch of the structured kernel: the runs.
+    runs: [Run; N],
     /// Counts, flags and the identity of the data.
     meta: Meta,
 }
@@ -300,6 +317,8 @@ pub(crate) struct Ws<'a> {
     state: &'a mut [Option<Side>],
     warm: &'a mut [Entry],
     kinds: &'a mut [RowKind],
+    cols: &'a mut [Col],
+    runs: &'a mut [Run],
     meta: &'a mut Meta,
 }
 
@@ -440,6 +459,8 @@ impl<const N: usize, const M: usize> QpWorkspace<N, M> {
             state: [None; M],
             warm: [NO_ENTRY; N],
             kinds: [RowKind::Dense; M],
+            cols: [COL; N],
+            runs: [RUN; N],
             meta: META,
         }
     }
@@ -462,6 +483,8 @@ impl<const N: usize, const M: usize> QpWorkspace<N, M> {
             state: &mut self.state,
             warm: &mut self.warm,
             kinds: &mut self.kinds,
+            cols: &mut self.cols,
+            runs: &mut self.runs,
             meta: &mut self.meta,
         }
     }
@@ -492,8 +515,17 @@ impl Ws<'_> {
             self.meta.upper = rows_of(data.j, data.n)
                 .enumerate()
                 .all(|(i, row)| row.iter().take(i).all(|&v| v == 0.0));
+            self.meta.chain = chain::applies(self.kinds, self.meta.upper)
+                && chain::hessian(data.j, data.n, self.jqt, self.r);
             self.meta.kinds_key = key;
         }
+    }
+
+    /// Nothing active, no steps taken (the structured kernel's start; `jqt` keeps `H`).
+    fn clear(&mut self) {
+        self.meta.q = 0;
+        self.meta.path = 0.0;
+        self.state.fill(None);
     }
 
     /// Forget the warm-start active set.
@@ -557,6 +589,8 @@ pub struct HeapQp {
     state: Box<[Option<Side>]>,
     warm: Box<[Entry]>,
     kinds: Box<[RowKind]>,
+    cols: Box<[Col]>,
+    runs: Box<[Run]>,
     meta: Meta,
     /// The bounded step's scratch: the unconstrained moves and the iterate (`n` each), the
     /// row bounds (`m` each).
@@ -603,6 +637,8 @@ impl HeapQp {
             state: vec![None; m].into_boxed_slice(),
             warm: vec![NO_ENTRY; n].into_boxed_slice(),
             kinds: vec![RowKind::Dense; m].into_boxed_slice(),
+            cols: vec![COL; n].into_boxed_slice(),
+            runs: vec![RUN; n].into_boxed_slice(),
             meta: META,
             moves: vec![0.0; n].into_boxed_slice(),
             iterate: vec![0.0; n].into_boxed_slice(),
@@ -655,6 +691,8 @@ impl HeapQp {
             state: &mut self.state,
             warm: &mut self.warm,
             kinds: &mut self.kinds,
+            cols: &mut self.cols,
+            runs: &mut self.runs,
             meta: &mut self.meta,
         };
         (data, ws, scratch)
@@ -854,7 +892,8 @@ pub(crate) fn solve_keyed(
     let reuse = ws.meta.factored && ws.meta.key == key;
     ws.meta.factored = false;
     ws.meta.key = key;
-    if !reuse {
+    let structured = ws.meta.chain;
+    if !reuse && !structured {
         ws.begin(data.j);
     }
     copy(x, x0);
@@ -868,7 +907,20 @@ pub(crate) fn solve_keyed(
                 && lo - up <= VIOLATION_TOL * (1.0 + fabs(lo) + fabs(up))
         });
     let mut iterations = 0usize;
-    let status = if usable {
+    let status = if usable && structured {
+        match chain::run(data, g, lower, upper, max_iterations, reuse, ws, x, &mut iterations) {
+            Some(status) => status,
+            None => {
+                // The structured kernel broke down: the general one solves afresh (and `H`,
+                // which its factorization overwrites, is formed again next time).
+                ws.meta.chain = false;
+                ws.meta.kinds_key = DataKey::None;
+                ws.begin(data.j);
+                copy(x, x0);
+                run(data, lower, upper, max_iterations, ws, x, &mut iterations)
+            }
+        }
+    } else if usable {
         if reuse && !restart(data, lower, upper, ws, x) {
             // Numerical trouble in the reused factorization: start afresh.
             ws.begin(data.j);
@@ -876,7 +928,11 @@ pub(crate) fn solve_keyed(
         }
         run(data, lower, upper, max_iterations, ws, x, &mut iterations)
     } else {
-        ws.begin(data.j);
+        if structured {
+            ws.clear();
+        } else {
+            ws.begin(data.j);
+        }
         QpStatus::Infeasible
     };
     let status = if x.iter().all(|v| v.is_finite()) {

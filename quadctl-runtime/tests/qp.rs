@@ -1031,3 +1031,63 @@ fn warm_start_drops_bounds_that_vanished_or_went_slack() {
     flipped.upper = p.upper;
     warm_matches_cold(&flipped, &mut ws, "set-point reversed");
 }
+
+/// `J Q` for a random orthogonal `Q`: the same `H⁻¹ = J Jᵀ`, but a dense `J`.
+fn rotated<const N: usize>(rng: &mut Rng, j: &[[f64; N]; N]) -> [[f64; N]; N] {
+    let q = DMatrix::from_fn(N, N, |_, _| rng.normal()).qr().q();
+    let jm = DMatrix::from_fn(N, N, |r, c| j[r][c]);
+    let jq = jm * q;
+    let mut out = [[0.0; N]; N];
+    for (r, row) in out.iter_mut().enumerate() {
+        for (c, v) in row.iter_mut().enumerate() {
+            *v = jq[(r, c)];
+        }
+    }
+    out
+}
+
+const MPC_MIXED: Family = Family {
+    dense: 0.0,
+    loose: (0.5, 5.0),
+    equal: 0.03,
+};
+
+/// MPC rows with an upper-triangular `J` take the structured kernel, a rotated (dense) `J`
+/// with the same `H` the general one: both reach the same optimum, cold and warm.
+fn kernels_agree<const N: usize, const M: usize>(seed: u64, count: usize) {
+    let mut rng = Rng(seed);
+    let mut warm_s = Box::new(QpWorkspace::<N, M>::new());
+    let mut warm_g = Box::new(QpWorkspace::<N, M>::new());
+    let mut active = 0;
+    for k in 0..count {
+        let p = random_problem::<N, M>(&mut rng, MPC_MIXED);
+        let mut dense = p.clone();
+        dense.j = rotated(&mut rng, &p.j);
+        let what = format!("N={N} problem {k}");
+        for (ws_s, ws_g, how) in [
+            (&mut *Box::new(QpWorkspace::<N, M>::new()), &mut *Box::new(QpWorkspace::<N, M>::new()), "cold"),
+            (&mut *warm_s, &mut *warm_g, "warm"),
+        ] {
+            let (mut xs, mut xg) = ([0.0; N], [0.0; N]);
+            let os = solve(&p.data(), &p.g, &p.lower, &p.upper, 10 * M, ws_s, &mut xs);
+            let og = solve(&dense.data(), &dense.g, &dense.lower, &dense.upper, 10 * M, ws_g, &mut xg);
+            assert_eq!(os.status, QpStatus::Optimal, "{what} {how}: {os:?}");
+            assert_eq!(og.status, QpStatus::Optimal, "{what} {how}: {og:?}");
+            check_kkt(&p, ws_s, &xs, &format!("{what} {how} (structured)"));
+            let d = max_diff(&xs, &xg);
+            assert!(
+                d <= 1e-9 * (1.0 + max_abs(&xg)),
+                "{what} {how}: structured vs general {d:e}"
+            );
+            active += usize::from(os.active > 0);
+        }
+    }
+    assert!(active >= count, "only {active} of {} solves constrained", 2 * count);
+}
+
+#[test]
+fn structured_and_general_kernels_agree() {
+    kernels_agree::<3, 6>(41, 400);
+    kernels_agree::<10, 20>(42, 300);
+    kernels_agree::<30, 60>(43, 150);
+}

@@ -1,0 +1,854 @@
+//! The dual active-set method for rows that bound the moves and their running sums (the
+//! MPC's Δu and u bounds), with the active set's linear algebra read off its structure.
+//!
+//! # Structure
+//!
+//! The moves of one input form a *chain*: `x_c, x_{c+s}, x_{c+2s}, …` for the stride `s` of
+//! the running-sum rows (`s = N` when there are none: every move its own chain). Write `σ_k`
+//! for the running sum of the chain up to move `k`; before the first move the sum is 0, the
+//! *origin*. A unit row bounds a move `x_k = σ_k − σ_{k−s}`: an *edge* between two
+//! consecutive sums. A running-sum row bounds a sum `σ_k`: a *node*. An active set is a set of
+//! fixed edges and fixed nodes. Sums joined by fixed edges form *runs*, which move together;
+//! a run is *anchored* when a fixed edge ties it to the origin or it holds a fixed node, and
+//! *free* otherwise. Then:
+//! - the active normals are linearly independent exactly when no run holds two anchors: a
+//!   structural test, exact, with no tolerance;
+//! - the directions that keep every active constraint are spanned by one vector per free run
+//!   `[first, last]`, `e_first − e_{last+s}` in the moves (the whole run shifted by one);
+//! - the multipliers of the active rows for a given gradient follow by one sweep per run, a
+//!   flow along a path: `O(N)`.
+//!
+//! Each Goldfarb–Idnani step then solves the `p × p` system `Zᵀ H Z` of the `p` free runs
+//! (few when many bounds are active, as in a saturated take-off) instead of updating an
+//! `N × N` factorization by rotations; `H` is formed once per data from `J`. The order of
+//! the steps, the violation and noise tolerances, the warm list and the statuses are the
+//! general kernel's (see [`super`]), so the optimum is the same up to rounding.
+//!
+//! A warm start from the last optimal active set computes the minimum on that set and its
+//! multipliers directly (one product with `H`, one reduced solve, one sweep) and drops the
+//! negative multipliers until none is left, as the general kernel's restart does.
+
+use super::{
+    entry, row_eval, row_of, running_sums, shift_left, side_violation, Data, Entry, QpStatus, RowKind,
+    Side, Stop, Ws, NOISE_TOL,
+};
+use libm::{fabs, sqrt};
+
+/// No index.
+const NONE: usize = usize::MAX;
+
+/// One move's place in the structure of the active set.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct Col {
+    /// The bound on the move (its edge) is active.
+    edge: bool,
+    /// The bound on the running sum that ends at the move (its node) is active.
+    node: bool,
+    /// The run its sum belongs to.
+    run: usize,
+}
+
+/// A column with nothing active.
+pub(crate) const COL: Col = Col {
+    edge: false,
+    node: false,
+    run: 0,
+};
+
+/// What fixes a run's sums.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Anchor {
+    /// Nothing: the run can shift.
+    Free,
+    /// A fixed edge from the origin to its first sum.
+    Origin,
+    /// The fixed node at this column.
+    Node(usize),
+}
+
+/// Consecutive sums of one chain joined by fixed edges.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct Run {
+    first: usize,
+    last: usize,
+    anchor: Anchor,
+    /// Its index among the free runs (`NONE` when anchored).
+    free: usize,
+}
+
+/// An empty run.
+pub(crate) const RUN: Run = Run {
+    first: 0,
+    last: 0,
+    anchor: Anchor::Free,
+    free: NONE,
+};
+
+/// The chains of `n` moves with stride `s`.
+#[derive(Debug, Clone, Copy)]
+struct Chains {
+    n: usize,
+    s: usize,
+}
+
+impl Chains {
+    /// The move before `j` on its chain (`None`: `j` follows the origin).
+    fn prev(self, j: usize) -> Option<usize> {
+        j.checked_sub(self.s)
+    }
+
+    /// The move after `j` on its chain.
+    fn next(self, j: usize) -> Option<usize> {
+        j.checked_add(self.s).filter(|&k| k < self.n)
+    }
+}
+
+/// What a row bounds.
+#[derive(Debug, Clone, Copy)]
+enum Role {
+    /// The move at this column.
+    Edge(usize),
+    /// The running sum ending at this column.
+    Node(usize),
+}
+
+fn role(kind: RowKind) -> Option<Role> {
+    match kind {
+        RowKind::Unit(c) => Some(Role::Edge(c)),
+        RowKind::Sum { last, .. } => Some(Role::Node(last)),
+        RowKind::Dense => None,
+    }
+}
+
+/// Why a structured solve stopped early.
+enum Fail {
+    /// As in the general kernel.
+    Stop(Stop),
+    /// The structure or the numbers are not usable: the general kernel takes over.
+    Breakdown,
+}
+
+impl From<Stop> for Fail {
+    fn from(stop: Stop) -> Self {
+        Fail::Stop(stop)
+    }
+}
+
+/// Whether the kernel applies to rows of these kinds and a `J` of this shape.
+pub(super) fn applies(kinds: &[RowKind], upper: bool) -> bool {
+    upper && kinds.iter().all(|&k| role(k).is_some())
+}
+
+#[inline]
+fn at(v: &[f64], i: usize) -> f64 {
+    v.get(i).copied().unwrap_or(0.0)
+}
+
+#[inline]
+fn put(v: &mut [f64], i: usize, value: f64) {
+    if let Some(slot) = v.get_mut(i) {
+        *slot = value;
+    }
+}
+
+/// `H[i][j]` of the `n × n` flat `h`, 0 for a missing index.
+#[inline]
+fn h_at(h: &[f64], n: usize, i: Option<usize>, j: Option<usize>) -> f64 {
+    match (i, j) {
+        (Some(i), Some(j)) => entry(h, n, i, j).unwrap_or(0.0),
+        _ => 0.0,
+    }
+}
+
+/// `H = J⁻ᵀ J⁻¹` into `h` for an upper-triangular `J` (`n × n`, flat), with `t` as scratch
+/// for `J⁻¹`; `false` when `J` is singular or `H` is not finite.
+pub(super) fn hessian(j: &[f64], n: usize, h: &mut [f64], t: &mut [f64]) -> bool {
+    t.fill(0.0);
+    // T = J⁻¹, upper triangular, column by column from J T e_c = e_c.
+    for c in 0..n {
+        for i in (0..=c).rev() {
+            let mut acc = if i == c { 1.0 } else { 0.0 };
+            for k in i + 1..=c {
+                acc -= entry(j, n, i, k).unwrap_or(0.0) * entry(t, n, k, c).unwrap_or(0.0);
+            }
+            let d = entry(j, n, i, i).unwrap_or(0.0);
+            if d == 0.0 {
+                return false;
+            }
+            put(t, i * n + c, acc / d);
+        }
+    }
+    // H = Tᵀ T.
+    for a in 0..n {
+        for b in a..n {
+            let mut acc = 0.0;
+            for k in 0..=a {
+                acc += entry(t, n, k, a).unwrap_or(0.0) * entry(t, n, k, b).unwrap_or(0.0);
+            }
+            put(h, a * n + b, acc);
+            put(h, b * n + a, acc);
+        }
+    }
+    h.iter().all(|v| v.is_finite())
+}
+
+/// The runs of the active set `act[..q]` into `ws.cols`, `ws.runs`, and the indices of the
+/// free runs into `ws.nz[..p]`; `p`, or `None` when the set is not independent.
+fn rebuild(ws: &mut Ws<'_>, ch: Chains) -> Option<usize> {
+    ws.cols.fill(COL);
+    for e in ws.act.iter().take(ws.meta.q) {
+        let col = match role(ws.kinds.get(e.row).copied()?)? {
+            Role::Edge(c) => &mut ws.cols.get_mut(c)?.edge,
+            Role::Node(c) => &mut ws.cols.get_mut(c)?.node,
+        };
+        if *col {
+            return None;
+        }
+        *col = true;
+    }
+    let mut count = 0;
+    for j in 0..ch.n {
+        let col = *ws.cols.get(j)?;
+        let run = match (col.edge, ch.prev(j)) {
+            (true, Some(p)) => {
+                let r = ws.cols.get(p)?.run;
+                ws.runs.get_mut(r)?.last = j;
+                r
+            }
+            (linked, _) => {
+                *ws.runs.get_mut(count)? = Run {
+                    first: j,
+                    last: j,
+                    anchor: if linked { Anchor::Origin } else { Anchor::Free },
+                    free: NONE,
+                };
+                count += 1;
+                count - 1
+            }
+        };
+        ws.cols.get_mut(j)?.run = run;
+        if col.node {
+            let r = ws.runs.get_mut(run)?;
+            if r.anchor != Anchor::Free {
+                return None;
+            }
+            r.anchor = Anchor::Node(j);
+        }
+    }
+    let mut p = 0;
+    for (i, r) in ws.runs.iter_mut().take(count).enumerate() {
+        if r.anchor == Anchor::Free {
+            r.free = p;
+            *ws.nz.get_mut(p)? = i;
+            p += 1;
+        } else {
+            r.free = NONE;
+        }
+    }
+    Some(p)
+}
+
+/// The direction of free run `k`: `+1` on its first move, `−1` on the move after its last.
+fn direction(ws: &Ws<'_>, ch: Chains, k: usize) -> (Option<usize>, Option<usize>) {
+    match ws.nz.get(k).and_then(|&i| ws.runs.get(i)) {
+        Some(r) => (Some(r.first), ch.next(r.last)),
+        None => (None, None),
+    }
+}
+
+/// The run of column `c`.
+fn run_of(cols: &[Col], runs: &[Run], c: usize) -> Run {
+    cols.get(c)
+        .and_then(|col| runs.get(col.run))
+        .copied()
+        .unwrap_or(RUN)
+}
+
+/// `K = Zᵀ H Z` over the `p` free runs, Cholesky-factored (`K = L Lᵀ`, `L` in the lower
+/// triangle of `ws.r`); `false` when `K` is not numerically positive definite.
+fn factor_reduced(ws: &mut Ws<'_>, ch: Chains, p: usize) -> bool {
+    let n = ch.n;
+    for u in 0..p {
+        let (au, mu) = direction(ws, ch, u);
+        for v in 0..=u {
+            let (av, mv) = direction(ws, ch, v);
+            let h = &*ws.jqt;
+            let k = h_at(h, n, au, av) - h_at(h, n, au, mv) - h_at(h, n, mu, av)
+                + h_at(h, n, mu, mv);
+            put(ws.r, u * n + v, k);
+        }
+    }
+    for i in 0..p {
+        for j in 0..=i {
+            let mut s = entry(ws.r, n, i, j).unwrap_or(0.0);
+            if let (Some(ri), Some(rj)) = (row_of(ws.r, n, i), row_of(ws.r, n, j)) {
+                for (a, b) in ri.iter().zip(rj).take(j) {
+                    s -= a * b;
+                }
+            }
+            if i == j {
+                if s <= 0.0 || !s.is_finite() {
+                    return false;
+                }
+                put(ws.r, i * n + i, sqrt(s));
+            } else {
+                let d = entry(ws.r, n, j, j).unwrap_or(0.0);
+                put(ws.r, i * n + j, s / d);
+            }
+        }
+    }
+    true
+}
+
+/// `b ← K⁻¹ b` for the factor of [`factor_reduced`] (`b = ws.d[..p]`).
+fn solve_reduced(ws: &mut Ws<'_>, n: usize, p: usize) {
+    for i in 0..p {
+        let mut s = at(ws.d, i);
+        if let Some(row) = row_of(ws.r, n, i) {
+            for (l, b) in row.iter().zip(ws.d.iter()).take(i) {
+                s -= l * b;
+            }
+        }
+        put(ws.d, i, s / entry(ws.r, n, i, i).unwrap_or(1.0));
+    }
+    for i in (0..p).rev() {
+        let mut s = at(ws.d, i);
+        for k in i + 1..p {
+            s -= entry(ws.r, n, k, i).unwrap_or(0.0) * at(ws.d, k);
+        }
+        put(ws.d, i, s / entry(ws.r, n, i, i).unwrap_or(1.0));
+    }
+}
+
+/// `acc += w · (H e_a − H e_m)`, the product of `H` with `w` times a free run's direction.
+fn add_h_direction(h: &[f64], n: usize, acc: &mut [f64], w: f64, a: Option<usize>, m: Option<usize>) {
+    if let Some(row) = a.and_then(|a| row_of(h, n, a)) {
+        for (v, hv) in acc.iter_mut().zip(row) {
+            *v += w * hv;
+        }
+    }
+    if let Some(row) = m.and_then(|m| row_of(h, n, m)) {
+        for (v, hv) in acc.iter_mut().zip(row) {
+            *v -= w * hv;
+        }
+    }
+}
+
+/// The one-sided normal's sign and bound (`nᵀx ≥ b`) of side `side` of a row.
+fn one_sided(side: Side, lower: f64, upper: f64) -> (f64, f64) {
+    match side {
+        Side::Lower => (1.0, lower),
+        Side::Upper => (-1.0, -upper),
+    }
+}
+
+/// `v += sign · a` for the row of role `role` (a unit vector or a running sum's ones).
+fn add_normal(v: &mut [f64], ch: Chains, role: Role, sign: f64) {
+    match role {
+        Role::Edge(c) => {
+            if let Some(slot) = v.get_mut(c) {
+                *slot += sign;
+            }
+        }
+        Role::Node(c) => {
+            let mut j = Some(c);
+            while let Some(k) = j {
+                if let Some(slot) = v.get_mut(k) {
+                    *slot += sign;
+                }
+                j = ch.prev(k);
+            }
+        }
+    }
+}
+
+/// The coefficients `r` (into `ws.rv[..q]`, active-list order) with `Σ r_i n_i = v` over the
+/// active one-sided normals, for `v` in `ws.nv` (which ends holding the runs' suffix sums).
+/// `v` must lie in their span, as the gradient at a minimum on the active set does.
+fn flows(ws: &mut Ws<'_>, ch: Chains) {
+    // Forces on the sums: v = Σ_j f_j c_j with c_j the running-sum row ending at j.
+    for j in 0..ch.n {
+        let after = ch.next(j).map_or(0.0, |k| at(ws.nv, k));
+        if let Some(slot) = ws.nv.get_mut(j) {
+            *slot -= after;
+        }
+    }
+    // Suffix sums of the forces within each run.
+    for j in (0..ch.n).rev() {
+        let after = match ch.next(j) {
+            Some(k) if ws.cols.get(k).is_some_and(|c| c.edge) => at(ws.nv, k),
+            _ => 0.0,
+        };
+        if let Some(slot) = ws.nv.get_mut(j) {
+            *slot += after;
+        }
+    }
+    let q = ws.meta.q;
+    for (e, r) in ws.act.iter().zip(ws.rv.iter_mut()).take(q) {
+        let kind = ws.kinds.get(e.row).copied().unwrap_or(RowKind::Dense);
+        let value = match role(kind) {
+            Some(Role::Edge(c)) => {
+                let run = run_of(ws.cols, ws.runs, c);
+                match run.anchor {
+                    Anchor::Node(m) if c <= m => at(ws.nv, c) - at(ws.nv, run.first),
+                    _ => at(ws.nv, c),
+                }
+            }
+            Some(Role::Node(c)) => at(ws.nv, run_of(ws.cols, ws.runs, c).first),
+            None => 0.0,
+        };
+        *r = match e.side {
+            Side::Lower => value,
+            Side::Upper => -value,
+        };
+    }
+}
+
+/// Append `p` to the active list with multiplier `u_p`.
+fn push(ws: &mut Ws<'_>, p: Entry, u_p: f64) {
+    let q = ws.meta.q;
+    if let (Some(uq), Some(aq)) = (ws.u.get_mut(q), ws.act.get_mut(q)) {
+        *uq = u_p;
+        *aq = p;
+        if let Some(st) = ws.state.get_mut(p.row) {
+            *st = Some(p.side);
+        }
+        ws.meta.q = q + 1;
+    }
+}
+
+/// Drop the active constraint at list position `k`.
+fn pop(ws: &mut Ws<'_>, k: usize) {
+    let q = ws.meta.q;
+    if k >= q {
+        return;
+    }
+    if let Some(st) = ws.act.get(k).and_then(|e| ws.state.get_mut(e.row)) {
+        *st = None;
+    }
+    if let Some(seg) = ws.act.get_mut(k..q) {
+        shift_left(seg);
+    }
+    if let Some(seg) = ws.u.get_mut(k..q) {
+        shift_left(seg);
+    }
+    ws.meta.q = q - 1;
+}
+
+/// Goldfarb–Idnani steps for one violated constraint `p` until it is active.
+#[allow(clippy::too_many_arguments)]
+fn add(
+    data: Data<'_>,
+    ch: Chains,
+    p: Entry,
+    lower: &[f64],
+    upper: &[f64],
+    max_iterations: usize,
+    ws: &mut Ws<'_>,
+    x: &mut [f64],
+    iterations: &mut usize,
+) -> Result<(), Fail> {
+    let n = ch.n;
+    let (Some(&lo), Some(&up), Some(kind)) = (
+        lower.get(p.row),
+        upper.get(p.row),
+        ws.kinds.get(p.row).copied(),
+    ) else {
+        return Err(Fail::Breakdown);
+    };
+    let Some(role) = role(kind) else {
+        return Err(Fail::Breakdown);
+    };
+    let a = row_of(data.a, n, p.row).unwrap_or(&[]);
+    let (sign, b) = one_sided(p.side, lo, up);
+    let mut u_p = 0.0;
+    loop {
+        if *iterations >= max_iterations {
+            return Err(Stop::IterationLimit.into());
+        }
+        let Some(free) = rebuild(ws, ch) else {
+            return Err(Fail::Breakdown);
+        };
+        // Zᵀn: at most two entries (the free runs the row's edge or node touches).
+        let mut zn = [(NONE, 0.0); 2];
+        match role {
+            Role::Edge(c) => {
+                let here = run_of(ws.cols, ws.runs, c);
+                if here.free != NONE && here.first == c {
+                    zn[0] = (here.free, sign);
+                }
+                if let Some(pc) = ch.prev(c) {
+                    let before = run_of(ws.cols, ws.runs, pc);
+                    if before.free != NONE && ch.next(before.last) == Some(c) {
+                        zn[1] = (before.free, -sign);
+                    }
+                }
+            }
+            Role::Node(c) => {
+                let here = run_of(ws.cols, ws.runs, c);
+                if here.free != NONE {
+                    zn[0] = (here.free, sign);
+                }
+            }
+        }
+        let dependent = zn.iter().all(|&(k, _)| k == NONE);
+        ws.z.fill(0.0);
+        ws.nv.fill(0.0);
+        let mut zeta = 0.0;
+        if !dependent {
+            if !factor_reduced(ws, ch, free) {
+                return Err(Fail::Breakdown);
+            }
+            ws.d.fill(0.0);
+            for &(k, v) in &zn {
+                if let Some(slot) = ws.d.get_mut(k) {
+                    *slot += v;
+                }
+            }
+            solve_reduced(ws, n, free);
+            zeta = zn.iter().map(|&(k, v)| v * at(ws.d, k)).sum::<f64>();
+            if zeta <= 0.0 || !zeta.is_finite() {
+                return Err(Fail::Breakdown);
+            }
+            // z = Z w; nv = −H z.
+            for k in 0..free {
+                let (fa, fm) = direction(ws, ch, k);
+                let w = at(ws.d, k);
+                if let Some(c) = fa {
+                    put(ws.z, c, at(ws.z, c) + w);
+                }
+                if let Some(c) = fm {
+                    put(ws.z, c, at(ws.z, c) - w);
+                }
+                add_h_direction(ws.jqt, n, ws.nv, -w, fa, fm);
+            }
+        }
+        // nv = n − H z: what the active normals must make up, Σ r_i n_i.
+        add_normal(ws.nv, ch, role, sign);
+        flows(ws, ch);
+        let q = ws.meta.q;
+        let r_noise = NOISE_TOL * ws.rv.iter().take(q).fold(0.0, |m: f64, r| m.max(fabs(*r)));
+        let mut t1 = f64::INFINITY;
+        let mut drop_at = None;
+        for (k, (uk, rk)) in ws.u.iter().zip(ws.rv.iter()).take(q).enumerate() {
+            if *rk > r_noise {
+                let t = uk / rk;
+                if t < t1 {
+                    t1 = t;
+                    drop_at = Some(k);
+                }
+            }
+        }
+        let t2 = if dependent {
+            f64::INFINITY
+        } else {
+            (b - sign * row_eval(kind, ch.s, a, x, 0.0).0).max(0.0) / zeta
+        };
+        if t1 == f64::INFINITY && t2 == f64::INFINITY {
+            return Err(Stop::Infeasible.into());
+        }
+        *iterations += 1;
+        let t = t1.min(t2);
+        if !dependent {
+            let mut z_max: f64 = 0.0;
+            for (xi, zi) in x.iter_mut().zip(ws.z.iter()) {
+                *xi += t * zi;
+                z_max = z_max.max(fabs(*zi));
+            }
+            ws.meta.path += t * z_max;
+        }
+        for (uk, rk) in ws.u.iter_mut().zip(ws.rv.iter()).take(q) {
+            *uk = (*uk - t * rk).max(0.0);
+        }
+        u_p += t;
+        if t2 <= t1 {
+            push(ws, p, u_p);
+            return Ok(());
+        }
+        match drop_at {
+            Some(k) => pop(ws, k),
+            None => return Err(Stop::Infeasible.into()),
+        }
+    }
+}
+
+/// Warm start from the remembered optimal active set, `x = x₀` on entry: `x` becomes the
+/// minimum on the set and `ws.u` its multipliers, after dropping the constraints whose bound
+/// is gone or whose multiplier comes out negative. `false` when that fails.
+fn restart(
+    ch: Chains,
+    g: &[f64],
+    lower: &[f64],
+    upper: &[f64],
+    ws: &mut Ws<'_>,
+    x: &mut [f64],
+) -> bool {
+    let n = ch.n;
+    ws.state.fill(None);
+    // x₀'s running sums place the free runs (any place would do; this one is near x₀).
+    running_sums(x, ch.s, ws.sums, ws.sums_abs);
+    loop {
+        let q = ws.meta.q;
+        let gone = ws.act.iter().take(q).position(|e| {
+            let (lo, up) = (at(lower, e.row), at(upper, e.row));
+            !one_sided(e.side, lo, up).1.is_finite()
+        });
+        if let Some(k) = gone {
+            pop(ws, k);
+            continue;
+        }
+        let Some(free) = rebuild(ws, ch) else {
+            return false;
+        };
+        // The bounds of the fixed edges (in z) and nodes (in rv), by column.
+        ws.z.fill(0.0);
+        ws.rv.fill(0.0);
+        for e in ws.act.iter().take(q) {
+            let value = match e.side {
+                Side::Lower => at(lower, e.row),
+                Side::Upper => at(upper, e.row),
+            };
+            match ws.kinds.get(e.row).copied().and_then(role) {
+                Some(Role::Edge(c)) => put(ws.z, c, value),
+                Some(Role::Node(c)) => put(ws.rv, c, value),
+                None => return false,
+            }
+        }
+        // A point on the active set, as sums (in sums_abs): along each run from its start.
+        for j in 0..n {
+            let run = run_of(ws.cols, ws.runs, j);
+            let before = match ch.prev(j) {
+                Some(pj) => at(ws.sums_abs, pj),
+                None => 0.0,
+            };
+            let sum = if j != run.first || run.anchor == Anchor::Origin {
+                before + at(ws.z, j)
+            } else {
+                at(ws.sums, j)
+            };
+            put(ws.sums_abs, j, sum);
+        }
+        // Shift each node-anchored run onto its node's bound (the shifts in d, by run).
+        ws.d.fill(0.0);
+        for j in 0..n {
+            let run = run_of(ws.cols, ws.runs, j);
+            if run.first == j {
+                if let Anchor::Node(m) = run.anchor {
+                    let shift = at(ws.rv, m) - at(ws.sums_abs, m);
+                    put(ws.d, ws.cols.get(j).map_or(NONE, |c| c.run), shift);
+                }
+            }
+        }
+        for j in 0..n {
+            let shift = ws.cols.get(j).map_or(0.0, |c| at(ws.d, c.run));
+            put(ws.sums_abs, j, at(ws.sums_abs, j) + shift);
+        }
+        // Its moves (in sums_abs), from the last so each difference reads unchanged sums.
+        for j in (0..n).rev() {
+            let before = ch.prev(j).map_or(0.0, |pj| at(ws.sums_abs, pj));
+            put(ws.sums_abs, j, at(ws.sums_abs, j) - before);
+        }
+        // The gradient there, H x + g (in nv).
+        for (i, gi) in ws.nv.iter_mut().enumerate() {
+            let hx = row_of(ws.jqt, n, i).map_or(0.0, |row| super::dot_slice(row, ws.sums_abs));
+            *gi = hx + at(g, i);
+        }
+        // The minimum along the free runs: K w = −Zᵀ(H x + g).
+        if free > 0 {
+            if !factor_reduced(ws, ch, free) {
+                return false;
+            }
+            for k in 0..free {
+                let (fa, fm) = direction(ws, ch, k);
+                let zg = fa.map_or(0.0, |c| at(ws.nv, c)) - fm.map_or(0.0, |c| at(ws.nv, c));
+                put(ws.d, k, -zg);
+            }
+            solve_reduced(ws, n, free);
+            for k in 0..free {
+                let (fa, fm) = direction(ws, ch, k);
+                let w = at(ws.d, k);
+                if let Some(c) = fa {
+                    put(ws.sums_abs, c, at(ws.sums_abs, c) + w);
+                }
+                if let Some(c) = fm {
+                    put(ws.sums_abs, c, at(ws.sums_abs, c) - w);
+                }
+                add_h_direction(ws.jqt, n, ws.nv, w, fa, fm);
+            }
+        }
+        flows(ws, ch);
+        for (u, r) in ws.u.iter_mut().zip(ws.rv.iter()).take(q) {
+            *u = *r;
+        }
+        if !ws.u.iter().take(q).all(|v| v.is_finite()) {
+            return false;
+        }
+        let mut dropped = false;
+        for k in (0..q).rev() {
+            if ws.u.get(k).is_some_and(|&v| v < 0.0) {
+                pop(ws, k);
+                dropped = true;
+            }
+        }
+        if dropped {
+            continue;
+        }
+        let mut step: f64 = 0.0;
+        for (xi, vi) in x.iter_mut().zip(ws.sums_abs.iter()) {
+            step = step.max(fabs(vi - *xi));
+            *xi = *vi;
+        }
+        ws.meta.path = step;
+        for e in ws.act.iter().take(ws.meta.q) {
+            if let Some(st) = ws.state.get_mut(e.row) {
+                *st = Some(e.side);
+            }
+        }
+        return x.iter().all(|v| v.is_finite());
+    }
+}
+
+/// The structured solve after validation, `x = x₀` on entry: a warm start from the last
+/// optimal active set when `reuse`, the warm list, then the most violated constraint first.
+/// `None` when the structure or the numbers fail (the general kernel then starts afresh).
+#[allow(clippy::too_many_arguments)]
+pub(super) fn run(
+    data: Data<'_>,
+    g: &[f64],
+    lower: &[f64],
+    upper: &[f64],
+    max_iterations: usize,
+    reuse: bool,
+    ws: &mut Ws<'_>,
+    x: &mut [f64],
+    iterations: &mut usize,
+) -> Option<QpStatus> {
+    let n = data.n;
+    let ch = Chains {
+        n,
+        s: if ws.meta.stride == 0 {
+            n
+        } else {
+            ws.meta.stride
+        },
+    };
+    ws.meta.path = 0.0;
+    if !(reuse && restart(ch, g, lower, upper, ws, x)) {
+        if reuse {
+            return None;
+        }
+        ws.meta.q = 0;
+        ws.state.fill(None);
+    }
+    match steps(data, ch, lower, upper, max_iterations, ws, x, iterations) {
+        Ok(()) => Some(QpStatus::Optimal),
+        Err(Fail::Stop(stop)) => Some(stop.into()),
+        Err(Fail::Breakdown) => None,
+    }
+}
+
+/// The warm list, then the most violated constraint first, until none is violated.
+#[allow(clippy::too_many_arguments)]
+fn steps(
+    data: Data<'_>,
+    ch: Chains,
+    lower: &[f64],
+    upper: &[f64],
+    max_iterations: usize,
+    ws: &mut Ws<'_>,
+    x: &mut [f64],
+    iterations: &mut usize,
+) -> Result<(), Fail> {
+    let n = ch.n;
+    for w in 0..ws.meta.warm_len.min(n) {
+            let Some(&e) = ws.warm.get(w) else {
+                continue;
+            };
+            let (Some(&lo), Some(&up)) = (lower.get(e.row), upper.get(e.row)) else {
+                continue;
+            };
+            if ws.state.get(e.row).copied().flatten().is_some() {
+                continue;
+            }
+            let kind = ws.kinds.get(e.row).copied().unwrap_or(RowKind::Dense);
+            let row = row_of(data.a, n, e.row).unwrap_or(&[]);
+            let (ax, scale) = row_eval(kind, ch.s, row, x, ws.meta.path);
+            if side_violation(ax, scale, lo, up, e.side).is_some() {
+                add(data, ch, e, lower, upper, max_iterations, ws, x, iterations)?;
+            }
+        }
+        while let Some(e) = super::most_violated(data, lower, upper, ws, x) {
+            add(data, ch, e, lower, upper, max_iterations, ws, x, iterations)?;
+        }
+        Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{solve, unconstrained, QpData, QpStatus, QpWorkspace};
+
+    /// `J = L⁻ᵀ` for `H = L Lᵀ`.
+    fn inverse_factor<const N: usize>(h: &[[f64; N]; N]) -> [[f64; N]; N] {
+        let mut l = [[0.0; N]; N];
+        for i in 0..N {
+            for j in 0..=i {
+                let s = h[i][j] - (0..j).map(|k| l[i][k] * l[j][k]).sum::<f64>();
+                l[i][j] = if i == j { s.sqrt() } else { s / l[j][j] };
+            }
+        }
+        // L⁻¹ by forward substitution, then its transpose.
+        let mut inv = [[0.0; N]; N];
+        for c in 0..N {
+            for i in c..N {
+                let e = if i == c { 1.0 } else { 0.0 };
+                let s = e - (c..i).map(|k| l[i][k] * inv[k][c]).sum::<f64>();
+                inv[i][c] = s / l[i][i];
+            }
+        }
+        let mut j = [[0.0; N]; N];
+        for r in 0..N {
+            for c in 0..N {
+                j[r][c] = inv[c][r];
+            }
+        }
+        j
+    }
+
+    #[test]
+    fn mpc_rows_take_the_structured_kernel_and_keep_it() {
+        const N: usize = 6;
+        const M: usize = 12;
+        let mut h = [[0.0; N]; N];
+        for (i, row) in h.iter_mut().enumerate() {
+            for (j, v) in row.iter_mut().enumerate() {
+                *v = 1.0 / (1.0 + i.abs_diff(j) as f64) + if i == j { 0.5 } else { 0.0 };
+            }
+        }
+        let j = inverse_factor(&h);
+        let mut a = [[0.0; N]; M];
+        for k in 0..N {
+            a[k][k] = 1.0;
+            for c in 0..=k {
+                a[N + k][c] = 1.0;
+            }
+        }
+        let data = QpData { j: &j, a: &a };
+        let mut ws = QpWorkspace::<N, M>::new();
+        let mut constrained = 0;
+        for s in 0..200 {
+            let t = f64::from(s) * 0.37;
+            let g: [f64; N] = core::array::from_fn(|i| 3.0 * (t + i as f64).sin());
+            let mut x0 = [0.0; N];
+            unconstrained(&j, &g, &mut x0);
+            let lower: [f64; M] = core::array::from_fn(|i| if i < N { -0.4 } else { -1.0 });
+            let upper: [f64; M] = core::array::from_fn(|i| if i < N { 0.3 } else { 0.8 });
+            let mut x = [0.0; N];
+            let out = solve(&data, &g, &lower, &upper, 100, &mut ws, &mut x);
+            assert_eq!(out.status, QpStatus::Optimal, "{s}: {out:?}");
+            constrained += usize::from(out.active > 0);
+            // No breakdown handed the solve to the general kernel.
+            assert!(ws.meta.chain, "{s}: the structured kernel broke down");
+        }
+        assert!(constrained > 100, "{constrained}");
+    }
+}
