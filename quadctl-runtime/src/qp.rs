@@ -102,7 +102,7 @@ mod chain;
 
 #[cfg(feature = "alloc")]
 use alloc::{boxed::Box, vec, vec::Vec};
-use chain::{Col, Run, COL, RUN};
+use chain::{Col, Dir, Run, COL, DIR, RUN};
 use libm::{fabs, hypot, sqrt};
 
 /// Relative tolerance of the violation test (see the module documentation).
@@ -244,6 +244,9 @@ pub(crate) struct Meta {
     chain: bool,
     /// The data `kinds` and `upper` belong to.
     kinds_key: DataKey,
+    /// The structured kernel's reduced factor: its number of columns (`dirs[..reduced]`,
+    /// the factor in `r`).
+    reduced: usize,
 }
 
 const META: Meta = Meta {
@@ -256,6 +259,7 @@ const META: Meta = Meta {
     upper: false,
     chain: false,
     kinds_key: DataKey::None,
+    reduced: 0,
 };
 
 /// All scratch of [`solve`], sized at compile time; it lives inside the controller, not on the
@@ -296,6 +300,8 @@ pub struct QpWorkspace<const N: usize, const M: usize> {
     cols: [Col; N],
     /// Scratch of the structured kernel: the runs.
     runs: [Run; N],
+    /// Scratch of the structured kernel: the directions of the free runs.
+    dirs: [Dir; N],
     /// Counts, flags and the identity of the data.
     meta: Meta,
 }
@@ -319,6 +325,7 @@ pub(crate) struct Ws<'a> {
     kinds: &'a mut [RowKind],
     cols: &'a mut [Col],
     runs: &'a mut [Run],
+    dirs: &'a mut [Dir],
     meta: &'a mut Meta,
 }
 
@@ -461,6 +468,7 @@ impl<const N: usize, const M: usize> QpWorkspace<N, M> {
             kinds: [RowKind::Dense; M],
             cols: [COL; N],
             runs: [RUN; N],
+            dirs: [DIR; N],
             meta: META,
         }
     }
@@ -485,6 +493,7 @@ impl<const N: usize, const M: usize> QpWorkspace<N, M> {
             kinds: &mut self.kinds,
             cols: &mut self.cols,
             runs: &mut self.runs,
+            dirs: &mut self.dirs,
             meta: &mut self.meta,
         }
     }
@@ -517,6 +526,7 @@ impl Ws<'_> {
                 .all(|(i, row)| row.iter().take(i).all(|&v| v == 0.0));
             self.meta.chain = chain::applies(self.kinds, self.meta.upper)
                 && chain::hessian(data.j, data.n, self.jqt, self.r);
+            self.meta.reduced = 0;
             self.meta.kinds_key = key;
         }
     }
@@ -591,6 +601,7 @@ pub struct HeapQp {
     kinds: Box<[RowKind]>,
     cols: Box<[Col]>,
     runs: Box<[Run]>,
+    dirs: Box<[Dir]>,
     meta: Meta,
     /// The bounded step's scratch: the unconstrained moves and the iterate (`n` each), the
     /// row bounds (`m` each).
@@ -639,6 +650,7 @@ impl HeapQp {
             kinds: vec![RowKind::Dense; m].into_boxed_slice(),
             cols: vec![COL; n].into_boxed_slice(),
             runs: vec![RUN; n].into_boxed_slice(),
+            dirs: vec![DIR; n].into_boxed_slice(),
             meta: META,
             moves: vec![0.0; n].into_boxed_slice(),
             iterate: vec![0.0; n].into_boxed_slice(),
@@ -693,6 +705,7 @@ impl HeapQp {
             kinds: &mut self.kinds,
             cols: &mut self.cols,
             runs: &mut self.runs,
+            dirs: &mut self.dirs,
             meta: &mut self.meta,
         };
         (data, ws, scratch)
@@ -908,7 +921,17 @@ pub(crate) fn solve_keyed(
         });
     let mut iterations = 0usize;
     let status = if usable && structured {
-        match chain::run(data, g, lower, upper, max_iterations, reuse, ws, x, &mut iterations) {
+        match chain::run(
+            data,
+            g,
+            lower,
+            upper,
+            max_iterations,
+            reuse,
+            ws,
+            x,
+            &mut iterations,
+        ) {
             Some(status) => status,
             None => {
                 // The structured kernel broke down: the general one solves afresh (and `H`,

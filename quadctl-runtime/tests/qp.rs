@@ -1065,12 +1065,24 @@ fn kernels_agree<const N: usize, const M: usize>(seed: u64, count: usize) {
         dense.j = rotated(&mut rng, &p.j);
         let what = format!("N={N} problem {k}");
         for (ws_s, ws_g, how) in [
-            (&mut *Box::new(QpWorkspace::<N, M>::new()), &mut *Box::new(QpWorkspace::<N, M>::new()), "cold"),
+            (
+                &mut *Box::new(QpWorkspace::<N, M>::new()),
+                &mut *Box::new(QpWorkspace::<N, M>::new()),
+                "cold",
+            ),
             (&mut *warm_s, &mut *warm_g, "warm"),
         ] {
             let (mut xs, mut xg) = ([0.0; N], [0.0; N]);
             let os = solve(&p.data(), &p.g, &p.lower, &p.upper, 10 * M, ws_s, &mut xs);
-            let og = solve(&dense.data(), &dense.g, &dense.lower, &dense.upper, 10 * M, ws_g, &mut xg);
+            let og = solve(
+                &dense.data(),
+                &dense.g,
+                &dense.lower,
+                &dense.upper,
+                10 * M,
+                ws_g,
+                &mut xg,
+            );
             assert_eq!(os.status, QpStatus::Optimal, "{what} {how}: {os:?}");
             assert_eq!(og.status, QpStatus::Optimal, "{what} {how}: {og:?}");
             check_kkt(&p, ws_s, &xs, &format!("{what} {how} (structured)"));
@@ -1082,7 +1094,11 @@ fn kernels_agree<const N: usize, const M: usize>(seed: u64, count: usize) {
             active += usize::from(os.active > 0);
         }
     }
-    assert!(active >= count, "only {active} of {} solves constrained", 2 * count);
+    assert!(
+        active >= count,
+        "only {active} of {} solves constrained",
+        2 * count
+    );
 }
 
 #[test]

@@ -29,8 +29,8 @@
 //! negative multipliers until none is left, as the general kernel's restart does.
 
 use super::{
-    entry, row_eval, row_of, running_sums, shift_left, side_violation, Data, Entry, QpStatus, RowKind,
-    Side, Stop, Ws, NOISE_TOL,
+    entry, row_eval, row_of, running_sums, shift_left, side_violation, Data, Entry, QpStatus,
+    RowKind, Side, Stop, Ws, NOISE_TOL,
 };
 use libm::{fabs, sqrt};
 
@@ -82,6 +82,20 @@ pub(crate) const RUN: Run = Run {
     last: 0,
     anchor: Anchor::Free,
     free: NONE,
+};
+
+/// The direction of a free run in the moves: `+1` at `plus`, `−1` at `minus` (`NONE`: the
+/// run ends the chain).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct Dir {
+    plus: usize,
+    minus: usize,
+}
+
+/// No direction.
+pub(crate) const DIR: Dir = Dir {
+    plus: 0,
+    minus: NONE,
 };
 
 /// The chains of `n` moves with stride `s`.
@@ -151,15 +165,6 @@ fn put(v: &mut [f64], i: usize, value: f64) {
     }
 }
 
-/// `H[i][j]` of the `n × n` flat `h`, 0 for a missing index.
-#[inline]
-fn h_at(h: &[f64], n: usize, i: Option<usize>, j: Option<usize>) -> f64 {
-    match (i, j) {
-        (Some(i), Some(j)) => entry(h, n, i, j).unwrap_or(0.0),
-        _ => 0.0,
-    }
-}
-
 /// `H = J⁻ᵀ J⁻¹` into `h` for an upper-triangular `J` (`n × n`, flat), with `t` as scratch
 /// for `J⁻¹`; `false` when `J` is singular or `H` is not finite.
 pub(super) fn hessian(j: &[f64], n: usize, h: &mut [f64], t: &mut [f64]) -> bool {
@@ -192,8 +197,8 @@ pub(super) fn hessian(j: &[f64], n: usize, h: &mut [f64], t: &mut [f64]) -> bool
     h.iter().all(|v| v.is_finite())
 }
 
-/// The runs of the active set `act[..q]` into `ws.cols`, `ws.runs`, and the indices of the
-/// free runs into `ws.nz[..p]`; `p`, or `None` when the set is not independent.
+/// The runs of the active set `act[..q]` into `ws.cols`, `ws.runs` (every run's `free`
+/// unset: [`sync`] sets it); the number of runs, or `None` when the set is not independent.
 fn rebuild(ws: &mut Ws<'_>, ch: Chains) -> Option<usize> {
     ws.cols.fill(COL);
     for e in ws.act.iter().take(ws.meta.q) {
@@ -235,23 +240,165 @@ fn rebuild(ws: &mut Ws<'_>, ch: Chains) -> Option<usize> {
             r.anchor = Anchor::Node(j);
         }
     }
-    let mut p = 0;
-    for (i, r) in ws.runs.iter_mut().take(count).enumerate() {
-        if r.anchor == Anchor::Free {
+    Some(count)
+}
+
+/// The direction of a free run.
+fn dir_of(ch: Chains, r: &Run) -> Dir {
+    Dir {
+        plus: r.first,
+        minus: ch.next(r.last).unwrap_or(NONE),
+    }
+}
+
+/// Bring the reduced factor (columns `ws.dirs[..meta.reduced]`, `K = L Lᵀ` in `ws.r`) to
+/// the free runs of the last [`rebuild`] of `count` runs: the columns whose run is gone are
+/// deleted, the new free runs appended, and each free run's `free` becomes its column. The
+/// number of columns `p`, or `None` when `K` is not numerically positive definite.
+fn sync(ws: &mut Ws<'_>, ch: Chains, count: usize) -> Option<usize> {
+    let n = ch.n;
+    let mut p = ws.meta.reduced.min(n);
+    for k in (0..p).rev() {
+        let d = *ws.dirs.get(k)?;
+        let keep = ws
+            .cols
+            .get(d.plus)
+            .and_then(|c| ws.runs.get_mut(c.run))
+            .is_some_and(|r| {
+                let kept = r.anchor == Anchor::Free
+                    && r.first == d.plus
+                    && r.free == NONE
+                    && ch.next(r.last).unwrap_or(NONE) == d.minus;
+                if kept {
+                    r.free = k;
+                }
+                kept
+            });
+        if !keep {
+            delete_column(ws.r, n, p, k);
+            if let Some(seg) = ws.dirs.get_mut(k..p) {
+                super::shift_left(seg);
+            }
+            p -= 1;
+        }
+    }
+    for (k, d) in ws.dirs.iter().enumerate().take(p) {
+        let slot = ws.cols.get(d.plus).and_then(|c| ws.runs.get_mut(c.run))?;
+        slot.free = k;
+    }
+    let start = p;
+    for r in ws.runs.iter_mut().take(count) {
+        if r.anchor == Anchor::Free && r.free == NONE {
             r.free = p;
-            *ws.nz.get_mut(p)? = i;
+            *ws.dirs.get_mut(p)? = dir_of(ch, r);
             p += 1;
-        } else {
-            r.free = NONE;
+        }
+    }
+    ws.meta.reduced = p;
+    for k in start..p {
+        if !append_column(ws.jqt, ws.r, ws.dirs, n, k) {
+            // Rounding in the updates: factor the whole system afresh.
+            ws.meta.reduced = 0;
+            if !factor_reduced(ws, ch, p) {
+                return None;
+            }
+            ws.meta.reduced = p;
+            return Some(p);
         }
     }
     Some(p)
 }
 
+/// `zᵀ H z_v` for the direction `z = e_plus − e_minus` (`H`'s rows `plus`, `minus` given
+/// as `hp`, `hm`) and the direction `dv`.
+#[inline]
+fn k_entry(hp: &[f64], hm: &[f64], dv: Dir) -> f64 {
+    let at_both = |c: usize| hp.get(c).copied().unwrap_or(0.0) - hm.get(c).copied().unwrap_or(0.0);
+    at_both(dv.plus) - at_both(dv.minus)
+}
+
+/// Append column `k` (direction `dirs[k]`) to the factor of `K` over `dirs[..k]` (`L` in
+/// the lower triangle of `r`, `n` columns): row `k` of `L` from `L l = Zᵀ H z_k`; `false`
+/// when the new pivot is not positive.
+fn append_column(h: &[f64], r: &mut [f64], dirs: &[Dir], n: usize, k: usize) -> bool {
+    let Some(&dk) = dirs.get(k) else {
+        return false;
+    };
+    let hp = row_of(h, n, dk.plus).unwrap_or(&[]);
+    let hm = row_of(h, n, dk.minus).unwrap_or(&[]);
+    let Some(at) = k.checked_mul(n).filter(|&at| at <= r.len()) else {
+        return false;
+    };
+    let (above, below) = r.split_at_mut(at);
+    let Some((diag, head)) = below.get_mut(..=k).and_then(|row| row.split_last_mut()) else {
+        return false;
+    };
+    for j in 0..k {
+        let (Some(lj), Some(&dv)) = (above.get(j * n..j * n + j + 1), dirs.get(j)) else {
+            return false;
+        };
+        let (solved, rest) = head.split_at_mut(j);
+        let (Some((&ljj, lt)), Some(slot)) = (lj.split_last(), rest.first_mut()) else {
+            return false;
+        };
+        *slot = (k_entry(hp, hm, dv) - super::dot_slice(lt, solved)) / ljj;
+    }
+    let pivot = k_entry(hp, hm, dk) - super::dot_slice(head, head);
+    if pivot <= 0.0 || !pivot.is_finite() {
+        return false;
+    }
+    *diag = sqrt(pivot);
+    true
+}
+
+/// Delete column `k` of the factor of `K` over `p` columns (`L` in the lower triangle of `r`,
+/// `n` columns): rows `k + 1..p` move up one row, and rotations of column pairs restore the
+/// triangle (`L Lᵀ` is then `K` without its row and column `k`).
+fn delete_column(r: &mut [f64], n: usize, p: usize, k: usize) {
+    for i in k..p.saturating_sub(1) {
+        let Some(at) = (i + 1).checked_mul(n).filter(|&at| at <= r.len()) else {
+            return;
+        };
+        let (above, below) = r.split_at_mut(at);
+        if let (Some(to), Some(from)) = (above.get_mut(i * n..i * n + i + 2), below.get(..i + 2)) {
+            to.copy_from_slice(from);
+        }
+    }
+    // Row i (of rows k..p−1) now reaches column i + 1: rotate columns (i, i + 1) to zero it.
+    for i in k..p.saturating_sub(1) {
+        let (a, b) = (at(r, i * n + i), at(r, i * n + i + 1));
+        if b == 0.0 {
+            if a < 0.0 {
+                for row in i..p - 1 {
+                    if let Some(v) = r.get_mut(row * n + i) {
+                        *v = -*v;
+                    }
+                }
+            }
+            continue;
+        }
+        let Some((c, s, hyp)) = super::givens(a, b) else {
+            continue;
+        };
+        put(r, i * n + i, hyp);
+        put(r, i * n + i + 1, 0.0);
+        for row in i + 1..p - 1 {
+            if let Some(pair) = r.get_mut(row * n + i..row * n + i + 2) {
+                if let [x, y] = pair {
+                    let (u, v) = (*x, *y);
+                    *x = c * u + s * v;
+                    *y = -s * u + c * v;
+                }
+            }
+        }
+    }
+}
+
 /// The direction of free run `k`: `+1` on its first move, `−1` on the move after its last.
-fn direction(ws: &Ws<'_>, ch: Chains, k: usize) -> (Option<usize>, Option<usize>) {
-    match ws.nz.get(k).and_then(|&i| ws.runs.get(i)) {
-        Some(r) => (Some(r.first), ch.next(r.last)),
+#[inline]
+fn direction(ws: &Ws<'_>, k: usize) -> (Option<usize>, Option<usize>) {
+    match ws.dirs.get(k) {
+        Some(d) => (Some(d.plus), (d.minus != NONE).then_some(d.minus)),
         None => (None, None),
     }
 }
@@ -268,14 +415,18 @@ fn run_of(cols: &[Col], runs: &[Run], c: usize) -> Run {
 /// triangle of `ws.r`); `false` when `K` is not numerically positive definite.
 fn factor_reduced(ws: &mut Ws<'_>, ch: Chains, p: usize) -> bool {
     let n = ch.n;
-    for u in 0..p {
-        let (au, mu) = direction(ws, ch, u);
-        for v in 0..=u {
-            let (av, mv) = direction(ws, ch, v);
-            let h = &*ws.jqt;
-            let k = h_at(h, n, au, av) - h_at(h, n, au, mv) - h_at(h, n, mu, av)
-                + h_at(h, n, mu, mv);
-            put(ws.r, u * n + v, k);
+    let h = &*ws.jqt;
+    for (u, du) in ws.dirs.iter().enumerate().take(p) {
+        // Row u of H Z's transpose, read at the other runs' ends: (H e_a − H e_m)ᵀ z_v.
+        let plus = row_of(h, n, du.plus).unwrap_or(&[]);
+        let minus = row_of(h, n, du.minus).unwrap_or(&[]);
+        let at_both =
+            |c: usize| plus.get(c).copied().unwrap_or(0.0) - minus.get(c).copied().unwrap_or(0.0);
+        let Some(out) = ws.r.get_mut(u * n..u * n + u + 1) else {
+            return false;
+        };
+        for (k, dv) in out.iter_mut().zip(ws.dirs.iter()) {
+            *k = at_both(dv.plus) - at_both(dv.minus);
         }
     }
     for i in 0..p {
@@ -321,7 +472,14 @@ fn solve_reduced(ws: &mut Ws<'_>, n: usize, p: usize) {
 }
 
 /// `acc += w · (H e_a − H e_m)`, the product of `H` with `w` times a free run's direction.
-fn add_h_direction(h: &[f64], n: usize, acc: &mut [f64], w: f64, a: Option<usize>, m: Option<usize>) {
+fn add_h_direction(
+    h: &[f64],
+    n: usize,
+    acc: &mut [f64],
+    w: f64,
+    a: Option<usize>,
+    m: Option<usize>,
+) {
     if let Some(row) = a.and_then(|a| row_of(h, n, a)) {
         for (v, hv) in acc.iter_mut().zip(row) {
             *v += w * hv;
@@ -466,7 +624,7 @@ fn add(
         if *iterations >= max_iterations {
             return Err(Stop::IterationLimit.into());
         }
-        let Some(free) = rebuild(ws, ch) else {
+        let Some(free) = rebuild(ws, ch).and_then(|count| sync(ws, ch, count)) else {
             return Err(Fail::Breakdown);
         };
         // Zᵀn: at most two entries (the free runs the row's edge or node touches).
@@ -496,9 +654,6 @@ fn add(
         ws.nv.fill(0.0);
         let mut zeta = 0.0;
         if !dependent {
-            if !factor_reduced(ws, ch, free) {
-                return Err(Fail::Breakdown);
-            }
             ws.d.fill(0.0);
             for &(k, v) in &zn {
                 if let Some(slot) = ws.d.get_mut(k) {
@@ -512,7 +667,7 @@ fn add(
             }
             // z = Z w; nv = −H z.
             for k in 0..free {
-                let (fa, fm) = direction(ws, ch, k);
+                let (fa, fm) = direction(ws, k);
                 let w = at(ws.d, k);
                 if let Some(c) = fa {
                     put(ws.z, c, at(ws.z, c) + w);
@@ -597,7 +752,7 @@ fn restart(
             pop(ws, k);
             continue;
         }
-        let Some(free) = rebuild(ws, ch) else {
+        let Some(free) = rebuild(ws, ch).and_then(|count| sync(ws, ch, count)) else {
             return false;
         };
         // The bounds of the fixed edges (in z) and nodes (in rv), by column.
@@ -655,17 +810,14 @@ fn restart(
         }
         // The minimum along the free runs: K w = −Zᵀ(H x + g).
         if free > 0 {
-            if !factor_reduced(ws, ch, free) {
-                return false;
-            }
             for k in 0..free {
-                let (fa, fm) = direction(ws, ch, k);
+                let (fa, fm) = direction(ws, k);
                 let zg = fa.map_or(0.0, |c| at(ws.nv, c)) - fm.map_or(0.0, |c| at(ws.nv, c));
                 put(ws.d, k, -zg);
             }
             solve_reduced(ws, n, free);
             for k in 0..free {
-                let (fa, fm) = direction(ws, ch, k);
+                let (fa, fm) = direction(ws, k);
                 let w = at(ws.d, k);
                 if let Some(c) = fa {
                     put(ws.sums_abs, c, at(ws.sums_abs, c) + w);
@@ -739,6 +891,8 @@ pub(super) fn run(
         }
         ws.meta.q = 0;
         ws.state.fill(None);
+        // A fresh start factors afresh too (no rounding carried over from other solves).
+        ws.meta.reduced = 0;
     }
     match steps(data, ch, lower, upper, max_iterations, ws, x, iterations) {
         Ok(()) => Some(QpStatus::Optimal),
@@ -761,26 +915,26 @@ fn steps(
 ) -> Result<(), Fail> {
     let n = ch.n;
     for w in 0..ws.meta.warm_len.min(n) {
-            let Some(&e) = ws.warm.get(w) else {
-                continue;
-            };
-            let (Some(&lo), Some(&up)) = (lower.get(e.row), upper.get(e.row)) else {
-                continue;
-            };
-            if ws.state.get(e.row).copied().flatten().is_some() {
-                continue;
-            }
-            let kind = ws.kinds.get(e.row).copied().unwrap_or(RowKind::Dense);
-            let row = row_of(data.a, n, e.row).unwrap_or(&[]);
-            let (ax, scale) = row_eval(kind, ch.s, row, x, ws.meta.path);
-            if side_violation(ax, scale, lo, up, e.side).is_some() {
-                add(data, ch, e, lower, upper, max_iterations, ws, x, iterations)?;
-            }
+        let Some(&e) = ws.warm.get(w) else {
+            continue;
+        };
+        let (Some(&lo), Some(&up)) = (lower.get(e.row), upper.get(e.row)) else {
+            continue;
+        };
+        if ws.state.get(e.row).copied().flatten().is_some() {
+            continue;
         }
-        while let Some(e) = super::most_violated(data, lower, upper, ws, x) {
+        let kind = ws.kinds.get(e.row).copied().unwrap_or(RowKind::Dense);
+        let row = row_of(data.a, n, e.row).unwrap_or(&[]);
+        let (ax, scale) = row_eval(kind, ch.s, row, x, ws.meta.path);
+        if side_violation(ax, scale, lo, up, e.side).is_some() {
             add(data, ch, e, lower, upper, max_iterations, ws, x, iterations)?;
         }
-        Ok(())
+    }
+    while let Some(e) = super::most_violated(data, lower, upper, ws, x) {
+        add(data, ch, e, lower, upper, max_iterations, ws, x, iterations)?;
+    }
+    Ok(())
 }
 
 #[cfg(test)]
