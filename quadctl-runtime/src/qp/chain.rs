@@ -275,7 +275,7 @@ fn sync(ws: &mut Ws<'_>, ch: Chains, count: usize) -> Option<usize> {
                 kept
             });
         if !keep {
-            delete_column(ws.r, n, p, k);
+            delete_column(ws.r, n, p, k, ws.d, ws.z);
             if let Some(seg) = ws.dirs.get_mut(k..p) {
                 super::shift_left(seg);
             }
@@ -353,44 +353,54 @@ fn append_column(h: &[f64], r: &mut [f64], dirs: &[Dir], n: usize, k: usize) -> 
 
 /// Delete column `k` of the factor of `K` over `p` columns (`L` in the lower triangle of `r`,
 /// `n` columns): rows `k + 1..p` move up one row, and rotations of column pairs restore the
-/// triangle (`L Lᵀ` is then `K` without its row and column `k`).
-fn delete_column(r: &mut [f64], n: usize, p: usize, k: usize) {
+/// triangle (`L Lᵀ` is then `K` without its row and column `k`). The rotations go through
+/// `cs`, `sn` (`p` each) as scratch.
+fn delete_column(r: &mut [f64], n: usize, p: usize, k: usize, cs: &mut [f64], sn: &mut [f64]) {
     for i in k..p.saturating_sub(1) {
+        // Row i ← row i + 1 (columns 0..=i + 1), then the rotations so far, then its own.
         let Some(at) = (i + 1).checked_mul(n).filter(|&at| at <= r.len()) else {
             return;
         };
         let (above, below) = r.split_at_mut(at);
-        if let (Some(to), Some(from)) = (above.get_mut(i * n..i * n + i + 2), below.get(..i + 2)) {
-            to.copy_from_slice(from);
-        }
-    }
-    // Row i (of rows k..p−1) now reaches column i + 1: rotate columns (i, i + 1) to zero it.
-    for i in k..p.saturating_sub(1) {
-        let (a, b) = (at(r, i * n + i), at(r, i * n + i + 1));
-        if b == 0.0 {
-            if a < 0.0 {
-                for row in i..p - 1 {
-                    if let Some(v) = r.get_mut(row * n + i) {
-                        *v = -*v;
-                    }
-                }
-            }
-            continue;
-        }
-        let Some((c, s, hyp)) = super::givens(a, b) else {
-            continue;
+        let (Some(row), Some(from)) = (above.get_mut(i * n..i * n + i + 2), below.get(..i + 2))
+        else {
+            return;
         };
-        put(r, i * n + i, hyp);
-        put(r, i * n + i + 1, 0.0);
-        for row in i + 1..p - 1 {
-            if let Some(pair) = r.get_mut(row * n + i..row * n + i + 2) {
-                if let [x, y] = pair {
-                    let (u, v) = (*x, *y);
-                    *x = c * u + s * v;
-                    *y = -s * u + c * v;
-                }
+        row.copy_from_slice(from);
+        let Some(tail) = row.get_mut(k..) else {
+            return;
+        };
+        for (j, (c, s)) in cs.iter().zip(sn.iter()).enumerate().take(i - k) {
+            if let Some([x, y]) = tail
+                .get_mut(j..j + 2)
+                .and_then(|w| <&mut [f64; 2]>::try_from(w).ok())
+            {
+                let (u, v) = (*x, *y);
+                *x = c * u + s * v;
+                *y = -s * u + c * v;
             }
         }
+        let Some([x, y]) = tail
+            .get_mut(i - k..i - k + 2)
+            .and_then(|w| <&mut [f64; 2]>::try_from(w).ok())
+        else {
+            return;
+        };
+        let (c, s) = match super::givens(*x, *y) {
+            Some((c, s, h)) => {
+                *x = h;
+                (c, s)
+            }
+            // Already triangular: keep the diagonal positive.
+            None if *x < 0.0 => {
+                *x = -*x;
+                (-1.0, 0.0)
+            }
+            None => (1.0, 0.0),
+        };
+        *y = 0.0;
+        put(cs, i - k, c);
+        put(sn, i - k, s);
     }
 }
 
@@ -451,23 +461,37 @@ fn factor_reduced(ws: &mut Ws<'_>, ch: Chains, p: usize) -> bool {
     true
 }
 
-/// `b ← K⁻¹ b` for the factor of [`factor_reduced`] (`b = ws.d[..p]`).
-fn solve_reduced(ws: &mut Ws<'_>, n: usize, p: usize) {
-    for i in 0..p {
-        let mut s = at(ws.d, i);
-        if let Some(row) = row_of(ws.r, n, i) {
-            for (l, b) in row.iter().zip(ws.d.iter()).take(i) {
-                s -= l * b;
-            }
-        }
-        put(ws.d, i, s / entry(ws.r, n, i, i).unwrap_or(1.0));
+/// `b ← K⁻¹ b` for the reduced factor (`b = ws.d[..p]`, zero before entry `from`).
+fn solve_reduced(ws: &mut Ws<'_>, n: usize, p: usize, from: usize) {
+    let Some(d) = ws.d.get_mut(..p) else {
+        return;
+    };
+    // L y = b: entries before `from` stay 0.
+    for i in from..p {
+        let (Some(row), (solved, rest)) = (ws.r.get(i * n..i * n + i + 1), d.split_at_mut(i))
+        else {
+            return;
+        };
+        let (Some((&lii, li)), Some(di)) = (row.split_last(), rest.first_mut()) else {
+            return;
+        };
+        let li = li.get(from..).unwrap_or(&[]);
+        let solved = solved.get(from..).unwrap_or(&[]);
+        *di = (*di - super::dot_slice(li, solved)) / lii;
     }
+    // Lᵀ x = y, by columns of Lᵀ (rows of L, contiguous).
     for i in (0..p).rev() {
-        let mut s = at(ws.d, i);
-        for k in i + 1..p {
-            s -= entry(ws.r, n, k, i).unwrap_or(0.0) * at(ws.d, k);
+        let (Some(row), (head, rest)) = (ws.r.get(i * n..i * n + i + 1), d.split_at_mut(i)) else {
+            return;
+        };
+        let (Some((&lii, li)), Some(di)) = (row.split_last(), rest.first_mut()) else {
+            return;
+        };
+        *di /= lii;
+        let xi = *di;
+        for (h, l) in head.iter_mut().zip(li) {
+            *h -= l * xi;
         }
-        put(ws.d, i, s / entry(ws.r, n, i, i).unwrap_or(1.0));
     }
 }
 
@@ -660,22 +684,29 @@ fn add(
                     *slot += v;
                 }
             }
-            solve_reduced(ws, n, free);
+            let from = zn.iter().map(|&(k, _)| k).min().unwrap_or(0);
+            solve_reduced(ws, n, free, from);
             zeta = zn.iter().map(|&(k, v)| v * at(ws.d, k)).sum::<f64>();
             if zeta <= 0.0 || !zeta.is_finite() {
                 return Err(Fail::Breakdown);
             }
-            // z = Z w; nv = −H z.
-            for k in 0..free {
-                let (fa, fm) = direction(ws, k);
+            // z = Z w; nv = −H z, over the nonzero entries of z (H symmetric: rows for
+            // columns).
+            for (k, d) in ws.dirs.iter().enumerate().take(free) {
                 let w = at(ws.d, k);
-                if let Some(c) = fa {
-                    put(ws.z, c, at(ws.z, c) + w);
+                if let Some(slot) = ws.z.get_mut(d.plus) {
+                    *slot += w;
                 }
-                if let Some(c) = fm {
-                    put(ws.z, c, at(ws.z, c) - w);
+                if let Some(slot) = ws.z.get_mut(d.minus) {
+                    *slot -= w;
                 }
-                add_h_direction(ws.jqt, n, ws.nv, -w, fa, fm);
+            }
+            for (zc, hc) in ws.z.iter().zip(super::rows_of(ws.jqt, n)) {
+                if *zc != 0.0 {
+                    for (v, h) in ws.nv.iter_mut().zip(hc) {
+                        *v -= zc * h;
+                    }
+                }
             }
         }
         // nv = n − H z: what the active normals must make up, Σ r_i n_i.
@@ -815,7 +846,7 @@ fn restart(
                 let zg = fa.map_or(0.0, |c| at(ws.nv, c)) - fm.map_or(0.0, |c| at(ws.nv, c));
                 put(ws.d, k, -zg);
             }
-            solve_reduced(ws, n, free);
+            solve_reduced(ws, n, free, 0);
             for k in 0..free {
                 let (fa, fm) = direction(ws, k);
                 let w = at(ws.d, k);
@@ -931,10 +962,50 @@ fn steps(
             add(data, ch, e, lower, upper, max_iterations, ws, x, iterations)?;
         }
     }
-    while let Some(e) = super::most_violated(data, lower, upper, ws, x) {
+    while let Some(e) = most_violated(lower, upper, ws, x) {
         add(data, ch, e, lower, upper, max_iterations, ws, x, iterations)?;
     }
     Ok(())
+}
+
+/// [`super::most_violated`] for rows that are all unit or running-sum rows: the same
+/// values, tolerances and order, with the sides that hold rejected by their sign first.
+fn most_violated(lower: &[f64], upper: &[f64], ws: &mut Ws<'_>, x: &[f64]) -> Option<Entry> {
+    ws.sum_up(x);
+    let path = ws.meta.path;
+    let mut best: Option<(Entry, f64)> = None;
+    let rows = lower
+        .iter()
+        .zip(upper)
+        .zip(ws.state.iter())
+        .zip(ws.kinds.iter());
+    for (i, (((&lo, &up), st), kind)) in rows.enumerate() {
+        if st.is_some() {
+            continue;
+        }
+        let (ax, scale) = match *kind {
+            RowKind::Unit(c) => {
+                let v = at(x, c);
+                (v, fabs(v) + path)
+            }
+            RowKind::Sum { last, count } => (
+                at(ws.sums, last),
+                at(ws.sums_abs, last) + count as f64 * path,
+            ),
+            RowKind::Dense => continue,
+        };
+        // A violation beyond the tolerance is positive: a side that holds is out at once.
+        for (side, excess) in [(Side::Lower, lo - ax), (Side::Upper, ax - up)] {
+            if excess > 0.0 {
+                if let Some(v) = side_violation(ax, scale, lo, up, side) {
+                    if best.is_none_or(|(_, bv)| v > bv) {
+                        best = Some((Entry { row: i, side }, v));
+                    }
+                }
+            }
+        }
+    }
+    best.map(|(e, _)| e)
 }
 
 #[cfg(test)]
