@@ -495,23 +495,14 @@ fn solve_reduced(ws: &mut Ws<'_>, n: usize, p: usize, from: usize) {
     }
 }
 
-/// `acc += w · (H e_a − H e_m)`, the product of `H` with `w` times a free run's direction.
-fn add_h_direction(
-    h: &[f64],
-    n: usize,
-    acc: &mut [f64],
-    w: f64,
-    a: Option<usize>,
-    m: Option<usize>,
-) {
-    if let Some(row) = a.and_then(|a| row_of(h, n, a)) {
-        for (v, hv) in acc.iter_mut().zip(row) {
-            *v += w * hv;
+/// `z += Z w` for the directions `dirs[..p]` and the weights `w[..p]`.
+fn direction_sum(dirs: &[Dir], p: usize, w: &[f64], z: &mut [f64]) {
+    for (d, &wk) in dirs.iter().zip(w).take(p) {
+        if let Some(slot) = z.get_mut(d.plus) {
+            *slot += wk;
         }
-    }
-    if let Some(row) = m.and_then(|m| row_of(h, n, m)) {
-        for (v, hv) in acc.iter_mut().zip(row) {
-            *v -= w * hv;
+        if let Some(slot) = z.get_mut(d.minus) {
+            *slot -= wk;
         }
     }
 }
@@ -545,38 +536,32 @@ fn add_normal(v: &mut [f64], ch: Chains, role: Role, sign: f64) {
 }
 
 /// The coefficients `r` (into `ws.rv[..q]`, active-list order) with `Σ r_i n_i = v` over the
-/// active one-sided normals, for `v` in `ws.nv` (which ends holding the runs' suffix sums).
-/// `v` must lie in their span, as the gradient at a minimum on the active set does.
+/// active one-sided normals, for `v` in `ws.nv`. `v` must lie in their span, as the gradient
+/// at a minimum on the active set does.
+///
+/// Written over the running-sum rows, `v = Σ_j f_j c_j` with the forces `f_j = v_j − v_{j+s}`
+/// (`v` is 0 past the chain's end); a fixed edge carries the forces on the sums after it in
+/// its run, and the anchor of a run all of them. Those sums of forces telescope: over a run's
+/// sums from `j` to its last they are `v_j − v_e`, `e` the move after the run.
 fn flows(ws: &mut Ws<'_>, ch: Chains) {
-    // Forces on the sums: v = Σ_j f_j c_j with c_j the running-sum row ending at j.
-    for j in 0..ch.n {
-        let after = ch.next(j).map_or(0.0, |k| at(ws.nv, k));
-        if let Some(slot) = ws.nv.get_mut(j) {
-            *slot -= after;
-        }
-    }
-    // Suffix sums of the forces within each run.
-    for j in (0..ch.n).rev() {
-        let after = match ch.next(j) {
-            Some(k) if ws.cols.get(k).is_some_and(|c| c.edge) => at(ws.nv, k),
-            _ => 0.0,
-        };
-        if let Some(slot) = ws.nv.get_mut(j) {
-            *slot += after;
-        }
-    }
     let q = ws.meta.q;
+    let v = &*ws.nv;
+    let end = |run: &Run| ch.next(run.last).map_or(0.0, |e| at(v, e));
     for (e, r) in ws.act.iter().zip(ws.rv.iter_mut()).take(q) {
         let kind = ws.kinds.get(e.row).copied().unwrap_or(RowKind::Dense);
         let value = match role(kind) {
             Some(Role::Edge(c)) => {
                 let run = run_of(ws.cols, ws.runs, c);
                 match run.anchor {
-                    Anchor::Node(m) if c <= m => at(ws.nv, c) - at(ws.nv, run.first),
-                    _ => at(ws.nv, c),
+                    // Before its node, an edge carries what the node does not.
+                    Anchor::Node(m) if c <= m => at(v, c) - at(v, run.first),
+                    _ => at(v, c) - end(&run),
                 }
             }
-            Some(Role::Node(c)) => at(ws.nv, run_of(ws.cols, ws.runs, c).first),
+            Some(Role::Node(c)) => {
+                let run = run_of(ws.cols, ws.runs, c);
+                at(v, run.first) - end(&run)
+            }
             None => 0.0,
         };
         *r = match e.side {
@@ -692,15 +677,7 @@ fn add(
             }
             // z = Z w; nv = −H z, over the nonzero entries of z (H symmetric: rows for
             // columns).
-            for (k, d) in ws.dirs.iter().enumerate().take(free) {
-                let w = at(ws.d, k);
-                if let Some(slot) = ws.z.get_mut(d.plus) {
-                    *slot += w;
-                }
-                if let Some(slot) = ws.z.get_mut(d.minus) {
-                    *slot -= w;
-                }
-            }
+            direction_sum(ws.dirs, free, ws.d, ws.z);
             for (zc, hc) in ws.z.iter().zip(super::rows_of(ws.jqt, n)) {
                 if *zc != 0.0 {
                     for (v, h) in ws.nv.iter_mut().zip(hc) {
@@ -847,16 +824,20 @@ fn restart(
                 put(ws.d, k, -zg);
             }
             solve_reduced(ws, n, free, 0);
-            for k in 0..free {
-                let (fa, fm) = direction(ws, k);
-                let w = at(ws.d, k);
-                if let Some(c) = fa {
-                    put(ws.sums_abs, c, at(ws.sums_abs, c) + w);
+            // x += Z w, H x + g += H Z w (over the nonzero entries of Z w).
+            ws.z.fill(0.0);
+            direction_sum(ws.dirs, free, ws.d, ws.z);
+            for ((zc, hc), xc) in
+                ws.z.iter()
+                    .zip(super::rows_of(ws.jqt, n))
+                    .zip(ws.sums_abs.iter_mut())
+            {
+                if *zc != 0.0 {
+                    *xc += zc;
+                    for (v, h) in ws.nv.iter_mut().zip(hc) {
+                        *v += zc * h;
+                    }
                 }
-                if let Some(c) = fm {
-                    put(ws.sums_abs, c, at(ws.sums_abs, c) - w);
-                }
-                add_h_direction(ws.jqt, n, ws.nv, w, fa, fm);
             }
         }
         flows(ws, ch);
