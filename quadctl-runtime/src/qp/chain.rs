@@ -1022,8 +1022,13 @@ mod tests {
 
     #[test]
     fn mpc_rows_take_the_structured_kernel_and_keep_it() {
-        const N: usize = 6;
-        const M: usize = 12;
+        stays_structured::<6, 12>();
+        stays_structured::<30, 60>();
+    }
+
+    /// Warm-started MPC solves (the reduced factor carried from one to the next) never hand
+    /// over to the general kernel.
+    fn stays_structured<const N: usize, const M: usize>() {
         let mut h = [[0.0; N]; N];
         for (i, row) in h.iter_mut().enumerate() {
             for (j, v) in row.iter_mut().enumerate() {
@@ -1049,7 +1054,7 @@ mod tests {
             let lower: [f64; M] = core::array::from_fn(|i| if i < N { -0.4 } else { -1.0 });
             let upper: [f64; M] = core::array::from_fn(|i| if i < N { 0.3 } else { 0.8 });
             let mut x = [0.0; N];
-            let out = solve(&data, &g, &lower, &upper, 100, &mut ws, &mut x);
+            let out = solve(&data, &g, &lower, &upper, 10 * M, &mut ws, &mut x);
             assert_eq!(out.status, QpStatus::Optimal, "{s}: {out:?}");
             constrained += usize::from(out.active > 0);
             // No breakdown handed the solve to the general kernel.
