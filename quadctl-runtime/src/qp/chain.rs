@@ -777,39 +777,32 @@ fn restart(
                 None => return false,
             }
         }
-        // A point on the active set, as sums (in sums_abs): along each run from its start.
+        // A point on the active set, as sums (in nv): along each run from its start (a free
+        // run from x₀'s sum there); each node-anchored run is then shifted onto its node's
+        // bound (the shifts in d, by run).
+        ws.d.fill(0.0);
         for j in 0..n {
-            let run = run_of(ws.cols, ws.runs, j);
-            let before = match ch.prev(j) {
-                Some(pj) => at(ws.sums_abs, pj),
-                None => 0.0,
+            let Some(col) = ws.cols.get(j).copied() else {
+                return false;
             };
+            let run = ws.runs.get(col.run).copied().unwrap_or(RUN);
             let sum = if j != run.first || run.anchor == Anchor::Origin {
-                before + at(ws.z, j)
+                ch.prev(j).map_or(0.0, |pj| at(ws.nv, pj)) + at(ws.z, j)
             } else {
                 at(ws.sums, j)
             };
-            put(ws.sums_abs, j, sum);
-        }
-        // Shift each node-anchored run onto its node's bound (the shifts in d, by run).
-        ws.d.fill(0.0);
-        for j in 0..n {
-            let run = run_of(ws.cols, ws.runs, j);
-            if run.first == j {
-                if let Anchor::Node(m) = run.anchor {
-                    let shift = at(ws.rv, m) - at(ws.sums_abs, m);
-                    put(ws.d, ws.cols.get(j).map_or(NONE, |c| c.run), shift);
-                }
+            put(ws.nv, j, sum);
+            if col.node {
+                put(ws.d, col.run, at(ws.rv, j) - sum);
             }
         }
+        // The shifted sums, and their differences: the moves (in sums_abs).
         for j in 0..n {
             let shift = ws.cols.get(j).map_or(0.0, |c| at(ws.d, c.run));
-            put(ws.sums_abs, j, at(ws.sums_abs, j) + shift);
-        }
-        // Its moves (in sums_abs), from the last so each difference reads unchanged sums.
-        for j in (0..n).rev() {
-            let before = ch.prev(j).map_or(0.0, |pj| at(ws.sums_abs, pj));
-            put(ws.sums_abs, j, at(ws.sums_abs, j) - before);
+            let sum = at(ws.nv, j) + shift;
+            put(ws.nv, j, sum);
+            let before = ch.prev(j).map_or(0.0, |pj| at(ws.nv, pj));
+            put(ws.sums_abs, j, sum - before);
         }
         // The gradient there, H x + g (in nv).
         for (i, gi) in ws.nv.iter_mut().enumerate() {
