@@ -286,8 +286,10 @@ fn sync(ws: &mut Ws<'_>, ch: Chains, count: usize) -> Option<usize> {
         let slot = ws.cols.get(d.plus).and_then(|c| ws.runs.get_mut(c.run))?;
         slot.free = k;
     }
+    // New runs in reverse chain order: the early moves, which the bounds tend to fix first,
+    // end up in the last columns, whose deletion takes the fewest rotations.
     let start = p;
-    for r in ws.runs.iter_mut().take(count) {
+    for r in ws.runs.iter_mut().take(count).rev() {
         if r.anchor == Anchor::Free && r.free == NONE {
             r.free = p;
             *ws.dirs.get_mut(p)? = dir_of(ch, r);
