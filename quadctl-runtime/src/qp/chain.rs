@@ -355,54 +355,57 @@ fn append_column(h: &[f64], r: &mut [f64], dirs: &[Dir], n: usize, k: usize) -> 
 
 /// Delete column `k` of the factor of `K` over `p` columns (`L` in the lower triangle of `r`,
 /// `n` columns): rows `k + 1..p` move up one row, and rotations of column pairs restore the
-/// triangle (`L Lᵀ` is then `K` without its row and column `k`). The rotations go through
-/// `cs`, `sn` (`p` each) as scratch.
+/// triangle (`L Lᵀ` is then `K` without its row and column `k`). Only the lower triangle of
+/// `r` is written. The rotations go through `cs`, `sn` (`p` each) as scratch.
 fn delete_column(r: &mut [f64], n: usize, p: usize, k: usize, cs: &mut [f64], sn: &mut [f64]) {
     for i in k..p.saturating_sub(1) {
-        // Row i ← row i + 1 (columns 0..=i + 1), then the rotations so far, then its own.
+        // Row i ← row i + 1 (its columns 0..=i; column i + 1 aside), then the rotations so
+        // far, then its own, which takes column i + 1 to zero.
         let Some(at) = (i + 1).checked_mul(n).filter(|&at| at <= r.len()) else {
             return;
         };
         let (above, below) = r.split_at_mut(at);
-        let (Some(row), Some(from)) = (above.get_mut(i * n..i * n + i + 2), below.get(..i + 2))
-        else {
+        let (Some(row), Some(from), Some(&beyond)) = (
+            above.get_mut(i * n..i * n + i + 1),
+            below.get(..=i),
+            below.get(i + 1),
+        ) else {
             return;
         };
         row.copy_from_slice(from);
-        let Some(tail) = row.get_mut(k..) else {
+        let m = i - k;
+        let Some((first, rest)) = row.get_mut(k..).and_then(|t| t.split_first_mut()) else {
             return;
         };
-        for (j, (c, s)) in cs.iter().zip(sn.iter()).enumerate().take(i - k) {
-            if let Some([x, y]) = tail
-                .get_mut(j..j + 2)
-                .and_then(|w| <&mut [f64; 2]>::try_from(w).ok())
-            {
-                let (u, v) = (*x, *y);
-                *x = c * u + s * v;
-                *y = -s * u + c * v;
-            }
+        let mut carry = *first;
+        let mut prev = first;
+        let mut rest = rest.iter_mut();
+        for (c, s) in cs.iter().zip(sn.iter()).take(m) {
+            let Some(cur) = rest.next() else {
+                return;
+            };
+            let v = *cur;
+            *prev = c * carry + s * v;
+            carry = -s * carry + c * v;
+            prev = cur;
         }
-        let Some([x, y]) = tail
-            .get_mut(i - k..i - k + 2)
-            .and_then(|w| <&mut [f64; 2]>::try_from(w).ok())
-        else {
-            return;
-        };
-        let (c, s) = match super::givens(*x, *y) {
+        let (c, s) = match super::givens(carry, beyond) {
             Some((c, s, h)) => {
-                *x = h;
+                *prev = h;
                 (c, s)
             }
             // Already triangular: keep the diagonal positive.
-            None if *x < 0.0 => {
-                *x = -*x;
+            None if carry < 0.0 => {
+                *prev = -carry;
                 (-1.0, 0.0)
             }
-            None => (1.0, 0.0),
+            None => {
+                *prev = carry;
+                (1.0, 0.0)
+            }
         };
-        *y = 0.0;
-        put(cs, i - k, c);
-        put(sn, i - k, s);
+        put(cs, m, c);
+        put(sn, m, s);
     }
 }
 
