@@ -302,6 +302,9 @@ pub struct QpWorkspace<const N: usize, const M: usize> {
     runs: [Run; N],
     /// Scratch of the structured kernel: the directions of the free runs.
     dirs: [Dir; N],
+    /// The structured kernel's factor with every move free, for a cold start: its diagonal
+    /// (the rest is in the upper triangle of `r`).
+    start_diag: [f64; N],
     /// Counts, flags and the identity of the data.
     meta: Meta,
 }
@@ -326,6 +329,7 @@ pub(crate) struct Ws<'a> {
     cols: &'a mut [Col],
     runs: &'a mut [Run],
     dirs: &'a mut [Dir],
+    start_diag: &'a mut [f64],
     meta: &'a mut Meta,
 }
 
@@ -469,6 +473,7 @@ impl<const N: usize, const M: usize> QpWorkspace<N, M> {
             cols: [COL; N],
             runs: [RUN; N],
             dirs: [DIR; N],
+            start_diag: [0.0; N],
             meta: META,
         }
     }
@@ -494,6 +499,7 @@ impl<const N: usize, const M: usize> QpWorkspace<N, M> {
             cols: &mut self.cols,
             runs: &mut self.runs,
             dirs: &mut self.dirs,
+            start_diag: &mut self.start_diag,
             meta: &mut self.meta,
         }
     }
@@ -525,7 +531,8 @@ impl Ws<'_> {
                 .enumerate()
                 .all(|(i, row)| row.iter().take(i).all(|&v| v == 0.0));
             self.meta.chain = chain::applies(self.kinds, self.meta.upper)
-                && chain::hessian(data.j, data.n, self.jqt, self.r);
+                && chain::hessian(data.j, data.n, self.jqt, self.r)
+                && chain::prepare(self);
             self.meta.reduced = 0;
             self.meta.kinds_key = key;
         }
@@ -602,6 +609,7 @@ pub struct HeapQp {
     cols: Box<[Col]>,
     runs: Box<[Run]>,
     dirs: Box<[Dir]>,
+    start_diag: Box<[f64]>,
     meta: Meta,
     /// The bounded step's scratch: the unconstrained moves and the iterate (`n` each), the
     /// row bounds (`m` each).
@@ -651,6 +659,7 @@ impl HeapQp {
             cols: vec![COL; n].into_boxed_slice(),
             runs: vec![RUN; n].into_boxed_slice(),
             dirs: vec![DIR; n].into_boxed_slice(),
+            start_diag: vec![0.0; n].into_boxed_slice(),
             meta: META,
             moves: vec![0.0; n].into_boxed_slice(),
             iterate: vec![0.0; n].into_boxed_slice(),
@@ -706,6 +715,7 @@ impl HeapQp {
             cols: &mut self.cols,
             runs: &mut self.runs,
             dirs: &mut self.dirs,
+            start_diag: &mut self.start_diag,
             meta: &mut self.meta,
         };
         (data, ws, scratch)

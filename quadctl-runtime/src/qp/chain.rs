@@ -197,6 +197,69 @@ pub(super) fn hessian(j: &[f64], n: usize, h: &mut [f64], t: &mut [f64]) -> bool
     h.iter().all(|v| v.is_finite())
 }
 
+/// The chains of the workspace's data.
+fn chains(ws: &Ws<'_>) -> Chains {
+    let n = ws.n;
+    Chains {
+        n,
+        s: if ws.meta.stride == 0 {
+            n
+        } else {
+            ws.meta.stride
+        },
+    }
+}
+
+/// The directions with every move free, the latest move first (as [`sync`] appends them).
+fn start_dirs(ws: &mut Ws<'_>, ch: Chains) {
+    for (k, d) in ws.dirs.iter_mut().enumerate().take(ch.n) {
+        let j = ch.n - 1 - k;
+        *d = Dir {
+            plus: j,
+            minus: ch.next(j).unwrap_or(NONE),
+        };
+    }
+}
+
+/// Factor `K` with every move free, once per data (`H` in `ws.jqt`): kept as `Lᵀ` in the
+/// strict upper triangle of `ws.r` and the diagonal in `ws.start_diag`, which the kernel's
+/// updates never write. `false` when `K` is not numerically positive definite.
+pub(super) fn prepare(ws: &mut Ws<'_>) -> bool {
+    let ch = chains(ws);
+    let n = ch.n;
+    start_dirs(ws, ch);
+    if !factor_reduced(ws, ch, n) {
+        return false;
+    }
+    for i in 0..n {
+        put(ws.start_diag, i, at(ws.r, i * n + i));
+        for j in 0..i {
+            let v = at(ws.r, i * n + j);
+            put(ws.r, j * n + i, v);
+        }
+    }
+    true
+}
+
+/// The factor with every move free as the reduced factor (see [`prepare`]).
+fn install_start(ws: &mut Ws<'_>, ch: Chains) {
+    let n = ch.n;
+    start_dirs(ws, ch);
+    for i in 0..n {
+        let Some(start) = i.checked_mul(n).filter(|&start| start <= ws.r.len()) else {
+            return;
+        };
+        let (above, below) = ws.r.split_at_mut(start);
+        if let Some((diag, row)) = below.get_mut(..=i).and_then(|row| row.split_last_mut()) {
+            for (l, u) in row.iter_mut().zip(above.iter().skip(i).step_by(n.max(1))) {
+                *l = *u;
+            }
+            *diag = at(ws.start_diag, i);
+        }
+    }
+    ws.meta.reduced = n;
+}
+
 /// The runs of the active set `act[..q]` into `ws.cols`, `ws.runs` (every run's `free`
 /// unset: [`sync`] sets it); the number of runs, or `None` when the set is not independent.
 fn rebuild(ws: &mut Ws<'_>, ch: Chains) -> Option<usize> {
@@ -885,15 +948,7 @@ pub(super) fn run(
     x: &mut [f64],
     iterations: &mut usize,
 ) -> Option<QpStatus> {
-    let n = data.n;
-    let ch = Chains {
-        n,
-        s: if ws.meta.stride == 0 {
-            n
-        } else {
-            ws.meta.stride
-        },
-    };
+    let ch = chains(ws);
     ws.meta.path = 0.0;
     if !(reuse && restart(ch, g, lower, upper, ws, x)) {
         if reuse {
@@ -901,8 +956,9 @@ pub(super) fn run(
         }
         ws.meta.q = 0;
         ws.state.fill(None);
-        // A fresh start factors afresh too (no rounding carried over from other solves).
-        ws.meta.reduced = 0;
+        // A fresh start takes the factor with every move free (no rounding carried over
+        // from other solves).
+        install_start(ws, ch);
     }
     match steps(data, ch, lower, upper, max_iterations, ws, x, iterations) {
         Ok(()) => Some(QpStatus::Optimal),
