@@ -1018,19 +1018,22 @@ fn most_violated(lower: &[f64], upper: &[f64], ws: &mut Ws<'_>, x: &[f64]) -> Op
         if st.is_some() {
             continue;
         }
-        let (ax, scale) = match *kind {
+        let (ax, ax_abs, count) = match *kind {
             RowKind::Unit(c) => {
                 let v = at(x, c);
-                (v, fabs(v) + path)
+                (v, fabs(v), 1)
             }
-            RowKind::Sum { last, count } => (
-                at(ws.sums, last),
-                at(ws.sums_abs, last) + count as f64 * path,
-            ),
+            RowKind::Sum { last, count } => (at(ws.sums, last), at(ws.sums_abs, last), count),
             RowKind::Dense => continue,
         };
-        // A violation beyond the tolerance is positive: a side that holds is out at once.
-        for (side, excess) in [(Side::Lower, lo - ax), (Side::Upper, ax - up)] {
+        // A violation beyond the tolerance is positive: a row whose sides hold is out at once.
+        let (below, above) = (lo - ax, ax - up);
+        if !(below > 0.0 || above > 0.0) {
+            continue;
+        }
+        // (`1.0 · path` is `path`: a unit row's scale as in `row_eval`.)
+        let scale = ax_abs + count as f64 * path;
+        for (side, excess) in [(Side::Lower, below), (Side::Upper, above)] {
             if excess > 0.0 {
                 if let Some(v) = side_violation(ax, scale, lo, up, side) {
                     if best.is_none_or(|(_, bv)| v > bv) {
