@@ -321,33 +321,34 @@ fn dir_of(ch: Chains, r: &Run) -> Dir {
 fn sync(ws: &mut Ws<'_>, ch: Chains, count: usize) -> Option<usize> {
     let n = ch.n;
     let mut p = ws.meta.reduced.min(n);
-    for k in (0..p).rev() {
-        let d = *ws.dirs.get(k)?;
+    // Column `kept` is the next one to look at (the ones before it stay; a deletion moves the
+    // later ones down).
+    let mut kept = 0;
+    while kept < p {
+        let d = *ws.dirs.get(kept)?;
         let keep = ws
             .cols
             .get(d.plus)
             .and_then(|c| ws.runs.get_mut(c.run))
             .is_some_and(|r| {
-                let kept = r.anchor == Anchor::Free
+                let same = r.anchor == Anchor::Free
                     && r.first == d.plus
                     && r.free == NONE
                     && ch.next(r.last).unwrap_or(NONE) == d.minus;
-                if kept {
-                    r.free = k;
+                if same {
+                    r.free = kept;
                 }
-                kept
+                same
             });
-        if !keep {
-            delete_column(ws.r, n, p, k, ws.d, ws.z);
-            if let Some(seg) = ws.dirs.get_mut(k..p) {
+        if keep {
+            kept += 1;
+        } else {
+            delete_column(ws.r, n, p, kept, ws.d, ws.z);
+            if let Some(seg) = ws.dirs.get_mut(kept..p) {
                 super::shift_left(seg);
             }
             p -= 1;
         }
-    }
-    for (k, d) in ws.dirs.iter().enumerate().take(p) {
-        let slot = ws.cols.get(d.plus).and_then(|c| ws.runs.get_mut(c.run))?;
-        slot.free = k;
     }
     // New runs in reverse chain order: the early moves, which the bounds tend to fix first,
     // end up in the last columns, whose deletion takes the fewest rotations.
