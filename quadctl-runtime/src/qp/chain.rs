@@ -15,18 +15,22 @@
 //!   structural test, exact, with no tolerance;
 //! - the directions that keep every active constraint are spanned by one vector per free run
 //!   `[first, last]`, `e_first − e_{last+s}` in the moves (the whole run shifted by one);
-//! - the multipliers of the active rows for a given gradient follow by one sweep per run, a
-//!   flow along a path: `O(N)`.
+//! - the multipliers of the active rows for a given gradient follow from differences of it
+//!   along each run (the forces on a run's sums add up along a path and telescope): `O(q)`.
 //!
-//! Each Goldfarb–Idnani step then solves the `p × p` system `Zᵀ H Z` of the `p` free runs
-//! (few when many bounds are active, as in a saturated take-off) instead of updating an
-//! `N × N` factorization by rotations; `H` is formed once per data from `J`. The order of
-//! the steps, the violation and noise tolerances, the warm list and the statuses are the
-//! general kernel's (see [`super`]), so the optimum is the same up to rounding.
+//! Each Goldfarb–Idnani step then solves the `p × p` system `K = Zᵀ H Z` of the `p` free
+//! runs (few when many bounds are active, as in a saturated take-off) instead of updating an
+//! `N × N` factorization by rotations; `H` is formed once per data from `J`. The Cholesky
+//! factor of `K` is kept from step to step and from solve to solve, one column per free run:
+//! a run that stops being free (anchored, joined or split) loses its column, deleted with
+//! rotations in `O(p²)`, and a new free run gets a column appended in `O(p²)`. A fresh start
+//! (every move free) takes a factor computed once per data. The order of the steps, the
+//! violation and noise tolerances, the warm list and the statuses are the general kernel's
+//! (see [`super`]), so the optimum is the same up to rounding.
 //!
 //! A warm start from the last optimal active set computes the minimum on that set and its
-//! multipliers directly (one product with `H`, one reduced solve, one sweep) and drops the
-//! negative multipliers until none is left, as the general kernel's restart does.
+//! multipliers directly (one product with `H`, one reduced solve, the differences) and drops
+//! the negative multipliers until none is left, as the general kernel's restart does.
 
 use super::{
     entry, row_eval, row_of, running_sums, shift_left, side_violation, Data, Entry, QpStatus,
