@@ -1056,6 +1056,7 @@ mod tests {
     use super::super::{solve, unconstrained, QpData, QpStatus, QpWorkspace};
 
     /// `J = L⁻ᵀ` for `H = L Lᵀ`.
+    #[allow(clippy::needless_range_loop)] // matrix indices, as in the formulas
     fn inverse_factor<const N: usize>(h: &[[f64; N]; N]) -> [[f64; N]; N] {
         let mut l = [[0.0; N]; N];
         for i in 0..N {
@@ -1090,6 +1091,7 @@ mod tests {
 
     /// Warm-started MPC solves (the reduced factor carried from one to the next) never hand
     /// over to the general kernel.
+    #[allow(clippy::needless_range_loop)] // matrix indices, as in the formulas
     fn stays_structured<const N: usize, const M: usize>() {
         let mut h = [[0.0; N]; N];
         for (i, row) in h.iter_mut().enumerate() {
