@@ -530,9 +530,15 @@ impl Ws<'_> {
             self.meta.upper = rows_of(data.j, data.n)
                 .enumerate()
                 .all(|(i, row)| row.iter().take(i).all(|&v| v == 0.0));
-            self.meta.chain = chain::applies(self.kinds, self.meta.upper)
+            let structured = chain::applies(self.kinds, self.meta.upper);
+            self.meta.chain = structured
                 && chain::hessian(data.j, data.n, self.jqt, self.r)
                 && chain::prepare(self);
+            if structured {
+                // `jqt` and `r` were written (H, the factors with every move free): no
+                // factorization is left to reuse, whichever kernel runs next.
+                self.meta.factored = false;
+            }
             self.meta.reduced = 0;
             self.meta.kinds_key = key;
         }
