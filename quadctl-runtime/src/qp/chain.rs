@@ -1,0 +1,1140 @@
+//! The dual active-set method for rows that bound the moves and their running sums (the
+//! MPC's Δu and u bounds), with the active set's linear algebra read off its structure.
+//!
+//! # Structure
+//!
+//! The moves of one input form a *chain*: `x_c, x_{c+s}, x_{c+2s}, …` for the stride `s` of
+//! the running-sum rows (`s = N` when there are none: every move its own chain). Write `σ_k`
+//! for the running sum of the chain up to move `k`; before the first move the sum is 0, the
+//! *origin*. A unit row bounds a move `x_k = σ_k − σ_{k−s}`: an *edge* between two
+//! consecutive sums. A running-sum row bounds a sum `σ_k`: a *node*. An active set is a set of
+//! fixed edges and fixed nodes. Sums joined by fixed edges form *runs*, which move together;
+//! a run is *anchored* when a fixed edge ties it to the origin or it holds a fixed node, and
+//! *free* otherwise. Then:
+//! - the active normals are linearly independent exactly when no run holds two anchors: a
+//!   structural test, exact, with no tolerance;
+//! - the directions that keep every active constraint are spanned by one vector per free run
+//!   `[first, last]`, `e_first − e_{last+s}` in the moves (the whole run shifted by one);
+//! - the multipliers of the active rows for a given gradient follow from differences of it
+//!   along each run (the forces on a run's sums add up along a path and telescope): `O(q)`.
+//!
+//! Each Goldfarb–Idnani step then solves the `p × p` system `K = Zᵀ H Z` of the `p` free
+//! runs (few when many bounds are active, as in a saturated take-off) instead of updating an
+//! `N × N` factorization by rotations; `H` is formed once per data from `J`. The Cholesky
+//! factor of `K` is kept from step to step and from solve to solve, one column per free run:
+//! a run that stops being free (anchored, joined or split) loses its column, deleted with
+//! rotations in `O(p²)`, and a new free run gets a column appended in `O(p²)`. A fresh start
+//! (every move free) takes a factor computed once per data. The order of the steps, the
+//! violation and noise tolerances, the warm list and the statuses are the general kernel's
+//! (see [`super`]), so the optimum is the same up to rounding.
+//!
+//! A warm start from the last optimal active set computes the minimum on that set and its
+//! multipliers directly (one product with `H`, one reduced solve, the differences) and drops
+//! the negative multipliers until none is left, as the general kernel's restart does.
+
+use super::{
+    entry, row_eval, row_of, running_sums, shift_left, side_violation, Data, Entry, QpStatus,
+    RowKind, Side, Stop, Ws, NOISE_TOL,
+};
+use libm::{fabs, sqrt};
+
+/// No index.
+const NONE: usize = usize::MAX;
+
+/// One move's place in the structure of the active set.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct Col {
+    /// The bound on the move (its edge) is active.
+    edge: bool,
+    /// The bound on the running sum that ends at the move (its node) is active.
+    node: bool,
+    /// The run its sum belongs to.
+    run: usize,
+}
+
+/// A column with nothing active.
+pub(crate) const COL: Col = Col {
+    edge: false,
+    node: false,
+    run: 0,
+};
+
+/// What fixes a run's sums.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Anchor {
+    /// Nothing: the run can shift.
+    Free,
+    /// A fixed edge from the origin to its first sum.
+    Origin,
+    /// The fixed node at this column.
+    Node(usize),
+}
+
+/// Consecutive sums of one chain joined by fixed edges.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct Run {
+    first: usize,
+    last: usize,
+    anchor: Anchor,
+    /// Its index among the free runs (`NONE` when anchored).
+    free: usize,
+}
+
+/// An empty run.
+pub(crate) const RUN: Run = Run {
+    first: 0,
+    last: 0,
+    anchor: Anchor::Free,
+    free: NONE,
+};
+
+/// The direction of a free run in the moves: `+1` at `plus`, `−1` at `minus` (`NONE`: the
+/// run ends the chain).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct Dir {
+    plus: usize,
+    minus: usize,
+}
+
+/// No direction.
+pub(crate) const DIR: Dir = Dir {
+    plus: 0,
+    minus: NONE,
+};
+
+/// The chains of `n` moves with stride `s`.
+#[derive(Debug, Clone, Copy)]
+struct Chains {
+    n: usize,
+    s: usize,
+}
+
+impl Chains {
+    /// The move before `j` on its chain (`None`: `j` follows the origin).
+    fn prev(self, j: usize) -> Option<usize> {
+        j.checked_sub(self.s)
+    }
+
+    /// The move after `j` on its chain.
+    fn next(self, j: usize) -> Option<usize> {
+        j.checked_add(self.s).filter(|&k| k < self.n)
+    }
+}
+
+/// What a row bounds.
+#[derive(Debug, Clone, Copy)]
+enum Role {
+    /// The move at this column.
+    Edge(usize),
+    /// The running sum ending at this column.
+    Node(usize),
+}
+
+fn role(kind: RowKind) -> Option<Role> {
+    match kind {
+        RowKind::Unit(c) => Some(Role::Edge(c)),
+        RowKind::Sum { last, .. } => Some(Role::Node(last)),
+        RowKind::Dense => None,
+    }
+}
+
+/// Why a structured solve stopped early.
+enum Fail {
+    /// As in the general kernel.
+    Stop(Stop),
+    /// The structure or the numbers are not usable: the general kernel takes over.
+    Breakdown,
+}
+
+impl From<Stop> for Fail {
+    fn from(stop: Stop) -> Self {
+        Fail::Stop(stop)
+    }
+}
+
+/// Whether the kernel applies to rows of these kinds and a `J` of this shape.
+pub(super) fn applies(kinds: &[RowKind], upper: bool) -> bool {
+    upper && kinds.iter().all(|&k| role(k).is_some())
+}
+
+#[inline]
+fn at(v: &[f64], i: usize) -> f64 {
+    v.get(i).copied().unwrap_or(0.0)
+}
+
+#[inline]
+fn put(v: &mut [f64], i: usize, value: f64) {
+    if let Some(slot) = v.get_mut(i) {
+        *slot = value;
+    }
+}
+
+/// `H = J⁻ᵀ J⁻¹` into `h` for an upper-triangular `J` (`n × n`, flat), with `t` as scratch
+/// for `J⁻¹`; `false` when `J` is singular or `H` is not finite.
+pub(super) fn hessian(j: &[f64], n: usize, h: &mut [f64], t: &mut [f64]) -> bool {
+    t.fill(0.0);
+    // T = J⁻¹, upper triangular, column by column from J T e_c = e_c.
+    for c in 0..n {
+        for i in (0..=c).rev() {
+            let mut acc = if i == c { 1.0 } else { 0.0 };
+            for k in i + 1..=c {
+                acc -= entry(j, n, i, k).unwrap_or(0.0) * entry(t, n, k, c).unwrap_or(0.0);
+            }
+            let d = entry(j, n, i, i).unwrap_or(0.0);
+            if d == 0.0 {
+                return false;
+            }
+            put(t, i * n + c, acc / d);
+        }
+    }
+    // H = Tᵀ T.
+    for a in 0..n {
+        for b in a..n {
+            let mut acc = 0.0;
+            for k in 0..=a {
+                acc += entry(t, n, k, a).unwrap_or(0.0) * entry(t, n, k, b).unwrap_or(0.0);
+            }
+            put(h, a * n + b, acc);
+            put(h, b * n + a, acc);
+        }
+    }
+    h.iter().all(|v| v.is_finite())
+}
+
+/// The chains of the workspace's data.
+fn chains(ws: &Ws<'_>) -> Chains {
+    let n = ws.n;
+    Chains {
+        n,
+        s: if ws.meta.stride == 0 {
+            n
+        } else {
+            ws.meta.stride
+        },
+    }
+}
+
+/// The directions with every move free, the latest move first (as [`sync`] appends them).
+fn start_dirs(ws: &mut Ws<'_>, ch: Chains) {
+    for (k, d) in ws.dirs.iter_mut().enumerate().take(ch.n) {
+        let j = ch.n - 1 - k;
+        *d = Dir {
+            plus: j,
+            minus: ch.next(j).unwrap_or(NONE),
+        };
+    }
+}
+
+/// Factor `K` with every move free, once per data (`H` in `ws.jqt`): kept as `Lᵀ` in the
+/// strict upper triangle of `ws.r` and the diagonal in `ws.start_diag`, which the kernel's
+/// updates never write. `false` when `K` is not numerically positive definite.
+pub(super) fn prepare(ws: &mut Ws<'_>) -> bool {
+    let ch = chains(ws);
+    let n = ch.n;
+    start_dirs(ws, ch);
+    if !factor_reduced(ws, ch, n) {
+        return false;
+    }
+    for i in 0..n {
+        put(ws.start_diag, i, at(ws.r, i * n + i));
+        for j in 0..i {
+            let v = at(ws.r, i * n + j);
+            put(ws.r, j * n + i, v);
+        }
+    }
+    true
+}
+
+/// The factor with every move free as the reduced factor (see [`prepare`]).
+fn install_start(ws: &mut Ws<'_>, ch: Chains) {
+    let n = ch.n;
+    start_dirs(ws, ch);
+    for i in 0..n {
+        let Some(start) = i.checked_mul(n).filter(|&start| start <= ws.r.len()) else {
+            return;
+        };
+        let Some((above, below)) = ws.r.split_at_mut_checked(start) else {
+            return;
+        };
+        if let Some((diag, row)) = below.get_mut(..=i).and_then(|row| row.split_last_mut()) {
+            for (l, u) in row.iter_mut().zip(above.iter().skip(i).step_by(n.max(1))) {
+                *l = *u;
+            }
+            *diag = at(ws.start_diag, i);
+        }
+    }
+    ws.meta.reduced = n;
+}
+
+/// The runs of the active set `act[..q]` into `ws.cols`, `ws.runs` (every run's `free`
+/// unset: [`sync`] sets it); the number of runs, or `None` when the set is not independent.
+fn rebuild(ws: &mut Ws<'_>, ch: Chains) -> Option<usize> {
+    ws.cols.fill(COL);
+    for e in ws.act.iter().take(ws.meta.q) {
+        let col = match role(ws.kinds.get(e.row).copied()?)? {
+            Role::Edge(c) => &mut ws.cols.get_mut(c)?.edge,
+            Role::Node(c) => &mut ws.cols.get_mut(c)?.node,
+        };
+        if *col {
+            return None;
+        }
+        *col = true;
+    }
+    let mut count = 0;
+    for j in 0..ch.n {
+        let col = *ws.cols.get(j)?;
+        let run = match (col.edge, ch.prev(j)) {
+            (true, Some(p)) => {
+                let r = ws.cols.get(p)?.run;
+                ws.runs.get_mut(r)?.last = j;
+                r
+            }
+            (linked, _) => {
+                *ws.runs.get_mut(count)? = Run {
+                    first: j,
+                    last: j,
+                    anchor: if linked { Anchor::Origin } else { Anchor::Free },
+                    free: NONE,
+                };
+                count += 1;
+                count - 1
+            }
+        };
+        ws.cols.get_mut(j)?.run = run;
+        if col.node {
+            let r = ws.runs.get_mut(run)?;
+            if r.anchor != Anchor::Free {
+                return None;
+            }
+            r.anchor = Anchor::Node(j);
+        }
+    }
+    Some(count)
+}
+
+/// The direction of a free run.
+fn dir_of(ch: Chains, r: &Run) -> Dir {
+    Dir {
+        plus: r.first,
+        minus: ch.next(r.last).unwrap_or(NONE),
+    }
+}
+
+/// Bring the reduced factor (columns `ws.dirs[..meta.reduced]`, `K = L Lᵀ` in `ws.r`) to
+/// the free runs of the last [`rebuild`] of `count` runs: the columns whose run is gone are
+/// deleted, the new free runs appended, and each free run's `free` becomes its column. The
+/// number of columns `p`, or `None` when `K` is not numerically positive definite.
+fn sync(ws: &mut Ws<'_>, ch: Chains, count: usize) -> Option<usize> {
+    let n = ch.n;
+    let mut p = ws.meta.reduced.min(n);
+    // Column `kept` is the next one to look at (the ones before it stay; a deletion moves the
+    // later ones down).
+    let mut kept = 0;
+    while kept < p {
+        let d = *ws.dirs.get(kept)?;
+        let keep = ws
+            .cols
+            .get(d.plus)
+            .and_then(|c| ws.runs.get_mut(c.run))
+            .is_some_and(|r| {
+                let same = r.anchor == Anchor::Free
+                    && r.first == d.plus
+                    && r.free == NONE
+                    && ch.next(r.last).unwrap_or(NONE) == d.minus;
+                if same {
+                    r.free = kept;
+                }
+                same
+            });
+        if keep {
+            kept += 1;
+        } else {
+            delete_column(ws.r, n, p, kept, ws.d, ws.z);
+            if let Some(seg) = ws.dirs.get_mut(kept..p) {
+                super::shift_left(seg);
+            }
+            p -= 1;
+        }
+    }
+    // New runs in reverse chain order: the early moves, which the bounds tend to fix first,
+    // end up in the last columns, whose deletion takes the fewest rotations.
+    let start = p;
+    for r in ws.runs.iter_mut().take(count).rev() {
+        if r.anchor == Anchor::Free && r.free == NONE {
+            r.free = p;
+            *ws.dirs.get_mut(p)? = dir_of(ch, r);
+            p += 1;
+        }
+    }
+    ws.meta.reduced = p;
+    for k in start..p {
+        if !append_column(ws.jqt, ws.r, ws.dirs, n, k) {
+            // Rounding in the updates: factor the whole system afresh.
+            ws.meta.reduced = 0;
+            if !factor_reduced(ws, ch, p) {
+                return None;
+            }
+            ws.meta.reduced = p;
+            return Some(p);
+        }
+    }
+    Some(p)
+}
+
+/// `zᵀ H z_v` for the direction `z = e_plus − e_minus` (`H`'s rows `plus`, `minus` given
+/// as `hp`, `hm`) and the direction `dv`.
+#[inline]
+fn k_entry(hp: &[f64], hm: &[f64], dv: Dir) -> f64 {
+    let at_both = |c: usize| hp.get(c).copied().unwrap_or(0.0) - hm.get(c).copied().unwrap_or(0.0);
+    at_both(dv.plus) - at_both(dv.minus)
+}
+
+/// Append column `k` (direction `dirs[k]`) to the factor of `K` over `dirs[..k]` (`L` in
+/// the lower triangle of `r`, `n` columns): row `k` of `L` from `L l = Zᵀ H z_k`; `false`
+/// when the new pivot is not positive.
+fn append_column(h: &[f64], r: &mut [f64], dirs: &[Dir], n: usize, k: usize) -> bool {
+    let Some(&dk) = dirs.get(k) else {
+        return false;
+    };
+    let hp = row_of(h, n, dk.plus).unwrap_or(&[]);
+    let hm = row_of(h, n, dk.minus).unwrap_or(&[]);
+    let Some(at) = k.checked_mul(n).filter(|&at| at <= r.len()) else {
+        return false;
+    };
+    let Some((above, below)) = r.split_at_mut_checked(at) else {
+        return false;
+    };
+    let Some((diag, head)) = below.get_mut(..=k).and_then(|row| row.split_last_mut()) else {
+        return false;
+    };
+    for j in 0..k {
+        let (Some(lj), Some(&dv)) = (above.get(j * n..j * n + j + 1), dirs.get(j)) else {
+            return false;
+        };
+        let Some((solved, rest)) = head.split_at_mut_checked(j) else {
+            return false;
+        };
+        let (Some((&ljj, lt)), Some(slot)) = (lj.split_last(), rest.first_mut()) else {
+            return false;
+        };
+        *slot = (k_entry(hp, hm, dv) - super::dot_slice(lt, solved)) / ljj;
+    }
+    let pivot = k_entry(hp, hm, dk) - super::dot_slice(head, head);
+    if pivot <= 0.0 || !pivot.is_finite() {
+        return false;
+    }
+    *diag = sqrt(pivot);
+    true
+}
+
+/// Delete column `k` of the factor of `K` over `p` columns (`L` in the lower triangle of `r`,
+/// `n` columns): rows `k + 1..p` move up one row, and rotations of column pairs restore the
+/// triangle (`L Lᵀ` is then `K` without its row and column `k`). Only the lower triangle of
+/// `r` is written. The rotations go through `cs`, `sn` (`p` each) as scratch.
+fn delete_column(r: &mut [f64], n: usize, p: usize, k: usize, cs: &mut [f64], sn: &mut [f64]) {
+    for i in k..p.saturating_sub(1) {
+        // Row i ← row i + 1 (its columns 0..=i; column i + 1 aside), then the rotations so
+        // far, then its own, which takes column i + 1 to zero.
+        let Some(at) = (i + 1).checked_mul(n).filter(|&at| at <= r.len()) else {
+            return;
+        };
+        let Some((above, below)) = r.split_at_mut_checked(at) else {
+            return;
+        };
+        let (Some(row), Some(from), Some(&beyond)) = (
+            above.get_mut(i * n..i * n + i + 1),
+            below.get(..=i),
+            below.get(i + 1),
+        ) else {
+            return;
+        };
+        row.copy_from_slice(from);
+        let m = i - k;
+        let Some((first, rest)) = row.get_mut(k..).and_then(|t| t.split_first_mut()) else {
+            return;
+        };
+        let mut carry = *first;
+        let mut prev = first;
+        let mut rest = rest.iter_mut();
+        for (c, s) in cs.iter().zip(sn.iter()).take(m) {
+            let Some(cur) = rest.next() else {
+                return;
+            };
+            let v = *cur;
+            *prev = c * carry + s * v;
+            carry = -s * carry + c * v;
+            prev = cur;
+        }
+        let (c, s) = match super::givens(carry, beyond) {
+            Some((c, s, h)) => {
+                *prev = h;
+                (c, s)
+            }
+            // Already triangular: keep the diagonal positive.
+            None if carry < 0.0 => {
+                *prev = -carry;
+                (-1.0, 0.0)
+            }
+            None => {
+                *prev = carry;
+                (1.0, 0.0)
+            }
+        };
+        put(cs, m, c);
+        put(sn, m, s);
+    }
+}
+
+/// The direction of free run `k`: `+1` on its first move, `−1` on the move after its last.
+#[inline]
+fn direction(ws: &Ws<'_>, k: usize) -> (Option<usize>, Option<usize>) {
+    match ws.dirs.get(k) {
+        Some(d) => (Some(d.plus), (d.minus != NONE).then_some(d.minus)),
+        None => (None, None),
+    }
+}
+
+/// The run of column `c`.
+fn run_of(cols: &[Col], runs: &[Run], c: usize) -> Run {
+    cols.get(c)
+        .and_then(|col| runs.get(col.run))
+        .copied()
+        .unwrap_or(RUN)
+}
+
+/// `K = Zᵀ H Z` over the `p` free runs, Cholesky-factored (`K = L Lᵀ`, `L` in the lower
+/// triangle of `ws.r`); `false` when `K` is not numerically positive definite.
+fn factor_reduced(ws: &mut Ws<'_>, ch: Chains, p: usize) -> bool {
+    let n = ch.n;
+    let h = &*ws.jqt;
+    for (u, du) in ws.dirs.iter().enumerate().take(p) {
+        // Row u of H Z's transpose, read at the other runs' ends: (H e_a − H e_m)ᵀ z_v.
+        let plus = row_of(h, n, du.plus).unwrap_or(&[]);
+        let minus = row_of(h, n, du.minus).unwrap_or(&[]);
+        let at_both =
+            |c: usize| plus.get(c).copied().unwrap_or(0.0) - minus.get(c).copied().unwrap_or(0.0);
+        let Some(out) = ws.r.get_mut(u * n..u * n + u + 1) else {
+            return false;
+        };
+        for (k, dv) in out.iter_mut().zip(ws.dirs.iter()) {
+            *k = at_both(dv.plus) - at_both(dv.minus);
+        }
+    }
+    for i in 0..p {
+        for j in 0..=i {
+            let mut s = entry(ws.r, n, i, j).unwrap_or(0.0);
+            if let (Some(ri), Some(rj)) = (row_of(ws.r, n, i), row_of(ws.r, n, j)) {
+                for (a, b) in ri.iter().zip(rj).take(j) {
+                    s -= a * b;
+                }
+            }
+            if i == j {
+                if s <= 0.0 || !s.is_finite() {
+                    return false;
+                }
+                put(ws.r, i * n + i, sqrt(s));
+            } else {
+                let d = entry(ws.r, n, j, j).unwrap_or(0.0);
+                put(ws.r, i * n + j, s / d);
+            }
+        }
+    }
+    true
+}
+
+/// `b ← K⁻¹ b` for the reduced factor (`b = ws.d[..p]`, zero before entry `from`).
+fn solve_reduced(ws: &mut Ws<'_>, n: usize, p: usize, from: usize) {
+    let Some(d) = ws.d.get_mut(..p) else {
+        return;
+    };
+    // L y = b: entries before `from` stay 0.
+    for i in from..p {
+        let (Some(row), Some((solved, rest))) =
+            (ws.r.get(i * n..i * n + i + 1), d.split_at_mut_checked(i))
+        else {
+            return;
+        };
+        let (Some((&lii, li)), Some(di)) = (row.split_last(), rest.first_mut()) else {
+            return;
+        };
+        let li = li.get(from..).unwrap_or(&[]);
+        let solved = solved.get(from..).unwrap_or(&[]);
+        *di = (*di - super::dot_slice(li, solved)) / lii;
+    }
+    // Lᵀ x = y, by columns of Lᵀ (rows of L, contiguous).
+    for i in (0..p).rev() {
+        let (Some(row), Some((head, rest))) =
+            (ws.r.get(i * n..i * n + i + 1), d.split_at_mut_checked(i))
+        else {
+            return;
+        };
+        let (Some((&lii, li)), Some(di)) = (row.split_last(), rest.first_mut()) else {
+            return;
+        };
+        *di /= lii;
+        let xi = *di;
+        for (h, l) in head.iter_mut().zip(li) {
+            *h -= l * xi;
+        }
+    }
+}
+
+/// `z += Z w` for the directions `dirs[..p]` and the weights `w[..p]`.
+fn direction_sum(dirs: &[Dir], p: usize, w: &[f64], z: &mut [f64]) {
+    for (d, &wk) in dirs.iter().zip(w).take(p) {
+        if let Some(slot) = z.get_mut(d.plus) {
+            *slot += wk;
+        }
+        if let Some(slot) = z.get_mut(d.minus) {
+            *slot -= wk;
+        }
+    }
+}
+
+/// The one-sided normal's sign and bound (`nᵀx ≥ b`) of side `side` of a row.
+fn one_sided(side: Side, lower: f64, upper: f64) -> (f64, f64) {
+    match side {
+        Side::Lower => (1.0, lower),
+        Side::Upper => (-1.0, -upper),
+    }
+}
+
+/// `v += sign · a` for the row of role `role` (a unit vector or a running sum's ones).
+fn add_normal(v: &mut [f64], ch: Chains, role: Role, sign: f64) {
+    match role {
+        Role::Edge(c) => {
+            if let Some(slot) = v.get_mut(c) {
+                *slot += sign;
+            }
+        }
+        Role::Node(c) => {
+            let mut j = Some(c);
+            while let Some(k) = j {
+                if let Some(slot) = v.get_mut(k) {
+                    *slot += sign;
+                }
+                j = ch.prev(k);
+            }
+        }
+    }
+}
+
+/// The coefficients `r` (into `ws.rv[..q]`, active-list order) with `Σ r_i n_i = v` over the
+/// active one-sided normals, for `v` in `ws.nv`. `v` must lie in their span, as the gradient
+/// at a minimum on the active set does.
+///
+/// Written over the running-sum rows, `v = Σ_j f_j c_j` with the forces `f_j = v_j − v_{j+s}`
+/// (`v` is 0 past the chain's end); a fixed edge carries the forces on the sums after it in
+/// its run, and the anchor of a run all of them. Those sums of forces telescope: over a run's
+/// sums from `j` to its last they are `v_j − v_e`, `e` the move after the run.
+fn flows(ws: &mut Ws<'_>, ch: Chains) {
+    let q = ws.meta.q;
+    let v = &*ws.nv;
+    let end = |run: &Run| ch.next(run.last).map_or(0.0, |e| at(v, e));
+    for (e, r) in ws.act.iter().zip(ws.rv.iter_mut()).take(q) {
+        let kind = ws.kinds.get(e.row).copied().unwrap_or(RowKind::Dense);
+        let value = match role(kind) {
+            Some(Role::Edge(c)) => {
+                let run = run_of(ws.cols, ws.runs, c);
+                match run.anchor {
+                    // Before its node, an edge carries what the node does not.
+                    Anchor::Node(m) if c <= m => at(v, c) - at(v, run.first),
+                    _ => at(v, c) - end(&run),
+                }
+            }
+            Some(Role::Node(c)) => {
+                let run = run_of(ws.cols, ws.runs, c);
+                at(v, run.first) - end(&run)
+            }
+            None => 0.0,
+        };
+        *r = match e.side {
+            Side::Lower => value,
+            Side::Upper => -value,
+        };
+    }
+}
+
+/// Append `p` to the active list with multiplier `u_p`.
+fn push(ws: &mut Ws<'_>, p: Entry, u_p: f64) {
+    let q = ws.meta.q;
+    if let (Some(uq), Some(aq)) = (ws.u.get_mut(q), ws.act.get_mut(q)) {
+        *uq = u_p;
+        *aq = p;
+        if let Some(st) = ws.state.get_mut(p.row) {
+            *st = Some(p.side);
+        }
+        ws.meta.q = q + 1;
+    }
+}
+
+/// Drop the active constraint at list position `k`.
+fn pop(ws: &mut Ws<'_>, k: usize) {
+    let q = ws.meta.q;
+    if k >= q {
+        return;
+    }
+    if let Some(st) = ws.act.get(k).and_then(|e| ws.state.get_mut(e.row)) {
+        *st = None;
+    }
+    if let Some(seg) = ws.act.get_mut(k..q) {
+        shift_left(seg);
+    }
+    if let Some(seg) = ws.u.get_mut(k..q) {
+        shift_left(seg);
+    }
+    ws.meta.q = q - 1;
+}
+
+/// Goldfarb–Idnani steps for one violated constraint `p` until it is active.
+#[allow(clippy::too_many_arguments)]
+fn add(
+    data: Data<'_>,
+    ch: Chains,
+    p: Entry,
+    lower: &[f64],
+    upper: &[f64],
+    max_iterations: usize,
+    ws: &mut Ws<'_>,
+    x: &mut [f64],
+    iterations: &mut usize,
+) -> Result<(), Fail> {
+    let n = ch.n;
+    let (Some(&lo), Some(&up), Some(kind)) = (
+        lower.get(p.row),
+        upper.get(p.row),
+        ws.kinds.get(p.row).copied(),
+    ) else {
+        return Err(Fail::Breakdown);
+    };
+    let Some(role) = role(kind) else {
+        return Err(Fail::Breakdown);
+    };
+    let a = row_of(data.a, n, p.row).unwrap_or(&[]);
+    let (sign, b) = one_sided(p.side, lo, up);
+    let mut u_p = 0.0;
+    loop {
+        if *iterations >= max_iterations {
+            return Err(Stop::IterationLimit.into());
+        }
+        let Some(free) = rebuild(ws, ch).and_then(|count| sync(ws, ch, count)) else {
+            return Err(Fail::Breakdown);
+        };
+        // Zᵀn: at most two entries (the free runs the row's edge or node touches).
+        let mut zn = [(NONE, 0.0); 2];
+        match role {
+            Role::Edge(c) => {
+                let here = run_of(ws.cols, ws.runs, c);
+                if here.free != NONE && here.first == c {
+                    zn[0] = (here.free, sign);
+                }
+                if let Some(pc) = ch.prev(c) {
+                    let before = run_of(ws.cols, ws.runs, pc);
+                    if before.free != NONE && ch.next(before.last) == Some(c) {
+                        zn[1] = (before.free, -sign);
+                    }
+                }
+            }
+            Role::Node(c) => {
+                let here = run_of(ws.cols, ws.runs, c);
+                if here.free != NONE {
+                    zn[0] = (here.free, sign);
+                }
+            }
+        }
+        let dependent = zn.iter().all(|&(k, _)| k == NONE);
+        ws.z.fill(0.0);
+        ws.nv.fill(0.0);
+        let mut zeta = 0.0;
+        if !dependent {
+            ws.d.fill(0.0);
+            for &(k, v) in &zn {
+                if let Some(slot) = ws.d.get_mut(k) {
+                    *slot += v;
+                }
+            }
+            let from = zn.iter().map(|&(k, _)| k).min().unwrap_or(0);
+            solve_reduced(ws, n, free, from);
+            zeta = zn.iter().map(|&(k, v)| v * at(ws.d, k)).sum::<f64>();
+            if zeta <= 0.0 || !zeta.is_finite() {
+                return Err(Fail::Breakdown);
+            }
+            // z = Z w; nv = −H z, over the nonzero entries of z (H symmetric: rows for
+            // columns).
+            direction_sum(ws.dirs, free, ws.d, ws.z);
+            for (zc, hc) in ws.z.iter().zip(super::rows_of(ws.jqt, n)) {
+                if *zc != 0.0 {
+                    for (v, h) in ws.nv.iter_mut().zip(hc) {
+                        *v -= zc * h;
+                    }
+                }
+            }
+        }
+        // nv = n − H z: what the active normals must make up, Σ r_i n_i.
+        add_normal(ws.nv, ch, role, sign);
+        flows(ws, ch);
+        let q = ws.meta.q;
+        let r_noise = NOISE_TOL * ws.rv.iter().take(q).fold(0.0, |m: f64, r| m.max(fabs(*r)));
+        let mut t1 = f64::INFINITY;
+        let mut drop_at = None;
+        for (k, (uk, rk)) in ws.u.iter().zip(ws.rv.iter()).take(q).enumerate() {
+            if *rk > r_noise {
+                let t = uk / rk;
+                if t < t1 {
+                    t1 = t;
+                    drop_at = Some(k);
+                }
+            }
+        }
+        let t2 = if dependent {
+            f64::INFINITY
+        } else {
+            (b - sign * row_eval(kind, ch.s, a, x, 0.0).0).max(0.0) / zeta
+        };
+        if t1 == f64::INFINITY && t2 == f64::INFINITY {
+            return Err(Stop::Infeasible.into());
+        }
+        *iterations += 1;
+        let t = t1.min(t2);
+        if !dependent {
+            let mut z_max: f64 = 0.0;
+            for (xi, zi) in x.iter_mut().zip(ws.z.iter()) {
+                *xi += t * zi;
+                z_max = z_max.max(fabs(*zi));
+            }
+            ws.meta.path += t * z_max;
+        }
+        for (uk, rk) in ws.u.iter_mut().zip(ws.rv.iter()).take(q) {
+            *uk = (*uk - t * rk).max(0.0);
+        }
+        u_p += t;
+        if t2 <= t1 {
+            push(ws, p, u_p);
+            return Ok(());
+        }
+        match drop_at {
+            Some(k) => pop(ws, k),
+            None => return Err(Stop::Infeasible.into()),
+        }
+    }
+}
+
+/// Warm start from the remembered optimal active set, `x = x₀` on entry: `x` becomes the
+/// minimum on the set and `ws.u` its multipliers, after dropping the constraints whose bound
+/// is gone or whose multiplier comes out negative. `false` when that fails.
+fn restart(
+    ch: Chains,
+    g: &[f64],
+    lower: &[f64],
+    upper: &[f64],
+    ws: &mut Ws<'_>,
+    x: &mut [f64],
+) -> bool {
+    let n = ch.n;
+    ws.state.fill(None);
+    // x₀'s running sums place the free runs (any place would do; this one is near x₀).
+    running_sums(x, ch.s, ws.sums, ws.sums_abs);
+    loop {
+        let q = ws.meta.q;
+        let gone = ws.act.iter().take(q).position(|e| {
+            let (lo, up) = (at(lower, e.row), at(upper, e.row));
+            !one_sided(e.side, lo, up).1.is_finite()
+        });
+        if let Some(k) = gone {
+            pop(ws, k);
+            continue;
+        }
+        let Some(free) = rebuild(ws, ch).and_then(|count| sync(ws, ch, count)) else {
+            return false;
+        };
+        // The bounds of the fixed edges (in z) and nodes (in rv), by column.
+        ws.z.fill(0.0);
+        ws.rv.fill(0.0);
+        for e in ws.act.iter().take(q) {
+            let value = match e.side {
+                Side::Lower => at(lower, e.row),
+                Side::Upper => at(upper, e.row),
+            };
+            match ws.kinds.get(e.row).copied().and_then(role) {
+                Some(Role::Edge(c)) => put(ws.z, c, value),
+                Some(Role::Node(c)) => put(ws.rv, c, value),
+                None => return false,
+            }
+        }
+        // A point on the active set, as sums (in nv): along each run from its start (a free
+        // run from x₀'s sum there); each node-anchored run is then shifted onto its node's
+        // bound (the shifts in d, by run).
+        ws.d.fill(0.0);
+        for j in 0..n {
+            let Some(col) = ws.cols.get(j).copied() else {
+                return false;
+            };
+            let run = ws.runs.get(col.run).copied().unwrap_or(RUN);
+            let sum = if j != run.first || run.anchor == Anchor::Origin {
+                ch.prev(j).map_or(0.0, |pj| at(ws.nv, pj)) + at(ws.z, j)
+            } else {
+                at(ws.sums, j)
+            };
+            put(ws.nv, j, sum);
+            if col.node {
+                put(ws.d, col.run, at(ws.rv, j) - sum);
+            }
+        }
+        // The shifted sums, and their differences: the moves (in sums_abs).
+        for j in 0..n {
+            let shift = ws.cols.get(j).map_or(0.0, |c| at(ws.d, c.run));
+            let sum = at(ws.nv, j) + shift;
+            put(ws.nv, j, sum);
+            let before = ch.prev(j).map_or(0.0, |pj| at(ws.nv, pj));
+            put(ws.sums_abs, j, sum - before);
+        }
+        // The gradient there, H x + g (in nv).
+        for (i, gi) in ws.nv.iter_mut().enumerate() {
+            let hx = row_of(ws.jqt, n, i).map_or(0.0, |row| super::dot_slice(row, ws.sums_abs));
+            *gi = hx + at(g, i);
+        }
+        // The minimum along the free runs: K w = −Zᵀ(H x + g).
+        if free > 0 {
+            for k in 0..free {
+                let (fa, fm) = direction(ws, k);
+                let zg = fa.map_or(0.0, |c| at(ws.nv, c)) - fm.map_or(0.0, |c| at(ws.nv, c));
+                put(ws.d, k, -zg);
+            }
+            solve_reduced(ws, n, free, 0);
+            // x += Z w, H x + g += H Z w (over the nonzero entries of Z w).
+            ws.z.fill(0.0);
+            direction_sum(ws.dirs, free, ws.d, ws.z);
+            for ((zc, hc), xc) in
+                ws.z.iter()
+                    .zip(super::rows_of(ws.jqt, n))
+                    .zip(ws.sums_abs.iter_mut())
+            {
+                if *zc != 0.0 {
+                    *xc += zc;
+                    for (v, h) in ws.nv.iter_mut().zip(hc) {
+                        *v += zc * h;
+                    }
+                }
+            }
+        }
+        flows(ws, ch);
+        for (u, r) in ws.u.iter_mut().zip(ws.rv.iter()).take(q) {
+            *u = *r;
+        }
+        if !ws.u.iter().take(q).all(|v| v.is_finite()) {
+            return false;
+        }
+        let mut dropped = false;
+        for k in (0..q).rev() {
+            if ws.u.get(k).is_some_and(|&v| v < 0.0) {
+                pop(ws, k);
+                dropped = true;
+            }
+        }
+        if dropped {
+            continue;
+        }
+        let mut step: f64 = 0.0;
+        for (xi, vi) in x.iter_mut().zip(ws.sums_abs.iter()) {
+            step = step.max(fabs(vi - *xi));
+            *xi = *vi;
+        }
+        ws.meta.path = step;
+        for e in ws.act.iter().take(ws.meta.q) {
+            if let Some(st) = ws.state.get_mut(e.row) {
+                *st = Some(e.side);
+            }
+        }
+        return x.iter().all(|v| v.is_finite());
+    }
+}
+
+/// The structured solve after validation, `x = x₀` on entry: a warm start from the last
+/// optimal active set when `reuse`, the warm list, then the most violated constraint first.
+/// `None` when the structure or the numbers fail (the general kernel then starts afresh).
+#[allow(clippy::too_many_arguments)]
+pub(super) fn run(
+    data: Data<'_>,
+    g: &[f64],
+    lower: &[f64],
+    upper: &[f64],
+    max_iterations: usize,
+    reuse: bool,
+    ws: &mut Ws<'_>,
+    x: &mut [f64],
+    iterations: &mut usize,
+) -> Option<QpStatus> {
+    let ch = chains(ws);
+    ws.meta.path = 0.0;
+    if !(reuse && restart(ch, g, lower, upper, ws, x)) {
+        if reuse {
+            return None;
+        }
+        ws.meta.q = 0;
+        ws.state.fill(None);
+        // A fresh start takes the factor with every move free (no rounding carried over
+        // from other solves).
+        install_start(ws, ch);
+    }
+    match steps(data, ch, lower, upper, max_iterations, ws, x, iterations) {
+        Ok(()) => Some(QpStatus::Optimal),
+        Err(Fail::Stop(stop)) => Some(stop.into()),
+        Err(Fail::Breakdown) => None,
+    }
+}
+
+/// The warm list, then the most violated constraint first, until none is violated.
+#[allow(clippy::too_many_arguments)]
+fn steps(
+    data: Data<'_>,
+    ch: Chains,
+    lower: &[f64],
+    upper: &[f64],
+    max_iterations: usize,
+    ws: &mut Ws<'_>,
+    x: &mut [f64],
+    iterations: &mut usize,
+) -> Result<(), Fail> {
+    let n = ch.n;
+    for w in 0..ws.meta.warm_len.min(n) {
+        let Some(&e) = ws.warm.get(w) else {
+            continue;
+        };
+        let (Some(&lo), Some(&up)) = (lower.get(e.row), upper.get(e.row)) else {
+            continue;
+        };
+        if ws.state.get(e.row).copied().flatten().is_some() {
+            continue;
+        }
+        let kind = ws.kinds.get(e.row).copied().unwrap_or(RowKind::Dense);
+        let row = row_of(data.a, n, e.row).unwrap_or(&[]);
+        let (ax, scale) = row_eval(kind, ch.s, row, x, ws.meta.path);
+        if side_violation(ax, scale, lo, up, e.side).is_some() {
+            add(data, ch, e, lower, upper, max_iterations, ws, x, iterations)?;
+        }
+    }
+    while let Some(e) = most_violated(lower, upper, ws, x) {
+        add(data, ch, e, lower, upper, max_iterations, ws, x, iterations)?;
+    }
+    Ok(())
+}
+
+/// [`super::most_violated`] for rows that are all unit or running-sum rows: the same
+/// values, tolerances and order, with the sides that hold rejected by their sign first.
+fn most_violated(lower: &[f64], upper: &[f64], ws: &mut Ws<'_>, x: &[f64]) -> Option<Entry> {
+    ws.sum_up(x);
+    let path = ws.meta.path;
+    let mut best: Option<(Entry, f64)> = None;
+    let rows = lower
+        .iter()
+        .zip(upper)
+        .zip(ws.state.iter())
+        .zip(ws.kinds.iter());
+    for (i, (((&lo, &up), st), kind)) in rows.enumerate() {
+        if st.is_some() {
+            continue;
+        }
+        let (ax, ax_abs, count) = match *kind {
+            RowKind::Unit(c) => {
+                let v = at(x, c);
+                (v, fabs(v), 1)
+            }
+            RowKind::Sum { last, count } => (at(ws.sums, last), at(ws.sums_abs, last), count),
+            RowKind::Dense => continue,
+        };
+        // A violation beyond the tolerance is positive: a row whose sides hold is out at once.
+        let (below, above) = (lo - ax, ax - up);
+        if !(below > 0.0 || above > 0.0) {
+            continue;
+        }
+        // (`1.0 · path` is `path`: a unit row's scale as in `row_eval`.)
+        let scale = ax_abs + count as f64 * path;
+        for (side, excess) in [(Side::Lower, below), (Side::Upper, above)] {
+            if excess > 0.0 {
+                if let Some(v) = side_violation(ax, scale, lo, up, side) {
+                    if best.is_none_or(|(_, bv)| v > bv) {
+                        best = Some((Entry { row: i, side }, v));
+                    }
+                }
+            }
+        }
+    }
+    best.map(|(e, _)| e)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{solve, unconstrained, QpData, QpStatus, QpWorkspace};
+
+    /// `J = L⁻ᵀ` for `H = L Lᵀ`.
+    #[allow(clippy::needless_range_loop)] // matrix indices, as in the formulas
+    fn inverse_factor<const N: usize>(h: &[[f64; N]; N]) -> [[f64; N]; N] {
+        let mut l = [[0.0; N]; N];
+        for i in 0..N {
+            for j in 0..=i {
+                let s = h[i][j] - (0..j).map(|k| l[i][k] * l[j][k]).sum::<f64>();
+                l[i][j] = if i == j { s.sqrt() } else { s / l[j][j] };
+            }
+        }
+        // L⁻¹ by forward substitution, then its transpose.
+        let mut inv = [[0.0; N]; N];
+        for c in 0..N {
+            for i in c..N {
+                let e = if i == c { 1.0 } else { 0.0 };
+                let s = e - (c..i).map(|k| l[i][k] * inv[k][c]).sum::<f64>();
+                inv[i][c] = s / l[i][i];
+            }
+        }
+        let mut j = [[0.0; N]; N];
+        for r in 0..N {
+            for c in 0..N {
+                j[r][c] = inv[c][r];
+            }
+        }
+        j
+    }
+
+    #[test]
+    fn mpc_rows_take_the_structured_kernel_and_keep_it() {
+        stays_structured::<6, 12>();
+        stays_structured::<30, 60>();
+    }
+
+    /// Warm-started MPC solves (the reduced factor carried from one to the next) never hand
+    /// over to the general kernel.
+    #[allow(clippy::needless_range_loop)] // matrix indices, as in the formulas
+    fn stays_structured<const N: usize, const M: usize>() {
+        let mut h = [[0.0; N]; N];
+        for (i, row) in h.iter_mut().enumerate() {
+            for (j, v) in row.iter_mut().enumerate() {
+                *v = 1.0 / (1.0 + i.abs_diff(j) as f64) + if i == j { 0.5 } else { 0.0 };
+            }
+        }
+        let j = inverse_factor(&h);
+        let mut a = [[0.0; N]; M];
+        for k in 0..N {
+            a[k][k] = 1.0;
+            for c in 0..=k {
+                a[N + k][c] = 1.0;
+            }
+        }
+        let data = QpData { j: &j, a: &a };
+        let mut ws = QpWorkspace::<N, M>::new();
+        let mut constrained = 0;
+        for s in 0..200 {
+            let t = f64::from(s) * 0.37;
+            let g: [f64; N] = core::array::from_fn(|i| 3.0 * (t + i as f64).sin());
+            let mut x0 = [0.0; N];
+            unconstrained(&j, &g, &mut x0);
+            let lower: [f64; M] = core::array::from_fn(|i| if i < N { -0.4 } else { -1.0 });
+            let upper: [f64; M] = core::array::from_fn(|i| if i < N { 0.3 } else { 0.8 });
+            let mut x = [0.0; N];
+            let out = solve(&data, &g, &lower, &upper, 10 * M, &mut ws, &mut x);
+            assert_eq!(out.status, QpStatus::Optimal, "{s}: {out:?}");
+            constrained += usize::from(out.active > 0);
+            // No breakdown handed the solve to the general kernel.
+            assert!(ws.meta.chain, "{s}: the structured kernel broke down");
+        }
+        assert!(constrained > 100, "{constrained}");
+    }
+}
