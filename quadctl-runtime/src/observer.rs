@@ -69,7 +69,8 @@
 //! e_o = (z_k+1 − z_k, ż_k+1 − ż_k) + ε. Each rounding is then relative to |e_o| or to a
 //! step's increment, not to |x̂|: with x̂ itself, an f32 estimate of a position of 5 m rounds at
 //! 2.4e-7 m each sample, larger than the super-twisting observers' |σ| in a smooth flight.
-//! The ASTSMDO gain is a compensated sum for the same reason (see `adapt`).
+//! In f32 the ASTSMDO gain is a compensated sum for the same reason (see `adapt` and
+//! [`Real::COMPENSATED_SUMS`]).
 
 use crate::linalg::{all_finite, clamp_abs, finite_or_zero, finite_zero, sgn};
 use crate::params::{Discretization, ObserverKind, ObserverParams};
@@ -671,16 +672,25 @@ fn implicit_sign<F: Real>(sigma_f: F, a: F, b: F) -> (F, F) {
 /// down), which takes the decreasing branch once more where the law takes the increasing one.
 /// (α1, c) carries the sum of the rounded increments exactly, so it returns to α_m, and the
 /// tests against α_m and α1_max are on α1 + c. With c = 0 a step gives the law as written
-/// bit for bit (a test holds it to that form).
+/// bit for bit (a test holds it to that form). Only where [`Real::COMPENSATED_SUMS`] says so
+/// (f32); in f64, c stays 0 and the step is the law as written.
 #[inline(always)]
 fn adapt<F: Real>(params: &ObserverParams<F>, (alpha1, c): (F, F), sigma: F, h: F) -> (F, F) {
-    let above = (alpha1 - params.alpha_m) + c > F::ZERO;
+    let above = if F::COMPENSATED_SUMS {
+        (alpha1 - params.alpha_m) + c > F::ZERO
+    } else {
+        alpha1 > params.alpha_m
+    };
     let rate = if above {
         params.kappa1 * sgn(sigma.fabs() - params.mu)
     } else {
         params.kappa2
     };
-    let (sum, err) = two_sum(alpha1, h * rate + c);
+    let (sum, err) = if F::COMPENSATED_SUMS {
+        two_sum(alpha1, h * rate + c)
+    } else {
+        (alpha1 + h * rate, F::ZERO)
+    };
     // The decreasing branch stops at α_m.
     let floored = above && (sum - params.alpha_m) + err <= F::ZERO;
     let next = if floored {

@@ -44,6 +44,12 @@ pub trait Real:
     const NAN: Self;
     /// Unit roundoff u = 2^−p (p the significand's bits: 2^−53 for f64, 2^−24 for f32).
     const UNIT_ROUNDOFF: f64;
+    /// Whether a running sum whose exact value decides a branch (the ASTSMDO gain against its
+    /// floor) is carried compensated, as a value and its rounding error. f32 only: its
+    /// rounding (2⁻²⁴ relative) makes the gain miss its floor after steps that cancel, which
+    /// changes the law's branch; f64's moves the flown figures by 1e-14, and compensating
+    /// would cost its step about a tenth on x86_64.
+    const COMPENSATED_SUMS: bool;
     /// A magnitude whose square neither underflows nor loses precision to subnormals
     /// (1e−100 for f64, 1e−18 for f32): below it a square root of a sum of squares is
     /// taken the careful way.
@@ -118,12 +124,13 @@ pub(crate) fn sqrt_f32(x: f32) -> f32 {
 }
 
 macro_rules! real {
-    ($t:ident, $u:expr, $tiny:expr, $huge:expr, $sqrt:ident, $fabs:ident, $sincos:path, $cos:path, $atan:ident, $atan2:ident, $exp:ident) => {
+    ($t:ident, $u:expr, $compensated:expr, $tiny:expr, $huge:expr, $sqrt:ident, $fabs:ident, $sincos:path, $cos:path, $atan:ident, $atan2:ident, $exp:ident) => {
         impl Real for $t {
             const ZERO: Self = 0.0;
             const ONE: Self = 1.0;
             const NAN: Self = $t::NAN;
             const UNIT_ROUNDOFF: f64 = $u;
+            const COMPENSATED_SUMS: bool = $compensated;
             const TINY: Self = $tiny;
             const HUGE: Self = $huge;
             #[inline(always)]
@@ -189,6 +196,7 @@ macro_rules! real {
 real!(
     f64,
     1.1102230246251565e-16,
+    false,
     1e-100,
     1e100,
     sqrt_f64,
@@ -202,6 +210,7 @@ real!(
 real!(
     f32,
     5.960464477539063e-8,
+    true,
     1e-18,
     1e18,
     sqrt_f32,
