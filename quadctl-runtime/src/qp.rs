@@ -1396,17 +1396,7 @@ fn add(
         }
         *iterations += 1;
         let t = t1.min(t2);
-        if !dependent {
-            let mut z_max: f64 = 0.0;
-            for (xi, zi) in x.iter_mut().zip(ws.z.iter()) {
-                *xi += t * zi;
-                z_max = z_max.max(fabs(*zi));
-            }
-            ws.meta.path += t * z_max;
-        }
-        for (uk, rk) in ws.u.iter_mut().zip(ws.rv.iter()).take(q) {
-            *uk = (*uk - t * rk).max(0.0);
-        }
+        take_step(ws, x, t, q, dependent);
         u_p += t;
         if t2 <= t1 {
             append(ws, p, u_p);
@@ -1441,6 +1431,23 @@ fn back_substitute(r: &[f64], n: usize, d: &[f64], q: usize, out: &mut [f64]) {
 
 /// Make `p` active: rotate `d₂` onto its first entry (updating `JQ`), append `d[0..=q]` as
 /// the new column of `R`.
+/// The step of length `t`: x along z (unless the new constraint is dependent, a step in the
+/// dual space only, which leaves x), the active multipliers along −r, kept ≥ 0; the path
+/// length grows by t·‖z‖∞.
+fn take_step(ws: &mut Ws<'_>, x: &mut [f64], t: f64, q: usize, dependent: bool) {
+    if !dependent {
+        let mut z_max: f64 = 0.0;
+        for (xi, zi) in x.iter_mut().zip(ws.z.iter()) {
+            *xi += t * zi;
+            z_max = z_max.max(fabs(*zi));
+        }
+        ws.meta.path += t * z_max;
+    }
+    for (uk, rk) in ws.u.iter_mut().zip(ws.rv.iter()).take(q) {
+        *uk = (*uk - t * rk).max(0.0);
+    }
+}
+
 fn append(ws: &mut Ws<'_>, p: Entry, u_p: f64) {
     let n = ws.n;
     let q = ws.meta.q;

@@ -36,7 +36,8 @@ use super::{
     entry, row_eval, row_of, running_sums, shift_left, side_violation, Data, Entry, QpStatus,
     RowKind, Side, Stop, Ws, NOISE_TOL,
 };
-use libm::{fabs, sqrt};
+use crate::real::sqrt_f64 as sqrt;
+use libm::fabs;
 
 /// No index.
 const NONE: usize = usize::MAX;
@@ -796,17 +797,7 @@ fn add(
         }
         *iterations += 1;
         let t = t1.min(t2);
-        if !dependent {
-            let mut z_max: f64 = 0.0;
-            for (xi, zi) in x.iter_mut().zip(ws.z.iter()) {
-                *xi += t * zi;
-                z_max = z_max.max(fabs(*zi));
-            }
-            ws.meta.path += t * z_max;
-        }
-        for (uk, rk) in ws.u.iter_mut().zip(ws.rv.iter()).take(q) {
-            *uk = (*uk - t * rk).max(0.0);
-        }
+        super::take_step(ws, x, t, q, dependent);
         u_p += t;
         if t2 <= t1 {
             push(ws, p, u_p);
