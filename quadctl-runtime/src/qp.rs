@@ -67,10 +67,10 @@
 //!
 //! When every row is a unit or running-sum row and `J` is upper triangular (the generated
 //! MPC laws), the same method runs on the structure of those rows instead of on a
-//! factorization of `J Q` ([`chain`]): the linear algebra of an active set of bounds on moves
-//! and on their running sums reduces to one small system per step, with one unknown per
-//! group of moves the active bounds leave free. The steps, tolerances and statuses are the
-//! same; the optimum agrees with the general kernel's to rounding.
+//! factorization of `J Q` (the private module `qp::chain`): the linear algebra of an active
+//! set of bounds on moves and on their running sums reduces to one small system per step, with
+//! one unknown per group of moves the active bounds leave free. The steps, tolerances and
+//! statuses are the same; the optimum agrees with the general kernel's to rounding.
 //!
 //! # Iterations
 //!
@@ -240,7 +240,7 @@ pub(crate) struct Meta {
     stride: usize,
     /// Whether the `J` of the data identified by `kinds_key` is upper triangular.
     upper: bool,
-    /// Whether those data take the structured kernel ([`chain`]); `jqt` then holds `H`.
+    /// Whether those data take the structured kernel (the module `chain`); `jqt` then holds `H`.
     chain: bool,
     /// The data `kinds` and `upper` belong to.
     kinds_key: DataKey,
