@@ -523,6 +523,32 @@ impl<const N: usize, const M: usize> QpWorkspace<N, M> {
 }
 
 impl Ws<'_> {
+    /// Whether the warm-list entry `e` is inactive and its side violated at `x` (rows read
+    /// along `stride`): the warm start adds such entries in list order, before any search.
+    fn warm_violated(
+        &self,
+        data: Data<'_>,
+        stride: usize,
+        lower: &[f64],
+        upper: &[f64],
+        x: &[f64],
+        e: Entry,
+    ) -> bool {
+        let (Some(row), Some(&lo), Some(&up)) = (
+            row_of(data.a, self.n, e.row),
+            lower.get(e.row),
+            upper.get(e.row),
+        ) else {
+            return false;
+        };
+        if self.state.get(e.row).copied().flatten().is_some() {
+            return false;
+        }
+        let kind = self.kinds.get(e.row).copied().unwrap_or(RowKind::Dense);
+        let (ax, scale) = row_eval(kind, stride, row, x, self.meta.path);
+        side_violation(ax, scale, lo, up, e.side).is_some()
+    }
+
     /// Classify the rows of `data` (identified by `key`) unless already done.
     fn know(&mut self, data: Data<'_>, key: DataKey) {
         if self.meta.kinds_key != key {
@@ -1117,18 +1143,7 @@ fn run(
         let Some(&e) = ws.warm.get(w) else {
             continue;
         };
-        let Some(row) = row_of(data.a, n, e.row) else {
-            continue;
-        };
-        let (Some(&lo), Some(&up)) = (lower.get(e.row), upper.get(e.row)) else {
-            continue;
-        };
-        if ws.state.get(e.row).copied().flatten().is_some() {
-            continue;
-        }
-        let kind = ws.kinds.get(e.row).copied().unwrap_or(RowKind::Dense);
-        let (ax, scale) = row_eval(kind, ws.meta.stride, row, x, ws.meta.path);
-        if side_violation(ax, scale, lo, up, e.side).is_none() {
+        if !ws.warm_violated(data, ws.meta.stride, lower, upper, x, e) {
             continue;
         }
         if let Err(stop) = add(data, e, lower, upper, max_iterations, ws, x, iterations) {

@@ -991,16 +991,7 @@ fn steps(
         let Some(&e) = ws.warm.get(w) else {
             continue;
         };
-        let (Some(&lo), Some(&up)) = (lower.get(e.row), upper.get(e.row)) else {
-            continue;
-        };
-        if ws.state.get(e.row).copied().flatten().is_some() {
-            continue;
-        }
-        let kind = ws.kinds.get(e.row).copied().unwrap_or(RowKind::Dense);
-        let row = row_of(data.a, n, e.row).unwrap_or(&[]);
-        let (ax, scale) = row_eval(kind, ch.s, row, x, ws.meta.path);
-        if side_violation(ax, scale, lo, up, e.side).is_some() {
+        if ws.warm_violated(data, ch.s, lower, upper, x, e) {
             add(data, ch, e, lower, upper, max_iterations, ws, x, iterations)?;
         }
     }
