@@ -525,6 +525,7 @@ impl<const N: usize, const M: usize> QpWorkspace<N, M> {
 impl Ws<'_> {
     /// Whether the warm-list entry `e` is inactive and its side violated at `x` (rows read
     /// along `stride`): the warm start adds such entries in list order, before any search.
+    #[inline(always)]
     fn warm_violated(
         &self,
         data: Data<'_>,
@@ -534,6 +535,9 @@ impl Ws<'_> {
         x: &[f64],
         e: Entry,
     ) -> bool {
+        if self.state.get(e.row).copied().flatten().is_some() {
+            return false;
+        }
         let (Some(row), Some(&lo), Some(&up)) = (
             row_of(data.a, self.n, e.row),
             lower.get(e.row),
@@ -541,9 +545,6 @@ impl Ws<'_> {
         ) else {
             return false;
         };
-        if self.state.get(e.row).copied().flatten().is_some() {
-            return false;
-        }
         let kind = self.kinds.get(e.row).copied().unwrap_or(RowKind::Dense);
         let (ax, scale) = row_eval(kind, stride, row, x, self.meta.path);
         side_violation(ax, scale, lo, up, e.side).is_some()
