@@ -238,17 +238,25 @@ impl Step<'_> {
         } = scratch;
         let (up, b) = (self.u_prev, self.bounds);
         let n = moves.len();
-        qp::unconstrained_known(data, key, g, ws, moves);
-        let mut first = moves.first().copied().unwrap_or(0.0);
-        // u along the horizon: the bounds hold when no move leaves them.
-        let mut u = up;
-        let mut admissible = true;
-        for du in moves.iter() {
-            u += du;
-            admissible &= *du >= b[0] && *du <= b[1] && u >= b[2] && u <= b[3];
-        }
-        if admissible {
-            return (first, SolveStatus::Unconstrained);
+        // A warm start from a nonempty active set goes to the solver at once: it tests that
+        // set under the new gradient and bounds itself, and drops it when the unconstrained
+        // minimum is the optimum. Otherwise the unconstrained minimum is tested first.
+        let warm = ws.warm_structured(key);
+        if !warm {
+            qp::unconstrained_known(data, key, g, ws, moves);
+            // u along the horizon: the bounds hold when no move leaves them.
+            let mut u = up;
+            let mut admissible = true;
+            for du in moves.iter() {
+                u += du;
+                admissible &= *du >= b[0] && *du <= b[1] && u >= b[2] && u <= b[3];
+            }
+            if admissible {
+                return (
+                    moves.first().copied().unwrap_or(0.0),
+                    SolveStatus::Unconstrained,
+                );
+            }
         }
         for (i, (lo, hi)) in lower.iter_mut().zip(upper.iter_mut()).enumerate() {
             if self.du_rows && i < n {
@@ -260,12 +268,12 @@ impl Step<'_> {
             }
         }
         x.fill(0.0);
-        // The unconstrained minimum is already in `moves`: the solver starts from it.
+        // The unconstrained minimum, when computed, is in `moves`: the solver starts from it.
         let outcome = qp::solve_keyed(
             data,
             key,
             g,
-            moves,
+            (!warm).then_some(&*moves),
             lower,
             upper,
             self.max_iterations,
@@ -273,6 +281,13 @@ impl Step<'_> {
             x,
         );
         let status = match outcome.status {
+            // Every bound dropped: the unconstrained minimum, as if tested first.
+            QpStatus::Optimal if outcome.active == 0 => {
+                return (
+                    x.first().copied().unwrap_or(0.0),
+                    SolveStatus::Unconstrained,
+                );
+            }
             QpStatus::Optimal => {
                 return (
                     x.first().copied().unwrap_or(0.0),
@@ -286,10 +301,16 @@ impl Step<'_> {
             QpStatus::Infeasible => SolveStatus::Infeasible,
         };
         // The iterate, not the unconstrained move: the latter can point away from the
-        // constrained optimum, the iterate has already moved towards it.
-        if x.iter().all(|v| v.is_finite()) {
-            first = x.first().copied().unwrap_or(0.0);
-        }
+        // constrained optimum, the iterate has already moved towards it (the unconstrained
+        // move only when the iterate is not finite).
+        let first = if x.iter().all(|v| v.is_finite()) {
+            x.first().copied().unwrap_or(0.0)
+        } else {
+            if warm {
+                qp::unconstrained_known(data, key, g, ws, moves);
+            }
+            moves.first().copied().unwrap_or(0.0)
+        };
         (
             qp::clip_first_move(first, up, b[0], b[1], b[2], b[3]),
             status,

@@ -550,6 +550,17 @@ impl Ws<'_> {
         side_violation(ax, scale, lo, up, e.side).is_some()
     }
 
+    /// Whether the next solve of the data identified by `key` is a warm start of the
+    /// structured kernel from a nonempty active set, which does not start from the
+    /// unconstrained minimum.
+    pub(crate) fn warm_structured(&self, key: DataKey) -> bool {
+        self.meta.chain
+            && self.meta.factored
+            && self.meta.q > 0
+            && self.meta.key == key
+            && self.meta.kinds_key == key
+    }
+
     /// Classify the rows of `data` (identified by `key`) unless already done.
     fn know(&mut self, data: Data<'_>, key: DataKey) {
         if self.meta.kinds_key != key {
@@ -892,7 +903,7 @@ pub fn solve_from<const N: usize, const M: usize>(
         view,
         key,
         g,
-        x0,
+        Some(x0),
         lower,
         upper,
         max_iterations,
@@ -919,7 +930,7 @@ pub fn solve_static_from<const N: usize, const M: usize>(
         data.view(),
         key,
         g,
-        x0,
+        Some(x0),
         lower,
         upper,
         max_iterations,
@@ -929,20 +940,23 @@ pub fn solve_static_from<const N: usize, const M: usize>(
 }
 
 /// The solve behind every entry point, on the kernel's views (`g`, `x0`, `x` of `n`
-/// entries, `lower`, `upper` of `m`).
+/// entries, `lower`, `upper` of `m`). `x0` is the unconstrained minimum, or `None` when the
+/// caller has not computed it: it is then computed here if the solve needs it (the
+/// structured kernel's warm start does not).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn solve_keyed(
     data: Data<'_>,
     key: DataKey,
     g: &[f64],
-    x0: &[f64],
+    x0: Option<&[f64]>,
     lower: &[f64],
     upper: &[f64],
     max_iterations: usize,
     ws: &mut Ws<'_>,
     x: &mut [f64],
 ) -> QpOutcome {
-    debug_assert!(g.len() == data.n && x0.len() == data.n && x.len() == data.n);
+    debug_assert!(g.len() == data.n && x.len() == data.n);
+    debug_assert!(x0.is_none_or(|x0| x0.len() == data.n));
     debug_assert!(lower.len() == ws.state.len() && upper.len() == ws.state.len());
     ws.know(data, key);
     let reuse = ws.meta.factored && ws.meta.key == key;
@@ -952,7 +966,16 @@ pub(crate) fn solve_keyed(
     if !reuse && !structured {
         ws.begin(data.j);
     }
-    copy(x, x0);
+    // x = x₀ (the structured warm start places its point itself: x = 0 stands in).
+    let start = |ws: &mut Ws<'_>, x: &mut [f64]| match x0 {
+        Some(x0) => copy(x, x0),
+        None => unconstrained_known(data, key, g, ws, x),
+    };
+    if structured && reuse && x0.is_none() {
+        x.fill(0.0);
+    } else {
+        start(ws, x);
+    }
     let usable = g.iter().all(|v| v.is_finite())
         && lower.iter().zip(upper).all(|(&lo, &up)| {
             !lo.is_nan()
@@ -982,7 +1005,7 @@ pub(crate) fn solve_keyed(
                 ws.meta.chain = false;
                 ws.meta.kinds_key = DataKey::None;
                 ws.begin(data.j);
-                copy(x, x0);
+                start(ws, x);
                 run(data, lower, upper, max_iterations, ws, x, &mut iterations)
             }
         }
@@ -990,7 +1013,7 @@ pub(crate) fn solve_keyed(
         if reuse && !restart(data, lower, upper, ws, x) {
             // Numerical trouble in the reused factorization: start afresh.
             ws.begin(data.j);
-            copy(x, x0);
+            start(ws, x);
         }
         run(data, lower, upper, max_iterations, ws, x, &mut iterations)
     } else {
@@ -1228,6 +1251,17 @@ fn row_eval(kind: RowKind, stride: usize, a: &[f64], x: &[f64], path: f64) -> (f
 /// that ends at `c` (left as they were when `stride` is 0: no row reads them then).
 fn running_sums(x: &[f64], stride: usize, value: &mut [f64], abs: &mut [f64]) {
     if stride == 0 {
+        return;
+    }
+    if stride == 1 {
+        // One chain: prefix sums, with the same additions in the same order.
+        let (mut sum, mut sum_abs) = (0.0, 0.0);
+        for ((v, a), &xc) in value.iter_mut().zip(abs.iter_mut()).zip(x) {
+            sum += xc;
+            sum_abs += fabs(xc);
+            *v = sum;
+            *a = sum_abs;
+        }
         return;
     }
     for (c, &xc) in x.iter().enumerate() {

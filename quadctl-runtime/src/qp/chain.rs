@@ -880,9 +880,8 @@ fn restart(
             put(ws.sums_abs, j, sum - before);
         }
         // The gradient there, H x + g (in nv).
-        for (i, gi) in ws.nv.iter_mut().enumerate() {
-            let hx = row_of(ws.jqt, n, i).map_or(0.0, |row| super::dot_slice(row, ws.sums_abs));
-            *gi = hx + at(g, i);
+        for ((gi, row), gc) in ws.nv.iter_mut().zip(super::rows_of(ws.jqt, n)).zip(g) {
+            *gi = super::dot_slice(row, ws.sums_abs) + gc;
         }
         // The minimum along the free runs: K w = −Zᵀ(H x + g).
         if free > 0 {
