@@ -247,6 +247,9 @@ pub(crate) struct Meta {
     /// The structured kernel's reduced factor: its number of columns (`dirs[..reduced]`,
     /// the factor in `r`).
     reduced: usize,
+    /// Updates of `product` since it was last formed in full (`None`: not formed for the
+    /// data identified by `kinds_key`).
+    product_age: Option<u32>,
 }
 
 const META: Meta = Meta {
@@ -260,6 +263,7 @@ const META: Meta = Meta {
     chain: false,
     kinds_key: DataKey::None,
     reduced: 0,
+    product_age: None,
 };
 
 /// All scratch of [`solve`], sized at compile time; it lives inside the controller, not on the
@@ -305,6 +309,10 @@ pub struct QpWorkspace<const N: usize, const M: usize> {
     /// The structured kernel's factor with every move free, for a cold start: its diagonal
     /// (the rest is in the upper triangle of `r`).
     start_diag: [f64; N],
+    /// The structured kernel's last point on an active set, kept from solve to solve.
+    point: [f64; N],
+    /// `H` times `point`.
+    product: [f64; N],
     /// Counts, flags and the identity of the data.
     meta: Meta,
 }
@@ -330,6 +338,8 @@ pub(crate) struct Ws<'a> {
     runs: &'a mut [Run],
     dirs: &'a mut [Dir],
     start_diag: &'a mut [f64],
+    point: &'a mut [f64],
+    product: &'a mut [f64],
     meta: &'a mut Meta,
 }
 
@@ -474,6 +484,8 @@ impl<const N: usize, const M: usize> QpWorkspace<N, M> {
             runs: [RUN; N],
             dirs: [DIR; N],
             start_diag: [0.0; N],
+            point: [0.0; N],
+            product: [0.0; N],
             meta: META,
         }
     }
@@ -500,6 +512,8 @@ impl<const N: usize, const M: usize> QpWorkspace<N, M> {
             runs: &mut self.runs,
             dirs: &mut self.dirs,
             start_diag: &mut self.start_diag,
+            point: &mut self.point,
+            product: &mut self.product,
             meta: &mut self.meta,
         }
     }
@@ -578,6 +592,7 @@ impl Ws<'_> {
                 self.meta.factored = false;
             }
             self.meta.reduced = 0;
+            self.meta.product_age = None;
             self.meta.kinds_key = key;
         }
     }
@@ -654,6 +669,8 @@ pub struct HeapQp {
     runs: Box<[Run]>,
     dirs: Box<[Dir]>,
     start_diag: Box<[f64]>,
+    point: Box<[f64]>,
+    product: Box<[f64]>,
     meta: Meta,
     /// The bounded step's scratch: the unconstrained moves and the iterate (`n` each), the
     /// row bounds (`m` each).
@@ -704,6 +721,8 @@ impl HeapQp {
             runs: vec![RUN; n].into_boxed_slice(),
             dirs: vec![DIR; n].into_boxed_slice(),
             start_diag: vec![0.0; n].into_boxed_slice(),
+            point: vec![0.0; n].into_boxed_slice(),
+            product: vec![0.0; n].into_boxed_slice(),
             meta: META,
             moves: vec![0.0; n].into_boxed_slice(),
             iterate: vec![0.0; n].into_boxed_slice(),
@@ -760,6 +779,8 @@ impl HeapQp {
             runs: &mut self.runs,
             dirs: &mut self.dirs,
             start_diag: &mut self.start_diag,
+            point: &mut self.point,
+            product: &mut self.product,
             meta: &mut self.meta,
         };
         (data, ws, scratch)

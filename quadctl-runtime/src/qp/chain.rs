@@ -823,90 +823,38 @@ fn restart(
 ) -> bool {
     let n = ch.n;
     ws.state.fill(None);
-    // x₀'s running sums place the free runs (any place would do; this one is near x₀).
-    running_sums(x, ch.s, ws.sums, ws.sums_abs);
+    // The running sums of the last point place the free runs where they were (any place
+    // would do; this one leaves the kept product unchanged there), or x₀'s.
+    let from: &[f64] = if ws.meta.product_age.is_some() {
+        ws.point
+    } else {
+        x
+    };
+    running_sums(from, ch.s, ws.sums, ws.sums_abs);
+    // The rows whose bound is gone leave the set.
+    while let Some(k) = ws.act.iter().take(ws.meta.q).position(|e| {
+        let (lo, up) = (at(lower, e.row), at(upper, e.row));
+        !one_sided(e.side, lo, up).1.is_finite()
+    }) {
+        pop(ws, k);
+    }
+    let mut placed = false;
     loop {
         let q = ws.meta.q;
-        let gone = ws.act.iter().take(q).position(|e| {
-            let (lo, up) = (at(lower, e.row), at(upper, e.row));
-            !one_sided(e.side, lo, up).1.is_finite()
-        });
-        if let Some(k) = gone {
-            pop(ws, k);
-            continue;
-        }
         let Some(free) = rebuild(ws, ch).and_then(|count| sync(ws, ch, count)) else {
             return false;
         };
-        // The bounds of the fixed edges (in z) and nodes (in rv), by column.
-        ws.z.fill(0.0);
-        ws.rv.fill(0.0);
-        for e in ws.act.iter().take(q) {
-            let value = match e.side {
-                Side::Lower => at(lower, e.row),
-                Side::Upper => at(upper, e.row),
-            };
-            match ws.kinds.get(e.row).copied().and_then(role) {
-                Some(Role::Edge(c)) => put(ws.z, c, value),
-                Some(Role::Node(c)) => put(ws.rv, c, value),
-                None => return false,
-            }
-        }
-        // A point on the active set, as sums (in nv): along each run from its start (a free
-        // run from x₀'s sum there); each node-anchored run is then shifted onto its node's
-        // bound (the shifts in d, by run).
-        ws.d.fill(0.0);
-        for j in 0..n {
-            let Some(col) = ws.cols.get(j).copied() else {
+        // The point and its gradient once; after a drop the point still meets the rows left
+        // (the dropped ones only free more runs) and the minimum along the free runs is
+        // taken again from it.
+        if !placed {
+            if !place(ch, lower, upper, ws) {
                 return false;
-            };
-            let run = ws.runs.get(col.run).copied().unwrap_or(RUN);
-            let sum = if j != run.first || run.anchor == Anchor::Origin {
-                ch.prev(j).map_or(0.0, |pj| at(ws.nv, pj)) + at(ws.z, j)
-            } else {
-                at(ws.sums, j)
-            };
-            put(ws.nv, j, sum);
-            if col.node {
-                put(ws.d, col.run, at(ws.rv, j) - sum);
             }
+            gradient_at(ws, n, g);
+            placed = true;
         }
-        // The shifted sums, and their differences: the moves (in sums_abs).
-        for j in 0..n {
-            let shift = ws.cols.get(j).map_or(0.0, |c| at(ws.d, c.run));
-            let sum = at(ws.nv, j) + shift;
-            put(ws.nv, j, sum);
-            let before = ch.prev(j).map_or(0.0, |pj| at(ws.nv, pj));
-            put(ws.sums_abs, j, sum - before);
-        }
-        // The gradient there, H x + g (in nv).
-        for ((gi, row), gc) in ws.nv.iter_mut().zip(super::rows_of(ws.jqt, n)).zip(g) {
-            *gi = super::dot_slice(row, ws.sums_abs) + gc;
-        }
-        // The minimum along the free runs: K w = −Zᵀ(H x + g).
-        if free > 0 {
-            for k in 0..free {
-                let (fa, fm) = direction(ws, k);
-                let zg = fa.map_or(0.0, |c| at(ws.nv, c)) - fm.map_or(0.0, |c| at(ws.nv, c));
-                put(ws.d, k, -zg);
-            }
-            solve_reduced(ws, n, free, 0);
-            // x += Z w, H x + g += H Z w (over the nonzero entries of Z w).
-            ws.z.fill(0.0);
-            direction_sum(ws.dirs, free, ws.d, ws.z);
-            for ((zc, hc), xc) in
-                ws.z.iter()
-                    .zip(super::rows_of(ws.jqt, n))
-                    .zip(ws.sums_abs.iter_mut())
-            {
-                if *zc != 0.0 {
-                    *xc += zc;
-                    for (v, h) in ws.nv.iter_mut().zip(hc) {
-                        *v += zc * h;
-                    }
-                }
-            }
-        }
+        minimize_free(ws, n, free);
         flows(ws, ch);
         for (u, r) in ws.u.iter_mut().zip(ws.rv.iter()).take(q) {
             *u = *r;
@@ -936,6 +884,135 @@ fn restart(
             }
         }
         return x.iter().all(|v| v.is_finite());
+    }
+}
+
+/// A point on the active set of the last [`rebuild`] (every active row at its bound), into
+/// `ws.sums_abs` as moves (`ws.nv` holds its running sums, `ws.z`, `ws.rv` and `ws.d`
+/// scratch); free runs keep the running sums in `ws.sums`. `false` when a row is not
+/// structured.
+fn place(ch: Chains, lower: &[f64], upper: &[f64], ws: &mut Ws<'_>) -> bool {
+    let n = ch.n;
+    let q = ws.meta.q;
+    // The bounds of the fixed edges (in z) and nodes (in rv), by column.
+    ws.z.fill(0.0);
+    ws.rv.fill(0.0);
+    for e in ws.act.iter().take(q) {
+        let value = match e.side {
+            Side::Lower => at(lower, e.row),
+            Side::Upper => at(upper, e.row),
+        };
+        match ws.kinds.get(e.row).copied().and_then(role) {
+            Some(Role::Edge(c)) => put(ws.z, c, value),
+            Some(Role::Node(c)) => put(ws.rv, c, value),
+            None => return false,
+        }
+    }
+    // A point on the active set, as sums (in nv): along each run from its start (a free
+    // run from x₀'s sum there); each node-anchored run is then shifted onto its node's
+    // bound (the shifts in d, by run).
+    ws.d.fill(0.0);
+    for j in 0..n {
+        let Some(col) = ws.cols.get(j).copied() else {
+            return false;
+        };
+        let run = ws.runs.get(col.run).copied().unwrap_or(RUN);
+        let sum = if j != run.first || run.anchor == Anchor::Origin {
+            ch.prev(j).map_or(0.0, |pj| at(ws.nv, pj)) + at(ws.z, j)
+        } else {
+            at(ws.sums, j)
+        };
+        put(ws.nv, j, sum);
+        if col.node {
+            put(ws.d, col.run, at(ws.rv, j) - sum);
+        }
+    }
+    // The shifted sums, and their differences: the moves (in sums_abs).
+    for j in 0..n {
+        let shift = ws.cols.get(j).map_or(0.0, |c| at(ws.d, c.run));
+        let sum = at(ws.nv, j) + shift;
+        put(ws.nv, j, sum);
+        let before = ch.prev(j).map_or(0.0, |pj| at(ws.nv, pj));
+        put(ws.sums_abs, j, sum - before);
+    }
+    true
+}
+
+/// Updates of the kept product between two full ones, so that their rounding does not
+/// build up.
+const PRODUCT_REFRESH: u32 = 16;
+
+/// The gradient `H x + g` at the moves `x` in `ws.sums_abs`, into `ws.nv`.
+///
+/// `H x` comes from the product kept at the last point (`ws.point`, `ws.product`), updated
+/// by the columns of `H` where `x` differs from it, when few do: a warm start places its
+/// point where the last one was, but for the runs whose bounds moved. Otherwise, and every
+/// [`PRODUCT_REFRESH`] updates, it is formed in full.
+fn gradient_at(ws: &mut Ws<'_>, n: usize, g: &[f64]) {
+    let changed = ws
+        .sums_abs
+        .iter()
+        .zip(ws.point.iter())
+        .filter(|(x, p)| x != p)
+        .count();
+    match ws.meta.product_age {
+        Some(age) if age < PRODUCT_REFRESH && 4 * changed <= n => {
+            for ((x, p), row) in ws
+                .sums_abs
+                .iter()
+                .zip(ws.point.iter_mut())
+                .zip(super::rows_of(ws.jqt, n))
+            {
+                if *x != *p {
+                    // H symmetric: row k for column k.
+                    let step = x - *p;
+                    *p = *x;
+                    for (h, hk) in ws.product.iter_mut().zip(row) {
+                        *h += step * hk;
+                    }
+                }
+            }
+            ws.meta.product_age = Some(age + 1);
+        }
+        _ => {
+            for (h, row) in ws.product.iter_mut().zip(super::rows_of(ws.jqt, n)) {
+                *h = super::dot_slice(row, ws.sums_abs);
+            }
+            super::copy(ws.point, ws.sums_abs);
+            ws.meta.product_age = Some(0);
+        }
+    }
+    for ((v, h), gc) in ws.nv.iter_mut().zip(ws.product.iter()).zip(g) {
+        *v = h + gc;
+    }
+}
+
+/// Move `x` (in `ws.sums_abs`, its gradient in `ws.nv`) to the minimum along the `free` free
+/// runs, `K w = −Zᵀ(H x + g)`, and update the gradient.
+fn minimize_free(ws: &mut Ws<'_>, n: usize, free: usize) {
+    // The minimum along the free runs: K w = −Zᵀ(H x + g).
+    if free > 0 {
+        for k in 0..free {
+            let (fa, fm) = direction(ws, k);
+            let zg = fa.map_or(0.0, |c| at(ws.nv, c)) - fm.map_or(0.0, |c| at(ws.nv, c));
+            put(ws.d, k, -zg);
+        }
+        solve_reduced(ws, n, free, 0);
+        // x += Z w, H x + g += H Z w (over the nonzero entries of Z w).
+        ws.z.fill(0.0);
+        direction_sum(ws.dirs, free, ws.d, ws.z);
+        for ((zc, hc), xc) in
+            ws.z.iter()
+                .zip(super::rows_of(ws.jqt, n))
+                .zip(ws.sums_abs.iter_mut())
+        {
+            if *zc != 0.0 {
+                *xc += zc;
+                for (v, h) in ws.nv.iter_mut().zip(hc) {
+                    *v += zc * h;
+                }
+            }
+        }
     }
 }
 
