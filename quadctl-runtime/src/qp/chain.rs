@@ -580,6 +580,30 @@ fn solve_reduced(ws: &mut Ws<'_>, n: usize, p: usize, from: usize) {
     }
 }
 
+/// `v −= H z` over the nonzero entries of `z` (`H` symmetric, `n × n`: its rows for its
+/// columns), two of them at a time.
+fn sub_product(v: &mut [f64], h: &[f64], n: usize, z: &[f64]) {
+    let mut pending: Option<(f64, &[f64])> = None;
+    for (&zc, hc) in z.iter().zip(super::rows_of(h, n)) {
+        if zc == 0.0 {
+            continue;
+        }
+        match pending.take() {
+            None => pending = Some((zc, hc)),
+            Some((za, ha)) => {
+                for ((vi, a), c) in v.iter_mut().zip(ha).zip(hc) {
+                    *vi -= za * a + zc * c;
+                }
+            }
+        }
+    }
+    if let Some((za, ha)) = pending {
+        for (vi, a) in v.iter_mut().zip(ha) {
+            *vi -= za * a;
+        }
+    }
+}
+
 /// `z += Z w` for the directions `dirs[..p]` and the weights `w[..p]`.
 fn direction_sum(dirs: &[Dir], p: usize, w: &[f64], z: &mut [f64]) {
     for (d, &wk) in dirs.iter().zip(w).take(p) {
@@ -763,13 +787,7 @@ fn add(
             // z = Z w; nv = −H z, over the nonzero entries of z (H symmetric: rows for
             // columns).
             direction_sum(ws.dirs, free, ws.d, ws.z);
-            for (zc, hc) in ws.z.iter().zip(super::rows_of(ws.jqt, n)) {
-                if *zc != 0.0 {
-                    for (v, h) in ws.nv.iter_mut().zip(hc) {
-                        *v -= zc * h;
-                    }
-                }
-            }
+            sub_product(ws.nv, ws.jqt, n, ws.z);
         }
         // nv = n − H z: what the active normals must make up, Σ r_i n_i.
         add_normal(ws.nv, ch, role, sign);
