@@ -250,6 +250,9 @@ pub(crate) struct Meta {
     /// Updates of `product` since it was last formed in full (`None`: not formed for the
     /// data identified by `kinds_key`).
     product_age: Option<u32>,
+    /// The structured kernel's free runs when `cols`, `runs` and the reduced factor are those
+    /// of `act[..q]` (`None`: not known to be; a change of the active set clears it).
+    built: Option<usize>,
 }
 
 const META: Meta = Meta {
@@ -264,6 +267,7 @@ const META: Meta = Meta {
     kinds_key: DataKey::None,
     reduced: 0,
     product_age: None,
+    built: None,
 };
 
 /// All scratch of [`solve`], sized at compile time; it lives inside the controller, not on the

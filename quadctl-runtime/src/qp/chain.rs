@@ -313,6 +313,17 @@ fn rebuild(ws: &mut Ws<'_>, ch: Chains) -> Option<usize> {
     Some(count)
 }
 
+/// The runs and the reduced factor of the active set ([`rebuild`], [`sync`]) unless they
+/// are already those of the set; the number of free runs, or `None` as those give it.
+fn structure(ws: &mut Ws<'_>, ch: Chains) -> Option<usize> {
+    if let Some(free) = ws.meta.built {
+        return Some(free);
+    }
+    let free = rebuild(ws, ch).and_then(|count| sync(ws, ch, count));
+    ws.meta.built = free;
+    free
+}
+
 /// The direction of a free run.
 fn dir_of(ch: Chains, r: &Run) -> Dir {
     Dir {
@@ -690,6 +701,7 @@ fn push(ws: &mut Ws<'_>, p: Entry, u_p: f64) {
             *st = Some(p.side);
         }
         ws.meta.q = q + 1;
+        ws.meta.built = None;
     }
 }
 
@@ -709,6 +721,7 @@ fn pop(ws: &mut Ws<'_>, k: usize) {
         shift_left(seg);
     }
     ws.meta.q = q - 1;
+    ws.meta.built = None;
 }
 
 /// Goldfarb–Idnani steps for one violated constraint `p` until it is active.
@@ -742,7 +755,7 @@ fn add(
         if *iterations >= max_iterations {
             return Err(Stop::IterationLimit.into());
         }
-        let Some(free) = rebuild(ws, ch).and_then(|count| sync(ws, ch, count)) else {
+        let Some(free) = structure(ws, ch) else {
             return Err(Fail::Breakdown);
         };
         // Zᵀn: at most two entries (the free runs the row's edge or node touches).
@@ -859,7 +872,7 @@ fn restart(
     let mut placed = false;
     loop {
         let q = ws.meta.q;
-        let Some(free) = rebuild(ws, ch).and_then(|count| sync(ws, ch, count)) else {
+        let Some(free) = structure(ws, ch) else {
             return false;
         };
         // The point and its gradient once; after a drop the point still meets the rows left
@@ -1051,11 +1064,13 @@ pub(super) fn run(
 ) -> Option<QpStatus> {
     let ch = chains(ws);
     ws.meta.path = 0.0;
+    ws.meta.built = None;
     if !(reuse && restart(ch, g, lower, upper, ws, x)) {
         if reuse {
             return None;
         }
         ws.meta.q = 0;
+        ws.meta.built = None;
         ws.state.fill(None);
         // A fresh start takes the factor with every move free (no rounding carried over
         // from other solves).
