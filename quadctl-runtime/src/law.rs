@@ -62,23 +62,96 @@ pub fn axis_linear<R: AsRef<[f64]>, O: AsMut<[f64]>>(
         }
         Preview::Samples(s) => hold(s, z),
     };
-    ax.fill(0.0);
-    ay.fill(0.0);
-    az.fill(0.0);
-    let mut samples = from_sample(&preview, first);
-    for column in gain {
-        let p = samples.next().unwrap_or(&held);
-        for (((g, x), y), w) in column
-            .as_ref()
-            .iter()
-            .zip(ax.iter_mut())
-            .zip(ay.iter_mut())
-            .zip(az.iter_mut())
-        {
-            *x += g * p[0];
-            *y += g * p[1];
-            *w += g * p[2];
+    let samples = match preview {
+        Preview::Samples(s) => s.get(first..).unwrap_or(&[]),
+        Preview::Constant(_) => &[],
+    };
+    // Rows in blocks of `LINEAR_BLOCK`, each block's three partial sums held in registers
+    // through all the columns; the rows past the last whole block one at a time. Every entry
+    // is summed over the columns in order from 0, as a column-by-column sweep would.
+    let rows = ax.len().min(ay.len()).min(az.len());
+    let whole = rows - rows % LINEAR_BLOCK;
+    let blocks = ax
+        .chunks_exact_mut(LINEAR_BLOCK)
+        .zip(ay.chunks_exact_mut(LINEAR_BLOCK))
+        .zip(az.chunks_exact_mut(LINEAR_BLOCK));
+    for (lo, ((bx, by), bz)) in (0..whole).step_by(LINEAR_BLOCK).zip(blocks) {
+        linear_block::<_, LINEAR_BLOCK>(gain, lo, samples, held, [bx, by, bz]);
+    }
+    let tails = ax
+        .iter_mut()
+        .zip(ay.iter_mut())
+        .zip(az.iter_mut())
+        .skip(whole)
+        .take(rows - whole);
+    for (row, ((x, y), w)) in (whole..).zip(tails) {
+        linear_block::<_, 1>(
+            gain,
+            row,
+            samples,
+            held,
+            [
+                core::slice::from_mut(x),
+                core::slice::from_mut(y),
+                core::slice::from_mut(w),
+            ],
+        );
+    }
+}
+
+/// Rows per block of [`axis_linear`]: three axes of six rows are nine SSE2 registers.
+const LINEAR_BLOCK: usize = 6;
+
+/// Rows `lo..lo + B` of [`axis_linear`]'s sweep over the preview samples (`held` past the
+/// last), into `out` (`B` rows per axis).
+#[inline(always)]
+fn linear_block<R: AsRef<[f64]>, const B: usize>(
+    gain: &[R],
+    lo: usize,
+    samples: &[[f64; 3]],
+    held: [f64; 3],
+    out: [&mut [f64]; 3],
+) {
+    let mut acc = [[0.0; B]; 3];
+    let sampled = samples.len().min(gain.len());
+    let (with, past) = (
+        gain.get(..sampled).unwrap_or(&[]),
+        gain.get(sampled..).unwrap_or(&[]),
+    );
+    for (column, p) in with.iter().zip(samples) {
+        add_block(&mut acc, column.as_ref(), lo, *p);
+    }
+    for column in past {
+        add_block(&mut acc, column.as_ref(), lo, held);
+    }
+    for (o, a) in out.into_iter().zip(&acc) {
+        for (oi, ai) in o.iter_mut().zip(a) {
+            *oi = *ai;
         }
+    }
+}
+
+/// `acc[axis] += column[lo..lo + B]·p[axis]`; a column shorter than `lo + B` counts as zeros
+/// past its end.
+#[inline(always)]
+fn add_block<const B: usize>(acc: &mut [[f64; B]; 3], column: &[f64], lo: usize, p: [f64; 3]) {
+    let column = column.get(lo..).unwrap_or(&[]);
+    let c = match column.first_chunk::<B>() {
+        Some(c) => *c,
+        None => {
+            let mut c = [0.0; B];
+            for (ci, gi) in c.iter_mut().zip(column) {
+                *ci = *gi;
+            }
+            c
+        }
+    };
+    let [px, py, pz] = p;
+    let [sx, sy, sz] = acc;
+    for (((x, y), w), g) in sx.iter_mut().zip(sy.iter_mut()).zip(sz.iter_mut()).zip(&c) {
+        *x += g * px;
+        *y += g * py;
+        *w += g * pz;
     }
 }
 
@@ -381,6 +454,62 @@ mod tests {
         let mut e = [[9.0; 2]; 3];
         axis_linear(&gain, &sum, 5, Preview::Samples(&s), Z, &mut e);
         assert_eq!(e, [[0.0, 0.0], [4.0, 6.0], [0.0, 0.0]]);
+    }
+
+    const SWEEP_ROWS: usize = 14;
+
+    /// The column-by-column sweep `axis_linear`'s blocks must reproduce bit for bit.
+    fn sweep(gain: &[&[f64]], first: usize, s: &[[f64; 3]]) -> [[f64; SWEEP_ROWS]; 3] {
+        let held = hold(s, Z);
+        let mut out = [[0.0; SWEEP_ROWS]; 3];
+        for (i, column) in gain.iter().enumerate() {
+            let p = s.get(first + i).unwrap_or(&held);
+            for (r, g) in column.iter().enumerate() {
+                for (o, pa) in out.iter_mut().zip(p) {
+                    o[r] += g * pa;
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn axis_linear_blocks_sum_as_the_column_sweep() {
+        // 14 rows: two whole blocks and two rows past them; 9 columns, some past the
+        // preview's end (held), one short (its missing rows add nothing).
+        let mut columns = [[0.0; SWEEP_ROWS]; 9];
+        for (i, c) in columns.iter_mut().enumerate() {
+            for (r, g) in c.iter_mut().enumerate() {
+                *g = ((i * 37 + r * 11) % 17) as f64 / 7.0 - 1.1;
+            }
+        }
+        let mut gain: [&[f64]; 9] = [&[]; 9];
+        for (g, c) in gain.iter_mut().zip(&columns) {
+            *g = c;
+        }
+        gain[4] = &columns[4][..9];
+        let mut s = [[0.0; 3]; 7];
+        for (i, p) in s.iter_mut().enumerate() {
+            let t = i as f64;
+            *p = [t / 3.0, 1.0 - t * 0.7, 0.1 * t * t];
+        }
+        for first in [0, 1, 3, 7, 12] {
+            let mut out = [[9.0; SWEEP_ROWS]; 3];
+            axis_linear(
+                &gain,
+                &[0.0; SWEEP_ROWS],
+                first,
+                Preview::Samples(&s),
+                Z,
+                &mut out,
+            );
+            let expected = sweep(&gain, first, &s);
+            assert_eq!(
+                out.map(|o| o.map(f64::to_bits)),
+                expected.map(|o| o.map(f64::to_bits)),
+                "first {first}"
+            );
+        }
     }
 
     #[test]
