@@ -11,7 +11,8 @@
 //!   the generated constrained controller; its longest stretch with active bounds is
 //!   `generated_step_constrained_active` and `reference_step_constrained`.
 //!
-//! Every replayed window holds at most `window` samples ([`DEFAULT_WINDOW`]: 100 samples of
+//! No window holds sample 0, the set-up step of a flight ([`FIRST_SAMPLE`]). Every replayed
+//! window holds at most `window` samples ([`DEFAULT_WINDOW`]: 100 samples of
 //! ≈ 4 KB of preview and command each stay in a 2 MB L2 cache). A controller computes its
 //! preview just before the step, so it is in cache; a replay of thousands of samples would
 //! time memory bandwidth instead (measured: the bare kernel 99 ns with 100 samples, 167 ns
@@ -41,18 +42,26 @@ pub struct Fixtures {
     pub paper_constrained: Recording,
     /// The take-off scenario flown by the generated constrained controller.
     pub takeoff: Recording,
-    /// Samples `start..end` of `paper`: its last `window` samples.
+    /// Samples `start..end` of `paper`: its last `window` samples (none before
+    /// [`FIRST_SAMPLE`]).
     pub steady: (usize, usize),
     /// Samples `start..end` of `paper_constrained` with no active bound (the first `window`
-    /// of the longest such run).
+    /// of the longest such run from [`FIRST_SAMPLE`] on).
     pub inactive: (usize, usize),
     /// Samples `start..end` of `takeoff` with active bounds at every step (the first
-    /// `window` of the longest such run).
+    /// `window` of the longest such run from [`FIRST_SAMPLE`] on).
     pub active: (usize, usize),
 }
 
 /// Samples per replayed window (see the module docs).
 pub const DEFAULT_WINDOW: usize = 100;
+
+/// The first sample a window may hold. Sample 0 is a flight's set-up step, not steady
+/// flight: on its first QP step each workspace classifies the constant data it is handed
+/// (the Hessian formed from `J`, its constraint rows), once per flight. A window holding
+/// sample 0 is replayed from a fresh controller at every rewind (a snapshot before sample 0
+/// is the reset controller), so it would time that set-up once per pass.
+pub const FIRST_SAMPLE: usize = 1;
 
 impl Fixtures {
     /// Fly and record: `paper_seconds` of the paper scenario (twice), `takeoff_seconds` of
@@ -91,16 +100,30 @@ impl Fixtures {
                 && c.rotation.status == SolveStatus::Unconstrained
         };
         let first = |(a, b): (usize, usize)| (a, b.min(a + window));
+        // No window holds sample 0, the set-up step (see `FIRST_SAMPLE`).
         let inactive = first(
-            longest_run(&paper_constrained, unconstrained).unwrap_or((0, paper_constrained.len())),
+            longest_run(&paper_constrained, |i| {
+                i >= FIRST_SAMPLE && unconstrained(i)
+            })
+            .unwrap_or((
+                FIRST_SAMPLE.min(paper_constrained.len()),
+                paper_constrained.len(),
+            )),
         );
         let active = first(
             longest_run(&takeoff, |i| {
-                active_constraints(&takeoff.samples[i].command) > 0
+                i >= FIRST_SAMPLE && active_constraints(&takeoff.samples[i].command) > 0
             })
-            .unwrap_or((0, takeoff.len())),
+            .unwrap_or((FIRST_SAMPLE.min(takeoff.len()), takeoff.len())),
         );
-        let steady = (paper.len().saturating_sub(window), paper.len());
+        let steady = (
+            paper
+                .len()
+                .saturating_sub(window)
+                .max(FIRST_SAMPLE)
+                .min(paper.len()),
+            paper.len(),
+        );
         Ok(Fixtures {
             steady,
             paper,
@@ -281,5 +304,30 @@ impl Case for PlantCase {
             self.plant
                 .step(black_box(&mut self.x), black_box(input), black_box(self.dt));
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn no_window_holds_the_set_up_step() {
+        // Short flights: the paper window reaches back to the start of its flight and the
+        // take-off is constrained from its first sample.
+        let f = Fixtures::record(0.5, 0.5, DEFAULT_WINDOW).unwrap();
+        for (name, (a, b), len) in [
+            ("steady", f.steady, f.paper.len()),
+            ("inactive", f.inactive, f.paper_constrained.len()),
+            ("active", f.active, f.takeoff.len()),
+        ] {
+            assert!(
+                a >= FIRST_SAMPLE && a < b && b <= len,
+                "{name}: {a}..{b} of {len}"
+            );
+        }
+        assert!(f.paper.len() <= DEFAULT_WINDOW && f.steady.0 == FIRST_SAMPLE);
+        assert!(active_constraints(&f.takeoff.samples[0].command) > 0);
+        assert_eq!(f.active.0, FIRST_SAMPLE);
     }
 }

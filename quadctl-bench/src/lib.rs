@@ -38,7 +38,7 @@ mod suite;
 pub mod timing;
 
 pub use error::BenchError;
-pub use fixtures::{fly_four, Fixtures, PlantCase, DEFAULT_WINDOW};
+pub use fixtures::{fly_four, Fixtures, PlantCase, DEFAULT_WINDOW, FIRST_SAMPLE};
 pub use machine::{parse_cpuinfo, Machine};
 pub use report::{BenchReport, Bytes, CaseResult, Constraints, Flight, QpPasses, Ratios, Target};
 pub use scaling::{scaling, ScalingOptions, ScalingReport, ScalingRow};
