@@ -799,20 +799,77 @@ pub(crate) fn unconstrained_known(
 }
 
 /// [`unconstrained_with`] for an upper-triangular `J`: the same sums without the zeros.
+///
+/// `w = Jᵀg` takes four rows of `J` at a time: each `w_k` still adds `J_ik·g_i` in the order
+/// of `i`, so the sums are those of a row-by-row sweep, with `w` read and written once per
+/// four rows.
 fn unconstrained_upper(j: &[f64], n: usize, g: &[f64], x: &mut [f64], w: &mut [f64]) {
     w.fill(0.0);
-    for (i, (row, gi)) in rows_of(j, n).zip(g).enumerate() {
-        if let (Some(wt), Some(rt)) = (w.get_mut(i..), row.get(i..)) {
-            for (wk, jik) in wt.iter_mut().zip(rt) {
-                *wk += jik * gi;
+    let width = n.max(1);
+    let square = j.get(..if n == 0 { 0 } else { j.len() }).unwrap_or(&[]);
+    let quads = square
+        .chunks_exact(width.saturating_mul(4))
+        .zip(g.chunks_exact(4));
+    let mut i = 0;
+    for (quad, gq) in quads {
+        let mut r = quad.chunks_exact(width);
+        let (Some(r0), Some(r1), Some(r2), Some(r3), Some(&[g0, g1, g2, g3])) = (
+            r.next(),
+            r.next(),
+            r.next(),
+            r.next(),
+            gq.first_chunk::<4>(),
+        ) else {
+            break;
+        };
+        // Row i + d from column i + d on: the triangle w_i..w_{i+2}, which the later rows
+        // only partly reach, first, then w_{i+3}.. with all four rows.
+        let head = (
+            r0.get(i..).and_then(|r| r.first_chunk::<3>()),
+            r1.get(i + 1..).and_then(|r| r.first_chunk::<2>()),
+            r2.get(i + 2),
+            w.get_mut(i..).and_then(|w| w.split_first_chunk_mut::<3>()),
+        );
+        if let (Some([j00, j01, j02]), Some([j11, j12]), Some(j22), Some(([w0, w1, w2], body))) =
+            head
+        {
+            *w0 += j00 * g0;
+            *w1 = (*w1 + j01 * g0) + j11 * g1;
+            *w2 = ((*w2 + j02 * g0) + j12 * g1) + j22 * g2;
+            let [b0, b1, b2, b3] = [r0, r1, r2, r3].map(|r| r.get(i + 3..).unwrap_or(&[]));
+            let rows = b0.iter().zip(b1).zip(b2).zip(b3);
+            for (wk, (((a0, a1), a2), a3)) in body.iter_mut().zip(rows) {
+                *wk = (((*wk + a0 * g0) + a1 * g1) + a2 * g2) + a3 * g3;
+            }
+        } else {
+            for (d, (row, gi)) in [(r0, g0), (r1, g1), (r2, g2), (r3, g3)]
+                .into_iter()
+                .enumerate()
+            {
+                add_row_from(w, row, i + d, gi);
             }
         }
+        i += 4;
+    }
+    for (row, gi) in rows_of(j, n).zip(g).skip(i) {
+        add_row_from(w, row, i, *gi);
+        i += 1;
     }
     for (i, (xi, row)) in x.iter_mut().zip(rows_of(j, n)).enumerate() {
         *xi = match (row.get(i..), w.get(i..)) {
             (Some(rt), Some(wt)) => -dot_slice(rt, wt),
             _ => 0.0,
         };
+    }
+}
+
+/// `w[i..] += row[i..]·gi` (nothing when row `i` has no column `i`).
+#[inline(always)]
+fn add_row_from(w: &mut [f64], row: &[f64], i: usize, gi: f64) {
+    if let (Some(wt), Some(rt)) = (w.get_mut(i..), row.get(i..)) {
+        for (wk, jik) in wt.iter_mut().zip(rt) {
+            *wk += jik * gi;
+        }
     }
 }
 

@@ -10,7 +10,8 @@ use clarabel::solver::{
 };
 use nalgebra::{DMatrix, DVector};
 use quadctl_runtime::qp::{
-    clip_first_move, solve, unconstrained, QpData, QpOutcome, QpStatus, QpWorkspace, Side,
+    clip_first_move, solve, unconstrained, unconstrained_static, QpData, QpOutcome, QpStatus,
+    QpWorkspace, Side,
 };
 
 /// KKT tolerance, relative to the problem's scale (see `check_kkt`).
@@ -1106,4 +1107,40 @@ fn structured_and_general_kernels_agree() {
     kernels_agree::<3, 6>(41, 400);
     kernels_agree::<10, 20>(42, 300);
     kernels_agree::<30, 60>(43, 150);
+}
+
+/// The unconstrained minimum of upper-triangular data (read in blocks of four rows, the
+/// rows past the last block one at a time) against the dense product, for sizes with and
+/// without such rows.
+fn upper_unconstrained_is_dense<const N: usize>() {
+    let mut j = [[0.0; N]; N];
+    for (i, row) in j.iter_mut().enumerate() {
+        for (k, v) in row.iter_mut().enumerate().skip(i) {
+            *v = 1.0 / (1.0 + (k - i) as f64) + 0.03 * i as f64 - 0.01 * k as f64;
+        }
+    }
+    let mut g = [0.0; N];
+    for (i, v) in g.iter_mut().enumerate() {
+        *v = (i as f64 * 0.7).sin() - 0.2;
+    }
+    let j: &'static [[f64; N]; N] = Box::leak(Box::new(j));
+    let a: &'static [[f64; N]; 1] = Box::leak(Box::new([[1.0; N]]));
+    let data: &'static QpData<'static, N, 1> = Box::leak(Box::new(QpData { j, a }));
+    let mut ws = QpWorkspace::<N, 1>::new();
+    let (mut x, mut dense) = ([0.0; N], [0.0; N]);
+    unconstrained_static(data, &g, &mut ws, &mut x);
+    unconstrained(j, &g, &mut dense);
+    let scale = dense.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+    for (i, (u, d)) in x.iter().zip(&dense).enumerate() {
+        assert!((u - d).abs() <= 1e-13 * scale, "N {N}, x[{i}]: {u} vs {d}");
+    }
+}
+
+#[test]
+fn upper_unconstrained_matches_the_dense_product() {
+    upper_unconstrained_is_dense::<1>();
+    upper_unconstrained_is_dense::<3>();
+    upper_unconstrained_is_dense::<4>();
+    upper_unconstrained_is_dense::<7>();
+    upper_unconstrained_is_dense::<30>();
 }
