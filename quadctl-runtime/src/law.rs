@@ -341,12 +341,16 @@ impl Step<'_> {
             }
         }
         x.fill(0.0);
+        // Every row takes one of these two pairs of bounds.
+        let bounds_valid = (!self.du_rows || n == 0 || qp::bounds_usable(b[0], b[1]))
+            && qp::bounds_usable(b[2] - up, b[3] - up);
         // The unconstrained minimum, when computed, is in `moves`: the solver starts from it.
         let outcome = qp::solve_keyed(
             data,
             key,
             g,
             (!warm).then_some(&*moves),
+            bounds_valid,
             lower,
             upper,
             self.max_iterations,

@@ -986,6 +986,7 @@ pub fn solve_from<const N: usize, const M: usize>(
         key,
         g,
         Some(x0),
+        false,
         lower,
         upper,
         max_iterations,
@@ -1013,6 +1014,7 @@ pub fn solve_static_from<const N: usize, const M: usize>(
         key,
         g,
         Some(x0),
+        false,
         lower,
         upper,
         max_iterations,
@@ -1024,13 +1026,16 @@ pub fn solve_static_from<const N: usize, const M: usize>(
 /// The solve behind every entry point, on the kernel's views (`g`, `x0`, `x` of `n`
 /// entries, `lower`, `upper` of `m`). `x0` is the unconstrained minimum, or `None` when the
 /// caller has not computed it: it is then computed here if the solve needs it (the
-/// structured kernel's warm start does not).
+/// structured kernel's warm start does not). `bounds_valid`: the caller has checked the bounds
+/// as [`bounds_usable`] does (the law, whose rows take two pairs of bounds), so they are not
+/// checked row by row again.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn solve_keyed(
     data: Data<'_>,
     key: DataKey,
     g: &[f64],
     x0: Option<&[f64]>,
+    bounds_valid: bool,
     lower: &[f64],
     upper: &[f64],
     max_iterations: usize,
@@ -1059,14 +1064,11 @@ pub(crate) fn solve_keyed(
         start(ws, x);
     }
     let usable = g.iter().all(|v| v.is_finite())
-        && lower.iter().zip(upper).all(|(&lo, &up)| {
-            !lo.is_nan()
-                && !up.is_nan()
-                && lo != f64::INFINITY
-                && up != f64::NEG_INFINITY
-                // lower > upper beyond rounding (the test tolerates equal-within-rounding rows).
-                && lo - up <= VIOLATION_TOL * (1.0 + fabs(lo) + fabs(up))
-        });
+        && (bounds_valid
+            || lower
+                .iter()
+                .zip(upper)
+                .all(|(&lo, &up)| bounds_usable(lo, up)));
     let mut iterations = 0usize;
     let status = if usable && structured {
         match chain::run(
@@ -1119,6 +1121,17 @@ pub(crate) fn solve_keyed(
         iterations: u16::try_from(iterations).unwrap_or(u16::MAX),
         active: u16::try_from(ws.meta.q).unwrap_or(u16::MAX),
     }
+}
+
+/// Whether a row's bounds can be solved for: neither NaN, no lower bound of `+∞` or upper
+/// bound of `−∞`, and `lower ≤ upper` up to rounding (equal-within-rounding rows pass).
+#[inline]
+pub(crate) fn bounds_usable(lo: f64, up: f64) -> bool {
+    !lo.is_nan()
+        && !up.is_nan()
+        && lo != f64::INFINITY
+        && up != f64::NEG_INFINITY
+        && lo - up <= VIOLATION_TOL * (1.0 + fabs(lo) + fabs(up))
 }
 
 /// `to = from`, entry by entry (the two have the same length).

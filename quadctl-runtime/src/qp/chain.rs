@@ -940,14 +940,13 @@ fn place(ch: Chains, lower: &[f64], upper: &[f64], ws: &mut Ws<'_>) -> bool {
         }
     }
     // A point on the active set, as sums (in nv): along each run from its start (a free
-    // run from x₀'s sum there); each node-anchored run is then shifted onto its node's
-    // bound (the shifts in d, by run).
+    // run from the sum in `sums` there); each node-anchored run is then shifted onto its
+    // node's bound (the shifts in d, by run).
     ws.d.fill(0.0);
-    for j in 0..n {
-        let Some(col) = ws.cols.get(j).copied() else {
+    for (j, col) in ws.cols.iter().enumerate().take(n) {
+        let Some(run) = ws.runs.get(col.run) else {
             return false;
         };
-        let run = ws.runs.get(col.run).copied().unwrap_or(RUN);
         let sum = if j != run.first || run.anchor == Anchor::Origin {
             ch.prev(j).map_or(0.0, |pj| at(ws.nv, pj)) + at(ws.z, j)
         } else {
@@ -959,9 +958,8 @@ fn place(ch: Chains, lower: &[f64], upper: &[f64], ws: &mut Ws<'_>) -> bool {
         }
     }
     // The shifted sums, and their differences: the moves (in sums_abs).
-    for j in 0..n {
-        let shift = ws.cols.get(j).map_or(0.0, |c| at(ws.d, c.run));
-        let sum = at(ws.nv, j) + shift;
+    for (j, col) in ws.cols.iter().enumerate().take(n) {
+        let sum = at(ws.nv, j) + at(ws.d, col.run);
         put(ws.nv, j, sum);
         let before = ch.prev(j).map_or(0.0, |pj| at(ws.nv, pj));
         put(ws.sums_abs, j, sum - before);
