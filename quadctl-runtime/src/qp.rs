@@ -251,7 +251,8 @@ pub(crate) struct Meta {
     /// data identified by `kinds_key`).
     product_age: Option<u32>,
     /// The structured kernel's free runs when `cols`, `runs` and the reduced factor are those
-    /// of `act[..q]` (`None`: not known to be; a change of the active set clears it).
+    /// of `act[..q]` (`None`: not known to be; a change of the active set, a fresh start or
+    /// the general kernel clears it), kept from one solve to the next.
     built: Option<usize>,
 }
 
@@ -597,6 +598,7 @@ impl Ws<'_> {
             }
             self.meta.reduced = 0;
             self.meta.product_age = None;
+            self.meta.built = None;
             self.meta.kinds_key = key;
         }
     }
@@ -604,6 +606,7 @@ impl Ws<'_> {
     /// Nothing active, no steps taken (the structured kernel's start; `jqt` keeps `H`).
     fn clear(&mut self) {
         self.meta.q = 0;
+        self.meta.built = None;
         self.meta.path = 0.0;
         self.state.fill(None);
     }
@@ -611,6 +614,7 @@ impl Ws<'_> {
     /// Forget the warm-start active set.
     fn reset(&mut self) {
         self.meta.q = 0;
+        self.meta.built = None;
         self.meta.warm_len = 0;
         self.state.fill(None);
         self.meta.factored = false;
@@ -627,6 +631,7 @@ impl Ws<'_> {
             }
         }
         self.meta.q = 0;
+        self.meta.built = None;
         self.meta.path = 0.0;
         self.state.fill(None);
     }

@@ -1062,7 +1062,9 @@ pub(super) fn run(
 ) -> Option<QpStatus> {
     let ch = chains(ws);
     ws.meta.path = 0.0;
-    ws.meta.built = None;
+    if !reuse {
+        ws.meta.built = None;
+    }
     if !(reuse && restart(ch, g, lower, upper, ws, x)) {
         if reuse {
             return None;
