@@ -29,8 +29,13 @@
 //! (see [`super`]), so the optimum is the same up to rounding.
 //!
 //! A warm start from the last optimal active set computes the minimum on that set and its
-//! multipliers directly (one product with `H`, one reduced solve, the differences) and drops
-//! the negative multipliers until none is left, as the general kernel's restart does.
+//! multipliers directly (a point on the set, its gradient, one reduced solve, the differences)
+//! and drops the negative multipliers until none is left, as the general kernel's restart
+//! does. It needs no unconstrained minimum. Three things carry over from the last solve: the
+//! runs and the reduced factor while the active set is unchanged; the free runs' place, so the
+//! new point differs from the last one only where bounds moved; and `H` times that last
+//! point, so the gradient costs one column of `H` per move that changed (a full product every
+//! [`PRODUCT_REFRESH`] updates, and whenever more than a quarter of the moves changed).
 
 use super::{
     entry, row_eval, row_of, running_sums, shift_left, side_violation, Data, Entry, QpStatus,
