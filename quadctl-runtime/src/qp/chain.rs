@@ -924,9 +924,8 @@ fn restart(
 }
 
 /// A point on the active set of the last [`rebuild`] (every active row at its bound), into
-/// `ws.sums_abs` as moves (`ws.nv` holds its running sums, `ws.z`, `ws.rv` and `ws.d`
-/// scratch); free runs keep the running sums in `ws.sums`. `false` when a row is not
-/// structured.
+/// `ws.sums_abs` as moves (`ws.nv` holds its running sums, `ws.z` and `ws.rv` scratch); free
+/// runs keep the running sums in `ws.sums`. `false` when a row is not structured.
 fn place(ch: Chains, lower: &[f64], upper: &[f64], ws: &mut Ws<'_>) -> bool {
     let n = ch.n;
     let q = ws.meta.q;
@@ -944,30 +943,35 @@ fn place(ch: Chains, lower: &[f64], upper: &[f64], ws: &mut Ws<'_>) -> bool {
             None => return false,
         }
     }
-    // A point on the active set, as sums (in nv): along each run from its start (a free
-    // run from the sum in `sums` there); each node-anchored run is then shifted onto its
-    // node's bound (the shifts in d, by run).
-    ws.d.fill(0.0);
-    for (j, col) in ws.cols.iter().enumerate().take(n) {
-        let Some(run) = ws.runs.get(col.run) else {
+    // The point, move by move along each chain: a fixed edge's move is its bound; the first
+    // move of a run not tied to the origin sets the run's first sum, so that a node-anchored
+    // run meets its node's bound and a free run starts at the sum in `sums` there. The
+    // running sums of the point go into nv.
+    for j in 0..n {
+        let Some(run) = ws.cols.get(j).and_then(|col| ws.runs.get(col.run)) else {
             return false;
         };
-        let sum = if j != run.first || run.anchor == Anchor::Origin {
-            ch.prev(j).map_or(0.0, |pj| at(ws.nv, pj)) + at(ws.z, j)
-        } else {
-            at(ws.sums, j)
-        };
-        put(ws.nv, j, sum);
-        if col.node {
-            put(ws.d, col.run, at(ws.rv, j) - sum);
-        }
-    }
-    // The shifted sums, and their differences: the moves (in sums_abs).
-    for (j, col) in ws.cols.iter().enumerate().take(n) {
-        let sum = at(ws.nv, j) + at(ws.d, col.run);
-        put(ws.nv, j, sum);
         let before = ch.prev(j).map_or(0.0, |pj| at(ws.nv, pj));
-        put(ws.sums_abs, j, sum - before);
+        let x = if j != run.first || run.anchor == Anchor::Origin {
+            at(ws.z, j)
+        } else {
+            let first_sum = match run.anchor {
+                // The node's bound less the fixed moves after the first one, up to the node.
+                Anchor::Node(m) => {
+                    let mut sum = at(ws.rv, m);
+                    let mut next = ch.next(j);
+                    while let Some(c) = next.filter(|&c| c <= m) {
+                        sum -= at(ws.z, c);
+                        next = ch.next(c);
+                    }
+                    sum
+                }
+                _ => at(ws.sums, j),
+            };
+            first_sum - before
+        };
+        put(ws.sums_abs, j, x);
+        put(ws.nv, j, before + x);
     }
     true
 }
