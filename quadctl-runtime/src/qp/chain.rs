@@ -1037,20 +1037,16 @@ fn minimize_free(ws: &mut Ws<'_>, n: usize, free: usize) {
         }
         solve_reduced(ws, n, free, 0);
         // x += Z w, H x + g += H Z w (over the nonzero entries of Z w).
+        // (−Z w in z: the product below subtracts.)
+        for w in ws.d.iter_mut().take(free) {
+            *w = -*w;
+        }
         ws.z.fill(0.0);
         direction_sum(ws.dirs, free, ws.d, ws.z);
-        for ((zc, hc), xc) in
-            ws.z.iter()
-                .zip(super::rows_of(ws.jqt, n))
-                .zip(ws.sums_abs.iter_mut())
-        {
-            if *zc != 0.0 {
-                *xc += zc;
-                for (v, h) in ws.nv.iter_mut().zip(hc) {
-                    *v += zc * h;
-                }
-            }
+        for (xc, zc) in ws.sums_abs.iter_mut().zip(ws.z.iter()) {
+            *xc -= zc;
         }
+        sub_product(ws.nv, ws.jqt, n, ws.z);
     }
 }
 
