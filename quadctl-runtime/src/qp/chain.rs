@@ -1115,10 +1115,65 @@ fn steps(
     Ok(())
 }
 
+/// The value of a unit or running-sum row at `x` (its running sums in `sums`), its scale
+/// (the sum of its terms' magnitudes) and its number of terms; `None` for a dense row.
+#[inline]
+fn structured_value(
+    kind: RowKind,
+    x: &[f64],
+    sums: &[f64],
+    sums_abs: &[f64],
+) -> Option<(f64, f64, usize)> {
+    match kind {
+        RowKind::Unit(c) => {
+            let v = at(x, c);
+            Some((v, fabs(v), 1))
+        }
+        RowKind::Sum { last, count } => Some((at(sums, last), at(sums_abs, last), count)),
+        RowKind::Dense => None,
+    }
+}
+
 /// [`super::most_violated`] for rows that are all unit or running-sum rows: the same
-/// values, tolerances and order, with the sides that hold rejected by their sign first.
+/// values, tolerances and order. The largest excess over a bound is found first, with no
+/// tolerance: when it clears its tolerance it is the answer (no side that clears its own has
+/// a larger one, and none before it an equal one); only when it does not are the tolerances
+/// of every side tested.
 fn most_violated(lower: &[f64], upper: &[f64], ws: &mut Ws<'_>, x: &[f64]) -> Option<Entry> {
     ws.sum_up(x);
+    let mut best: Option<(Entry, f64)> = None;
+    let rows = lower
+        .iter()
+        .zip(upper)
+        .zip(ws.state.iter())
+        .zip(ws.kinds.iter());
+    for (i, (((&lo, &up), st), kind)) in rows.enumerate() {
+        if st.is_some() {
+            continue;
+        }
+        let ax = match *kind {
+            RowKind::Unit(c) => at(x, c),
+            RowKind::Sum { last, .. } => at(ws.sums, last),
+            RowKind::Dense => continue,
+        };
+        for (side, excess) in [(Side::Lower, lo - ax), (Side::Upper, ax - up)] {
+            if excess > 0.0 && best.is_none_or(|(_, bv)| excess > bv) {
+                best = Some((Entry { row: i, side }, excess));
+            }
+        }
+    }
+    let (e, _) = best?;
+    let kind = ws.kinds.get(e.row).copied().unwrap_or(RowKind::Dense);
+    let (ax, ax_abs, count) = structured_value(kind, x, ws.sums, ws.sums_abs)?;
+    let scale = ax_abs + count as f64 * ws.meta.path;
+    if side_violation(ax, scale, at(lower, e.row), at(upper, e.row), e.side).is_some() {
+        return Some(e);
+    }
+    most_violated_tested(lower, upper, ws, x)
+}
+
+/// [`most_violated`] with every side's tolerance tested (the running sums already in `ws`).
+fn most_violated_tested(lower: &[f64], upper: &[f64], ws: &mut Ws<'_>, x: &[f64]) -> Option<Entry> {
     let path = ws.meta.path;
     let mut best: Option<(Entry, f64)> = None;
     let rows = lower
@@ -1130,13 +1185,8 @@ fn most_violated(lower: &[f64], upper: &[f64], ws: &mut Ws<'_>, x: &[f64]) -> Op
         if st.is_some() {
             continue;
         }
-        let (ax, ax_abs, count) = match *kind {
-            RowKind::Unit(c) => {
-                let v = at(x, c);
-                (v, fabs(v), 1)
-            }
-            RowKind::Sum { last, count } => (at(ws.sums, last), at(ws.sums_abs, last), count),
-            RowKind::Dense => continue,
+        let Some((ax, ax_abs, count)) = structured_value(*kind, x, ws.sums, ws.sums_abs) else {
+            continue;
         };
         // A violation beyond the tolerance is positive: a row whose sides hold is out at once.
         let (below, above) = (lo - ax, ax - up);
