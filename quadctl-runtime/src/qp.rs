@@ -1521,7 +1521,7 @@ fn add(
         // r = R⁻¹ d₁: how the active multipliers change per unit of u_p.
         back_substitute(ws.r, n, ws.d, q, ws.rv);
         // Dual (partial) step: the first active multiplier to reach zero.
-        let r_noise = NOISE_TOL * ws.rv.iter().take(q).fold(0.0, |m: f64, r| m.max(fabs(*r)));
+        let r_noise = NOISE_TOL * max_abs(ws.rv.iter().take(q));
         let mut t1 = f64::INFINITY;
         let mut drop_at = None;
         for (k, (uk, rk)) in ws.u.iter().zip(ws.rv.iter()).take(q).enumerate() {
@@ -1592,7 +1592,11 @@ fn take_step(ws: &mut Ws<'_>, x: &mut [f64], t: f64, q: usize, dependent: bool) 
         let mut z_max: f64 = 0.0;
         for (xi, zi) in x.iter_mut().zip(ws.z.iter()) {
             *xi += t * zi;
-            z_max = z_max.max(fabs(*zi));
+            // (`max` without its NaN test: a NaN is not taken, as `max` would not take it.)
+            let a = fabs(*zi);
+            if a > z_max {
+                z_max = a;
+            }
         }
         ws.meta.path += t * z_max;
     }
@@ -1720,6 +1724,20 @@ fn rotate_rows(m: &mut [f64], n: usize, j: usize, from: usize, to: usize, c: f64
         *a = c * x + s * y;
         *b = -s * x + c * y;
     }
+}
+
+/// The largest magnitude of `v` (0 when empty; NaN entries are not taken, as `f64::max`
+/// would not take them, without its NaN test).
+#[inline]
+fn max_abs<'a>(v: impl Iterator<Item = &'a f64>) -> f64 {
+    let mut m = 0.0;
+    for x in v {
+        let a = fabs(*x);
+        if a > m {
+            m = a;
+        }
+    }
+    m
 }
 
 /// Partial sums of the dot products (independent chains of additions; the compiler keeps

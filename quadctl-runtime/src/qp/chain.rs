@@ -811,7 +811,7 @@ fn add(
         add_normal(ws.nv, ch, role, sign);
         flows(ws, ch);
         let q = ws.meta.q;
-        let r_noise = NOISE_TOL * ws.rv.iter().take(q).fold(0.0, |m: f64, r| m.max(fabs(*r)));
+        let r_noise = NOISE_TOL * super::max_abs(ws.rv.iter().take(q));
         let mut t1 = f64::INFINITY;
         let mut drop_at = None;
         for (k, (uk, rk)) in ws.u.iter().zip(ws.rv.iter()).take(q).enumerate() {
@@ -892,25 +892,30 @@ fn restart(
         }
         minimize_free(ws, n, free);
         flows(ws, ch);
+        let (mut finite, mut negative) = (true, false);
         for (u, r) in ws.u.iter_mut().zip(ws.rv.iter()).take(q) {
             *u = *r;
+            finite &= r.is_finite();
+            negative |= *r < 0.0;
         }
-        if !ws.u.iter().take(q).all(|v| v.is_finite()) {
+        if !finite {
             return false;
         }
-        let mut dropped = false;
-        for k in (0..q).rev() {
-            if ws.u.get(k).is_some_and(|&v| v < 0.0) {
-                pop(ws, k);
-                dropped = true;
+        if negative {
+            for k in (0..q).rev() {
+                if ws.u.get(k).is_some_and(|&v| v < 0.0) {
+                    pop(ws, k);
+                }
             }
-        }
-        if dropped {
             continue;
         }
+        // (A NaN difference is not taken: the finiteness of x is checked below.)
         let mut step: f64 = 0.0;
         for (xi, vi) in x.iter_mut().zip(ws.sums_abs.iter()) {
-            step = step.max(fabs(vi - *xi));
+            let d = fabs(vi - *xi);
+            if d > step {
+                step = d;
+            }
             *xi = *vi;
         }
         ws.meta.path = step;
