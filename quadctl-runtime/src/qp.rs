@@ -616,6 +616,8 @@ impl Ws<'_> {
 
     /// Forget the warm-start active set.
     fn reset(&mut self) {
+        // A reset workspace solves as a new one does: no kept product either.
+        self.meta.product_age = None;
         self.meta.q = 0;
         self.meta.built = None;
         self.meta.warm_len = 0;
@@ -1093,11 +1095,13 @@ pub(crate) fn solve_keyed(
             Some(status) => status,
             None => {
                 // The structured kernel broke down: the general one solves afresh (and `H`,
-                // which its factorization overwrites, is formed again next time).
+                // which its factorization overwrites, is formed again next time). x₀ first,
+                // while the data are still known: knowing them again would form `H` over
+                // the general kernel's start.
+                start(ws, x);
                 ws.meta.chain = false;
                 ws.meta.kinds_key = DataKey::None;
                 ws.begin(data.j);
-                start(ws, x);
                 run(data, lower, upper, max_iterations, ws, x, &mut iterations)
             }
         }

@@ -1245,6 +1245,51 @@ mod tests {
         j
     }
 
+    /// A reset workspace solves a sequence of MPC QPs bit for bit as a new one does: nothing
+    /// kept from before the reset (active set, runs, the product with `H`) reaches the bits.
+    #[test]
+    #[allow(clippy::needless_range_loop)] // matrix indices, as in the formulas
+    fn a_reset_workspace_solves_as_a_new_one() {
+        const N: usize = 12;
+        const M: usize = 24;
+        let mut h = [[0.0; N]; N];
+        for (i, row) in h.iter_mut().enumerate() {
+            for (j, v) in row.iter_mut().enumerate() {
+                *v = 1.0 / (1.0 + i.abs_diff(j) as f64) + if i == j { 0.5 } else { 0.0 };
+            }
+        }
+        let j = inverse_factor(&h);
+        let mut a = [[0.0; N]; M];
+        for k in 0..N {
+            a[k][k] = 1.0;
+            for c in 0..=k {
+                a[N + k][c] = 1.0;
+            }
+        }
+        let data = QpData { j: &j, a: &a };
+        let run = |ws: &mut QpWorkspace<N, M>, from: u32| -> [u64; N * 40] {
+            let mut bits = [0; N * 40];
+            for s in 0..40 {
+                let t = f64::from(from + s) * 0.37;
+                let g: [f64; N] = core::array::from_fn(|i| 3.0 * (t + i as f64).sin());
+                let lower: [f64; M] = core::array::from_fn(|i| if i < N { -0.4 } else { -1.0 });
+                let upper: [f64; M] = core::array::from_fn(|i| if i < N { 0.3 } else { 0.8 });
+                let mut x = [0.0; N];
+                let out = solve(&data, &g, &lower, &upper, 10 * M, ws, &mut x);
+                assert_eq!(out.status, QpStatus::Optimal, "{s}: {out:?}");
+                for (b, v) in bits[N * s as usize..].iter_mut().zip(x) {
+                    *b = v.to_bits();
+                }
+            }
+            bits
+        };
+        let mut used = QpWorkspace::<N, M>::new();
+        run(&mut used, 100);
+        used.reset();
+        let mut new = QpWorkspace::<N, M>::new();
+        assert_eq!(run(&mut used, 0), run(&mut new, 0));
+    }
+
     #[test]
     fn mpc_rows_take_the_structured_kernel_and_keep_it() {
         stays_structured::<6, 12>();
