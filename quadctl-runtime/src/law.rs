@@ -617,6 +617,43 @@ mod tests {
         assert!(du.is_finite() && (-1.0..=1.0).contains(&du), "{du:?}");
     }
 
+    /// After a solve that leaves bounds active, the next step goes to the solver without the
+    /// unconstrained minimum: infeasible bounds still clip the unconstrained move, as a new
+    /// workspace does, and a step whose bounds all drop is the unconstrained one.
+    #[test]
+    fn a_warm_step_falls_back_and_frees_as_a_new_one() {
+        let bounds = [-1.0, 1.0, -10.0, 10.0];
+        let step = |ws: &mut QpWorkspace<2, 4>, g: &[f64; 2], b: &[f64; 4]| {
+            qp_step(&DATA, g, 0.0, b, true, 10, ws)
+        };
+        let warm = || {
+            let mut ws = QpWorkspace::new();
+            let (_, status) = step(&mut ws, &[-2.0, 0.0], &bounds);
+            assert!(
+                matches!(status, SolveStatus::Optimal { active: 1, .. }),
+                "{status:?}"
+            );
+            ws
+        };
+        // A NaN bound: no solve, and the clip keeps the unconstrained move inside Δu's bounds.
+        let unusable = [-1.0, 1.0, f64::NAN, 10.0];
+        let (du, status) = step(&mut warm(), &[-0.5, 0.0], &unusable);
+        let (du_new, status_new) = step(&mut QpWorkspace::new(), &[-0.5, 0.0], &unusable);
+        assert_eq!(status_new, SolveStatus::Infeasible);
+        assert!(du_new != 0.0, "{du_new}");
+        assert_eq!((du.to_bits(), status), (du_new.to_bits(), status_new));
+        let (du, status) = step(&mut warm(), &[-0.5, 0.2], &bounds);
+        let (du_new, status_new) = step(&mut QpWorkspace::new(), &[-0.5, 0.2], &bounds);
+        assert_eq!(
+            (status, status_new),
+            (SolveStatus::Unconstrained, SolveStatus::Unconstrained)
+        );
+        assert!(
+            (du - du_new).abs() <= 1e-12 * (1.0 + du_new.abs()),
+            "{du} {du_new}"
+        );
+    }
+
     /// The heap form of the step gives the fixed form's bits, warm start included, on a
     /// sequence of linear terms that makes bounds active, leaves them and makes them
     /// active again.

@@ -1063,22 +1063,22 @@ pub(crate) fn solve_keyed(
     if !reuse && !structured {
         ws.begin(data.j);
     }
-    // x = x₀ (the structured warm start places its point itself: x = 0 stands in).
-    let start = |ws: &mut Ws<'_>, x: &mut [f64]| match x0 {
-        Some(x0) => copy(x, x0),
-        None => unconstrained_known(data, key, g, ws, x),
-    };
-    if structured && reuse && x0.is_none() {
-        x.fill(0.0);
-    } else {
-        start(ws, x);
-    }
     let usable = g.iter().all(|v| v.is_finite())
         && (bounds_valid
             || lower
                 .iter()
                 .zip(upper)
                 .all(|(&lo, &up)| bounds_usable(lo, up)));
+    // x = x₀ (the structured warm start places its point itself: x = 0 stands in).
+    let start = |ws: &mut Ws<'_>, x: &mut [f64]| match x0 {
+        Some(x0) => copy(x, x0),
+        None => unconstrained_known(data, key, g, ws, x),
+    };
+    if usable && structured && reuse && x0.is_none() {
+        x.fill(0.0);
+    } else {
+        start(ws, x);
+    }
     let mut iterations = 0usize;
     let status = if usable && structured {
         match chain::run(
