@@ -168,7 +168,7 @@ fn rows_of_mut(m: &mut [f64], n: usize) -> core::slice::ChunksExactMut<'_, f64> 
 /// Row `i` of a flat row-major matrix with `n` columns.
 #[inline]
 fn row_of(m: &[f64], n: usize, i: usize) -> Option<&[f64]> {
-    m.get(i.checked_mul(n)?..(i + 1).checked_mul(n)?)
+    m.get(i.checked_mul(n)?..i.checked_add(1)?.checked_mul(n)?)
 }
 
 /// Entry `(i, j)` of a flat row-major matrix with `n` columns (`None` outside it).
