@@ -1139,6 +1139,24 @@ fn structured_value(
     }
 }
 
+/// The rows with no active side: index, bounds and kind.
+#[inline]
+fn inactive_rows<'a>(
+    lower: &'a [f64],
+    upper: &'a [f64],
+    state: &'a [Option<Side>],
+    kinds: &'a [RowKind],
+) -> impl Iterator<Item = (usize, f64, f64, RowKind)> + 'a {
+    lower
+        .iter()
+        .zip(upper)
+        .zip(state)
+        .zip(kinds)
+        .enumerate()
+        .filter(|(_, ((_, st), _))| st.is_none())
+        .map(|(i, (((&lo, &up), _), &kind))| (i, lo, up, kind))
+}
+
 /// [`super::most_violated`] for rows that are all unit or running-sum rows: the same
 /// values, tolerances and order. The largest excess over a bound is found first, with no
 /// tolerance: when it clears its tolerance it is the answer (no side that clears its own has
@@ -1147,16 +1165,8 @@ fn structured_value(
 fn most_violated(lower: &[f64], upper: &[f64], ws: &mut Ws<'_>, x: &[f64]) -> Option<Entry> {
     ws.sum_up(x);
     let mut best: Option<(Entry, f64)> = None;
-    let rows = lower
-        .iter()
-        .zip(upper)
-        .zip(ws.state.iter())
-        .zip(ws.kinds.iter());
-    for (i, (((&lo, &up), st), kind)) in rows.enumerate() {
-        if st.is_some() {
-            continue;
-        }
-        let ax = match *kind {
+    for (i, lo, up, kind) in inactive_rows(lower, upper, ws.state, ws.kinds) {
+        let ax = match kind {
             RowKind::Unit(c) => at(x, c),
             RowKind::Sum { last, .. } => at(ws.sums, last),
             RowKind::Dense => continue,
@@ -1181,16 +1191,8 @@ fn most_violated(lower: &[f64], upper: &[f64], ws: &mut Ws<'_>, x: &[f64]) -> Op
 fn most_violated_tested(lower: &[f64], upper: &[f64], ws: &mut Ws<'_>, x: &[f64]) -> Option<Entry> {
     let path = ws.meta.path;
     let mut best: Option<(Entry, f64)> = None;
-    let rows = lower
-        .iter()
-        .zip(upper)
-        .zip(ws.state.iter())
-        .zip(ws.kinds.iter());
-    for (i, (((&lo, &up), st), kind)) in rows.enumerate() {
-        if st.is_some() {
-            continue;
-        }
-        let Some((ax, ax_abs, count)) = structured_value(*kind, x, ws.sums, ws.sums_abs) else {
+    for (i, lo, up, kind) in inactive_rows(lower, upper, ws.state, ws.kinds) {
+        let Some((ax, ax_abs, count)) = structured_value(kind, x, ws.sums, ws.sums_abs) else {
             continue;
         };
         // A violation beyond the tolerance is positive: a row whose sides hold is out at once.
@@ -1245,20 +1247,16 @@ mod tests {
         j
     }
 
-    /// A reset workspace solves a sequence of MPC QPs bit for bit as a new one does: nothing
-    /// kept from before the reset (active set, runs, the product with `H`) reaches the bits.
-    #[test]
+    /// An MPC-shaped QP of `N` moves: `J` for a dense `H`, the unit rows of the moves, then
+    /// the running-sum rows (`M = 2N`).
     #[allow(clippy::needless_range_loop)] // matrix indices, as in the formulas
-    fn a_reset_workspace_solves_as_a_new_one() {
-        const N: usize = 12;
-        const M: usize = 24;
+    fn mpc_qp<const N: usize, const M: usize>() -> ([[f64; N]; N], [[f64; N]; M]) {
         let mut h = [[0.0; N]; N];
         for (i, row) in h.iter_mut().enumerate() {
             for (j, v) in row.iter_mut().enumerate() {
                 *v = 1.0 / (1.0 + i.abs_diff(j) as f64) + if i == j { 0.5 } else { 0.0 };
             }
         }
-        let j = inverse_factor(&h);
         let mut a = [[0.0; N]; M];
         for k in 0..N {
             a[k][k] = 1.0;
@@ -1266,6 +1264,16 @@ mod tests {
                 a[N + k][c] = 1.0;
             }
         }
+        (inverse_factor(&h), a)
+    }
+
+    /// A reset workspace solves a sequence of MPC QPs bit for bit as a new one does: nothing
+    /// kept from before the reset (active set, runs, the product with `H`) reaches the bits.
+    #[test]
+    fn a_reset_workspace_solves_as_a_new_one() {
+        const N: usize = 12;
+        const M: usize = 24;
+        let (j, a) = mpc_qp::<N, M>();
         let data = QpData { j: &j, a: &a };
         let run = |ws: &mut QpWorkspace<N, M>, from: u32| -> [u64; N * 40] {
             let mut bits = [0; N * 40];
@@ -1298,22 +1306,8 @@ mod tests {
 
     /// Warm-started MPC solves (the reduced factor carried from one to the next) never hand
     /// over to the general kernel.
-    #[allow(clippy::needless_range_loop)] // matrix indices, as in the formulas
     fn stays_structured<const N: usize, const M: usize>() {
-        let mut h = [[0.0; N]; N];
-        for (i, row) in h.iter_mut().enumerate() {
-            for (j, v) in row.iter_mut().enumerate() {
-                *v = 1.0 / (1.0 + i.abs_diff(j) as f64) + if i == j { 0.5 } else { 0.0 };
-            }
-        }
-        let j = inverse_factor(&h);
-        let mut a = [[0.0; N]; M];
-        for k in 0..N {
-            a[k][k] = 1.0;
-            for c in 0..=k {
-                a[N + k][c] = 1.0;
-            }
-        }
+        let (j, a) = mpc_qp::<N, M>();
         let data = QpData { j: &j, a: &a };
         let mut ws = QpWorkspace::<N, M>::new();
         let mut constrained = 0;
