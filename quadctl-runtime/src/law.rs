@@ -203,10 +203,11 @@ pub fn all_finite(values: &[f64]) -> bool {
 ///
 /// The QP's `N` variables are the axis's moves, `bounds` = (Δu_min, Δu_max, u_min, u_max),
 /// and the first `N` rows bound Δu when `du_rows`, the rest bound u. The unconstrained
-/// optimum is taken when it meets every bound; otherwise the dual active-set solver runs.
-/// When it stops without an optimum (iteration cap, infeasible bounds) the first move of its
-/// current iterate, which meets the constraints taken so far, is clipped to the first-move
-/// bounds and applied (the unconstrained first move only if that iterate were not finite;
+/// optimum is taken when it meets every bound; otherwise the dual active-set solver runs (at
+/// once, when it remembers a nonempty active set it can warm-start from). When it stops
+/// without an optimum (iteration cap, infeasible bounds) the first move of its current
+/// iterate, which meets the constraints taken so far, is clipped to the first-move bounds and
+/// applied (the iterate is the unconstrained minimum when the bounds cannot be solved for;
 /// the solver reports a breakdown as 0, i.e. hold u(k−1)).
 ///
 /// `data` are the generated constants: being `'static`, the solver knows them by their
@@ -378,16 +379,9 @@ impl Step<'_> {
             QpStatus::Infeasible => SolveStatus::Infeasible,
         };
         // The iterate, not the unconstrained move: the latter can point away from the
-        // constrained optimum, the iterate has already moved towards it (the unconstrained
-        // move only when the iterate is not finite).
-        let first = if x.iter().all(|v| v.is_finite()) {
-            x.first().copied().unwrap_or(0.0)
-        } else {
-            if warm {
-                qp::unconstrained_known(data, key, g, ws, moves);
-            }
-            moves.first().copied().unwrap_or(0.0)
-        };
+        // constrained optimum, the iterate has already moved towards it (the solver returns
+        // it finite; a breakdown as 0, i.e. hold u(k−1)).
+        let first = x.first().copied().unwrap_or(0.0);
         (
             qp::clip_first_move(first, up, b[0], b[1], b[2], b[3]),
             status,

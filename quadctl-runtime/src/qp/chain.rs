@@ -1166,10 +1166,8 @@ fn most_violated(lower: &[f64], upper: &[f64], ws: &mut Ws<'_>, x: &[f64]) -> Op
     ws.sum_up(x);
     let mut best: Option<(Entry, f64)> = None;
     for (i, lo, up, kind) in inactive_rows(lower, upper, ws.state, ws.kinds) {
-        let ax = match kind {
-            RowKind::Unit(c) => at(x, c),
-            RowKind::Sum { last, .. } => at(ws.sums, last),
-            RowKind::Dense => continue,
+        let Some((ax, _, _)) = structured_value(kind, x, ws.sums, ws.sums_abs) else {
+            continue;
         };
         for (side, excess) in [(Side::Lower, lo - ax), (Side::Upper, ax - up)] {
             if excess > 0.0 && best.is_none_or(|(_, bv)| excess > bv) {
