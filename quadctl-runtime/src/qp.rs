@@ -253,10 +253,9 @@ pub(crate) struct Meta {
     /// Updates of `product` since it was last formed in full (`None`: not formed for the
     /// data identified by `kinds_key`).
     product_age: Option<u32>,
-    /// The structured kernel's free runs when `cols`, `runs` and the reduced factor are those
-    /// of `act[..q]` (`None`: not known to be; a change of the active set, a fresh start or
-    /// the general kernel clears it), kept from one solve to the next.
-    built: Option<usize>,
+    /// What `cols`, `runs` and the structured kernel's reduced factor hold of `act[..q]`,
+    /// kept from one solve to the next.
+    built: chain::Built,
 }
 
 const META: Meta = Meta {
@@ -271,7 +270,7 @@ const META: Meta = Meta {
     kinds_key: DataKey::None,
     reduced: 0,
     product_age: None,
-    built: None,
+    built: chain::Built::Unknown,
 };
 
 /// All scratch of [`solve`], sized at compile time; it lives inside the controller, not on the
@@ -601,7 +600,7 @@ impl Ws<'_> {
             }
             self.meta.reduced = 0;
             self.meta.product_age = None;
-            self.meta.built = None;
+            self.meta.built = chain::Built::Unknown;
             self.meta.kinds_key = key;
         }
     }
@@ -609,7 +608,7 @@ impl Ws<'_> {
     /// Nothing active, no steps taken (the structured kernel's start; `jqt` keeps `H`).
     fn clear(&mut self) {
         self.meta.q = 0;
-        self.meta.built = None;
+        self.meta.built = chain::Built::Unknown;
         self.meta.path = 0.0;
         self.state.fill(None);
     }
@@ -619,7 +618,7 @@ impl Ws<'_> {
         // A reset workspace solves as a new one does: no kept product either.
         self.meta.product_age = None;
         self.meta.q = 0;
-        self.meta.built = None;
+        self.meta.built = chain::Built::Unknown;
         self.meta.warm_len = 0;
         self.state.fill(None);
         self.meta.factored = false;
@@ -636,7 +635,7 @@ impl Ws<'_> {
             }
         }
         self.meta.q = 0;
-        self.meta.built = None;
+        self.meta.built = chain::Built::Unknown;
         self.meta.path = 0.0;
         self.state.fill(None);
     }

@@ -23,7 +23,10 @@
 //! `N × N` factorization by rotations; `H` is formed once per data from `J`. The Cholesky
 //! factor of `K` is kept from step to step and from solve to solve, one column per free run:
 //! a run that stops being free (anchored, joined or split) loses its column, deleted with
-//! rotations in `O(p²)`, and a new free run gets a column appended in `O(p²)`. A fresh start
+//! rotations in `O(p²)`, and a new free run gets a column appended in `O(p²)`. The runs are
+//! updated in place as rows join and leave the set (a fixed edge joins two runs, a freed one
+//! splits its run, a node anchors or frees its run), and the factor follows at the next step
+//! with the columns a rebuild would give, in the same order. A fresh start
 //! (every move free) takes a factor computed once per data. The order of the steps, the
 //! violation and noise tolerances, the warm list and the statuses are the general kernel's
 //! (see [`super`]), so the optimum is the same up to rounding.
@@ -272,9 +275,10 @@ fn install_start(ws: &mut Ws<'_>, ch: Chains) {
     ws.meta.reduced = n;
 }
 
-/// The runs of the active set `act[..q]` into `ws.cols`, `ws.runs` (every run's `free`
-/// unset: [`sync`] sets it); the number of runs, or `None` when the set is not independent.
-fn rebuild(ws: &mut Ws<'_>, ch: Chains) -> Option<usize> {
+/// The runs of the active set `act[..q]` into `ws.cols`, `ws.runs` (a run is stored at the
+/// index of its first move; every run's `free` unset: [`sync`] sets it); `None` when the set
+/// is not independent.
+fn rebuild(ws: &mut Ws<'_>, ch: Chains) -> Option<()> {
     ws.cols.fill(COL);
     for e in ws.act.iter().take(ws.meta.q) {
         let col = match role(ws.kinds.get(e.row).copied()?)? {
@@ -286,7 +290,6 @@ fn rebuild(ws: &mut Ws<'_>, ch: Chains) -> Option<usize> {
         }
         *col = true;
     }
-    let mut count = 0;
     for j in 0..ch.n {
         let col = *ws.cols.get(j)?;
         let run = match (col.edge, ch.prev(j)) {
@@ -296,14 +299,13 @@ fn rebuild(ws: &mut Ws<'_>, ch: Chains) -> Option<usize> {
                 r
             }
             (linked, _) => {
-                *ws.runs.get_mut(count)? = Run {
+                *ws.runs.get_mut(j)? = Run {
                     first: j,
                     last: j,
                     anchor: if linked { Anchor::Origin } else { Anchor::Free },
                     free: NONE,
                 };
-                count += 1;
-                count - 1
+                j
             }
         };
         ws.cols.get_mut(j)?.run = run;
@@ -315,17 +317,38 @@ fn rebuild(ws: &mut Ws<'_>, ch: Chains) -> Option<usize> {
             r.anchor = Anchor::Node(j);
         }
     }
-    Some(count)
+    Some(())
 }
 
-/// The runs and the reduced factor of the active set ([`rebuild`], [`sync`]) unless they
-/// are already those of the set; the number of free runs, or `None` as those give it.
+/// What the workspace holds of the structure of `act[..q]`, kept from one solve to the next.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Built {
+    /// Nothing known: a change of the active set the kernel did not follow, a fresh start or
+    /// the general kernel.
+    Unknown,
+    /// The runs (`cols`, `runs`), updated in place; the reduced factor is still that of an
+    /// earlier set, its columns whose run has changed marked [`DEAD`].
+    Runs,
+    /// The runs and the reduced factor, with this many free runs.
+    Factor(usize),
+}
+
+/// The mark of a column whose run has changed (deleted by the next [`structure`]).
+const DEAD: Dir = Dir {
+    plus: NONE,
+    minus: NONE,
+};
+
+/// The runs and the reduced factor of the active set: as they are, or the factor brought to
+/// runs updated in place ([`settle`]), or both formed again ([`rebuild`], [`sync`]). The
+/// number of free runs, or `None` as those give it.
 fn structure(ws: &mut Ws<'_>, ch: Chains) -> Option<usize> {
-    if let Some(free) = ws.meta.built {
-        return Some(free);
-    }
-    let free = rebuild(ws, ch).and_then(|count| sync(ws, ch, count));
-    ws.meta.built = free;
+    let free = match ws.meta.built {
+        Built::Factor(free) => return Some(free),
+        Built::Runs => settle(ws, ch),
+        Built::Unknown => rebuild(ws, ch).and_then(|()| sync(ws, ch)),
+    };
+    ws.meta.built = free.map_or(Built::Unknown, Built::Factor);
     free
 }
 
@@ -338,10 +361,10 @@ fn dir_of(ch: Chains, r: &Run) -> Dir {
 }
 
 /// Bring the reduced factor (columns `ws.dirs[..meta.reduced]`, `K = L Lᵀ` in `ws.r`) to
-/// the free runs of the last [`rebuild`] of `count` runs: the columns whose run is gone are
-/// deleted, the new free runs appended, and each free run's `free` becomes its column. The
-/// number of columns `p`, or `None` when `K` is not numerically positive definite.
-fn sync(ws: &mut Ws<'_>, ch: Chains, count: usize) -> Option<usize> {
+/// the free runs of the last [`rebuild`]: the columns whose run is gone are deleted, the new
+/// free runs appended, and each free run's `free` becomes its column. The number of columns
+/// `p`, or `None` when `K` is not numerically positive definite.
+fn sync(ws: &mut Ws<'_>, ch: Chains) -> Option<usize> {
     let n = ch.n;
     let mut p = ws.meta.reduced.min(n);
     // Column `kept` is the next one to look at (the ones before it stay; a deletion moves the
@@ -373,20 +396,58 @@ fn sync(ws: &mut Ws<'_>, ch: Chains, count: usize) -> Option<usize> {
             p -= 1;
         }
     }
-    // New runs in reverse chain order: the early moves, which the bounds tend to fix first,
-    // end up in the last columns, whose deletion takes the fewest rotations.
-    let start = p;
-    for r in ws.runs.iter_mut().take(count).rev() {
+    append_fresh(ws, ch, p)
+}
+
+/// Bring the reduced factor to runs updated in place ([`update`]): its [`DEAD`] columns are
+/// deleted, the new free runs appended, and each free run's `free` becomes its column, as
+/// [`sync`] does after a [`rebuild`] of the same set.
+fn settle(ws: &mut Ws<'_>, ch: Chains) -> Option<usize> {
+    let n = ch.n;
+    let mut p = ws.meta.reduced.min(n);
+    let mut kept = 0;
+    while kept < p {
+        let d = *ws.dirs.get(kept)?;
+        if d == DEAD {
+            delete_column(ws.r, n, p, kept, ws.d, ws.z);
+            super::shift_left(ws.dirs.get_mut(kept..p)?);
+            p -= 1;
+        } else {
+            ws.runs.get_mut(d.plus)?.free = kept;
+            kept += 1;
+        }
+    }
+    append_fresh(ws, ch, p)
+}
+
+/// Append the free runs with no column to the reduced factor of `dirs[..start]`, in reverse
+/// chain order: the early moves, which the bounds tend to fix first, end up in the last
+/// columns, whose deletion takes the fewest rotations. The number of columns, or `None`
+/// when `K` is not numerically positive definite.
+fn append_fresh(ws: &mut Ws<'_>, ch: Chains, start: usize) -> Option<usize> {
+    let mut p = start;
+    for j in (0..ch.n).rev() {
+        if ws.cols.get(j).is_none_or(|c| c.run != j) {
+            continue;
+        }
+        let r = ws.runs.get_mut(j)?;
         if r.anchor == Anchor::Free && r.free == NONE {
             r.free = p;
             *ws.dirs.get_mut(p)? = dir_of(ch, r);
             p += 1;
         }
     }
+    append_columns(ws, ch, start, p)
+}
+
+/// Append the columns `start..p` (their directions in `ws.dirs`) to the reduced factor of
+/// `dirs[..start]`, or factor all `p` afresh when rounding in the updates leaves a pivot
+/// that is not positive. `p`, or `None` when `K` is not numerically positive definite.
+fn append_columns(ws: &mut Ws<'_>, ch: Chains, start: usize, p: usize) -> Option<usize> {
+    let n = ch.n;
     ws.meta.reduced = p;
     for k in start..p {
         if !append_column(ws.jqt, ws.r, ws.dirs, n, k) {
-            // Rounding in the updates: factor the whole system afresh.
             ws.meta.reduced = 0;
             if !factor_reduced(ws, ch, p) {
                 return None;
@@ -396,6 +457,112 @@ fn sync(ws: &mut Ws<'_>, ch: Chains, count: usize) -> Option<usize> {
         }
     }
     Some(p)
+}
+
+/// The runs, in place, after the row of role `role` joined (`on`) or left the active set: a
+/// fixed edge joins two runs and a freed one splits its run at the move; a fixed node
+/// anchors its run and a freed one frees it. The columns of the reduced factor whose run
+/// changes are marked [`DEAD`]. Those are the columns [`sync`] would delete after a
+/// [`rebuild`] when the set only loses rows between two [`structure`]s, or gains one (the
+/// solver's steps): then no changed run is restored. (A row gained and lost again before
+/// the next structure gives its runs fresh columns, where a rebuild would keep the old
+/// ones: the same factor up to rounding.) `None` when the change leaves the set dependent
+/// (the next [`structure`] rebuilds).
+fn update(ws: &mut Ws<'_>, ch: Chains, role: Role, on: bool) -> Option<()> {
+    let dirs = &mut *ws.dirs;
+    let mut kill = |run: &mut Run| {
+        if let Some(d) = dirs.get_mut(run.free) {
+            *d = DEAD;
+        }
+        run.free = NONE;
+    };
+    match (role, on) {
+        (Role::Node(m), _) => {
+            let col = ws.cols.get_mut(m)?;
+            if col.node == on {
+                return None;
+            }
+            col.node = on;
+            let run = ws.runs.get_mut(col.run)?;
+            run.anchor = match (on, run.anchor) {
+                (true, Anchor::Free) => {
+                    kill(run);
+                    Anchor::Node(m)
+                }
+                (false, Anchor::Node(k)) if k == m => Anchor::Free,
+                _ => return None,
+            };
+        }
+        (Role::Edge(c), true) => {
+            let col = ws.cols.get_mut(c)?;
+            if col.edge || col.run != c {
+                return None;
+            }
+            col.edge = true;
+            let b = *ws.runs.get(c)?;
+            kill(ws.runs.get_mut(c)?);
+            let Some(pc) = ch.prev(c) else {
+                let run = ws.runs.get_mut(c)?;
+                if run.anchor != Anchor::Free {
+                    return None;
+                }
+                run.anchor = Anchor::Origin;
+                return Some(());
+            };
+            let r = ws.cols.get(pc)?.run;
+            let a = ws.runs.get_mut(r)?;
+            a.anchor = match (a.anchor, b.anchor) {
+                (Anchor::Free, other) | (other, Anchor::Free) => other,
+                _ => return None,
+            };
+            a.last = b.last;
+            kill(a);
+            relabel(ws.cols, ch, c, b.last, r)?;
+        }
+        (Role::Edge(c), false) => {
+            let col = ws.cols.get_mut(c)?;
+            if !col.edge {
+                return None;
+            }
+            col.edge = false;
+            let r = col.run;
+            let run = ws.runs.get_mut(r)?;
+            let whole = *run;
+            kill(run);
+            let Some(pc) = ch.prev(c) else {
+                if whole.first != c || whole.anchor != Anchor::Origin {
+                    return None;
+                }
+                run.anchor = Anchor::Free;
+                return Some(());
+            };
+            // The anchor stays with the part that holds it; the other part is free.
+            let (before, after) = match whole.anchor {
+                Anchor::Node(m) if m >= c => (Anchor::Free, whole.anchor),
+                other => (other, Anchor::Free),
+            };
+            run.last = pc;
+            run.anchor = before;
+            *ws.runs.get_mut(c)? = Run {
+                first: c,
+                last: whole.last,
+                anchor: after,
+                free: NONE,
+            };
+            relabel(ws.cols, ch, c, whole.last, c)?;
+        }
+    }
+    Some(())
+}
+
+/// Every move of the chain from `from` to `to` into the run stored at `run`.
+fn relabel(cols: &mut [Col], ch: Chains, from: usize, to: usize, run: usize) -> Option<()> {
+    let mut j = from;
+    while j <= to {
+        cols.get_mut(j)?.run = run;
+        j = j.checked_add(ch.s)?;
+    }
+    Some(())
 }
 
 /// `zᵀ H z_v` for the direction `z = e_plus − e_minus` (`H`'s rows `plus`, `minus` given
@@ -696,6 +863,20 @@ fn flows(ws: &mut Ws<'_>, ch: Chains) {
     }
 }
 
+/// The runs and the reduced factor after row `row` joined (`on`) or left the active set:
+/// updated in place when they were those of the set before ([`update`]), else left to the
+/// next [`structure`].
+fn restructure(ws: &mut Ws<'_>, row: usize, on: bool) {
+    let role = ws.kinds.get(row).copied().and_then(role);
+    ws.meta.built = match (ws.meta.built, role) {
+        (Built::Runs | Built::Factor(_), Some(role)) => match update(ws, chains(ws), role, on) {
+            Some(()) => Built::Runs,
+            None => Built::Unknown,
+        },
+        _ => Built::Unknown,
+    };
+}
+
 /// Append `p` to the active list with multiplier `u_p`.
 fn push(ws: &mut Ws<'_>, p: Entry, u_p: f64) {
     let q = ws.meta.q;
@@ -706,17 +887,17 @@ fn push(ws: &mut Ws<'_>, p: Entry, u_p: f64) {
             *st = Some(p.side);
         }
         ws.meta.q = q + 1;
-        ws.meta.built = None;
+        restructure(ws, p.row, true);
     }
 }
 
 /// Drop the active constraint at list position `k`.
 fn pop(ws: &mut Ws<'_>, k: usize) {
     let q = ws.meta.q;
-    if k >= q {
+    let Some(&e) = ws.act.get(k).filter(|_| k < q) else {
         return;
-    }
-    if let Some(st) = ws.act.get(k).and_then(|e| ws.state.get_mut(e.row)) {
+    };
+    if let Some(st) = ws.state.get_mut(e.row) {
         *st = None;
     }
     if let Some(seg) = ws.act.get_mut(k..q) {
@@ -726,7 +907,7 @@ fn pop(ws: &mut Ws<'_>, k: usize) {
         shift_left(seg);
     }
     ws.meta.q = q - 1;
-    ws.meta.built = None;
+    restructure(ws, e.row, false);
 }
 
 /// Goldfarb–Idnani steps for one violated constraint `p` until it is active.
@@ -1073,14 +1254,14 @@ pub(super) fn run(
     let ch = chains(ws);
     ws.meta.path = 0.0;
     if !reuse {
-        ws.meta.built = None;
+        ws.meta.built = Built::Unknown;
     }
     if !(reuse && restart(ch, g, lower, upper, ws, x)) {
         if reuse {
             return None;
         }
         ws.meta.q = 0;
-        ws.meta.built = None;
+        ws.meta.built = Built::Unknown;
         ws.state.fill(None);
         // A fresh start takes the factor with every move free (no rounding carried over
         // from other solves).
@@ -1294,6 +1475,102 @@ mod tests {
         used.reset();
         let mut new = QpWorkspace::<N, M>::new();
         assert_eq!(run(&mut used, 0), run(&mut new, 0));
+    }
+
+    /// Runs updated in place at each change of the active set, one row gained or a few lost
+    /// between two structures, are those a rebuild gives, with the same reduced factor to
+    /// the bit: on one chain and on two interleaved ones.
+    #[test]
+    fn runs_updated_in_place_are_those_rebuilt() {
+        updates_match_rebuilds::<12, 24>(1);
+        updates_match_rebuilds::<12, 24>(2);
+    }
+
+    /// The running-sum rows of stride `s` (row `N + k` sums the moves of `k`'s chain up to
+    /// `k`) after the unit rows.
+    fn strided_rows<const N: usize, const M: usize>(s: usize) -> [[f64; N]; M] {
+        let mut a = [[0.0; N]; M];
+        for k in 0..N {
+            a[k][k] = 1.0;
+            for c in (k % s..=k).step_by(s) {
+                a[N + k][c] = 1.0;
+            }
+        }
+        a
+    }
+
+    fn updates_match_rebuilds<const N: usize, const M: usize>(s: usize) {
+        use super::super::{Entry, Side};
+        use super::{pop, push, rebuild, structure, Anchor, Built};
+        let (j, _) = mpc_qp::<N, M>();
+        let a = strided_rows::<N, M>(s);
+        let data = QpData { j: &j, a: &a };
+        let mut ws = QpWorkspace::<N, M>::new();
+        let (mut x, g) = ([0.0; N], [0.0; N]);
+        solve(&data, &g, &[-1.0; M], &[1.0; M], M, &mut ws, &mut x);
+        assert!(ws.meta.chain && ws.meta.stride == s % N, "{s}");
+        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+        let mut next = |bound: usize| {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed % bound as u64) as usize
+        };
+        let (mut gained, mut lost) = (0, 0);
+        for step in 0..3000 {
+            let mut before = ws.clone();
+            let q = ws.meta.q;
+            let mut changes = 0;
+            if q == 0 || next(2) == 0 {
+                let row = next(M);
+                if ws.state[row].is_some() {
+                    continue;
+                }
+                let side = if next(2) == 0 { Side::Lower } else { Side::Upper };
+                // Only rows that keep the set independent (as the solver's steps do).
+                let mut trial = ws.clone();
+                push(&mut trial.lend(), Entry { row, side }, 0.0);
+                let mut tw = trial.lend();
+                let ch = super::chains(&tw);
+                if rebuild(&mut tw, ch).is_none() {
+                    continue;
+                }
+                push(&mut ws.lend(), Entry { row, side }, 0.0);
+                push(&mut before.lend(), Entry { row, side }, 0.0);
+                gained += 1;
+                changes += 1;
+            } else {
+                for _ in 0..1 + next(3).min(q - 1) {
+                    let k = next(ws.meta.q);
+                    pop(&mut ws.lend(), k);
+                    pop(&mut before.lend(), k);
+                    lost += 1;
+                    changes += 1;
+                }
+            }
+            assert!(changes > 0);
+            before.meta.built = Built::Unknown;
+            let (mut w1, mut w2) = (ws.lend(), before.lend());
+            let ch = super::chains(&w1);
+            let (p1, p2) = (structure(&mut w1, ch), structure(&mut w2, ch));
+            assert_eq!(p1, p2, "{s} {step}");
+            let p = p1.expect("an independent set has a structure");
+            assert_eq!(w1.cols, w2.cols, "{s} {step}");
+            for (c, col) in w1.cols.iter().enumerate() {
+                if col.run == c {
+                    assert_eq!(w1.runs[c], w2.runs[c], "{s} {step}: run {c}");
+                    assert!(w1.runs[c].anchor != Anchor::Free || w1.runs[c].free < p);
+                }
+            }
+            assert_eq!(w1.dirs[..p], w2.dirs[..p], "{s} {step}");
+            for i in 0..p {
+                for k in 0..=i {
+                    let (r1, r2) = (w1.r[i * N + k], w2.r[i * N + k]);
+                    assert_eq!(r1.to_bits(), r2.to_bits(), "{s} {step}: L[{i}][{k}]");
+                }
+            }
+        }
+        assert!(gained > 500 && lost > 500, "{gained} {lost}");
     }
 
     #[test]
