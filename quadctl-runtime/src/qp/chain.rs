@@ -33,8 +33,10 @@
 //!
 //! A warm start from the last optimal active set computes the minimum on that set and its
 //! multipliers directly (a point on the set, its gradient, one reduced solve, the differences)
-//! and drops the negative multipliers until none is left, as the general kernel's restart
-//! does. It needs no unconstrained minimum. Three things carry over from the last solve: the
+//! and drops the most negative multiplier's row, then takes the minimum again, until no
+//! multiplier is negative (the general kernel's restart drops every negative one at once;
+//! one at a time keeps the rows the smaller set would violate again). It needs no
+//! unconstrained minimum. Three things carry over from the last solve: the
 //! runs and the reduced factor while the active set is unchanged; the free runs' place, so the
 //! new point differs from the last one only where bounds moved; and `H` times that last
 //! point, so the gradient costs one column of `H` per move that changed (a full product every
@@ -1029,7 +1031,8 @@ fn add(
 
 /// Warm start from the remembered optimal active set, `x = x₀` on entry: `x` becomes the
 /// minimum on the set and `ws.u` its multipliers, after dropping the constraints whose bound
-/// is gone or whose multiplier comes out negative. `false` when that fails.
+/// is gone and then, one at a time, the one whose multiplier comes out most negative.
+/// `false` when that fails.
 fn restart(
     ch: Chains,
     g: &[f64],
@@ -1073,21 +1076,23 @@ fn restart(
         }
         minimize_free(ws, n, free);
         flows(ws, ch);
-        let (mut finite, mut negative) = (true, false);
-        for (u, r) in ws.u.iter_mut().zip(ws.rv.iter()).take(q) {
+        // The most negative multiplier, if any: its row leaves the set alone. Dropping every
+        // negative one at once would also drop rows that the minimum on the smaller set
+        // violates again, each then added back by a step of its own.
+        let mut finite = true;
+        let mut worst: Option<(usize, f64)> = None;
+        for (k, (u, r)) in ws.u.iter_mut().zip(ws.rv.iter()).take(q).enumerate() {
             *u = *r;
             finite &= r.is_finite();
-            negative |= *r < 0.0;
+            if *r < worst.map_or(0.0, |(_, v)| v) {
+                worst = Some((k, *r));
+            }
         }
         if !finite {
             return false;
         }
-        if negative {
-            for k in (0..q).rev() {
-                if ws.u.get(k).is_some_and(|&v| v < 0.0) {
-                    pop(ws, k);
-                }
-            }
+        if let Some((k, _)) = worst {
+            pop(ws, k);
             continue;
         }
         // (A NaN difference is not taken: the finiteness of x is checked below.)
@@ -1526,7 +1531,11 @@ mod tests {
                 if ws.state[row].is_some() {
                     continue;
                 }
-                let side = if next(2) == 0 { Side::Lower } else { Side::Upper };
+                let side = if next(2) == 0 {
+                    Side::Lower
+                } else {
+                    Side::Upper
+                };
                 // Only rows that keep the set independent (as the solver's steps do).
                 let mut trial = ws.clone();
                 push(&mut trial.lend(), Entry { row, side }, 0.0);
