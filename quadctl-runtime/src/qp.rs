@@ -256,6 +256,13 @@ pub(crate) struct Meta {
     /// What `cols`, `runs` and the structured kernel's reduced factor hold of `act[..q]`,
     /// kept from one solve to the next.
     built: chain::Built,
+    /// The first column the last change of the reduced factor appended.
+    fresh: usize,
+    /// The runs updated in place since the factor last followed them that may be free with
+    /// no column (by first move, the first `freed_len`; more than fit: all runs are looked at).
+    freed: [usize; chain::FREED],
+    /// See `freed`.
+    freed_len: usize,
 }
 
 const META: Meta = Meta {
@@ -271,6 +278,9 @@ const META: Meta = Meta {
     reduced: 0,
     product_age: None,
     built: chain::Built::Unknown,
+    fresh: 0,
+    freed: [0; chain::FREED],
+    freed_len: 0,
 };
 
 /// All scratch of [`solve`], sized at compile time; it lives inside the controller, not on the

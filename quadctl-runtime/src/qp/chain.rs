@@ -335,6 +335,10 @@ pub(crate) enum Built {
     Factor(usize),
 }
 
+/// How many runs [`update`] lists as maybe free with no column before [`append_fresh`] looks
+/// at every run instead (a step changes at most two).
+pub(crate) const FREED: usize = 4;
+
 /// The mark of a column whose run has changed (deleted by the next [`structure`]).
 const DEAD: Dir = Dir {
     plus: NONE,
@@ -351,6 +355,7 @@ fn structure(ws: &mut Ws<'_>, ch: Chains) -> Option<usize> {
         Built::Unknown => rebuild(ws, ch).and_then(|()| sync(ws, ch)),
     };
     ws.meta.built = free.map_or(Built::Unknown, Built::Factor);
+    ws.meta.freed_len = 0;
     free
 }
 
@@ -398,7 +403,7 @@ fn sync(ws: &mut Ws<'_>, ch: Chains) -> Option<usize> {
             p -= 1;
         }
     }
-    append_fresh(ws, ch, p)
+    append_fresh(ws, ch, p, false)
 }
 
 /// Bring the reduced factor to runs updated in place ([`update`]): its [`DEAD`] columns are
@@ -419,24 +424,40 @@ fn settle(ws: &mut Ws<'_>, ch: Chains) -> Option<usize> {
             kept += 1;
         }
     }
-    append_fresh(ws, ch, p)
+    append_fresh(ws, ch, p, true)
 }
 
 /// Append the free runs with no column to the reduced factor of `dirs[..start]`, in reverse
 /// chain order: the early moves, which the bounds tend to fix first, end up in the last
-/// columns, whose deletion takes the fewest rotations. The number of columns, or `None`
-/// when `K` is not numerically positive definite.
-fn append_fresh(ws: &mut Ws<'_>, ch: Chains, start: usize) -> Option<usize> {
+/// columns, whose deletion takes the fewest rotations. Only the runs [`update`] listed are
+/// looked at when `listed` and the list is whole, else every run. The number of columns, or
+/// `None` when `K` is not numerically positive definite.
+fn append_fresh(ws: &mut Ws<'_>, ch: Chains, start: usize, listed: bool) -> Option<usize> {
     let mut p = start;
-    for j in (0..ch.n).rev() {
+    let mut add = |ws: &mut Ws<'_>, j: usize| -> Option<()> {
         if ws.cols.get(j).is_none_or(|c| c.run != j) {
-            continue;
+            return Some(());
         }
         let r = ws.runs.get_mut(j)?;
         if r.anchor == Anchor::Free && r.free == NONE {
             r.free = p;
             *ws.dirs.get_mut(p)? = dir_of(ch, r);
             p += 1;
+        }
+        Some(())
+    };
+    let len = ws.meta.freed_len;
+    if listed && len <= FREED {
+        let mut list = ws.meta.freed;
+        let list = list.get_mut(..len)?;
+        list.sort_unstable_by(|a, b| b.cmp(a));
+        for &j in list.iter() {
+            // (A run listed twice is appended once: its `free` is set by then.)
+            add(ws, j)?;
+        }
+    } else {
+        for j in (0..ch.n).rev() {
+            add(ws, j)?;
         }
     }
     append_columns(ws, ch, start, p)
@@ -448,6 +469,7 @@ fn append_fresh(ws: &mut Ws<'_>, ch: Chains, start: usize) -> Option<usize> {
 fn append_columns(ws: &mut Ws<'_>, ch: Chains, start: usize, p: usize) -> Option<usize> {
     let n = ch.n;
     ws.meta.reduced = p;
+    ws.meta.fresh = start;
     for k in start..p {
         if !append_column(ws.jqt, ws.r, ws.dirs, n, k) {
             ws.meta.reduced = 0;
@@ -472,6 +494,10 @@ fn append_columns(ws: &mut Ws<'_>, ch: Chains, start: usize, p: usize) -> Option
 /// (the next [`structure`] rebuilds).
 fn update(ws: &mut Ws<'_>, ch: Chains, role: Role, on: bool) -> Option<()> {
     let dirs = &mut *ws.dirs;
+    let mut freed = Freed {
+        list: &mut ws.meta.freed,
+        len: &mut ws.meta.freed_len,
+    };
     let mut kill = |run: &mut Run| {
         if let Some(d) = dirs.get_mut(run.free) {
             *d = DEAD;
@@ -491,7 +517,10 @@ fn update(ws: &mut Ws<'_>, ch: Chains, role: Role, on: bool) -> Option<()> {
                     kill(run);
                     Anchor::Node(m)
                 }
-                (false, Anchor::Node(k)) if k == m => Anchor::Free,
+                (false, Anchor::Node(k)) if k == m => {
+                    freed.push(col.run);
+                    Anchor::Free
+                }
                 _ => return None,
             };
         }
@@ -519,6 +548,7 @@ fn update(ws: &mut Ws<'_>, ch: Chains, role: Role, on: bool) -> Option<()> {
             };
             a.last = b.last;
             kill(a);
+            freed.push(r);
             relabel(ws.cols, ch, c, b.last, r)?;
         }
         (Role::Edge(c), false) => {
@@ -536,6 +566,7 @@ fn update(ws: &mut Ws<'_>, ch: Chains, role: Role, on: bool) -> Option<()> {
                     return None;
                 }
                 run.anchor = Anchor::Free;
+                freed.push(r);
                 return Some(());
             };
             // The anchor stays with the part that holds it; the other part is free.
@@ -552,9 +583,28 @@ fn update(ws: &mut Ws<'_>, ch: Chains, role: Role, on: bool) -> Option<()> {
                 free: NONE,
             };
             relabel(ws.cols, ch, c, whole.last, c)?;
+            freed.push(r);
+            freed.push(c);
         }
     }
     Some(())
+}
+
+/// The list of [`update`]'s runs that may be free with no column (see `Meta::freed`).
+struct Freed<'a> {
+    list: &'a mut [usize; FREED],
+    len: &'a mut usize,
+}
+
+impl Freed<'_> {
+    /// List the run stored at `j` (past the list's room, only the count grows: every run is
+    /// then looked at).
+    fn push(&mut self, j: usize) {
+        if let Some(slot) = self.list.get_mut(*self.len) {
+            *slot = j;
+        }
+        *self.len = self.len.saturating_add(1);
+    }
 }
 
 /// Every move of the chain from `from` to `to` into the run stored at `run`.
@@ -1065,34 +1115,40 @@ fn restart(
             return false;
         };
         // The point and its gradient once; after a drop the point still meets the rows left
-        // (the dropped ones only free more runs) and the minimum along the free runs is
-        // taken again from it.
-        if !placed {
+        // (the dropped one only frees more runs) and the minimum is taken again from it,
+        // along the runs the drop freed: it is already the minimum along the columns kept.
+        let from = if placed {
+            ws.meta.fresh
+        } else {
             if !place(ch, lower, upper, ws) {
                 return false;
             }
             gradient_at(ws, n, g);
             placed = true;
-        }
-        minimize_free(ws, n, free);
+            0
+        };
+        minimize_free(ws, n, free, from);
         flows(ws, ch);
         // The most negative multiplier, if any: its row leaves the set alone. Dropping every
         // negative one at once would also drop rows that the minimum on the smaller set
         // violates again, each then added back by a step of its own.
-        let mut finite = true;
-        let mut worst: Option<(usize, f64)> = None;
-        for (k, (u, r)) in ws.u.iter_mut().zip(ws.rv.iter()).take(q).enumerate() {
+        let (mut finite, mut negative) = (true, false);
+        for (u, r) in ws.u.iter_mut().zip(ws.rv.iter()).take(q) {
             *u = *r;
             finite &= r.is_finite();
-            if *r < worst.map_or(0.0, |(_, v)| v) {
-                worst = Some((k, *r));
-            }
+            negative |= *r < 0.0;
         }
         if !finite {
             return false;
         }
-        if let Some((k, _)) = worst {
-            pop(ws, k);
+        if negative {
+            let (mut worst, mut least) = (0, 0.0);
+            for (k, &v) in ws.u.iter().enumerate().take(q) {
+                if v < least {
+                    (worst, least) = (k, v);
+                }
+            }
+            pop(ws, worst);
             continue;
         }
         // (A NaN difference is not taken: the finiteness of x is checked below.)
@@ -1217,16 +1273,21 @@ fn gradient_at(ws: &mut Ws<'_>, n: usize, g: &[f64]) {
 }
 
 /// Move `x` (in `ws.sums_abs`, its gradient in `ws.nv`) to the minimum along the `free` free
-/// runs, `K w = −Zᵀ(H x + g)`, and update the gradient.
-fn minimize_free(ws: &mut Ws<'_>, n: usize, free: usize) {
+/// runs, `K w = −Zᵀ(H x + g)`, and update the gradient. `x` is already the minimum along the
+/// first `from` (their `Zᵀ(H x + g)` is taken as 0).
+fn minimize_free(ws: &mut Ws<'_>, n: usize, free: usize, from: usize) {
     // The minimum along the free runs: K w = −Zᵀ(H x + g).
-    if free > 0 {
+    if free > from {
         for k in 0..free {
-            let (fa, fm) = direction(ws, k);
-            let zg = fa.map_or(0.0, |c| at(ws.nv, c)) - fm.map_or(0.0, |c| at(ws.nv, c));
+            let zg = if k < from {
+                0.0
+            } else {
+                let (fa, fm) = direction(ws, k);
+                fa.map_or(0.0, |c| at(ws.nv, c)) - fm.map_or(0.0, |c| at(ws.nv, c))
+            };
             put(ws.d, k, -zg);
         }
-        solve_reduced(ws, n, free, 0);
+        solve_reduced(ws, n, free, from);
         // x += Z w, H x + g += H Z w (over the nonzero entries of Z w).
         // (−Z w in z: the product below subtracts.)
         for w in ws.d.iter_mut().take(free) {
