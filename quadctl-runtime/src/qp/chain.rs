@@ -372,15 +372,8 @@ fn dir_of(ch: Chains, r: &Run) -> Dir {
 /// free runs appended, and each free run's `free` becomes its column. The number of columns
 /// `p`, or `None` when `K` is not numerically positive definite.
 fn sync(ws: &mut Ws<'_>, ch: Chains) -> Option<usize> {
-    let n = ch.n;
-    let mut p = ws.meta.reduced.min(n);
-    // Column `kept` is the next one to look at (the ones before it stay; a deletion moves the
-    // later ones down).
-    let mut kept = 0;
-    while kept < p {
-        let d = *ws.dirs.get(kept)?;
-        let keep = ws
-            .cols
+    prune(ws, ch, false, |ws, k, d| {
+        ws.cols
             .get(d.plus)
             .and_then(|c| ws.runs.get_mut(c.run))
             .is_some_and(|r| {
@@ -389,42 +382,46 @@ fn sync(ws: &mut Ws<'_>, ch: Chains) -> Option<usize> {
                     && r.free == NONE
                     && ch.next(r.last).unwrap_or(NONE) == d.minus;
                 if same {
-                    r.free = kept;
+                    r.free = k;
                 }
                 same
-            });
-        if keep {
-            kept += 1;
-        } else {
-            delete_column(ws.r, n, p, kept, ws.d, ws.z);
-            if let Some(seg) = ws.dirs.get_mut(kept..p) {
-                super::shift_left(seg);
-            }
-            p -= 1;
-        }
-    }
-    append_fresh(ws, ch, p, false)
+            })
+    })
 }
 
 /// Bring the reduced factor to runs updated in place ([`update`]): its [`DEAD`] columns are
 /// deleted, the new free runs appended, and each free run's `free` becomes its column, as
 /// [`sync`] does after a [`rebuild`] of the same set.
 fn settle(ws: &mut Ws<'_>, ch: Chains) -> Option<usize> {
+    prune(ws, ch, true, |ws, k, d| {
+        d != DEAD && ws.runs.get_mut(d.plus).map(|r| r.free = k).is_some()
+    })
+}
+
+/// Delete the reduced factor's columns that `keep` (given the column and its direction)
+/// rejects, in column order (a deletion moves the later ones down), then append the free runs
+/// with no column ([`append_fresh`], of the listed runs when `listed`). `keep` records a kept
+/// column in its run's `free`.
+fn prune(
+    ws: &mut Ws<'_>,
+    ch: Chains,
+    listed: bool,
+    mut keep: impl FnMut(&mut Ws<'_>, usize, Dir) -> bool,
+) -> Option<usize> {
     let n = ch.n;
     let mut p = ws.meta.reduced.min(n);
     let mut kept = 0;
     while kept < p {
         let d = *ws.dirs.get(kept)?;
-        if d == DEAD {
+        if keep(ws, kept, d) {
+            kept += 1;
+        } else {
             delete_column(ws.r, n, p, kept, ws.d, ws.z);
             super::shift_left(ws.dirs.get_mut(kept..p)?);
             p -= 1;
-        } else {
-            ws.runs.get_mut(d.plus)?.free = kept;
-            kept += 1;
         }
     }
-    append_fresh(ws, ch, p, true)
+    append_fresh(ws, ch, p, listed)
 }
 
 /// Append the free runs with no column to the reduced factor of `dirs[..start]`, in reverse
