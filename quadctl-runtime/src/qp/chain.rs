@@ -33,9 +33,9 @@
 //!
 //! A warm start from the last optimal active set computes the minimum on that set and its
 //! multipliers directly (a point on the set, its gradient, one reduced solve, the differences)
-//! and drops the most negative multiplier's row, then takes the minimum again, until no
-//! multiplier is negative (the general kernel's restart drops every negative one at once;
-//! one at a time keeps the rows the smaller set would violate again). It needs no
+//! and drops the most negative multiplier's row of each run, then takes the minimum again,
+//! until no multiplier is negative (the general kernel's restart drops every negative one at
+//! once; one a run at a time keeps the rows the smaller set would violate again). It needs no
 //! unconstrained minimum. Three things carry over from the last solve: the
 //! runs and the reduced factor while the active set is unchanged; the free runs' place, so the
 //! new point differs from the last one only where bounds moved; and `H` times that last
@@ -1078,8 +1078,8 @@ fn add(
 
 /// Warm start from the remembered optimal active set, `x = x₀` on entry: `x` becomes the
 /// minimum on the set and `ws.u` its multipliers, after dropping the constraints whose bound
-/// is gone and then, one at a time, the one whose multiplier comes out most negative.
-/// `false` when that fails.
+/// is gone and then, until none is negative, the most negative multiplier's row of each run
+/// ([`drop_most_negative`]). `false` when that fails.
 fn restart(
     ch: Chains,
     g: &[f64],
@@ -1112,7 +1112,7 @@ fn restart(
             return false;
         };
         // The point and its gradient once; after a drop the point still meets the rows left
-        // (the dropped one only frees more runs) and the minimum is taken again from it,
+        // (the dropped ones only free more runs) and the minimum is taken again from it,
         // along the runs the drop freed: it is already the minimum along the columns kept.
         let from = if placed {
             ws.meta.fresh
@@ -1126,9 +1126,7 @@ fn restart(
         };
         minimize_free(ws, n, free, from);
         flows(ws, ch);
-        // The most negative multiplier, if any: its row leaves the set alone. Dropping every
-        // negative one at once would also drop rows that the minimum on the smaller set
-        // violates again, each then added back by a step of its own.
+        // A negative multiplier: the most negative one of each run leaves the set.
         let (mut finite, mut negative) = (true, false);
         for (u, r) in ws.u.iter_mut().zip(ws.rv.iter()).take(q) {
             *u = *r;
@@ -1139,13 +1137,7 @@ fn restart(
             return false;
         }
         if negative {
-            let (mut worst, mut least) = (0, 0.0);
-            for (k, &v) in ws.u.iter().enumerate().take(q) {
-                if v < least {
-                    (worst, least) = (k, v);
-                }
-            }
-            pop(ws, worst);
+            drop_most_negative(ws);
             continue;
         }
         // (A NaN difference is not taken: the finiteness of x is checked below.)
@@ -1164,6 +1156,40 @@ fn restart(
             }
         }
         return x.iter().all(|v| v.is_finite());
+    }
+}
+
+/// Drop, in each run, the active row whose multiplier (in `ws.u`) is the most negative of
+/// the run's, when it is negative (`ws.z` and `ws.nz` as scratch). One row a run at a time: a
+/// row dropped beside another one of its run is often violated again at the minimum on the
+/// smaller set, and added back by a step of its own; rows of different runs seldom are.
+/// (Out of line: most warm starts drop nothing, and the loop stays small.)
+#[inline(never)]
+fn drop_most_negative(ws: &mut Ws<'_>) {
+    let q = ws.meta.q;
+    // The run of each active row (its move's), and each run's least multiplier (at its first
+    // move, in `z`).
+    ws.z.fill(0.0);
+    for (e, (r, &u)) in ws.act.iter().zip(ws.nz.iter_mut().zip(ws.u.iter())).take(q) {
+        let c = match ws.kinds.get(e.row).copied().and_then(role) {
+            Some(Role::Edge(c) | Role::Node(c)) => c,
+            None => NONE,
+        };
+        *r = ws.cols.get(c).map_or(NONE, |col| col.run);
+        if let Some(least) = ws.z.get_mut(*r) {
+            if u < *least {
+                *least = u;
+            }
+        }
+    }
+    // From the back, so that the positions still to look at do not move.
+    for k in (0..q).rev() {
+        let (Some(&u), Some(&r)) = (ws.u.get(k), ws.nz.get(k)) else {
+            continue;
+        };
+        if u < 0.0 && ws.z.get(r).is_some_and(|&least| u == least) {
+            pop(ws, k);
+        }
     }
 }
 
