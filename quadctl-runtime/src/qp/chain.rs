@@ -43,7 +43,7 @@
 //! [`PRODUCT_REFRESH`] updates, and whenever more than a quarter of the moves changed).
 
 use super::{
-    entry, row_eval, row_of, running_sums, shift_left, side_violation, Data, Entry, QpStatus,
+    entry, row_eval, row_of, running_sums, shift_left, side_violation, Data, Entry, Meta, QpStatus,
     RowKind, Side, Stop, Ws, NOISE_TOL,
 };
 use crate::real::sqrt_f64 as sqrt;
@@ -491,10 +491,6 @@ fn append_columns(ws: &mut Ws<'_>, ch: Chains, start: usize, p: usize) -> Option
 /// (the next [`structure`] rebuilds).
 fn update(ws: &mut Ws<'_>, ch: Chains, role: Role, on: bool) -> Option<()> {
     let dirs = &mut *ws.dirs;
-    let mut freed = Freed {
-        list: &mut ws.meta.freed,
-        len: &mut ws.meta.freed_len,
-    };
     let mut kill = |run: &mut Run| {
         if let Some(d) = dirs.get_mut(run.free) {
             *d = DEAD;
@@ -515,7 +511,7 @@ fn update(ws: &mut Ws<'_>, ch: Chains, role: Role, on: bool) -> Option<()> {
                     Anchor::Node(m)
                 }
                 (false, Anchor::Node(k)) if k == m => {
-                    freed.push(col.run);
+                    list_freed(ws.meta, col.run);
                     Anchor::Free
                 }
                 _ => return None,
@@ -530,11 +526,10 @@ fn update(ws: &mut Ws<'_>, ch: Chains, role: Role, on: bool) -> Option<()> {
             let b = *ws.runs.get(c)?;
             kill(ws.runs.get_mut(c)?);
             let Some(pc) = ch.prev(c) else {
-                let run = ws.runs.get_mut(c)?;
-                if run.anchor != Anchor::Free {
+                if b.anchor != Anchor::Free {
                     return None;
                 }
-                run.anchor = Anchor::Origin;
+                ws.runs.get_mut(c)?.anchor = Anchor::Origin;
                 return Some(());
             };
             let r = ws.cols.get(pc)?.run;
@@ -545,7 +540,7 @@ fn update(ws: &mut Ws<'_>, ch: Chains, role: Role, on: bool) -> Option<()> {
             };
             a.last = b.last;
             kill(a);
-            freed.push(r);
+            list_freed(ws.meta, r);
             relabel(ws.cols, ch, c, b.last, r)?;
         }
         (Role::Edge(c), false) => {
@@ -563,7 +558,7 @@ fn update(ws: &mut Ws<'_>, ch: Chains, role: Role, on: bool) -> Option<()> {
                     return None;
                 }
                 run.anchor = Anchor::Free;
-                freed.push(r);
+                list_freed(ws.meta, r);
                 return Some(());
             };
             // The anchor stays with the part that holds it; the other part is free.
@@ -580,28 +575,20 @@ fn update(ws: &mut Ws<'_>, ch: Chains, role: Role, on: bool) -> Option<()> {
                 free: NONE,
             };
             relabel(ws.cols, ch, c, whole.last, c)?;
-            freed.push(r);
-            freed.push(c);
+            list_freed(ws.meta, r);
+            list_freed(ws.meta, c);
         }
     }
     Some(())
 }
 
-/// The list of [`update`]'s runs that may be free with no column (see `Meta::freed`).
-struct Freed<'a> {
-    list: &'a mut [usize; FREED],
-    len: &'a mut usize,
-}
-
-impl Freed<'_> {
-    /// List the run stored at `j` (past the list's room, only the count grows: every run is
-    /// then looked at).
-    fn push(&mut self, j: usize) {
-        if let Some(slot) = self.list.get_mut(*self.len) {
-            *slot = j;
-        }
-        *self.len = self.len.saturating_add(1);
+/// List the run stored at `j` among those that may be free with no column (`Meta::freed`;
+/// past the list's room only the count grows, and every run is then looked at).
+fn list_freed(meta: &mut Meta, j: usize) {
+    if let Some(slot) = meta.freed.get_mut(meta.freed_len) {
+        *slot = j;
     }
+    meta.freed_len = meta.freed_len.saturating_add(1);
 }
 
 /// Every move of the chain from `from` to `to` into the run stored at `run`.
@@ -1301,13 +1288,12 @@ fn gradient_at(ws: &mut Ws<'_>, n: usize, g: &[f64]) {
 fn minimize_free(ws: &mut Ws<'_>, n: usize, free: usize, from: usize) {
     // The minimum along the free runs: K w = −Zᵀ(H x + g).
     if free > from {
-        for k in 0..free {
-            let zg = if k < from {
-                0.0
-            } else {
-                let (fa, fm) = direction(ws, k);
-                fa.map_or(0.0, |c| at(ws.nv, c)) - fm.map_or(0.0, |c| at(ws.nv, c))
-            };
+        if let Some(kept) = ws.d.get_mut(..from) {
+            kept.fill(0.0);
+        }
+        for k in from..free {
+            let (fa, fm) = direction(ws, k);
+            let zg = fa.map_or(0.0, |c| at(ws.nv, c)) - fm.map_or(0.0, |c| at(ws.nv, c));
             put(ws.d, k, -zg);
         }
         solve_reduced(ws, n, free, from);
