@@ -112,19 +112,24 @@ invalid_measurements, invalid_previews, clipped). A run whose logs would need mo
 (duration / sample_time samples × controllers × about 2.6 kB) is refused up front.";
 
 const REPLAY_HELP: &str = "\
-Input, one JSON object per line (blank lines skipped):
+Input (a file, a FIFO or `-` for stdin), one JSON object per line (blank lines skipped):
   {\"t\": s, \"p\": [3], \"v\": [3], \"eta\": [3], \"omega\": [3]}
-  with an optional \"preview\": [[x, y, z], ...] of exactly H_p + 1 points s_p(k), s_p(k+1),
-  ..., s_p(k+H_p) (the first is the set-point now; another length is an error); without it the
-  scenario's trajectory gives s_p(t + i*Ts), i = 0..=H_p.
-Output on stdout, one object per input line:
-  {\"t\", \"translation\": {\"du\": [3], \"u_mpc\": [3], \"d_hat\": [3]}, \"rotation\": {...},
+  with t increasing from line to line and an optional \"preview\": [[x, y, z], ...] of exactly
+  H_p + 1 points s_p(k), s_p(k+1), ..., s_p(k+H_p) (the first is the set-point now; another
+  length is an error); without it the scenario's trajectory gives s_p(t + i*Ts), i = 0..=H_p.
+Output on stdout, one object per non-blank input line, written as soon as the line is read
+(flushed line by line unless both input and output are regular files), so a program can
+drive the controller in lock step:
+  {\"line\", \"t\", \"translation\": {\"du\": [3], \"u_mpc\": [3], \"d_hat\": [3]}, \"rotation\": {...},
    \"eta_c\": [3], \"thrust\": N, \"moment\": [3], \"w_cmd\": [4], \"status\": str}
   status: ok | invalid_measurement | invalid_preview | t_<s> | r_<s> (translational or rotational solve status
   s = iteration_limit, infeasible, solver_failed, invalid_input), as in the flight logs.
-The controller's state carries over from line to line, as in flight. A bad line (not JSON of
-that shape, a preview of another length, longer than 1 MiB) stops the output there; every bad
-line is then reported as FILE:LINE:COLUMN: what, and the exit code is 1.";
+  A bad line (not JSON of that shape, a preview of another length, t not after the last) is
+  answered {\"line\", \"column\", \"error\": what} and not replayed; the stream goes on.
+The controller's state carries over from command to command, as in flight. A line longer than
+1 MiB ends the stream. Exit code: 1 if any line was bad (each listed as FILE:LINE:COLUMN: what),
+3 if more than 1 % of the replayed samples failed (invalid measurements, failed solves), else 0.
+Protocol: docs/replay.md.";
 
 const SWEEP_HELP: &str = "\
 Runs are numbered in the fixed order seed, then mass, then controller. --shard i/n keeps the

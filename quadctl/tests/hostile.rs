@@ -298,13 +298,22 @@ fn wind_with_a_vanishing_airspeed_is_refused_not_nan() {
 // ------------------------------------------------------------- replay previews
 
 fn replay_line(preview_points: Option<usize>) -> String {
+    replay_line_at(0.0, preview_points)
+}
+
+fn replay_line_at(t: f64, preview_points: Option<usize>) -> String {
     let preview = match preview_points {
         Some(n) => format!(", \"preview\": [{}]", vec!["[0.0, 0.0, 2.0]"; n].join(", ")),
         None => String::new(),
     };
     format!(
-        "{{\"t\": 0.0, \"p\": [0.0, 0.0, 2.0], \"v\": [0.0, 0.0, 0.0], \"eta\": [0.0, 0.0, 0.0], \"omega\": [0.0, 0.0, 0.0]{preview}}}\n"
+        "{{\"t\": {t:?}, \"p\": [0.0, 0.0, 2.0], \"v\": [0.0, 0.0, 0.0], \"eta\": [0.0, 0.0, 0.0], \"omega\": [0.0, 0.0, 0.0]{preview}}}\n"
     )
+}
+
+/// The answers of a replay's stdout, one JSON object per line.
+fn answers(o: &Output) -> Vec<serde_json::Value> {
+    stdout(o).lines().map(json).collect()
 }
 
 /// The paper's translational H_p.
@@ -313,7 +322,10 @@ const HP: usize = 150;
 #[test]
 fn replay_accepts_exactly_hp_plus_one_preview_points() {
     let dir = tempfile::tempdir().unwrap();
-    let input = write(dir.path(), "ok.jsonl", &replay_line(Some(HP + 1)).repeat(3));
+    let text: String = (0..3)
+        .map(|k| replay_line_at(0.01 * k as f64, Some(HP + 1)))
+        .collect();
+    let input = write(dir.path(), "ok.jsonl", &text);
     let o = run(quadctl(&["replay", "--input"]).arg(&input));
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let out = stdout(&o);
@@ -325,7 +337,11 @@ fn replay_accepts_exactly_hp_plus_one_preview_points() {
 fn replay_rejects_a_preview_of_another_length_naming_line_and_expectation() {
     let dir = tempfile::tempdir().unwrap();
     for n in [0, 1, HP, HP + 2, 1000] {
-        let text = format!("{}{}", replay_line(Some(HP + 1)), replay_line(Some(n)));
+        let text = format!(
+            "{}{}",
+            replay_line(Some(HP + 1)),
+            replay_line_at(0.01, Some(n))
+        );
         let input = write(dir.path(), "bad.jsonl", &text);
         let o = run(quadctl(&["replay", "--input"]).arg(&input));
         assert_eq!(o.status.code(), Some(1), "n = {n}: {}", stdout(&o));
@@ -336,8 +352,16 @@ fn replay_rejects_a_preview_of_another_length_naming_line_and_expectation() {
             "n = {n}: {err}"
         );
         assert!(err.contains("H_p + 1 = 151"), "n = {n}: {err}");
-        // The good first line was replayed, the bad one was not.
-        assert_eq!(stdout(&o).lines().count(), 1, "n = {n}");
+        // The good first line was replayed; the bad one was answered with its error.
+        let a = answers(&o);
+        assert_eq!(a.len(), 2, "n = {n}");
+        assert_eq!(a[0]["status"], "ok", "n = {n}");
+        assert_eq!(a[1]["line"], 2, "n = {n}");
+        assert!(
+            a[1]["error"].as_str().unwrap().contains("H_p + 1 = 151"),
+            "n = {n}: {}",
+            a[1]
+        );
     }
 }
 
@@ -346,9 +370,9 @@ fn replay_reports_every_bad_line_with_one_position_each() {
     let dir = tempfile::tempdir().unwrap();
     let text = format!(
         "{}{{\"t\": 0.1, \"p\": [0.0, 0.0]}}\n{}not json\n{}",
-        replay_line(None),
-        replay_line(None),
-        replay_line(Some(3))
+        replay_line_at(0.0, None),
+        replay_line_at(0.01, None),
+        replay_line_at(0.02, Some(3))
     );
     let input = write(dir.path(), "many.jsonl", &text);
     let o = run(quadctl(&["replay", "--input"]).arg(&input));
@@ -363,11 +387,15 @@ fn replay_reports_every_bad_line_with_one_position_each() {
     assert!(err.contains("3 bad lines"), "{err}");
     // One position per report: no second "at line L column C" from the JSON parser.
     assert!(!err.contains(" at line "), "{err}");
-    assert_eq!(
-        stdout(&o).lines().count(),
-        1,
-        "replay stops at the first bad line"
-    );
+    // One answer per line: the good lines replayed, each bad one an error naming its line.
+    let a = answers(&o);
+    assert_eq!(a.len(), 5, "{}", stdout(&o));
+    for (i, r) in a.iter().enumerate() {
+        assert_eq!(r["line"], i + 1, "{r}");
+        let bad = [2, 4, 5].contains(&(i + 1));
+        assert_eq!(r.get("error").is_some(), bad, "{r}");
+        assert_eq!(r.get("w_cmd").is_some(), !bad, "{r}");
+    }
 }
 
 #[test]
@@ -384,14 +412,17 @@ fn replay_help_says_hp_plus_one_points() {
 fn replay_refuses_a_field_it_does_not_know() {
     let dir = tempfile::tempdir().unwrap();
     let good = replay_line(Some(HP + 1));
-    let typo = good.replace("\"preview\"", "\"preveiw\"");
+    let typo = replay_line_at(0.01, Some(HP + 1)).replace("\"preview\"", "\"preveiw\"");
     let input = write(dir.path(), "typo.jsonl", &format!("{good}{typo}"));
     let o = run(quadctl(&["replay", "--input"]).arg(&input));
     assert_eq!(o.status.code(), Some(1), "{}", stdout(&o));
     let err = stderr(&o);
     assert!(err.contains("typo.jsonl:2:"), "{err}");
     assert!(err.contains("unknown field `preveiw`"), "{err}");
-    assert_eq!(stdout(&o).lines().count(), 1, "the good line was replayed");
+    let a = answers(&o);
+    assert_eq!(a.len(), 2, "{}", stdout(&o));
+    assert_eq!(a[0]["status"], "ok", "the good line was replayed");
+    assert!(a[1]["error"].as_str().unwrap().contains("preveiw"), "{}", a[1]);
 }
 
 /// A line longer than the cap is reported, not held in memory.

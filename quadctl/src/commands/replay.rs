@@ -1,25 +1,31 @@
-//! `quadctl replay`: recorded measurements (JSON lines) through a controller, offline.
+//! `quadctl replay`: measurements (JSON lines) through a controller, answered line by line.
 //!
 //! In: `{"t": s, "p": [3], "v": [3], "eta": [3], "omega": [3]}` with an optional
 //! `"preview": [[x, y, z], ...]` of exactly H_p + 1 points s_p(k) … s_p(k+H_p) (without it,
-//! the scenario's trajectory gives s_p(t + i·Ts), i = 0..=H_p). Out: one object per input line
-//! (see [`OutLine`]). The controller's state carries over from line to line, as in flight;
-//! blank lines are skipped. A line that does not parse, holds a preview of another length or
-//! is longer than [`MAX_LINE_BYTES`] stops the replay (the state after it would be
-//! meaningless); the rest of the input is still checked, every bad line is reported as
-//! `file:line:column: what` (up to 100), and the exit code is 1.
+//! the scenario's trajectory gives s_p(t + i·Ts), i = 0..=H_p). Out: exactly one JSON object
+//! per non-blank input line, written as soon as the line is read and flushed whenever the
+//! input or the output is a stream, so a program can drive the controller in lock step
+//! (docs/replay.md has the protocol). A command ([`OutLine`]) or, for a line that cannot be
+//! replayed, an error answer ([`ErrorLine`]); the controller's state carries over from
+//! command to command and a bad line leaves it untouched, so the stream goes on.
+//!
+//! The exit code sums up the stream: 1 when any line was bad (every one listed on stderr as
+//! `file:line:column: what`, up to 100), 3 when more than 1 % of the replayed samples failed
+//! (`quadctl_sim::SampleCounts::degraded`: invalid measurements, say), 0 otherwise. A line
+//! longer than [`MAX_LINE_BYTES`] ends the stream (nothing after it can be trusted to be a
+//! line boundary), so an endless input without newlines stops after the cap.
 
-use std::io::BufRead;
+use std::io::{BufRead, Write};
+use std::path::Path;
 
 use quadctl_runtime::{Command, Measurement, SubsystemDiagnostics};
-use quadctl_sim::{AnyTrajectory, LogRow, Trajectory};
+use quadctl_sim::{AnyTrajectory, LogRow, SampleCounts, Trajectory};
 use serde::{Deserialize, Serialize};
 
 use crate::cli::ReplayArgs;
 use crate::commands::inputs;
 use crate::controllers::Factory;
 use crate::error::{read_error, CliError, CliResult};
-use crate::output::Sink;
 
 /// Longest input line, bytes; a longer one is reported without being read into memory.
 pub const MAX_LINE_BYTES: usize = 1 << 20;
@@ -30,46 +36,39 @@ const MAX_REPORTED: usize = 100;
 enum Line {
     /// A line (without its newline) is in the buffer.
     Text,
-    /// The line was longer than [`MAX_LINE_BYTES`]; it was skipped.
+    /// The line is longer than the cap; what follows its first `cap` bytes is left unread.
     TooLong,
     /// End of input.
     End,
 }
 
 /// Read one line into `buf` (newline and a `\r` before it stripped), holding at most `cap`
-/// bytes of it: a longer line is consumed and reported as [`Line::TooLong`].
+/// bytes of it. A longer line is reported as [`Line::TooLong`] as soon as the cap is passed,
+/// without reading the rest of it: an input with no newline at all ends there.
 fn read_line(r: &mut dyn BufRead, buf: &mut Vec<u8>, cap: usize) -> std::io::Result<Line> {
     buf.clear();
-    let mut too_long = false;
     let mut any = false;
     loop {
         let chunk = r.fill_buf()?;
         if chunk.is_empty() {
-            return Ok(match (any, too_long) {
-                (false, _) => Line::End,
-                (true, true) => Line::TooLong,
-                (true, false) => Line::Text,
-            });
+            return Ok(if any { Line::Text } else { Line::End });
         }
         any = true;
         let (take, done) = match chunk.iter().position(|&b| b == b'\n') {
             Some(i) => (i, true),
             None => (chunk.len(), false),
         };
-        if !too_long {
-            if buf.len() + take > cap {
-                too_long = true;
-                buf.clear();
-            } else {
-                buf.extend_from_slice(&chunk[..take]);
-            }
+        if buf.len() + take > cap {
+            buf.clear();
+            return Ok(Line::TooLong);
         }
+        buf.extend_from_slice(&chunk[..take]);
         r.consume(if done { take + 1 } else { take });
         if done {
             if buf.last() == Some(&b'\r') {
                 buf.pop();
             }
-            return Ok(if too_long { Line::TooLong } else { Line::Text });
+            return Ok(Line::Text);
         }
     }
 }
@@ -83,6 +82,12 @@ fn char_column(line: &str, col: usize) -> usize {
     line[..end].chars().count() + 1
 }
 
+/// Column (1-based, in characters) of `"key"` in `line`, or 1.
+fn key_column(line: &str, key: &str) -> usize {
+    line.find(&format!("\"{key}\""))
+        .map_or(1, |i| line[..i].chars().count() + 1)
+}
+
 /// Parse one line; an error is (1-based character column, message without a position).
 fn parse_line(line: &str, hp: usize) -> Result<InLine, (usize, String)> {
     let input: InLine = serde_json::from_str(line).map_err(|e| {
@@ -93,11 +98,8 @@ fn parse_line(line: &str, hp: usize) -> Result<InLine, (usize, String)> {
     })?;
     if let Some(p) = &input.preview {
         if p.len() != hp + 1 {
-            let col = line
-                .find("\"preview\"")
-                .map_or(1, |i| line[..i].chars().count() + 1);
             return Err((
-                col,
+                key_column(line, "preview"),
                 format!(
                     "`preview` has {} point{}, expected H_p + 1 = {} points s_p(k) ... s_p(k+H_p) \
                      (the first is the set-point now)",
@@ -109,6 +111,26 @@ fn parse_line(line: &str, hp: usize) -> Result<InLine, (usize, String)> {
         }
     }
     Ok(input)
+}
+
+/// Largest |t| accepted, s (about 30 years): a larger time is a unit or encoding error.
+pub const MAX_TIME: f64 = 1e9;
+
+/// Whether `t` may follow `last` (the time of the last replayed line): finite, within
+/// ±[`MAX_TIME`] and later than `last`. The error is the message.
+fn check_time(t: f64, last: Option<f64>) -> Result<(), String> {
+    if !(t.abs() <= MAX_TIME) {
+        return Err(format!(
+            "`t` = {t:e} s is not a time within ±{MAX_TIME:e} s"
+        ));
+    }
+    match last {
+        Some(l) if t <= l => Err(format!(
+            "`t` = {t} s does not come after the previous replayed line's t = {l} s; time \
+             must increase from sample to sample"
+        )),
+        _ => Ok(()),
+    }
 }
 
 /// One input line. A field of another name is refused: a misspelt `preview` would otherwise
@@ -125,9 +147,10 @@ struct InLine {
     preview: Option<Vec<[f64; 3]>>,
 }
 
-/// One output line.
+/// The answer to a replayed line: the command and its diagnostics.
 #[derive(Debug, Serialize)]
 struct OutLine {
+    line: usize,
     t: f64,
     translation: OutSubsystem,
     rotation: OutSubsystem,
@@ -136,6 +159,14 @@ struct OutLine {
     moment: [f64; 3],
     w_cmd: [f64; 4],
     status: String,
+}
+
+/// The answer to a line that was not replayed; the controller's state is as it was.
+#[derive(Debug, Serialize)]
+struct ErrorLine<'a> {
+    line: usize,
+    column: usize,
+    error: &'a str,
 }
 
 /// One subsystem's diagnostics.
@@ -157,7 +188,7 @@ impl From<&SubsystemDiagnostics> for OutSubsystem {
 }
 
 impl OutLine {
-    fn new(t: f64, c: &Command) -> Self {
+    fn new(line: usize, t: f64, c: &Command) -> Self {
         // The same status token as the simulator's log (`ok`, `invalid_measurement`, `t_…`, `r_…`).
         let status = LogRow {
             command_status: c.status,
@@ -168,6 +199,7 @@ impl OutLine {
         }
         .status_token();
         OutLine {
+            line,
             t,
             translation: (&c.translation).into(),
             rotation: (&c.rotation).into(),
@@ -176,6 +208,113 @@ impl OutLine {
             moment: c.moment,
             w_cmd: c.w_cmd,
             status,
+        }
+    }
+}
+
+/// The input: stdin (`-`), a regular file, or a FIFO, and whether it is a stream (stdin or a
+/// FIFO: answers are flushed one by one). Devices and sockets named as paths are refused.
+fn open_input(path: &Path) -> CliResult<(Box<dyn BufRead>, bool)> {
+    if path.as_os_str() == "-" {
+        return Ok((Box::new(std::io::stdin().lock()), true));
+    }
+    let meta = std::fs::metadata(path).map_err(|e| read_error("input", path, &e))?;
+    if meta.is_dir() {
+        return Err(CliError::usage(format!(
+            "--input `{}` is a directory; give a JSON-lines file, a FIFO or `-` for stdin",
+            path.display()
+        )));
+    }
+    let fifo = is_fifo(&meta);
+    if !meta.is_file() && !fifo {
+        return Err(CliError::failure(format!(
+            "--input `{}` is a device or socket, not a JSON-lines file; give a file, a FIFO or \
+             `-` for stdin",
+            path.display()
+        )));
+    }
+    // Opening a FIFO waits for its writer, as any reader of a FIFO does.
+    let file = std::fs::File::open(path).map_err(|e| read_error("input", path, &e))?;
+    Ok((Box::new(std::io::BufReader::new(file)), fifo))
+}
+
+#[cfg(unix)]
+fn is_fifo(meta: &std::fs::Metadata) -> bool {
+    use std::os::unix::fs::FileTypeExt;
+    meta.file_type().is_fifo()
+}
+
+#[cfg(not(unix))]
+fn is_fifo(_: &std::fs::Metadata) -> bool {
+    false
+}
+
+/// Whether stdout is a regular file (the only output that need not be flushed line by line).
+fn stdout_is_file() -> bool {
+    #[cfg(unix)]
+    {
+        use std::os::fd::AsFd;
+        std::io::stdout()
+            .as_fd()
+            .try_clone_to_owned()
+            .and_then(|fd| std::fs::File::from(fd).metadata())
+            .is_ok_and(|m| m.is_file())
+    }
+    #[cfg(not(unix))]
+    {
+        false
+    }
+}
+
+/// The answers on stdout: buffered, flushed after each one when `each`; a closed pipe ends
+/// the replay quietly.
+struct Answers {
+    out: std::io::BufWriter<std::io::StdoutLock<'static>>,
+    each: bool,
+    closed: bool,
+}
+
+impl Answers {
+    fn write(&mut self, text: &str) -> CliResult {
+        let r = self.out.write_all(text.as_bytes()).and_then(|()| {
+            if self.each {
+                self.out.flush()
+            } else {
+                Ok(())
+            }
+        });
+        self.check(r)
+    }
+
+    fn finish(&mut self) -> CliResult {
+        let r = self.out.flush();
+        self.check(r)
+    }
+
+    fn check(&mut self, r: std::io::Result<()>) -> CliResult {
+        match r {
+            Ok(()) => Ok(()),
+            Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => {
+                self.closed = true;
+                Ok(())
+            }
+            Err(e) => Err(CliError::failure(format!("cannot write to stdout: {e}"))),
+        }
+    }
+}
+
+/// Bad lines: the first [`MAX_REPORTED`] as `file:line:column: what`, and how many in all.
+#[derive(Default)]
+struct BadLines {
+    listed: Vec<String>,
+    total: usize,
+}
+
+impl BadLines {
+    fn push(&mut self, at: String, message: &str) {
+        self.total += 1;
+        if self.listed.len() < MAX_REPORTED {
+            self.listed.push(format!("{at}: {message}"));
         }
     }
 }
@@ -193,112 +332,139 @@ pub fn run(args: ReplayArgs) -> CliResult {
     let trajectory = AnyTrajectory::from_spec(&scenario.scenario.trajectory);
     let (ts, hp) = (controller.sample_time(), controller.preview_len());
 
-    let label = args.input.display().to_string();
-    let mut reader: Box<dyn BufRead> = if args.input.as_os_str() == "-" {
-        Box::new(std::io::stdin().lock())
-    } else if args.input.is_dir() {
-        return Err(CliError::usage(format!(
-            "--input `{label}` is a directory; give a JSON-lines file"
-        )));
+    let label = if args.input.as_os_str() == "-" {
+        "<stdin>".to_string()
     } else {
-        let file =
-            std::fs::File::open(&args.input).map_err(|e| read_error("input", &args.input, &e))?;
-        Box::new(std::io::BufReader::new(file))
+        args.input.display().to_string()
     };
-    let mut sink = Sink::open(None)?;
+    let (mut reader, streaming) = open_input(&args.input)?;
+    let mut answers = Answers {
+        out: std::io::BufWriter::new(std::io::stdout().lock()),
+        each: streaming || !stdout_is_file(),
+        closed: false,
+    };
     let mut preview = Vec::with_capacity(hp + 1);
-    // After the first bad line nothing more is replayed (the state would be meaningless), but
-    // the rest is still checked so that every bad line is reported, up to MAX_REPORTED.
-    let mut bad: Vec<String> = Vec::new();
-    let mut bad_total = 0usize;
+    let mut bad = BadLines::default();
+    let mut counts = SampleCounts::default();
+    let mut last_t = None;
     let mut buf = Vec::new();
     let mut line_no = 0usize;
-    loop {
+    while !answers.closed {
         line_no += 1;
         let at = |col: usize| format!("{label}:{line_no}:{col}");
-        match read_line(&mut reader, &mut buf, MAX_LINE_BYTES)
-            .map_err(|e| CliError::failure(format!("{}: cannot read: {e}", at(1))))?
-        {
+        let read = read_line(&mut reader, &mut buf, MAX_LINE_BYTES)
+            .map_err(|e| CliError::failure(format!("{}: cannot read: {e}", at(1))))?;
+        let text = match read {
             Line::End => break,
             Line::TooLong => {
-                bad_total += 1;
-                if bad.len() < MAX_REPORTED {
-                    bad.push(format!(
-                        "{}: the line is longer than {MAX_LINE_BYTES} bytes; a measurement line is a few hundred",
-                        at(1)
-                    ));
-                }
-                continue;
+                let msg = format!(
+                    "the line is longer than {MAX_LINE_BYTES} bytes (a measurement line is a few \
+                     hundred); the replay stops here"
+                );
+                bad.push(at(1), &msg);
+                answers.write(&error_answer(line_no, 1, &msg)?)?;
+                break;
             }
-            Line::Text => {}
-        }
-        let line = match std::str::from_utf8(&buf) {
-            Ok(l) => l,
-            Err(e) => {
-                bad_total += 1;
-                if bad.len() < MAX_REPORTED {
-                    bad.push(format!("{}: not UTF-8 text", at(e.valid_up_to() + 1)));
-                }
-                continue;
-            }
+            Line::Text => match std::str::from_utf8(&buf) {
+                // A UTF-8 byte order mark may open the input, as it may a TOML file.
+                Ok(l) if line_no == 1 => Ok(l.strip_prefix('\u{feff}').unwrap_or(l)),
+                Ok(l) => Ok(l),
+                Err(e) => Err((e.valid_up_to() + 1, "not UTF-8 text".to_string())),
+            },
         };
-        if line.trim().is_empty() {
-            continue;
-        }
-        let input = match parse_line(line, hp) {
-            Ok(i) => i,
+        let answer = text.and_then(|line| {
+            if line.trim().is_empty() {
+                return Ok(None);
+            }
+            let input = parse_line(line, hp)?;
+            check_time(input.t, last_t).map_err(|m| (key_column(line, "t"), m))?;
+            Ok(Some(input))
+        });
+        let text = match answer {
+            Ok(None) => continue,
+            Ok(Some(input)) => {
+                let m = Measurement {
+                    p: input.p,
+                    v: input.v,
+                    eta: input.eta,
+                    omega: input.omega,
+                };
+                let command = match &input.preview {
+                    Some(p) => controller.step(&m, p),
+                    None => {
+                        trajectory.preview(input.t, ts, hp, &mut preview);
+                        controller.step(&m, &preview)
+                    }
+                };
+                counts.record(&command);
+                last_t = Some(input.t);
+                encode(&OutLine::new(line_no, input.t, &command), line_no)?
+            }
             Err((col, msg)) => {
-                bad_total += 1;
-                if bad.len() < MAX_REPORTED {
-                    bad.push(format!("{}: {msg}", at(col)));
-                }
-                continue;
+                bad.push(at(col), &msg);
+                error_answer(line_no, col, &msg)?
             }
         };
-        if sink.closed() {
-            break;
-        }
-        if !bad.is_empty() {
-            continue;
-        }
-        let m = Measurement {
-            p: input.p,
-            v: input.v,
-            eta: input.eta,
-            omega: input.omega,
-        };
-        let command = match &input.preview {
-            Some(p) => controller.step(&m, p),
-            None => {
-                trajectory.preview(input.t, ts, hp, &mut preview);
-                controller.step(&m, &preview)
-            }
-        };
-        let mut text = serde_json::to_string(&OutLine::new(input.t, &command)).map_err(|e| {
-            CliError::failure(format!("cannot encode the output of line {line_no}: {e}"))
-        })?;
-        text.push('\n');
-        sink.write(&text)?;
+        answers.write(&text)?;
     }
-    if bad_total > 0 {
-        let mut detail = bad.join("\n");
-        if bad_total > bad.len() {
+    answers.finish()?;
+    summary(&label, hp, &bad, &counts)
+}
+
+/// One JSON answer and its newline.
+fn encode<T: Serialize>(value: &T, line_no: usize) -> CliResult<String> {
+    let mut text = serde_json::to_string(value).map_err(|e| {
+        CliError::failure(format!("cannot encode the answer to line {line_no}: {e}"))
+    })?;
+    text.push('\n');
+    Ok(text)
+}
+
+fn error_answer(line: usize, column: usize, error: &str) -> CliResult<String> {
+    encode(
+        &ErrorLine {
+            line,
+            column,
+            error,
+        },
+        line,
+    )
+}
+
+/// The exit status of a finished stream: bad lines (1), a degraded replay (3), or success.
+fn summary(label: &str, hp: usize, bad: &BadLines, counts: &SampleCounts) -> CliResult {
+    if bad.total > 0 {
+        let mut detail = bad.listed.join("\n");
+        if bad.total > bad.listed.len() {
             detail.push_str(&format!(
                 "\n... and {} more bad lines",
-                bad_total - bad.len()
+                bad.total - bad.listed.len()
             ));
         }
-        let _ = sink.finish();
         return Err(CliError::failure(format!(
-            "`{label}`: {bad_total} bad line{}; the replay stopped before the first. Each line is \
-             {{\"t\": s, \"p\": [3], \"v\": [3], \"eta\": [3], \"omega\": [3]}} with an optional \
-             \"preview\" of H_p + 1 = {} points [[x, y, z], ...], s_p(k) ... s_p(k+H_p)",
-            if bad_total == 1 { "" } else { "s" },
+            "`{label}`: {} bad line{}, each answered with an error and not replayed. Each line \
+             is {{\"t\": s, \"p\": [3], \"v\": [3], \"eta\": [3], \"omega\": [3]}} with t \
+             increasing and an optional \"preview\" of H_p + 1 = {} points [[x, y, z], ...], \
+             s_p(k) ... s_p(k+H_p)",
+            bad.total,
+            if bad.total == 1 { "" } else { "s" },
             hp + 1
         ))
         .with_detail(detail));
     }
-    sink.finish()
+    if counts.degraded() {
+        return Err(CliError::degraded(format!(
+            "`{label}`: {} of {} replayed samples failed ({} invalid measurements, {} failed \
+             solves), more than {} %: the commands are the controller's safe fallbacks, not \
+             its law",
+            counts.failed(),
+            counts.samples,
+            counts.invalid_measurements,
+            counts.failed_solves,
+            quadctl_sim::DEGRADED_FRACTION * 100.0
+        )));
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -306,7 +472,8 @@ mod tests {
     use super::*;
     use proptest::prelude::*;
 
-    /// Every line of `input` read through `read_line` with chunks of `chunk` bytes.
+    /// The lines of `input` read through `read_line` with chunks of `chunk` bytes, up to
+    /// the first one too long (the reader stops there, as the replay does).
     fn lines(input: &[u8], chunk: usize, cap: usize) -> Vec<Result<Vec<u8>, ()>> {
         let mut r = std::io::BufReader::with_capacity(chunk, input);
         let mut buf = Vec::new();
@@ -314,7 +481,10 @@ mod tests {
         loop {
             match read_line(&mut r, &mut buf, cap).unwrap() {
                 Line::End => return out,
-                Line::TooLong => out.push(Err(())),
+                Line::TooLong => {
+                    out.push(Err(()));
+                    return out;
+                }
                 Line::Text => out.push(Ok(buf.clone())),
             }
         }
@@ -333,8 +503,8 @@ mod tests {
     proptest! {
         #![proptest_config(ProptestConfig { cases: 256, failure_persistence: None, ..ProptestConfig::default() })]
 
-        /// Any bytes, any chunking: the lines read are the input's lines (`\r\n` as `\n`), and a
-        /// line is reported too long exactly when it is longer than the cap.
+        /// Any bytes, any chunking: the lines read are the input's lines (`\r\n` as `\n`) up
+        /// to the first one longer than the cap, which is reported too long and ends the input.
         #[test]
         fn read_line_splits_like_lines_and_caps(
             input in proptest::collection::vec(prop_oneof![Just(b'\n'), Just(b'\r'), any::<u8>()], 0..400),
@@ -361,7 +531,10 @@ mod tests {
             } else {
                 body.split(|&b| b == b'\n').map(<[u8]>::len).collect()
             };
-            prop_assert_eq!(got.len(), expected.len());
+            match got.last() {
+                Some(Err(())) => prop_assert!(got.len() <= expected.len()),
+                _ => prop_assert_eq!(got.len(), expected.len()),
+            }
             for ((g, e), n) in got.iter().zip(&expected).zip(&raw) {
                 match (g, e) {
                     (Ok(a), Ok(b)) => prop_assert_eq!(a, b),
