@@ -217,6 +217,11 @@ pub struct AnalysisSpec {
     /// Whether a failed certification is a build error (`true`) or a warning (`false`,
     /// the default).
     pub require: bool,
+    /// The slowest decay certified, s: every mode of the linearised loop must decay with at
+    /// most this time constant over the certified masses and delay (spectral radius
+    /// ρ ≤ e^(−T_s/decay_time)), so a loop that merely does not grow (ρ = 1: no position
+    /// feedback) is not certified. Default [`DEFAULT_DECAY_TIME`](crate::DEFAULT_DECAY_TIME).
+    pub decay_time: f64,
 }
 
 impl AnalysisSpec {
@@ -229,6 +234,7 @@ impl AnalysisSpec {
             mass: [vehicle_mass; 2],
             delay: 0,
             require: false,
+            decay_time: crate::spec::DEFAULT_DECAY_TIME,
         }
     }
 }

@@ -553,6 +553,11 @@ impl<'d> Section<'d> {
         entry
     }
 
+    /// Where errors about the table as a whole point: its name, or the file start.
+    pub(crate) fn anchor(&self) -> Range<usize> {
+        self.anchor.clone()
+    }
+
     /// The span of `key`'s name (for errors about the key rather than its value).
     fn key_span(&self, key: &str) -> Range<usize> {
         self.table

@@ -16,6 +16,11 @@ pub const DEFAULT_SAMPLE_TIME: f64 = 0.01;
 pub const DEFAULT_GRAVITY: f64 = 9.81;
 /// Default rotor speed limit in rad/s (not in the paper).
 pub const DEFAULT_ROTOR_SPEED_MAX: f64 = 4000.0;
+/// Default slowest certified decay, s (`analysis.decay_time`): ten times the paper's
+/// translational T_ref, the slowest response the paper's tuning asks for.
+pub const DEFAULT_DECAY_TIME: f64 = 15.0;
+const DECAY_TIME: Rule = Rule::plausible(1e-3, 1e4, "a time constant in 1e-3..=1e4 s");
+
 /// Default rotor time constant T_c in s for the stability analysis
 /// (`analysis.rotor_time_constant`; Table 1's plant value).
 pub const DEFAULT_ROTOR_TIME_CONSTANT: f64 = 0.01;
@@ -77,16 +82,18 @@ const ROTOR_SPEED_MAX: Rule = Rule::plausible(
     plausible::ROTOR_SPEED_MAX.1,
     "a rotor speed in 1..=1e6 rad/s",
 );
-/// Lower bounds on u and Δu: u = 0 (hover) and Δu = 0 must be feasible, or every solve fails.
+/// Lower bounds on u and Δu: 0 strictly inside. u = 0 is hover, where u(k−1) starts, and
+/// Δu = 0 holds it: bounds that exclude 0 make every solve infeasible, and a bound at 0 leaves
+/// the input one way to go (a Δu box of zero width forbids any motion).
 const LOWER_BOUND: Rule = Rule {
-    ok: |x| x <= 0.0,
-    text: "a bound <= 0 (u = 0 is hover, where u(k-1) starts, and Δu = 0 holds it: bounds that exclude 0 make every solve infeasible)",
+    ok: |x| x < 0.0,
+    text: "a bound < 0 (0 must be strictly inside the bounds: u = 0 is hover and Δu = 0 holds it; a bound at 0 lets the input move one way only, and zero-width bounds forbid any motion)",
     range: None,
 };
 /// Upper bounds on u and Δu (see [`LOWER_BOUND`]).
 const UPPER_BOUND: Rule = Rule {
-    ok: |x| x >= 0.0,
-    text: "a bound >= 0 (u = 0 is hover, where u(k-1) starts, and Δu = 0 holds it: bounds that exclude 0 make every solve infeasible)",
+    ok: |x| x > 0.0,
+    text: "a bound > 0 (0 must be strictly inside the bounds: u = 0 is hover and Δu = 0 holds it; a bound at 0 lets the input move one way only, and zero-width bounds forbid any motion)",
     range: None,
 };
 
@@ -298,11 +305,13 @@ fn read_analysis(
     let max = MAX_ANALYSIS_DELAY as i64;
     let delay = s.integer_or(ctx, "delay", 0, 0, max, &format!("0..={max}"));
     let require = s.boolean_or(ctx, "require", false);
+    let decay_time = s.number_or(ctx, "decay_time", DEFAULT_DECAY_TIME, DECAY_TIME);
     Some(AnalysisSpec {
         rotor_time_constant: rotor_time_constant?,
         mass: mass?,
         delay: delay? as usize,
         require: require?,
+        decay_time: decay_time?,
     })
 }
 
@@ -320,6 +329,10 @@ fn read_vehicle(ctx: &mut Ctx<'_>, s: &mut Section<'_>) -> Option<Vehicle> {
         DEFAULT_ROTOR_SPEED_MAX,
         ROTOR_SPEED_MAX,
     );
+    if let (Some(m), Some(b), Some(g), Some(w)) = (mass, lift_coefficient, gravity, rotor_speed_max)
+    {
+        lift_check(ctx, s, m, b, g, w);
+    }
     Some(Vehicle {
         mass: mass?,
         arm_length: arm_length?,
@@ -330,6 +343,42 @@ fn read_vehicle(ctx: &mut Ctx<'_>, s: &mut Section<'_>) -> Option<Vehicle> {
         gravity: gravity?,
         rotor_speed_max: rotor_speed_max?,
     })
+}
+
+/// The rotors at `rotor_speed_max` must lift the vehicle: 4·b·ω_max² > m·g. The error is at
+/// `rotor_speed_max` (or the `[vehicle]` table when it is left at its default).
+fn lift_check(ctx: &mut Ctx<'_>, s: &mut Section<'_>, mass: f64, b: f64, g: f64, w_max: f64) {
+    let lift = 4.0 * b * w_max * w_max;
+    let weight = mass * g;
+    if lift > weight {
+        return;
+    }
+    let (span, found) = match s.get("rotor_speed_max") {
+        Some(e) => (e.span.clone(), ctx.text(&e.span)),
+        None => (s.anchor(), format!("the default {DEFAULT_ROTOR_SPEED_MAX}")),
+    };
+    ctx.error(
+        &s.path_of("rotor_speed_max"),
+        span,
+        format!(
+            "a rotor speed whose thrust lifts the vehicle: 4·b·ω_max² = {} N is not more than \
+             its weight m·g = {} N; raise rotor_speed_max above {:.1} rad/s or check mass and \
+             lift_coefficient",
+            newtons(lift),
+            newtons(weight),
+            (weight / (4.0 * b)).sqrt()
+        ),
+        found,
+    );
+}
+
+/// A force for a message: four decimals, or three significant digits when tiny.
+fn newtons(f: f64) -> String {
+    if f >= 0.01 {
+        format!("{f:.4}")
+    } else {
+        format!("{f:.3e}")
+    }
 }
 
 fn read_mpc(ctx: &mut Ctx<'_>, root: &mut Section<'_>, key: &'static str) -> Option<MpcSpec> {

@@ -51,6 +51,7 @@ fn absent_table_takes_the_defaults() {
             mass: [5.0, 5.0],
             delay: 0,
             require: false,
+            decay_time: 15.0,
         }
     );
     assert_eq!(s.analysis, AnalysisSpec::default_for(s.vehicle.mass));
@@ -73,6 +74,12 @@ fn shipped_specs_read_the_defaults() {
                 assert_eq!(s.analysis.mass, [4.0, 10.0]);
                 assert_eq!(s.analysis.delay, 3);
                 assert!(s.analysis.require);
+                continue;
+            }
+            if p.ends_with("hummingbird.toml") {
+                // A vehicle of its own: its rotors' lag and the payload it certifies for.
+                assert_eq!(s.analysis.mass, [0.5, 0.6]);
+                assert_eq!(s.analysis.rotor_time_constant, 0.005);
                 continue;
             }
             assert_eq!(
@@ -98,7 +105,7 @@ fn default_mass_follows_the_vehicle() {
 #[test]
 fn a_full_table_is_read() {
     let src =
-        with_analysis("rotor_time_constant = 0.02\nmass = [4.5, 7.0]\ndelay = 3\nrequire = true");
+        with_analysis("rotor_time_constant = 0.02\nmass = [4.5, 7.0]\ndelay = 3\nrequire = true\ndecay_time = 4.0");
     let s = parse_spec(&src, "a.toml").expect("valid");
     assert_eq!(
         s.analysis,
@@ -107,6 +114,7 @@ fn a_full_table_is_read() {
             mass: [4.5, 7.0],
             delay: 3,
             require: true,
+            decay_time: 4.0,
         }
     );
     // Everything else is the paper's.
@@ -224,7 +232,7 @@ fn unknown_keys_get_a_suggestion() {
     );
     assert_eq!(
         errs[0].3,
-        "a key of [analysis]: rotor_time_constant, mass, delay, require"
+        "a key of [analysis]: rotor_time_constant, mass, delay, require, decay_time"
     );
     assert_eq!(errs[0].4, "unknown key `rotor_time_constnt`");
     // A misspelt table name is an unknown top-level key.

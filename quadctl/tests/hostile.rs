@@ -150,6 +150,103 @@ fn a_flight_whose_every_measurement_is_invalid_is_degraded_and_exits_3() {
     assert!(text.contains("Samples:"), "{text}");
 }
 
+/// A flight that diverges (here no position feedback, `translation.q = 0`, against the 2 kg
+/// the model does not know) is no measurement of the controller: a warning naming the run and
+/// the time, and exit 3, though every sample it flew was computed normally.
+#[test]
+fn a_diverged_flight_is_degraded_and_exits_3() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = write(
+        dir.path(),
+        "no-feedback.toml",
+        &set(&paper_spec(), "translation", "q", "0.0"),
+    );
+    let sc = hover_scenario(dir.path(), 10.0, "[0.0, 0.0, 2.0]");
+    let o = run(quadctl(&["fly", "--controllers", "mpc", "--json", "--out"])
+        .arg(dir.path().join("out"))
+        .arg("--spec")
+        .arg(&spec)
+        .arg("--scenario")
+        .arg(&sc));
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(err.contains("warning: MPC DIVERGED at t = "), "{err}");
+    let v = json(&stdout(&o));
+    assert_eq!(v["runs"][0]["diverged"], true, "{v}");
+    assert_eq!(
+        v["runs"][0]["degraded"], false,
+        "its samples were computed: {v}"
+    );
+}
+
+/// `check` certifies only a loop that comes back: no position feedback (`translation.q = 0`)
+/// neither grows nor decays (ρ = 1), and is refused under `analysis.require`.
+#[test]
+fn check_does_not_certify_a_loop_without_position_feedback() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = set(&paper_spec(), "translation", "q", "0.0");
+    let spec = write(dir.path(), "no-feedback.toml", &text);
+    let o = run(quadctl(&["check"]).arg(&spec));
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(
+        out.contains("certified for 5 .. 5 kg at 0 samples of delay: NO"),
+        "{out}"
+    );
+    assert!(out.contains("no decay"), "{out}");
+    assert!(out.contains("decays too slowly"), "{out}");
+    let required = write(
+        dir.path(),
+        "required.toml",
+        &format!("{text}\n[analysis]\nrequire = true\n"),
+    );
+    let o = run(quadctl(&["check", "--json"]).arg(&required));
+    assert_eq!(o.status.code(), Some(1), "{}", stdout(&o));
+    let v = json(&stdout(&o));
+    assert_eq!(v["valid"], false, "{v}");
+    assert_eq!(v["closed_loop"]["certified"], false, "{v}");
+}
+
+/// Rotors that lift the vehicle but not through the tilts it is allowed are not certified;
+/// rotors that cannot lift it at all are refused at `vehicle.rotor_speed_max`.
+#[test]
+fn check_judges_the_thrust_the_rotors_have() {
+    let dir = tempfile::tempdir().unwrap();
+    let weak = write(
+        dir.path(),
+        "weak.toml",
+        &set(&paper_spec(), "vehicle", "rotor_speed_max", "2200.0"),
+    );
+    let o = run(quadctl(&["check"]).arg(&weak));
+    let out = stdout(&o);
+    assert!(out.contains("reserve 0.98x, NOT ENOUGH"), "{out}");
+    assert!(
+        out.contains("the rotors cannot carry the certified envelope"),
+        "{out}"
+    );
+    let text = set(&paper_spec(), "vehicle", "rotor_speed_max", "1.0");
+    let line = text
+        .lines()
+        .position(|l| l.starts_with("rotor_speed_max"))
+        .unwrap()
+        + 1;
+    let dead = write(dir.path(), "dead.toml", &text);
+    for verb in [&["check"][..], &["fly", "--controllers", "mpc", "--spec"]] {
+        let o = run(quadctl(verb).arg(&dead));
+        assert_eq!(o.status.code(), Some(1), "{verb:?}: {}", stdout(&o));
+        let err = stderr(&o);
+        assert!(
+            err.contains(&format!("dead.toml:{line}:")),
+            "{verb:?}: {err}"
+        );
+        assert!(err.contains("vehicle.rotor_speed_max"), "{verb:?}: {err}");
+        assert!(
+            err.contains("is not more than its weight"),
+            "{verb:?}: {err}"
+        );
+    }
+}
+
 /// A clean flight is not degraded, exits 0 and reports zero failures.
 #[test]
 fn a_clean_flight_reports_zero_failures_and_exits_0() {
@@ -210,7 +307,7 @@ fn check_refuses_bounds_that_exclude_hover() {
         "no line:col of u_min: {err}"
     );
     assert!(err.contains("translation.constraints.u_min[0]"), "{err}");
-    assert!(err.contains("a bound <= 0"), "{err}");
+    assert!(err.contains("a bound < 0"), "{err}");
     // `fly` refuses it at the same place instead of flying every solve into failure.
     let sc = hover_scenario(dir.path(), 0.1, "[0.0, 0.0, 2.0]");
     let o = run(quadctl(&["fly", "--controllers", "mpc", "--spec"])
@@ -422,7 +519,11 @@ fn replay_refuses_a_field_it_does_not_know() {
     let a = answers(&o);
     assert_eq!(a.len(), 2, "{}", stdout(&o));
     assert_eq!(a[0]["status"], "ok", "the good line was replayed");
-    assert!(a[1]["error"].as_str().unwrap().contains("preveiw"), "{}", a[1]);
+    assert!(
+        a[1]["error"].as_str().unwrap().contains("preveiw"),
+        "{}",
+        a[1]
+    );
 }
 
 /// A line longer than the cap is reported, not held in memory.

@@ -66,7 +66,10 @@ impl Driver {
     fn finish(mut self) -> (Option<i32>, String) {
         drop(self.stdin.take());
         let out = self.child.wait_with_output().expect("replay exits");
-        (out.status.code(), String::from_utf8_lossy(&out.stderr).into())
+        (
+            out.status.code(),
+            String::from_utf8_lossy(&out.stderr).into(),
+        )
     }
 }
 
@@ -99,7 +102,10 @@ fn replay_answers_line_by_line_and_goes_on_after_a_bad_line() {
     let bad = d.ask(r#"{"t": 0.02, "p": [0.1, 5.0]}"#);
     assert_eq!(bad["line"], 3, "{bad}");
     assert!(bad["column"].as_u64().is_some_and(|c| c >= 1), "{bad}");
-    assert!(bad["error"].as_str().is_some_and(|e| !e.is_empty()), "{bad}");
+    assert!(
+        bad["error"].as_str().is_some_and(|e| !e.is_empty()),
+        "{bad}"
+    );
     assert!(bad.get("w_cmd").is_none(), "{bad}");
     let backwards = d.ask(&measurement(0.005, 0.1));
     assert_eq!(backwards["line"], 4, "{backwards}");
@@ -209,7 +215,10 @@ fn replay_stops_at_the_line_cap_of_an_endless_line() {
 fn replay_streams_from_a_fifo() {
     let dir = tempfile::tempdir().unwrap();
     let fifo = dir.path().join("measurements");
-    let made = Command::new("mkfifo").arg(&fifo).status().expect("mkfifo runs");
+    let made = Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .expect("mkfifo runs");
     assert!(made.success());
     let mut child = Command::new(env!("CARGO_BIN_EXE_quadctl"))
         .arg("replay")
@@ -258,7 +267,11 @@ fn replay_accepts_a_byte_order_mark() {
     let input = dir.path().join("bom.jsonl");
     std::fs::write(
         &input,
-        format!("\u{feff}{}\n{}\n", measurement(0.0, 0.0), measurement(0.01, 0.0)),
+        format!(
+            "\u{feff}{}\n{}\n",
+            measurement(0.0, 0.0),
+            measurement(0.01, 0.0)
+        ),
     )
     .unwrap();
     let out = run_file(&input);

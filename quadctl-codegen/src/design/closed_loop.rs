@@ -47,6 +47,7 @@
 use nalgebra::{Complex, DMatrix, DVector};
 use quadctl_spec::{ObserverInput, ObserverKind, Spec};
 
+use super::authority::Authority;
 use super::stability::eigenvalues;
 use super::{c2d, Design, SubsystemDesign};
 
@@ -1300,11 +1301,65 @@ pub struct Analysis {
     pub bandwidth_translation: Option<f64>,
     /// −3 dB bandwidth of the rotational law on its nominal model, rad/s.
     pub bandwidth_rotation: Option<f64>,
-    /// Whether the loop is stable over the whole certified mass range at the certified delay.
+    /// The slowest decay over the certified mass range at the certified delay.
+    pub decay: Decay,
+    /// Thrust against the certified envelope.
+    pub authority: Authority,
+    /// Whether the loop is certified: stable over the whole certified mass range at the
+    /// certified delay, decaying no slower than `analysis.decay_time` there, with the thrust
+    /// the envelope needs.
     pub certified: bool,
     /// The spec's observer at the truth mass and the certified delay (`None` when not asked
     /// for).
     pub observer: Option<ObserverAnalysis>,
+}
+
+/// The slowest mode over the certified masses and delay against `analysis.decay_time`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Decay {
+    /// The largest spectral radius over the certified masses at the certified delay.
+    pub radius: f64,
+    /// The truth mass it is at, kg.
+    pub mass: f64,
+    /// Its time constant −T_s / ln ρ, s (∞ when ρ ≥ 1).
+    pub time_constant: f64,
+    /// The slowest time constant certified, s (`analysis.decay_time`).
+    pub limit: f64,
+}
+
+/// Masses sampled over the certified range for the slowest decay.
+const DECAY_SAMPLES: usize = 24;
+
+impl Decay {
+    /// The slowest mode of `hover` over `range` at `delay`, against `limit` (s).
+    fn new(hover: &HoverLoop, range: [f64; 2], delay: usize, ts: f64, limit: f64) -> Self {
+        let [lo, hi] = range;
+        let (mut radius, mut mass) = (f64::NEG_INFINITY, lo);
+        for i in 0..=DECAY_SAMPLES {
+            let m = lo + (hi - lo) * i as f64 / DECAY_SAMPLES as f64;
+            let r = hover.mpc_radius(m, delay);
+            // A NaN radius is the worst there is.
+            if r.is_nan() || r > radius {
+                (radius, mass) = (r, m);
+            }
+        }
+        let time_constant = if radius < 1.0 {
+            -ts / radius.ln()
+        } else {
+            f64::INFINITY
+        };
+        Decay {
+            radius,
+            mass,
+            time_constant,
+            limit,
+        }
+    }
+
+    /// Whether every mode decays at least as fast as the limit asks.
+    pub fn sufficient(&self) -> bool {
+        self.time_constant <= self.limit
+    }
 }
 
 impl Analysis {
@@ -1330,10 +1385,20 @@ pub fn analyse(design: &Design, inputs: &LoopInputs, truth_mass: f64, observer: 
     let covers =
         stable_mass.is_some_and(|[a, b]| a.is_none_or(|a| a <= lo) && b.is_none_or(|b| b >= hi));
     // The interval's ends are found on a grid: confirm the certified range's own ends too.
+    let decay = Decay::new(
+        &hover,
+        inputs.mass_range,
+        inputs.delay,
+        design.spec.sample_time,
+        design.spec.analysis.decay_time,
+    );
+    let authority = Authority::new(&design.spec, inputs.mass_range);
     let certified = covers
         && [lo, hi, 0.5 * (lo + hi)]
             .iter()
-            .all(|&mt| hover.mpc_radius(mt, inputs.delay) <= 1.0 + RHO_TOLERANCE);
+            .all(|&mt| hover.mpc_radius(mt, inputs.delay) <= 1.0 + RHO_TOLERANCE)
+        && decay.sufficient()
+        && authority.sufficient();
     let kind = design.spec.observer.kind;
     Analysis {
         truth_mass,
@@ -1344,6 +1409,8 @@ pub fn analyse(design: &Design, inputs: &LoopInputs, truth_mass: f64, observer: 
         delay_margin: hover.delay_margin(truth_mass),
         bandwidth_translation: hover.bandwidth(false),
         bandwidth_rotation: hover.bandwidth(true),
+        decay,
+        authority,
         certified,
         observer: observer.then(|| hover.observer(&design.spec, kind, truth_mass, inputs.delay)),
     }
@@ -1413,6 +1480,19 @@ impl Analysis {
             bw(self.bandwidth_rotation),
             self.separation().map_or_else(|| "-".to_string(), |s| format!("{s:.2}x"))
         );
+        let d = &self.decay;
+        out += &format!(
+            "    slowest decay over the certified masses at that delay: spectral radius {:.6} at {:.3} kg, {} (at most {} s, `analysis.decay_time`)\n",
+            d.radius,
+            d.mass,
+            if d.time_constant.is_finite() {
+                format!("time constant {:.2} s", d.time_constant)
+            } else {
+                "no decay".to_string()
+            },
+            d.limit
+        );
+        out += &format!("    thrust authority: {}\n", self.authority.describe());
         out += &format!(
             "    certified for {} .. {} kg at {} sample{} of delay: {}\n",
             i.mass_range[0],
@@ -1455,6 +1535,35 @@ impl Analysis {
         let i = &self.inputs;
         // Certifying only this mass without delay says nothing the line above does not.
         let same = !self.stable && i.delay == 0 && i.mass_range == [self.truth_mass; 2];
+        let d = &self.decay;
+        // A loop that grows somewhere is reported below; this is the one that does not grow
+        // but does not come back either.
+        if !d.sufficient() && d.radius <= 1.0 + RHO_TOLERANCE {
+            p.push(format!(
+                "the closed loop decays too slowly to hold a set-point over the certified masses: \
+                 spectral radius {:.6} at {:.3} kg and {} samples of delay, {}, more than \
+                 `analysis.decay_time` = {} s; check the translational weights (`translation.q` \
+                 holds the position)",
+                d.radius,
+                d.mass,
+                i.delay,
+                if d.time_constant.is_finite() {
+                    format!("a time constant of {:.2} s", d.time_constant)
+                } else {
+                    "no decay at all".to_string()
+                },
+                d.limit
+            ));
+        }
+        if !self.authority.sufficient() {
+            let a = &self.authority;
+            p.push(format!(
+                "the rotors cannot carry the certified envelope: 4*b*w_max^2 = {:.2} N, while \
+                 {} kg (`analysis.mass[1]`) at the {} rad tilt limit (`inversion.max_tilt`) needs \
+                 {:.2} N; raise `vehicle.rotor_speed_max`, lower the mass or the tilt limit",
+                a.thrust_max, a.mass, a.max_tilt, a.thrust_needed
+            ));
+        }
         if !self.certified && !same {
             p.push(format!(
                 "the closed loop is not certified stable for truth masses {} .. {} kg at {} \

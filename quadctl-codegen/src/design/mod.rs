@@ -5,6 +5,7 @@
 //! the structure found (per-axis kernels, shared when identical),
 //! each kernel's condensed matrices and factor, and the folded run-time gains.
 
+pub mod authority;
 pub mod c2d;
 pub mod closed_loop;
 pub mod condensed;

@@ -95,17 +95,16 @@ pub fn run(args: FlyArgs) -> CliResult {
             .map(|(c, m)| RunReport::new(*c, implementation, sc.scenario.seed, m))
             .collect(),
     };
-    for (c, r) in &flights {
-        if r.diverged {
-            eprintln!(
-                "note: {} diverged at t = {:.2} s: {}",
-                tables::title(*c),
-                r.metrics.t_end,
-                r.reason.as_deref().unwrap_or("unknown reason")
-            );
-        }
-    }
-    let degraded = degraded_warnings(&metrics);
+    let reasons: Vec<Option<(f64, &str)>> = flights
+        .iter()
+        .map(|(_, r)| {
+            r.diverged.then(|| {
+                let why = r.reason.as_deref().unwrap_or("unknown reason");
+                (r.metrics.t_end, why)
+            })
+        })
+        .collect();
+    let degraded = degraded_warnings(&metrics, &reasons);
 
     let series: Vec<RunSeries> = flights
         .iter()
@@ -203,12 +202,23 @@ pub fn plural(n: usize, what: &str) -> String {
     format!("{n} {what}{}", if n == 1 { "" } else { "s" })
 }
 
-/// One warning line per degraded run on stderr, and the exit-3 error if any run was.
-pub fn degraded_warnings(runs: &[(ControllerArg, Metrics)]) -> Option<CliError> {
+/// One warning line per degraded or diverged run on stderr, and the exit-3 error if any run
+/// was either. `diverged[i]` is when and why run i diverged, if it did: a flight that left
+/// the envelope is no measurement of the controller, whatever its samples say.
+pub fn degraded_warnings(
+    runs: &[(ControllerArg, Metrics)],
+    diverged: &[Option<(f64, &str)>],
+) -> Option<CliError> {
+    debug_assert_eq!(runs.len(), diverged.len());
     let mut n = 0;
-    for (c, m) in runs {
+    for ((c, m), reason) in runs.iter().zip(diverged) {
+        if let Some((t, why)) = reason {
+            eprintln!(
+                "warning: {} DIVERGED at t = {t:.2} s: {why}; its metrics are not the controller's",
+                tables::title(*c),
+            );
+        }
         if m.degraded() {
-            n += 1;
             let k = &m.counts;
             eprintln!(
                 "warning: {} is DEGRADED: of {} samples, {} failed solves, {} invalid measurements, \
@@ -223,10 +233,13 @@ pub fn degraded_warnings(runs: &[(ControllerArg, Metrics)]) -> Option<CliError> 
                 k.clipped
             );
         }
+        if m.degraded() || reason.is_some() {
+            n += 1;
+        }
     }
     (n > 0).then(|| {
         CliError::degraded(format!(
-            "{} of {} degraded (more than {} % of the samples failed or invalid); exit {}",
+            "{} of {} diverged or degraded (more than {} % of the samples failed or invalid); exit {}",
             n,
             plural(runs.len(), "run"),
             quadctl_sim::DEGRADED_FRACTION * 100.0,
