@@ -195,9 +195,9 @@ impl Config {
                 source_name: Some(file_name(spec_path)),
             };
             let design = crate::design(&spec)?;
-            let closed_loop = crate::design::closed_loop::warnings(&design);
-            if !closed_loop.is_empty() && self.require_closed_loop.unwrap_or(spec.analysis.require)
-            {
+            let required = self.require_closed_loop.unwrap_or(spec.analysis.require);
+            let closed_loop = crate::design::closed_loop::warnings(&design, required);
+            if !closed_loop.is_empty() && required {
                 let at = quadctl_spec::key_position(&source, "analysis.require")
                     .map_or_else(String::new, |(l, c)| {
                         format!(" ({}:{l}:{c})", spec_path.display())

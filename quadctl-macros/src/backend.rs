@@ -31,7 +31,7 @@ pub fn generate(
     options.runtime = runtime.map(ToTokens::to_token_stream);
     options.source_name = Some(source_name(written));
     let design = quadctl_codegen::design(&spec).map_err(|e| codegen_message(source, written, e))?;
-    let warnings = quadctl_codegen::design::closed_loop::warnings(&design);
+    let warnings = quadctl_codegen::design::closed_loop::warnings(&design, spec.analysis.require);
     if spec.analysis.require && !warnings.is_empty() {
         let at = locate::key_position(source, "analysis.require");
         let e = quadctl_codegen::Error::Design {

@@ -222,6 +222,11 @@ pub struct AnalysisSpec {
     /// ρ ≤ e^(−T_s/decay_time)), so a loop that merely does not grow (ρ = 1: no position
     /// feedback) is not certified. Default [`DEFAULT_DECAY_TIME`](crate::DEFAULT_DECAY_TIME).
     pub decay_time: f64,
+    /// The rotor thrust ripple budget, N RMS: the observer's ripple predicted at the certified
+    /// delay (the linearised loop simulated with the runtime's observer) must stay within it.
+    /// Default a tenth of the hover thrust per rotor at the nominal mass, m·g/40
+    /// ([`DEFAULT_RIPPLE_FRACTION`](crate::DEFAULT_RIPPLE_FRACTION)).
+    pub ripple_max: f64,
 }
 
 impl AnalysisSpec {
@@ -229,14 +234,27 @@ impl AnalysisSpec {
     /// [`DEFAULT_ROTOR_TIME_CONSTANT`](crate::DEFAULT_ROTOR_TIME_CONSTANT), the nominal mass
     /// only, no delay, failures are warnings. What a spec without `[analysis]` reads as.
     pub fn default_for(vehicle_mass: f64) -> Self {
+        Self::default_with_gravity(vehicle_mass, crate::DEFAULT_GRAVITY)
+    }
+
+    /// [`AnalysisSpec::default_for`] a vehicle under gravity `gravity` (m/s²), which sets the
+    /// default ripple budget.
+    pub fn default_with_gravity(vehicle_mass: f64, gravity: f64) -> Self {
         AnalysisSpec {
             rotor_time_constant: crate::spec::DEFAULT_ROTOR_TIME_CONSTANT,
             mass: [vehicle_mass; 2],
             delay: 0,
             require: false,
             decay_time: crate::spec::DEFAULT_DECAY_TIME,
+            ripple_max: default_ripple_max(vehicle_mass, gravity),
         }
     }
+}
+
+/// The default ripple budget of a vehicle of `mass` (kg) under `gravity` (m/s²), N:
+/// [`DEFAULT_RIPPLE_FRACTION`](crate::DEFAULT_RIPPLE_FRACTION) of the hover thrust per rotor.
+pub fn default_ripple_max(mass: f64, gravity: f64) -> f64 {
+    crate::DEFAULT_RIPPLE_FRACTION * mass * gravity / 4.0
 }
 
 /// A validated scenario: the plant truth and the flight, separate from the controller.

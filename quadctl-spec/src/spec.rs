@@ -20,6 +20,9 @@ pub const DEFAULT_ROTOR_SPEED_MAX: f64 = 4000.0;
 /// translational T_ref, the slowest response the paper's tuning asks for.
 pub const DEFAULT_DECAY_TIME: f64 = 15.0;
 const DECAY_TIME: Rule = Rule::plausible(1e-3, 1e4, "a time constant in 1e-3..=1e4 s");
+/// Default ripple budget as a fraction of the hover thrust per rotor (`analysis.ripple_max`).
+pub const DEFAULT_RIPPLE_FRACTION: f64 = 0.1;
+const RIPPLE_MAX: Rule = Rule::plausible(1e-9, 1e6, "a thrust ripple in 1e-9..=1e6 N RMS");
 
 /// Default rotor time constant T_c in s for the stability analysis
 /// (`analysis.rotor_time_constant`; Table 1's plant value).
@@ -193,9 +196,9 @@ fn read_spec(ctx: &mut Ctx<'_>, root: &mut Section<'_>) -> Option<Spec> {
         })
     });
     // After [vehicle]: the default mass interval is the nominal mass.
-    let vehicle_mass = vehicle.as_ref().map(|v| v.mass);
+    let vehicle_mg = vehicle.as_ref().map(|v| (v.mass, v.gravity));
     let analysis = root.table_or_empty(ctx, "analysis").and_then(|mut s| {
-        let a = read_analysis(ctx, &mut s, vehicle_mass);
+        let a = read_analysis(ctx, &mut s, vehicle_mg);
         s.finish(ctx);
         a
     });
@@ -272,13 +275,14 @@ fn read_error_box(ctx: &mut Ctx<'_>, s: &mut Section<'_>) -> Option<ErrorBox> {
     })
 }
 
-/// `[analysis]`; `vehicle_mass` is `None` when `[vehicle]` was invalid (its error is recorded),
-/// and then only a spec that states `mass` gets an analysis.
+/// `[analysis]`; `vehicle` (mass, gravity) is `None` when `[vehicle]` was invalid (its error is
+/// recorded), and then only a spec that states `mass` and `ripple_max` gets an analysis.
 fn read_analysis(
     ctx: &mut Ctx<'_>,
     s: &mut Section<'_>,
-    vehicle_mass: Option<f64>,
+    vehicle: Option<(f64, f64)>,
 ) -> Option<AnalysisSpec> {
+    let vehicle_mass = vehicle.map(|(m, _)| m);
     let rotor_time_constant = s.number_or(
         ctx,
         "rotor_time_constant",
@@ -306,12 +310,17 @@ fn read_analysis(
     let delay = s.integer_or(ctx, "delay", 0, 0, max, &format!("0..={max}"));
     let require = s.boolean_or(ctx, "require", false);
     let decay_time = s.number_or(ctx, "decay_time", DEFAULT_DECAY_TIME, DECAY_TIME);
+    let ripple_max = match s.get("ripple_max") {
+        Some(e) => e.number(ctx, RIPPLE_MAX),
+        None => vehicle.map(|(m, g)| crate::model::default_ripple_max(m, g)),
+    };
     Some(AnalysisSpec {
         rotor_time_constant: rotor_time_constant?,
         mass: mass?,
         delay: delay? as usize,
         require: require?,
         decay_time: decay_time?,
+        ripple_max: ripple_max?,
     })
 }
 

@@ -52,6 +52,8 @@ fn absent_table_takes_the_defaults() {
             delay: 0,
             require: false,
             decay_time: 15.0,
+            // A tenth of the 12.26 N each rotor carries at hover.
+            ripple_max: 0.1 * 5.0 * 9.81 / 4.0,
         }
     );
     assert_eq!(s.analysis, AnalysisSpec::default_for(s.vehicle.mass));
@@ -72,7 +74,7 @@ fn shipped_specs_read_the_defaults() {
             if p.ends_with("robust.toml") {
                 // The tuned spec certifies what it was tuned for.
                 assert_eq!(s.analysis.mass, [4.0, 10.0]);
-                assert_eq!(s.analysis.delay, 3);
+                assert_eq!(s.analysis.delay, 1);
                 assert!(s.analysis.require);
                 continue;
             }
@@ -105,7 +107,7 @@ fn default_mass_follows_the_vehicle() {
 #[test]
 fn a_full_table_is_read() {
     let src =
-        with_analysis("rotor_time_constant = 0.02\nmass = [4.5, 7.0]\ndelay = 3\nrequire = true\ndecay_time = 4.0");
+        with_analysis("rotor_time_constant = 0.02\nmass = [4.5, 7.0]\ndelay = 3\nrequire = true\ndecay_time = 4.0\nripple_max = 2.0");
     let s = parse_spec(&src, "a.toml").expect("valid");
     assert_eq!(
         s.analysis,
@@ -115,6 +117,7 @@ fn a_full_table_is_read() {
             delay: 3,
             require: true,
             decay_time: 4.0,
+            ripple_max: 2.0,
         }
     );
     // Everything else is the paper's.
@@ -232,7 +235,7 @@ fn unknown_keys_get_a_suggestion() {
     );
     assert_eq!(
         errs[0].3,
-        "a key of [analysis]: rotor_time_constant, mass, delay, require, decay_time"
+        "a key of [analysis]: rotor_time_constant, mass, delay, require, decay_time, ripple_max"
     );
     assert_eq!(errs[0].4, "unknown key `rotor_time_constnt`");
     // A misspelt table name is an unknown top-level key.

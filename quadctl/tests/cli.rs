@@ -76,9 +76,23 @@ fn check_valid_spec_prints_the_summary() {
         .assert()
         .code(0)
         .stdout(predicate::str::contains(
-            "certified for 4 .. 10 kg at 3 samples of delay: yes",
+            "certified for 4 .. 10 kg at 1 sample of delay: yes",
         ))
         .stdout(predicate::str::contains("warning").not());
+    // At the 3 samples of delay its MPC loop was tuned for, the observer's ripple is over
+    // budget: not certified, and said why.
+    quadctl()
+        .args(["check", "--delay", "3"])
+        .arg(repo("specs/robust.toml"))
+        .assert()
+        .code(0)
+        .stdout(predicate::str::contains(
+            "certified for 4 .. 10 kg at 3 samples of delay: NO",
+        ))
+        .stdout(predicate::str::contains(
+            "observer ripple: astsmdo at 3 samples of delay",
+        ))
+        .stdout(predicate::str::contains("OVER"));
 }
 
 #[test]

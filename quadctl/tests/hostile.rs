@@ -207,6 +207,57 @@ fn check_does_not_certify_a_loop_without_position_feedback() {
     assert_eq!(v["closed_loop"]["certified"], false, "{v}");
 }
 
+/// `analysis.require` holds in every verb that flies, not in `check` alone: the paper's spec
+/// (not certified at its 5 kg) with the requirement is refused by fly, replay and sweep at the
+/// key, before anything flies.
+#[test]
+fn every_verb_that_flies_honours_analysis_require() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = format!("{}\n[analysis]\nrequire = true\n", paper_spec());
+    let line = text.lines().position(|l| l.starts_with("require")).unwrap() + 1;
+    let spec = write(dir.path(), "required.toml", &text);
+    let input = write(dir.path(), "one.jsonl", &replay_line(None));
+    let sc = hover_scenario(dir.path(), 0.1, "[0.0, 0.0, 2.0]");
+    let out = dir.path().join("out");
+    let runs: [Vec<std::ffi::OsString>; 3] = [
+        vec![
+            "fly".into(),
+            "--controllers".into(),
+            "mpc".into(),
+            "--scenario".into(),
+            sc.clone().into(),
+            "--out".into(),
+            out.clone().into(),
+        ],
+        vec!["replay".into(), "--input".into(), input.into()],
+        vec![
+            "sweep".into(),
+            "--seeds".into(),
+            "1".into(),
+            "--scenario".into(),
+            sc.into(),
+            "--out".into(),
+            out.into(),
+        ],
+    ];
+    for args in runs {
+        let mut cmd = quadctl(&[]);
+        cmd.args(&args).arg("--spec").arg(&spec);
+        let o = run(cmd);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {}", stdout(&o));
+        let err = stderr(&o);
+        assert!(
+            err.contains(&format!("required.toml:{line}:")),
+            "{args:?}: {err}"
+        );
+        assert!(
+            err.contains("requires its closed loop certified"),
+            "{args:?}: {err}"
+        );
+        assert!(stdout(&o).is_empty(), "{args:?}: nothing flew");
+    }
+}
+
 /// Rotors that lift the vehicle but not through the tilts it is allowed are not certified;
 /// rotors that cannot lift it at all are refused at `vehicle.rotor_speed_max`.
 #[test]

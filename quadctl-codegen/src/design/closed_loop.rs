@@ -1305,9 +1305,12 @@ pub struct Analysis {
     pub decay: Decay,
     /// Thrust against the certified envelope.
     pub authority: Authority,
+    /// The observer's predicted ripple against `analysis.ripple_max` (`None` when the observer
+    /// was not analysed).
+    pub ripple: Option<RippleCheck>,
     /// Whether the loop is certified: stable over the whole certified mass range at the
     /// certified delay, decaying no slower than `analysis.decay_time` there, with the thrust
-    /// the envelope needs.
+    /// the envelope needs, and (when the observer was analysed) its ripple within budget.
     pub certified: bool,
     /// The spec's observer at the truth mass and the certified delay (`None` when not asked
     /// for).
@@ -1325,6 +1328,61 @@ pub struct Decay {
     pub time_constant: f64,
     /// The slowest time constant certified, s (`analysis.decay_time`).
     pub limit: f64,
+}
+
+/// The observer's rotor thrust ripple at the certified delay against the budget.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RippleCheck {
+    /// The observer kind.
+    pub kind: ObserverKind,
+    /// The predicted ripple, N RMS (the linearised loop simulated with the runtime's
+    /// observer); `None` when that simulation diverged or could not be made.
+    pub ripple: Option<f64>,
+    /// `analysis.ripple_max`, N RMS.
+    pub budget: f64,
+    /// The delay it was predicted at, samples.
+    pub delay: usize,
+}
+
+impl RippleCheck {
+    /// The check of `simulated` (`None`: no prediction) for `kind` against `budget`.
+    fn new(
+        kind: ObserverKind,
+        simulated: Option<&ObserverSimulation>,
+        budget: f64,
+        delay: usize,
+    ) -> Self {
+        let ripple = match (kind, simulated) {
+            (ObserverKind::None, _) => Some(0.0),
+            (_, Some(s)) if !s.diverged && s.ripple.is_finite() => Some(s.ripple),
+            _ => None,
+        };
+        RippleCheck {
+            kind,
+            ripple,
+            budget,
+            delay,
+        }
+    }
+
+    /// Whether the ripple is predicted and within budget.
+    pub fn within(&self) -> bool {
+        self.ripple.is_some_and(|r| r <= self.budget)
+    }
+
+    /// One line for `quadctl check`.
+    pub fn describe(&self) -> String {
+        format!(
+            "{} at {} sample{} of delay: {} against {:.3} N (`analysis.ripple_max`), {}",
+            self.kind.as_str(),
+            self.delay,
+            if self.delay == 1 { "" } else { "s" },
+            self.ripple
+                .map_or_else(|| "diverges".to_string(), |r| format!("{r:.3} N RMS")),
+            self.budget,
+            if self.within() { "ok" } else { "OVER" }
+        )
+    }
 }
 
 /// Masses sampled over the certified range for the slowest decay.
@@ -1373,6 +1431,32 @@ impl Analysis {
 /// `observer`, also predict the spec's observer's limit cycle (the slow part: a harmonic
 /// balance per group).
 pub fn analyse(design: &Design, inputs: &LoopInputs, truth_mass: f64, observer: bool) -> Analysis {
+    let depth = if observer {
+        ObserverDepth::Full
+    } else {
+        ObserverDepth::None
+    };
+    analyse_to(design, inputs, truth_mass, depth)
+}
+
+/// How much of the observer [`analyse_to`] looks at.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ObserverDepth {
+    /// None: the MPC loop alone is judged.
+    None,
+    /// The simulated ripple only, what certification needs ([`Analysis::ripple`]).
+    Ripple,
+    /// Both predictions ([`Analysis::observer`]; the describing functions are the slow part).
+    Full,
+}
+
+/// [`analyse`] with the observer analysed to `depth`.
+pub fn analyse_to(
+    design: &Design,
+    inputs: &LoopInputs,
+    truth_mass: f64,
+    depth: ObserverDepth,
+) -> Analysis {
     let hover = HoverLoop::new(design, inputs.rotor_time_constant);
     let m = design.spec.vehicle.mass;
     let [lo, hi] = inputs.mass_range;
@@ -1393,13 +1477,31 @@ pub fn analyse(design: &Design, inputs: &LoopInputs, truth_mass: f64, observer: 
         design.spec.analysis.decay_time,
     );
     let authority = Authority::new(&design.spec, inputs.mass_range);
+    let kind = design.spec.observer.kind;
+    let observer = (depth == ObserverDepth::Full)
+        .then(|| hover.observer(&design.spec, kind, truth_mass, inputs.delay));
+    let simulated = match (&observer, depth) {
+        (Some(o), _) => o.simulated.clone(),
+        (None, ObserverDepth::Ripple) if kind != ObserverKind::None => {
+            hover.simulate(&design.spec, kind, truth_mass, inputs.delay)
+        }
+        _ => None,
+    };
+    let ripple = (depth != ObserverDepth::None).then(|| {
+        RippleCheck::new(
+            kind,
+            simulated.as_ref(),
+            design.spec.analysis.ripple_max,
+            inputs.delay,
+        )
+    });
     let certified = covers
         && [lo, hi, 0.5 * (lo + hi)]
             .iter()
             .all(|&mt| hover.mpc_radius(mt, inputs.delay) <= 1.0 + RHO_TOLERANCE)
         && decay.sufficient()
-        && authority.sufficient();
-    let kind = design.spec.observer.kind;
+        && authority.sufficient()
+        && ripple.is_none_or(|r| r.within());
     Analysis {
         truth_mass,
         inputs: *inputs,
@@ -1411,8 +1513,9 @@ pub fn analyse(design: &Design, inputs: &LoopInputs, truth_mass: f64, observer: 
         bandwidth_rotation: hover.bandwidth(true),
         decay,
         authority,
+        ripple,
         certified,
-        observer: observer.then(|| hover.observer(&design.spec, kind, truth_mass, inputs.delay)),
+        observer,
     }
 }
 
@@ -1493,6 +1596,10 @@ impl Analysis {
             d.limit
         );
         out += &format!("    thrust authority: {}\n", self.authority.describe());
+        match &self.ripple {
+            Some(r) => out += &format!("    observer ripple: {}\n", r.describe()),
+            None => out += "    observer ripple: not analysed (the MPC loop alone is certified)\n",
+        }
         out += &format!(
             "    certified for {} .. {} kg at {} sample{} of delay: {}\n",
             i.mass_range[0],
@@ -1564,6 +1671,18 @@ impl Analysis {
                 a.thrust_max, a.mass, a.max_tilt, a.thrust_needed
             ));
         }
+        if let Some(r) = self.ripple.filter(|r| !r.within()) {
+            p.push(format!(
+                "the {} observer's rotor thrust ripple at {} samples of delay is predicted {}, \
+                 over the {:.3} N budget (`analysis.ripple_max`); lower the observer gains, \
+                 certify a shorter `analysis.delay`, or raise the budget",
+                r.kind.as_str(),
+                r.delay,
+                r.ripple
+                    .map_or_else(|| "to diverge".to_string(), |x| format!("{x:.3} N RMS")),
+                r.budget
+            ));
+        }
         if !self.certified && !same {
             p.push(format!(
                 "the closed loop is not certified stable for truth masses {} .. {} kg at {} \
@@ -1622,10 +1741,18 @@ impl ObserverPrediction {
     }
 }
 
-/// The build-time warnings of `design` at its model mass with its `[analysis]` inputs.
-pub fn warnings(design: &Design) -> Vec<String> {
+/// The build-time warnings of `design` at its model mass with its `[analysis]` inputs. With
+/// `required` (the spec's `analysis.require`, or a build's override) the whole certification
+/// is judged, the observer's ripple included, as `quadctl check` judges it; otherwise the
+/// observer's part (the slow one) is left to `check`.
+pub fn warnings(design: &Design, required: bool) -> Vec<String> {
     let inputs = LoopInputs::from_spec(&design.spec);
-    analyse(design, &inputs, design.spec.vehicle.mass, false).problems()
+    let depth = if required {
+        ObserverDepth::Ripple
+    } else {
+        ObserverDepth::None
+    };
+    analyse_to(design, &inputs, design.spec.vehicle.mass, depth).problems()
 }
 
 #[cfg(test)]

@@ -58,6 +58,7 @@ pub fn run(args: FlyArgs) -> CliResult {
             MAX_FLY_BYTES / 1e9
         )));
     }
+    crate::certify::required(&spec)?;
     let factory = Factory::new(&spec, args.implementation)?;
     let scenario_path = std::path::PathBuf::from(&args.scenario);
     let mut inputs_list: Vec<&Path> = Vec::new();

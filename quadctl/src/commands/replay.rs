@@ -327,6 +327,7 @@ pub fn run(args: ReplayArgs) -> CliResult {
         None => spec.spec.observer.kind,
         Some(o) => o.kind(),
     };
+    crate::certify::required(&spec)?;
     let factory = Factory::new(&spec, args.implementation)?;
     let mut controller = factory.build(kind)?;
     let trajectory = AnyTrajectory::from_spec(&scenario.scenario.trajectory);
