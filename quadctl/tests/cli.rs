@@ -80,12 +80,13 @@ fn check_valid_spec_prints_the_summary() {
         ))
         .stdout(predicate::str::contains("warning").not());
     // At the 3 samples of delay its MPC loop was tuned for, the observer's ripple is over
-    // budget: not certified, and said why.
+    // budget: not certified, said why, and (the spec requires it) an error.
     quadctl()
         .args(["check", "--delay", "3"])
         .arg(repo("specs/robust.toml"))
         .assert()
-        .code(0)
+        .code(1)
+        .stderr(predicate::str::contains("`analysis.require` is set"))
         .stdout(predicate::str::contains(
             "certified for 4 .. 10 kg at 3 samples of delay: NO",
         ))

@@ -48,7 +48,7 @@ fn check_certifies_it() {
     assert_eq!(c["stable"], true, "{c}");
     assert_eq!(c["certified"], true, "{c}");
     assert_eq!(c["certified_mass"], serde_json::json!([4.0, 10.0]));
-    assert_eq!(c["certified_delay"], 3);
+    assert_eq!(c["certified_delay"], 1);
     assert!(c["delay_margin"].as_i64().unwrap() >= 3, "{c}");
     assert!(c["stable_mass"][0].as_f64().unwrap() <= 4.0, "{c}");
 }

@@ -5,9 +5,13 @@
 //!   of the same controller on the same recorded flight, and report instructions per step,
 //!   flash, RAM and stack ([`embedded`]);
 //! - `record`: fly the simulator and write the firmware's recorded flights,
-//!   `firmware/src/sequence.rs` ([`record`]).
+//!   `firmware/src/sequence.rs` ([`record`]);
+//! - `docs [--from-json BENCH.json EMBEDDED.json] [--bench-json F] [--embedded-json F]
+//!   [--save-json DIR]`: run (or read) `quadctl bench --json` and `embedded --json` and rewrite
+//!   the generated tables of the docs pages ([`docs`]).
 
 mod cases;
+mod docs;
 mod elf;
 mod embedded;
 mod qemu;
@@ -18,7 +22,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 const USAGE: &str = "usage: cargo xtask embedded [--json] [--trace-steps N]
-       cargo xtask record";
+       cargo xtask record
+       cargo xtask docs [--from-json BENCH.json EMBEDDED.json] [--bench-json FILE] [--embedded-json FILE] [--save-json DIR]";
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -27,6 +32,7 @@ fn main() -> ExitCode {
             embedded::Options::parse(&args[1..]).and_then(|o| embedded::run(&root(), &o))
         }
         Some("record") if args.len() == 1 => record::run(&root()),
+        Some("docs") => docs::Options::parse(&args[1..]).and_then(|o| docs::run(&root(), &o)),
         _ => Err(USAGE.to_string()),
     };
     match result {

@@ -101,6 +101,7 @@ pub fn run(args: SweepArgs) -> CliResult {
     if let Some(shard) = args.shard {
         jobs.retain(|j| shard.owns(j.index));
     }
+    crate::certify::required(&spec)?;
     let factory = Factory::new(&spec, args.implementation)?;
     output::create_dir(&args.out)?;
 
