@@ -1,10 +1,11 @@
 //! Which controller flies: one compiled in by build.rs, the design's law held in memory (both
-//! the generated implementation: the in-memory law runs the emitted module's runtime kernels,
-//! its QP included, and is its law bit for bit, at either precision, bounded or not), or the
-//! Clarabel reference built at run time (`--impl reference`, the independent check). All are a runtime `Core` behind the `Controller` trait (an f32 one behind
-//! `quadctl_sim::Narrow`); the observer kind is switched with `Core::set_observer`.
+//! the generated implementation: the in-memory law, `quadctl_host::InMemoryLaw`, runs the
+//! emitted module's runtime kernels, its QP included, and is its law bit for bit, at either
+//! precision, bounded or not), or the Clarabel reference built at run time (`--impl
+//! reference`, the independent check). All are a runtime `Core` behind the `Controller` trait
+//! (an f32 one behind `quadctl_sim::Narrow`); the observer kind is set when one is built.
 
-use quadctl_codegen::design::law::{DesignLaw, SubsystemLaw};
+use quadctl_host::InMemoryLaw;
 use quadctl_runtime::{self as rt, Controller};
 use quadctl_spec::{Precision, Spec};
 
@@ -53,15 +54,11 @@ pub struct Factory {
     pub implementation: ImplArg,
 }
 
-/// The f32 laws (translation, rotation), the f32 core parameters and the f64 sample time.
-type Single = (DesignLaw<f32>, DesignLaw<f32>, rt::CoreParams<f32>, f64);
-
 enum Source {
     Compiled(fn(rt::CoreParams) -> Boxed, Box<rt::CoreParams>),
-    /// The design's law run from memory, bounded or not (a spec not compiled in).
-    InMemory(Box<(SubsystemLaw, SubsystemLaw, rt::CoreParams)>),
-    /// The same in single precision (`precision = "f32"`), with the design's sample time.
-    InMemory32(Box<Single>),
+    /// The design's law run from memory at the spec's precision, bounded or not (a spec not
+    /// compiled in, or any f32 spec).
+    InMemory(InMemoryLaw),
     Reference(Box<Spec>),
 }
 
@@ -71,13 +68,16 @@ impl Factory {
     /// responsible, before anything flies.
     pub fn new(loaded: &LoadedSpec, requested: ImplArg) -> CliResult<Factory> {
         let spec = &loaded.spec;
-        let bounded = spec.translation.constraints.is_some() || spec.rotation.constraints.is_some();
-        if spec.precision == Precision::F32 {
-            return Self::single(loaded, requested, bounded);
+        if spec.precision == Precision::F32 && requested == ImplArg::Reference {
+            return Err(CliError::usage(format!(
+                "`{}`: precision f32 flies the generated law; the reference (Clarabel) runs in f64",
+                loaded.label
+            )));
         }
         if requested == ImplArg::Generated {
             if let Some(c) = compiled()
                 .iter()
+                .filter(|_| spec.precision == Precision::F64)
                 .find(|c| same_controller(spec, &(c.spec)()))
             {
                 return Ok(Factory {
@@ -88,54 +88,22 @@ impl Factory {
                     implementation: ImplArg::Generated,
                 });
             }
+            // The same law the generated module computes, from the design held in memory
+            // (`quadctl_host`, shared with the Python package).
+            return Ok(Factory {
+                source: Source::InMemory(InMemoryLaw::load(loaded).map_err(inputs::cli_error)?),
+                implementation: ImplArg::Generated,
+            });
         }
         // The design `check` makes; the reference flies the same problem, so a design that
         // cannot be made (an ill-conditioned Hessian, a value it cannot design for) is no
         // controller either.
-        let design =
-            quadctl_codegen::design(spec).map_err(|e| inputs::codegen_error(loaded, &e))?;
-        if requested == ImplArg::Generated {
-            // The same law the generated module computes, from the design held in memory.
-            return Ok(Factory {
-                source: Source::InMemory(Box::new((
-                    SubsystemLaw::new(&design.translation),
-                    SubsystemLaw::new(&design.rotation),
-                    spec.core_params(),
-                ))),
-                implementation: ImplArg::Generated,
-            });
-        }
+        quadctl_codegen::design(spec).map_err(|e| inputs::codegen_error(loaded, &e))?;
         // Fail now, not in the middle of a batch of runs.
         quadctl_reference::reference_controller(spec).map_err(|e| reference_error(loaded, &e))?;
         Ok(Factory {
             source: Source::Reference(Box::new(spec.clone())),
             implementation: ImplArg::Reference,
-        })
-    }
-
-    /// The f32 build of `loaded`: its in-memory law and the runtime in single precision.
-    fn single(loaded: &LoadedSpec, requested: ImplArg, bounded: bool) -> CliResult<Factory> {
-        let (spec, label) = (&loaded.spec, loaded.label.as_str());
-        if requested == ImplArg::Reference {
-            return Err(CliError::usage(format!(
-                "`{label}`: precision f32 flies the generated law; the reference (Clarabel) runs in f64"
-            )));
-        }
-        if bounded {
-            return Err(CliError::usage(format!(
-                "`{label}`: f32 is available for unconstrained laws; the QP runs in f64"
-            )));
-        }
-        let design =
-            quadctl_codegen::design(spec).map_err(|e| inputs::codegen_error(loaded, &e))?;
-        Ok(Factory {
-            source: Source::InMemory32(Box::new((
-                DesignLaw::new(&design.translation),
-                DesignLaw::new(&design.rotation),
-                spec.core_params().cast(),
-                spec.sample_time,
-            ))),
-            implementation: ImplArg::Generated,
         })
     }
 
@@ -147,19 +115,7 @@ impl Factory {
                 params.observer.kind = kind;
                 Ok(make(params))
             }
-            Source::InMemory(laws) => {
-                let (t, r, params) = &**laws;
-                let mut params = *params;
-                params.observer.kind = kind;
-                Ok(Box::new(rt::Core::new(params, t.clone(), r.clone())))
-            }
-            Source::InMemory32(laws) => {
-                let (t, r, params, ts) = &**laws;
-                let mut params = *params;
-                params.observer.kind = kind;
-                let core = rt::Core::new(params, t.clone(), r.clone());
-                Ok(Box::new(quadctl_sim::Narrow::new(core, *ts)))
-            }
+            Source::InMemory(law) => Ok(Box::new(law.build(kind))),
             Source::Reference(spec) => {
                 let mut c = quadctl_reference::reference_controller(spec).map_err(|e| {
                     CliError::failure(format!("cannot build the reference controller: {e}"))

@@ -6,20 +6,13 @@
 
 use std::path::Path;
 
+use quadctl_host::load::{self as host, LoadError, LoadErrorKind};
 use quadctl_spec::{Scenario, Spec};
 
-use crate::error::{read_error, CliError, CliResult};
+use crate::error::{CliError, CliResult};
 
-/// A spec and where it came from.
-#[derive(Debug, Clone)]
-pub struct LoadedSpec {
-    /// The validated spec.
-    pub spec: Spec,
-    /// The path as given, or `built-in paper`.
-    pub label: String,
-    /// The text it was read from (empty for the built-in spec).
-    pub source: String,
-}
+/// A spec and where it came from (`quadctl_host`'s, shared with the Python package).
+pub use quadctl_host::LoadedSpec;
 
 /// A scenario and where it came from.
 #[derive(Debug, Clone)]
@@ -32,79 +25,26 @@ pub struct LoadedScenario {
     pub is_paper: bool,
 }
 
+/// A load error as the CLI reports it: a usage error exits 2, invalid input 1.
+pub fn cli_error(e: LoadError) -> CliError {
+    let error = match e.kind {
+        LoadErrorKind::Usage => CliError::usage(e.message),
+        LoadErrorKind::Invalid => CliError::failure(e.message),
+    };
+    error.with_detail(e.detail)
+}
+
 /// Read a spec or scenario file (`-`: stdin). A missing path or a directory is a usage error
 /// (exit 2); a file that cannot be a spec (a FIFO or device, larger than
 /// [`quadctl_spec::MAX_FILE_BYTES`], not UTF-8) is an invalid input (exit 1), as a spec that
 /// does not validate. Nothing past the cap is read, and a special file is not opened.
 pub fn read_text(what: &str, path: &Path) -> CliResult<String> {
-    read_capped(what, path, quadctl_spec::MAX_FILE_BYTES)
-}
-
-/// [`read_text`] with a cap of `cap` bytes.
-pub fn read_capped(what: &str, path: &Path, cap: u64) -> CliResult<String> {
-    use std::io::Read;
-    let too_large = |size: String| {
-        CliError::failure(format!(
-            "{what} `{}` is {size}, more than the {cap} bytes a {what} may have; give the {what} file itself",
-            path.display()
-        ))
-    };
-    let mut bytes = Vec::new();
-    if path.as_os_str() == "-" {
-        std::io::stdin()
-            .lock()
-            .take(cap + 1)
-            .read_to_end(&mut bytes)
-            .map_err(|e| CliError::usage(format!("cannot read {what} from stdin: {e}")))?;
-    } else {
-        let meta = std::fs::metadata(path).map_err(|e| read_error(what, path, &e))?;
-        if meta.is_dir() {
-            return Err(CliError::usage(format!(
-                "{what} `{}` is a directory; give a TOML file",
-                path.display()
-            )));
-        }
-        if !meta.is_file() {
-            return Err(CliError::failure(format!(
-                "{what} `{}` is not a regular file (a FIFO, socket or device); give a TOML file",
-                path.display()
-            )));
-        }
-        if meta.len() > cap {
-            return Err(too_large(format!("{} bytes", meta.len())));
-        }
-        std::fs::File::open(path)
-            .and_then(|f| f.take(cap + 1).read_to_end(&mut bytes))
-            .map_err(|e| read_error(what, path, &e))?;
-    }
-    if bytes.len() as u64 > cap {
-        return Err(too_large("longer".into()));
-    }
-    String::from_utf8(bytes).map_err(|e| {
-        CliError::failure(format!(
-            "{what} `{}` is not UTF-8 text (invalid byte at offset {}); give a TOML text file",
-            if path.as_os_str() == "-" {
-                "<stdin>".into()
-            } else {
-                path.display().to_string()
-            },
-            e.utf8_error().valid_up_to()
-        ))
-    })
+    host::read_text(what, path).map_err(cli_error)
 }
 
 /// Read and validate a spec file.
 pub fn load_spec(path: &Path) -> CliResult<LoadedSpec> {
-    let label = path.display().to_string();
-    let source = read_text("spec", path)?;
-    match quadctl_spec::parse_spec(&source, &label) {
-        Ok(spec) => Ok(LoadedSpec {
-            spec,
-            label,
-            source,
-        }),
-        Err(errors) => Err(invalid("spec", &label, &errors, &source)),
-    }
+    LoadedSpec::load(path).map_err(cli_error)
 }
 
 /// The spec at `path`, or the built-in paper spec.
@@ -171,25 +111,10 @@ pub fn invalid(
     errors: &quadctl_spec::SpecErrors,
     source: &str,
 ) -> CliError {
-    let n = errors.errors.len();
-    CliError::failure(format!(
-        "`{label}` is not a valid {what}: {n} error{}; fix {} and run again",
-        if n == 1 { "" } else { "s" },
-        if n == 1 { "it" } else { "them" }
-    ))
-    .with_detail(errors.render(source))
+    cli_error(host::invalid(what, label, errors, source))
 }
 
 /// A codegen error as one line (exit 1), at the line and column of the key it names.
 pub fn codegen_error(spec: &LoadedSpec, e: &quadctl_codegen::Error) -> CliError {
-    let key = match e {
-        quadctl_codegen::Error::Design { key, .. } => Some(key.as_str()),
-        quadctl_codegen::Error::NotPositiveDefinite { subsystem, .. } => Some(subsystem.as_str()),
-        _ => None,
-    };
-    let at = key
-        .and_then(|k| quadctl_spec::key_position(&spec.source, k))
-        .map(|(line, col)| format!("{}:{line}:{col}: ", spec.label))
-        .unwrap_or_default();
-    CliError::failure(format!("{at}`{}` cannot be compiled: {e}", spec.label))
+    cli_error(host::design_error(spec, e))
 }

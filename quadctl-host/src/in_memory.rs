@@ -1,0 +1,270 @@
+//! A spec's compiled law run from the design held in memory, at the spec's precision: the
+//! runtime kernels the generated module calls with its constants, its QP included, so its
+//! commands are the generated module's bit for bit (`generated-examples/tests/in_memory.rs`).
+//!
+//! f64 specs run `Core<SubsystemLaw, SubsystemLaw>`, bounded or not; f32 specs (unconstrained
+//! only) run `Core<DesignLaw<f32>, DesignLaw<f32>, f32>` behind [`quadctl_sim::Narrow`], the
+//! f64 interface of a single-precision flight computer (inputs rounded to f32, commands
+//! widened exactly).
+
+use quadctl_codegen::design::law::{DesignLaw, SubsystemLaw};
+use quadctl_codegen::Design;
+use quadctl_runtime::{self as rt, Command, Controller, Measurement, ObserverKind};
+use quadctl_sim::Narrow;
+use quadctl_spec::{Precision, Spec};
+
+use crate::load::{design_error, LoadError, LoadedSpec};
+
+/// The f64 laws and core parameters.
+type Double = (SubsystemLaw, SubsystemLaw, rt::CoreParams);
+/// The f32 laws, the f32 core parameters and the f64 sample time.
+type Single = (DesignLaw<f32>, DesignLaw<f32>, rt::CoreParams<f32>, f64);
+
+/// The f64 in-memory controller.
+pub type DoubleCore = rt::Core<SubsystemLaw, SubsystemLaw>;
+/// The f32 in-memory controller behind its f64 interface.
+pub type SingleCore = Narrow<rt::Core<DesignLaw<f32>, DesignLaw<f32>, f32>, f32>;
+
+/// A spec's laws and runtime parameters, ready to build controllers of any observer kind.
+#[derive(Debug, Clone)]
+pub enum InMemoryLaw {
+    /// `precision = "f64"` (bounded or not).
+    F64(Box<Double>),
+    /// `precision = "f32"` (unconstrained).
+    F32(Box<Single>),
+}
+
+/// Why a spec has no in-memory law.
+#[derive(Debug)]
+pub enum InMemoryError {
+    /// The design failed (what `quadctl check` refuses).
+    Design(quadctl_codegen::Error),
+    /// f32 with bounds: the QP runs in f64 only (the validator refuses this spec first).
+    BoundedF32,
+}
+
+impl InMemoryLaw {
+    /// Design `spec` and hold its laws.
+    pub fn new(spec: &Spec) -> Result<Self, InMemoryError> {
+        if spec.precision == Precision::F32 && bounded(spec) {
+            return Err(InMemoryError::BoundedF32);
+        }
+        let design = quadctl_codegen::design(spec).map_err(InMemoryError::Design)?;
+        InMemoryLaw::from_design(spec, &design)
+    }
+
+    /// The laws of `design`, the design of `spec`.
+    pub fn from_design(spec: &Spec, design: &Design) -> Result<Self, InMemoryError> {
+        Ok(match spec.precision {
+            Precision::F64 => InMemoryLaw::F64(Box::new((
+                SubsystemLaw::new(&design.translation),
+                SubsystemLaw::new(&design.rotation),
+                spec.core_params(),
+            ))),
+            Precision::F32 => {
+                if bounded(spec) {
+                    return Err(InMemoryError::BoundedF32);
+                }
+                InMemoryLaw::F32(Box::new((
+                    DesignLaw::new(&design.translation),
+                    DesignLaw::new(&design.rotation),
+                    spec.core_params().cast(),
+                    spec.sample_time,
+                )))
+            }
+        })
+    }
+
+    /// [`InMemoryLaw::new`] for a loaded spec, its errors as the CLI words them: a failed
+    /// design at the line and column of the key responsible (invalid), f32 with bounds a usage
+    /// error.
+    pub fn load(loaded: &LoadedSpec) -> Result<Self, LoadError> {
+        InMemoryLaw::new(&loaded.spec).map_err(|e| match e {
+            InMemoryError::Design(e) => design_error(loaded, &e),
+            InMemoryError::BoundedF32 => LoadError::usage(format!(
+                "`{}`: f32 is available for unconstrained laws; the QP runs in f64",
+                loaded.label
+            )),
+        })
+    }
+
+    /// The precision the laws run in.
+    pub fn precision(&self) -> Precision {
+        match self {
+            InMemoryLaw::F64(_) => Precision::F64,
+            InMemoryLaw::F32(_) => Precision::F32,
+        }
+    }
+
+    /// A controller at rest with observer `kind`.
+    pub fn build(&self, kind: ObserverKind) -> InMemoryController {
+        match self {
+            InMemoryLaw::F64(laws) => {
+                let (t, r, params) = &**laws;
+                let mut params = *params;
+                params.observer.kind = kind;
+                InMemoryController::F64(Box::new(rt::Core::new(params, t.clone(), r.clone())))
+            }
+            InMemoryLaw::F32(laws) => {
+                let (t, r, params, ts) = &**laws;
+                let mut params = *params;
+                params.observer.kind = kind;
+                let core = rt::Core::new(params, t.clone(), r.clone());
+                InMemoryController::F32(Box::new(Narrow::new(core, *ts)))
+            }
+        }
+    }
+}
+
+fn bounded(spec: &Spec) -> bool {
+    spec.translation.constraints.is_some() || spec.rotation.constraints.is_some()
+}
+
+/// An in-memory controller at the spec's precision, behind the f64 [`Controller`] interface.
+#[derive(Debug, Clone)]
+pub enum InMemoryController {
+    /// f64.
+    F64(Box<DoubleCore>),
+    /// f32 behind [`Narrow`].
+    F32(Box<SingleCore>),
+}
+
+impl InMemoryController {
+    /// Switch the observer kind, as [`rt::Core::set_observer`] does: the observers restart,
+    /// the MPC state (held u_mpc, warm start) carries on.
+    pub fn set_observer(&mut self, kind: ObserverKind) {
+        match self {
+            InMemoryController::F64(c) => c.set_observer(kind),
+            InMemoryController::F32(c) => c.inner_mut().set_observer(kind),
+        }
+    }
+    /// The observer kind.
+    pub fn observer(&self) -> ObserverKind {
+        match self {
+            InMemoryController::F64(c) => c.params().observer.kind,
+            InMemoryController::F32(c) => c.inner().params().observer.kind,
+        }
+    }
+    /// The precision it runs in.
+    pub fn precision(&self) -> Precision {
+        match self {
+            InMemoryController::F64(_) => Precision::F64,
+            InMemoryController::F32(_) => Precision::F32,
+        }
+    }
+}
+
+impl Controller for InMemoryController {
+    fn sample_time(&self) -> f64 {
+        match self {
+            InMemoryController::F64(c) => c.sample_time(),
+            InMemoryController::F32(c) => c.sample_time(),
+        }
+    }
+    fn preview_len(&self) -> usize {
+        match self {
+            InMemoryController::F64(c) => c.preview_len(),
+            InMemoryController::F32(c) => c.preview_len(),
+        }
+    }
+    #[inline]
+    fn step(&mut self, measurement: &Measurement, preview: &[[f64; 3]]) -> Command {
+        match self {
+            InMemoryController::F64(c) => c.step(measurement, preview),
+            InMemoryController::F32(c) => c.step(measurement, preview),
+        }
+    }
+    fn reset(&mut self) {
+        match self {
+            InMemoryController::F64(c) => c.reset(),
+            InMemoryController::F32(c) => c.reset(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn measurement() -> Measurement {
+        Measurement {
+            p: [0.2, 4.9, 1.9],
+            v: [0.3, 0.0, 0.1],
+            eta: [0.01, -0.02, 0.0],
+            omega: [0.0; 3],
+        }
+    }
+
+    /// The in-memory law is the compiled one's: the law of the paper spec against the
+    /// generic Core over the same design, and the f32 build against f64 within f32's reach.
+    #[test]
+    fn builds_at_the_specs_precision_and_switches_observers() {
+        let spec = Spec::paper();
+        let law = InMemoryLaw::new(&spec).unwrap();
+        assert_eq!(law.precision(), Precision::F64);
+        let mut single = spec.clone();
+        single.precision = Precision::F32;
+        let law32 = InMemoryLaw::new(&single).unwrap();
+        assert_eq!(law32.precision(), Precision::F32);
+        let preview: Vec<[f64; 3]> = (0..=150).map(|i| [0.0035 * i as f64, 5.0, 2.0]).collect();
+        let mut c = law.build(ObserverKind::Astsmdo);
+        let mut c32 = law32.build(ObserverKind::Astsmdo);
+        assert_eq!(c.preview_len(), 150);
+        assert_eq!(c.sample_time(), 0.01);
+        assert_eq!(c32.sample_time(), 0.01);
+        let (a, b) = (
+            c.step(&measurement(), &preview),
+            c32.step(&measurement(), &preview),
+        );
+        for i in 0..4 {
+            assert!(
+                (a.w_cmd[i] - b.w_cmd[i]).abs() < 1e-3 * a.w_cmd[i],
+                "{a:?} {b:?}"
+            );
+            assert_ne!(a.w_cmd[i], b.w_cmd[i], "the f32 build computes in f32");
+        }
+        // set_observer restarts the observers only; reset brings back the first step.
+        c.set_observer(ObserverKind::Stsmdo);
+        assert_eq!(c.observer(), ObserverKind::Stsmdo);
+        c.reset();
+        let mut fresh = law.build(ObserverKind::Stsmdo);
+        assert_eq!(
+            c.step(&measurement(), &preview),
+            fresh.step(&measurement(), &preview)
+        );
+    }
+
+    #[test]
+    fn a_design_that_fails_is_reported_at_its_key() {
+        // One penalised sample (H_w = H_p) and a tiny r: cond(H) far past the limit.
+        let rotation = "[rotation]\ntref = 0.1\nhp = 10\nhu = 3\nhw = 10\nq = 1.0e4\nr = 1.0e-14\n";
+        let start = quadctl_spec::PAPER_SPEC.find("[rotation]").unwrap();
+        let end = start + quadctl_spec::PAPER_SPEC[start..].find("\n\n").unwrap();
+        let text = format!(
+            "{}{rotation}{}",
+            &quadctl_spec::PAPER_SPEC[..start],
+            &quadctl_spec::PAPER_SPEC[end..]
+        );
+        let loaded = LoadedSpec::from_text(&text, "ill.toml").unwrap();
+        let line = text
+            .lines()
+            .position(|l| l.starts_with("[rotation]"))
+            .unwrap()
+            + 1;
+        match InMemoryLaw::load(&loaded) {
+            Err(e) => {
+                assert!(
+                    e.message.starts_with(&format!("ill.toml:{line}:")),
+                    "{}",
+                    e.message
+                );
+                assert!(
+                    e.message.contains("make `rotation.r` larger"),
+                    "{}",
+                    e.message
+                );
+            }
+            Ok(_) => panic!("an ill-conditioned Hessian designs"),
+        }
+    }
+}
