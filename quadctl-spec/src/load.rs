@@ -24,50 +24,160 @@ pub fn load_scenario(path: &Path) -> Result<Scenario, SpecErrors> {
 }
 
 fn read(path: &Path) -> Result<(String, String), SpecErrors> {
-    use std::io::Read;
     let file = path.display().to_string();
-    let fail = |expected: &str, found: String| SpecError::new(&file, "", "", 0..0, expected, found);
-    let meta = std::fs::metadata(path).map_err(|e| fail("a readable file", e.to_string()))?;
-    if !meta.is_file() {
-        return Err(fail(
-            "a regular file",
-            "a directory, FIFO, socket or device".into(),
-        )
-        .into());
+    read_bounded(path)
+        .map(|s| (s, file.clone()))
+        .map_err(|refusal| match refusal {
+            Refusal::NotUtf8 { prefix, offset } => {
+                // Point at the first bad byte, measured in the valid text before it.
+                let (line, column) = line_column(&prefix, offset);
+                let mut err = SpecError::new(
+                    &file,
+                    &prefix,
+                    "",
+                    offset..offset,
+                    "UTF-8 text",
+                    format!("an invalid byte at offset {offset}"),
+                );
+                err.line = line;
+                err.column = column;
+                err.into()
+            }
+            other => {
+                let (expected, found) = other.expected_found();
+                SpecError::new(&file, "", "", 0..0, &expected, found).into()
+            }
+        })
+}
+
+/// Why a file named as an input was not read.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub(crate) enum Refusal {
+    /// Missing or unreadable: the I/O error.
+    Unreadable(String),
+    /// A directory, FIFO, socket or device: what it is.
+    Special(&'static str),
+    /// Larger than [`MAX_FILE_BYTES`] (`None`: found while reading).
+    TooLarge(Option<u64>),
+    /// Not UTF-8: the valid text before the first bad byte, and its offset.
+    NotUtf8 { prefix: String, offset: usize },
+}
+
+impl Refusal {
+    /// The error's `expected` and `found`.
+    pub(crate) fn expected_found(&self) -> (String, String) {
+        match self {
+            Refusal::Unreadable(e) => ("a readable file".into(), e.clone()),
+            Refusal::Special(kind) => (
+                "a regular file".into(),
+                format!("{kind}, which is not read"),
+            ),
+            Refusal::TooLarge(size) => (
+                format!("a file of at most {MAX_FILE_BYTES} bytes"),
+                match size {
+                    Some(n) => format!("{n} bytes"),
+                    None => "a larger one".into(),
+                },
+            ),
+            Refusal::NotUtf8 { offset, .. } => (
+                "UTF-8 text".into(),
+                format!("an invalid byte at offset {offset}"),
+            ),
+        }
     }
-    let too_large = || {
-        fail(
-            &format!("a file of at most {MAX_FILE_BYTES} bytes"),
-            "a larger one".into(),
-        )
-    };
+}
+
+fn kind_of(meta: &std::fs::Metadata) -> &'static str {
+    let t = meta.file_type();
+    if t.is_dir() {
+        return "a directory";
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if t.is_fifo() {
+            return "a FIFO";
+        }
+        if t.is_socket() {
+            return "a socket";
+        }
+        if t.is_char_device() || t.is_block_device() {
+            return "a device";
+        }
+    }
+    "a directory, FIFO, socket or device"
+}
+
+/// The one reader of every file a spec or scenario names or is: a regular file (a FIFO,
+/// socket or device is refused unopened, so it can neither block nor stream forever) of at
+/// most [`MAX_FILE_BYTES`] (nothing past the cap is read, whatever the file claims), in UTF-8.
+pub(crate) fn read_bounded(path: &Path) -> Result<String, Refusal> {
+    use std::io::Read;
+    let meta = std::fs::metadata(path).map_err(|e| Refusal::Unreadable(e.to_string()))?;
+    if !meta.is_file() {
+        return Err(Refusal::Special(kind_of(&meta)));
+    }
     if meta.len() > MAX_FILE_BYTES {
-        return Err(too_large().into());
+        return Err(Refusal::TooLarge(Some(meta.len())));
+    }
+    let file = std::fs::File::open(path).map_err(|e| Refusal::Unreadable(e.to_string()))?;
+    // What was opened is judged again: the path may have been replaced since.
+    match file.metadata() {
+        Ok(m) if m.is_file() => {}
+        Ok(m) => return Err(Refusal::Special(kind_of(&m))),
+        Err(e) => return Err(Refusal::Unreadable(e.to_string())),
     }
     let mut bytes = Vec::new();
-    std::fs::File::open(path)
-        .and_then(|f| f.take(MAX_FILE_BYTES + 1).read_to_end(&mut bytes))
-        .map_err(|e| fail("a readable file", e.to_string()))?;
+    file.take(MAX_FILE_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| Refusal::Unreadable(e.to_string()))?;
     if bytes.len() as u64 > MAX_FILE_BYTES {
-        return Err(too_large().into());
+        return Err(Refusal::TooLarge(None));
     }
-    String::from_utf8(bytes)
-        .map(|s| (s, file.clone()))
-        .map_err(|e| {
-            // Point at the first bad byte, measured in the valid text before it.
-            let valid = e.utf8_error().valid_up_to();
-            let prefix = std::str::from_utf8(&e.as_bytes()[..valid]).unwrap_or("");
-            let (line, column) = line_column(prefix, valid);
-            let mut err = SpecError::new(
-                &file,
-                prefix,
-                "",
-                valid..valid,
-                "UTF-8 text",
-                format!("an invalid byte at offset {valid}"),
+    String::from_utf8(bytes).map_err(|e| {
+        let offset = e.utf8_error().valid_up_to();
+        let prefix = std::str::from_utf8(&e.as_bytes()[..offset])
+            .unwrap_or("")
+            .to_string();
+        Refusal::NotUtf8 { prefix, offset }
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn special_files_are_refused_unopened_and_missing_ones_named() {
+        if Path::new("/dev/zero").exists() {
+            // Opening it would succeed and reading it never end.
+            assert_eq!(
+                read_bounded(Path::new("/dev/zero")),
+                Err(Refusal::Special("a device"))
             );
-            err.line = line;
-            err.column = column;
-            err.into()
-        })
+        }
+        assert_eq!(
+            read_bounded(Path::new("/")),
+            Err(Refusal::Special("a directory"))
+        );
+        assert!(matches!(
+            read_bounded(Path::new("/nonexistent/quadctl.toml")),
+            Err(Refusal::Unreadable(_))
+        ));
+    }
+
+    #[test]
+    fn a_plant_step_must_divide_the_sample_time() {
+        use crate::{step_divides, step_error};
+        assert!(step_divides(0.01, 0.001));
+        assert!(step_divides(0.01, 0.01));
+        assert!(!step_divides(0.01, 0.003));
+        assert!(!step_divides(0.001, 0.01), "a step longer than the sample");
+        let source = "name = \"x\"\ndt = 0.003\n";
+        let e = step_error(source, "x.toml", 0.003, 0.01, "paper").unwrap();
+        let e = &e.errors[0];
+        assert_eq!((e.key.as_str(), e.line, e.column), ("dt", 2, 6));
+        assert!(e.found.starts_with("0.003 "), "{e}");
+        assert!(step_error(source, "x.toml", 0.001, 0.01, "paper").is_none());
+    }
 }

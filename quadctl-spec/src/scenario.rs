@@ -92,6 +92,66 @@ pub fn parse_scenario_in(source: &str, file: &str, dir: &Path) -> Result<Scenari
     )
 }
 
+/// The file a scenario's `plant.from_spec` names, resolved as [`parse_scenario_in`] reads it
+/// (relative to `dir`), or `None` when it names none. Commands use it to never write over it.
+pub fn from_spec_path(source: &str, dir: &Path) -> Option<std::path::PathBuf> {
+    let doc = toml_edit::Document::parse(source).ok()?;
+    let written = doc.get("plant")?.get("from_spec")?.as_str()?;
+    Some(dir.join(written))
+}
+
+/// Whether the plant step `dt` divides the controller's `sample_time` as the simulator needs
+/// it to: `sample_time / dt` an integer (within 1e-9) of at least 1.
+pub fn step_divides(sample_time: f64, dt: f64) -> bool {
+    let ratio = sample_time / dt;
+    let n = ratio.round();
+    (ratio - n).abs() <= 1e-9 && (1.0..=1e12).contains(&n)
+}
+
+/// The error of a scenario (its text `source`, named `file`) whose plant step `dt` does not
+/// divide the `sample_time` of the spec `spec` it is flown with, at the `dt` key's line and
+/// column (or the file's start when `dt` is left at its default); `None` when it divides.
+pub fn step_error(
+    source: &str,
+    file: &str,
+    dt: f64,
+    sample_time: f64,
+    spec: &str,
+) -> Option<SpecErrors> {
+    if step_divides(sample_time, dt) {
+        return None;
+    }
+    let span = toml_edit::Document::parse(source)
+        .ok()
+        .and_then(|doc| doc.get("dt").and_then(|item| item.span()))
+        .unwrap_or(0..0);
+    let written = if span.is_empty() {
+        format!("{dt} (the default)")
+    } else {
+        source[span.clone()].to_string()
+    };
+    let ratio = sample_time / dt;
+    let ratio = if (1e-4..1e9).contains(&ratio.abs()) {
+        format!("{ratio}")
+    } else {
+        format!("{ratio:e}")
+    };
+    Some(
+        crate::SpecError::new(
+            file,
+            source,
+            "dt",
+            span,
+            format!(
+                "a plant step that divides the sample_time {sample_time} s of the spec `{spec}` \
+                 (sample_time / dt a whole number)"
+            ),
+            format!("{written} (sample_time / dt = {ratio})"),
+        )
+        .into(),
+    )
+}
+
 /// Never returned: stands in for the scenario when errors were recorded.
 fn placeholder() -> Scenario {
     Scenario {
@@ -257,15 +317,23 @@ fn plant_base(ctx: &mut Ctx<'_>, s: &mut Section<'_>, dir: &Path) -> PlantBase {
         return PlantBase::Failed;
     };
     let path = dir.join(written);
-    let shown = path.display().to_string();
-    let source = match std::fs::read_to_string(&path) {
+    let shown = printable(&path.display().to_string());
+    let written = printable(written);
+    let source = match crate::load::read_bounded(&path) {
         Ok(source) => source,
-        Err(e) => {
-            let found = format!("{written:?} ({shown}: {e})");
+        Err(refusal) => {
+            let (expected, found) = refusal.expected_found();
+            let found = format!("\"{written}\" ({shown}: {found})");
+            let rule = match refusal {
+                crate::load::Refusal::Unreadable(_) => String::new(),
+                _ => format!(" ({expected})"),
+            };
             ctx.error(
                 &entry.path,
                 entry.span.clone(),
-                "a readable controller spec file, relative to the scenario's directory",
+                format!(
+                    "a readable controller spec file{rule}, relative to the scenario's directory"
+                ),
                 found,
             );
             return PlantBase::Failed;
@@ -291,7 +359,7 @@ fn plant_base(ctx: &mut Ctx<'_>, s: &mut Section<'_>, dir: &Path) -> PlantBase {
             let n = errors.errors.len();
             let listed: Vec<String> = errors.errors.iter().map(ToString::to_string).collect();
             let found = format!(
-                "{written:?}, with {n} error{}: {}",
+                "\"{written}\", with {n} error{}: {}",
                 if n == 1 { "" } else { "s" },
                 listed.join("; ")
             );
@@ -304,6 +372,20 @@ fn plant_base(ctx: &mut Ctx<'_>, s: &mut Section<'_>, dir: &Path) -> PlantBase {
             PlantBase::Failed
         }
     }
+}
+
+/// Text for a message: control characters escaped, at most 200 characters.
+fn printable(text: &str) -> String {
+    let mut out: String = text
+        .chars()
+        .take(200)
+        .collect::<String>()
+        .escape_debug()
+        .to_string();
+    if text.chars().count() > 200 {
+        out.push('…');
+    }
+    out
 }
 
 /// A number that is required, or optional with the base's default.

@@ -1,18 +1,25 @@
-//! The output folder of a run (`fly --out DIR`): a lock, atomic files, and a manifest.
+//! The output folder of a run (`fly --out DIR`): a lock, a staging folder, and a manifest.
 //!
-//! - Lock: `DIR/.quadctl.lock`, created exclusively and holding the process id, removed when the
-//!   run ends. A second run into `DIR` meanwhile is refused naming the pid; a lock whose process
-//!   is gone (a killed run) is taken over with a note.
-//! - Files are written atomically ([`crate::output::write_atomic`]): a symbolic link in `DIR` is
-//!   replaced, its target never written; an input of the run is never overwritten.
-//! - Manifest: `DIR/manifest.json` lists the run's files and is written last, after every file is
-//!   in place; the previous run's manifest is removed before the first file is written, and the
-//!   files it lists that the new run does not write are deleted. So a folder's manifest always
-//!   names the files of one complete run, and a folder without one holds no complete run.
-//!   A file in the way that no manifest of quadctl lists (someone else's) is refused unless
-//!   `--force`.
+//! - Lock: `DIR/.quadctl.lock`, created exclusively, naming the host, the boot, the process id
+//!   and the process's start time; removed when the run ends. A second run into `DIR` meanwhile
+//!   is refused naming the pid. A lock is taken over, with a note saying why, when its run
+//!   cannot be going: its pid is gone, or now belongs to a process that started later than the
+//!   run (a reused pid), or it was written before the machine last booted, or it is empty or
+//!   holds no pid (a run killed as it started). A lock of another host is never taken over.
+//! - Staging: the run's files are written to `DIR/.quadctl-run/`, each synced; nothing in `DIR`
+//!   changes while they are written, so a failed or interrupted run (an error, a full disk,
+//!   `ulimit -f`, SIGINT, SIGTERM, SIGKILL) leaves the previous run as it was.
+//! - Switch: the new manifest is written into the staging folder last; from then on the new
+//!   run is complete, and the switch is only renames and deletions: the previous run's files
+//!   that the new one does not write are deleted, its manifest removed, the new files renamed
+//!   into `DIR`, the new manifest last. A switch cut short is finished by the next run; a
+//!   staging folder without a manifest is an unfinished run and is deleted.
+//! - So `DIR/manifest.json` always names the files of one complete run, and every file it
+//!   lists is that run's. A file in the way that no manifest lists (someone else's) is refused
+//!   unless `--force`; a directory, device, FIFO or socket in the way always; an input of the
+//!   run is never written.
 
-use std::io::ErrorKind;
+use std::io::{ErrorKind, Write};
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
@@ -24,6 +31,8 @@ use crate::output;
 pub const LOCK: &str = ".quadctl.lock";
 /// The manifest's file name.
 pub const MANIFEST: &str = "manifest.json";
+/// The staging folder's name.
+pub const STAGING: &str = ".quadctl-run";
 
 /// `manifest.json`.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -47,81 +56,147 @@ pub struct ManifestFile {
     pub bytes: u64,
 }
 
+/// Where a run stands.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Phase {
+    /// Nothing written yet.
+    Idle,
+    /// Files being written to the staging folder: dropping it removes them.
+    Staging,
+    /// The switch began (the staged run is complete): a failure leaves it for the next run.
+    Switching,
+    /// The new run is in place.
+    Done,
+}
+
 /// An output folder being written (holds its lock until dropped).
 #[derive(Debug)]
 pub struct OutDir {
     dir: PathBuf,
     lock: PathBuf,
+    staging: PathBuf,
     inputs: Vec<PathBuf>,
     files: Vec<ManifestFile>,
+    phase: Phase,
 }
 
 impl OutDir {
-    /// Create `dir` if needed and take its lock.
+    /// Create `dir` if needed, take its lock, and finish or discard what an interrupted run
+    /// left (a staging folder, temporary files), saying what was done.
     pub fn lock(dir: &Path, inputs: &[&Path]) -> CliResult<OutDir> {
+        output::install();
         output::create_dir(dir)?;
         let lock = dir.join(LOCK);
         take_lock(&lock, dir)?;
-        Ok(OutDir {
+        output::track(&lock);
+        let mut out = OutDir {
             dir: dir.to_path_buf(),
             lock,
+            staging: dir.join(STAGING),
             inputs: inputs.iter().map(|p| p.to_path_buf()).collect(),
             files: Vec::new(),
-        })
+            phase: Phase::Idle,
+        };
+        out.recover()?;
+        Ok(out)
     }
 
-    /// Clear the previous run before writing `names`: remove its manifest and the files it
-    /// lists that this run does not write. A file of `names` already there that no manifest
-    /// lists is refused unless `force`.
-    pub fn begin(&mut self, names: &[String], force: bool) -> CliResult<Vec<String>> {
-        let previous = self.check(names, force)?;
-        let manifest_path = self.dir.join(MANIFEST);
-        if std::fs::symlink_metadata(&manifest_path).is_ok() {
-            std::fs::remove_file(&manifest_path)
-                .map_err(|e| crate::error::write_error(&manifest_path, &e))?;
+    /// A staging folder of an interrupted run: finished when its manifest was written (the run
+    /// was complete), deleted otherwise.
+    fn recover(&mut self) -> CliResult {
+        let Ok(meta) = std::fs::symlink_metadata(&self.staging) else {
+            return Ok(());
+        };
+        if !meta.is_dir() {
+            return Err(CliError::usage(format!(
+                "`{}` is in the way of quadctl's staging folder and is not one; move it away or \
+                 give another --out",
+                self.staging.display()
+            )));
         }
-        let mut removed = Vec::new();
-        for p in previous
-            .iter()
-            .filter(|p| plain_name(p) && !names.contains(p))
-        {
-            let path = self.dir.join(p);
-            if self.inputs.iter().any(|i| output::same_file(&path, i)) {
-                continue;
+        // A staged run is complete when its manifest was written and every file it lists is
+        // in the staging folder or, moved by a switch cut short, in the folder.
+        let complete = read_manifest(&self.staging.join(MANIFEST)).filter(|m| {
+            m.files.iter().all(|f| {
+                plain_name(&f.name)
+                    && [self.staging.join(&f.name), self.dir.join(&f.name)]
+                        .iter()
+                        .any(|p| std::fs::symlink_metadata(p).is_ok_and(|m| m.len() == f.bytes))
+            })
+        });
+        match complete {
+            Some(m) => {
+                let _critical = output::critical();
+                self.phase = Phase::Switching;
+                let removed = self.switch(&m)?;
+                self.phase = Phase::Done;
+                eprintln!(
+                    "note: finished putting in place the run an interrupted quadctl had completed \
+                     in {} ({} files){}",
+                    self.dir.display(),
+                    m.files.len(),
+                    removed_note(&removed)
+                );
+                self.phase = Phase::Idle;
             }
-            if std::fs::remove_file(&path).is_ok() {
-                removed.push(p.clone());
+            None => {
+                let (n, bytes) = tree_size(&self.staging);
+                std::fs::remove_dir_all(&self.staging).map_err(|e| {
+                    CliError::failure(format!(
+                        "cannot remove `{}`, the unfinished files of an interrupted run: {e}; \
+                         remove it by hand",
+                        self.staging.display()
+                    ))
+                })?;
+                eprintln!(
+                    "note: removed `{}` ({n} files, {bytes} bytes), the unfinished files of an \
+                     interrupted run; the previous run in {} is as it was",
+                    self.staging.display(),
+                    self.dir.display()
+                );
             }
         }
-        Ok(removed)
+        Ok(())
     }
 
     /// Refuse (before any work) to write `names` over files no manifest lists, unless `force`,
-    /// or over an input; the previous run's file names.
-    pub fn check(&self, names: &[String], force: bool) -> CliResult<Vec<String>> {
-        let previous: Vec<String> = match std::fs::read_to_string(self.dir.join(MANIFEST)) {
-            Ok(text) => serde_json::from_str::<Manifest>(&text)
-                .map(|m| m.files.into_iter().map(|f| f.name).collect())
-                .unwrap_or_default(),
-            Err(_) => Vec::new(),
-        };
+    /// over a directory, device, FIFO or socket, or over an input; and remove the temporary
+    /// files that killed runs of an earlier quadctl left for these names.
+    pub fn prepare(&self, names: &[String], force: bool) -> CliResult {
+        let previous = self.previous();
         let ours = |n: &str| previous.iter().any(|p| p == n) || n == MANIFEST;
-        if !force {
-            if let Some(n) = names
-                .iter()
-                .find(|n| !ours(n) && std::fs::symlink_metadata(self.dir.join(n)).is_ok())
-            {
+        for n in names.iter().map(String::as_str).chain([MANIFEST]) {
+            let path = self.dir.join(n);
+            if let Some(kind) = output::special_kind(&path) {
+                return Err(CliError::usage(format!(
+                    "`{}` is {kind}, where this run writes a file; quadctl never replaces one: \
+                     move it away or give another --out",
+                    path.display()
+                )));
+            }
+            output::not_an_input(&path, &self.input_refs())?;
+            if !force && !ours(n) && std::fs::symlink_metadata(&path).is_ok() {
                 return Err(CliError::usage(format!(
                     "`{}` exists and is not from an earlier quadctl run (no `{MANIFEST}` lists it); \
                      give another --out, or --force to replace it",
-                    self.dir.join(n).display()
+                    path.display()
                 )));
             }
+            for (p, bytes) in output::remove_leftovers(&path) {
+                eprintln!(
+                    "note: removed `{}` ({bytes} bytes), the unfinished file of a run that was killed",
+                    p.display()
+                );
+            }
         }
-        for n in names {
-            output::not_an_input(&self.dir.join(n), &self.input_refs())?;
-        }
-        Ok(previous)
+        Ok(())
+    }
+
+    /// The previous run's file names (none without a readable manifest).
+    fn previous(&self) -> Vec<String> {
+        read_manifest(&self.dir.join(MANIFEST))
+            .map(|m| m.files.into_iter().map(|f| f.name).collect())
+            .unwrap_or_default()
     }
 
     fn input_refs(&self) -> Vec<&Path> {
@@ -133,11 +208,31 @@ impl OutDir {
         self.dir.join(name)
     }
 
-    /// Write one file atomically and record it for the manifest.
+    /// Start writing `names` (checked again, see [`OutDir::prepare`]): an empty staging folder.
+    pub fn begin(&mut self, names: &[String], force: bool) -> CliResult {
+        self.prepare(names, force)?;
+        std::fs::create_dir(&self.staging).map_err(|e| output::write_failure(&self.staging, &e))?;
+        output::track(&self.staging);
+        self.phase = Phase::Staging;
+        Ok(())
+    }
+
+    /// Write one file of the run (into the staging folder, synced) and record it for the
+    /// manifest.
     pub fn write(&mut self, name: &str, bytes: &[u8]) -> CliResult {
-        let path = self.dir.join(name);
-        output::not_an_input(&path, &self.input_refs())?;
-        output::write_atomic(&path, bytes)?;
+        if self.phase != Phase::Staging || !plain_name(name) {
+            return Err(CliError::failure(format!(
+                "internal: `{name}` written outside a run's staging; this is a bug in quadctl"
+            )));
+        }
+        let shown = self.dir.join(name);
+        let _critical = output::critical();
+        std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(self.staging.join(name))
+            .and_then(|mut f| f.write_all(bytes).and_then(|()| f.sync_all()))
+            .map_err(|e| self.unfinished(&shown, &e))?;
         self.files.push(ManifestFile {
             name: name.to_string(),
             bytes: bytes.len() as u64,
@@ -145,8 +240,19 @@ impl OutDir {
         Ok(())
     }
 
-    /// Write the manifest (the run is complete) and release the lock.
-    pub fn finish(self, run: Vec<(String, String)>) -> CliResult {
+    /// A write of the run failed: nothing of it is kept, the previous run stays.
+    fn unfinished(&self, path: &Path, e: &std::io::Error) -> CliError {
+        let mut err = output::write_failure(path, e);
+        err.message.push_str(&format!(
+            "; nothing of this run was kept, the previous run in {} is as it was",
+            self.dir.display()
+        ));
+        err
+    }
+
+    /// Write the manifest (the run is complete), put the run in place of the previous one, and
+    /// release the lock. Returns the previous run's files that were deleted.
+    pub fn finish(mut self, run: Vec<(String, String)>) -> CliResult<Vec<String>> {
         let m = Manifest {
             command: "quadctl fly".into(),
             version: env!("CARGO_PKG_VERSION").into(),
@@ -155,13 +261,145 @@ impl OutDir {
         };
         let mut text = serde_json::to_string_pretty(&m).unwrap_or_else(|_| "{}".into());
         text.push('\n');
-        output::write_atomic(&self.dir.join(MANIFEST), text.as_bytes())
+        let _critical = output::critical();
+        let staged = self.staging.join(MANIFEST);
+        std::fs::File::create(&staged)
+            .and_then(|mut f| f.write_all(text.as_bytes()).and_then(|()| f.sync_all()))
+            .and_then(|()| sync_dir(&self.staging))
+            .map_err(|e| self.unfinished(&self.dir.join(MANIFEST), &e))?;
+        // From here on the staged run is complete: a failure leaves it for the next run.
+        self.phase = Phase::Switching;
+        output::untrack(&self.staging);
+        let removed = self.switch(&m)?;
+        self.phase = Phase::Done;
+        Ok(removed)
+    }
+
+    /// Put the complete run staged with manifest `m` in place: delete the previous run's files
+    /// it does not write, remove the previous manifest, move the files, the manifest last.
+    /// Only renames and deletions, each safe to repeat, so a switch cut short is finished by
+    /// running it again.
+    fn switch(&self, m: &Manifest) -> CliResult<Vec<String>> {
+        let manifest = self.dir.join(MANIFEST);
+        let new: Vec<&str> = m.files.iter().map(|f| f.name.as_str()).collect();
+        let mut removed = Vec::new();
+        for p in self.previous() {
+            if !plain_name(&p) || new.contains(&p.as_str()) || p == MANIFEST {
+                continue;
+            }
+            let path = self.dir.join(&p);
+            let regular = std::fs::symlink_metadata(&path).is_ok_and(|m| !m.is_dir());
+            if !regular || self.inputs.iter().any(|i| output::same_file(&path, i)) {
+                continue;
+            }
+            if std::fs::remove_file(&path).is_ok() {
+                removed.push(p);
+            }
+        }
+        let cut_short = |what: &Path, e: &std::io::Error| {
+            CliError::failure(format!(
+                "cannot put `{}` in place: {e}; the complete run waits in `{}`, and the next \
+                 `quadctl fly --out {}` finishes putting it in place",
+                what.display(),
+                self.staging.display(),
+                self.dir.display()
+            ))
+        };
+        match std::fs::remove_file(&manifest) {
+            Err(e) if e.kind() != ErrorKind::NotFound => return Err(cut_short(&manifest, &e)),
+            _ => {}
+        }
+        for name in new.iter().filter(|n| plain_name(n)) {
+            let from = self.staging.join(name);
+            let to = self.dir.join(name);
+            if std::fs::symlink_metadata(&from).is_err() {
+                if std::fs::symlink_metadata(&to).is_ok() {
+                    continue; // moved by the switch that was cut short
+                }
+                return Err(CliError::failure(format!(
+                    "`{}` of the staged run is missing; run `quadctl fly --out {}` again",
+                    from.display(),
+                    self.dir.display()
+                )));
+            }
+            if output::special_kind(&to).is_some()
+                || self.inputs.iter().any(|i| output::same_file(&to, i))
+            {
+                return Err(CliError::failure(format!(
+                    "`{}` became a non-regular file or an input of this run while it flew; the \
+                     complete run waits in `{}`: move `{}` away and run again",
+                    to.display(),
+                    self.staging.display(),
+                    to.display()
+                )));
+            }
+            std::fs::rename(&from, &to).map_err(|e| cut_short(&to, &e))?;
+        }
+        std::fs::rename(self.staging.join(MANIFEST), &manifest)
+            .map_err(|e| cut_short(&manifest, &e))?;
+        let _ = std::fs::remove_dir_all(&self.staging);
+        let _ = sync_dir(&self.dir);
+        Ok(removed)
     }
 }
 
 impl Drop for OutDir {
     fn drop(&mut self) {
+        if self.phase == Phase::Staging {
+            let _critical = output::critical();
+            let _ = std::fs::remove_dir_all(&self.staging);
+            output::untrack(&self.staging);
+        }
         let _ = std::fs::remove_file(&self.lock);
+        output::untrack(&self.lock);
+    }
+}
+
+/// "; removed `a`, `b` of the previous run", or nothing.
+pub fn removed_note(removed: &[String]) -> String {
+    if removed.is_empty() {
+        return String::new();
+    }
+    let list: Vec<String> = removed.iter().map(|r| format!("`{r}`")).collect();
+    format!("; removed {} of the previous run", list.join(", "))
+}
+
+/// A manifest of quadctl's at `path`, if there is one that parses (at most 1 MiB is read).
+fn read_manifest(path: &Path) -> Option<Manifest> {
+    use std::io::Read;
+    let meta = std::fs::symlink_metadata(path).ok()?;
+    if !meta.is_file() || meta.len() > 1 << 20 {
+        return None;
+    }
+    let mut text = String::new();
+    std::fs::File::open(path)
+        .ok()?
+        .take(1 << 20)
+        .read_to_string(&mut text)
+        .ok()?;
+    serde_json::from_str::<Manifest>(&text).ok()
+}
+
+/// Files and bytes under `dir`, one level (the staging folder has no subfolders).
+fn tree_size(dir: &Path) -> (usize, u64) {
+    std::fs::read_dir(dir).map_or((0, 0), |entries| {
+        entries
+            .flatten()
+            .filter_map(|e| e.metadata().ok())
+            .fold((0, 0), |(n, b), m| (n + 1, b + m.len()))
+    })
+}
+
+/// Sync a directory's entries (renames and creations in it) to disk.
+fn sync_dir(dir: &Path) -> std::io::Result<()> {
+    #[cfg(unix)]
+    {
+        std::fs::File::open(dir)?.sync_all()
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = dir;
+        Ok(())
     }
 }
 
@@ -170,48 +408,285 @@ fn plain_name(n: &str) -> bool {
     !n.is_empty() && n != "." && n != ".." && !n.contains(['/', '\\'])
 }
 
+// ------------------------------------------------------------------------------- the lock
+
+/// Who holds a lock, as its file says.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+struct Holder {
+    pid: u32,
+    host: Option<String>,
+    boot: Option<String>,
+    /// The process's start, clock ticks after boot (`/proc/PID/stat`, field 22).
+    start: Option<u64>,
+}
+
+impl Holder {
+    /// This process.
+    fn me() -> Holder {
+        let pid = std::process::id();
+        Holder {
+            pid,
+            host: read_proc("/proc/sys/kernel/hostname"),
+            boot: read_proc("/proc/sys/kernel/random/boot_id"),
+            start: start_ticks(pid),
+        }
+    }
+
+    fn text(&self) -> String {
+        let mut t = format!("pid {}\n", self.pid);
+        for (k, v) in [("host", &self.host), ("boot", &self.boot)] {
+            if let Some(v) = v {
+                t.push_str(&format!("{k} {v}\n"));
+            }
+        }
+        if let Some(s) = self.start {
+            t.push_str(&format!("start {s}\n"));
+        }
+        t
+    }
+
+    /// `pid N` (the current format) with `host`, `boot`, `start` lines, or a bare pid (the
+    /// format of earlier versions). `None`: no pid in it.
+    fn parse(text: &str) -> Option<Holder> {
+        let text = text.trim();
+        if let Ok(pid) = text.parse::<u32>() {
+            return Some(Holder {
+                pid,
+                ..Holder::default()
+            });
+        }
+        let mut h = Holder::default();
+        let mut pid = None;
+        for line in text.lines() {
+            let (k, v) = line.trim().split_once(' ')?;
+            let v = v.trim();
+            match k {
+                "pid" => pid = Some(v.parse().ok()?),
+                "host" => h.host = Some(v.to_string()),
+                "boot" => h.boot = Some(v.to_string()),
+                "start" => h.start = Some(v.parse().ok()?),
+                _ => {}
+            }
+        }
+        h.pid = pid?;
+        Some(h)
+    }
+}
+
+/// The first line of a small `/proc` file.
+fn read_proc(path: &str) -> Option<String> {
+    let text = std::fs::read_to_string(path).ok()?;
+    let line = text.lines().next()?.trim();
+    (!line.is_empty()).then(|| line.to_string())
+}
+
+/// When process `pid` started, clock ticks after boot (Linux).
+fn start_ticks(pid: u32) -> Option<u64> {
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
+    // The command name (field 2) may hold spaces and parentheses: count from the last `)`.
+    let rest = &stat[stat.rfind(')')? + 1..];
+    rest.split_whitespace().nth(19)?.parse().ok()
+}
+
+/// When process `pid` started, seconds since the epoch (boot time + start ticks at Linux's
+/// fixed USER_HZ of 100).
+fn start_epoch(pid: u32) -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/stat").ok()?;
+    let btime: f64 = stat
+        .lines()
+        .find_map(|l| l.strip_prefix("btime "))?
+        .trim()
+        .parse()
+        .ok()?;
+    Some(btime + start_ticks(pid)? as f64 / 100.0)
+}
+
+/// Why a lock's run cannot be going, or `None` when it may be.
+fn stale_reason(lock: &Path, text: &str, me: &Holder) -> Option<String> {
+    if text.trim().is_empty() {
+        return Some("is empty (a run was killed as it took it)".into());
+    }
+    let Some(h) = Holder::parse(text) else {
+        return Some(format!("holds no pid (it reads {})", shown(text)));
+    };
+    if h.host.is_some() && me.host.is_some() && h.host != me.host {
+        return None; // another machine's run: its pids are not ours to judge
+    }
+    if h.boot.is_some() && me.boot.is_some() && h.boot != me.boot {
+        return Some(format!(
+            "was left by pid {} before the machine restarted",
+            h.pid
+        ));
+    }
+    if h.pid == me.pid {
+        return Some(format!(
+            "names pid {}, this very process, which holds no lock",
+            h.pid
+        ));
+    }
+    match output::pid_alive(h.pid) {
+        Some(false) => return Some(format!("was left by a run that is gone (pid {})", h.pid)),
+        None => return None,
+        Some(true) => {}
+    }
+    match h.start {
+        Some(start) => {
+            if start_ticks(h.pid).is_some_and(|now| now != start) {
+                return Some(format!(
+                    "names pid {}, which is now another process (the pid was reused)",
+                    h.pid
+                ));
+            }
+        }
+        None => {
+            // An earlier version's lock has no start time: a process that started after the
+            // lock was last written cannot be its run.
+            let written = std::fs::metadata(lock)
+                .and_then(|m| m.modified())
+                .ok()
+                .and_then(|t| t.duration_since(std::time::UNIX_EPOCH).ok())
+                .map(|d| d.as_secs_f64());
+            if let (Some(written), Some(started)) = (written, start_epoch(h.pid)) {
+                if started > written + 1.0 {
+                    return Some(format!(
+                        "names pid {}, which is now a process started after the lock was written \
+                         (the pid was reused)",
+                        h.pid
+                    ));
+                }
+            }
+        }
+    }
+    None
+}
+
+/// A lock's text for a message: its first 40 characters, control characters escaped.
+fn shown(text: &str) -> String {
+    let cut: String = text.chars().take(40).collect();
+    let more = if text.chars().count() > 40 { "…" } else { "" };
+    format!("\"{}{more}\"", cut.escape_debug())
+}
+
+/// How long a lock that is empty or holds no pid may be a run's that is writing it this very
+/// moment: only an older one is judged.
+const LOCK_GRACE: std::time::Duration = std::time::Duration::from_millis(500);
+
 fn take_lock(lock: &Path, dir: &Path) -> CliResult {
-    for attempt in 0..2 {
+    let me = Holder::me();
+    for _attempt in 0..4 {
         match std::fs::OpenOptions::new()
             .write(true)
             .create_new(true)
             .open(lock)
         {
             Ok(mut f) => {
-                use std::io::Write;
-                let _ = writeln!(f, "{}", std::process::id());
-                return Ok(());
+                return f
+                    .write_all(me.text().as_bytes())
+                    .and_then(|()| f.sync_all())
+                    .map_err(|e| {
+                        drop(f);
+                        let _ = std::fs::remove_file(lock);
+                        output::write_failure(lock, &e)
+                    });
             }
             Err(e) if e.kind() == ErrorKind::AlreadyExists => {
-                let pid = std::fs::read_to_string(lock)
+                let text = read_lock(lock);
+                let young = std::fs::metadata(lock)
+                    .and_then(|m| m.modified())
                     .ok()
-                    .and_then(|s| s.trim().parse::<u32>().ok());
-                // Linux: a lock whose process is gone is stale (a killed run); take it over once.
-                let gone = pid.is_some_and(|p| {
-                    Path::new("/proc/self").exists() && !Path::new(&format!("/proc/{p}")).exists()
-                });
-                if gone && attempt == 0 {
-                    eprintln!(
-                        "note: `{}` was left by a run that is gone (pid {}); taking it over",
-                        lock.display(),
-                        pid.unwrap_or(0)
-                    );
-                    let _ = std::fs::remove_file(lock);
+                    .and_then(|t| t.elapsed().ok())
+                    .is_some_and(|age| age < LOCK_GRACE);
+                if young && Holder::parse(&text).is_none() {
+                    // Possibly a run writing its lock right now: look again in a moment.
+                    std::thread::sleep(LOCK_GRACE);
                     continue;
                 }
-                return Err(CliError::failure(format!(
-                    "`{}` is in use by another quadctl run ({}lock `{}`); wait for it to finish or \
-                     give another --out (delete the lock if no run is going)",
-                    dir.display(),
-                    pid.map(|p| format!("pid {p}, ")).unwrap_or_default(),
-                    lock.display()
-                )));
+                match stale_reason(lock, &text, &me) {
+                    Some(why) => {
+                        if take_over(lock, &text) {
+                            eprintln!("note: the lock `{}` {why}; taking it over", lock.display());
+                        }
+                        continue;
+                    }
+                    None => {
+                        let holder = Holder::parse(&text);
+                        let who = match &holder {
+                            Some(h) => match (&h.host, &me.host) {
+                                (Some(theirs), Some(mine)) if theirs != mine => {
+                                    format!("pid {} on host `{theirs}`, ", h.pid)
+                                }
+                                _ => format!("pid {}, ", h.pid),
+                            },
+                            None => String::new(),
+                        };
+                        return Err(CliError::failure(format!(
+                            "`{}` is in use by another quadctl run ({who}lock `{}`); wait for it \
+                             to finish or give another --out (delete the lock if no run is going)",
+                            dir.display(),
+                            lock.display()
+                        )));
+                    }
+                }
             }
-            Err(e) => return Err(crate::error::write_error(lock, &e)),
+            Err(e) => return Err(output::write_failure(lock, &e)),
         }
     }
     Err(CliError::failure(format!(
-        "cannot take the lock `{}`; give another --out",
+        "cannot take the lock `{}`: other runs keep taking it; give another --out",
         lock.display()
     )))
+}
+
+/// A lock's text (at most 4 KiB of it; unreadable counts as empty).
+fn read_lock(lock: &Path) -> String {
+    use std::io::Read;
+    let mut bytes = Vec::new();
+    let _ = std::fs::File::open(lock).and_then(|f| f.take(4096).read_to_end(&mut bytes));
+    String::from_utf8_lossy(&bytes).into_owned()
+}
+
+/// Remove a stale lock that still says `text`: moved aside first and checked, so a run that
+/// took it over meanwhile keeps its own. Whether this call removed it.
+fn take_over(lock: &Path, text: &str) -> bool {
+    let aside = lock.with_file_name(format!("{LOCK}.{}.stale", std::process::id()));
+    if std::fs::rename(lock, &aside).is_err() {
+        return false;
+    }
+    if read_lock(&aside) == text {
+        let _ = std::fs::remove_file(&aside);
+        return true;
+    }
+    // Another run's fresh lock: give it back (unless a third run took the name meanwhile).
+    if std::fs::hard_link(&aside, lock).is_ok() {
+        let _ = std::fs::remove_file(&aside);
+    }
+    false
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_lock_reads_back_as_written_and_old_locks_are_a_bare_pid() {
+        let h = Holder {
+            pid: 42,
+            host: Some("box".into()),
+            boot: Some("b-1".into()),
+            start: Some(77),
+        };
+        assert_eq!(Holder::parse(&h.text()), Some(h));
+        assert_eq!(Holder::parse("123\n").map(|h| h.pid), Some(123));
+        assert_eq!(Holder::parse(""), None);
+        assert_eq!(Holder::parse("garbage\0\n"), None);
+        assert_eq!(Holder::parse("pid x\n"), None);
+    }
+
+    #[test]
+    fn this_process_has_a_start_time_on_linux() {
+        if Path::new("/proc/self/stat").exists() {
+            assert!(start_ticks(std::process::id()).is_some());
+            assert!(start_epoch(std::process::id()).is_some());
+        }
+    }
 }

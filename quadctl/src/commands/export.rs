@@ -21,18 +21,34 @@ pub fn run(args: ExportArgs) -> CliResult {
     let loaded = inputs::load_spec(&args.file)?;
     let design =
         quadctl_codegen::design(&loaded.spec).map_err(|e| inputs::codegen_error(&loaded, &e))?;
+    let text = document(&loaded.spec.name, &design)?;
+    if let Some(out) = args.output.as_deref() {
+        output::not_an_input(out, &[&args.file])?;
+    }
+    output::emit_owned(
+        &text,
+        args.output.as_deref(),
+        SIGNATURE,
+        args.force,
+        "an earlier `quadctl export` output",
+    )
+}
+
+/// How every export begins (the keys in order, pretty-printed): an existing `-o` file that
+/// begins so is an earlier output, replaced without `--force`.
+const SIGNATURE: &str = "{\n  \"rotation\": {\n    \"A\": [";
+
+/// The export of a design, pretty-printed JSON ending in a newline.
+fn document(name: &str, design: &quadctl_codegen::design::Design) -> CliResult<String> {
     let value = json!({
-        "spec": loaded.spec.name,
+        "spec": name,
         "translation": subsystem(&design.translation)?,
         "rotation": subsystem(&design.rotation)?,
     });
     let mut text = serde_json::to_string_pretty(&value)
         .map_err(|e| CliError::failure(format!("cannot encode the design as JSON: {e}")))?;
     text.push('\n');
-    if let Some(out) = args.output.as_deref() {
-        output::not_an_input(out, &[&args.file])?;
-    }
-    output::emit(&text, args.output.as_deref())
+    Ok(text)
 }
 
 /// One subsystem's matrices.
@@ -130,6 +146,14 @@ fn assemble(s: &SubsystemDesign) -> CliResult<(DMatrix<f64>, DMatrix<f64>)> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_export_begins_with_the_signature() {
+        let spec = quadctl_spec::Spec::paper();
+        let design = quadctl_codegen::design(&spec).unwrap();
+        let text = document(&spec.name, &design).unwrap();
+        assert!(text.starts_with(SIGNATURE), "{}", &text[..60]);
+    }
 
     /// H assembled from the kernels equals Θ_zᵀQ̄Θ_z + R̄ built from our own Θ, and K1 equals
     /// the first block row of H⁻¹Θ_zᵀQ̄: the export is consistent with its own definitions.

@@ -44,12 +44,23 @@ pub fn run(args: FlyArgs) -> CliResult {
     if let Some(seed) = args.seed {
         sc.scenario.seed = seed;
     }
+    let scenario_path = std::path::PathBuf::from(&args.scenario);
+    let scenario_source = scenario_source(&args.scenario, &scenario_path);
+    if let Some(source) = &scenario_source {
+        let dt = sc.scenario.dt;
+        if let Some(errors) =
+            quadctl_spec::step_error(source, &sc.label, dt, spec.spec.sample_time, &spec.label)
+        {
+            return Err(inputs::invalid("scenario", &sc.label, &errors, source));
+        }
+    }
     let controllers = dedup(&args.controllers);
     let samples = (sc.scenario.duration / spec.spec.sample_time).ceil() + 1.0;
     let estimate = samples * controllers.len() as f64 * bytes_per_sample();
     // NaN (an absurd duration) is refused too.
     if estimate.is_nan() || estimate > MAX_FLY_BYTES {
-        return Err(CliError::usage(format!(
+        // The scenario asks for it: an invalid input (exit 1), not a usage error.
+        return Err(CliError::failure(format!(
             "`{}` flies {} s: {samples:.0} samples × {} controllers need about {:.1} GB for the logs, CSVs and figures, more than the {:.0} GB limit; shorten `duration` or use `quadctl sweep` (no logs)",
             sc.label,
             tables::num(sc.scenario.duration),
@@ -60,16 +71,22 @@ pub fn run(args: FlyArgs) -> CliResult {
     }
     crate::certify::required(&spec)?;
     let factory = Factory::new(&spec, args.implementation)?;
-    let scenario_path = std::path::PathBuf::from(&args.scenario);
     let mut inputs_list: Vec<&Path> = Vec::new();
     if let Some(p) = args.spec.as_deref() {
         inputs_list.push(p);
     }
+    // The scenario file and the spec its `plant.from_spec` names are inputs too.
+    let from_spec = scenario_source.as_deref().and_then(|source| {
+        quadctl_spec::from_spec_path(source, scenario_path.parent().unwrap_or(Path::new("")))
+    });
     if scenario_path.exists() {
         inputs_list.push(&scenario_path);
     }
+    if let Some(p) = from_spec.as_deref() {
+        inputs_list.push(p);
+    }
     let mut out = OutDir::lock(&args.out, &inputs_list)?;
-    out.check(&file_names(&controllers), args.force)?;
+    out.prepare(&file_names(&controllers), args.force)?;
 
     let bar = output::progress(controllers.len() as u64 * UNITS, args.json, "flying");
     let flights: Vec<CliResult<RunResult>> = controllers
@@ -116,12 +133,7 @@ pub fn run(args: FlyArgs) -> CliResult {
     names.push("metrics.json".into());
     names.extend(figures.iter().map(|(n, _)| n.to_string()));
     debug_assert_eq!(names, file_names(&controllers));
-    for gone in out.begin(&names, args.force)? {
-        eprintln!(
-            "note: removed `{gone}` of the previous run in {}",
-            args.out.display()
-        );
-    }
+    out.begin(&names, args.force)?;
     for (c, r) in &flights {
         let mut csv = Vec::new();
         let name = log_name(*c);
@@ -132,7 +144,7 @@ pub fn run(args: FlyArgs) -> CliResult {
     for (name, svg) in &figures {
         out.write(name, svg.as_bytes())?;
     }
-    out.finish(vec![
+    let removed = out.finish(vec![
         ("spec".into(), spec.label.clone()),
         ("scenario".into(), sc.label.clone()),
         ("seed".into(), sc.scenario.seed.to_string()),
@@ -146,6 +158,12 @@ pub fn run(args: FlyArgs) -> CliResult {
                 .join(","),
         ),
     ])?;
+    for gone in removed {
+        eprintln!(
+            "note: removed `{gone}` of the previous run in {}",
+            args.out.display()
+        );
+    }
 
     if args.json {
         output::stdout(&report.to_json())?;
@@ -176,6 +194,14 @@ pub fn run(args: FlyArgs) -> CliResult {
     ));
     output::stdout(&text)?;
     degraded.map_or(Ok(()), Err)
+}
+
+/// The text of a scenario file (`None` for a built-in scenario), read again as it was loaded.
+fn scenario_source(arg: &str, path: &Path) -> Option<String> {
+    if matches!(arg, "paper" | "takeoff") {
+        return None;
+    }
+    inputs::read_text("scenario", path).ok()
 }
 
 /// The files a run of `controllers` writes, manifest aside (the figures as
