@@ -1,123 +1,201 @@
 //! `quadctl merge`: the CSVs of `quadctl sweep --shard i/n` back into the `sweep.csv` and the
 //! summary table the unsharded sweep writes.
 //!
-//! The CSV does not record the sweep's size, so completeness is checked from what it holds: a
-//! file named `sweep-i-of-n.csv` may hold only the runs k with k mod n = i − 1, every shard
-//! 1/n … n/n must be given, the run numbers must be 0..N without a gap or a repeat, N must be
-//! seeds × masses × controllers, and run k must be the k-th of that fixed order. Rows are
-//! copied verbatim (sorted by run), so the merged file is byte-identical to an unsharded one.
+//! Each file's first line states its sweep and shard ([`Identity`]): the files must state one
+//! sweep (the line without its shard alike) and shards 1/n … n/n once each; every row must be a
+//! run of that sweep (number below its runs, in its file's shard, with the seed, Δm and
+//! controller of that number in the fixed order, `mass` = nominal + Δm, the line's impl) with
+//! plausible values (finite, non-negative metrics, counts within `samples`); and together the
+//! rows must hold every run once. The output is the sweep's line without the shard, the header
+//! and the rows, sorted by run and copied verbatim: byte-identical to the unsharded sweep's.
+//! Inputs are read through [`read_bounded`]: regular files only, [`MAX_INPUT_BYTES`] in all.
 
-use std::collections::HashMap;
 use std::fmt::Write as _;
+use std::io::Read;
 use std::path::{Path, PathBuf};
 
 use clap::ValueEnum;
 
 use crate::cli::{ControllerArg, MergeArgs};
-use crate::commands::sweep::{self, Job, Outcome, CSV_HEADER};
+use crate::commands::sweep::{self, Identity, Job, Outcome, CSV_HEADER};
 use crate::error::{read_error, CliError, CliResult};
 use crate::output;
 use crate::tables::{self, Metrics};
 
+/// The most bytes the files of one merge hold together (a sweep of `sweep`'s 10 000 000 runs
+/// takes about 2.5 GB); the help states it.
+pub const MAX_INPUT_BYTES: u64 = 4 << 30;
+
+/// The most controller samples a row may count: far past any flight, and small enough that the
+/// counts' sums cannot overflow.
+const MAX_SAMPLES: u64 = 1 << 53;
+
 /// One data row and where it came from.
 struct Row {
     outcome: Outcome,
-    implementation: String,
     text: String,
     file: usize,
     line: usize,
 }
 
+/// A value as an error message shows it: control and bidi characters escaped, at most 40
+/// characters of it.
+pub(crate) fn shown(s: &str) -> String {
+    let mut out: String = s.chars().take(40).flat_map(char::escape_debug).collect();
+    out = out
+        .chars()
+        .flat_map(|c| match c {
+            '\u{202a}'..='\u{202e}' | '\u{2066}'..='\u{2069}' => c.escape_unicode().collect(),
+            _ => vec![c],
+        })
+        .collect();
+    if s.chars().nth(40).is_some() {
+        out.push('…');
+    }
+    out
+}
+
+/// Read one input whole: a regular file (or a symbolic link to one), of at most `budget`
+/// bytes, in UTF-8. A FIFO, device, socket or directory is refused without being opened, and
+/// nothing past the budget is read whatever the file claims.
+fn read_bounded(path: &Path, budget: u64) -> CliResult<String> {
+    let refuse = |what: String| {
+        CliError::failure(format!(
+            "`{}` is {what}; give the sweep-i-of-n.csv files of `quadctl sweep`",
+            path.display()
+        ))
+    };
+    if let Some(kind) = output::special_kind(path) {
+        return Err(refuse(format!("{kind}, not a sweep CSV")));
+    }
+    let too_large = |size: String| {
+        refuse(format!(
+            "{size}, past the {MAX_INPUT_BYTES} bytes the files of one merge may hold together"
+        ))
+    };
+    let meta = std::fs::metadata(path).map_err(|e| read_error("sweep CSV", path, &e))?;
+    if meta.len() > budget {
+        return Err(too_large(format!("{} bytes", meta.len())));
+    }
+    let file = std::fs::File::open(path).map_err(|e| read_error("sweep CSV", path, &e))?;
+    // The file opened may not be the one looked at (replaced meanwhile): check it again.
+    match file.metadata() {
+        Ok(m) if m.is_file() => {}
+        _ => return Err(refuse("not a regular file".to_string())),
+    }
+    let mut bytes = Vec::new();
+    file.take(budget + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| read_error("sweep CSV", path, &e))?;
+    if bytes.len() as u64 > budget {
+        return Err(too_large("longer than it said".to_string()));
+    }
+    String::from_utf8(bytes).map_err(|e| {
+        refuse(format!(
+            "not UTF-8 text (invalid byte at offset {})",
+            e.utf8_error().valid_up_to()
+        ))
+    })
+}
+
 /// Run `quadctl merge`.
 pub fn run(args: MergeArgs) -> CliResult {
     let files = &args.files;
+    let path = args.out.join("sweep.csv");
+    let inputs: Vec<&Path> = files.iter().map(PathBuf::as_path).collect();
+    output::not_an_input(&path, &inputs)?;
+
+    let mut budget = MAX_INPUT_BYTES;
     let mut rows: Vec<Row> = Vec::new();
-    let mut shards: Vec<(usize, usize, usize)> = Vec::new(); // (i, n, file)
+    // The first file's sweep, and each file's shard (i, n).
+    let mut sweep_of: Option<Identity> = None;
+    let mut shards: Vec<(usize, usize)> = Vec::new();
     for (file, path) in files.iter().enumerate() {
-        let text = std::fs::read_to_string(path).map_err(|e| read_error("sweep CSV", path, &e))?;
+        let text = read_bounded(path, budget)?;
+        budget -= text.len() as u64;
         let mut lines = text.lines();
-        let header = lines.next().unwrap_or("");
-        if header != CSV_HEADER {
-            return Err(bad(
-                path,
-                1,
-                format!(
-                    "the header is not a quadctl sweep's `{CSV_HEADER}`{}",
-                    if file > 0 {
-                        format!(" (as in `{}`)", files[0].display())
-                    } else {
-                        String::new()
-                    }
-                ),
-            ));
+        let id = Identity::parse(lines.next().unwrap_or("")).map_err(|m| bad(path, 1, m))?;
+        let (i, n) = id.shard.map_or((1, 1), |s| (s.index, s.count));
+        if let Some((ni, nn)) = shard_of(path) {
+            if (ni, nn) != (i, n) {
+                return Err(bad(
+                    path,
+                    1,
+                    format!(
+                        "the file is named shard {ni}/{nn}'s but its line says {}",
+                        match id.shard {
+                            Some(_) => format!("shard {i}/{n}"),
+                            None => "the whole sweep".to_string(),
+                        }
+                    ),
+                ));
+            }
         }
-        let shard = shard_of(path);
-        if let Some((i, n)) = shard {
-            shards.push((i, n, file));
-        }
-        for (k, line) in lines.enumerate() {
-            let line_no = k + 2;
-            let (outcome, implementation) = parse_row(line).map_err(|m| bad(path, line_no, m))?;
-            if let Some((i, n)) = shard {
-                if outcome.job.index % n != i - 1 {
+        match &sweep_of {
+            None => sweep_of = Some(id.whole()),
+            Some(first) => {
+                if let Some((theirs, ours)) = difference(first, &id.whole()) {
                     return Err(bad(
                         path,
-                        line_no,
+                        1,
                         format!(
-                            "run {} is not shard {i}/{n}'s (it holds the runs k with k mod {n} = {})",
-                            outcome.job.index,
-                            i - 1
+                            "another sweep: `{theirs}`, where `{}`:1 has `{ours}`",
+                            files[0].display()
                         ),
                     ));
                 }
             }
+        }
+        let first = sweep_of.as_ref().map_or(&id, |f| f);
+        if lines.next() != Some(CSV_HEADER) {
+            return Err(bad(
+                path,
+                2,
+                format!("the header is not a quadctl sweep's `{CSV_HEADER}`"),
+            ));
+        }
+        shards.push((i, n));
+        for (k, line) in lines.enumerate() {
+            let line_no = k + 3;
+            let (outcome, implementation) = parse_row(line).map_err(|m| bad(path, line_no, m))?;
+            check_row(first, (i, n), line, &outcome, &implementation)
+                .map_err(|m| bad(path, line_no, m))?;
             rows.push(Row {
                 outcome,
-                implementation,
                 text: line.to_string(),
                 file,
                 line: line_no,
             });
         }
     }
+    let Some(identity) = sweep_of else {
+        return Err(CliError::usage("give the sweep CSVs to merge"));
+    };
     check_shards(files, &shards)?;
-    if rows.is_empty() {
-        return Err(CliError::failure(
-            "the files hold no runs, only headers; merge the CSVs of a sweep that ran",
-        ));
-    }
     rows.sort_by_key(|r| r.outcome.job.index);
-    check_runs(files, &rows, &shards)?;
+    check_runs(files, &rows, &identity, shards[0].1)?;
 
     let outcomes: Vec<Outcome> = rows.iter().map(|r| r.outcome).collect();
-    let mut controllers: Vec<ControllerArg> = Vec::new();
-    let mut masses: Vec<f64> = Vec::new();
-    for o in &outcomes {
-        if !controllers.contains(&o.job.controller) {
-            controllers.push(o.job.controller);
-        }
-        if !masses.contains(&o.job.delta_mass) {
-            masses.push(o.job.delta_mass);
-        }
-    }
-
-    let mut csv = format!("{CSV_HEADER}\n");
+    let mut csv = format!("{}\n{CSV_HEADER}\n", identity.line());
     for r in &rows {
         csv.push_str(&r.text);
         csv.push('\n');
     }
     output::create_dir(&args.out)?;
-    let path = args.out.join("sweep.csv");
     output::write_new(&path, &csv, args.force)?;
 
     let mut text = format!(
         "quadctl merge: {} runs from {} files, Δm {:?} kg, {} implementation\n\n",
         rows.len(),
         files.len(),
-        masses,
-        rows[0].implementation,
+        identity.masses,
+        identity.implementation,
     );
-    text.push_str(&sweep::summary(&outcomes, &controllers, &masses));
+    text.push_str(&sweep::summary(
+        &outcomes,
+        &identity.controllers,
+        &identity.masses,
+    ));
     let _ = writeln!(text, "\nwrote {}", path.display());
     output::stdout(&text)?;
     sweep::degraded_error(&outcomes).map_or(Ok(()), Err)
@@ -131,6 +209,15 @@ fn bad(path: &Path, line: usize, what: String) -> CliError {
     ))
 }
 
+/// The first field of the line in which sweep `b` differs from `a`: (`key=b`, `key=a`).
+fn difference(a: &Identity, b: &Identity) -> Option<(String, String)> {
+    let (la, lb) = (a.line(), b.line());
+    la.split(' ')
+        .zip(lb.split(' '))
+        .find(|(x, y)| x != y)
+        .map(|(x, y)| (shown(y), shown(x)))
+}
+
 /// `(i, n)` of a file named `sweep-i-of-n.csv`.
 fn shard_of(path: &Path) -> Option<(usize, usize)> {
     let name = path.file_name()?.to_str()?;
@@ -142,29 +229,95 @@ fn shard_of(path: &Path) -> Option<(usize, usize)> {
     (1..=n).contains(&i).then_some((i, n))
 }
 
-/// Every named shard claims the same n, none twice, and all n are given.
-fn check_shards(files: &[PathBuf], shards: &[(usize, usize, usize)]) -> CliResult {
-    let Some(&(_, n, first)) = shards.first() else {
-        return Ok(());
+/// One row against its sweep and its file's shard (i, n): a run of the sweep, of that shard,
+/// the k-th of the fixed order, its `mass` the nominal mass + Δm, the sweep's impl.
+fn check_row(
+    id: &Identity,
+    (i, n): (usize, usize),
+    line: &str,
+    o: &Outcome,
+    implementation: &str,
+) -> Result<(), String> {
+    let k = o.job.index;
+    let Some(expected) = id.job(k) else {
+        return Err(format!(
+            "run {k}, but the sweep has runs 0 to {}",
+            id.runs - 1
+        ));
     };
-    let mut seen: HashMap<usize, usize> = HashMap::new();
-    for &(i, m, file) in shards {
+    if k % n != i - 1 {
+        return Err(format!(
+            "run {k} is not shard {i}/{n}'s (it holds the runs k with k mod {n} = {})",
+            i - 1
+        ));
+    }
+    let j = &o.job;
+    if (j.seed, j.delta_mass.to_bits(), j.controller)
+        != (
+            expected.seed,
+            expected.delta_mass.to_bits(),
+            expected.controller,
+        )
+    {
+        return Err(format!(
+            "run {k} is seed {}, Δm {} kg, {}, but the sweep's run {k} is seed {}, Δm {} kg, {} \
+             (the order is seed, then mass, then controller)",
+            j.seed,
+            j.delta_mass,
+            tables::label(j.controller),
+            expected.seed,
+            expected.delta_mass,
+            tables::label(expected.controller)
+        ));
+    }
+    let mass = line.split(',').nth(3).unwrap_or("");
+    let m = id.mass + j.delta_mass;
+    if mass.trim().parse::<f64>().map(f64::to_bits) != Ok(m.to_bits()) {
+        return Err(format!(
+            "mass `{}` kg, but the sweep's nominal {} kg + Δm {} kg is {m} kg",
+            shown(mass),
+            id.mass,
+            j.delta_mass
+        ));
+    }
+    if implementation != id.implementation {
+        return Err(format!(
+            "the `{}` implementation, but the sweep's line says `{}`",
+            shown(implementation),
+            id.implementation
+        ));
+    }
+    Ok(())
+}
+
+/// Every file states the same n, no shard twice, and all n are given.
+fn check_shards(files: &[PathBuf], shards: &[(usize, usize)]) -> CliResult {
+    let n = shards[0].1;
+    let mut seen: Vec<Option<usize>> = vec![None; n];
+    for (file, &(i, m)) in shards.iter().enumerate() {
         if m != n {
-            return Err(CliError::failure(format!(
-                "`{}` is shard {i}/{m} but `{}` is of {n} shards; merge only the shards of one sweep",
-                files[file].display(),
-                files[first].display()
-            )));
+            return Err(bad(
+                &files[file],
+                1,
+                format!(
+                    "shard {i}/{m}, but `{}` is of {n} shards",
+                    files[0].display()
+                ),
+            ));
         }
-        if let Some(other) = seen.insert(i, file) {
-            return Err(CliError::failure(format!(
-                "`{}` and `{}` are both shard {i}/{n}; give each shard once",
-                files[other].display(),
-                files[file].display()
-            )));
+        if let Some(other) = seen[i - 1].replace(file) {
+            return Err(bad(
+                &files[file],
+                1,
+                format!(
+                    "shard {i}/{n}, as `{}` is; give each shard once",
+                    files[other].display()
+                ),
+            ));
         }
     }
-    if let Some(i) = (1..=n).find(|i| !seen.contains_key(i)) {
+    if let Some(i) = seen.iter().position(Option::is_none) {
+        let i = i + 1;
         return Err(CliError::failure(format!(
             "shard {i}/{n} (`sweep-{i}-of-{n}.csv`) is missing; give all {n} shards of the sweep"
         )));
@@ -172,87 +325,42 @@ fn check_shards(files: &[PathBuf], shards: &[(usize, usize, usize)]) -> CliResul
     Ok(())
 }
 
-/// The sorted runs are 0..N once each, all of one implementation, and in the sweep's order.
-fn check_runs(files: &[PathBuf], rows: &[Row], shards: &[(usize, usize, usize)]) -> CliResult {
+/// The sorted rows are runs 0 … N − 1 of the sweep, each once.
+fn check_runs(files: &[PathBuf], rows: &[Row], id: &Identity, n: usize) -> CliResult {
     let at = |r: &Row| format!("`{}`:{}", files[r.file].display(), r.line);
     for pair in rows.windows(2) {
         if pair[0].outcome.job.index == pair[1].outcome.job.index {
             return Err(CliError::failure(format!(
-                "{}: run {} is also at {}; give each shard once",
+                "{}: run {} is also at {}; give each shard once, flown once",
                 at(&pair[1]),
                 pair[1].outcome.job.index,
                 at(&pair[0])
             )));
         }
     }
-    if let Some((k, r)) = rows
-        .iter()
-        .enumerate()
-        .find(|(k, r)| r.outcome.job.index != *k)
-    {
-        let owner = shards
-            .first()
-            .map(|&(_, n, _)| format!(" (shard {}/{n}'s)", k % n + 1))
-            .unwrap_or_default();
+    // Every index is below N and none repeats: the first k whose row is not run k is missing.
+    let missing = (0..id.runs).find(|&k| rows.get(k).is_none_or(|r| r.outcome.job.index != k));
+    if let Some(job) = missing.and_then(|k| id.job(k)) {
+        let k = job.index;
         return Err(CliError::failure(format!(
-            "run {k}{owner} is missing: the next run is {} at {}; give every shard, complete",
-            r.outcome.job.index,
-            at(r)
-        )));
-    }
-    if let Some(r) = rows
-        .iter()
-        .find(|r| r.implementation != rows[0].implementation)
-    {
-        return Err(CliError::failure(format!(
-            "{}: the {} implementation, but {} is the {}; merge only the shards of one sweep",
-            at(r),
-            r.implementation,
-            at(&rows[0]),
-            rows[0].implementation
-        )));
-    }
-    // The fixed order: run k = (seed · masses + mass) · controllers + controller.
-    let distinct = |f: &dyn Fn(&Job) -> u64| {
-        let mut v: Vec<u64> = Vec::new();
-        for r in rows {
-            let x = f(&r.outcome.job);
-            if !v.contains(&x) {
-                v.push(x);
-            }
-        }
-        v
-    };
-    let seeds = distinct(&|j| j.seed);
-    let masses = distinct(&|j| j.delta_mass.to_bits());
-    let controllers = distinct(&|j| j.controller as u64);
-    let (m, c) = (masses.len(), controllers.len());
-    for (k, r) in rows.iter().enumerate() {
-        let j = &r.outcome.job;
-        let expected = (seeds[k / (m * c)], masses[k / c % m], controllers[k % c]);
-        if (j.seed, j.delta_mass.to_bits(), j.controller as u64) != expected {
-            return Err(CliError::failure(format!(
-                "{}: run {k} is not the {k}-th of the sweep's order (seed, then mass, then \
-                 controller); merge only the shards of one sweep",
-                at(r)
-            )));
-        }
-    }
-    let expected = seeds.len() * m * c;
-    if rows.len() != expected {
-        return Err(CliError::failure(format!(
-            "the files hold {} runs, but their {} seeds × {m} masses × {c} controllers make \
-             {expected}: runs after {} are missing; give every shard, complete",
+            "run {k} (seed {}, Δm {} kg, {}; shard {}/{n}'s) is missing: the files hold {} of \
+             the sweep's {} runs; give every shard, complete",
+            job.seed,
+            job.delta_mass,
+            tables::label(job.controller),
+            k % n + 1,
             rows.len(),
-            seeds.len(),
-            rows.len().saturating_sub(1)
+            id.runs
         )));
     }
     Ok(())
 }
 
-/// One data row of `sweep.csv` (the columns of [`CSV_HEADER`]) and its `impl` column.
-fn parse_row(line: &str) -> Result<(Outcome, String), String> {
+/// One data row of `sweep.csv` (the columns of [`CSV_HEADER`]) and its `impl` column: every
+/// column parses, the metrics are finite and non-negative, the counts are at most `samples`
+/// (at most [`MAX_SAMPLES`]) and `degraded` agrees with them. A message shows a bad value
+/// escaped and shortened ([`shown`]).
+pub(crate) fn parse_row(line: &str) -> Result<(Outcome, String), String> {
     let cols: Vec<&str> = line.split(',').collect();
     let names: Vec<&str> = CSV_HEADER.split(',').collect();
     if cols.len() != names.len() {
@@ -266,28 +374,61 @@ fn parse_row(line: &str) -> Result<(Outcome, String), String> {
     let num = |k: usize| -> Result<f64, String> {
         col(k)
             .parse::<f64>()
-            .map_err(|_| format!("`{}` ({}) is not a number", col(k), names[k]))
+            .map_err(|_| format!("`{}` ({}) is not a number", shown(col(k)), names[k]))
+    };
+    // A metric: finite and ≥ 0 (integrals of squares and magnitudes, errors, times).
+    let metric = |k: usize| -> Result<f64, String> {
+        let x = num(k)?;
+        if x.is_finite() && x >= 0.0 {
+            Ok(x)
+        } else {
+            Err(format!(
+                "`{}` ({}) is not a finite number ≥ 0, as every metric of a run is",
+                shown(col(k)),
+                names[k]
+            ))
+        }
     };
     let int = |k: usize| -> Result<u64, String> {
         col(k)
             .parse::<u64>()
-            .map_err(|_| format!("`{}` ({}) is not a whole number", col(k), names[k]))
+            .map_err(|_| format!("`{}` ({}) is not a whole number", shown(col(k)), names[k]))
     };
+    let flag = |k: usize| -> Result<bool, String> {
+        match col(k) {
+            "true" => Ok(true),
+            "false" => Ok(false),
+            other => Err(format!(
+                "`{}` ({}) is not true or false",
+                shown(other),
+                names[k]
+            )),
+        }
+    };
+    let index = usize::try_from(int(0)?).map_err(|_| "run number too large".to_string())?;
+    let seed = int(1)?;
+    let delta_mass = num(2)?;
+    if !delta_mass.is_finite() {
+        return Err(format!(
+            "`{}` (delta_mass) is not a finite number",
+            shown(col(2))
+        ));
+    }
     let controller = ControllerArg::value_variants()
         .iter()
         .copied()
         .find(|c| tables::label(*c) == col(4))
-        .ok_or_else(|| format!("`{}` is not a controller", col(4)))?;
-    let diverged = match col(15) {
-        "true" => true,
-        "false" => false,
-        other => return Err(format!("`{other}` (diverged) is not true or false")),
-    };
+        .ok_or_else(|| format!("`{}` is not a controller", shown(col(4))))?;
+    num(3)?; // The total mass is checked against the sweep's nominal mass by the caller.
+    let implementation = col(5);
+    if implementation.is_empty() {
+        return Err("the impl column is empty".to_string());
+    }
+    let diverged = flag(15)?;
     let ripple = match col(16) {
         "" => None,
-        _ => Some(num(16)?),
+        _ => Some(metric(16)?),
     };
-    num(3)?; // The total mass is derived from Δm; only its syntax is checked.
     let counts = quadctl_sim::SampleCounts {
         samples: int(17)?,
         failed_solves: int(18)?,
@@ -296,11 +437,27 @@ fn parse_row(line: &str) -> Result<(Outcome, String), String> {
         invalid_previews: int(21)?,
         clipped: int(22)?,
     };
-    let degraded = match col(23) {
-        "true" => true,
-        "false" => false,
-        other => return Err(format!("`{other}` (degraded) is not true or false")),
-    };
+    if counts.samples > MAX_SAMPLES {
+        return Err(format!(
+            "{} samples, more than the {MAX_SAMPLES} a run may count",
+            counts.samples
+        ));
+    }
+    for (name, x) in [
+        ("failed_solves", counts.failed_solves),
+        ("iteration_limits", counts.iteration_limits),
+        ("invalid_measurements", counts.invalid_measurements),
+        ("invalid_previews", counts.invalid_previews),
+        ("clipped", counts.clipped),
+    ] {
+        if x > counts.samples {
+            return Err(format!(
+                "{x} {name}, more than the run's {} samples",
+                counts.samples
+            ));
+        }
+    }
+    let degraded = flag(23)?;
     if degraded != counts.degraded() {
         return Err(format!(
             "`degraded` is {degraded} but the counts make it {}",
@@ -309,24 +466,24 @@ fn parse_row(line: &str) -> Result<(Outcome, String), String> {
     }
     let outcome = Outcome {
         job: Job {
-            index: usize::try_from(int(0)?).map_err(|_| "run number too large".to_string())?,
-            seed: int(1)?,
-            delta_mass: num(2)?,
+            index,
+            seed,
+            delta_mass,
             controller,
         },
         metrics: Metrics {
-            ise: num(6)?,
-            iae: num(7)?,
-            er: num(8)?,
-            rotor: [num(9)?, num(10)?, num(11)?, num(12)?],
+            ise: metric(6)?,
+            iae: metric(7)?,
+            er: metric(8)?,
+            rotor: [metric(9)?, metric(10)?, metric(11)?, metric(12)?],
             ripple,
             diverged,
             counts,
         },
-        max_error: num(13)?,
-        t_end: num(14)?,
+        max_error: metric(13)?,
+        t_end: metric(14)?,
     };
-    Ok((outcome, col(5).to_string()))
+    Ok((outcome, implementation.to_string()))
 }
 
 #[cfg(test)]
@@ -362,5 +519,30 @@ mod tests {
         .is_err());
         assert!(parse_row("3,2").is_err());
         assert!(parse_row("3,2,0.5,7.5,pid,generated,1,2,3,4,5,6,7,0.1,1,false,").is_err());
+    }
+
+    #[test]
+    fn implausible_values_are_refused() {
+        let row = |col: usize, v: &str| {
+            let mut c: Vec<&str> =
+                "0,1,0,5,mpc,generated,1,2,3,4,5,6,7,0.1,1,false,0.5,100,0,0,0,0,0,false"
+                    .split(',')
+                    .collect();
+            c[col] = v;
+            c.join(",")
+        };
+        assert!(parse_row(&row(0, "0")).is_ok());
+        for col in [6, 7, 8, 9, 12, 13, 14, 16] {
+            for v in ["NaN", "inf", "-1", "-1e308"] {
+                let e = parse_row(&row(col, v)).unwrap_err();
+                assert!(e.contains("finite number ≥ 0"), "{col} {v}: {e}");
+            }
+        }
+        assert!(parse_row(&row(2, "NaN")).is_err());
+        assert!(parse_row(&row(18, "101"))
+            .unwrap_err()
+            .contains("more than"));
+        let e = parse_row(&row(4, &format!("\u{1b}[2J{}", "x".repeat(500)))).unwrap_err();
+        assert!(!e.contains('\u{1b}') && e.len() < 200, "{e}");
     }
 }

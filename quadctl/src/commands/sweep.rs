@@ -7,8 +7,15 @@
 //! the runs k with k mod n = i − 1, so n machines running shards 1/n … n/n together fly each
 //! run exactly once. Each shard writes `sweep.csv` (or `sweep-i-of-n.csv` when sharded);
 //! `quadctl merge` joins the shards' CSVs back into the unsharded `sweep.csv` and summary.
+//!
+//! Every file starts with the sweep's line ([`Identity`]): what the runs depend on (quadctl
+//! version, spec and scenario, seeds, Δm values, controllers, implementation) and, in a shard's
+//! file only, the shard. The CSV header follows. `merge` checks the shards against that line.
 
 use std::fmt::Write as _;
+use std::path::Path;
+
+use clap::ValueEnum;
 
 use quadctl_sim::RunOptions;
 use quadctl_spec::Scenario;
@@ -20,6 +27,7 @@ use crate::commands::inputs;
 use crate::controllers::{controller_observer, Factory};
 use crate::error::{CliError, CliResult};
 use crate::output;
+use crate::ranges::{SeedRange, Shard};
 use crate::tables::{self, sig4, Metrics};
 
 /// The most runs one sweep (before sharding) takes.
@@ -30,6 +38,243 @@ const MAX_RUNS: u64 = 10_000_000;
 pub const CSV_HEADER: &str = "run,seed,delta_mass,mass,controller,impl,ise,iae,er,f1,f2,f3,f4,\
 max_error,t_end,diverged,ripple,samples,failed_solves,iteration_limits,invalid_measurements,\
 invalid_previews,clipped,degraded";
+
+/// How the sweep's line (the first of every file a sweep or merge writes) starts; an existing
+/// file that starts otherwise was not written by a sweep and is not replaced without `--force`.
+pub const LINE_PREFIX: &str = "# quadctl sweep:";
+
+/// What a sweep's runs depend on, as its files' first line states it:
+/// `# quadctl sweep: quadctl=V spec=fnv1a64:H scenario=fnv1a64:H mass=M seeds=A..B
+/// delta_mass=D;D controllers=C;C impl=I runs=N` and, in a shard's file, ` shard=i/n`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Identity {
+    /// The quadctl version that flew the runs.
+    pub version: String,
+    /// Hash of the parsed spec ([`content_hash`]).
+    pub spec: u64,
+    /// Hash of the parsed scenario, seed and Δm left out (the sweep sets them per run).
+    pub scenario: u64,
+    /// The scenario's nominal mass m, kg: a run's `mass` column is m + Δm.
+    pub mass: f64,
+    /// Wind seeds.
+    pub seeds: SeedRange,
+    /// The Δm values, kg, in the sweep's order.
+    pub masses: Vec<f64>,
+    /// Controllers, in the sweep's order.
+    pub controllers: Vec<ControllerArg>,
+    /// `generated` or `reference`.
+    pub implementation: String,
+    /// seeds × masses × controllers.
+    pub runs: usize,
+    /// The shard this file holds; `None` for the whole sweep.
+    pub shard: Option<Shard>,
+}
+
+/// FNV-1a (64 bits) of `value`'s `Debug` text: the same parsed spec or scenario gives the same
+/// hash in every process of one quadctl build, whatever file or path it was read from.
+pub fn content_hash(value: &impl std::fmt::Debug) -> u64 {
+    format!("{value:?}")
+        .bytes()
+        .fold(0xcbf2_9ce4_8422_2325, |h, b| {
+            (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+        })
+}
+
+impl Identity {
+    /// The first line of a file holding these runs (shard included when there is one).
+    pub fn line(&self) -> String {
+        let list = |v: Vec<String>| v.join(";");
+        let mut s = format!(
+            "{LINE_PREFIX} quadctl={} spec=fnv1a64:{:016x} scenario=fnv1a64:{:016x} mass={} \
+             seeds={}..{} delta_mass={} controllers={} impl={} runs={}",
+            self.version,
+            self.spec,
+            self.scenario,
+            self.mass,
+            self.seeds.start,
+            self.seeds.end,
+            list(self.masses.iter().map(f64::to_string).collect()),
+            list(
+                self.controllers
+                    .iter()
+                    .map(|c| tables::label(*c).to_string())
+                    .collect()
+            ),
+            self.implementation,
+            self.runs
+        );
+        if let Some(sh) = self.shard {
+            let _ = write!(s, " shard={}/{}", sh.index, sh.count);
+        }
+        s
+    }
+
+    /// The same sweep, whole: the line the unsharded sweep (and `merge`) writes.
+    pub fn whole(&self) -> Identity {
+        Identity {
+            shard: None,
+            ..self.clone()
+        }
+    }
+
+    /// Run `k`'s seed, Δm and controller in the fixed order (seed, then mass, then
+    /// controller); `None` past the last run.
+    pub fn job(&self, k: usize) -> Option<Job> {
+        if k >= self.runs {
+            return None;
+        }
+        let (c, m) = (self.controllers.len(), self.masses.len());
+        Some(Job {
+            index: k,
+            seed: self.seeds.start + (k / (c * m)) as u64,
+            delta_mass: self.masses[k / c % m],
+            controller: self.controllers[k % c],
+        })
+    }
+
+    /// Parse a sweep's line; the error says which field is wrong and what was expected.
+    pub fn parse(line: &str) -> Result<Identity, String> {
+        let shown = |s: &str| crate::commands::merge::shown(s);
+        let rest = line.strip_prefix(LINE_PREFIX).ok_or_else(|| {
+            format!(
+                "`{}` is not a sweep's line: a file of `quadctl sweep` starts with `{LINE_PREFIX}` \
+                 (one written by an older quadctl does not; fly it again)",
+                shown(line)
+            )
+        })?;
+        let mut fields = rest.strip_prefix(' ').unwrap_or(rest).split(' ');
+        let mut field = |key: &str| -> Result<&str, String> {
+            let f = fields.next().unwrap_or("");
+            f.strip_prefix(key)
+                .and_then(|v| v.strip_prefix('='))
+                .ok_or_else(|| format!("`{}` where the sweep's line has `{key}=`", shown(f)))
+        };
+        let version = field("quadctl")?.to_string();
+        let hash = |key: &str, v: &str| -> Result<u64, String> {
+            v.strip_prefix("fnv1a64:")
+                .filter(|h| h.len() == 16)
+                .and_then(|h| u64::from_str_radix(h, 16).ok())
+                .ok_or_else(|| format!("{key}=`{}` is not fnv1a64: and 16 hex digits", shown(v)))
+        };
+        let spec = hash("spec", field("spec")?)?;
+        let scenario = hash("scenario", field("scenario")?)?;
+        let number = |key: &str, v: &str| -> Result<f64, String> {
+            v.parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| format!("{key}=`{}` is not a finite number", shown(v)))
+        };
+        let mass = number("mass", field("mass")?)?;
+        let seeds_text = field("seeds")?;
+        let seeds = match seeds_text.split_once("..") {
+            Some((_, b)) if !b.starts_with('=') => crate::ranges::parse_seeds(seeds_text),
+            _ => Err(String::new()),
+        }
+        .map_err(|_| format!("seeds=`{}` is not a seed range A..B", shown(seeds_text)))?;
+        let masses = field("delta_mass")?
+            .split(';')
+            .map(|v| number("delta_mass", v))
+            .collect::<Result<Vec<f64>, String>>()?;
+        let controllers = field("controllers")?
+            .split(';')
+            .map(|v| {
+                ControllerArg::value_variants()
+                    .iter()
+                    .copied()
+                    .find(|c| tables::label(*c) == v)
+                    .ok_or_else(|| format!("controllers: `{}` is not a controller", shown(v)))
+            })
+            .collect::<Result<Vec<ControllerArg>, String>>()?;
+        let implementation = field("impl")?.to_string();
+        let runs_text = field("runs")?;
+        let runs = runs_text
+            .parse::<usize>()
+            .map_err(|_| format!("runs=`{}` is not a whole number", shown(runs_text)))?;
+        let shard = match fields.next() {
+            None => None,
+            Some(f) => {
+                let v = f
+                    .strip_prefix("shard=")
+                    .ok_or_else(|| format!("`{}` where the line ends or has `shard=`", shown(f)))?;
+                Some(
+                    crate::ranges::parse_shard(v)
+                        .map_err(|_| format!("shard=`{}` is not i/n with 1 ≤ i ≤ n", shown(v)))?,
+                )
+            }
+        };
+        if let Some(f) = fields.next() {
+            return Err(format!("`{}` after the last field", shown(f)));
+        }
+        let id = Identity {
+            version,
+            spec,
+            scenario,
+            mass,
+            seeds,
+            masses,
+            controllers,
+            implementation,
+            runs,
+            shard,
+        };
+        let expected = (id.seeds.count() as usize)
+            .saturating_mul(id.masses.len())
+            .saturating_mul(id.controllers.len());
+        if id.runs != expected || id.runs as u64 > MAX_RUNS {
+            return Err(format!(
+                "runs={} but its {} seeds × {} masses × {} controllers make {expected} (at most \
+                 {MAX_RUNS})",
+                id.runs,
+                id.seeds.count(),
+                id.masses.len(),
+                id.controllers.len()
+            ));
+        }
+        // Written by `line` and nothing else: one spelling per sweep, so lines compare as text.
+        if id.line() != line {
+            return Err(format!(
+                "the line is not in the form quadctl sweep writes: `{}`",
+                shown(&id.line())
+            ));
+        }
+        Ok(id)
+    }
+}
+
+/// Whether the file at `path` was written by `quadctl sweep` or `merge`: it begins with
+/// [`LINE_PREFIX`], or with [`CSV_HEADER`] and a newline (a sweep of an older quadctl). Only
+/// those bytes are read.
+pub fn written_by_sweep(path: &Path) -> bool {
+    use std::io::Read;
+    let Ok(file) = std::fs::File::open(path) else {
+        return false;
+    };
+    let mut head = Vec::new();
+    if file
+        .take(CSV_HEADER.len() as u64 + 1)
+        .read_to_end(&mut head)
+        .is_err()
+    {
+        return false;
+    }
+    head.starts_with(LINE_PREFIX.as_bytes()) || head == format!("{CSV_HEADER}\n").as_bytes()
+}
+
+/// Refuse to write the sweep's `path` when something other than a sweep's file is there
+/// (unless `force`), when it is a directory or special file, or when it is an input.
+fn may_write(path: &Path, inputs: &[&Path], force: bool) -> CliResult {
+    output::refuse_special(path)?;
+    output::not_an_input(path, inputs)?;
+    if !force && std::fs::symlink_metadata(path).is_ok() && !written_by_sweep(path) {
+        return Err(CliError::usage(format!(
+            "`{}` exists and is not a sweep's CSV (it does not begin with `{LINE_PREFIX}`): \
+             quadctl sweep replaces only its own files; give another --out, or --force to \
+             replace it",
+            path.display()
+        )));
+    }
+    Ok(())
+}
 
 /// One run of the sweep.
 #[derive(Debug, Clone, Copy)]
@@ -103,7 +348,29 @@ pub fn run(args: SweepArgs) -> CliResult {
     }
     crate::certify::required(&spec)?;
     let factory = Factory::new(&spec, args.implementation)?;
+    let mut scenario_key = sc.scenario.clone();
+    scenario_key.seed = 0;
+    scenario_key.plant.delta_mass = 0.0;
+    let identity = Identity {
+        version: env!("CARGO_PKG_VERSION").to_string(),
+        spec: content_hash(&spec.spec),
+        scenario: content_hash(&scenario_key),
+        mass: mass_nominal,
+        seeds: args.seeds,
+        masses: masses.clone(),
+        controllers: controllers.clone(),
+        implementation: factory.implementation.as_str().to_string(),
+        runs: total,
+        shard: args.shard,
+    };
     output::create_dir(&args.out)?;
+    let name = match args.shard {
+        Some(s) => format!("sweep-{}-of-{}.csv", s.index, s.count),
+        None => "sweep.csv".to_string(),
+    };
+    let path = args.out.join(name);
+    // Before flying: a refusal after hours of flights would lose them.
+    may_write(&path, &sweep_inputs(&args), args.force)?;
 
     let bar = output::progress(jobs.len() as u64, false, "sweep");
     let outcomes: Vec<CliResult<Outcome>> = jobs
@@ -117,14 +384,15 @@ pub fn run(args: SweepArgs) -> CliResult {
     bar.finish_and_clear();
     let outcomes: Vec<Outcome> = outcomes.into_iter().collect::<CliResult<_>>()?;
 
-    let name = match args.shard {
-        Some(s) => format!("sweep-{}-of-{}.csv", s.index, s.count),
-        None => "sweep.csv".to_string(),
-    };
-    let path = args.out.join(name);
-    output::not_an_input(&path, &sweep_inputs(&args))?;
+    // Again: a file may have appeared there during the flights.
+    may_write(&path, &sweep_inputs(&args), args.force)?;
     output::emit(
-        &csv(&outcomes, mass_nominal, factory.implementation.as_str()),
+        &csv(
+            &identity,
+            &outcomes,
+            mass_nominal,
+            factory.implementation.as_str(),
+        ),
         Some(&path),
     )?;
 
@@ -168,9 +436,9 @@ pub fn degraded_error(outcomes: &[Outcome]) -> Option<CliError> {
 }
 
 /// The files a sweep reads.
-fn sweep_inputs(args: &SweepArgs) -> Vec<&std::path::Path> {
-    let mut v: Vec<&std::path::Path> = args.spec.iter().map(|p| p.as_path()).collect();
-    v.push(std::path::Path::new(&args.scenario));
+fn sweep_inputs(args: &SweepArgs) -> Vec<&Path> {
+    let mut v: Vec<&Path> = args.spec.iter().map(|p| p.as_path()).collect();
+    v.push(Path::new(&args.scenario));
     v
 }
 
@@ -201,8 +469,13 @@ fn fly(factory: &Factory, base: &Scenario, job: &Job) -> CliResult<Outcome> {
     })
 }
 
-fn csv(outcomes: &[Outcome], mass_nominal: f64, implementation: &str) -> String {
-    let mut s = format!("{CSV_HEADER}\n");
+fn csv(
+    identity: &Identity,
+    outcomes: &[Outcome],
+    mass_nominal: f64,
+    implementation: &str,
+) -> String {
+    let mut s = format!("{}\n{CSV_HEADER}\n", identity.line());
     for o in outcomes {
         let m = &o.metrics;
         let _ = writeln!(

@@ -15,8 +15,18 @@
 //!    degraded flight anywhere is written, with a comment saying how it was found.
 //!
 //! Candidates fly the design's unconstrained law from memory ([`DesignLaw`]), on every core.
+//!
+//! Sharded, stage 2 (most of the flights) is split over machines: `--shard i/n` runs stage 1
+//! and flies the stage-2 jobs k (kept MPC c, observer setting o: k = c · settings + o) with
+//! k mod n = i − 1 into `tune-i-of-n.csv`; `--from-shards` runs stage 1, reads every flight
+//! back from the n files instead of flying it, and runs stage 3. Stage 1 is deterministic, so
+//! each process ranks the same candidates; the files' first line names the search, and each row
+//! its candidate's and setting's grid numbers, so flights of another search are refused. The
+//! figures are written in Rust's shortest round-trip form: read back, they are the same bits,
+//! and the spec written is the unsharded search's, byte for byte.
 
 use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
 
 use quadctl_codegen::design::closed_loop::{self, LoopInputs};
 use quadctl_codegen::design::law::DesignLaw;
@@ -26,7 +36,7 @@ use rayon::prelude::*;
 
 use crate::cli::TuneArgs;
 use crate::commands::inputs;
-use crate::error::{CliError, CliResult};
+use crate::error::{read_error, CliError, CliResult};
 use crate::output;
 
 /// When no setting of a kind meets the ripple target with the delay: how much more ISE than
@@ -237,6 +247,8 @@ fn fly(
 
 /// An analysed MPC candidate.
 struct Candidate {
+    /// Its number in [`mpc_grid`].
+    index: usize,
     point: MpcPoint,
     spec: Spec,
     /// Its translational and rotational laws, designed once.
@@ -263,10 +275,16 @@ struct Pick {
 
 /// Run `quadctl tune`.
 pub fn run(args: TuneArgs) -> CliResult {
-    let mut read: Vec<&std::path::Path> = args.spec.iter().map(|p| p.as_path()).collect();
-    read.push(std::path::Path::new(&args.scenario));
-    output::not_an_input(&args.out, &read)?;
-    if args.out.exists() && !args.force {
+    check_numbers(&args)?;
+    let mut read: Vec<&Path> = args.spec.iter().map(|p| p.as_path()).collect();
+    read.push(Path::new(&args.scenario));
+    read.extend(args.from_shards.iter().map(|p| p.as_path()));
+    if let Some(shard) = args.shard {
+        output::not_an_input(&args.shard_dir.join(shard_name(shard)), &read)?;
+    } else {
+        output::not_an_input(&args.out, &read)?;
+    }
+    if args.shard.is_none() && args.out.exists() && !args.force {
         return Err(CliError::usage(format!(
             "`{}` exists; give another --out or --force to replace it",
             args.out.display()
@@ -280,7 +298,8 @@ pub fn run(args: TuneArgs) -> CliResult {
             loaded.label
         )));
     }
-    let scenario = inputs::load_scenario(&args.scenario)?.scenario;
+    let loaded_scenario = inputs::load_scenario(&args.scenario)?;
+    let scenario = loaded_scenario.scenario;
     let mass = [args.mass.lo, args.mass.hi];
     if !(mass[0] > 0.0 && mass[0] <= mass[1] && mass[1].is_finite()) {
         return Err(CliError::usage(format!(
@@ -288,6 +307,22 @@ pub fn run(args: TuneArgs) -> CliResult {
             mass[0], mass[1]
         )));
     }
+    // What the flights depend on besides the grids: a shard's first line; shards of another
+    // search are refused before the analysis.
+    let settings = format!(
+        "# quadctl {} tune flights: spec {}, scenario {}, mass {}..{} kg, delay {}, keep {}",
+        env!("CARGO_PKG_VERSION"),
+        loaded.label,
+        loaded_scenario.label,
+        mass[0],
+        mass[1],
+        args.delay,
+        args.keep.max(1),
+    );
+    let from_shards = match args.from_shards.is_empty() {
+        true => None,
+        false => Some(read_shards(&args.from_shards, &settings)?),
+    };
     let inputs = LoopInputs {
         rotor_time_constant: scenario.plant.rotor_time_constant,
         mass_range: mass,
@@ -305,7 +340,8 @@ pub fn run(args: TuneArgs) -> CliResult {
     let bar = output::progress(grid.len() as u64, quiet, "analyse");
     let mut analysed: Vec<Candidate> = grid
         .par_iter()
-        .filter_map(|p| {
+        .enumerate()
+        .filter_map(|(index, p)| {
             let spec = with_mpc(&base, p);
             let out = quadctl_codegen::design(&spec).ok().and_then(|d| {
                 let a = closed_loop::analyse(&d, &inputs, base.vehicle.mass, false);
@@ -316,6 +352,7 @@ pub fn run(args: TuneArgs) -> CliResult {
                     .iter()
                     .all(|&m| hover.delay_margin(m) > args.delay as i64);
                 (a.certified && slack).then(|| Candidate {
+                    index,
                     point: *p,
                     laws: (DesignLaw::new(&d.translation), DesignLaw::new(&d.rotation)),
                     bandwidth: a.bandwidth_translation.unwrap_or(0.0),
@@ -349,31 +386,67 @@ pub fn run(args: TuneArgs) -> CliResult {
     }
     analysed.truncate(args.keep.max(1));
 
-    // Stage 2: flights of every observer setting on each kept MPC.
+    // Stage 2: flights of every observer setting on each kept MPC; job k = c · settings + o.
     let observers = observer_grid();
     let jobs: Vec<(usize, ObserverPoint)> = (0..analysed.len())
         .flat_map(|c| observers.iter().map(move |o| (c, *o)))
         .collect();
-    let bar = output::progress(jobs.len() as u64, quiet, "fly");
     let mut delayed = scenario.clone();
     delayed.faults.delay_samples = args.delay;
-    let flights: Vec<(usize, ObserverPoint, Option<Scored>)> = jobs
-        .par_iter()
-        .map(|&(c, o)| {
-            let mut spec = analysed[c].spec.clone();
-            o.apply(&mut spec);
-            let f = fly(&analysed[c], &spec, o.kind(), &scenario).and_then(|nominal| {
-                let late = fly(&analysed[c], &spec, o.kind(), &delayed)?;
-                Some(Scored {
-                    nominal,
-                    delayed: late,
-                })
-            });
-            bar.inc(1);
-            (c, o, f)
+    let fly_job = |k: usize| {
+        let (c, o) = jobs[k];
+        let mut spec = analysed[c].spec.clone();
+        o.apply(&mut spec);
+        fly(&analysed[c], &spec, o.kind(), &scenario).and_then(|nominal| {
+            let late = fly(&analysed[c], &spec, o.kind(), &delayed)?;
+            Some(Scored {
+                nominal,
+                delayed: late,
+            })
         })
+    };
+    let fly_jobs = |ks: &[usize]| -> Vec<Option<Scored>> {
+        let bar = output::progress(ks.len() as u64, quiet, "fly");
+        let f = ks
+            .par_iter()
+            .map(|&k| {
+                let f = fly_job(k);
+                bar.inc(1);
+                f
+            })
+            .collect();
+        bar.finish_and_clear();
+        f
+    };
+    let search = Search {
+        line: settings,
+        mpc: analysed.iter().map(|c| c.index).collect(),
+        observers: observers.len(),
+    };
+    if let Some(shard) = args.shard {
+        let mine: Vec<usize> = (0..jobs.len()).filter(|&k| shard.owns(k)).collect();
+        let flown = fly_jobs(&mine);
+        output::create_dir(&args.shard_dir)?;
+        let path = args.shard_dir.join(shard_name(shard));
+        output::emit(&shard_csv(&search, &mine, &flown), Some(&path))?;
+        return output::stdout(&format!(
+            "quadctl tune: shard {}/{}: {} of {} observer flights; wrote {}\n",
+            shard.index,
+            shard.count,
+            mine.len(),
+            jobs.len(),
+            path.display()
+        ));
+    }
+    let scored = match &from_shards {
+        None => fly_jobs(&(0..jobs.len()).collect::<Vec<_>>()),
+        Some(read) => read.flights(&search)?,
+    };
+    let flights: Vec<(usize, ObserverPoint, Option<Scored>)> = jobs
+        .iter()
+        .zip(scored)
+        .map(|(&(c, o), f)| (c, o, f))
         .collect();
-    bar.finish_and_clear();
     let (mut diverged, mut degraded) = (0, 0);
     for f in flights.iter().filter_map(|(_, _, f)| f.as_ref()) {
         for flight in [f.nominal, f.delayed] {
@@ -508,6 +581,253 @@ pub fn run(args: TuneArgs) -> CliResult {
     ))
 }
 
+/// What a shard's flights belong to: the search's settings and stage 1's outcome.
+struct Search {
+    /// The first line of a shard's CSV.
+    line: String,
+    /// The [`mpc_grid`] number of each kept candidate, in rank order.
+    mpc: Vec<usize>,
+    /// Observer settings per candidate.
+    observers: usize,
+}
+
+/// The column header of a shard's CSV (its second line).
+const SHARD_HEADER: &str = "job,mpc,observer,flew,diverged,degraded,ise,iae,ripple,\
+delayed_diverged,delayed_degraded,delayed_ise,delayed_iae,delayed_ripple";
+
+fn shard_name(shard: crate::ranges::Shard) -> String {
+    format!("tune-{}-of-{}.csv", shard.index, shard.count)
+}
+
+/// `(i, n)` of a file named `tune-i-of-n.csv`.
+fn shard_of(path: &Path) -> Option<(usize, usize)> {
+    let name = path.file_name()?.to_str()?;
+    let (i, n) = name
+        .strip_prefix("tune-")?
+        .strip_suffix(".csv")?
+        .split_once("-of-")?;
+    let (i, n) = (i.parse().ok()?, n.parse().ok()?);
+    (1..=n).contains(&i).then_some((i, n))
+}
+
+/// A shard's CSV: the search's line, the header, one row per job `ks[j]` with `flown[j]`
+/// (a job that could not fly has `flew` false and empty figures).
+fn shard_csv(search: &Search, ks: &[usize], flown: &[Option<Scored>]) -> String {
+    let mut s = format!("{}\n{SHARD_HEADER}\n", search.line);
+    for (&k, f) in ks.iter().zip(flown) {
+        let (c, o) = (k / search.observers, k % search.observers);
+        let _ = write!(s, "{k},{},{o},", search.mpc[c]);
+        match f {
+            Some(f) => {
+                let _ = write!(s, "true");
+                for x in [f.nominal, f.delayed] {
+                    let _ = write!(
+                        s,
+                        ",{},{},{},{},{}",
+                        x.diverged, x.degraded, x.ise, x.iae, x.ripple
+                    );
+                }
+                s.push('\n');
+            }
+            None => s.push_str("false,,,,,,,,,,\n"),
+        }
+    }
+    s
+}
+
+/// The rows of all n shards of a search, checked as far as they can be without its analysis.
+struct ShardRows {
+    files: Vec<PathBuf>,
+    n: usize,
+    /// Per job number: MPC grid number, observer setting, flights, file, line.
+    rows: std::collections::BTreeMap<usize, (usize, usize, Option<Scored>, usize, usize)>,
+}
+
+/// "`file`:line: what", for a shard that is not of this search.
+fn refuse(path: &Path, line: usize, what: String) -> CliError {
+    CliError::failure(format!(
+        "`{}`:{line}: {what}; give --from-shards the n files of one sharded search, run with \
+         the same spec, scenario, --mass, --delay and --keep as this one",
+        path.display()
+    ))
+}
+
+/// Read the CSVs of `tune --shard i/n`: named `tune-i-of-n.csv`, one n, each shard once and
+/// all of them, first line `settings`, every row parsed, in its file's shard and not repeated.
+fn read_shards(files: &[PathBuf], settings: &str) -> CliResult<ShardRows> {
+    let mut rows: std::collections::BTreeMap<usize, (usize, usize, Option<Scored>, usize, usize)> =
+        std::collections::BTreeMap::new();
+    let mut shards: Vec<(usize, usize)> = Vec::new(); // (i, file)
+    let mut count: Option<usize> = None;
+    for (file, path) in files.iter().enumerate() {
+        let (i, n) = shard_of(path).ok_or_else(|| {
+            CliError::usage(format!(
+                "`{}` is not named tune-i-of-n.csv, as `tune --shard i/n` names its file",
+                path.display()
+            ))
+        })?;
+        match count {
+            Some(m) if m != n => {
+                return Err(refuse(
+                    path,
+                    1,
+                    format!(
+                        "shard {i}/{n}, but `{}` is of {m} shards",
+                        files[0].display()
+                    ),
+                ))
+            }
+            _ => count = Some(n),
+        }
+        if let Some(&(_, other)) = shards.iter().find(|s| s.0 == i) {
+            return Err(CliError::failure(format!(
+                "`{}` and `{}` are both shard {i}/{n}; give each shard once",
+                files[other].display(),
+                path.display()
+            )));
+        }
+        shards.push((i, file));
+        let text = std::fs::read_to_string(path).map_err(|e| read_error("tune shard", path, &e))?;
+        let mut lines = text.lines();
+        let first = lines.next().unwrap_or("");
+        if first != settings {
+            return Err(refuse(
+                path,
+                1,
+                format!("the flights of another search: `{first}`, where this one is `{settings}`"),
+            ));
+        }
+        if lines.next() != Some(SHARD_HEADER) {
+            return Err(refuse(
+                path,
+                2,
+                format!("the header is not `{SHARD_HEADER}`"),
+            ));
+        }
+        for (j, row) in lines.enumerate() {
+            let line = j + 3;
+            let (k, mpc, o, f) = parse_shard_row(row).map_err(|m| refuse(path, line, m))?;
+            if k % n != i - 1 {
+                return Err(refuse(
+                    path,
+                    line,
+                    format!("job {k} is not shard {i}/{n}'s (k mod {n} = {})", i - 1),
+                ));
+            }
+            if let Some(&(_, _, _, f0, l0)) = rows.get(&k) {
+                return Err(refuse(
+                    path,
+                    line,
+                    format!("job {k} is also at `{}`:{l0}", files[f0].display()),
+                ));
+            }
+            rows.insert(k, (mpc, o, f, file, line));
+        }
+    }
+    let n = count.unwrap_or(1);
+    if let Some(i) = (1..=n).find(|i| !shards.iter().any(|s| s.0 == *i)) {
+        return Err(CliError::failure(format!(
+            "shard {i}/{n} (`tune-{i}-of-{n}.csv`) is missing; give all {n} shards of the search"
+        )));
+    }
+    Ok(ShardRows {
+        files: files.to_vec(),
+        n,
+        rows,
+    })
+}
+
+impl ShardRows {
+    /// Every job's flights, in job order, once the analysis gave this search's jobs: each row
+    /// names the candidate and setting this search has at its job number, and none is missing.
+    fn flights(&self, search: &Search) -> CliResult<Vec<Option<Scored>>> {
+        let total = search.mpc.len() * search.observers;
+        if let Some((&k, &(_, _, _, file, line))) = self.rows.range(total..).next() {
+            return Err(refuse(
+                &self.files[file],
+                line,
+                format!("job {k}, but this search has {total} jobs"),
+            ));
+        }
+        (0..total)
+            .map(|k| {
+                let i = k % self.n + 1;
+                let Some(&(mpc, o, f, file, line)) = self.rows.get(&k) else {
+                    return Err(CliError::failure(format!(
+                        "job {k} (shard {i}/{}, `tune-{i}-of-{}.csv`) is missing: the file is \
+                         truncated; fly that shard again",
+                        self.n, self.n
+                    )));
+                };
+                let (want_mpc, want_o) = (search.mpc[k / search.observers], k % search.observers);
+                if (mpc, o) != (want_mpc, want_o) {
+                    return Err(refuse(
+                        &self.files[file],
+                        line,
+                        format!(
+                            "job {k} is MPC candidate {mpc} with observer setting {o}; in this \
+                             search it is candidate {want_mpc} with setting {want_o}"
+                        ),
+                    ));
+                }
+                Ok(f)
+            })
+            .collect()
+    }
+}
+
+/// One row of a shard's CSV: job, MPC grid number, observer setting, flights.
+fn parse_shard_row(row: &str) -> Result<(usize, usize, usize, Option<Scored>), String> {
+    let cols: Vec<&str> = row.split(',').collect();
+    let names: Vec<&str> = SHARD_HEADER.split(',').collect();
+    if cols.len() != names.len() {
+        return Err(format!(
+            "{} columns, expected the header's {}",
+            cols.len(),
+            names.len()
+        ));
+    }
+    let int = |j: usize| {
+        cols[j]
+            .parse::<usize>()
+            .map_err(|_| format!("`{}` ({}) is not a whole number", cols[j], names[j]))
+    };
+    let flag = |j: usize| match cols[j] {
+        "true" => Ok(true),
+        "false" => Ok(false),
+        other => Err(format!("`{other}` ({}) is not true or false", names[j])),
+    };
+    let num = |j: usize| {
+        cols[j]
+            .parse::<f64>()
+            .map_err(|_| format!("`{}` ({}) is not a number", cols[j], names[j]))
+    };
+    let flight = |j: usize| -> Result<Flight, String> {
+        Ok(Flight {
+            diverged: flag(j)?,
+            degraded: flag(j + 1)?,
+            ise: num(j + 2)?,
+            iae: num(j + 3)?,
+            ripple: num(j + 4)?,
+        })
+    };
+    let scored = if flag(3)? {
+        Some(Scored {
+            nominal: flight(4)?,
+            delayed: flight(9)?,
+        })
+    } else {
+        if let Some(j) = (4..cols.len()).find(|&j| !cols[j].is_empty()) {
+            return Err(format!(
+                "`{}` ({}) for a job that did not fly",
+                cols[j], names[j]
+            ));
+        }
+        None
+    };
+    Ok((int(0)?, int(1)?, int(2)?, scored))
+}
+
 /// How well a candidate's ASTSMDO (the paper's proposal) flies: whether it met both ripple
 /// targets, and its ISE.
 fn astsmdo_score(picks: &[Pick]) -> (bool, f64) {
@@ -613,6 +933,107 @@ fn describe_mpc(p: &MpcPoint) -> String {
     )
 }
 
+/// The delay the written spec certifies: the longest up to `--delay` at which the whole
+/// certification holds (the MPC loop, and the observer's predicted ripple within
+/// `analysis.ripple_max`), with the ripples that decided it.
+struct CertifiedDelay {
+    delay: usize,
+    kind: quadctl_spec::ObserverKind,
+    budget: f64,
+    /// The predicted ripple at `delay` and at `--delay` (`None`: the prediction diverges).
+    ripple: Option<f64>,
+    ripple_asked: Option<f64>,
+}
+
+impl CertifiedDelay {
+    /// The comment above `delay` when it is shorter than `asked`.
+    fn note(&self, asked: usize) -> Option<String> {
+        if self.delay == asked {
+            return None;
+        }
+        let n = |r: Option<f64>| r.map_or_else(|| "diverging".to_string(), |r| format!("{r:.2} N"));
+        Some(format!(
+            "# The MPC loop was tuned for {asked} samples of delay, but there the {} observer's\n\
+             # predicted rotor ripple is {}, over the {:.2} N budget (`ripple_max`); at {} it is\n\
+             # {}, so {} is what this spec certifies (`quadctl check --delay {asked}` says why not {asked}).\n",
+            self.kind.as_str(),
+            n(self.ripple_asked),
+            self.budget,
+            self.delay,
+            n(self.ripple),
+            self.delay,
+        ))
+    }
+}
+
+/// The longest delay up to `--delay` at which `spec`, certified over `--mass`, passes the
+/// whole certification, as `check` and the build judge it.
+fn certified_delay(spec: &Spec, args: &TuneArgs) -> CliResult<CertifiedDelay> {
+    use quadctl_codegen::design::closed_loop::{analyse_to, ObserverDepth};
+    let design = quadctl_codegen::design(spec)
+        .map_err(|e| CliError::failure(format!("the tuned spec cannot be designed: {e}")))?;
+    let judge = |delay: usize| {
+        let inputs = LoopInputs {
+            rotor_time_constant: spec.analysis.rotor_time_constant,
+            mass_range: [args.mass.lo, args.mass.hi],
+            delay,
+        };
+        let a = analyse_to(&design, &inputs, spec.vehicle.mass, ObserverDepth::Ripple);
+        (a.problems(), a.ripple)
+    };
+    let (_, asked) = judge(args.delay);
+    let mut undelayed = Vec::new();
+    for delay in (0..=args.delay).rev() {
+        let (problems, ripple) = judge(delay);
+        if problems.is_empty() {
+            return Ok(CertifiedDelay {
+                delay,
+                kind: spec.observer.kind,
+                budget: spec.analysis.ripple_max,
+                ripple: ripple.and_then(|r| r.ripple),
+                ripple_asked: asked.and_then(|r| r.ripple),
+            });
+        }
+        undelayed = problems;
+    }
+    Err(CliError::failure(format!(
+        "the tuned spec is certified at no delay up to {}; without delay: {}",
+        args.delay,
+        undelayed.join("; ")
+    )))
+}
+
+/// Most MPC candidates `--keep` may send to the flights (each costs a stage of flights).
+const MAX_KEEP: usize = 100;
+
+/// The numeric arguments within what a search can use (usage errors otherwise).
+fn check_numbers(args: &TuneArgs) -> CliResult {
+    let max_delay = quadctl_spec::MAX_ANALYSIS_DELAY;
+    if args.delay > max_delay {
+        return Err(CliError::usage(format!(
+            "--delay {}: at most {max_delay} samples (`analysis.delay`'s limit)",
+            args.delay
+        )));
+    }
+    for (flag, x) in [
+        ("--ripple", args.ripple),
+        ("--ripple-delayed", args.ripple_delayed),
+    ] {
+        if !(x.is_finite() && x > 0.0) {
+            return Err(CliError::usage(format!(
+                "{flag} {x}: give a positive ripple in N RMS"
+            )));
+        }
+    }
+    if !(1..=MAX_KEEP).contains(&args.keep) {
+        return Err(CliError::usage(format!(
+            "--keep {}: give 1..={MAX_KEEP} candidates",
+            args.keep
+        )));
+    }
+    Ok(())
+}
+
 /// What the search covered, for the spec's header.
 struct Searched {
     /// MPC candidates analysed.
@@ -706,7 +1127,11 @@ fn write_spec(
     m.push(args.mass.lo);
     m.push(args.mass.hi);
     analysis["mass"] = toml_edit::value(m);
-    analysis["delay"] = toml_edit::value(args.delay as i64);
+    let certified = certified_delay(spec, args)?;
+    analysis["delay"] = toml_edit::value(certified.delay as i64);
+    if let (Some(note), Some(mut key)) = (certified.note(args.delay), analysis.key_mut("delay")) {
+        key.leaf_decor_mut().set_prefix(note);
+    }
     analysis["require"] = toml_edit::value(true);
     doc["analysis"] = toml_edit::Item::Table(analysis);
 
@@ -783,6 +1208,51 @@ mod tests {
 
     fn smdo(alpha: f64) -> ObserverPoint {
         ObserverPoint::Smdo { alpha, filter: 0.1 }
+    }
+
+    /// A shard's rows read back are the flights written, bit for bit; a job that did not fly
+    /// stays so; a row with a figure for a job that did not fly, or too few columns, is refused.
+    #[test]
+    fn shard_rows_read_back_bit_for_bit() {
+        let search = Search {
+            line: "# line".into(),
+            mpc: vec![201, 17],
+            observers: 3,
+        };
+        let f = |ise: f64| Scored {
+            nominal: flight(ise, 0.1 + ise, false, true),
+            delayed: flight(1.0 / 3.0, 16.000000000000004, true, false),
+        };
+        let ks = [1, 4, 5];
+        let flown = [Some(f(0.1 + 0.2)), None, Some(f(1e-300))];
+        let csv = shard_csv(&search, &ks, &flown);
+        let mut lines = csv.lines();
+        assert_eq!(lines.next(), Some("# line"));
+        assert_eq!(lines.next(), Some(SHARD_HEADER));
+        for (row, (&k, want)) in lines.zip(ks.iter().zip(&flown)) {
+            let (job, mpc, o, got) = parse_shard_row(row).unwrap();
+            assert_eq!((job, mpc, o), (k, search.mpc[k / 3], k % 3), "{row}");
+            let bits = |s: &Option<Scored>| {
+                s.map(|s| {
+                    [s.nominal, s.delayed].map(|x| {
+                        (
+                            x.diverged,
+                            x.degraded,
+                            x.ise.to_bits(),
+                            x.iae.to_bits(),
+                            x.ripple.to_bits(),
+                        )
+                    })
+                })
+            };
+            assert_eq!(bits(&got), bits(want), "{row}");
+        }
+        assert!(parse_shard_row("4,17,1,false,,,,,,,,,,").is_ok());
+        assert!(parse_shard_row("4,17,1,false,,,1,,,,,,,").is_err());
+        assert!(parse_shard_row("4,17,1,true").is_err());
+        assert_eq!(shard_of(Path::new("d/tune-2-of-3.csv")), Some((2, 3)));
+        assert_eq!(shard_of(Path::new("tune-0-of-3.csv")), None);
+        assert_eq!(shard_of(Path::new("sweep-1-of-3.csv")), None);
     }
 
     /// The degraded and the diverged settings fly "better" (less ISE, less ripple) than the sound
