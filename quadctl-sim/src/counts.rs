@@ -66,7 +66,10 @@ impl SampleCounts {
     /// with both a bad preview and a failed solve is counted once per kind, so this may
     /// overcount; it never undercounts).
     pub fn failed(&self) -> u64 {
-        self.invalid_measurements + self.invalid_previews + self.failed_solves
+        // Saturating: counts read back from a file may be anything.
+        self.invalid_measurements
+            .saturating_add(self.invalid_previews)
+            .saturating_add(self.failed_solves)
     }
 
     /// More than [`DEGRADED_FRACTION`] of the samples failed.
@@ -105,6 +108,19 @@ mod tests {
             0,
         ));
         assert_eq!((c.invalid_measurements, c.failed_solves), (1, 1));
+        assert!(c.degraded());
+    }
+
+    #[test]
+    fn failed_saturates_instead_of_overflowing() {
+        let c = SampleCounts {
+            samples: u64::MAX,
+            invalid_measurements: u64::MAX,
+            invalid_previews: u64::MAX,
+            failed_solves: 1,
+            ..SampleCounts::default()
+        };
+        assert_eq!(c.failed(), u64::MAX);
         assert!(c.degraded());
     }
 

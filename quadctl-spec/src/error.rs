@@ -213,7 +213,22 @@ fn snippet(source: &str, span: &Range<usize>, line: usize) -> Option<(String, St
         .map(|c| if c == '\t' { '\t' } else { ' ' })
         .collect();
     let width = text[col..end].chars().count().max(1);
-    Some((text, format!("{pad}{}", "^".repeat(width))))
+    // What the file holds reaches a terminal: a control character (an ESC, a NUL) or a
+    // bidirectional override is shown as U+FFFD, one character for one, so the caret still
+    // lines up.
+    let shown: String = text
+        .chars()
+        .map(|c| {
+            let unprintable = (c.is_control() && c != '\t')
+                || matches!(c, '\u{202a}'..='\u{202e}' | '\u{2066}'..='\u{2069}');
+            if unprintable {
+                '\u{fffd}'
+            } else {
+                c
+            }
+        })
+        .collect();
+    Some((shown, format!("{pad}{}", "^".repeat(width))))
 }
 
 /// `text` if it is at most [`MAX_SNIPPET_CHARS`] long, else a window of that many characters

@@ -18,9 +18,11 @@ pub use limits::*;
 pub use load::{load_scenario, load_spec};
 pub use locate::key_position;
 pub use model::*;
+pub use reader::printable;
 pub use scenario::{
-    parse_scenario, parse_scenario_in, DEFAULT_AIRSPEED, DEFAULT_DIVERGENCE_ERROR, DEFAULT_DT,
-    DEFAULT_DURATION, DEFAULT_MOMENT_ARM, DEFAULT_SEED, DEFAULT_W20, DEFAULT_WIND_ALTITUDE,
+    from_spec_path, parse_scenario, parse_scenario_in, step_divides, step_error, DEFAULT_AIRSPEED,
+    DEFAULT_DIVERGENCE_ERROR, DEFAULT_DT, DEFAULT_DURATION, DEFAULT_MOMENT_ARM, DEFAULT_SEED,
+    DEFAULT_W20, DEFAULT_WIND_ALTITUDE,
 };
 pub use spec::{
     parse_spec, DEFAULT_DECAY_TIME, DEFAULT_GRAVITY, DEFAULT_RIPPLE_FRACTION,

@@ -83,6 +83,9 @@ impl<'s> Ctx<'s> {
             self.first_omitted.get_or_insert(span);
             return;
         }
+        // Every `found` is bounded and printable, whichever reader built it (a path of a
+        // `from_spec`, say, can be any length and carry any character).
+        let found = truncate(&found.into(), MAX_FOUND_CHARS);
         let e = SpecError::new(self.file, self.source, key, span, expected, found)
             .with_suggestion(suggestion);
         self.errors.push(e);
@@ -164,14 +167,52 @@ fn one_line(s: &str) -> String {
     s.split_whitespace().collect::<Vec<_>>().join(" ")
 }
 
+/// Most characters of a key shown in a message (longer ones are cut with `…`).
+const MAX_KEY_CHARS: usize = 40;
+/// Most characters of an error's `found` (what the file holds, as described).
+const MAX_FOUND_CHARS: usize = 240;
+
+/// Whether `c` must not reach a terminal raw: a control character (NUL, ESC, a newline, ...)
+/// or a bidirectional override, which would reorder the text around it.
+fn unprintable(c: char) -> bool {
+    c.is_control() || matches!(c, '\u{202a}'..='\u{202e}' | '\u{2066}'..='\u{2069}')
+}
+
+/// Text from an input, made fit for a one-line message: control characters and
+/// bidirectional overrides escaped (`\u{0}`, `\t`), then cut to `max_chars` characters with
+/// `…`. What the spec and scenario readers do to every value they quote; other readers (replay
+/// lines, CSV rows) use it for theirs.
+///
+/// ```
+/// assert_eq!(quadctl_spec::printable("a\u{1b}[2J", 40), "a\\u{1b}[2J");
+/// assert_eq!(quadctl_spec::printable(&"x".repeat(50), 3), "xxx…");
+/// ```
+pub fn printable(s: &str, max_chars: usize) -> String {
+    truncate(s, max_chars)
+}
+
+/// `s` for a one-line message: unprintable characters escaped (`\u{0}`, `\t`), then cut to
+/// `max_chars` characters with `…`. Text from the file (keys, values) goes through here, so a
+/// message is one printable line of bounded length whatever the file holds.
 fn truncate(s: &str, max_chars: usize) -> String {
-    if s.chars().count() <= max_chars {
-        s.to_owned()
-    } else {
-        let mut t: String = s.chars().take(max_chars).collect();
-        t.push('…');
-        t
+    let mut out = String::new();
+    let mut shown = 0;
+    for c in s.chars() {
+        // An escape is kept whole or left out, never cut in the middle.
+        let piece: String = if unprintable(c) {
+            c.escape_default().collect()
+        } else {
+            c.to_string()
+        };
+        let n = piece.chars().count();
+        if shown + n > max_chars {
+            out.push('…');
+            return out;
+        }
+        out.push_str(&piece);
+        shown += n;
     }
+    out
 }
 
 /// The closest of `candidates` to `word`, if it is close enough to be a plausible typo.
@@ -506,6 +547,7 @@ impl<'d> Section<'d> {
         } else {
             format!("{key:?}")
         };
+        let key = truncate(&key, MAX_KEY_CHARS);
         if self.path.is_empty() {
             key
         } else {
@@ -771,7 +813,22 @@ impl<'d> Section<'d> {
 
 #[cfg(test)]
 mod tests {
-    use super::suggest;
+    use super::{suggest, truncate};
+
+    #[test]
+    fn quoted_text_is_escaped_then_cut() {
+        assert_eq!(
+            truncate("a\0b\x1b[2J\u{202e}", 40),
+            "a\\u{0}b\\u{1b}[2J\\u{202e}"
+        );
+        assert_eq!(truncate("tab\there", 40), "tab\\there");
+        assert_eq!(truncate(&"9".repeat(300), 5), "99999…");
+        // Escapes count as what they print and are never cut in the middle.
+        assert_eq!(truncate("\0\0", 6), "\\u{0}…");
+        assert_eq!(truncate("\0\0", 9), "\\u{0}…");
+        assert_eq!(truncate("\0\0", 10), "\\u{0}\\u{0}");
+        assert_eq!(truncate("é𝄞", 40), "é𝄞");
+    }
 
     #[test]
     fn suggestions_catch_typos_not_strangers() {

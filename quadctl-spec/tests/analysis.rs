@@ -74,7 +74,7 @@ fn shipped_specs_read_the_defaults() {
             if p.ends_with("robust.toml") {
                 // The tuned spec certifies what it was tuned for.
                 assert_eq!(s.analysis.mass, [4.0, 10.0]);
-                assert_eq!(s.analysis.delay, 1);
+                assert_eq!(s.analysis.delay, 3);
                 assert!(s.analysis.require);
                 continue;
             }
