@@ -47,6 +47,7 @@ pub enum Command {
     Bench(BenchArgs),
     /// Search weights, horizons and observer gains for a tuning certified over a mass range
     /// and delay that flies cleanly; write it as a spec.
+    #[command(after_help = TUNE_HELP)]
     Tune(TuneArgs),
 }
 
@@ -69,16 +70,17 @@ pub struct TuneArgs {
         allow_hyphen_values = true
     )]
     pub mass: FloatRange,
-    /// Measurement delay (samples) to certify and fly.
+    /// Measurement delay (samples, at most 50) to certify and fly; the written spec certifies
+    /// the longest delay up to it at which the observer's predicted ripple fits its budget.
     #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(usize))]
     pub delay: usize,
-    /// Largest rotor thrust ripple (N RMS) a setting may show on the scenario.
+    /// Largest rotor thrust ripple (N RMS, > 0) a setting may show on the scenario.
     #[arg(long, default_value_t = 0.2)]
     pub ripple: f64,
-    /// Largest rotor thrust ripple (N RMS) a setting may show on the scenario with `--delay`.
+    /// Largest rotor thrust ripple (N RMS, > 0) a setting may show on the scenario with `--delay`.
     #[arg(long, default_value_t = 1.0)]
     pub ripple_delayed: f64,
-    /// How many certified MPC candidates (fastest first) go on to the flights.
+    /// How many certified MPC candidates (fastest first, 1..=100) go on to the flights.
     #[arg(long, default_value_t = 8)]
     pub keep: usize,
     /// Where to write the winner.
@@ -90,6 +92,19 @@ pub struct TuneArgs {
     /// No progress bars or stage lines on stderr.
     #[arg(long)]
     pub quiet: bool,
+    /// Fly only shard i of n (1 ≤ i ≤ n) of the observer flights (stage 2; every n-th of the
+    /// fixed order kept MPC, then observer setting) and write them to `--shard-dir` as
+    /// `tune-i-of-n.csv`; `--from-shards` then finishes the search. Writes no `--out`.
+    #[arg(long, value_parser = parse_shard, value_name = "i/n", conflicts_with = "from_shards")]
+    pub shard: Option<Shard>,
+    /// Where `--shard` writes `tune-i-of-n.csv`.
+    #[arg(long, value_name = "DIR", default_value = "tune-shards")]
+    pub shard_dir: PathBuf,
+    /// Take the observer flights from the CSVs of `tune --shard i/n` (all n shards, run with
+    /// the same spec, scenario, --mass, --delay and --keep) instead of flying them, then run
+    /// the robustness stage and write `--out`: the spec the unsharded search writes.
+    #[arg(long, value_name = "FILES", num_args = 1..)]
+    pub from_shards: Vec<PathBuf>,
 }
 
 /// `quadctl bench`.
@@ -131,18 +146,37 @@ The controller's state carries over from command to command, as in flight. A lin
 3 if more than 1 % of the replayed samples failed (invalid measurements, failed solves), else 0.
 Protocol: docs/replay.md.";
 
+const TUNE_HELP: &str = "\
+Sharded: every shard and the finishing run take the same options. Each runs the analysis
+(stage 1, deterministic); --shard i/n flies every n-th observer flight (stage 2) into
+--shard-dir/tune-i-of-n.csv; --from-shards reads all n of them, refusing a missing, repeated or
+foreign flight, and runs the robustness flights (stage 3): --out is the unsharded search's.
+Example: for i in 1 2 3; do quadctl tune --shard $i/3; done
+         quadctl tune --from-shards tune-shards/tune-*-of-3.csv";
+
 const SWEEP_HELP: &str = "\
 Runs are numbered in the fixed order seed, then mass, then controller. --shard i/n keeps the
 runs k with k mod n = i-1, so shards 1/n..n/n together fly every run once; each writes
 sweep-i-of-n.csv (sweep.csv unsharded) with a `run` column; `quadctl merge` joins them.
+The CSV's first line, `# quadctl sweep: ...`, states the sweep (quadctl version, hashes of the
+spec and scenario, nominal mass, seeds, Δm values, controllers, impl, runs, and the shard);
+the column header is its second line. An existing file there is replaced only when it begins
+with that line (a sweep's own) or with --force; the check is made before flying.
 Example: --seeds 1..11 --mass-variation 0..4 --mass-steps 5 flies 10 seeds at 5, 6, 7, 8, 9 kg.";
 
 const MERGE_HELP: &str = "\
-Rows are sorted by run and copied verbatim: the merged sweep.csv is byte for byte the one an
-unsharded sweep writes, and the summary table is the same. Refused, naming the file and line:
-a header other than the sweep's, a run given twice, a run in a file sweep-i-of-n.csv that is
-not shard i/n's, shards of different n or a shard missing, a gap in the run numbers, fewer
-runs than seeds x masses x controllers, mixed implementations.
+Rows are sorted by run and copied verbatim under the sweep's line without its shard: the merged
+sweep.csv is byte for byte the one an unsharded sweep writes, and the summary table is the
+same. Refused (exit 1), naming the file and line: a first line that is not a sweep's, files of
+different sweeps (any field of the line other than the shard differs), a file named
+sweep-i-of-n.csv whose line says another shard, shards of different n, a shard given twice or
+missing, a header other than the sweep's, a row that does not parse, a run past the sweep's
+runs, not its file's shard's, or whose seed, Δm or controller is not that run's, a `mass`
+other than the nominal mass + Δm, an impl other than the line's, a metric that is NaN,
+infinite or negative, counts above `samples`, a run given twice or missing. Each FILE must be a
+regular file (a FIFO or device is refused unread) and the FILES together at most 4 GiB (a sweep
+of the 10 000 000 runs allowed takes about 2.5 GB). The output is never one of the FILES, even
+with --force.
 Example: quadctl merge --out results shards/sweep-*-of-8.csv";
 
 /// Controller names: the MPC alone or with one of the observers.
@@ -258,7 +292,7 @@ pub struct CheckArgs {
     #[arg(long)]
     pub json: bool,
     /// Truth mass (kg) for the closed loop's spectral radius and delay margin (default the
-    /// spec's `vehicle.mass`).
+    /// spec's `vehicle.mass`; within 10x of it either way).
     #[arg(long, value_name = "KG")]
     pub truth_mass: Option<f64>,
     /// Observer whose closed loop is predicted (default: the spec's `observer.kind`).
@@ -287,9 +321,14 @@ impl ObserverArg {
 pub struct GenerateArgs {
     /// Spec to compile.
     pub file: PathBuf,
-    /// Write to this file instead of stdout.
+    /// Write to this file instead of stdout: replaces an earlier `generate` output (a file
+    /// beginning `// @generated by quadctl-codegen`), never another file without --force, and
+    /// never a directory, device, FIFO or socket.
     #[arg(short = 'o', long = "output", value_name = "OUT.rs")]
     pub output: Option<PathBuf>,
+    /// Replace an existing -o file that is not an earlier `generate` output.
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// Export formats.
@@ -307,9 +346,13 @@ pub struct ExportArgs {
     /// Output format.
     #[arg(long, value_enum, default_value_t = ExportFormat::Json)]
     pub format: ExportFormat,
-    /// Write to this file instead of stdout.
+    /// Write to this file instead of stdout: replaces an earlier `export` output, never another
+    /// file without --force, and never a directory, device, FIFO or socket.
     #[arg(short = 'o', long = "output", value_name = "FILE")]
     pub output: Option<PathBuf>,
+    /// Replace an existing -o file that is not an earlier `export` output.
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// `quadctl wind`. Defaults are the built-in paper scenario's wind.
@@ -318,27 +361,31 @@ pub struct WindArgs {
     /// Seed (default: the paper scenario's).
     #[arg(long)]
     pub seed: Option<u64>,
-    /// Duration, s (default: the paper scenario's).
+    /// Duration, s, ≥ 0 (default: the paper scenario's); at most 10^8 rows (duration / dt + 1).
     #[arg(long, value_name = "T")]
     pub duration: Option<f64>,
-    /// Sample step, s (default: the paper scenario's integration step).
+    /// Sample step, s, > 0 (default: the paper scenario's integration step).
     #[arg(long, value_name = "DT")]
     pub dt: Option<f64>,
-    /// Altitude, m.
+    /// Altitude, m, in (0, 100000].
     #[arg(long, value_name = "H")]
     pub altitude: Option<f64>,
-    /// Wind speed at 20 ft, m/s.
+    /// Wind speed at 20 ft, m/s, in [0, 200].
     #[arg(long, value_name = "W")]
     pub w20: Option<f64>,
-    /// Airspeed in the Dryden filters, m/s.
+    /// Airspeed in the Dryden filters, m/s, in [0.1, 1000].
     #[arg(long, value_name = "V")]
     pub airspeed: Option<f64>,
     /// Dryden form (default: the paper scenario's).
     #[arg(long, value_enum)]
     pub model: Option<WindModelArg>,
-    /// Write to this file instead of stdout.
+    /// Write to this file instead of stdout (never to a directory, device, FIFO or socket; an
+    /// existing file only when it is an earlier `quadctl wind` output, `t,u,v,w` first).
     #[arg(short = 'o', long = "output", value_name = "FILE")]
     pub output: Option<PathBuf>,
+    /// Replace `-o` even when it is not an earlier `quadctl wind` output.
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// Dryden forms for `wind --model`.
@@ -403,6 +450,9 @@ pub struct SweepArgs {
     /// Run only shard i of n (1 ≤ i ≤ n): every n-th run of the fixed order (seed, mass, controller).
     #[arg(long, value_parser = parse_shard, value_name = "i/n")]
     pub shard: Option<Shard>,
+    /// Replace a `sweep.csv` (or shard file) in `--out` that a sweep did not write.
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// `quadctl merge`.
@@ -414,7 +464,7 @@ pub struct MergeArgs {
     /// Output directory for the merged `sweep.csv`.
     #[arg(long, value_name = "DIR", default_value = "results")]
     pub out: PathBuf,
-    /// Replace an existing `sweep.csv` in `--out`.
+    /// Replace an existing `sweep.csv` in `--out` (never one of the FILES).
     #[arg(long)]
     pub force: bool,
 }

@@ -12,6 +12,8 @@ mod cli;
 mod commands;
 mod controllers;
 mod error;
+#[cfg(test)]
+mod fuzz;
 mod generated;
 mod outdir;
 mod output;

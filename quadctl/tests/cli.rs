@@ -76,13 +76,13 @@ fn check_valid_spec_prints_the_summary() {
         .assert()
         .code(0)
         .stdout(predicate::str::contains(
-            "certified for 4 .. 10 kg at 1 sample of delay: yes",
+            "certified for 4 .. 10 kg at 3 samples of delay: yes",
         ))
         .stdout(predicate::str::contains("warning").not());
-    // At the 3 samples of delay its MPC loop was tuned for, the observer's ripple is over
-    // budget: not certified, said why, and (the spec requires it) an error.
+    // One sample more and the observer's ripple is over budget: not certified, said why, and
+    // (the spec requires it) an error.
     quadctl()
-        .args(["check", "--delay", "3"])
+        .args(["check", "--delay", "4"])
         .arg(repo("specs/robust.toml"))
         .assert()
         .code(1)
@@ -753,13 +753,15 @@ fn sweep_two_seeds_writes_every_run_and_summarises() {
         .stdout(predicate::str::contains("mean / p95 / worst"))
         .stdout(predicate::str::contains("MPC+ASTSMDO"));
     let csv = std::fs::read_to_string(out_dir.join("sweep.csv")).unwrap();
-    let rows: Vec<&str> = csv.lines().skip(1).collect();
+    // The sweep's line, then the header, then the rows.
+    assert!(csv.starts_with("# quadctl sweep: "), "{csv}");
+    let rows: Vec<&str> = csv.lines().skip(2).collect();
     assert_eq!(rows.len(), 4, "2 seeds × 2 controllers:\n{csv}");
     let seeds: Vec<&str> = rows.iter().map(|r| r.split(',').nth(1).unwrap()).collect();
     assert_eq!(seeds, ["1", "1", "2", "2"]);
     // The ripple column is empty for a run too short to measure it; the sample counts and
     // `degraded` follow it.
-    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let header: Vec<&str> = csv.lines().nth(1).unwrap().split(',').collect();
     let ripple = header.iter().position(|h| *h == "ripple").unwrap();
     assert_eq!(header[ripple - 1], "diverged", "{csv}");
     assert_eq!(header.last(), Some(&"degraded"), "{csv}");
@@ -797,7 +799,7 @@ fn sweep_shards_split_the_runs() {
         let csv = std::fs::read_to_string(dir.path().join(name)).unwrap();
         all.extend(
             csv.lines()
-                .skip(1)
+                .skip(2)
                 .map(|l| l.split(',').next().unwrap().parse::<usize>().unwrap()),
         );
     }
@@ -910,7 +912,10 @@ fn merge_of_the_shards_is_the_unsharded_sweep() {
         .arg(dir.path().join("m2"))
         .assert()
         .code(1)
-        .stderr(predicate::str::contains("is also at").and(predicate::str::contains(":2")));
+        .stderr(
+            predicate::str::contains("copy/sweep.csv`:1")
+                .and(predicate::str::contains("give each shard once")),
+        );
     let text = std::fs::read_to_string(&files[1]).unwrap();
     std::fs::write(&files[1], text.replacen("run,", "index,", 1)).unwrap();
     quadctl()
@@ -920,7 +925,7 @@ fn merge_of_the_shards_is_the_unsharded_sweep() {
         .arg(dir.path().join("m3"))
         .assert()
         .code(1)
-        .stderr(predicate::str::contains("sweep-1-of-2.csv`:1: the header"));
+        .stderr(predicate::str::contains("sweep-1-of-2.csv`:2: the header"));
     assert!(!dir.path().join("m3").join("sweep.csv").exists());
 }
 

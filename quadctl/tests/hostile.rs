@@ -258,6 +258,27 @@ fn every_verb_that_flies_honours_analysis_require() {
     }
 }
 
+/// A truth mass far from the model's is another vehicle, not a point to analyse.
+#[test]
+fn check_refuses_an_absurd_truth_mass() {
+    let spec = repo("specs/paper.toml");
+    for m in ["1e300", "0.4", "51", "-1", "nan"] {
+        let o = run(quadctl(&["check", &format!("--truth-mass={m}")]).arg(&spec));
+        assert_eq!(o.status.code(), Some(2), "--truth-mass {m}: {}", stdout(&o));
+        assert!(stderr(&o).contains("--truth-mass"), "{m}: {}", stderr(&o));
+    }
+    let o = run(quadctl(&["check", "--truth-mass", "7", "--json"]).arg(&spec));
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let v = json(&stdout(&o));
+    let c = &v["closed_loop"];
+    assert_eq!(c["authority"]["ok"], true, "{c}");
+    assert!(
+        c["decay"]["time_constant"].is_null() || c["decay"]["time_constant"].is_f64(),
+        "{c}"
+    );
+    assert!(c["ripple_budget"]["ripple"].is_f64(), "{c}");
+}
+
 /// Rotors that lift the vehicle but not through the tilts it is allowed are not certified;
 /// rotors that cannot lift it at all are refused at `vehicle.rotor_speed_max`.
 #[test]
@@ -330,7 +351,8 @@ fn a_degraded_sweep_says_so_in_the_csv_and_exits_3() {
     );
     assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
     let csv = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
-    let mut lines = csv.lines();
+    // The sweep's line (a comment) comes before the header.
+    let mut lines = csv.lines().filter(|l| !l.starts_with('#'));
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
     for row in lines {
@@ -811,7 +833,8 @@ fn fly_replaces_its_files_whole_never_in_place() {
 #[test]
 fn a_killed_wind_leaves_the_old_output_whole() {
     let dir = tempfile::tempdir().unwrap();
-    let f = write(dir.path(), "gusts.csv", "old\n");
+    // An earlier output (anyone else's file is refused without --force).
+    let f = write(dir.path(), "gusts.csv", "t,u,v,w\nold\n");
     let mut child = quadctl(&["wind", "--duration", "5e4", "--dt", "0.001", "-o"])
         .arg(&f)
         .stdout(Stdio::null())
@@ -821,7 +844,7 @@ fn a_killed_wind_leaves_the_old_output_whole() {
     std::thread::sleep(Duration::from_millis(700));
     child.kill().unwrap();
     child.wait().unwrap();
-    assert_eq!(std::fs::read_to_string(&f).unwrap(), "old\n");
+    assert_eq!(std::fs::read_to_string(&f).unwrap(), "t,u,v,w\nold\n");
     // Finished, it is replaced whole.
     let o = run(quadctl(&["wind", "--duration", "1", "--dt", "0.5", "-o"]).arg(&f));
     assert_eq!(o.status.code(), Some(0));
@@ -946,7 +969,7 @@ fn a_flight_too_long_to_log_is_refused_with_the_estimate() {
             .arg(&sc),
         Duration::from_secs(20),
     );
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     let err = stderr(&o);
     assert!(err.contains("GB"), "{err}");
     assert!(err.contains("shorten `duration`"), "{err}");
@@ -1191,4 +1214,24 @@ fn huge_numbers_are_printed_in_exponent_form() {
     let text = format!("{}{}", stdout(&o), stderr(&o));
     assert!(!text.contains(&"0".repeat(50)), "{text}");
     assert!(stdout(&o).contains("1e300"), "{text}");
+}
+
+/// `wind -o` replaces its own earlier output, not anyone else's file (unless `--force`).
+#[test]
+fn wind_refuses_to_replace_a_file_it_did_not_write() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = write(dir.path(), "notes.txt", "my notes\n");
+    let o = run(quadctl(&["wind", "--duration", "1", "--dt", "0.5", "-o"]).arg(&f));
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("is not an earlier `quadctl wind` output"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(std::fs::read_to_string(&f).unwrap(), "my notes\n");
+    let o = run(quadctl(&["wind", "--duration", "1", "--dt", "0.5", "--force", "-o"]).arg(&f));
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(std::fs::read_to_string(&f)
+        .unwrap()
+        .starts_with("t,u,v,w\n"));
 }

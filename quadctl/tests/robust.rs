@@ -1,7 +1,8 @@
 //! `specs/robust.toml` meets what it was tuned for, flown through the CLI by its compiled-in
-//! generated controllers: certified by `check`, ripple ≤ 0.2 N for every controller on the
-//! paper scenario, ASTSMDO tracking no worse than the paper's over five seeds, and no
-//! divergence of any controller over 4–10 kg truth mass, without and with 3 samples of delay.
+//! generated controllers: certified by `check` (its observer's ripple included) at 3 samples
+//! of delay, ripple ≤ 0.2 N for every controller on the paper scenario, ASTSMDO's IAE no
+//! worse than the paper's over five seeds with a fifth of its ripple, and no divergence of any
+//! controller over 4–10 kg truth mass, without and with 3 samples of delay.
 
 use std::path::{Path, PathBuf};
 
@@ -32,9 +33,10 @@ fn success_json(cmd: &mut Command) -> Value {
     json(&out.stdout)
 }
 
-/// The paper's tracking over seeds 1–5 (README, "The paper, reproduced").
+/// The paper's ASTSMDO over seeds 1–5 (docs/paper.md): ISE, IAE and rotor ripple (N).
 const PAPER_ASTSMDO_ISE: f64 = 0.0253;
 const PAPER_ASTSMDO_IAE: f64 = 0.673;
+const PAPER_ASTSMDO_RIPPLE: f64 = 0.835;
 
 #[test]
 fn check_certifies_it() {
@@ -48,7 +50,7 @@ fn check_certifies_it() {
     assert_eq!(c["stable"], true, "{c}");
     assert_eq!(c["certified"], true, "{c}");
     assert_eq!(c["certified_mass"], serde_json::json!([4.0, 10.0]));
-    assert_eq!(c["certified_delay"], 1);
+    assert_eq!(c["certified_delay"], 3);
     assert!(c["delay_margin"].as_i64().unwrap() >= 3, "{c}");
     assert!(c["stable_mass"][0].as_f64().unwrap() <= 4.0, "{c}");
 }
@@ -76,7 +78,8 @@ fn every_controller_flies_the_paper_scenario_with_little_ripple() {
 /// Mean of column `key` over the rows of `csv` whose `controller` is `controller`, and the
 /// number of those rows that diverged.
 fn column(csv: &str, controller: &str, key: &str) -> (f64, usize, usize) {
-    let mut lines = csv.lines();
+    // Comment lines (the sweep's parameters) come before the header.
+    let mut lines = csv.lines().filter(|l| !l.starts_with('#'));
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     let at = |k: &str| header.iter().position(|h| *h == k).unwrap();
     let (c, k, d) = (at("controller"), at(key), at("diverged"));
@@ -96,8 +99,11 @@ fn column(csv: &str, controller: &str, key: &str) -> (f64, usize, usize) {
     (sum / n.max(1) as f64, n, diverged)
 }
 
+/// The ASTSMDO setting that keeps its ripple within budget at 3 samples of delay gives up some
+/// ISE for it: IAE no worse than the paper's, ripple a fifth of it at most, and ISE within
+/// 1.5× of the paper's (docs/fit-to-fly.md has the figures).
 #[test]
-fn astsmdo_tracks_no_worse_than_the_papers_over_five_seeds() {
+fn astsmdo_tracks_like_the_papers_with_a_fifth_of_its_ripple_over_five_seeds() {
     let dir = tempfile::tempdir().unwrap();
     quadctl()
         .args([
@@ -116,9 +122,11 @@ fn astsmdo_tracks_no_worse_than_the_papers_over_five_seeds() {
     let csv = std::fs::read_to_string(dir.path().join("sweep.csv")).unwrap();
     let (ise, n, diverged) = column(&csv, "mpc+astsmdo", "ise");
     let (iae, _, _) = column(&csv, "mpc+astsmdo", "iae");
+    let (ripple, _, _) = column(&csv, "mpc+astsmdo", "ripple");
     assert_eq!((n, diverged), (5, 0));
-    assert!(ise <= PAPER_ASTSMDO_ISE, "ISE {ise}");
     assert!(iae <= PAPER_ASTSMDO_IAE, "IAE {iae}");
+    assert!(ripple <= PAPER_ASTSMDO_RIPPLE / 5.0, "ripple {ripple}");
+    assert!(ise <= 1.5 * PAPER_ASTSMDO_ISE, "ISE {ise}");
 }
 
 #[test]

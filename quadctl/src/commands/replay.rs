@@ -29,6 +29,8 @@ use crate::error::{read_error, CliError, CliResult};
 
 /// Longest input line, bytes; a longer one is reported without being read into memory.
 pub const MAX_LINE_BYTES: usize = 1 << 20;
+/// Most characters of an error answer's message.
+const MAX_MESSAGE_CHARS: usize = 300;
 /// Most bad lines listed one by one.
 const MAX_REPORTED: usize = 100;
 
@@ -89,12 +91,16 @@ fn key_column(line: &str, key: &str) -> usize {
 }
 
 /// Parse one line; an error is (1-based character column, message without a position).
-fn parse_line(line: &str, hp: usize) -> Result<InLine, (usize, String)> {
+pub(crate) fn parse_line(line: &str, hp: usize) -> Result<InLine, (usize, String)> {
     let input: InLine = serde_json::from_str(line).map_err(|e| {
         let msg = e.to_string();
         // serde_json appends " at line L column C"; the column goes in front instead.
-        let msg = msg.split(" at line ").next().unwrap_or(&msg).to_string();
-        (char_column(line, e.column()), msg)
+        let msg = msg.split(" at line ").next().unwrap_or(&msg);
+        // serde_json quotes what it found (a string value, a field name) whole and raw.
+        (
+            char_column(line, e.column()),
+            quadctl_spec::printable(msg, MAX_MESSAGE_CHARS),
+        )
     })?;
     if let Some(p) = &input.preview {
         if p.len() != hp + 1 {
@@ -118,8 +124,8 @@ pub const MAX_TIME: f64 = 1e9;
 
 /// Whether `t` may follow `last` (the time of the last replayed line): finite, within
 /// ±[`MAX_TIME`] and later than `last`. The error is the message.
-fn check_time(t: f64, last: Option<f64>) -> Result<(), String> {
-    if !(t.abs() <= MAX_TIME) {
+pub(crate) fn check_time(t: f64, last: Option<f64>) -> Result<(), String> {
+    if t.is_nan() || t.abs() > MAX_TIME {
         return Err(format!(
             "`t` = {t:e} s is not a time within ±{MAX_TIME:e} s"
         ));
@@ -137,14 +143,14 @@ fn check_time(t: f64, last: Option<f64>) -> Result<(), String> {
 /// fly the scenario's trajectory instead, without a word.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct InLine {
-    t: f64,
-    p: [f64; 3],
-    v: [f64; 3],
-    eta: [f64; 3],
-    omega: [f64; 3],
+pub(crate) struct InLine {
+    pub(crate) t: f64,
+    pub(crate) p: [f64; 3],
+    pub(crate) v: [f64; 3],
+    pub(crate) eta: [f64; 3],
+    pub(crate) omega: [f64; 3],
     #[serde(default)]
-    preview: Option<Vec<[f64; 3]>>,
+    pub(crate) preview: Option<Vec<[f64; 3]>>,
 }
 
 /// The answer to a replayed line: the command and its diagnostics.
