@@ -587,6 +587,52 @@ fn fly_never_overwrites_the_spec_a_scenario_takes_its_plant_from() {
     }
 }
 
+/// Neither does `sweep --force` (its `sweep.csv` named like the spec) nor `tune -o`.
+#[test]
+fn sweep_and_tune_never_overwrite_the_spec_a_scenario_takes_its_plant_from() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = write(dir.path(), "sweep.csv", &paper_spec());
+    let sc = scenario(dir.path(), "sc.toml", 0.1, "from_spec = \"sweep.csv\"");
+    let mut cmd = quadctl(&["sweep", "--seeds", "1", "--force", "--out"]);
+    cmd.arg(dir.path()).arg("--scenario").arg(&sc);
+    let o = run(cmd);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("is the input"), "{}", stderr(&o));
+    assert_eq!(std::fs::read_to_string(&spec).unwrap(), paper_spec());
+    let mut cmd = quadctl(&["tune", "--force", "-o"]);
+    cmd.arg(&spec).arg("--scenario").arg(&sc);
+    let o = run(cmd);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("is the input"), "{}", stderr(&o));
+    assert_eq!(std::fs::read_to_string(&spec).unwrap(), paper_spec());
+}
+
+/// A mass far from the model's is another vehicle: `sweep --mass-variation` and `tune --mass`
+/// refuse it, as `check --truth-mass` does.
+#[test]
+fn sweep_and_tune_refuse_absurd_masses() {
+    let o = run(quadctl(&[
+        "sweep",
+        "--seeds",
+        "1",
+        "--mass-variation",
+        "0..1e300",
+        "--mass-steps",
+        "2",
+    ]));
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("more than 10x"), "{}", stderr(&o));
+    let o = run(quadctl(&[
+        "tune",
+        "--mass",
+        "4..1e300",
+        "-o",
+        "/nonexistent/x.toml",
+    ]));
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("within 10x"), "{}", stderr(&o));
+}
+
 /// An interrupted `wind -o F` (SIGTERM) leaves F as it was and no temporary file; one killed
 /// by SIGKILL leaves its temporary file to the next run, which removes it and says so.
 #[test]

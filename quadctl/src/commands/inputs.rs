@@ -118,3 +118,19 @@ pub fn invalid(
 pub fn codegen_error(spec: &LoadedSpec, e: &quadctl_codegen::Error) -> CliError {
     cli_error(host::design_error(spec, e))
 }
+
+/// The files a `--scenario` argument reads: the scenario file and the spec its
+/// `plant.from_spec` names (none for the built-in `paper` and `takeoff`). What a command must
+/// not write over.
+pub fn scenario_files(arg: &str) -> Vec<std::path::PathBuf> {
+    if matches!(arg, "paper" | "takeoff") {
+        return Vec::new();
+    }
+    let path = Path::new(arg);
+    let mut files = vec![path.to_path_buf()];
+    if let Ok(source) = read_text("scenario", path) {
+        let dir = path.parent().unwrap_or(Path::new(""));
+        files.extend(quadctl_spec::from_spec_path(&source, dir));
+    }
+    files
+}

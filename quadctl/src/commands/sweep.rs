@@ -317,6 +317,19 @@ pub fn run(args: SweepArgs) -> CliResult {
             tables::num(*dm)
         )));
     }
+    // The same bound as `check --truth-mass`: further off, it is another vehicle.
+    let factor = quadctl_host::check::TRUTH_MASS_FACTOR;
+    if let Some(dm) = masses
+        .iter()
+        .find(|dm| !(mass_nominal + **dm <= factor * mass_nominal))
+    {
+        return Err(CliError::usage(format!(
+            "--mass-variation: Δm = {} kg makes a vehicle more than {factor}x its {mass_nominal} kg; \
+             keep Δm ≤ {} kg",
+            tables::num(*dm),
+            tables::num((factor - 1.0) * mass_nominal)
+        )));
+    }
     let controllers = dedup(&args.controllers);
     let total = args
         .seeds
@@ -370,7 +383,7 @@ pub fn run(args: SweepArgs) -> CliResult {
     };
     let path = args.out.join(name);
     // Before flying: a refusal after hours of flights would lose them.
-    may_write(&path, &sweep_inputs(&args), args.force)?;
+    may_write(&path, &as_paths(&sweep_inputs(&args)), args.force)?;
 
     let bar = output::progress(jobs.len() as u64, false, "sweep");
     let outcomes: Vec<CliResult<Outcome>> = jobs
@@ -385,7 +398,7 @@ pub fn run(args: SweepArgs) -> CliResult {
     let outcomes: Vec<Outcome> = outcomes.into_iter().collect::<CliResult<_>>()?;
 
     // Again: a file may have appeared there during the flights.
-    may_write(&path, &sweep_inputs(&args), args.force)?;
+    may_write(&path, &as_paths(&sweep_inputs(&args)), args.force)?;
     output::emit(
         &csv(
             &identity,
@@ -436,10 +449,16 @@ pub fn degraded_error(outcomes: &[Outcome]) -> Option<CliError> {
 }
 
 /// The files a sweep reads.
-fn sweep_inputs(args: &SweepArgs) -> Vec<&Path> {
-    let mut v: Vec<&Path> = args.spec.iter().map(|p| p.as_path()).collect();
-    v.push(Path::new(&args.scenario));
+/// What the sweep reads and must not write over: the spec, the scenario and the spec the
+/// scenario's `plant.from_spec` names.
+fn sweep_inputs(args: &SweepArgs) -> Vec<std::path::PathBuf> {
+    let mut v: Vec<std::path::PathBuf> = args.spec.iter().cloned().collect();
+    v.extend(inputs::scenario_files(&args.scenario));
     v
+}
+
+fn as_paths(v: &[std::path::PathBuf]) -> Vec<&Path> {
+    v.iter().map(|p| p.as_path()).collect()
 }
 
 fn fly(factory: &Factory, base: &Scenario, job: &Job) -> CliResult<Outcome> {

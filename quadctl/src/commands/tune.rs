@@ -276,8 +276,10 @@ struct Pick {
 /// Run `quadctl tune`.
 pub fn run(args: TuneArgs) -> CliResult {
     check_numbers(&args)?;
+    // What the search reads (the scenario's `plant.from_spec` included): never written over.
+    let scenario_files = inputs::scenario_files(&args.scenario);
     let mut read: Vec<&Path> = args.spec.iter().map(|p| p.as_path()).collect();
-    read.push(Path::new(&args.scenario));
+    read.extend(scenario_files.iter().map(|p| p.as_path()));
     read.extend(args.from_shards.iter().map(|p| p.as_path()));
     if let Some(shard) = args.shard {
         output::not_an_input(&args.shard_dir.join(shard_name(shard)), &read)?;
@@ -304,6 +306,14 @@ pub fn run(args: TuneArgs) -> CliResult {
     if !(mass[0] > 0.0 && mass[0] <= mass[1] && mass[1].is_finite()) {
         return Err(CliError::usage(format!(
             "--mass {}..{}: give 0 < LO <= HI in kg",
+            mass[0], mass[1]
+        )));
+    }
+    let factor = quadctl_host::check::TRUTH_MASS_FACTOR;
+    let model = base.vehicle.mass;
+    if mass[0] < model / factor || mass[1] > model * factor {
+        return Err(CliError::usage(format!(
+            "--mass {}..{}: certify truth masses within {factor}x of the model's {model} kg",
             mass[0], mass[1]
         )));
     }
