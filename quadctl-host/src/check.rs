@@ -250,6 +250,7 @@ pub fn closed_loop_json(a: &Analysis) -> Value {
     });
     json!({
         "stable": a.stable,
+        "marginal": a.marginal(),
         "spectral_radius": a.spectral_radius,
         "truth_mass": a.truth_mass,
         "stable_mass": if a.stable_mass.is_some() { json!([lo, hi]) } else { Value::Null },

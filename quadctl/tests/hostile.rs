@@ -195,6 +195,7 @@ fn check_does_not_certify_a_loop_without_position_feedback() {
     );
     assert!(out.contains("no decay"), "{out}");
     assert!(out.contains("decays too slowly"), "{out}");
+    assert!(out.contains("spectral radius 1.000000, MARGINAL"), "{out}");
     let required = write(
         dir.path(),
         "required.toml",
@@ -205,6 +206,7 @@ fn check_does_not_certify_a_loop_without_position_feedback() {
     let v = json(&stdout(&o));
     assert_eq!(v["valid"], false, "{v}");
     assert_eq!(v["closed_loop"]["certified"], false, "{v}");
+    assert_eq!(v["closed_loop"]["marginal"], true, "{v}");
 }
 
 /// `analysis.require` holds in every verb that flies, not in `check` alone: the paper's spec

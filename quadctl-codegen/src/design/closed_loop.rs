@@ -1303,6 +1303,8 @@ pub struct Analysis {
     pub bandwidth_rotation: Option<f64>,
     /// The slowest decay over the certified mass range at the certified delay.
     pub decay: Decay,
+    /// The controller's sample time T_s, s.
+    pub sample_time: f64,
     /// Thrust against the certified envelope.
     pub authority: Authority,
     /// The observer's predicted ripple against `analysis.ripple_max` (`None` when the observer
@@ -1421,6 +1423,13 @@ impl Decay {
 }
 
 impl Analysis {
+    /// Whether the loop at the truth mass, no delay, does not grow but does not decay within
+    /// `analysis.decay_time` either (ρ = 1: no position feedback, say): not unstable, not fit.
+    pub fn marginal(&self) -> bool {
+        let limit = (-self.sample_time / self.decay.limit).exp();
+        self.stable && !(self.spectral_radius <= limit)
+    }
+
     /// Rotational over translational bandwidth (how much faster the inner loop is).
     pub fn separation(&self) -> Option<f64> {
         Some(self.bandwidth_rotation? / self.bandwidth_translation?)
@@ -1512,6 +1521,7 @@ pub fn analyse_to(
         bandwidth_translation: hover.bandwidth(false),
         bandwidth_rotation: hover.bandwidth(true),
         decay,
+        sample_time: design.spec.sample_time,
         authority,
         ripple,
         certified,
@@ -1542,7 +1552,11 @@ impl Analysis {
             "    at {} kg truth, no delay: spectral radius {:.6}, {}\n",
             self.truth_mass,
             self.spectral_radius,
-            if self.stable { "stable" } else { "UNSTABLE" }
+            match (self.stable, self.marginal()) {
+                (false, _) => "UNSTABLE",
+                (true, true) => "MARGINAL (does not decay within `analysis.decay_time`)",
+                (true, false) => "stable",
+            }
         );
         out += &match self.stable_mass {
             Some([a, b]) => format!(
