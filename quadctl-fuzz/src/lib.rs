@@ -42,6 +42,21 @@ pub fn config(cases: u32) -> ProptestConfig {
     }
 }
 
+/// Environment variable: set, the runs draw new inputs each time; unset (CI), every run
+/// generates the same inputs from proptest's fixed-seed generator, so a run that passed once
+/// passes again.
+pub const RANDOM_VAR: &str = "QUADCTL_FUZZ_RANDOM";
+
+/// A runner for `config`: deterministic unless [`RANDOM_VAR`] is set.
+pub fn runner(config: ProptestConfig) -> proptest::test_runner::TestRunner {
+    use proptest::test_runner::{TestRng, TestRunner};
+    if std::env::var_os(RANDOM_VAR).is_some() {
+        return TestRunner::new(config);
+    }
+    let rng = TestRng::deterministic_rng(config.rng_algorithm);
+    TestRunner::new_with_rng(config, rng)
+}
+
 // ------------------------------------------------------------------ the shipped inputs
 
 /// The workspace root.

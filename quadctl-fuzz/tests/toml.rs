@@ -13,10 +13,10 @@ use std::sync::OnceLock;
 use std::time::Instant;
 
 use proptest::prelude::*;
-use proptest::test_runner::{TestCaseError, TestRunner};
+use proptest::test_runner::TestCaseError;
 use quadctl_fuzz::{
-    apply, cases, config, edits, gentle_edits, message_problem, shipped_scenarios, shipped_specs,
-    small, workspace, MAX_MESSAGE_CHARS, SMALL_HP,
+    apply, cases, config, edits, gentle_edits, message_problem, runner, shipped_scenarios,
+    shipped_specs, small, workspace, MAX_MESSAGE_CHARS, SMALL_HP,
 };
 use quadctl_host::{InMemoryController, InMemoryLaw};
 use quadctl_runtime::{CommandStatus, Controller, Measurement};
@@ -47,7 +47,7 @@ fn target<S: Strategy>(
 {
     let tally = Tally::default();
     let start = Instant::now();
-    let mut runner = TestRunner::new(config(cases));
+    let mut runner = runner(config(cases));
     if let Err(e) = runner.run(&strategy, |v| body(v, &tally)) {
         panic!("{name}: {e}");
     }
@@ -411,7 +411,7 @@ fn the_bases_are_valid_and_edits_reach_the_design() {
         parse_scenario_in(&text, &name, &dir).unwrap_or_else(|e| panic!("{name}: {e}"));
     }
     let bases: Vec<String> = shipped_specs().iter().map(|(_, t)| small(t)).collect();
-    let mut runner = TestRunner::deterministic();
+    let mut runner = proptest::test_runner::TestRunner::deterministic();
     let strategy = (0..bases.len(), gentle_edits(4));
     let mut accepted = 0;
     for _ in 0..300 {

@@ -13,22 +13,15 @@ use std::sync::OnceLock;
 use std::time::Instant;
 
 use proptest::prelude::*;
-use proptest::test_runner::{TestCaseError, TestRunner};
+use proptest::test_runner::TestCaseError;
 use quadctl_host::InMemoryLaw;
 use quadctl_runtime::{CommandStatus, Controller, Measurement, ObserverKind};
+
+use quadctl_fuzz::cases;
 
 use crate::commands::{merge, replay, sweep};
 
 /// Cases for one target: `share` of `QUADCTL_FUZZ_CASES` when set, else `ci`.
-fn cases(ci: u32, share: f64) -> u32 {
-    match std::env::var("QUADCTL_FUZZ_CASES")
-        .ok()
-        .and_then(|v| v.parse::<f64>().ok())
-    {
-        Some(total) if total > 0.0 => ((total * share).ceil() as u32).max(1),
-        _ => ci,
-    }
-}
 
 /// Longest error message accepted, characters.
 const MAX_MESSAGE_CHARS: usize = 600;
@@ -81,7 +74,7 @@ fn target<S: Strategy>(
         max_shrink_iters: 4096,
         ..ProptestConfig::default()
     };
-    if let Err(e) = TestRunner::new(config).run(&strategy, |v| body(v, &seen)) {
+    if let Err(e) = quadctl_fuzz::runner(config).run(&strategy, |v| body(v, &seen)) {
         panic!("{name}: {e}");
     }
     let (inputs, accepted) = seen.get();

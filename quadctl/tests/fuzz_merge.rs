@@ -10,23 +10,14 @@ use std::path::Path;
 
 use assert_cmd::Command;
 use proptest::prelude::*;
-use proptest::test_runner::{TestCaseError, TestRunner};
+use proptest::test_runner::TestCaseError;
+use quadctl_fuzz::cases;
 
 const HEADER: &str = "run,seed,delta_mass,mass,controller,impl,ise,iae,er,f1,f2,f3,f4,\
 max_error,t_end,diverged,ripple,samples,failed_solves,iteration_limits,invalid_measurements,\
 invalid_previews,clipped,degraded";
 
 const CONTROLLERS: [&str; 4] = ["mpc", "mpc+smdo", "mpc+stsmdo", "mpc+astsmdo"];
-
-fn cases(ci: u32, share: f64) -> u32 {
-    match std::env::var("QUADCTL_FUZZ_CASES")
-        .ok()
-        .and_then(|v| v.parse::<f64>().ok())
-    {
-        Some(total) if total > 0.0 => ((total * share).ceil() as u32).max(1),
-        _ => ci,
-    }
-}
 
 /// The rows of a sweep in its fixed order (seed, then mass, then controller).
 fn sweep(seeds: usize, masses: usize, controllers: usize) -> Vec<String> {
@@ -242,7 +233,7 @@ fn fuzz_merge_files() {
         max_shrink_iters: 256,
         ..ProptestConfig::default()
     };
-    let result = TestRunner::new(config).run(&case(), |c| {
+    let result = quadctl_fuzz::runner(config).run(&case(), |c| {
         let dir = tempfile::tempdir().map_err(|e| TestCaseError::fail(e.to_string()))?;
         let (code, stderr) = merge(&c, dir.path());
         prop_assert!(

@@ -132,8 +132,8 @@ pub(crate) fn check_time(t: f64, last: Option<f64>) -> Result<(), String> {
     }
     match last {
         Some(l) if t <= l => Err(format!(
-            "`t` = {t} s does not come after the previous replayed line's t = {l} s; time \
-             must increase from sample to sample"
+            "`t` = {t:?} s does not come after the previous replayed line's t = {l:?} s; \
+             time must increase from sample to sample"
         )),
         _ => Ok(()),
     }
