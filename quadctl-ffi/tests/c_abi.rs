@@ -442,7 +442,9 @@ fn header_compiles_as_c99_and_cpp() {
 
 /// The C block after `marker` in docs/c-abi.md.
 fn docs_block(marker: &str) -> String {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/c-abi.md");
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("..")
+        .join("docs/c-abi.md");
     let text = std::fs::read_to_string(&path).expect("docs/c-abi.md");
     let after = text
         .split_once(marker)

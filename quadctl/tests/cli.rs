@@ -88,10 +88,10 @@ fn check_valid_spec_prints_the_summary() {
         .code(1)
         .stderr(predicate::str::contains("`analysis.require` is set"))
         .stdout(predicate::str::contains(
-            "certified for 4 .. 10 kg at 3 samples of delay: NO",
+            "certified for 4 .. 10 kg at 4 samples of delay: NO",
         ))
         .stdout(predicate::str::contains(
-            "observer ripple: astsmdo at 3 samples of delay",
+            "observer ripple: astsmdo at 4 samples of delay",
         ))
         .stdout(predicate::str::contains("OVER"));
 }

@@ -1213,9 +1213,11 @@ fn huge_numbers_are_printed_in_exponent_form() {
     .arg(dir.path().join("out"))
     .arg("--scenario")
     .arg(&sc));
+    // Refused (more than 10x the vehicle), and said in exponent form.
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     let text = format!("{}{}", stdout(&o), stderr(&o));
     assert!(!text.contains(&"0".repeat(50)), "{text}");
-    assert!(stdout(&o).contains("1e300"), "{text}");
+    assert!(stderr(&o).contains("1e300"), "{text}");
 }
 
 /// `wind -o` replaces its own earlier output, not anyone else's file (unless `--force`).

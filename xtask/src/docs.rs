@@ -1126,19 +1126,22 @@ mod tests {
     #[test]
     fn a_missing_marker_names_the_file_and_the_marker() {
         let page = read("page.md");
-        let err = replace_block("docs/x.md", &page, "three", "x\n").unwrap_err();
-        assert!(err.contains("docs/x.md"), "{err}");
+        let err = replace_block("pages/x.txt", &page, "three", "x\n").unwrap_err();
+        assert!(err.contains("pages/x.txt"), "{err}");
         assert!(err.contains(&start_marker("three")), "{err}");
 
         let unclosed = format!("{}\nno end\n", start_marker("four"));
-        let err = replace_block("docs/y.md", &unclosed, "four", "x\n").unwrap_err();
+        let err = replace_block("pages/y.txt", &unclosed, "four", "x\n").unwrap_err();
         assert!(
-            err.contains("docs/y.md") && err.contains(&end_marker("four")),
+            err.contains("pages/y.txt") && err.contains(&end_marker("four")),
             "{err}"
         );
 
-        let err = replace_blocks("docs/z.md", &page, &[("one", String::new())]).unwrap_err();
-        assert!(err.contains("docs/z.md") && err.contains("`two`"), "{err}");
+        let err = replace_blocks("pages/z.txt", &page, &[("one", String::new())]).unwrap_err();
+        assert!(
+            err.contains("pages/z.txt") && err.contains("`two`"),
+            "{err}"
+        );
     }
 
     #[test]
