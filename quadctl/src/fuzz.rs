@@ -21,8 +21,6 @@ use quadctl_fuzz::cases;
 
 use crate::commands::{merge, replay, sweep};
 
-/// Cases for one target: `share` of `QUADCTL_FUZZ_CASES` when set, else `ci`.
-
 /// Longest error message accepted, characters.
 const MAX_MESSAGE_CHARS: usize = 600;
 

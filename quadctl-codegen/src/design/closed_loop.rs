@@ -1427,7 +1427,8 @@ impl Analysis {
     /// `analysis.decay_time` either (ρ = 1: no position feedback, say): not unstable, not fit.
     pub fn marginal(&self) -> bool {
         let limit = (-self.sample_time / self.decay.limit).exp();
-        self.stable && !(self.spectral_radius <= limit)
+        let rho = self.spectral_radius;
+        self.stable && (rho.is_nan() || rho > limit)
     }
 
     /// Rotational over translational bandwidth (how much faster the inner loop is).

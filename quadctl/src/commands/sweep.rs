@@ -321,7 +321,7 @@ pub fn run(args: SweepArgs) -> CliResult {
     let factor = quadctl_host::check::TRUTH_MASS_FACTOR;
     if let Some(dm) = masses
         .iter()
-        .find(|dm| !(mass_nominal + **dm <= factor * mass_nominal))
+        .find(|dm| dm.is_nan() || mass_nominal + **dm > factor * mass_nominal)
     {
         return Err(CliError::usage(format!(
             "--mass-variation: Δm = {} kg makes a vehicle more than {factor}x its {mass_nominal} kg; \
