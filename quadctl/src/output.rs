@@ -473,6 +473,8 @@ pub struct Sink {
     path: Option<(PathBuf, PathBuf)>,
     file: Option<std::io::BufWriter<std::fs::File>>,
     closed: bool,
+    /// Flush stdout after every write (a stream a program reads line by line).
+    flush_each: bool,
 }
 
 impl Sink {
@@ -487,6 +489,7 @@ impl Sink {
                     path: Some((p.to_path_buf(), tmp)),
                     file: Some(std::io::BufWriter::new(file)),
                     closed: false,
+                    flush_each: false,
                 })
             }
             None => {
@@ -496,9 +499,17 @@ impl Sink {
                     path: None,
                     file: None,
                     closed: false,
+                    flush_each: false,
                 })
             }
         }
+    }
+
+    /// The same sink, its stdout flushed after every write when `on` (a file is written whole
+    /// at [`Sink::finish`] either way).
+    pub fn flush_each(mut self, on: bool) -> Self {
+        self.flush_each = on;
+        self
     }
 
     /// Whether the reader went away (stdout only); further writes are dropped.
@@ -513,6 +524,10 @@ impl Sink {
         }
         let r = match &mut self.file {
             Some(f) => f.write_all(text.as_bytes()),
+            None if self.flush_each => self
+                .out
+                .write_all(text.as_bytes())
+                .and_then(|()| self.out.flush()),
             None => self.out.write_all(text.as_bytes()),
         };
         self.check(r)

@@ -15,7 +15,7 @@
 //! longer than [`MAX_LINE_BYTES`] ends the stream (nothing after it can be trusted to be a
 //! line boundary), so an endless input without newlines stops after the cap.
 
-use std::io::{BufRead, Write};
+use std::io::BufRead;
 use std::path::Path;
 
 use quadctl_runtime::{Command, Measurement, SubsystemDiagnostics};
@@ -26,6 +26,7 @@ use crate::cli::ReplayArgs;
 use crate::commands::inputs;
 use crate::controllers::Factory;
 use crate::error::{read_error, CliError, CliResult};
+use crate::output::Sink;
 
 /// Longest input line, bytes; a longer one is reported without being read into memory.
 pub const MAX_LINE_BYTES: usize = 1 << 20;
@@ -272,43 +273,6 @@ fn stdout_is_file() -> bool {
     }
 }
 
-/// The answers on stdout: buffered, flushed after each one when `each`; a closed pipe ends
-/// the replay quietly.
-struct Answers {
-    out: std::io::BufWriter<std::io::StdoutLock<'static>>,
-    each: bool,
-    closed: bool,
-}
-
-impl Answers {
-    fn write(&mut self, text: &str) -> CliResult {
-        let r = self.out.write_all(text.as_bytes()).and_then(|()| {
-            if self.each {
-                self.out.flush()
-            } else {
-                Ok(())
-            }
-        });
-        self.check(r)
-    }
-
-    fn finish(&mut self) -> CliResult {
-        let r = self.out.flush();
-        self.check(r)
-    }
-
-    fn check(&mut self, r: std::io::Result<()>) -> CliResult {
-        match r {
-            Ok(()) => Ok(()),
-            Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => {
-                self.closed = true;
-                Ok(())
-            }
-            Err(e) => Err(CliError::failure(format!("cannot write to stdout: {e}"))),
-        }
-    }
-}
-
 /// Bad lines: the first [`MAX_REPORTED`] as `file:line:column: what`, and how many in all.
 #[derive(Default)]
 struct BadLines {
@@ -345,18 +309,14 @@ pub fn run(args: ReplayArgs) -> CliResult {
         args.input.display().to_string()
     };
     let (mut reader, streaming) = open_input(&args.input)?;
-    let mut answers = Answers {
-        out: std::io::BufWriter::new(std::io::stdout().lock()),
-        each: streaming || !stdout_is_file(),
-        closed: false,
-    };
+    let mut answers = Sink::open(None)?.flush_each(streaming || !stdout_is_file());
     let mut preview = Vec::with_capacity(hp + 1);
     let mut bad = BadLines::default();
     let mut counts = SampleCounts::default();
     let mut last_t = None;
     let mut buf = Vec::new();
     let mut line_no = 0usize;
-    while !answers.closed {
+    while !answers.closed() {
         line_no += 1;
         let at = |col: usize| format!("{label}:{line_no}:{col}");
         let read = read_line(&mut reader, &mut buf, MAX_LINE_BYTES)
