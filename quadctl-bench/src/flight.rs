@@ -16,6 +16,8 @@ pub struct Sample {
     pub measurement: Measurement,
     /// The set-point preview it was given (`preview[0]` = s_p(k)).
     pub preview: Vec<[f64; 3]>,
+    /// The yaw set-point preview it was given (empty: none, ψ_c = 0).
+    pub yaw: Vec<f64>,
     /// What it commanded.
     pub command: Command,
 }
@@ -40,11 +42,17 @@ impl<C: Controller> Controller for Recorder<'_, C> {
     fn preview_len(&self) -> usize {
         self.inner.preview_len()
     }
-    fn step(&mut self, measurement: &Measurement, preview: &[[f64; 3]]) -> Command {
-        let command = self.inner.step(measurement, preview);
+    fn step_with_yaw(
+        &mut self,
+        measurement: &Measurement,
+        preview: &[[f64; 3]],
+        yaw: &[f64],
+    ) -> Command {
+        let command = self.inner.step_with_yaw(measurement, preview, yaw);
         self.samples.push(Sample {
             measurement: *measurement,
             preview: preview.to_vec(),
+            yaw: yaw.to_vec(),
             command,
         });
         command

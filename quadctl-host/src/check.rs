@@ -3,6 +3,8 @@
 
 use quadctl_codegen::design::closed_loop::{self, Analysis, LoopInputs, ObserverPrediction};
 use quadctl_codegen::design::error_bound::{move_error_bound, MoveErrorBound};
+use quadctl_codegen::design::tracking;
+pub use quadctl_codegen::design::tracking::{Circle, TrackingPrediction};
 use quadctl_codegen::design::SubsystemDesign;
 use quadctl_codegen::Design;
 use quadctl_runtime::ObserverKind;
@@ -23,6 +25,8 @@ pub struct CheckOptions {
     pub observer: Option<ObserverKind>,
     /// The measurement delay to analyse and certify at, samples (default: `analysis.delay`).
     pub delay: Option<usize>,
+    /// A circle whose tracking error is predicted (`--circle`).
+    pub circle: Option<Circle>,
 }
 
 impl CheckOptions {
@@ -50,6 +54,11 @@ pub struct Check {
     pub analysis: Analysis,
     /// Per subsystem (`translation`, `rotation`) the bound on |Δu_f32 − Δu_f64|.
     pub bounds: [(String, MoveErrorBound); 2],
+    /// The pitch loop's ramp-following lag, s (`None`: it does not settle).
+    pub attitude_lag: Option<f64>,
+    /// The predicted tracking of `--circle`'s circle: `None` without one, `Some(None)` when
+    /// the loop does not settle on it.
+    pub circle: Option<Option<TrackingPrediction>>,
 }
 
 impl Check {
@@ -88,12 +97,19 @@ impl Check {
         let analysis = closed_loop::analyse(&design, &LoopInputs::from_spec(&spec), truth, true);
         let bounds = [&design.translation, &design.rotation]
             .map(|s| (s.name().to_string(), move_error_bound(s, &spec.error_box)));
+        let tau = spec.analysis.rotor_time_constant;
+        let attitude_lag = tracking::attitude_lag(&design, tau);
+        let circle = options
+            .circle
+            .map(|c| tracking::predict_circle(&design, c, tau, spec.analysis.delay));
         Ok(Check {
             label: loaded.label.clone(),
             spec,
             design,
             analysis,
             bounds,
+            attitude_lag,
+            circle,
         })
     }
 
@@ -122,6 +138,7 @@ impl Check {
             "closed_loop": closed_loop_json(&self.analysis),
             "precision": self.spec.precision.as_str(),
             "move_error_bound": bound_json(&self.bounds),
+            "tracking": self.tracking_json(),
         });
         if required {
             v["errors"] = json!(self.analysis.problems());
@@ -162,10 +179,65 @@ impl Check {
             text.push_str(&format!("  {w}\n"));
         }
         text.push_str(&analysis.report());
+        text.push_str(&self.tracking_text());
         for p in analysis.problems() {
             text.push_str(&format!("  warning: {p}\n"));
         }
         text
+    }
+
+    /// The tracking lines of the text summary.
+    fn tracking_text(&self) -> String {
+        let spec = &self.spec;
+        let mut text = String::from("  tracking (linearised loop, MPC alone, approximate):\n");
+        text.push_str(&match self.attitude_lag {
+            Some(lag) => format!(
+                "    attitude loop lag (pitch on a ramp): {:.3} s; inversion.feedforward = \"{}\", feedforward_lead = {} s\n",
+                lag,
+                spec.inversion.feedforward.as_str(),
+                spec.inversion.feedforward_lead
+            ),
+            None => "    attitude loop lag: the pitch loop does not settle on a ramp\n".to_string(),
+        });
+        match self.circle {
+            None => {}
+            Some(None) => text.push_str("    circle: the loop does not settle on it\n"),
+            Some(Some(p)) => text.push_str(&format!(
+                "    circle r {} m at {} rad/s ({:.2} m/s): error {:.2} cm RMS, {:.2} cm max; flown radius {:.3}x, {:.0} ms {}\n",
+                p.circle.radius,
+                p.circle.rate,
+                p.circle.radius * p.circle.rate.abs(),
+                100.0 * p.rms,
+                100.0 * p.max,
+                p.amplitude_ratio,
+                1000.0 * p.lead.abs(),
+                if p.lead >= 0.0 { "ahead" } else { "behind" },
+            )),
+        }
+        text
+    }
+
+    /// The `tracking` object of `check --json`.
+    fn tracking_json(&self) -> Value {
+        let circle = match self.circle {
+            None => Value::Null,
+            Some(None) => json!({ "settles": false }),
+            Some(Some(p)) => json!({
+                "settles": true,
+                "radius": p.circle.radius,
+                "rate": p.circle.rate,
+                "rms": p.rms,
+                "max": p.max,
+                "amplitude_ratio": p.amplitude_ratio,
+                "lead": p.lead,
+            }),
+        };
+        json!({
+            "attitude_lag": self.attitude_lag,
+            "feedforward": self.spec.inversion.feedforward.as_str(),
+            "feedforward_lead": self.spec.inversion.feedforward_lead,
+            "circle": circle,
+        })
     }
 }
 

@@ -168,10 +168,15 @@ impl Controller for InMemoryController {
         }
     }
     #[inline]
-    fn step(&mut self, measurement: &Measurement, preview: &[[f64; 3]]) -> Command {
+    fn step_with_yaw(
+        &mut self,
+        measurement: &Measurement,
+        preview: &[[f64; 3]],
+        yaw: &[f64],
+    ) -> Command {
         match self {
-            InMemoryController::F64(c) => c.step(measurement, preview),
-            InMemoryController::F32(c) => c.step(measurement, preview),
+            InMemoryController::F64(c) => c.step_with_yaw(measurement, preview, yaw),
+            InMemoryController::F32(c) => c.step_with_yaw(measurement, preview, yaw),
         }
     }
     fn reset(&mut self) {

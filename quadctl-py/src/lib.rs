@@ -458,10 +458,12 @@ impl Diagnostics {
 ///     observer: the observer whose loop is predicted (default: the spec's).
 ///     delay: the measurement delay to analyse and certify at, samples (default:
 ///         `analysis.delay`).
+///     circle: (radius m, rate rad/s) of a circle whose tracking error is predicted
+///         (`--circle`), reported under "tracking".
 ///
 /// Returns:
 ///     The object `quadctl check --json` prints: "valid", "spec", "closed_loop",
-///     "precision", "move_error_bound" (and "errors" when `analysis.require` fails). A spec
+///     "precision", "move_error_bound", "tracking" (and "errors" when `analysis.require` fails). A spec
 ///     that does not validate or cannot be designed gives {"valid": False, "errors": [line],
 ///     "closed_loop": None}, as the CLI prints it; this function does not raise SpecError.
 ///
@@ -470,20 +472,35 @@ impl Diagnostics {
 ///     ValueError: a truth mass that is not positive, a delay past 50 samples, an unknown
 ///         observer.
 #[pyfunction]
-#[pyo3(signature = (path, truth_mass=None, observer=None, delay=None))]
+#[pyo3(signature = (path, truth_mass=None, observer=None, delay=None, circle=None))]
 fn check(
     py: Python<'_>,
     path: PathBuf,
     truth_mass: Option<f64>,
     observer: Option<&str>,
     delay: Option<usize>,
+    circle: Option<(f64, f64)>,
 ) -> PyResult<Py<PyAny>> {
+    let circle = match circle {
+        None => None,
+        Some((radius, rate))
+            if radius.is_finite() && radius > 0.0 && rate.is_finite() && rate != 0.0 =>
+        {
+            Some(quadctl_host::check::Circle { radius, rate })
+        }
+        Some((radius, rate)) => {
+            return Err(PyValueError::new_err(format!(
+                "circle ({radius}, {rate}): give a radius > 0 in m and a non-zero rate in rad/s"
+            )))
+        }
+    };
     let options = CheckOptions {
         truth_mass,
         observer: observer
             .map(|o| observer_kind(Some(o), ObserverKind::None))
             .transpose()?,
         delay,
+        circle,
     };
     options
         .validate_truth_mass()

@@ -48,6 +48,8 @@ fn spec() -> Spec {
         inversion: InversionSpec {
             thrust: ThrustMode::Norm,
             max_tilt: 0.6,
+            feedforward: quadctl_spec::Feedforward::None,
+            feedforward_lead: 0.0,
         },
         analysis: AnalysisSpec::default_for(5.0),
         precision: quadctl_spec::Precision::F64,

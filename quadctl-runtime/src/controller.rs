@@ -18,7 +18,19 @@ pub trait Controller<F: Real = f64> {
     /// `preview[i]` = s_p(k+i), i = 1..=H_p. Another length sets
     /// [`Command::preview_mismatch`](crate::Command::preview_mismatch) (a shorter slice is held
     /// at its last point, a longer one cut: the command is defined but not to be trusted).
-    fn step(&mut self, measurement: &Measurement<F>, preview: &[[F; 3]]) -> Command<F>;
+    fn step(&mut self, measurement: &Measurement<F>, preview: &[[F; 3]]) -> Command<F> {
+        self.step_with_yaw(measurement, preview, &[])
+    }
+    /// [`Self::step`] with a yaw set-point: `yaw[i]` = ψ_d(k+i), unwrapped (it may run past
+    /// ±π). The attitude command takes ψ_c = ψ + wrap(ψ_d(k) − ψ), the yaw error wrapped to
+    /// (−π, π], and the rotational MPC holds it over its horizon. An empty `yaw` is the paper's
+    /// ψ_c = 0, bit for bit what [`Self::step`] gives.
+    fn step_with_yaw(
+        &mut self,
+        measurement: &Measurement<F>,
+        preview: &[[F; 3]],
+        yaw: &[F],
+    ) -> Command<F>;
     /// Back to the state after construction (u(k−1) = 0, observers at rest).
     fn reset(&mut self);
 }

@@ -27,7 +27,7 @@ use crate::inversion::{
 };
 use crate::linalg::{all_finite, clamp_abs, finite_or_zero};
 use crate::observer::Observer;
-use crate::params::{CoreParams, ObserverInput, ObserverKind};
+use crate::params::{CoreParams, Feedforward, ObserverInput, ObserverKind};
 use crate::real::Real;
 use crate::types::{
     Command, CommandStatus, Measurement, Preview, SolveStatus, SubsystemDiagnostics,
@@ -95,6 +95,10 @@ struct Derived<F> {
     inv_mass: F,
     /// J⁻¹ (diagonal).
     inv_inertia: [F; 3],
+    /// 1/(2·Ts), the feed-forward's velocity difference.
+    half_inv_ts: F,
+    /// 1/Ts², its acceleration difference.
+    inv_ts2: F,
 }
 
 impl<F: Real> Derived<F> {
@@ -105,6 +109,8 @@ impl<F: Real> Derived<F> {
             allocator: Allocator::new(v),
             inv_mass: one / v.mass,
             inv_inertia: [one / v.inertia[0], one / v.inertia[1], one / v.inertia[2]],
+            half_inv_ts: one / (F::from_f64(2.0) * params.sample_time),
+            inv_ts2: one / (params.sample_time * params.sample_time),
         }
     }
 }
@@ -240,7 +246,7 @@ impl<T: MpcLaw<F>, R: MpcLaw<F>, F: Real> Controller<F> for Core<T, R, F> {
     fn preview_len(&self) -> usize {
         self.translation.horizon()
     }
-    fn step(&mut self, m: &Measurement<F>, preview: &[[F; 3]]) -> Command<F> {
+    fn step_with_yaw(&mut self, m: &Measurement<F>, preview: &[[F; 3]], yaw: &[F]) -> Command<F> {
         if !within_bounds(m) {
             return self.safe_command();
         }
@@ -252,21 +258,52 @@ impl<T: MpcLaw<F>, R: MpcLaw<F>, F: Real> Controller<F> for Core<T, R, F> {
         let d = self.derived();
         let vehicle = self.params.vehicle;
 
-        // Translation.
+        // Translation. The observer sees the absolute state whatever the law.
         let x_t = stack(&m.p, &m.v);
         // Finite: within_bounds checked every measured value.
         let d_t = self.observer_t.estimate_finite(&x_t);
-        let (du_t, status_t) = checked(self.translation.solve(
-            &x_t,
-            &self.u_mpc_t,
-            Preview::Samples(preview),
-        ));
+        let (du_t, status_t, a_ff) = match self.params.feedforward {
+            Feedforward::None => {
+                let (du, status) = checked(self.translation.solve(
+                    &x_t,
+                    &self.u_mpc_t,
+                    Preview::Samples(preview),
+                ));
+                (du, status, None)
+            }
+            Feedforward::Acceleration => {
+                let ff = feedforward(preview, &m.p, self.params.feedforward_lead, &d);
+                // The MPC regulates the tracking error to zero: its preview is the origin.
+                let e = stack(&minus(&m.p, &ff.position), &minus(&m.v, &ff.velocity));
+                let (du, status) = checked(self.translation.solve(
+                    &e,
+                    &self.u_mpc_t,
+                    Preview::Constant([F::ZERO; 3]),
+                ));
+                (du, status, Some(ff.acceleration))
+            }
+        };
         self.u_mpc_t = advance(&self.u_mpc_t, &du_t);
-        let u_t = minus(&self.u_mpc_t, &d_t);
+        let u_fb = minus(&self.u_mpc_t, &d_t);
+        let u_t = match a_ff {
+            None => u_fb,
+            Some(a) => [u_fb[0] + a[0], u_fb[1] + a[1], u_fb[2] + a[2]],
+        };
 
         // Inversion of the translation: force, attitude command, thrust.
         let force = translational_force(&vehicle, &u_t, &m.v);
-        let eta_c = attitude_command_sincos(&force, trig.sp, trig.cp, self.params.max_tilt);
+        // Without a yaw set-point, the paper's ψ_c = 0 with the tilt for the measured heading;
+        // with one, the tilt for the commanded heading, so that R(η_c)·e3 ∥ T_E holds at the
+        // attitude the rotational loop is sent to.
+        let eta_c = match yaw_setpoint(yaw, &self.params) {
+            None => attitude_command_sincos(&force, trig.sp, trig.cp, self.params.max_tilt),
+            Some(psi_d) => {
+                let psi_c = yaw_command(m.eta[2], psi_d);
+                let (sp, cp) = psi_c.sin_cos();
+                let [phi, theta, _] = attitude_command_sincos(&force, sp, cp, self.params.max_tilt);
+                [phi, theta, psi_c]
+            }
+        };
         let thrust = thrust_magnitude_trig(self.params.thrust, &force, &trig);
 
         // Rotation: Φ, Φ̇·ω and ω×(Jω) serve the state, the moment and the realized input.
@@ -322,6 +359,60 @@ impl<T: MpcLaw<F>, R: MpcLaw<F>, F: Real> Controller<F> for Core<T, R, F> {
         self.u_mpc_r = [F::ZERO; 3];
         self.derived = None;
     }
+}
+
+/// The set-point's state that the acceleration feed-forward needs, from the preview.
+struct Reference<F> {
+    /// s_p(k).
+    position: [F; 3],
+    /// ṡ_p(k), by the second-order one-sided difference (−3·s0 + 4·s1 − s2)/(2·Ts).
+    velocity: [F; 3],
+    /// s̈_p(k + lead), by the central difference (s_{j+1} − 2·s_j + s_{j−1})/Ts², j = max(lead, 1).
+    acceleration: [F; 3],
+}
+
+/// s_p(k), ṡ_p(k) and s̈_p(k + lead) from the preview (a short one held at its last point, an
+/// empty one at the measured position `p`, so the feed-forward is then zero).
+fn feedforward<F: Real>(preview: &[[F; 3]], p: &[F; 3], lead: u32, d: &Derived<F>) -> Reference<F> {
+    let at = |i: usize| match preview.get(i).or(preview.last()) {
+        Some(s) => *s,
+        None => *p,
+    };
+    let (s0, s1, s2) = (at(0), at(1), at(2));
+    let j = usize::try_from(lead).unwrap_or(usize::MAX).max(1);
+    let (a, b, c) = (at(j - 1), at(j), at(j.saturating_add(1)));
+    let (three, four, two) = (F::from_f64(3.0), F::from_f64(4.0), F::from_f64(2.0));
+    let velocity = lanes(s0, s1, s2, |x0, x1, x2| (four * x1 - three * x0 - x2) * d.half_inv_ts);
+    let acceleration = lanes(a, b, c, |xa, xb, xc| (xc - two * xb + xa) * d.inv_ts2);
+    Reference {
+        position: s0,
+        velocity,
+        acceleration,
+    }
+}
+
+/// The yaw set-point the attitude command takes: ψ_d(k), or ψ_d(k + lead) with the
+/// acceleration feed-forward (the same inner-loop lag); a short preview holds its last point.
+fn yaw_setpoint<F: Real>(yaw: &[F], params: &CoreParams<F>) -> Option<F> {
+    let lead = match params.feedforward {
+        Feedforward::None => 0,
+        Feedforward::Acceleration => usize::try_from(params.feedforward_lead).unwrap_or(usize::MAX),
+    };
+    yaw.get(lead).or(yaw.last()).copied()
+}
+
+/// `f` of three points, axis by axis.
+#[inline]
+fn lanes<F: Copy>(a: [F; 3], b: [F; 3], c: [F; 3], f: impl Fn(F, F, F) -> F) -> [F; 3] {
+    let ([a0, a1, a2], [b0, b1, b2], [c0, c1, c2]) = (a, b, c);
+    [f(a0, b0, c0), f(a1, b1, c1), f(a2, b2, c2)]
+}
+
+/// ψ_c = ψ + wrap(ψ_d − ψ): the yaw set-point nearest the measured yaw, so the rotational MPC
+/// turns the short way (the error wrapped to (−π, π] by atan2).
+fn yaw_command<F: Real>(psi: F, psi_d: F) -> F {
+    let (s, c) = (psi_d - psi).sin_cos();
+    psi + s.atan2(c)
 }
 
 /// A law's move, or Δu = 0 with [`SolveStatus::InvalidInput`] when it is not finite.

@@ -75,8 +75,8 @@ pub mod types;
 
 pub use controller::{Controller, MpcLaw};
 pub use params::{
-    CoreParams, Discretization, ObserverInput, ObserverKind, ObserverParams, ThrustMode,
-    VehicleParams,
+    CoreParams, Discretization, Feedforward, ObserverInput, ObserverKind, ObserverParams,
+    ThrustMode, VehicleParams,
 };
 pub use real::Real;
 pub use types::{Command, CommandStatus, Measurement, Preview, SolveStatus, SubsystemDiagnostics};

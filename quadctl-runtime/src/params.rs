@@ -188,6 +188,45 @@ pub struct CoreParams<F = f64> {
     pub thrust: ThrustMode,
     /// Largest commanded tilt, rad.
     pub max_tilt: F,
+    /// Whether the set-point's acceleration is fed forward through the inversion.
+    pub feedforward: Feedforward,
+    /// How many samples ahead of s_p(k) the fed-forward acceleration is taken (the inner
+    /// loop's lag), ≥ 1 when [`Self::feedforward`] is on.
+    pub feedforward_lead: u32,
+}
+
+/// The translational law (the spec's `inversion.feedforward`; not in the paper).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Feedforward {
+    /// The paper's law: the translational MPC tracks the preview s_p(k..k+H_p) itself.
+    None,
+    /// Flatness feed-forward: u_t = s̈_p(k + lead) + u_mpc − d̂, with the MPC regulating the
+    /// tracking error (p − s_p, v − ṡ_p) to zero (docs/model.md, "Acceleration feed-forward").
+    Acceleration,
+}
+
+impl Feedforward {
+    /// Every value with its spec spelling, in the order the spec's docs list them.
+    pub const SPELLINGS: [(&'static str, Feedforward); 2] = [
+        ("none", Feedforward::None),
+        ("acceleration", Feedforward::Acceleration),
+    ];
+
+    /// The spec spelling.
+    pub fn as_str(self) -> &'static str {
+        match Self::SPELLINGS.iter().find(|(_, v)| *v == self) {
+            Some((name, _)) => name,
+            None => "",
+        }
+    }
+
+    /// The value a spec spelling names.
+    pub fn parse(spelling: &str) -> Option<Self> {
+        Self::SPELLINGS
+            .iter()
+            .find(|(name, _)| *name == spelling)
+            .map(|(_, v)| *v)
+    }
 }
 
 /// Which input the observers integrate (the paper's Algorithm 1 does not say; the spec's
@@ -281,6 +320,8 @@ impl CoreParams<f64> {
             observer: self.observer.cast(),
             thrust: self.thrust,
             max_tilt: G::from_f64(self.max_tilt),
+            feedforward: self.feedforward,
+            feedforward_lead: self.feedforward_lead,
         }
     }
 }

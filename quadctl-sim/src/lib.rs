@@ -21,7 +21,7 @@
 //! impl Controller for Open {
 //!     fn sample_time(&self) -> f64 { 0.01 }
 //!     fn preview_len(&self) -> usize { 0 }
-//!     fn step(&mut self, _: &Measurement, _: &[[f64; 3]]) -> Command {
+//!     fn step_with_yaw(&mut self, _: &Measurement, _: &[[f64; 3]], _: &[f64]) -> Command {
 //!         Command { w_cmd: [self.0; 4], ..Command::default() }
 //!     }
 //!     fn reset(&mut self) {}

@@ -13,6 +13,7 @@ pub struct Narrow<C, F> {
     inner: C,
     sample_time: f64,
     preview: Vec<[F; 3]>,
+    yaw: Vec<F>,
 }
 
 impl<C: Controller<F>, F: Real> Narrow<C, F> {
@@ -23,6 +24,7 @@ impl<C: Controller<F>, F: Real> Narrow<C, F> {
             inner,
             sample_time,
             preview: Vec::new(),
+            yaw: Vec::new(),
         }
     }
     /// The wrapped controller.
@@ -42,12 +44,19 @@ impl<C: Controller<F>, F: Real> Controller for Narrow<C, F> {
     fn preview_len(&self) -> usize {
         self.inner.preview_len()
     }
-    fn step(&mut self, measurement: &Measurement, preview: &[[f64; 3]]) -> Command {
+    fn step_with_yaw(
+        &mut self,
+        measurement: &Measurement,
+        preview: &[[f64; 3]],
+        yaw: &[f64],
+    ) -> Command {
         self.preview.clear();
         self.preview
             .extend(preview.iter().map(|p| p.map(F::from_f64)));
+        self.yaw.clear();
+        self.yaw.extend(yaw.iter().map(|&y| F::from_f64(y)));
         self.inner
-            .step(&measurement.cast::<F>(), &self.preview)
+            .step_with_yaw(&measurement.cast::<F>(), &self.preview, &self.yaw)
             .widen()
     }
     fn reset(&mut self) {

@@ -7,7 +7,8 @@
 //! At each controller sample k (t = k·Ts): the measurement is the true state plus white
 //! noise (its own seeded stream) and, with `delay_samples` = N, the one taken N samples ago
 //! (before the first N samples, the first measurement); the preview holds
-//! s_p(t + i·Ts), i = 0..=`preview_len()`. The controller is [`Controller::reset`] before the
+//! s_p(t + i·Ts), i = 0..=`preview_len()`, and the yaw set-point ψ_d(t) when the scenario has
+//! one (`trajectory.yaw`; the start on the trajectory then faces it). The controller is [`Controller::reset`] before the
 //! flight.
 //!
 //! Divergence (the run stops, `diverged = true`, metrics over what was flown): a non-finite
@@ -28,6 +29,7 @@ use crate::log::LogRow;
 use crate::metrics::{Metrics, RippleMeter};
 use crate::plant::{Plant, PlantInput, PlantState};
 use crate::rng::Rng;
+use crate::trajectory::YawTrack;
 use crate::trajectory::{AnyTrajectory, Trajectory};
 
 /// Roll or pitch beyond which a flight is declared diverged, rad.
@@ -81,7 +83,14 @@ pub fn initial_state(
         InitialState::OnTrajectory => PlantState {
             p: trajectory.position(0.0),
             v: trajectory.velocity(0.0),
-            eta: [0.0; 3],
+            // Facing the set-point's heading when the scenario gives one.
+            eta: [
+                0.0,
+                0.0,
+                YawTrack::new(scenario.yaw, trajectory)
+                    .at(trajectory, 0.0)
+                    .unwrap_or(0.0),
+            ],
             omega: [0.0; 3],
             w,
         },
@@ -191,6 +200,8 @@ pub fn run<C: Controller + ?Sized>(
     )?;
     let trajectory = AnyTrajectory::from_spec(&scenario.trajectory);
     let mut x = initial_state(scenario, &plant, &trajectory)?;
+    let mut yaw_track = YawTrack::new(scenario.yaw, &trajectory);
+    let mut yaw: Vec<f64> = Vec::new();
 
     let faults = &scenario.faults;
     let mut sigma = [0.0; 4];
@@ -260,7 +271,8 @@ pub fn run<C: Controller + ?Sized>(
         if j % hold == 0 {
             let m = sensor.measure(&x);
             trajectory.preview(t, ts, hp, &mut preview);
-            let cmd: Command = controller.step(&m, &preview);
+            yaw_track.preview(&trajectory, t, ts, hp, &mut yaw);
+            let cmd: Command = controller.step_with_yaw(&m, &preview, &yaw);
             metrics.counts.record(&cmd);
             if !cmd.w_cmd.iter().all(|w| w.is_finite()) {
                 reason = Some(format!(

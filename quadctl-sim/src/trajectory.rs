@@ -6,7 +6,7 @@
 //! set-point s_p(t) (not the closest point of the curve, which has no closed form and would
 //! forgive lagging behind along the path).
 
-use quadctl_spec::Trajectory as TrajectorySpec;
+use quadctl_spec::{Trajectory as TrajectorySpec, YawSetpoint, YAW_MIN_SPEED};
 
 /// A set-point trajectory.
 pub trait Trajectory {
@@ -185,6 +185,71 @@ impl Trajectory for AnyTrajectory {
     }
 }
 
+/// The yaw set-point ψ_d(t) of a scenario, unwrapped: each heading is taken within π of the
+/// last, so a velocity-facing yaw on a circle grows without a jump at ±π.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct YawTrack {
+    setpoint: YawSetpoint,
+    last: f64,
+}
+
+impl YawTrack {
+    /// The yaw of `setpoint` along `trajectory`, started at t = 0.
+    pub fn new(setpoint: YawSetpoint, trajectory: &dyn Trajectory) -> Self {
+        let mut track = YawTrack {
+            setpoint,
+            last: 0.0,
+        };
+        track.last = track.heading(trajectory, 0.0).unwrap_or(0.0);
+        track
+    }
+
+    /// ψ_d(t), unwrapped against the last value asked for; `None` when the scenario has no yaw
+    /// set-point (the controller then commands ψ_c = 0, the paper's law).
+    pub fn at(&mut self, trajectory: &dyn Trajectory, t: f64) -> Option<f64> {
+        let psi = self.heading(trajectory, t)?;
+        let two_pi = 2.0 * core::f64::consts::PI;
+        let unwrapped = psi - two_pi * libm::round((psi - self.last) / two_pi);
+        self.last = unwrapped;
+        Some(unwrapped)
+    }
+
+    /// Fill `out` with ψ_d(t + i·ts), i = 0..=hp, unwrapped along the horizon (empty without a
+    /// yaw set-point). The track moves on to ψ_d(t) only: the next sample starts from there.
+    pub fn preview(
+        &mut self,
+        trajectory: &dyn Trajectory,
+        t: f64,
+        ts: f64,
+        hp: usize,
+        out: &mut Vec<f64>,
+    ) {
+        out.clear();
+        let Some(first) = self.at(trajectory, t) else {
+            return;
+        };
+        out.push(first);
+        let mut ahead = *self;
+        out.extend((1..=hp).filter_map(|i| ahead.at(trajectory, t + i as f64 * ts)));
+    }
+
+    /// The heading in (−π, π] (or the constant), before unwrapping.
+    fn heading(&self, trajectory: &dyn Trajectory, t: f64) -> Option<f64> {
+        match self.setpoint {
+            YawSetpoint::None => None,
+            YawSetpoint::Constant(psi) => Some(psi),
+            YawSetpoint::Velocity => {
+                let v = trajectory.velocity(t);
+                if libm::hypot(v[0], v[1]) < YAW_MIN_SPEED {
+                    Some(self.last)
+                } else {
+                    Some(libm::atan2(v[1], v[0]))
+                }
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -199,6 +264,33 @@ mod tests {
                 assert!((fd - v[i]).abs() < 1e-7, "t {t} axis {i}: {fd} vs {}", v[i]);
             }
         }
+    }
+
+    #[test]
+    fn yaw_facing_the_velocity_is_unwrapped_around_a_circle() {
+        let circle = Circle {
+            radius: 1.5,
+            height: 1.0,
+            rate: 1.0,
+        };
+        let mut track = YawTrack::new(YawSetpoint::Velocity, &circle);
+        // x = r·sin t, y = r·cos t: the velocity (cos t, −sin t) heads at −t.
+        let mut last = track.at(&circle, 0.0).unwrap();
+        assert!(last.abs() < 1e-12);
+        for k in 1..=2000 {
+            let t = k as f64 * 0.01;
+            let psi = track.at(&circle, t).unwrap();
+            assert!((psi + t).abs() < 1e-9, "t {t}: {psi}");
+            assert!((psi - last).abs() < 0.1);
+            last = psi;
+        }
+        let hover = Hover { point: [0.0; 3] };
+        let mut held = YawTrack::new(YawSetpoint::Velocity, &hover);
+        assert_eq!(held.at(&hover, 3.0), Some(0.0));
+        let mut none = YawTrack::new(YawSetpoint::None, &circle);
+        assert_eq!(none.at(&circle, 1.0), None);
+        let mut fixed = YawTrack::new(YawSetpoint::Constant(4.0), &circle);
+        assert_eq!(fixed.at(&circle, 1.0), Some(4.0));
     }
 
     #[test]

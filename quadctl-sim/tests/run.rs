@@ -44,7 +44,7 @@ impl Controller for FixedController {
     fn preview_len(&self) -> usize {
         self.hp
     }
-    fn step(&mut self, m: &Measurement, preview: &[[f64; 3]]) -> Command {
+    fn step_with_yaw(&mut self, m: &Measurement, preview: &[[f64; 3]], _: &[f64]) -> Command {
         self.measurements.push(*m);
         self.preview_lens.push(preview.len());
         if self.first_preview.is_empty() {
@@ -360,7 +360,7 @@ impl Controller for ChatterController {
     fn preview_len(&self) -> usize {
         0
     }
-    fn step(&mut self, _: &Measurement, _: &[[f64; 3]]) -> Command {
+    fn step_with_yaw(&mut self, _: &Measurement, _: &[[f64; 3]], _: &[f64]) -> Command {
         let sign = if self.k % 2 == 0 { 1.0 } else { -1.0 };
         self.k += 1;
         Command {

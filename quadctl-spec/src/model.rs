@@ -6,9 +6,9 @@
 /// A per-axis 3-vector (x, y, z) or (roll, pitch, yaw).
 pub type Vec3 = [f64; 3];
 
-/// The observer, discretisation, observer-input and thrust-mode choices: the runtime's own
+/// The observer, discretisation, observer-input, thrust-mode and feed-forward choices: the runtime's own
 /// enums, so a spec's value is the value the generated controller runs with.
-pub use quadctl_runtime::{Discretization, ObserverInput, ObserverKind, ThrustMode};
+pub use quadctl_runtime::{Discretization, Feedforward, ObserverInput, ObserverKind, ThrustMode};
 
 /// A validated controller spec: one `*.toml` file.
 #[derive(Debug, Clone, PartialEq)]
@@ -196,6 +196,12 @@ pub struct InversionSpec {
     pub thrust: ThrustMode,
     /// Largest commanded tilt |φ_c|, |θ_c| in rad (not in the paper; default 0.6).
     pub max_tilt: f64,
+    /// The translational law (`inversion.feedforward`; not in the paper; default `none`, the
+    /// paper's).
+    pub feedforward: Feedforward,
+    /// How far ahead the fed-forward acceleration is taken, s (`inversion.feedforward_lead`;
+    /// not in the paper; default 0: the next sample's). Rounded to whole samples, at least one.
+    pub feedforward_lead: f64,
 }
 
 /// Settings of the compiler's whole-loop stability analysis (`[analysis]`).
@@ -274,6 +280,8 @@ pub struct Scenario {
     pub initial: InitialState,
     /// Set-point trajectory.
     pub trajectory: Trajectory,
+    /// Its yaw set-point (`trajectory.yaw`; default none: the paper's ψ_c = 0).
+    pub yaw: YawSetpoint,
     /// Wind model.
     pub wind: Wind,
     /// Position error beyond which a run is declared diverged and stopped (m; default 50).
@@ -281,6 +289,21 @@ pub struct Scenario {
     /// Injected faults (all off by default).
     pub faults: Faults,
 }
+
+/// The yaw a scenario's trajectory asks for (`trajectory.yaw`; not in the paper).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum YawSetpoint {
+    /// No yaw set-point: the controller commands ψ_c = 0, as the paper does.
+    None,
+    /// A constant heading ψ_d, rad.
+    Constant(f64),
+    /// Facing the set-point's velocity, ψ_d = atan2(ṡ_y, ṡ_x), unwrapped; held where the speed
+    /// is below [`YAW_MIN_SPEED`].
+    Velocity,
+}
+
+/// The set-point speed below which a velocity-facing yaw holds its last heading, m/s.
+pub const YAW_MIN_SPEED: f64 = 0.05;
 
 /// Faults injected in simulation; every field defaults to "no fault".
 #[derive(Debug, Clone, PartialEq)]

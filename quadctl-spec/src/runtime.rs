@@ -7,6 +7,17 @@ use quadctl_runtime as rt;
 use crate::model::Spec;
 
 impl Spec {
+    /// `inversion.feedforward_lead` in whole samples, at least one (the acceleration is taken
+    /// by a central difference about that sample); 0 without feed-forward.
+    pub fn feedforward_lead_samples(&self) -> u32 {
+        if self.inversion.feedforward == rt::Feedforward::None {
+            return 0;
+        }
+        let samples = (self.inversion.feedforward_lead / self.sample_time).round();
+        // The validator bounds the lead by 10 s and Ts from below by 1e-5 s: ≤ 1e6 samples.
+        (samples as u32).max(1)
+    }
+
     /// The runtime core's parameters: vehicle, observer, inversion, T_s.
     ///
     /// ```
@@ -51,6 +62,8 @@ impl Spec {
             },
             thrust: self.inversion.thrust,
             max_tilt: self.inversion.max_tilt,
+            feedforward: self.inversion.feedforward,
+            feedforward_lead: self.feedforward_lead_samples(),
         }
     }
 }

@@ -173,6 +173,7 @@ fn placeholder() -> Scenario {
         },
         initial: InitialState::OnTrajectory,
         trajectory: Trajectory::Hover { point: [0.0; 3] },
+        yaw: YawSetpoint::None,
         wind: no_wind(1.0),
         divergence_error: DEFAULT_DIVERGENCE_ERROR,
         faults: Faults::default(),
@@ -253,8 +254,9 @@ fn read_scenario(ctx: &mut Ctx<'_>, root: &mut Section<'_>, dir: &Path) -> Optio
     });
     let trajectory = root.table(ctx, "trajectory", true).and_then(|mut s| {
         let t = read_trajectory(ctx, &mut s);
+        let yaw = read_yaw(ctx, &mut s);
         s.finish(ctx);
-        t
+        Some((t?, yaw?))
     });
     // The wind's drag defaults to the plant's body drag (the same air on the same body).
     let plant_drag = plant.as_ref().map_or(0.0, |p| p.drag);
@@ -279,7 +281,8 @@ fn read_scenario(ctx: &mut Ctx<'_>, root: &mut Section<'_>, dir: &Path) -> Optio
         seed: seed?,
         plant: plant?,
         initial: initial?,
-        trajectory: trajectory?,
+        trajectory: trajectory.as_ref()?.0.clone(),
+        yaw: trajectory?.1,
         wind: wind?,
         divergence_error: divergence_error?,
         faults: faults?,
@@ -514,6 +517,25 @@ fn read_initial(ctx: &mut Ctx<'_>, s: &mut Section<'_>) -> Option<InitialState> 
                 eta: eta?,
                 omega: omega?,
             })
+        }
+    }
+}
+
+/// `trajectory.yaw`: a heading in rad, or `"velocity"` to face the set-point's velocity.
+fn read_yaw(ctx: &mut Ctx<'_>, s: &mut Section<'_>) -> Option<YawSetpoint> {
+    const EXPECTED: &str = "a heading in rad (a finite number) or \"velocity\"";
+    let Some(e) = s.get("yaw") else {
+        return Some(YawSetpoint::None);
+    };
+    match e.item.as_value() {
+        Some(toml_edit::Value::String(s)) if s.value() == "velocity" => Some(YawSetpoint::Velocity),
+        Some(toml_edit::Value::Float(_) | toml_edit::Value::Integer(_)) => {
+            e.number(ctx, Rule::FINITE).map(YawSetpoint::Constant)
+        }
+        _ => {
+            let found = ctx.describe(e.item);
+            ctx.error(&e.path, e.span.clone(), EXPECTED, found);
+            None
         }
     }
 }

@@ -39,6 +39,12 @@ const TREF: Rule = Rule::plausible(
     plausible::TREF.1,
     "a time in 1e-4..=1e4 s",
 );
+/// The feed-forward's lead: the rotational loop's lag is a fraction of a second.
+const FEEDFORWARD_LEAD: Rule = Rule {
+    ok: |x| (0.0..=10.0).contains(&x),
+    text: "a time in 0..=10 s",
+    range: None,
+};
 const WEIGHT_Q: Rule = Rule {
     ok: |x| x >= 0.0,
     text: "a weight in 0..=1e10",
@@ -137,6 +143,8 @@ fn placeholder() -> Spec {
         inversion: InversionSpec {
             thrust: ThrustMode::Projection,
             max_tilt: 0.6,
+            feedforward: Feedforward::None,
+            feedforward_lead: 0.0,
         },
         analysis: AnalysisSpec::default_for(1.0),
         precision: Precision::F64,
@@ -189,10 +197,19 @@ fn read_spec(ctx: &mut Ctx<'_>, root: &mut Section<'_>) -> Option<Spec> {
             &ThrustMode::SPELLINGS,
         );
         let max_tilt = s.number_or(ctx, "max_tilt", 0.6, Rule::TILT);
+        let feedforward = s.choice_or(
+            ctx,
+            "feedforward",
+            Feedforward::None,
+            &Feedforward::SPELLINGS,
+        );
+        let feedforward_lead = s.number_or(ctx, "feedforward_lead", 0.0, FEEDFORWARD_LEAD);
         s.finish(ctx);
         Some(InversionSpec {
             thrust: thrust?,
             max_tilt: max_tilt?,
+            feedforward: feedforward?,
+            feedforward_lead: feedforward_lead?,
         })
     });
     // After [vehicle]: the default mass interval is the nominal mass.

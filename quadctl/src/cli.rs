@@ -302,6 +302,23 @@ pub struct CheckArgs {
     /// `analysis.delay`).
     #[arg(long, value_parser = clap::value_parser!(usize))]
     pub delay: Option<usize>,
+    /// Predict the tracking error on a circle of this radius (m) and angular rate (rad/s),
+    /// as a scenario's `trajectory.radius` and `rate`: e.g. `--circle 1.5,1.5708`.
+    #[arg(long, value_name = "RADIUS,RATE", value_parser = parse_circle)]
+    pub circle: Option<quadctl_codegen::design::tracking::Circle>,
+}
+
+/// `RADIUS,RATE`: a radius > 0 in m and a non-zero angular rate in rad/s.
+fn parse_circle(text: &str) -> Result<quadctl_codegen::design::tracking::Circle, String> {
+    let expected = "expected RADIUS,RATE: a radius > 0 in m and a non-zero rate in rad/s";
+    let (r, w) = text.split_once(',').ok_or_else(|| expected.to_string())?;
+    let number = |s: &str| s.trim().parse::<f64>().ok().filter(|x| x.is_finite());
+    match (number(r), number(w)) {
+        (Some(radius), Some(rate)) if radius > 0.0 && rate != 0.0 => {
+            Ok(quadctl_codegen::design::tracking::Circle { radius, rate })
+        }
+        _ => Err(format!("`{text}`: {expected}")),
+    }
 }
 
 impl ObserverArg {

@@ -59,9 +59,9 @@ impl<C: Controller> Controller for Counted<C> {
     fn preview_len(&self) -> usize {
         self.inner.preview_len()
     }
-    fn step(&mut self, m: &Measurement, preview: &[[f64; 3]]) -> Command {
+    fn step_with_yaw(&mut self, m: &Measurement, preview: &[[f64; 3]], yaw: &[f64]) -> Command {
         let before = allocations();
-        let cmd = self.inner.step(m, preview);
+        let cmd = self.inner.step_with_yaw(m, preview, yaw);
         self.allocations += allocations() - before;
         self.steps += 1;
         cmd

@@ -88,11 +88,13 @@ impl<C: Controller> Controller for Recorder<'_, C> {
     fn preview_len(&self) -> usize {
         self.inner.preview_len()
     }
-    fn step(&mut self, m: &Measurement, preview: &[[f64; 3]]) -> Command {
+    fn step_with_yaw(&mut self, m: &Measurement, preview: &[[f64; 3]], yaw: &[f64]) -> Command {
+        // The firmware replays position previews only: a yaw set-point is not recorded.
+        debug_assert!(yaw.is_empty(), "the firmware replay has no yaw set-point");
         if self.seen.len() < self.steps {
             self.seen.push((*m, preview.to_vec()));
         }
-        self.inner.step(m, preview)
+        self.inner.step_with_yaw(m, preview, yaw)
     }
     fn reset(&mut self) {
         self.seen.clear();

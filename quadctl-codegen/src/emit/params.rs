@@ -33,6 +33,10 @@ pub fn core_params_tokens(spec: &Spec, rt: &TokenStream) -> Result<TokenStream, 
         rt::ThrustMode::Projection => quote!(Projection),
         rt::ThrustMode::Norm => quote!(Norm),
     };
+    let feedforward = match p.feedforward {
+        rt::Feedforward::None => quote!(None),
+        rt::Feedforward::Acceleration => quote!(Acceleration),
+    };
     let input = match o.input {
         rt::ObserverInput::Commanded => quote!(Commanded),
         rt::ObserverInput::Realized => quote!(Realized),
@@ -55,6 +59,7 @@ pub fn core_params_tokens(spec: &Spec, rt: &TokenStream) -> Result<TokenStream, 
     let (k1, k2, am, mu, lam) = (f(o.kappa1), f(o.kappa2), f(o.alpha_m), f(o.mu), f(o.lambda));
     let (a1_init, a1_max, dmax) = (f(o.alpha1_init), f(o.alpha1_max), f(o.d_hat_max));
     let tilt = f(p.max_tilt);
+    let lead = Literal::u32_unsuffixed(p.feedforward_lead);
     let smdo_filter = f(o.smdo_filter);
     Ok(quote! {
         #rt::CoreParams {
@@ -89,6 +94,8 @@ pub fn core_params_tokens(spec: &Spec, rt: &TokenStream) -> Result<TokenStream, 
             },
             thrust: #rt::ThrustMode::#thrust,
             max_tilt: #tilt,
+            feedforward: #rt::Feedforward::#feedforward,
+            feedforward_lead: #lead,
         }
     })
 }

@@ -51,6 +51,8 @@ pub mod window {
         },
         thrust: ::quadctl_runtime::ThrustMode::Projection,
         max_tilt: 0.6,
+        feedforward: ::quadctl_runtime::Feedforward::None,
+        feedforward_lead: 0,
     };
     /// Translation MPC prediction horizon H_p (samples).
     pub const TRANSLATION_HP: usize = 150;

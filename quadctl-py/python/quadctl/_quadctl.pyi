@@ -101,5 +101,6 @@ def check(
     truth_mass: float | None = None,
     observer: ObserverName | None = None,
     delay: int | None = None,
+    circle: tuple[float, float] | None = None,
 ) -> dict[str, Any]:
     """`quadctl check --json path` as a dict."""

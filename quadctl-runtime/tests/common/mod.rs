@@ -74,6 +74,8 @@ pub const fn core_params(kind: ObserverKind, discretization: Discretization) -> 
         observer: observer(kind, discretization),
         thrust: ThrustMode::Projection,
         max_tilt: 0.6,
+        feedforward: quadctl_runtime::Feedforward::None,
+        feedforward_lead: 0,
     }
 }
 

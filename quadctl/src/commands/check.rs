@@ -18,6 +18,7 @@ pub fn run(args: CheckArgs) -> CliResult {
         truth_mass: args.truth_mass,
         observer: args.observer.map(|o| o.kind()),
         delay: args.delay,
+        circle: args.circle,
     };
     options.validate_truth_mass().map_err(inputs::cli_error)?;
     let loaded = match inputs::load_spec(&args.file) {

@@ -1,0 +1,212 @@
+//! Agile tracking on the hummingbird (specs/hummingbird.toml): the acceleration feed-forward
+//! flies the fast circle within its target, `check`'s prediction is confirmed by the flight,
+//! the paper's law keeps its over-shoot (and the prediction sees it), and a yaw set-point is
+//! tracked the short way round.
+//!
+//! Errors are time-indexed, |p − s_p(t)|, over t ≥ 2 s, as docs/fly-your-own-vehicle.md reports
+//! them.
+
+use std::path::PathBuf;
+
+use quadctl_codegen::design::tracking::{self, Circle, TrackingPrediction};
+use quadctl_host::InMemoryLaw;
+use quadctl_runtime::ObserverKind;
+use quadctl_sim::{run, LogRow, RunOptions};
+use quadctl_spec::{Feedforward, Scenario, Spec};
+
+/// The error is read from this time on, s (the start-up from level attitude is not tracking).
+const FROM: f64 = 2.0;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+fn spec() -> Spec {
+    quadctl_spec::load_spec(&root().join("specs/hummingbird.toml")).expect("hummingbird spec")
+}
+
+fn scenario(name: &str) -> Scenario {
+    let path = root().join("specs/scenarios").join(name);
+    quadctl_spec::load_scenario(&path).expect("scenario")
+}
+
+fn fly(spec: &Spec, scenario: &Scenario, observer: ObserverKind) -> Vec<LogRow> {
+    let law = InMemoryLaw::new(spec).expect("design");
+    let mut controller = law.build(observer);
+    let options = RunOptions {
+        log: true,
+        ..Default::default()
+    };
+    let flight = run(&mut controller, scenario, &options).expect("flight");
+    assert!(!flight.diverged, "{}: diverged", scenario.name);
+    flight.log
+}
+
+/// RMS and max of the time-indexed error over t ≥ FROM, m.
+fn tracking(log: &[LogRow]) -> (f64, f64) {
+    let errors: Vec<f64> = log
+        .iter()
+        .filter(|r| r.t >= FROM)
+        .map(|r| {
+            let d = [0, 1, 2].map(|i| r.p[i] - r.setpoint[i]);
+            (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()
+        })
+        .collect();
+    let rms = (errors.iter().map(|e| e * e).sum::<f64>() / errors.len() as f64).sqrt();
+    (rms, errors.iter().copied().fold(0.0, f64::max))
+}
+
+fn circle() -> Circle {
+    Circle {
+        radius: 1.5,
+        rate: core::f64::consts::FRAC_PI_2,
+    }
+}
+
+fn predict(spec: &Spec) -> TrackingPrediction {
+    let design = quadctl_codegen::design(spec).expect("design");
+    tracking::predict_circle(
+        &design,
+        circle(),
+        spec.analysis.rotor_time_constant,
+        spec.analysis.delay,
+    )
+    .expect("the loop settles on the circle")
+}
+
+/// Within 20 % of the flight.
+fn confirmed(predicted: f64, flown: f64) -> bool {
+    (predicted - flown).abs() <= 0.2 * flown
+}
+
+#[test]
+fn the_fast_circle_is_tracked_within_4_cm_and_check_predicts_it() {
+    let spec = spec();
+    assert_eq!(spec.inversion.feedforward, Feedforward::Acceleration);
+    let circle = scenario("hummingbird-circle.toml");
+    for observer in [ObserverKind::None, ObserverKind::Astsmdo] {
+        let (rms, max) = tracking(&fly(&spec, &circle, observer));
+        assert!(rms <= 0.04, "{observer:?}: {rms} m RMS (max {max} m)");
+    }
+    let (flown, _) = tracking(&fly(&spec, &circle, ObserverKind::None));
+    let predicted = predict(&spec);
+    assert!(
+        confirmed(predicted.rms, flown),
+        "predicted {} m RMS, flown {flown} m",
+        predicted.rms
+    );
+}
+
+#[test]
+fn the_papers_law_overshoots_the_circle_as_predicted() {
+    let mut spec = spec();
+    spec.inversion.feedforward = Feedforward::None;
+    spec.inversion.feedforward_lead = 0.0;
+    let (flown, _) = tracking(&fly(
+        &spec,
+        &scenario("hummingbird-circle.toml"),
+        ObserverKind::None,
+    ));
+    let p = predict(&spec);
+    assert!(
+        confirmed(p.rms, flown),
+        "predicted {} m, flown {flown} m",
+        p.rms
+    );
+    // Wide and ahead, as flown: the preview is tracked through a lag the model does not have.
+    assert!(p.amplitude_ratio > 1.05 && p.lead > 0.0, "{p:?}");
+    // And the feed-forward is what closes the gap: several times better on the same vehicle.
+    let (with_feedforward, _) = tracking(&fly(
+        &self::spec(),
+        &scenario("hummingbird-circle.toml"),
+        ObserverKind::None,
+    ));
+    assert!(
+        with_feedforward * 4.0 < flown,
+        "{with_feedforward} vs {flown}"
+    );
+}
+
+#[test]
+fn the_attitude_lag_check_prints_is_the_lead_that_tracks_best() {
+    let spec = spec();
+    let design = quadctl_codegen::design(&spec).expect("design");
+    let lag = tracking::attitude_lag(&design, spec.analysis.rotor_time_constant).expect("lag");
+    // The lead nearest the lag beats leads half and twice as long, on the prediction.
+    let rms_at = |lead: f64| {
+        let mut s = spec.clone();
+        s.inversion.feedforward_lead = lead;
+        predict(&s).rms
+    };
+    let best = rms_at(lag);
+    assert!(
+        best < rms_at(lag / 2.0) && best < rms_at(lag * 2.0),
+        "lag {lag} s"
+    );
+}
+
+#[test]
+fn wind_and_payload_are_rejected_within_3_cm_with_the_observer() {
+    let spec = spec();
+    for name in ["hummingbird-wind.toml", "hummingbird-payload.toml"] {
+        let scenario = scenario(name);
+        let (rms, _) = tracking(&fly(&spec, &scenario, ObserverKind::Astsmdo));
+        assert!(rms <= 0.03, "{name}: {rms} m");
+        // The MPC alone has no integral action: the observer is what holds the point.
+        let (alone, _) = tracking(&fly(&spec, &scenario, ObserverKind::None));
+        assert!(alone > 5.0 * rms, "{name}: {alone} m alone vs {rms} m");
+    }
+}
+
+/// The wrapped difference a − b, in (−π, π].
+fn wrapped(a: f64, b: f64) -> f64 {
+    let e = a - b;
+    e.sin().atan2(e.cos())
+}
+
+#[test]
+fn a_yaw_facing_the_velocity_is_tracked_on_the_circle() {
+    let spec = spec();
+    let scenario = scenario("hummingbird-circle-yaw.toml");
+    let log = fly(&spec, &scenario, ObserverKind::None);
+    let (rms, _) = tracking(&log);
+    assert!(rms <= 0.05, "{rms} m");
+    // The heading turns with the velocity (−t·ω here: x = r·sin ωt, y = r·cos ωt), unwrapped
+    // through several turns, and the vehicle follows it within a tenth of a radian.
+    let last = log.last().expect("rows");
+    assert!(
+        last.eta[2] < -3.0 * core::f64::consts::PI,
+        "{}",
+        last.eta[2]
+    );
+    for r in log.iter().filter(|r| r.t >= FROM) {
+        let psi_d = -circle().rate * r.t;
+        let e = wrapped(r.eta[2], psi_d);
+        assert!(e.abs() < 0.1, "t {}: yaw error {e} rad", r.t);
+    }
+}
+
+#[test]
+fn a_heading_across_pi_is_reached_the_short_way() {
+    let spec = spec();
+    let mut scenario = scenario("hummingbird-wind.toml");
+    scenario.wind.mean = [0.0; 3];
+    scenario.duration = 5.0;
+    // Start at ψ = −3 rad and ask for +3 rad: 0.28 rad the short way across ±π, not 6 rad back.
+    scenario.initial = quadctl_spec::InitialState::Explicit {
+        p: [0.0, 0.0, 1.0],
+        v: [0.0; 3],
+        eta: [0.0, 0.0, -3.0],
+        omega: [0.0; 3],
+    };
+    scenario.yaw = quadctl_spec::YawSetpoint::Constant(3.0);
+    let log = fly(&spec, &scenario, ObserverKind::None);
+    let last = log.last().expect("rows");
+    // Unwrapped, the measured yaw went down past −π: to 3 − 2π.
+    let target = 3.0 - 2.0 * core::f64::consts::PI;
+    assert!((last.eta[2] - target).abs() < 0.01, "{}", last.eta[2]);
+    assert!(
+        log.iter().all(|r| r.eta[2] <= -3.0 + 1e-9),
+        "it turned the long way"
+    );
+}
