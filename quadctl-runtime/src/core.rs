@@ -280,7 +280,10 @@ impl<T: MpcLaw<F>, R: MpcLaw<F>, F: Real> Controller<F> for Core<T, R, F> {
                     &self.u_mpc_t,
                     Preview::Constant([F::ZERO; 3]),
                 ));
-                (du, status, Some(ff.acceleration))
+                // Limited as u_mpc is: a set-point that jumps (a step) would otherwise ask for
+                // Δs/Ts² for a sample. The feed-forward wants a smooth path.
+                let limit = F::from_f64(U_MPC_MAX);
+                (du, status, Some(ff.acceleration.map(|a| clamp_abs(a, limit))))
             }
         };
         self.u_mpc_t = advance(&self.u_mpc_t, &du_t);
