@@ -206,7 +206,7 @@ impl Config {
                     key: "analysis.require".into(),
                     message: format!(
                         "the closed loop is required to be stable and certified{at}, and it is not: {}",
-                        closed_loop.join("; ")
+                        crate::design::closed_loop::join(&closed_loop)
                     ),
                 });
             }

@@ -108,7 +108,7 @@ impl Check {
             format!(
                 "`{}`: `analysis.require` is set and the closed loop fails it: {}",
                 self.label,
-                self.analysis.problems().join("; ")
+                closed_loop::join(&self.analysis.problems())
             )
         })
     }
@@ -124,7 +124,13 @@ impl Check {
             "move_error_bound": bound_json(&self.bounds),
         });
         if required {
-            v["errors"] = json!(self.analysis.problems());
+            let errors: Vec<String> = self
+                .analysis
+                .problems()
+                .iter()
+                .map(ToString::to_string)
+                .collect();
+            v["errors"] = json!(errors);
         }
         v
     }

@@ -31,7 +31,11 @@ pub fn generate(
     options.runtime = runtime.map(ToTokens::to_token_stream);
     options.source_name = Some(source_name(written));
     let design = quadctl_codegen::design(&spec).map_err(|e| codegen_message(source, written, e))?;
-    let warnings = quadctl_codegen::design::closed_loop::warnings(&design, spec.analysis.require);
+    let warnings: Vec<String> =
+        quadctl_codegen::design::closed_loop::warnings(&design, spec.analysis.require)
+            .iter()
+            .map(ToString::to_string)
+            .collect();
     if spec.analysis.require && !warnings.is_empty() {
         let at = locate::key_position(source, "analysis.require");
         let e = quadctl_codegen::Error::Design {

@@ -32,7 +32,7 @@ pub fn required(loaded: &LoadedSpec) -> CliResult {
         "{at}`{}` requires its closed loop certified (`analysis.require`), and it is not: {}; \
          see `quadctl check {}`",
         loaded.label,
-        problems.join("; "),
+        closed_loop::join(&problems),
         loaded.label
     )))
 }

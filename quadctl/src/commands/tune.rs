@@ -1009,7 +1009,7 @@ fn certified_delay(spec: &Spec, args: &TuneArgs) -> CliResult<CertifiedDelay> {
     Err(CliError::failure(format!(
         "the tuned spec is certified at no delay up to {}; without delay: {}",
         args.delay,
-        undelayed.join("; ")
+        closed_loop::join(&undelayed)
     )))
 }
 
