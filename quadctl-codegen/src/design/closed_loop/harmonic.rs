@@ -1,17 +1,15 @@
-//! Describing functions and harmonic balance: each observer's nonlinearity replaced by its
-//! gain at an amplitude of σ, a limit cycle predicted where the quasi-linear loop has an
-//! eigenvalue on the unit circle, and the ASTSMDO's gain where its adaptation settles.
+//! Harmonic balance: with each observer's nonlinearity replaced by its describing function
+//! (`describing`), a limit cycle predicted where the quasi-linear loop has an eigenvalue on
+//! the unit circle, and the ASTSMDO's gain where its adaptation settles.
 
 use nalgebra::{Complex, DMatrix, DVector};
 use quadctl_spec::{ObserverKind, Spec};
 
+use super::describing::ObserverGains;
 use super::layout::{BUF, ETA, MEAS, OBS, OBS_STATES, OMEGA, P, V, W};
 use super::model::{radius, submatrix};
 use super::{Channel, Group, HoverLoop, GROUPS, RHO_TOLERANCE};
 use crate::design::stability::eigenvalues;
-
-/// (2/π)·∫₀^π sin^{3/2}(t) dt: the describing function of |σ|^½·sgn σ is this over √A.
-pub const DF_SQRT: f64 = 1.112_835_788_898_764_3;
 
 /// A predicted limit cycle of one observer kind.
 #[derive(Debug, Clone, PartialEq)]
@@ -40,61 +38,6 @@ pub enum ObserverPrediction {
     Diverges,
     /// A stable limit cycle (the largest-amplitude one over the groups).
     Cycle(LimitCycle),
-}
-
-/// The observer gains of a spec, for the describing functions.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct ObserverGains {
-    smdo_alpha: f64,
-    smdo_kf: f64,
-    st_alpha1: f64,
-    st_alpha2: f64,
-    alpha_m: f64,
-    alpha1_max: f64,
-    mu: f64,
-    lambda: f64,
-}
-
-impl ObserverGains {
-    fn of(spec: &Spec) -> Self {
-        let o = &spec.observer;
-        let ts = spec.sample_time;
-        ObserverGains {
-            smdo_alpha: o.smdo_alpha,
-            smdo_kf: if o.smdo_filter > 0.0 {
-                ts / (o.smdo_filter + ts)
-            } else {
-                1.0
-            },
-            st_alpha1: o.stsmdo_alpha1,
-            st_alpha2: o.stsmdo_alpha2,
-            alpha_m: o.astsmdo_alpha_m,
-            alpha1_max: o.astsmdo_alpha1_max,
-            mu: o.astsmdo_mu,
-            lambda: o.astsmdo_lambda,
-        }
-    }
-
-    /// The channel of `kind` at σ amplitude `a` (ASTSMDO at gain `alpha1`).
-    fn channel(&self, kind: ObserverKind, a: f64, alpha1: f64) -> Channel {
-        let sgn = 4.0 / (std::f64::consts::PI * a);
-        let sqrt = DF_SQRT / a.sqrt();
-        match kind {
-            ObserverKind::None => Channel::Off,
-            ObserverKind::Smdo => Channel::Smdo {
-                k: self.smdo_alpha * sgn,
-                kf: self.smdo_kf,
-            },
-            ObserverKind::Stsmdo => Channel::SuperTwisting {
-                k1: self.st_alpha1 * sqrt,
-                k2: self.st_alpha2 * sgn,
-            },
-            ObserverKind::Astsmdo => Channel::SuperTwisting {
-                k1: alpha1 * sqrt,
-                k2: self.lambda * alpha1 * sgn,
-            },
-        }
-    }
 }
 
 /// Amplitudes of σ searched, from this …

@@ -51,7 +51,8 @@
 //! - `margins`: the stable interval of truth masses and the delay margin.
 //! - `bandwidth`: the laws' −3 dB bandwidths on their nominal models.
 //! - `observer_sim`: the loop simulated with the runtime's own observers.
-//! - `harmonic`: describing functions and the harmonic balance.
+//! - `describing`: the observers' describing functions.
+//! - `harmonic`: the harmonic balance, [`ObserverPrediction`].
 //! - `analysis`: [`Analysis`], the figures of one design, and its parts.
 //! - `report`: the text `quadctl check` prints.
 //! - `warning`: [`Warning`], what a build warns about.
@@ -63,6 +64,7 @@ use super::Design;
 
 mod analysis;
 mod bandwidth;
+mod describing;
 mod first_move;
 mod harmonic;
 mod layout;
@@ -76,7 +78,8 @@ mod warning;
 mod tests;
 
 pub use analysis::{Analysis, Decay, ObserverAnalysis, RippleCheck};
-pub use harmonic::{LimitCycle, ObserverPrediction, DF_SQRT};
+pub use describing::DF_SQRT;
+pub use harmonic::{LimitCycle, ObserverPrediction};
 pub use margins::{MASS_RESOLUTION, MASS_SEARCH_FACTOR, MAX_DELAY};
 pub use model::HoverLoop;
 pub use observer_sim::{ObserverSimulation, SIMULATION_SCORED_FROM, SIMULATION_TIME};
