@@ -124,7 +124,7 @@ impl Check {
             format!(
                 "`{}`: `analysis.require` is set and the closed loop fails it: {}",
                 self.label,
-                self.analysis.problems().join("; ")
+                closed_loop::join(&self.analysis.problems())
             )
         })
     }
@@ -141,7 +141,13 @@ impl Check {
             "tracking": self.tracking_json(),
         });
         if required {
-            v["errors"] = json!(self.analysis.problems());
+            let errors: Vec<String> = self
+                .analysis
+                .problems()
+                .iter()
+                .map(ToString::to_string)
+                .collect();
+            v["errors"] = json!(errors);
         }
         v
     }
