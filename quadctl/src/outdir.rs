@@ -87,8 +87,11 @@ impl OutDir {
         output::install();
         output::create_dir(dir)?;
         let lock = dir.join(LOCK);
-        take_lock(&lock, dir)?;
-        output::track(&lock);
+        {
+            let _critical = output::critical();
+            take_lock(&lock, dir)?;
+            output::track(&lock);
+        }
         let mut out = OutDir {
             dir: dir.to_path_buf(),
             lock,
@@ -211,8 +214,13 @@ impl OutDir {
     /// Start writing `names` (checked again, see [`OutDir::prepare`]): an empty staging folder.
     pub fn begin(&mut self, names: &[String], force: bool) -> CliResult {
         self.prepare(names, force)?;
-        std::fs::create_dir(&self.staging).map_err(|e| output::write_failure(&self.staging, &e))?;
-        output::track(&self.staging);
+        {
+            // Created and registered as one step: a signal in between would leave it behind.
+            let _critical = output::critical();
+            std::fs::create_dir(&self.staging)
+                .map_err(|e| output::write_failure(&self.staging, &e))?;
+            output::track(&self.staging);
+        }
         self.phase = Phase::Staging;
         Ok(())
     }
