@@ -54,7 +54,9 @@ pub use counts::{SampleCounts, DEGRADED_FRACTION};
 pub use dryden::{intensities, scale_lengths, Turbulence, WindField};
 pub use error::SimError;
 pub use log::{write_csv, LogRow};
-pub use metrics::{Metrics, RippleMeter, RIPPLE_START, RIPPLE_WINDOW};
+pub use metrics::{
+    unscored, Metrics, RippleMeter, TrackingMeter, Unscored, RIPPLE_START, RIPPLE_WINDOW,
+};
 pub use narrow::Narrow;
 pub use plant::{Accelerations, Plant, PlantInput, PlantState};
 pub use run::{run, RunOptions, RunResult};

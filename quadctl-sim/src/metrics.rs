@@ -1,5 +1,5 @@
 //! Flight metrics of Section 4 of the paper: ISE, IAE, E_r and the per-rotor integrals, plus
-//! the rotor thrust ripple.
+//! the rotor thrust ripple and the time-indexed tracking error.
 //!
 //! Integrals use the left rectangle rule at the plant step dt: each step contributes
 //! (value at the step's start)·dt, so a run of N steps sums the states x₀ … x_{N−1}.
@@ -15,6 +15,14 @@
 //! flight (or of a diverged one, up to its divergence) is not scored; a flight too short to
 //! score any step has ripple 0 with [`Metrics::ripple_samples`] = 0 ("not measured",
 //! [`Metrics::ripple_measured`] is `None`).
+//!
+//! Time-indexed tracking: the RMS and the largest of |p(t) − s_p(t)|, the 3-D distance to the
+//! set-point of the same instant, over the plant steps t ≥ `tracking_from` (the scenario's
+//! `metrics.tracking_from`), sampled as the integrals are (each step's start). Unlike the
+//! paper's circle error (the distance to the orbit whatever the time), it sees a vehicle that
+//! lags or leads along the path. [`TrackingMeter`] computes it; a flight that ends before
+//! `tracking_from` has [`Metrics::tracking_samples`] = 0 and
+//! [`Metrics::tracking_measured`] `None`.
 
 use crate::counts::SampleCounts;
 use crate::error::{non_negative, positive, SimError};
@@ -46,6 +54,14 @@ pub struct Metrics {
     pub ripple_rotor: [f64; 4],
     /// Plant steps the ripple was scored over; 0 means the flight was too short to measure it.
     pub ripple_samples: u64,
+    /// RMS of the time-indexed tracking error |p(t) − s_p(t)| from `tracking_from`, m (module
+    /// docs; 0 when not measured, see [`Metrics::tracking_samples`]).
+    pub tracking_rms: f64,
+    /// Largest time-indexed tracking error from `tracking_from`, m (0 when not measured).
+    pub tracking_max: f64,
+    /// Plant steps the tracking error was scored over; 0 means the flight ended before
+    /// `tracking_from`.
+    pub tracking_samples: u64,
     /// Failed solves, iteration-limit hits, invalid measurements and clipped commands over the
     /// controller samples ([`crate::counts`]).
     pub counts: SampleCounts,
@@ -79,6 +95,96 @@ impl Metrics {
     /// The worst rotor's ripple, N, or `None` when no step was scored (a short flight).
     pub fn ripple_measured(&self) -> Option<f64> {
         (self.ripple_samples > 0).then_some(self.ripple)
+    }
+
+    /// Copy a meter's figures into `tracking_rms`, `tracking_max` and `tracking_samples`.
+    pub fn record_tracking(&mut self, meter: &TrackingMeter) {
+        self.tracking_rms = meter.rms();
+        self.tracking_max = meter.max();
+        self.tracking_samples = meter.samples();
+    }
+
+    /// The time-indexed tracking error's (RMS, max), m, or `None` when no step was scored
+    /// (the flight ended before `tracking_from`).
+    pub fn tracking_measured(&self) -> Option<(f64, f64)> {
+        (self.tracking_samples > 0).then_some((self.tracking_rms, self.tracking_max))
+    }
+}
+
+/// Streaming time-indexed tracking error (module docs): feed it |p − s_p(t)| of every plant
+/// step, in order from step 0, with [`TrackingMeter::push`]; step j (t = j·dt) is scored when
+/// t ≥ `from` − 1e-9·dt.
+#[derive(Debug, Clone)]
+pub struct TrackingMeter {
+    /// First step index scored.
+    first: u64,
+    /// Steps pushed so far.
+    pushed: u64,
+    /// Σ d² over the scored steps.
+    squares: f64,
+    /// Largest d scored.
+    max: f64,
+    /// Steps scored.
+    scored: u64,
+}
+
+impl TrackingMeter {
+    /// A meter for plant step `dt` (s, > 0) scoring from `from` (s, ≥ 0).
+    pub fn new(dt: f64, from: f64) -> Result<Self, SimError> {
+        let dt = positive("dt", dt)?;
+        let from = non_negative("metrics.tracking_from", from)?;
+        let first = (from / dt - 1e-9).ceil().max(0.0);
+        // Beyond u64 no flight reaches it; saturate rather than wrap.
+        let first = if first >= u64::MAX as f64 {
+            u64::MAX
+        } else {
+            first as u64
+        };
+        Ok(TrackingMeter {
+            first,
+            pushed: 0,
+            squares: 0.0,
+            max: 0.0,
+            scored: 0,
+        })
+    }
+
+    /// Add the next plant step's distance to the set-point, m (a NaN counts as the largest).
+    #[inline]
+    pub fn push(&mut self, distance: f64) {
+        let j = self.pushed;
+        self.pushed += 1;
+        if j < self.first {
+            return;
+        }
+        self.squares += distance * distance;
+        if distance.is_nan() || distance > self.max {
+            self.max = distance;
+        }
+        self.scored += 1;
+    }
+
+    /// RMS of the scored distances, m (0 while nothing is scored).
+    pub fn rms(&self) -> f64 {
+        if self.scored == 0 {
+            return 0.0;
+        }
+        libm::sqrt(self.squares / self.scored as f64)
+    }
+
+    /// Largest scored distance, m (0 while nothing is scored).
+    pub fn max(&self) -> f64 {
+        self.max
+    }
+
+    /// Steps scored so far.
+    pub fn samples(&self) -> u64 {
+        self.scored
+    }
+
+    /// The fewest plant steps a flight needs for one step to be scored.
+    pub fn steps_to_score(&self) -> u64 {
+        self.first.saturating_add(1)
     }
 }
 
@@ -205,6 +311,54 @@ impl RippleMeter {
     pub fn samples(&self) -> u64 {
         self.scored
     }
+
+    /// The fewest plant steps a flight needs for one step to be scored.
+    pub fn steps_to_score(&self) -> u64 {
+        self.first.max(self.half).saturating_add(self.half + 1)
+    }
+}
+
+/// A metric a flight is too short to score.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Unscored {
+    /// Its name as the tables print it (`thrust ripple`, `tracking RMS / max`).
+    pub metric: &'static str,
+    /// Its window (`from t = 20 s, with a centred 1 s mean`).
+    pub window: String,
+    /// The shortest flight that scores it, s.
+    pub needs: f64,
+}
+
+/// The metrics with a window that a flight of `duration` s at plant step `dt` does not reach,
+/// the time-indexed tracking error scored from `tracking_from` s: the ripple (from
+/// [`RIPPLE_START`], a step scored once its [`RIPPLE_WINDOW`] is flown) and the tracking error.
+/// Invalid steps or times give the meters' errors.
+pub fn unscored(duration: f64, dt: f64, tracking_from: f64) -> Result<Vec<Unscored>, SimError> {
+    let steps = (non_negative("duration", duration)? / positive("dt", dt)?).round();
+    let ripple = RippleMeter::with_defaults(dt)?;
+    let tracking = TrackingMeter::new(dt, tracking_from)?;
+    let mut out = Vec::new();
+    for (metric, window, needed) in [
+        (
+            "thrust ripple",
+            format!("from t = {RIPPLE_START} s, with a centred {RIPPLE_WINDOW} s mean"),
+            ripple.steps_to_score(),
+        ),
+        (
+            "tracking RMS / max",
+            format!("from t = {tracking_from} s (metrics.tracking_from)"),
+            tracking.steps_to_score(),
+        ),
+    ] {
+        if steps < needed as f64 {
+            out.push(Unscored {
+                metric,
+                window,
+                needs: needed as f64 * dt,
+            });
+        }
+    }
+    Ok(out)
 }
 
 #[cfg(test)]
@@ -310,6 +464,74 @@ mod tests {
             assert_eq!(metrics.ripple_measured(), None);
         }
         assert_eq!(meter(20_501, |_| [0.0; 4]).samples(), 1);
+        assert_eq!(meter(0, |_| [0.0; 4]).steps_to_score(), 20_501);
+    }
+
+    #[test]
+    fn unscored_names_the_metrics_a_short_flight_does_not_reach() {
+        let names = |d: f64, from: f64| -> Vec<&'static str> {
+            unscored(d, DT, from)
+                .unwrap()
+                .into_iter()
+                .map(|u| u.metric)
+                .collect()
+        };
+        assert_eq!(names(15.0, 2.0), ["thrust ripple"]);
+        assert_eq!(names(1.0, 2.0), ["thrust ripple", "tracking RMS / max"]);
+        assert!(names(20.501, 2.0).is_empty());
+        assert_eq!(names(20.5, 2.0), ["thrust ripple"]);
+        assert_eq!(names(100.0, 100.0), ["tracking RMS / max"]);
+        let u = &unscored(15.0, DT, 2.0).unwrap()[0];
+        assert!((u.needs - 20.501).abs() < 1e-9 && u.window.contains("20 s"), "{u:?}");
+        // Exactly as the meters score: a flight of the needed steps scores one.
+        let mut t = TrackingMeter::new(DT, 2.0).unwrap();
+        for _ in 0..t.steps_to_score() {
+            t.push(1.0);
+        }
+        assert_eq!(t.samples(), 1);
+        assert!(unscored(1.0, 0.0, 2.0).is_err());
+    }
+
+    #[test]
+    fn a_constant_offset_has_that_rms_and_max_from_the_start_time() {
+        // 0.3 m off for the first 2 s (not scored), then 0.1 m: RMS = max = 0.1 m.
+        let mut m = TrackingMeter::new(DT, 2.0).unwrap();
+        for j in 0..5_000 {
+            m.push(if j < 2_000 { 0.3 } else { 0.1 });
+        }
+        assert_eq!(m.samples(), 3_000);
+        assert!((m.rms() - 0.1).abs() < 1e-12, "{}", m.rms());
+        assert_eq!(m.max(), 0.1);
+        // A sinusoidal distance a·|sin| over whole periods: RMS a/√2, max a.
+        let mut m = TrackingMeter::new(DT, 0.0).unwrap();
+        for j in 0..4_000 {
+            let t = j as f64 * DT;
+            m.push(0.4 * libm::sin(2.0 * core::f64::consts::PI * t).abs());
+        }
+        let want = 0.4 / core::f64::consts::SQRT_2;
+        assert!((m.rms() - want).abs() < 1e-9, "{} vs {want}", m.rms());
+        assert!((m.max() - 0.4).abs() < 1e-6);
+        let mut metrics = Metrics::default();
+        metrics.record_tracking(&m);
+        assert_eq!(metrics.tracking_measured(), Some((m.rms(), m.max())));
+    }
+
+    #[test]
+    fn a_flight_that_ends_before_the_start_time_is_not_measured() {
+        let mut m = TrackingMeter::new(DT, 2.0).unwrap();
+        for _ in 0..2_000 {
+            m.push(1.0);
+        }
+        assert_eq!((m.samples(), m.rms(), m.max()), (0, 0.0, 0.0));
+        let mut metrics = Metrics::default();
+        metrics.record_tracking(&m);
+        assert_eq!(metrics.tracking_measured(), None);
+        // The step at exactly 2 s is the first scored.
+        m.push(0.5);
+        assert_eq!((m.samples(), m.max()), (1, 0.5));
+        assert!(TrackingMeter::new(DT, -1.0).is_err());
+        assert!(TrackingMeter::new(0.0, 1.0).is_err());
+        assert!(TrackingMeter::new(DT, f64::NAN).is_err());
     }
 
     #[test]

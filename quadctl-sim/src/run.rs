@@ -15,7 +15,9 @@
 //! above [`MAX_TILT`] (the Euler kinematics are singular at |θ| = π/2).
 //!
 //! The thrust ripple ([`crate::metrics`]) is measured at the plant step with the defaults
-//! [`crate::metrics::RIPPLE_START`] and [`crate::metrics::RIPPLE_WINDOW`].
+//! [`crate::metrics::RIPPLE_START`] and [`crate::metrics::RIPPLE_WINDOW`]; the time-indexed
+//! tracking error ([`crate::metrics::TrackingMeter`]) from the scenario's
+//! `metrics.tracking_from`.
 
 use std::collections::VecDeque;
 
@@ -25,7 +27,7 @@ use quadctl_spec::{InitialState, Scenario};
 use crate::dryden::WindField;
 use crate::error::{finite, non_negative, positive, SimError};
 use crate::log::LogRow;
-use crate::metrics::{Metrics, RippleMeter};
+use crate::metrics::{Metrics, RippleMeter, TrackingMeter};
 use crate::plant::{Plant, PlantInput, PlantState};
 use crate::rng::Rng;
 use crate::trajectory::{AnyTrajectory, Trajectory};
@@ -156,6 +158,12 @@ impl Sensor {
     }
 }
 
+/// |a − b|, m.
+fn distance(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    let d = sub3(a, b);
+    libm::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+}
+
 fn sub3(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
@@ -246,6 +254,7 @@ pub fn run<C: Controller + ?Sized>(
     }
     let mut metrics = Metrics::default();
     let mut ripple = RippleMeter::with_defaults(dt)?;
+    let mut tracking = TrackingMeter::new(dt, scenario.metrics.tracking_from)?;
     let mut held = [0.0; 4];
     let mut reason: Option<String> = None;
     let mut t_end = total as f64 * dt;
@@ -294,6 +303,7 @@ pub fn run<C: Controller + ?Sized>(
         let forces = plant.rotor_forces(&x.w, &efficiency);
         metrics.accumulate(err, &forces, dt);
         ripple.push(&forces);
+        tracking.push(distance(&x.p, &trajectory.position(t)));
         plant.step(&mut x, &input, dt);
         wind.advance();
 
@@ -307,6 +317,7 @@ pub fn run<C: Controller + ?Sized>(
     }
     metrics.t_end = t_end;
     metrics.record_ripple(&ripple);
+    metrics.record_tracking(&tracking);
     if let Some(progress) = options.progress {
         progress(1.0);
     }

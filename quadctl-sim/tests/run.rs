@@ -106,6 +106,48 @@ fn constant_radial_offset_gives_ise_001t_and_iae_01t() {
     }
 }
 
+/// A vehicle that holds s_p(0) while the orbit's set-point moves on is on the path all the
+/// time but falls ever further behind along it: the paper's circle error (distance to the
+/// orbit) stays 0, the time-indexed tracking error is the chord 2r·|sin(ωt/2)|.
+#[test]
+fn along_track_lag_is_seen_by_the_tracking_metric_and_not_by_the_circle_error() {
+    let mut s = common::calm_hover(20.0);
+    let (radius, rate) = (5.0, 0.1);
+    s.trajectory = Trajectory::Circle {
+        radius,
+        height: 2.0,
+        rate,
+    };
+    s.metrics.tracking_from = 2.0;
+    let mut c = FixedController::hover(&s);
+    // At rest at s_p(0) (on_trajectory would give it the orbit's velocity).
+    s.initial = InitialState::Explicit {
+        p: [0.0, radius, 2.0],
+        v: [0.0; 3],
+        eta: [0.0; 3],
+        omega: [0.0; 3],
+    };
+    let r = run(&mut c, &s, &RunOptions::default()).unwrap();
+    assert!(!r.diverged, "{:?}", r.reason);
+    let m = &r.metrics;
+    assert!(m.ise < 1e-12 && m.max_error < 1e-6, "ISE {} max {}", m.ise, m.max_error);
+    // d(t) = 2r·sin(a·t), a = ω/2: mean of d² over [t0, T] in closed form.
+    let (a, t0, t1) = (rate / 2.0, 2.0, 20.0);
+    let mean_sin2 =
+        0.5 - ((2.0 * a * t1).sin() - (2.0 * a * t0).sin()) / (4.0 * a * (t1 - t0));
+    let rms = 2.0 * radius * mean_sin2.sqrt();
+    let (got_rms, got_max) = m.tracking_measured().expect("measured from 2 s");
+    assert!((got_rms - rms).abs() < 1e-3 * rms, "RMS {got_rms} vs {rms}");
+    // The largest chord is the last step's, at T − dt.
+    let max = 2.0 * radius * (a * (t1 - s.dt)).sin();
+    assert!((got_max - max).abs() < 1e-6, "max {got_max} vs {max}");
+    assert_eq!(m.tracking_samples, 18_000);
+    // The same flight scored from past its end is not measured.
+    s.metrics.tracking_from = 25.0;
+    let r = run(&mut c, &s, &RunOptions::default()).unwrap();
+    assert_eq!(r.metrics.tracking_measured(), None);
+}
+
 #[test]
 fn a_hover_controller_ends_cleanly_with_one_row_per_sample() {
     let s = common::calm_hover(2.0);

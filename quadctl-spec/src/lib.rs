@@ -22,7 +22,7 @@ pub use reader::printable;
 pub use scenario::{
     from_spec_path, parse_scenario, parse_scenario_in, step_divides, step_error, DEFAULT_AIRSPEED,
     DEFAULT_DIVERGENCE_ERROR, DEFAULT_DT, DEFAULT_DURATION, DEFAULT_MOMENT_ARM, DEFAULT_SEED,
-    DEFAULT_W20, DEFAULT_WIND_ALTITUDE,
+    DEFAULT_TRACKING_FROM, DEFAULT_W20, DEFAULT_WIND_ALTITUDE,
 };
 pub use spec::{
     parse_spec, DEFAULT_DECAY_TIME, DEFAULT_GRAVITY, DEFAULT_RIPPLE_FRACTION,

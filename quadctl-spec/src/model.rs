@@ -280,6 +280,25 @@ pub struct Scenario {
     pub divergence_error: f64,
     /// Injected faults (all off by default).
     pub faults: Faults,
+    /// Where the metrics are scored (`[metrics]`).
+    pub metrics: MetricWindows,
+}
+
+/// The scenario's `[metrics]` table: from when the metrics that skip the start are scored.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MetricWindows {
+    /// Time from which the time-indexed tracking error |p(t) − s_p(t)| is scored, s (default
+    /// [`DEFAULT_TRACKING_FROM`](crate::DEFAULT_TRACKING_FROM)): the take-off or initial
+    /// transient before it is left out of its RMS and max.
+    pub tracking_from: f64,
+}
+
+impl Default for MetricWindows {
+    fn default() -> Self {
+        MetricWindows {
+            tracking_from: crate::DEFAULT_TRACKING_FROM,
+        }
+    }
 }
 
 /// Faults injected in simulation; every field defaults to "no fault".

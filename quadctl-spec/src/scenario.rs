@@ -24,6 +24,9 @@ pub const DEFAULT_WIND_ALTITUDE: f64 = 2.0;
 pub const DEFAULT_W20: f64 = 7.7;
 /// Default airspeed of the frozen turbulence in m/s.
 pub const DEFAULT_AIRSPEED: f64 = 5.0;
+/// Default start of the time-indexed tracking metric (`metrics.tracking_from`), s: past the
+/// first two seconds a vehicle started on its path has settled onto it.
+pub const DEFAULT_TRACKING_FROM: f64 = 2.0;
 /// Default lever arm of the `drag_with_moment` coupling in m.
 pub const DEFAULT_MOMENT_ARM: f64 = 0.05;
 
@@ -176,6 +179,7 @@ fn placeholder() -> Scenario {
         wind: no_wind(1.0),
         divergence_error: DEFAULT_DIVERGENCE_ERROR,
         faults: Faults::default(),
+        metrics: MetricWindows::default(),
     }
 }
 
@@ -272,6 +276,18 @@ fn read_scenario(ctx: &mut Ctx<'_>, root: &mut Section<'_>, dir: &Path) -> Optio
         s.finish(ctx);
         f
     });
+    let metrics = root.table_or_empty(ctx, "metrics").and_then(|mut s| {
+        let tracking_from = s.number_or(
+            ctx,
+            "tracking_from",
+            DEFAULT_TRACKING_FROM,
+            Rule::NON_NEGATIVE,
+        );
+        s.finish(ctx);
+        Some(MetricWindows {
+            tracking_from: tracking_from?,
+        })
+    });
     Some(Scenario {
         name: name?,
         duration: duration?,
@@ -283,6 +299,7 @@ fn read_scenario(ctx: &mut Ctx<'_>, root: &mut Section<'_>, dir: &Path) -> Optio
         wind: wind?,
         divergence_error: divergence_error?,
         faults: faults?,
+        metrics: metrics?,
     })
 }
 

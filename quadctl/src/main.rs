@@ -21,6 +21,7 @@ mod plots;
 mod ranges;
 mod report;
 mod tables;
+mod windows;
 
 use std::process::ExitCode;
 

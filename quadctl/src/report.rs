@@ -5,7 +5,7 @@ use serde::Serialize;
 use crate::cli::ControllerArg;
 use crate::tables::{self, Metrics};
 
-/// `{"spec", "scenario", "duration", "runs": [...]}`.
+/// `{"spec", "scenario", "duration", "tracking_from", "runs": [...]}`.
 #[derive(Debug, Clone, Serialize)]
 pub struct FlyReport {
     /// The spec's name.
@@ -14,6 +14,8 @@ pub struct FlyReport {
     pub scenario: String,
     /// The scenario's duration, s.
     pub duration: f64,
+    /// Where the time-indexed tracking error starts scoring, s (`metrics.tracking_from`).
+    pub tracking_from: f64,
     /// One entry per controller flown.
     pub runs: Vec<RunReport>,
 }
@@ -38,6 +40,11 @@ pub struct RunReport {
     pub rotor_integrals: [f64; 4],
     /// The worst rotor's thrust ripple from 20 s, N; `null` when the run was too short.
     pub ripple: Option<f64>,
+    /// RMS of the time-indexed tracking error |p(t) − s_p(t)| from `tracking_from`, m;
+    /// `null` when the run ended before it.
+    pub tracking_rms: Option<f64>,
+    /// Its largest value, m; `null` when the run ended before `tracking_from`.
+    pub tracking_max: Option<f64>,
     /// Whether the run stopped early.
     pub diverged: bool,
     /// Whether more than 1 % of the samples failed or were invalid.
@@ -68,6 +75,8 @@ impl RunReport {
             er: m.er,
             rotor_integrals: m.rotor,
             ripple: m.ripple,
+            tracking_rms: m.tracking.map(|t| t.0),
+            tracking_max: m.tracking.map(|t| t.1),
             diverged: m.diverged,
             degraded: m.degraded(),
             samples: m.counts.samples,
@@ -102,6 +111,7 @@ mod tests {
             er: 3.0,
             rotor: [0.5; 4],
             ripple: Some(2.5),
+            tracking: Some((0.25, 0.5)),
             diverged: false,
             counts: quadctl_sim::SampleCounts {
                 samples: 100,
@@ -109,11 +119,16 @@ mod tests {
                 ..Default::default()
             },
         };
-        let short = Metrics { ripple: None, ..m };
+        let short = Metrics {
+            ripple: None,
+            tracking: None,
+            ..m
+        };
         let r = FlyReport {
             spec: "paper".into(),
             scenario: "paper".into(),
             duration: 100.0,
+            tracking_from: 2.0,
             runs: vec![
                 RunReport::new(ControllerArg::Stsmdo, "generated", 7, &m),
                 RunReport::new(ControllerArg::Mpc, "generated", 7, &short),
@@ -125,10 +140,14 @@ mod tests {
         assert_eq!(v["runs"][0]["rotor_integrals"].as_array().unwrap().len(), 4);
         assert_eq!(v["runs"][0]["ripple"], 2.5);
         assert!(v["runs"][1]["ripple"].is_null());
+        assert_eq!(v["runs"][0]["tracking_rms"], 0.25);
+        assert_eq!(v["runs"][0]["tracking_max"], 0.5);
+        assert!(v["runs"][1]["tracking_rms"].is_null() && v["runs"][1]["tracking_max"].is_null());
+        assert_eq!(v["tracking_from"], 2.0);
         let keys: Vec<&String> = v["runs"][0].as_object().unwrap().keys().collect();
-        assert_eq!(keys.len(), 16, "{keys:?}");
+        assert_eq!(keys.len(), 18, "{keys:?}");
         assert_eq!(v["runs"][0]["degraded"], true);
         assert_eq!(v["runs"][0]["failed_solves"], 2);
-        assert_eq!(v.as_object().unwrap().len(), 4);
+        assert_eq!(v.as_object().unwrap().len(), 5);
     }
 }

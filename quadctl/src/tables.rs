@@ -20,6 +20,9 @@ pub struct Metrics {
     /// The worst rotor's thrust ripple from 20 s, N (`quadctl_sim::metrics`); `None` when the
     /// run was too short to measure it.
     pub ripple: Option<f64>,
+    /// The time-indexed tracking error |p(t) − s_p(t)| from the scenario's
+    /// `metrics.tracking_from`: (RMS, max), m; `None` when the run ended before it.
+    pub tracking: Option<(f64, f64)>,
     /// The run stopped early (non-finite state or error beyond the scenario's bound).
     pub diverged: bool,
     /// Failed solves, iteration-limit hits, invalid measurements and clipped commands.
@@ -126,37 +129,50 @@ pub fn num(x: f64) -> String {
 }
 
 /// Tables 3 and 4 for the runs (in the order given). With `with_paper`, each controller gets
-/// a second row with the paper's numbers.
-pub fn render(runs: &[(ControllerArg, Metrics)], with_paper: bool) -> String {
+/// a second row with the paper's numbers. `tracking_from` (s) is where the time-indexed
+/// tracking columns start scoring (the scenario's `metrics.tracking_from`).
+pub fn render(runs: &[(ControllerArg, Metrics)], with_paper: bool, tracking_from: f64) -> String {
     let mut s = String::new();
-    let _ = writeln!(s, "Table 3: tracking error (distance to the path)");
     let _ = writeln!(
         s,
-        "{:<14} {:<6} {:>12} {:>12}",
-        "controller", "", "ISE m²s", "IAE m·s"
+        "Table 3: tracking error (ISE, IAE: distance to the path; tracking: to the set-point of the same instant)"
+    );
+    let _ = writeln!(
+        s,
+        "{:<14} {:<6} {:>12} {:>12} {:>24}",
+        "controller", "", "ISE m²s", "IAE m·s", "tracking RMS / max, cm"
     );
     for (c, m) in runs {
         let _ = writeln!(
             s,
-            "{:<14} {:<6} {:>12} {:>12}{}",
+            "{:<14} {:<6} {:>12} {:>12} {:>24}{}",
             title(*c),
             "ours",
             sig4(m.ise),
             sig4(m.iae),
+            tracking_cell(m.tracking),
             flag(m)
         );
         if with_paper {
+            // The paper reports no time-indexed error.
             let p = paper_row(*c);
             let _ = writeln!(
                 s,
-                "{:<14} {:<6} {:>12} {:>12}",
+                "{:<14} {:<6} {:>12} {:>12} {:>24}",
                 "",
                 "paper",
                 sig4(p.ise),
-                sig4(p.iae)
+                sig4(p.iae),
+                "-"
             );
         }
     }
+    let _ = writeln!(
+        s,
+        "tracking: RMS and max of |p(t) - s_p(t)| from t = {} s (metrics.tracking_from; \
+         -: not measured, run too short; none published)",
+        num(tracking_from)
+    );
     let _ = writeln!(s);
     let _ = writeln!(
         s,
@@ -256,6 +272,14 @@ pub fn render_samples(runs: &[(ControllerArg, Metrics)]) -> String {
     s
 }
 
+/// A tracking cell: `RMS / max` in cm ([`sig4`]), or `-` when not measured.
+pub fn tracking_cell(tracking: Option<(f64, f64)>) -> String {
+    tracking.map_or_else(
+        || "-".to_string(),
+        |(rms, max)| format!("{} / {}", sig4(100.0 * rms), sig4(100.0 * max)),
+    )
+}
+
 /// A ripple cell: [`sig4`], or `-` when not measured.
 pub fn ripple_cell(ripple: Option<f64>) -> String {
     ripple.map_or_else(|| "-".to_string(), sig4)
@@ -307,13 +331,18 @@ mod tests {
             er: 4.0,
             rotor: [1.0; 4],
             ripple: Some(0.0625),
+            tracking: Some((0.0123, 0.05)),
             diverged: true,
             counts: SampleCounts::default(),
         };
-        let short = Metrics { ripple: None, ..m };
+        let short = Metrics {
+            ripple: None,
+            tracking: None,
+            ..m
+        };
         let runs = [(ControllerArg::Mpc, m), (ControllerArg::Astsmdo, short)];
-        let with = render(&runs, true);
-        let without = render(&runs, false);
+        let with = render(&runs, true, 2.0);
+        let without = render(&runs, false, 2.0);
         assert_eq!(with.matches("paper").count(), 4);
         assert_eq!(without.matches("paper").count(), 0);
         assert_eq!(without.matches("MPC+ASTSMDO").count(), 2);
@@ -326,5 +355,11 @@ mod tests {
             .collect();
         assert!(table4[2].contains(" 0.062 "), "{}", table4[2]);
         assert!(table4[3].contains(" - "), "{}", table4[3]);
+        // Table 3's tracking columns: cm, and `-` for the run too short to measure them.
+        let table3: Vec<&str> = without.lines().take_while(|l| !l.is_empty()).collect();
+        assert!(table3[1].contains("tracking RMS / max, cm"), "{}", table3[1]);
+        assert!(table3[2].contains(" 1.230 / 5.000"), "{}", table3[2]);
+        assert!(table3[3].trim_end().ends_with("-  DIVERGED"), "{}", table3[3]);
+        assert!(table3[4].contains("from t = 2 s"), "{}", table3[4]);
     }
 }

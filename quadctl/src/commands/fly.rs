@@ -54,6 +54,12 @@ pub fn run(args: FlyArgs) -> CliResult {
             return Err(inputs::invalid("scenario", &sc.label, &errors, source));
         }
     }
+    crate::windows::warn_short(
+        &sc.label,
+        &sc.scenario,
+        sc.scenario.duration,
+        "its cells show -, and null in the JSON",
+    );
     let controllers = dedup(&args.controllers);
     let samples = (sc.scenario.duration / spec.spec.sample_time).ceil() + 1.0;
     let estimate = samples * controllers.len() as f64 * bytes_per_sample();
@@ -108,6 +114,7 @@ pub fn run(args: FlyArgs) -> CliResult {
         spec: spec.spec.name.clone(),
         scenario: sc.scenario.name.clone(),
         duration: sc.scenario.duration,
+        tracking_from: sc.scenario.metrics.tracking_from,
         runs: metrics
             .iter()
             .map(|(c, m)| RunReport::new(*c, implementation, sc.scenario.seed, m))
@@ -177,7 +184,11 @@ pub fn run(args: FlyArgs) -> CliResult {
         sc.scenario.seed,
         implementation
     );
-    text.push_str(&tables::render(&metrics, sc.is_paper));
+    text.push_str(&tables::render(
+        &metrics,
+        sc.is_paper,
+        sc.scenario.metrics.tracking_from,
+    ));
     if !sc.is_paper {
         text.push_str(&format!(
             "(the paper's numbers are for its own scenario; not shown for `{}`)\n",
@@ -327,6 +338,7 @@ pub fn metrics_of(r: &RunResult) -> Metrics {
         er: m.er,
         rotor: m.rotor,
         ripple: m.ripple_measured(),
+        tracking: m.tracking_measured(),
         diverged: r.diverged,
         counts: m.counts,
     }

@@ -464,6 +464,26 @@ pub(crate) fn parse_row(line: &str) -> Result<(Outcome, String), String> {
             counts.degraded()
         ));
     }
+    // Both or neither: a run too short to measure the tracking error has both cells empty.
+    let tracking = match (col(24), col(25)) {
+        ("", "") => None,
+        ("", _) | (_, "") => {
+            return Err(
+                "one of tracking_rms and tracking_max is empty: a run has both or neither"
+                    .to_string(),
+            )
+        }
+        _ => {
+            let (rms, max) = (metric(24)?, metric(25)?);
+            // An RMS is at most the largest value (up to the rounding of its sum).
+            if rms > max * (1.0 + 1e-9) {
+                return Err(format!(
+                    "tracking_rms {rms} is above tracking_max {max}: an RMS is at most the largest"
+                ));
+            }
+            Some((rms, max))
+        }
+    };
     let outcome = Outcome {
         job: Job {
             index,
@@ -477,6 +497,7 @@ pub(crate) fn parse_row(line: &str) -> Result<(Outcome, String), String> {
             er: metric(8)?,
             rotor: [metric(9)?, metric(10)?, metric(11)?, metric(12)?],
             ripple,
+            tracking,
             diverged,
             counts,
         },
@@ -501,7 +522,7 @@ mod tests {
     #[test]
     fn a_row_parses_back() {
         let (o, imp) = parse_row(
-            "3,2,0.5,7.5,mpc+astsmdo,generated,1,2,3,4,5,6,7,0.1,1,false,,100,2,0,0,0,5,true",
+            "3,2,0.5,7.5,mpc+astsmdo,generated,1,2,3,4,5,6,7,0.1,1,false,,100,2,0,0,0,5,true,,",
         )
         .unwrap();
         assert_eq!(imp, "generated");
@@ -514,7 +535,7 @@ mod tests {
         );
         assert!(o.metrics.degraded());
         assert!(parse_row(
-            "3,2,0.5,7.5,mpc+astsmdo,generated,1,2,3,4,5,6,7,0.1,1,false,,100,2,0,0,0,5,false"
+            "3,2,0.5,7.5,mpc+astsmdo,generated,1,2,3,4,5,6,7,0.1,1,false,,100,2,0,0,0,5,false,,"
         )
         .is_err());
         assert!(parse_row("3,2").is_err());
@@ -525,14 +546,20 @@ mod tests {
     fn implausible_values_are_refused() {
         let row = |col: usize, v: &str| {
             let mut c: Vec<&str> =
-                "0,1,0,5,mpc,generated,1,2,3,4,5,6,7,0.1,1,false,0.5,100,0,0,0,0,0,false"
+                "0,1,0,5,mpc,generated,1,2,3,4,5,6,7,0.1,1,false,0.5,100,0,0,0,0,0,false,0.01,0.02"
                     .split(',')
                     .collect();
             c[col] = v;
             c.join(",")
         };
         assert!(parse_row(&row(0, "0")).is_ok());
-        for col in [6, 7, 8, 9, 12, 13, 14, 16] {
+        assert_eq!(
+            parse_row(&row(0, "0")).unwrap().0.metrics.tracking,
+            Some((0.01, 0.02))
+        );
+        assert!(parse_row(&row(24, "")).is_err());
+        assert!(parse_row(&row(25, "0.001")).is_err());
+        for col in [6, 7, 8, 9, 12, 13, 14, 16, 24, 25] {
             for v in ["NaN", "inf", "-1", "-1e308"] {
                 let e = parse_row(&row(col, v)).unwrap_err();
                 assert!(e.contains("finite number ≥ 0"), "{col} {v}: {e}");

@@ -1,7 +1,8 @@
 //! `quadctl sweep`: a Monte Carlo over wind seeds × cargo masses × controllers, on every core
 //! (rayon), with a progress bar, a summary table (mean, p95, worst per controller and metric)
-//! on stdout and a CSV of every run. The CSV's `ripple` (N, the last column) is empty for a run
-//! too short to measure it.
+//! on stdout and a CSV of every run. The CSV's `ripple` (N) is empty for a run too short to
+//! measure it, and so are `tracking_rms` and `tracking_max` (m, the time-indexed tracking error
+//! from the scenario's `metrics.tracking_from`, the last two columns).
 //!
 //! Runs are numbered in a fixed order (seed, then mass, then controller); `--shard i/n` keeps
 //! the runs k with k mod n = i − 1, so n machines running shards 1/n … n/n together fly each
@@ -34,10 +35,17 @@ use crate::tables::{self, sig4, Metrics};
 const MAX_RUNS: u64 = 10_000_000;
 
 /// The header of `sweep.csv`; newer columns go last so the older ones keep their positions:
-/// `ripple`, then the sample counts and `degraded` ([`quadctl_sim::counts`]).
+/// `ripple`, then the sample counts and `degraded` ([`quadctl_sim::counts`]), then
+/// `tracking_rms` and `tracking_max`.
 pub const CSV_HEADER: &str = "run,seed,delta_mass,mass,controller,impl,ise,iae,er,f1,f2,f3,f4,\
 max_error,t_end,diverged,ripple,samples,failed_solves,iteration_limits,invalid_measurements,\
-invalid_previews,clipped,degraded";
+invalid_previews,clipped,degraded,tracking_rms,tracking_max";
+
+/// The header that began a sweep's CSV before the sweep's line was written first (those
+/// files had no tracking columns): such a file is a sweep's, and replaced without `--force`.
+const HEADER_BEFORE_LINE: &str = "run,seed,delta_mass,mass,controller,impl,ise,iae,er,f1,f2,\
+f3,f4,max_error,t_end,diverged,ripple,samples,failed_solves,iteration_limits,\
+invalid_measurements,invalid_previews,clipped,degraded";
 
 /// How the sweep's line (the first of every file a sweep or merge writes) starts; an existing
 /// file that starts otherwise was not written by a sweep and is not replaced without `--force`.
@@ -242,8 +250,8 @@ impl Identity {
 }
 
 /// Whether the file at `path` was written by `quadctl sweep` or `merge`: it begins with
-/// [`LINE_PREFIX`], or with [`CSV_HEADER`] and a newline (a sweep of an older quadctl). Only
-/// those bytes are read.
+/// [`LINE_PREFIX`], or with [`HEADER_BEFORE_LINE`] and a newline (a sweep of an older
+/// quadctl). Only those bytes are read.
 pub fn written_by_sweep(path: &Path) -> bool {
     use std::io::Read;
     let Ok(file) = std::fs::File::open(path) else {
@@ -251,13 +259,14 @@ pub fn written_by_sweep(path: &Path) -> bool {
     };
     let mut head = Vec::new();
     if file
-        .take(CSV_HEADER.len() as u64 + 1)
+        .take(HEADER_BEFORE_LINE.len() as u64 + 1)
         .read_to_end(&mut head)
         .is_err()
     {
         return false;
     }
-    head.starts_with(LINE_PREFIX.as_bytes()) || head == format!("{CSV_HEADER}\n").as_bytes()
+    head.starts_with(LINE_PREFIX.as_bytes())
+        || head == format!("{HEADER_BEFORE_LINE}\n").as_bytes()
 }
 
 /// Refuse to write the sweep's `path` when something other than a sweep's file is there
@@ -306,6 +315,12 @@ pub struct Outcome {
 pub fn run(args: SweepArgs) -> CliResult {
     let spec = inputs::spec_or_paper(args.spec.as_deref())?;
     let sc = inputs::load_scenario(&args.scenario)?;
+    crate::windows::warn_short(
+        &sc.label,
+        &sc.scenario,
+        sc.scenario.duration,
+        "its summary cells show - and its CSV cells are empty",
+    );
     let masses = match args.mass_variation {
         Some(r) => r.values(args.mass_steps as usize),
         None => vec![sc.scenario.plant.delta_mass],
@@ -499,7 +514,7 @@ fn csv(
         let m = &o.metrics;
         let _ = writeln!(
             s,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             o.job.index,
             o.job.seed,
             o.job.delta_mass,
@@ -523,7 +538,9 @@ fn csv(
             m.counts.invalid_measurements,
             m.counts.invalid_previews,
             m.counts.clipped,
-            m.degraded()
+            m.degraded(),
+            m.tracking.map_or_else(String::new, |t| t.0.to_string()),
+            m.tracking.map_or_else(String::new, |t| t.1.to_string()),
         );
     }
     s
@@ -549,7 +566,7 @@ pub fn summary(outcomes: &[Outcome], controllers: &[ControllerArg], masses: &[f6
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "{:<13} {:>7} {:>9} {:>9}  {:>26}  {:>26}  {:>26}  {:>29}",
+        "{:<13} {:>7} {:>9} {:>9}  {:>26}  {:>26}  {:>26}  {:>29}  {:>33}",
         "controller",
         "Δm kg",
         "diverged",
@@ -557,7 +574,8 @@ pub fn summary(outcomes: &[Outcome], controllers: &[ControllerArg], masses: &[f6
         "ISE mean / p95 / worst",
         "IAE mean / p95 / worst",
         "E_r mean / p95 / worst",
-        "ripple N mean / p95 / worst"
+        "ripple N mean / p95 / worst",
+        "tracking RMS cm mean / p95 / worst"
     );
     let groups: Vec<Option<f64>> = if masses.len() > 1 {
         masses.iter().map(|m| Some(*m)).collect()
@@ -585,7 +603,7 @@ pub fn summary(outcomes: &[Outcome], controllers: &[ControllerArg], masses: &[f6
             };
             let _ = writeln!(
                 s,
-                "{:<13} {:>7} {:>9} {:>9}  {:>26}  {:>26}  {:>26}  {:>29}",
+                "{:<13} {:>7} {:>9} {:>9}  {:>26}  {:>26}  {:>26}  {:>29}  {:>33}",
                 tables::title(c),
                 mass.map_or_else(|| "-".to_string(), tables::num),
                 format!("{}/{}", runs.len() - ok.len(), runs.len()),
@@ -597,14 +615,15 @@ pub fn summary(outcomes: &[Outcome], controllers: &[ControllerArg], masses: &[f6
                 cell(&|m| Some(m.ise)),
                 cell(&|m| Some(m.iae)),
                 cell(&|m| Some(m.er)),
-                cell(&|m| m.ripple)
+                cell(&|m| m.ripple),
+                cell(&|m| m.tracking.map(|t| 100.0 * t.0))
             );
         }
     }
     let _ = writeln!(
         s,
         "(statistics over the runs that did not diverge, degraded ones included; p95 is the nearest-rank 95th percentile; \
-         ripple - when no run flew past {} s)",
+         ripple - when no run flew past {} s; tracking: RMS of |p(t) - s_p(t)| from metrics.tracking_from, - when no run reached it)",
         quadctl_sim::RIPPLE_START + quadctl_sim::RIPPLE_WINDOW / 2.0
     );
     s
