@@ -61,25 +61,52 @@ pub struct TuneArgs {
     /// Scenario the candidates fly: `paper`, `takeoff` or a file.
     #[arg(long, default_value = "paper", value_name = "paper|takeoff|FILE")]
     pub scenario: String,
-    /// Truth masses (kg) to certify and fly, `LO..HI`.
+    /// Truth masses (kg) to certify and fly, `LO..HI`; default the spec's vehicle mass
+    /// ±20 % (4..6 for the 5 kg paper vehicle, 0.4..0.6 for a 0.5 kg one).
     #[arg(
         long,
         value_parser = parse_float_range,
-        default_value = "4..10",
         value_name = "LO..HI",
         allow_hyphen_values = true
     )]
-    pub mass: FloatRange,
+    pub mass: Option<FloatRange>,
     /// Measurement delay (samples, at most 50) to certify and fly; the written spec certifies
     /// the longest delay up to it at which the observer's predicted ripple fits its budget.
     #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(usize))]
     pub delay: usize,
-    /// Largest rotor thrust ripple (N RMS, > 0) a setting may show on the scenario.
-    #[arg(long, default_value_t = 0.2)]
-    pub ripple: f64,
-    /// Largest rotor thrust ripple (N RMS, > 0) a setting may show on the scenario with `--delay`.
-    #[arg(long, default_value_t = 1.0)]
-    pub ripple_delayed: f64,
+    /// Largest rotor thrust ripple (N RMS, > 0) a setting may show on the scenario; default a
+    /// fifth of the spec's `analysis.ripple_max` (the budget `check` certifies with the delay;
+    /// by default a tenth of the hover thrust per rotor, m·g/40).
+    #[arg(long)]
+    pub ripple: Option<f64>,
+    /// Largest rotor thrust ripple (N RMS, > 0) a setting may show on the scenario with
+    /// `--delay`; default the spec's `analysis.ripple_max`.
+    #[arg(long)]
+    pub ripple_delayed: Option<f64>,
+    /// What the flights minimise per observer kind (among the settings within the ripple
+    /// targets): `paper`, the ISE of the paper's error (for the circle, the distance to the
+    /// orbit whatever the time); `tracking`, the RMS of the time-indexed error |p(t) − s_p(t)|
+    /// from the scenario's `metrics.tracking_from`.
+    #[arg(long, value_enum, default_value_t = ObjectiveArg::Paper)]
+    pub objective: ObjectiveArg,
+    /// Translational prediction horizons H_p to search (comma-separated); default the spec's.
+    #[arg(long, value_delimiter = ',', value_name = "HP,...")]
+    pub translation_hp: Vec<usize>,
+    /// Translational control horizons H_u to search (each ≤ H_p); default the spec's.
+    #[arg(long, value_delimiter = ',', value_name = "HU,...")]
+    pub translation_hu: Vec<usize>,
+    /// Translational reference time constants T_ref (s) to search; default the spec's.
+    #[arg(long, value_delimiter = ',', value_name = "S,...")]
+    pub translation_tref: Vec<f64>,
+    /// Rotational prediction horizons H_p to search; default 10,20,30,40.
+    #[arg(long, value_delimiter = ',', value_name = "HP,...")]
+    pub rotation_hp: Vec<usize>,
+    /// Rotational control horizons H_u to search (each ≤ H_p); default the spec's.
+    #[arg(long, value_delimiter = ',', value_name = "HU,...")]
+    pub rotation_hu: Vec<usize>,
+    /// Rotational reference time constants T_ref (s) to search; default 0.05,0.1,0.2.
+    #[arg(long, value_delimiter = ',', value_name = "S,...")]
+    pub rotation_tref: Vec<f64>,
     /// How many certified MPC candidates (fastest first, 1..=100) go on to the flights.
     #[arg(long, default_value_t = 8)]
     pub keep: usize,
@@ -101,8 +128,9 @@ pub struct TuneArgs {
     #[arg(long, value_name = "DIR", default_value = "tune-shards")]
     pub shard_dir: PathBuf,
     /// Take the observer flights from the CSVs of `tune --shard i/n` (all n shards, run with
-    /// the same spec, scenario, --mass, --delay and --keep) instead of flying them, then run
-    /// the robustness stage and write `--out`: the spec the unsharded search writes.
+    /// the same spec, scenario, --mass, --delay, --keep and horizon and tref lists) instead of
+    /// flying them, then run the robustness stage and write `--out`: the spec the unsharded
+    /// search writes.
     #[arg(long, value_name = "FILES", num_args = 1..)]
     pub from_shards: Vec<PathBuf>,
 }
@@ -194,6 +222,15 @@ pub enum ControllerArg {
     /// MPC + ASTSMDO.
     #[value(alias = "mpc+astsmdo")]
     Astsmdo,
+}
+
+/// What `tune` minimises.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ObjectiveArg {
+    /// The paper's ISE (for the circle, of the distance to the orbit whatever the time).
+    Paper,
+    /// The RMS of the time-indexed tracking error |p(t) − s_p(t)| from `metrics.tracking_from`.
+    Tracking,
 }
 
 /// Observer kinds for `replay --observer` and `check --observer`.

@@ -8,8 +8,15 @@
 //! 2. **Flights**: each kept MPC is flown on the scenario with every observer setting of the
 //!    grid, per kind; a flight that diverged or is `degraded` (more than 1 % of its samples
 //!    failed or invalid, [`quadctl_sim::counts`]: its figures are not the controller's) rules its
-//!    setting out; a setting qualifies when its rotor thrust ripple is at most `--ripple`; the qualifying one with the smallest ISE wins its kind (when none
-//!    qualifies, the one with the smallest ripple, and the trade-off is printed).
+//!    setting out; a setting qualifies when its rotor thrust ripple is at most `--ripple`; the
+//!    qualifying one with the smallest objective (`--objective`: the paper's ISE, or the RMS of
+//!    the time-indexed tracking error) wins its kind (when none qualifies, the one with the
+//!    smallest ripple, and the trade-off is printed).
+//!
+//! The defaults come from the spec: `--mass` its vehicle mass ±20 %, `--ripple-delayed` its
+//! `analysis.ripple_max` (the budget `check` certifies) and `--ripple` a fifth of that (the
+//! ratio of the search that wrote `specs/robust.toml`, 0.2 N and 1 N). A scenario too short to
+//! score the ripple (from 20 s) is warned about and the ripple targets are not applied.
 //! 3. **Robustness**: the MPC whose ASTSMDO flies best is flown with its four controllers at
 //!    masses over `--mass` and at `--delay` samples; the first MPC with no divergence and no
 //!    degraded flight anywhere is written, with a comment saying how it was found.
@@ -34,7 +41,7 @@ use quadctl_runtime::Core;
 use quadctl_spec::{Scenario, Spec};
 use rayon::prelude::*;
 
-use crate::cli::TuneArgs;
+use crate::cli::{ObjectiveArg, TuneArgs};
 use crate::commands::inputs;
 use crate::error::{read_error, CliError, CliResult};
 use crate::output;
@@ -43,9 +50,198 @@ use crate::output;
 /// the best (without the delay) may be traded for less ripple with it.
 const ISE_SLACK: f64 = 1.5;
 
+/// `--ripple`'s default share of `--ripple-delayed`'s (`analysis.ripple_max`).
+const NOMINAL_RIPPLE_SHARE: f64 = 0.2;
+/// `--mass`'s default half-width, a fraction of the spec's vehicle mass.
+const MASS_SPREAD: f64 = 0.2;
+
+/// The search's settings: the arguments, with the defaults the base spec gives.
+#[derive(Debug, Clone, PartialEq)]
+struct Settings {
+    /// Truth masses certified and flown, kg.
+    mass: [f64; 2],
+    /// Ripple targets without and with the delay, N RMS.
+    ripple: f64,
+    ripple_delayed: f64,
+    objective: ObjectiveArg,
+    grid: Axes,
+    /// The lists searched when none is given ([`Axes::defaults`] of the base spec).
+    base_grid: Axes,
+}
+
+/// The lists the MPC grid takes its horizons and reference time constants from.
+#[derive(Debug, Clone, PartialEq)]
+struct Axes {
+    translation_hp: Vec<usize>,
+    translation_hu: Vec<usize>,
+    translation_tref: Vec<f64>,
+    rotation_hp: Vec<usize>,
+    rotation_hu: Vec<usize>,
+    rotation_tref: Vec<f64>,
+}
+
+impl Axes {
+    /// The lists searched when none is given: the base spec's translational horizons, H_u
+    /// and T_ref, and the rotational H_p and T_ref of the shipped search.
+    fn defaults(base: &Spec) -> Axes {
+        Axes {
+            translation_hp: vec![base.translation.hp],
+            translation_hu: vec![base.translation.hu],
+            translation_tref: vec![base.translation.tref],
+            rotation_hp: vec![10, 20, 30, 40],
+            rotation_hu: vec![base.rotation.hu],
+            rotation_tref: vec![0.05, 0.1, 0.2],
+        }
+    }
+
+    /// The flags that give these lists where they differ from `defaults`, ` --flag a,b` each.
+    fn flags(&self, defaults: &Axes) -> String {
+        fn list<T: std::fmt::Display>(v: &[T]) -> String {
+            v.iter().map(T::to_string).collect::<Vec<_>>().join(",")
+        }
+        let mut out = String::new();
+        for (flag, ours, theirs) in [
+            (
+                "translation-hp",
+                list(&self.translation_hp),
+                list(&defaults.translation_hp),
+            ),
+            (
+                "translation-hu",
+                list(&self.translation_hu),
+                list(&defaults.translation_hu),
+            ),
+            (
+                "translation-tref",
+                list(&self.translation_tref),
+                list(&defaults.translation_tref),
+            ),
+            (
+                "rotation-hp",
+                list(&self.rotation_hp),
+                list(&defaults.rotation_hp),
+            ),
+            (
+                "rotation-hu",
+                list(&self.rotation_hu),
+                list(&defaults.rotation_hu),
+            ),
+            (
+                "rotation-tref",
+                list(&self.rotation_tref),
+                list(&defaults.rotation_tref),
+            ),
+        ] {
+            if ours != theirs {
+                let _ = write!(out, " --{flag} {ours}");
+            }
+        }
+        out
+    }
+}
+
+/// The search's settings from `args` and the base spec (usage errors for values it cannot use).
+fn settings(args: &TuneArgs, base: &Spec) -> CliResult<Settings> {
+    let m = base.vehicle.mass;
+    let mass = match args.mass {
+        Some(r) => [r.lo, r.hi],
+        None => [(1.0 - MASS_SPREAD) * m, (1.0 + MASS_SPREAD) * m],
+    };
+    let budget = base.analysis.ripple_max;
+    let ripple_delayed = args.ripple_delayed.unwrap_or(budget);
+    let ripple = args.ripple.unwrap_or(NOMINAL_RIPPLE_SHARE * budget);
+    let defaults = Axes::defaults(base);
+    let pick = |given: &[usize], default: &[usize]| {
+        if given.is_empty() {
+            default.to_vec()
+        } else {
+            given.to_vec()
+        }
+    };
+    let pick_f = |given: &[f64], default: &[f64]| {
+        if given.is_empty() {
+            default.to_vec()
+        } else {
+            given.to_vec()
+        }
+    };
+    let grid = Axes {
+        translation_hp: pick(&args.translation_hp, &defaults.translation_hp),
+        translation_hu: pick(&args.translation_hu, &defaults.translation_hu),
+        translation_tref: pick_f(&args.translation_tref, &defaults.translation_tref),
+        rotation_hp: pick(&args.rotation_hp, &defaults.rotation_hp),
+        rotation_hu: pick(&args.rotation_hu, &defaults.rotation_hu),
+        rotation_tref: pick_f(&args.rotation_tref, &defaults.rotation_tref),
+    };
+    let max_hp = quadctl_spec::MAX_HORIZON;
+    for (flag, v) in [
+        ("--translation-hp", &grid.translation_hp),
+        ("--translation-hu", &grid.translation_hu),
+        ("--rotation-hp", &grid.rotation_hp),
+        ("--rotation-hu", &grid.rotation_hu),
+    ] {
+        if let Some(h) = v.iter().find(|h| !(1..=max_hp).contains(*h)) {
+            return Err(CliError::usage(format!(
+                "{flag} {h}: give horizons in 1..={max_hp} samples"
+            )));
+        }
+    }
+    for (flag, v) in [
+        ("--translation-tref", &grid.translation_tref),
+        ("--rotation-tref", &grid.rotation_tref),
+    ] {
+        // NaN is refused too.
+        if let Some(t) = v.iter().find(|t| !(t.is_finite() && **t > 0.0)) {
+            return Err(CliError::usage(format!(
+                "{flag} {t}: give reference time constants > 0 s"
+            )));
+        }
+    }
+    for (hu, hp, what) in [
+        (&grid.translation_hu, &grid.translation_hp, "translation"),
+        (&grid.rotation_hu, &grid.rotation_hp, "rotation"),
+    ] {
+        let (lo_hu, hi_hp) = (hu.iter().min(), hp.iter().max());
+        if let (Some(&u), Some(&p)) = (lo_hu, hi_hp) {
+            if u > p {
+                return Err(CliError::usage(format!(
+                    "--{what}-hu {u} is above every --{what}-hp (at most {p}): H_u <= H_p"
+                )));
+            }
+        }
+    }
+    let grid_len = grid.translation_hp.len()
+        * grid.translation_hu.len()
+        * grid.translation_tref.len()
+        * grid.rotation_hp.len()
+        * grid.rotation_hu.len()
+        * grid.rotation_tref.len();
+    if grid_len > MAX_AXES_POINTS {
+        return Err(CliError::usage(format!(
+            "the horizon and tref lists make {grid_len} combinations (each searched with 60 weight \
+             settings), more than {MAX_AXES_POINTS}; give shorter lists"
+        )));
+    }
+    Ok(Settings {
+        mass,
+        ripple,
+        ripple_delayed,
+        objective: args.objective,
+        grid,
+        base_grid: defaults,
+    })
+}
+
+/// Most combinations of the horizon and tref lists (the default grid has 12).
+const MAX_AXES_POINTS: usize = 1000;
+
 /// One MPC candidate: the fields the grid varies.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct MpcPoint {
+    translation_hp: usize,
+    translation_hu: usize,
+    translation_tref: f64,
+    rotation_hu: usize,
     translation_r: f64,
     rotation_hp: usize,
     rotation_r: f64,
@@ -134,21 +330,36 @@ impl ObserverPoint {
     }
 }
 
-/// The MPC grid (rotation q, H_u and the translational horizons stay the base spec's).
-fn mpc_grid() -> Vec<MpcPoint> {
+/// The MPC grid: the weights, and the horizons and T_ref of `axes` (rotation q stays the base
+/// spec's). The lists of `axes` are the outer loops, so with one value each the grid's order
+/// is the weights' alone; a pair with H_u > H_p is left out.
+fn mpc_grid(axes: &Axes) -> Vec<MpcPoint> {
     let mut g = Vec::new();
-    for translation_r in [0.03, 0.1, 0.3, 1.0, 3.0] {
-        for rotation_hp in [10, 20, 30, 40] {
-            for rotation_r in [0.3, 0.5, 1.0, 2.0] {
-                for yaw_factor in [1.0, 10.0, 100.0] {
-                    for rotation_tref in [0.05, 0.1, 0.2] {
-                        g.push(MpcPoint {
-                            translation_r,
-                            rotation_hp,
-                            rotation_r,
-                            yaw_factor,
-                            rotation_tref,
-                        });
+    for &translation_hp in &axes.translation_hp {
+        for &translation_hu in axes.translation_hu.iter().filter(|&&u| u <= translation_hp) {
+            for &translation_tref in &axes.translation_tref {
+                for &rotation_hu in &axes.rotation_hu {
+                    for translation_r in [0.03, 0.1, 0.3, 1.0, 3.0] {
+                        for &rotation_hp in axes.rotation_hp.iter().filter(|&&p| p >= rotation_hu)
+                        {
+                            for rotation_r in [0.3, 0.5, 1.0, 2.0] {
+                                for yaw_factor in [1.0, 10.0, 100.0] {
+                                    for &rotation_tref in &axes.rotation_tref {
+                                        g.push(MpcPoint {
+                                            translation_hp,
+                                            translation_hu,
+                                            translation_tref,
+                                            rotation_hu,
+                                            translation_r,
+                                            rotation_hp,
+                                            rotation_r,
+                                            yaw_factor,
+                                            rotation_tref,
+                                        });
+                                    }
+                                }
+                            }
+                        }
                     }
                 }
             }
@@ -189,6 +400,10 @@ fn observer_grid() -> Vec<ObserverPoint> {
 
 fn with_mpc(base: &Spec, p: &MpcPoint) -> Spec {
     let mut s = base.clone();
+    s.translation.hp = p.translation_hp;
+    s.translation.hu = p.translation_hu;
+    s.translation.tref = p.translation_tref;
+    s.rotation.hu = p.rotation_hu;
     s.translation.r = [p.translation_r; 3];
     s.rotation.hp = p.rotation_hp;
     s.rotation.r = [p.rotation_r, p.rotation_r, p.rotation_r * p.yaw_factor];
@@ -204,10 +419,28 @@ struct Flight {
     degraded: bool,
     ise: f64,
     iae: f64,
-    ripple: f64,
+    /// The worst rotor's thrust ripple, N; `None` when the scenario is too short to score it.
+    ripple: Option<f64>,
+    /// RMS of the time-indexed tracking error, m; `None` when the flight ended before
+    /// `metrics.tracking_from`.
+    tracking: Option<f64>,
 }
 
 impl Flight {
+    /// The ripple the targets are compared with: an unmeasured one (a scenario too short for
+    /// it, warned about) does not rule a setting out.
+    fn ripple_or_zero(&self) -> f64 {
+        self.ripple.unwrap_or(0.0)
+    }
+
+    /// What `objective` minimises (an unmeasured tracking error is the worst).
+    fn score(&self, objective: ObjectiveArg) -> f64 {
+        match objective {
+            ObjectiveArg::Paper => self.ise,
+            ObjectiveArg::Tracking => self.tracking.unwrap_or(f64::INFINITY),
+        }
+    }
+
     /// Whether its figures may be compared: it neither diverged nor is degraded.
     fn sound(&self) -> bool {
         !self.diverged && !self.degraded
@@ -241,7 +474,8 @@ fn fly(
         degraded: r.metrics.counts.degraded(),
         ise: r.metrics.ise,
         iae: r.metrics.iae,
-        ripple: r.metrics.ripple,
+        ripple: r.metrics.ripple_measured(),
+        tracking: r.metrics.tracking_measured().map(|t| t.0),
     })
 }
 
@@ -302,7 +536,26 @@ pub fn run(args: TuneArgs) -> CliResult {
     }
     let loaded_scenario = inputs::load_scenario(&args.scenario)?;
     let scenario = loaded_scenario.scenario;
-    let mass = [args.mass.lo, args.mass.hi];
+    let set = settings(&args, &base)?;
+    if set.objective == ObjectiveArg::Tracking
+        && scenario.metrics.tracking_from >= scenario.duration
+    {
+        return Err(CliError::usage(format!(
+            "--objective tracking: scenario `{}` lasts {} s and its tracking error is scored from \
+             t = {} s (metrics.tracking_from): there is nothing to minimise; lower \
+             metrics.tracking_from or lengthen the scenario",
+            loaded_scenario.label,
+            crate::tables::num(scenario.duration),
+            crate::tables::num(scenario.metrics.tracking_from)
+        )));
+    }
+    crate::windows::warn_short(
+        &loaded_scenario.label,
+        &scenario,
+        scenario.duration,
+        "the --ripple and --ripple-delayed targets are not applied, and its figures show -",
+    );
+    let mass = set.mass;
     if !(mass[0] > 0.0 && mass[0] <= mass[1] && mass[1].is_finite()) {
         return Err(CliError::usage(format!(
             "--mass {}..{}: give 0 < LO <= HI in kg",
@@ -319,8 +572,9 @@ pub fn run(args: TuneArgs) -> CliResult {
     }
     // What the flights depend on besides the grids: a shard's first line; shards of another
     // search are refused before the analysis.
+    let grid_flags = set.grid.flags(&set.base_grid);
     let settings = format!(
-        "# quadctl {} tune flights: spec {}, scenario {}, mass {}..{} kg, delay {}, keep {}",
+        "# quadctl {} tune flights: spec {}, scenario {}, mass {}..{} kg, delay {}, keep {}{}",
         env!("CARGO_PKG_VERSION"),
         loaded.label,
         loaded_scenario.label,
@@ -328,6 +582,11 @@ pub fn run(args: TuneArgs) -> CliResult {
         mass[1],
         args.delay,
         args.keep.max(1),
+        if grid_flags.is_empty() {
+            String::new()
+        } else {
+            format!(", grid{grid_flags}")
+        },
     );
     let from_shards = match args.from_shards.is_empty() {
         true => None,
@@ -346,7 +605,7 @@ pub fn run(args: TuneArgs) -> CliResult {
     };
 
     // Stage 1: analysis.
-    let grid = mpc_grid();
+    let grid = mpc_grid(&set.grid);
     let bar = output::progress(grid.len() as u64, quiet, "analyse");
     let mut analysed: Vec<Candidate> = grid
         .par_iter()
@@ -475,7 +734,7 @@ pub fn run(args: TuneArgs) -> CliResult {
         .map(|c| {
             kinds
                 .iter()
-                .filter_map(|&k| best_of(&flights, c, k, args.ripple, args.ripple_delayed))
+                .filter_map(|&k| best_of(&flights, c, k, &set))
                 .collect()
         })
         .collect();
@@ -494,8 +753,8 @@ pub fn run(args: TuneArgs) -> CliResult {
         )));
     }
     order.sort_by(|&a, &b| {
-        let (qa, ia) = astsmdo_score(&picks[a]);
-        let (qb, ib) = astsmdo_score(&picks[b]);
+        let (qa, ia) = astsmdo_score(&picks[a], set.objective);
+        let (qb, ib) = astsmdo_score(&picks[b], set.objective);
         qb.cmp(&qa).then(ia.total_cmp(&ib))
     });
     let masses: Vec<f64> = (0..=6)
@@ -554,6 +813,7 @@ pub fn run(args: TuneArgs) -> CliResult {
             &analysed[c],
             &picks[c],
             &args,
+            &set,
             Searched {
                 mpc: grid.len(),
                 observers: observers.len(),
@@ -570,12 +830,13 @@ pub fn run(args: TuneArgs) -> CliResult {
         for p in &picks[c] {
             let _ = writeln!(
                 summary,
-                "  {:<48} ISE {:.4}  IAE {:.3}  ripple {:.3} N ({:.3} N with the delay){}",
+                "  {:<48} ISE {:.4}  IAE {:.3}  tracking RMS {}  ripple {} ({} with the delay){}",
                 p.point.describe(),
                 p.flight.ise,
                 p.flight.iae,
-                p.flight.ripple,
-                p.delayed.ripple,
+                tracking_text(p.flight.tracking),
+                ripple_text(p.flight.ripple),
+                ripple_text(p.delayed.ripple),
                 if p.qualified {
                     ""
                 } else {
@@ -583,12 +844,27 @@ pub fn run(args: TuneArgs) -> CliResult {
                 }
             );
         }
-        summary.push_str(&smdo_trade_off(&flights, c));
+        summary.push_str(&smdo_trade_off(&flights, c, set.objective));
         return output::stdout(&summary);
     }
     Err(CliError::failure(
         "every certified candidate diverged or was degraded somewhere in the robustness flights; see the lines above",
     ))
+}
+
+/// A ripple as the summaries print it: `0.107 N`, or `-` when not measured.
+fn ripple_text(r: Option<f64>) -> String {
+    r.map_or_else(|| "-".to_string(), |r| format!("{r:.3} N"))
+}
+
+/// A tracking RMS as the summaries print it: `1.23 cm`, or `-` when not measured.
+fn tracking_text(t: Option<f64>) -> String {
+    t.map_or_else(|| "-".to_string(), |t| format!("{:.2} cm", 100.0 * t))
+}
+
+/// A number of a shard's row: Rust's shortest round-trip form, empty for `None`.
+fn cell(x: Option<f64>) -> String {
+    x.map_or_else(String::new, |x| x.to_string())
 }
 
 /// What a shard's flights belong to: the search's settings and stage 1's outcome.
@@ -603,7 +879,11 @@ struct Search {
 
 /// The column header of a shard's CSV (its second line).
 const SHARD_HEADER: &str = "job,mpc,observer,flew,diverged,degraded,ise,iae,ripple,\
-delayed_diverged,delayed_degraded,delayed_ise,delayed_iae,delayed_ripple";
+tracking_rms,delayed_diverged,delayed_degraded,delayed_ise,delayed_iae,delayed_ripple,\
+delayed_tracking_rms";
+
+/// Columns of one flight in a shard's row.
+const FLIGHT_COLUMNS: usize = 6;
 
 fn shard_name(shard: crate::ranges::Shard) -> String {
     format!("tune-{}-of-{}.csv", shard.index, shard.count)
@@ -633,13 +913,22 @@ fn shard_csv(search: &Search, ks: &[usize], flown: &[Option<Scored>]) -> String 
                 for x in [f.nominal, f.delayed] {
                     let _ = write!(
                         s,
-                        ",{},{},{},{},{}",
-                        x.diverged, x.degraded, x.ise, x.iae, x.ripple
+                        ",{},{},{},{},{},{}",
+                        x.diverged,
+                        x.degraded,
+                        x.ise,
+                        x.iae,
+                        cell(x.ripple),
+                        cell(x.tracking)
                     );
                 }
                 s.push('\n');
             }
-            None => s.push_str("false,,,,,,,,,,\n"),
+            None => {
+                s.push_str("false");
+                s.push_str(&",".repeat(2 * FLIGHT_COLUMNS));
+                s.push('\n');
+            }
         }
     }
     s
@@ -812,19 +1101,24 @@ fn parse_shard_row(row: &str) -> Result<(usize, usize, usize, Option<Scored>), S
             .parse::<f64>()
             .map_err(|_| format!("`{}` ({}) is not a number", cols[j], names[j]))
     };
+    let optional = |j: usize| match cols[j] {
+        "" => Ok(None),
+        _ => num(j).map(Some),
+    };
     let flight = |j: usize| -> Result<Flight, String> {
         Ok(Flight {
             diverged: flag(j)?,
             degraded: flag(j + 1)?,
             ise: num(j + 2)?,
             iae: num(j + 3)?,
-            ripple: num(j + 4)?,
+            ripple: optional(j + 4)?,
+            tracking: optional(j + 5)?,
         })
     };
     let scored = if flag(3)? {
         Some(Scored {
             nominal: flight(4)?,
-            delayed: flight(9)?,
+            delayed: flight(4 + FLIGHT_COLUMNS)?,
         })
     } else {
         if let Some(j) = (4..cols.len()).find(|&j| !cols[j].is_empty()) {
@@ -839,24 +1133,26 @@ fn parse_shard_row(row: &str) -> Result<(usize, usize, usize, Option<Scored>), S
 }
 
 /// How well a candidate's ASTSMDO (the paper's proposal) flies: whether it met both ripple
-/// targets, and its ISE.
-fn astsmdo_score(picks: &[Pick]) -> (bool, f64) {
+/// targets, and its objective.
+fn astsmdo_score(picks: &[Pick], objective: ObjectiveArg) -> (bool, f64) {
     picks
         .iter()
         .find(|p| matches!(p.point, ObserverPoint::Astsmdo { .. }))
-        .map_or((false, f64::INFINITY), |p| (p.qualified, p.flight.ise))
+        .map_or((false, f64::INFINITY), |p| {
+            (p.qualified, p.flight.score(objective))
+        })
 }
 
-/// The best setting of kind `k` on candidate `c`: smallest ISE among those that flew, both
-/// ways, neither diverged nor degraded, and with ripple ≤ `target` (≤ `delayed_target` with the delay);
-/// else, of those that flew, the smallest ripple.
+/// The best setting of kind `k` on candidate `c`: smallest objective (`set.objective`) among
+/// those that flew, both ways, neither diverged nor degraded, and with ripple ≤ `set.ripple`
+/// (≤ `set.ripple_delayed` with the delay); else, of those that flew, the smallest ripple.
 fn best_of(
     flights: &[(usize, ObserverPoint, Option<Scored>)],
     c: usize,
     k: quadctl_spec::ObserverKind,
-    target: f64,
-    delayed_target: f64,
+    set: &Settings,
 ) -> Option<Pick> {
+    let (target, delayed_target, objective) = (set.ripple, set.ripple_delayed, set.objective);
     let flown: Vec<(ObserverPoint, Scored)> = flights
         .iter()
         .filter(|(cc, o, _)| *cc == c && o.kind() == k)
@@ -873,14 +1169,16 @@ fn best_of(
     };
     let nominal_ok: Vec<&(ObserverPoint, Scored)> = flown
         .iter()
-        .filter(|(_, f)| f.nominal.ripple <= target)
+        .filter(|(_, f)| f.nominal.ripple_or_zero() <= target)
         .collect();
     let by_ise = |a: &&&(ObserverPoint, Scored), b: &&&(ObserverPoint, Scored)| {
-        a.1.nominal.ise.total_cmp(&b.1.nominal.ise)
+        a.1.nominal
+            .score(objective)
+            .total_cmp(&b.1.nominal.score(objective))
     };
     nominal_ok
         .iter()
-        .filter(|(_, f)| f.delayed.ripple <= delayed_target)
+        .filter(|(_, f)| f.delayed.ripple_or_zero() <= delayed_target)
         .min_by(by_ise)
         .map(|p| pick(p, true))
         // None quiet with the delay too: of those quiet without it and within
@@ -888,28 +1186,37 @@ fn best_of(
         .or_else(|| {
             let best = nominal_ok
                 .iter()
-                .map(|p| p.1.nominal.ise)
+                .map(|p| p.1.nominal.score(objective))
                 .fold(f64::INFINITY, f64::min);
             nominal_ok
                 .iter()
-                .filter(|p| p.1.nominal.ise <= ISE_SLACK * best)
-                .min_by(|a, b| a.1.delayed.ripple.total_cmp(&b.1.delayed.ripple))
+                .filter(|p| p.1.nominal.score(objective) <= ISE_SLACK * best)
+                .min_by(|a, b| {
+                    a.1.delayed
+                        .ripple_or_zero()
+                        .total_cmp(&b.1.delayed.ripple_or_zero())
+                })
                 .map(|p| pick(p, false))
         })
         .or_else(|| {
             flown
                 .iter()
                 .min_by(|a, b| {
-                    let worst = |f: &Scored| f.nominal.ripple.max(f.delayed.ripple);
+                    let worst =
+                        |f: &Scored| f.nominal.ripple_or_zero().max(f.delayed.ripple_or_zero());
                     worst(&a.1).total_cmp(&worst(&b.1))
                 })
                 .map(|p| pick(p, false))
         })
 }
 
-/// SMDO's trade-off on candidate `c`: per filter constant, the gain with the least ISE among
-/// those that flew soundly both ways, and its ripple.
-fn smdo_trade_off(flights: &[(usize, ObserverPoint, Option<Scored>)], c: usize) -> String {
+/// SMDO's trade-off on candidate `c`: per filter constant, the gain with the least objective
+/// among those that flew soundly both ways, and its ripple.
+fn smdo_trade_off(
+    flights: &[(usize, ObserverPoint, Option<Scored>)],
+    c: usize,
+    objective: ObjectiveArg,
+) -> String {
     let mut rows: Vec<(f64, f64, Flight)> = Vec::new();
     for (cc, o, f) in flights {
         let (ObserverPoint::Smdo { alpha, filter }, Some(f)) = (o, f) else {
@@ -919,27 +1226,51 @@ fn smdo_trade_off(flights: &[(usize, ObserverPoint, Option<Scored>)], c: usize) 
             continue;
         }
         match rows.iter_mut().find(|r| r.0 == *filter) {
-            Some(r) if f.nominal.ise < r.2.ise => *r = (*filter, *alpha, f.nominal),
+            Some(r) if f.nominal.score(objective) < r.2.score(objective) => {
+                *r = (*filter, *alpha, f.nominal)
+            }
             Some(_) => {}
             None => rows.push((*filter, *alpha, f.nominal)),
         }
     }
     rows.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let mut out = String::from("SMDO trade-off (filter s: best alpha, ISE, ripple N):\n");
+    let mut out = match objective {
+        ObjectiveArg::Paper => String::from("SMDO trade-off (filter s: best alpha, ISE, ripple N):\n"),
+        ObjectiveArg::Tracking => String::from(
+            "SMDO trade-off (filter s: best alpha, ISE, tracking RMS, ripple N):\n",
+        ),
+    };
     for (filter, alpha, f) in rows {
-        let _ = writeln!(
-            out,
-            "  {filter:<5} alpha {alpha:<4} ISE {:<9.4} ripple {:.3}",
-            f.ise, f.ripple
-        );
+        let ripple = f.ripple.map_or_else(|| "-".to_string(), |r| format!("{r:.3}"));
+        let _ = match objective {
+            ObjectiveArg::Paper => writeln!(
+                out,
+                "  {filter:<5} alpha {alpha:<4} ISE {:<9.4} ripple {ripple}",
+                f.ise
+            ),
+            ObjectiveArg::Tracking => writeln!(
+                out,
+                "  {filter:<5} alpha {alpha:<4} ISE {:<9.4} tracking RMS {:<9} ripple {ripple}",
+                f.ise,
+                tracking_text(f.tracking)
+            ),
+        };
     }
     out
 }
 
 fn describe_mpc(p: &MpcPoint) -> String {
     format!(
-        "translation r {}, rotation hp {} / r {} (yaw x{}) / tref {} s",
-        p.translation_r, p.rotation_hp, p.rotation_r, p.yaw_factor, p.rotation_tref
+        "translation r {} (hp {}, hu {}, tref {} s), rotation hp {} / hu {} / r {} (yaw x{}) / tref {} s",
+        p.translation_r,
+        p.translation_hp,
+        p.translation_hu,
+        p.translation_tref,
+        p.rotation_hp,
+        p.rotation_hu,
+        p.rotation_r,
+        p.yaw_factor,
+        p.rotation_tref
     )
 }
 
@@ -978,14 +1309,14 @@ impl CertifiedDelay {
 
 /// The longest delay up to `--delay` at which `spec`, certified over `--mass`, passes the
 /// whole certification, as `check` and the build judge it.
-fn certified_delay(spec: &Spec, args: &TuneArgs) -> CliResult<CertifiedDelay> {
+fn certified_delay(spec: &Spec, args: &TuneArgs, set: &Settings) -> CliResult<CertifiedDelay> {
     use quadctl_codegen::design::closed_loop::{analyse_to, ObserverDepth};
     let design = quadctl_codegen::design(spec)
         .map_err(|e| CliError::failure(format!("the tuned spec cannot be designed: {e}")))?;
     let judge = |delay: usize| {
         let inputs = LoopInputs {
             rotor_time_constant: spec.analysis.rotor_time_constant,
-            mass_range: [args.mass.lo, args.mass.hi],
+            mass_range: set.mass,
             delay,
         };
         let a = analyse_to(&design, &inputs, spec.vehicle.mass, ObserverDepth::Ripple);
@@ -1029,6 +1360,8 @@ fn check_numbers(args: &TuneArgs) -> CliResult {
         ("--ripple", args.ripple),
         ("--ripple-delayed", args.ripple_delayed),
     ] {
+        let Some(x) = x else { continue };
+        // NaN is refused too.
         if !(x.is_finite() && x > 0.0) {
             return Err(CliError::usage(format!(
                 "{flag} {x}: give a positive ripple in N RMS"
@@ -1062,6 +1395,7 @@ fn write_spec(
     cand: &Candidate,
     picks: &[Pick],
     args: &TuneArgs,
+    set: &Settings,
     searched: Searched,
 ) -> CliResult<String> {
     let source = match args.spec.as_deref() {
@@ -1079,7 +1413,7 @@ fn write_spec(
     let p = &cand.point;
     let o = &spec.observer;
     // (table path, key, value): the fields the search set, each marked in the file.
-    let fields: [(&[&str], &str, toml_edit::Value); 14] = [
+    let mut fields: Vec<(&[&str], &str, toml_edit::Value)> = vec![
         (&["translation"], "r", p.translation_r.into()),
         (&["rotation"], "hp", (p.rotation_hp as i64).into()),
         (&["rotation"], "r", {
@@ -1113,6 +1447,20 @@ fn write_spec(
             o.astsmdo_alpha1_max.into(),
         ),
     ];
+    // The horizons and T_ref the search varied (left as written when it kept the base's).
+    let (g, base_axes) = (&set.grid, &set.base_grid);
+    if g.translation_hp != base_axes.translation_hp {
+        fields.push((&["translation"], "hp", (p.translation_hp as i64).into()));
+    }
+    if g.translation_hu != base_axes.translation_hu {
+        fields.push((&["translation"], "hu", (p.translation_hu as i64).into()));
+    }
+    if g.translation_tref != base_axes.translation_tref {
+        fields.push((&["translation"], "tref", p.translation_tref.into()));
+    }
+    if g.rotation_hu != base_axes.rotation_hu {
+        fields.push((&["rotation"], "hu", (p.rotation_hu as i64).into()));
+    }
     for (path, key, mut value) in fields {
         let mut item = &mut doc[path[0]];
         for seg in &path[1..] {
@@ -1134,10 +1482,10 @@ fn write_spec(
     let mut analysis = toml_edit::Table::new();
     analysis["rotor_time_constant"] = toml_edit::value(spec.analysis.rotor_time_constant);
     let mut m = toml_edit::Array::new();
-    m.push(args.mass.lo);
-    m.push(args.mass.hi);
+    m.push(set.mass[0]);
+    m.push(set.mass[1]);
     analysis["mass"] = toml_edit::value(m);
-    let certified = certified_delay(spec, args)?;
+    let certified = certified_delay(spec, args, set)?;
     analysis["delay"] = toml_edit::value(certified.delay as i64);
     if let (Some(note), Some(mut key)) = (certified.note(args.delay), analysis.key_mut("delay")) {
         key.leaf_decor_mut().set_prefix(note);
@@ -1145,32 +1493,43 @@ fn write_spec(
     analysis["require"] = toml_edit::value(true);
     doc["analysis"] = toml_edit::Item::Table(analysis);
 
+    let objective = match set.objective {
+        ObjectiveArg::Paper => "ISE",
+        ObjectiveArg::Tracking => "tracking RMS",
+    };
+    let mut more_flags = String::new();
+    if set.objective == ObjectiveArg::Tracking {
+        more_flags.push_str(" --objective tracking");
+    }
+    more_flags.push_str(&set.grid.flags(&set.base_grid));
     let mut header = format!(
-        "# Found by `quadctl tune --mass {}..{} --delay {} --ripple {} --ripple-delayed {} --scenario {}`\n\
+        "# Found by `quadctl tune --mass {}..{} --delay {} --ripple {} --ripple-delayed {} --scenario {}{}`\n\
          # from {label}.\n\
          # Stage 1: {} MPC candidates (translation r x rotation hp, r, yaw weight, tref) analysed; certified\n\
          # stable for {}..{} kg at {} samples of delay (and one more at both ends), ranked by\n\
          # translational bandwidth, {} kept.\n\
          # Stage 2: each kept MPC flown with {} observer settings on the scenario, without and\n\
-         # with the delay; per kind the smallest ISE with rotor ripple <= {} N (<= {} N with the\n\
+         # with the delay; per kind the smallest {} with rotor ripple <= {} N (<= {} N with the\n\
          # delay) won. Stage 3: the four controllers flown at 7 masses over the range, with and\n\
          # without the delay: no divergence.\n\
          # This candidate: translational bandwidth {:.2} rad/s, delay margin {} samples at the\n\
          # model mass. On the scenario (seed {}):\n",
-        args.mass.lo,
-        args.mass.hi,
+        set.mass[0],
+        set.mass[1],
         args.delay,
-        args.ripple,
-        args.ripple_delayed,
+        set.ripple,
+        set.ripple_delayed,
         args.scenario,
+        more_flags,
         searched.mpc,
-        args.mass.lo,
-        args.mass.hi,
+        set.mass[0],
+        set.mass[1],
         args.delay,
         args.keep.max(1),
         searched.observers,
-        args.ripple,
-        args.ripple_delayed,
+        objective,
+        set.ripple,
+        set.ripple_delayed,
         cand.bandwidth,
         cand.delay_margin,
         searched.seed,
@@ -1178,19 +1537,23 @@ fn write_spec(
     for p in picks {
         let _ = writeln!(
             header,
-            "#   {}: ISE {:.4}, IAE {:.3}, ripple {:.3} N ({:.3} N with {} samples of delay){}",
+            "#   {}: ISE {:.4}, IAE {:.3}{}, ripple {} ({} with {} samples of delay){}",
             p.point.describe(),
             p.flight.ise,
             p.flight.iae,
-            p.flight.ripple,
-            p.delayed.ripple,
+            match set.objective {
+                ObjectiveArg::Paper => String::new(),
+                ObjectiveArg::Tracking => format!(", tracking RMS {}", tracking_text(p.flight.tracking)),
+            },
+            ripple_text(p.flight.ripple),
+            ripple_text(p.delayed.ripple),
             args.delay,
             if p.qualified {
                 String::new()
             } else {
                 format!(
                     "; no setting met both ripple targets: of those within {ISE_SLACK}x of the \
-                     best ISE, the quietest with the delay"
+                     best {objective}, the quietest with the delay"
                 )
             }
         );
@@ -1212,8 +1575,129 @@ mod tests {
             degraded,
             ise,
             iae: ise,
-            ripple,
+            ripple: Some(ripple),
+            tracking: Some(ise.sqrt()),
         }
+    }
+
+    /// The arguments `quadctl tune ARGS` parses to.
+    fn args(more: &[&str]) -> TuneArgs {
+        use clap::Parser;
+        let mut all = vec!["quadctl", "tune"];
+        all.extend_from_slice(more);
+        match crate::cli::Cli::try_parse_from(all).unwrap().command {
+            crate::cli::Command::Tune(a) => a,
+            _ => unreachable!("parsed as tune"),
+        }
+    }
+
+    /// Settings with the given targets and objective, the paper spec's grid.
+    fn targets(ripple: f64, delayed: f64, objective: ObjectiveArg) -> Settings {
+        let base = Spec::paper();
+        Settings {
+            mass: [4.0, 6.0],
+            ripple,
+            ripple_delayed: delayed,
+            objective,
+            grid: Axes::defaults(&base),
+            base_grid: Axes::defaults(&base),
+        }
+    }
+
+    /// Without --mass and the ripple targets, a 0.5 kg vehicle is searched over 0.4..0.6 kg
+    /// with its own ripple budget (m·g/40 at the default), not the 5 kg paper vehicle's.
+    #[test]
+    fn the_defaults_come_from_the_spec() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs/hummingbird.toml");
+        let humming = quadctl_spec::load_spec(&path).unwrap();
+        assert_eq!(humming.vehicle.mass, 0.5);
+        let set = settings(&args(&[]), &humming).unwrap();
+        assert!((set.mass[0] - 0.4).abs() < 1e-12 && (set.mass[1] - 0.6).abs() < 1e-12);
+        let budget = humming.analysis.ripple_max;
+        assert!((budget - 0.5 * 9.81 / 40.0).abs() < 1e-12, "{budget}");
+        assert_eq!(set.ripple_delayed, budget);
+        assert!((set.ripple - budget / 5.0).abs() < 1e-15);
+        assert_eq!(set.objective, ObjectiveArg::Paper);
+        assert_eq!(set.grid.translation_hp, [humming.translation.hp]);
+        assert_eq!(set.grid.flags(&set.base_grid), "");
+        // The paper vehicle: 4..6 kg; given flags win.
+        let paper = Spec::paper();
+        let set = settings(&args(&[]), &paper).unwrap();
+        assert_eq!(set.mass, [4.0, 6.0]);
+        let set = settings(
+            &args(&[
+                "--mass",
+                "4..10",
+                "--ripple",
+                "0.2",
+                "--ripple-delayed",
+                "1",
+                "--objective",
+                "tracking",
+                "--translation-hp",
+                "100,150",
+                "--rotation-tref",
+                "0.1",
+            ]),
+            &paper,
+        )
+        .unwrap();
+        assert_eq!(
+            (set.mass, set.ripple, set.ripple_delayed),
+            ([4.0, 10.0], 0.2, 1.0)
+        );
+        assert_eq!(set.objective, ObjectiveArg::Tracking);
+        assert_eq!(
+            set.grid.flags(&set.base_grid),
+            " --translation-hp 100,150 --rotation-tref 0.1"
+        );
+        // Two translational horizons and one rotational tref: 2 × 60 × 4 × 1 candidates.
+        assert_eq!(mpc_grid(&set.grid).len(), 2 * 5 * 4 * 4 * 3);
+        assert_eq!(mpc_grid(&Axes::defaults(&paper)).len(), 720);
+        for bad in [
+            &["--translation-hu", "200"][..],
+            &["--rotation-hp", "0"],
+            &["--translation-tref=-1"],
+        ] {
+            assert!(settings(&args(bad), &paper).is_err(), "{bad:?}");
+        }
+    }
+
+    /// With one value per axis the grid is the weights' alone, in the order the shipped search
+    /// numbered its candidates (shards name candidates by these numbers).
+    #[test]
+    fn the_default_grid_keeps_its_order() {
+        let g = mpc_grid(&Axes::defaults(&Spec::paper()));
+        assert_eq!((g[0].translation_r, g[0].rotation_hp, g[0].rotation_tref), (0.03, 10, 0.05));
+        assert_eq!((g[1].rotation_tref, g[3].yaw_factor), (0.1, 10.0));
+        assert_eq!((g[144].translation_r, g[719].translation_r), (0.1, 3.0));
+    }
+
+    /// The objective decides: the setting with the least ISE is not the one that tracks the
+    /// set-point best in time.
+    #[test]
+    fn the_objective_picks_the_setting() {
+        let mut lags = flight(0.01, 0.1, false, false);
+        lags.tracking = Some(0.5);
+        let mut on_time = flight(0.02, 0.1, false, false);
+        on_time.tracking = Some(0.05);
+        let flights = vec![
+            (0, smdo(3.0), Some(Scored { nominal: lags, delayed: lags })),
+            (0, smdo(4.0), Some(Scored { nominal: on_time, delayed: on_time })),
+        ];
+        let kind = quadctl_spec::ObserverKind::Smdo;
+        let paper = best_of(&flights, 0, kind, &targets(1.0, 1.0, ObjectiveArg::Paper)).unwrap();
+        assert_eq!(paper.point, smdo(3.0));
+        let tracking =
+            best_of(&flights, 0, kind, &targets(1.0, 1.0, ObjectiveArg::Tracking)).unwrap();
+        assert_eq!(tracking.point, smdo(4.0));
+        // An unmeasured ripple (a short scenario) passes the targets, it is not read as over.
+        let mut short = on_time;
+        short.ripple = None;
+        let flights = vec![(0, smdo(4.0), Some(Scored { nominal: short, delayed: short }))];
+        let p = best_of(&flights, 0, kind, &targets(0.01, 0.01, ObjectiveArg::Paper)).unwrap();
+        assert!(p.qualified);
+        assert!(smdo_trade_off(&flights, 0, ObjectiveArg::Paper).contains("ripple -"));
     }
 
     fn smdo(alpha: f64) -> ObserverPoint {
@@ -1250,15 +1734,22 @@ mod tests {
                             x.degraded,
                             x.ise.to_bits(),
                             x.iae.to_bits(),
-                            x.ripple.to_bits(),
+                            x.ripple.map(f64::to_bits),
+                            x.tracking.map(f64::to_bits),
                         )
                     })
                 })
             };
             assert_eq!(bits(&got), bits(want), "{row}");
         }
-        assert!(parse_shard_row("4,17,1,false,,,,,,,,,,").is_ok());
-        assert!(parse_shard_row("4,17,1,false,,,1,,,,,,,").is_err());
+        assert!(parse_shard_row("4,17,1,false,,,,,,,,,,,,").is_ok());
+        assert!(parse_shard_row("4,17,1,false,,,1,,,,,,,,,").is_err());
+        // An unmeasured ripple or tracking error reads back as not measured.
+        let (_, _, _, got) =
+            parse_shard_row("4,17,1,true,false,false,1,2,,,false,false,1,2,0.5,0.25").unwrap();
+        let got = got.unwrap();
+        assert_eq!((got.nominal.ripple, got.nominal.tracking), (None, None));
+        assert_eq!((got.delayed.ripple, got.delayed.tracking), (Some(0.5), Some(0.25)));
         assert!(parse_shard_row("4,17,1,true").is_err());
         assert_eq!(shard_of(Path::new("d/tune-2-of-3.csv")), Some((2, 3)));
         assert_eq!(shard_of(Path::new("tune-0-of-3.csv")), None);
@@ -1306,16 +1797,16 @@ mod tests {
         ];
         let kind = quadctl_spec::ObserverKind::Smdo;
         // Within the targets: the sound one qualifies.
-        let p = best_of(&flights, 0, kind, 1.0, 1.0).unwrap();
+        let p = best_of(&flights, 0, kind, &targets(1.0, 1.0, ObjectiveArg::Paper)).unwrap();
         assert_eq!(p.point, smdo(8.0));
         assert!(p.qualified);
         // Beyond them: still the sound one, as the quietest of those that may be compared.
-        let p = best_of(&flights, 0, kind, 0.1, 0.1).unwrap();
+        let p = best_of(&flights, 0, kind, &targets(0.1, 0.1, ObjectiveArg::Paper)).unwrap();
         assert_eq!(p.point, smdo(8.0));
         assert!(!p.qualified);
         // Only unsound flights: no pick at all.
-        assert!(best_of(&flights[..3], 0, kind, 1.0, 1.0).is_none());
-        let table = smdo_trade_off(&flights, 0);
+        assert!(best_of(&flights[..3], 0, kind, &targets(1.0, 1.0, ObjectiveArg::Paper)).is_none());
+        let table = smdo_trade_off(&flights, 0, ObjectiveArg::Paper);
         assert!(table.contains("alpha 8"), "{table}");
         assert!(!table.contains("alpha 3 "), "{table}");
         assert!(!table.contains("alpha 5 "), "{table}");
