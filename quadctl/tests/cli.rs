@@ -489,6 +489,17 @@ fn fly_json_prints_one_object_with_four_finite_runs_and_writes_the_results() {
     let v = json(&out.stdout);
     assert_eq!(v["spec"], "paper");
     assert_eq!(v["duration"], 2.0);
+    assert_eq!(v["tracking_from"], 2.0);
+    // Each metric the scenario is too short for is warned about, with its window.
+    let err = String::from_utf8_lossy(&out.stderr);
+    for part in [
+        "warning: the thrust ripple is scored from t = 20 s",
+        "warning: the tracking RMS / max is scored from t = 2 s (metrics.tracking_from), and \
+         scenario",
+        "lasts 2 s",
+    ] {
+        assert!(err.contains(part), "{part} not in {err}");
+    }
     let runs = v["runs"].as_array().unwrap();
     let names: Vec<&str> = runs
         .iter()
@@ -502,8 +513,10 @@ fn fly_json_prints_one_object_with_four_finite_runs_and_writes_the_results() {
         for key in ["ise", "iae", "er"] {
             assert!(finite(&r[key]), "{key}: {r}");
         }
-        // 2 s is too short to measure the ripple (it is scored from 20 s): null, not NaN or 0.
+        // 2 s is too short to measure the ripple (it is scored from 20 s) and the tracking
+        // error (scored from t = 2 s, the default): null, not NaN or 0.
         assert!(r["ripple"].is_null(), "{r}");
+        assert!(r["tracking_rms"].is_null() && r["tracking_max"].is_null(), "{r}");
         let f: Vec<f64> = r["rotor_integrals"]
             .as_array()
             .unwrap()
@@ -583,7 +596,21 @@ fn fly_past_20_s_measures_the_ripple_in_the_json_and_table_4() {
     );
     // The super-twisting observer's chattering shows in the rotor forces; the MPC's does not.
     assert!(ripple[1] > 5.0 * ripple[0], "{ripple:?}");
-    quadctl()
+    // 21 s reaches both windows: no warning, and the tracking error from 2 s is measured.
+    assert!(out.stderr.is_empty(), "{}", String::from_utf8_lossy(&out.stderr));
+    let tracking: Vec<(f64, f64)> = v["runs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| {
+            let get = |k: &str| r[k].as_f64().unwrap_or_else(|| panic!("{k}: {r}"));
+            (get("tracking_rms"), get("tracking_max"))
+        })
+        .collect();
+    for &(rms, max) in &tracking {
+        assert!(rms > 0.0 && rms <= max && max.is_finite(), "{tracking:?}");
+    }
+    let table = quadctl()
         .args(["fly", "--controllers", "mpc", "--scenario"])
         .arg(&scenario)
         .arg("--out")
@@ -591,7 +618,38 @@ fn fly_past_20_s_measures_the_ripple_in_the_json_and_table_4() {
         .assert()
         .code(0)
         .stdout(predicate::str::contains("ripple (N)"))
-        .stdout(predicate::str::contains(tables_sig4(ripple[0])));
+        .stdout(predicate::str::contains(tables_sig4(ripple[0])))
+        .stdout(predicate::str::contains("tracking RMS / max, cm"))
+        .get_output()
+        .stdout
+        .clone();
+    let table = String::from_utf8_lossy(&table);
+    let row = table
+        .lines()
+        .skip_while(|l| !l.starts_with("Table 3"))
+        .find(|l| l.starts_with("MPC "))
+        .unwrap();
+    let cell = format!(
+        "{} / {}",
+        sig4(100.0 * tracking[0].0),
+        sig4(100.0 * tracking[0].1)
+    );
+    assert!(row.contains(&cell), "{cell} not in {row}");
+}
+
+/// As `quadctl::tables::sig4`: four significant digits from 1e-3 to 1e6.
+fn sig4(x: f64) -> String {
+    let a = x.abs();
+    let decimals = if a >= 1000.0 {
+        0
+    } else if a >= 100.0 {
+        1
+    } else if a >= 10.0 {
+        2
+    } else {
+        3
+    };
+    format!("{x:.decimals$}")
 }
 
 /// The tables' four significant digits (as `quadctl::tables::sig4` for 1e-3 ≤ x < 10).
@@ -613,7 +671,12 @@ fn fly_prints_both_tables() {
         .stdout(predicate::str::contains("Table 3"))
         .stdout(predicate::str::contains("Table 4"))
         .stdout(predicate::str::contains("MPC+ASTSMDO"))
-        .stdout(predicate::str::contains("MPC+SMDO").not());
+        .stdout(predicate::str::contains("MPC+SMDO").not())
+        .stderr(predicate::str::contains(
+            "warning: the thrust ripple is scored from t = 20 s, with a centred 1 s mean, and \
+             scenario `",
+        ))
+        .stderr(predicate::str::contains("lasts 1 s (a flight of at least 20.501 s scores it)"));
 }
 
 #[test]
@@ -764,11 +827,18 @@ fn sweep_two_seeds_writes_every_run_and_summarises() {
     let header: Vec<&str> = csv.lines().nth(1).unwrap().split(',').collect();
     let ripple = header.iter().position(|h| *h == "ripple").unwrap();
     assert_eq!(header[ripple - 1], "diverged", "{csv}");
-    assert_eq!(header.last(), Some(&"degraded"), "{csv}");
-    assert!(
-        rows.iter().all(|r| r.split(',').nth(ripple) == Some("")),
+    // The tracking columns come last, empty too (scored from 2 s).
+    assert_eq!(
+        header[header.len() - 3..],
+        ["degraded", "tracking_rms", "tracking_max"],
         "{csv}"
     );
+    for col in [ripple, header.len() - 2, header.len() - 1] {
+        assert!(
+            rows.iter().all(|r| r.split(',').nth(col) == Some("")),
+            "{col}: {csv}"
+        );
+    }
 }
 
 #[test]

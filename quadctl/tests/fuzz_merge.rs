@@ -15,7 +15,7 @@ use quadctl_fuzz::cases;
 
 const HEADER: &str = "run,seed,delta_mass,mass,controller,impl,ise,iae,er,f1,f2,f3,f4,\
 max_error,t_end,diverged,ripple,samples,failed_solves,iteration_limits,invalid_measurements,\
-invalid_previews,clipped,degraded";
+invalid_previews,clipped,degraded,tracking_rms,tracking_max";
 
 const CONTROLLERS: [&str; 4] = ["mpc", "mpc+smdo", "mpc+stsmdo", "mpc+astsmdo"];
 
@@ -28,7 +28,7 @@ fn sweep(seeds: usize, masses: usize, controllers: usize) -> Vec<String> {
                 let dm = m as f64 * 0.5;
                 rows.push(format!(
                     "{},{},{dm},{},{},generated,0.05,0.4,1.2,10,11,12,13,0.2,60,false,0.8,\
-                     6000,0,0,0,0,0,false",
+                     6000,0,0,0,0,0,false,0.03,0.09",
                     rows.len(),
                     s + 1,
                     5.0 + dm,
@@ -112,7 +112,7 @@ fn edit() -> impl Strategy<Value = Edit> {
         2 => any::<usize>().prop_map(Edit::DropRow),
         2 => any::<usize>().prop_map(Edit::DuplicateRow),
         2 => (any::<usize>(), any::<usize>()).prop_map(|(a, b)| Edit::SwapRows(a, b)),
-        4 => (any::<usize>(), 0usize..24, proptest::sample::select(VALUES)).prop_map(|(r, c, v)| Edit::Column(r, c, v)),
+        4 => (any::<usize>(), 0usize..26, proptest::sample::select(VALUES)).prop_map(|(r, c, v)| Edit::Column(r, c, v)),
         // The columns that place a run in the sweep's order, with values that keep it valid
         // or move it to another place.
         4 => (any::<usize>(), proptest::sample::select(&[0usize, 1, 2, 4][..]), proptest::sample::select(KEYS))

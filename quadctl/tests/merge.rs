@@ -8,7 +8,7 @@ use std::time::Duration;
 
 const HEADER: &str = "run,seed,delta_mass,mass,controller,impl,ise,iae,er,f1,f2,f3,f4,\
 max_error,t_end,diverged,ripple,samples,failed_solves,iteration_limits,invalid_measurements,\
-invalid_previews,clipped,degraded";
+invalid_previews,clipped,degraded,tracking_rms,tracking_max";
 
 fn quadctl() -> Command {
     Command::new(env!("CARGO_BIN_EXE_quadctl"))
@@ -55,9 +55,12 @@ fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
+/// The paper's scenario for `seconds`, its tracking error scored from the start (so that the
+/// short flights fill the tracking columns).
 fn scenario(dir: &Path, name: &str, seconds: f64) -> PathBuf {
     let text = quadctl_spec::PAPER_SCENARIO
-        .replace("duration = 100.0", &format!("duration = {seconds:?}"));
+        .replace("duration = 100.0", &format!("duration = {seconds:?}"))
+        + "\n[metrics]\ntracking_from = 0.0\n";
     assert_ne!(
         text,
         quadctl_spec::PAPER_SCENARIO,
@@ -186,6 +189,13 @@ fn merged_is_the_unsharded_sweep_line_and_all() {
     }
     assert!(!first.contains("shard="), "{first}");
     assert_eq!(lines.next(), Some(HEADER));
+    // Every run has its tracking RMS and max, RMS ≤ max.
+    let (rms, max) = (column_of("tracking_rms"), column_of("tracking_max"));
+    for row in expected.lines().skip(2) {
+        let cols: Vec<&str> = row.split(',').collect();
+        let (r, m): (f64, f64) = (cols[rms].parse().unwrap(), cols[max].parse().unwrap());
+        assert!(r > 0.0 && r <= m, "{row}");
+    }
     for (i, f) in files.iter().enumerate() {
         let text = std::fs::read_to_string(f).unwrap();
         let line = text.lines().next().unwrap();
@@ -232,8 +242,10 @@ fn sweep_refuses_to_replace_a_file_it_did_not_write() {
             .starts_with("# quadctl sweep:"));
         sweep(&sc, &args, &out, shard);
     }
-    // A sweep.csv of an older quadctl (the header first) is a sweep's too.
-    std::fs::write(out.join("sweep.csv"), format!("{HEADER}\n")).unwrap();
+    // A sweep.csv of an older quadctl (its header, without the tracking columns, first) is a
+    // sweep's too.
+    let older = HEADER.strip_suffix(",tracking_rms,tracking_max").unwrap();
+    std::fs::write(out.join("sweep.csv"), format!("{older}\n")).unwrap();
     sweep(&sc, &args, &out, None);
 }
 
@@ -404,6 +416,8 @@ fn merge_refuses_non_finite_and_negative_metrics() {
         "max_error",
         "t_end",
         "ripple",
+        "tracking_rms",
+        "tracking_max",
     ] {
         for value in ["NaN", "inf", "-inf", "-1e308", "-0.5"] {
             std::fs::write(&files[1], &original).unwrap();

@@ -537,6 +537,12 @@ pub fn run(args: TuneArgs) -> CliResult {
     let loaded_scenario = inputs::load_scenario(&args.scenario)?;
     let scenario = loaded_scenario.scenario;
     let set = settings(&args, &base)?;
+    crate::windows::warn_short(
+        &loaded_scenario.label,
+        &scenario,
+        scenario.duration,
+        "the --ripple and --ripple-delayed targets are not applied, and its figures show -",
+    );
     if set.objective == ObjectiveArg::Tracking
         && scenario.metrics.tracking_from >= scenario.duration
     {
@@ -549,12 +555,6 @@ pub fn run(args: TuneArgs) -> CliResult {
             crate::tables::num(scenario.metrics.tracking_from)
         )));
     }
-    crate::windows::warn_short(
-        &loaded_scenario.label,
-        &scenario,
-        scenario.duration,
-        "the --ripple and --ripple-delayed targets are not applied, and its figures show -",
-    );
     let mass = set.mass;
     if !(mass[0] > 0.0 && mass[0] <= mass[1] && mass[1].is_finite()) {
         return Err(CliError::usage(format!(
