@@ -1,5 +1,7 @@
-//! `quadctl tune` is reproducible: run again from the paper's spec with the defaults, it
-//! writes `specs/robust.toml` byte for byte; and it never picks a degraded flight. Each search
+//! `quadctl tune` is reproducible: run again from the paper's spec with the arguments it was
+//! found with (`--mass 4..10 --ripple 0.2 --ripple-delayed 1`; the defaults now come from the
+//! spec), it writes `specs/robust.toml` byte for byte; it never picks a degraded flight; and
+//! a scenario too short for the ripple is said to be so, its ripple never printed as 0. Each search
 //! takes minutes (the analysis of the whole grid), so these are ignored by default:
 //! `cargo test -p quadctl --release --test tune -- --ignored`.
 
@@ -14,7 +16,17 @@ fn tune_reproduces_the_shipped_robust_spec() {
     let out = dir.path().join("robust.toml");
     Command::cargo_bin("quadctl")
         .unwrap()
-        .args(["tune", "--quiet", "--out"])
+        .args([
+            "tune",
+            "--quiet",
+            "--mass",
+            "4..10",
+            "--ripple",
+            "0.2",
+            "--ripple-delayed",
+            "1",
+            "--out",
+        ])
         .arg(&out)
         .assert()
         .success();
@@ -81,4 +93,94 @@ fn tune_never_picks_a_degraded_candidate() {
         err.contains("0 of 178 flights diverged, 178 were degraded"),
         "{err}"
     );
+}
+
+/// The paper's scenario cut to `seconds`, its tracking error scored from `tracking_from`.
+fn short_paper(dir: &Path, seconds: f64, tracking_from: f64) -> std::path::PathBuf {
+    let text = quadctl_spec::PAPER_SCENARIO
+        .replace("duration = 100.0", &format!("duration = {seconds:?}"))
+        + &format!("\n[metrics]\ntracking_from = {tracking_from:?}\n");
+    assert!(text.contains(&format!("duration = {seconds:?}")));
+    let path = dir.join("short.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+/// On a 15 s scenario the ripple (scored from 20 s) is not measured: a warning naming the
+/// metric, its window and the duration; and `--objective tracking` with nothing to score is
+/// refused before any analysis.
+#[test]
+fn tune_says_when_the_scenario_is_too_short_for_a_metric() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = short_paper(dir.path(), 15.0, 20.0);
+    let out = dir.path().join("tuned.toml");
+    let o = Command::cargo_bin("quadctl")
+        .unwrap()
+        .args(["tune", "--quiet", "--objective", "tracking", "--scenario"])
+        .arg(&scenario)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    for part in [
+        "warning: the thrust ripple is scored from t = 20 s, with a centred 1 s mean",
+        "lasts 15 s",
+        "--ripple and --ripple-delayed targets are not applied",
+        "warning: the tracking RMS / max is scored from t = 20 s",
+        "--objective tracking: scenario",
+        "nothing to minimise",
+    ] {
+        assert!(err.contains(part), "{part} not in {err}");
+    }
+    assert!(!out.exists());
+}
+
+/// A whole search on a 15 s scenario (one MPC candidate, a reduced grid): it finishes, and
+/// every ripple it prints or writes is `-`, none a 0.000 N that would read as no chattering.
+#[test]
+#[ignore = "tens of seconds in release: cargo test -p quadctl --release --test tune -- --ignored"]
+fn tune_on_a_short_scenario_prints_no_fake_ripple() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = short_paper(dir.path(), 15.0, 2.0);
+    let out = dir.path().join("tuned.toml");
+    let o = Command::cargo_bin("quadctl")
+        .unwrap()
+        .args([
+            "tune",
+            "--quiet",
+            "--keep",
+            "1",
+            "--rotation-hp",
+            "20",
+            "--rotation-tref",
+            "0.1",
+            "--objective",
+            "tracking",
+            "--scenario",
+        ])
+        .arg(&scenario)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let (stdout, err) = (
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr),
+    );
+    assert_eq!(o.status.code(), Some(0), "{err}");
+    assert!(err.contains("warning: the thrust ripple is scored from t = 20 s"), "{err}");
+    let spec = std::fs::read_to_string(&out).unwrap();
+    for text in [&*stdout, &spec] {
+        assert!(!text.contains("ripple 0.000"), "{text}");
+        assert!(text.contains("ripple - (- with"), "{text}");
+    }
+    assert!(stdout.contains("tracking RMS "), "{stdout}");
+    // The search's header names what differed from the defaults.
+    assert!(
+        spec.contains("--objective tracking --rotation-hp 20 --rotation-tref 0.1`"),
+        "{spec}"
+    );
+    assert!(spec.contains("per kind the smallest tracking RMS"), "{spec}");
 }
