@@ -482,7 +482,10 @@ mod tests {
         assert_eq!(names(20.5, 2.0), ["thrust ripple"]);
         assert_eq!(names(100.0, 100.0), ["tracking RMS / max"]);
         let u = &unscored(15.0, DT, 2.0).unwrap()[0];
-        assert!((u.needs - 20.501).abs() < 1e-9 && u.window.contains("20 s"), "{u:?}");
+        assert!(
+            (u.needs - 20.501).abs() < 1e-9 && u.window.contains("20 s"),
+            "{u:?}"
+        );
         // Exactly as the meters score: a flight of the needed steps scores one.
         let mut t = TrackingMeter::new(DT, 2.0).unwrap();
         for _ in 0..t.steps_to_score() {

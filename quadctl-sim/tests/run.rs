@@ -130,11 +130,15 @@ fn along_track_lag_is_seen_by_the_tracking_metric_and_not_by_the_circle_error() 
     let r = run(&mut c, &s, &RunOptions::default()).unwrap();
     assert!(!r.diverged, "{:?}", r.reason);
     let m = &r.metrics;
-    assert!(m.ise < 1e-12 && m.max_error < 1e-6, "ISE {} max {}", m.ise, m.max_error);
+    assert!(
+        m.ise < 1e-12 && m.max_error < 1e-6,
+        "ISE {} max {}",
+        m.ise,
+        m.max_error
+    );
     // d(t) = 2r·sin(a·t), a = ω/2: mean of d² over [t0, T] in closed form.
     let (a, t0, t1) = (rate / 2.0, 2.0, 20.0);
-    let mean_sin2 =
-        0.5 - ((2.0 * a * t1).sin() - (2.0 * a * t0).sin()) / (4.0 * a * (t1 - t0));
+    let mean_sin2 = 0.5 - ((2.0 * a * t1).sin() - (2.0 * a * t0).sin()) / (4.0 * a * (t1 - t0));
     let rms = 2.0 * radius * mean_sin2.sqrt();
     let (got_rms, got_max) = m.tracking_measured().expect("measured from 2 s");
     assert!((got_rms - rms).abs() < 1e-3 * rms, "RMS {got_rms} vs {rms}");

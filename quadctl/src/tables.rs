@@ -357,9 +357,17 @@ mod tests {
         assert!(table4[3].contains(" - "), "{}", table4[3]);
         // Table 3's tracking columns: cm, and `-` for the run too short to measure them.
         let table3: Vec<&str> = without.lines().take_while(|l| !l.is_empty()).collect();
-        assert!(table3[1].contains("tracking RMS / max, cm"), "{}", table3[1]);
+        assert!(
+            table3[1].contains("tracking RMS / max, cm"),
+            "{}",
+            table3[1]
+        );
         assert!(table3[2].contains(" 1.230 / 5.000"), "{}", table3[2]);
-        assert!(table3[3].trim_end().ends_with("-  DIVERGED"), "{}", table3[3]);
+        assert!(
+            table3[3].trim_end().ends_with("-  DIVERGED"),
+            "{}",
+            table3[3]
+        );
         assert!(table3[4].contains("from t = 2 s"), "{}", table3[4]);
     }
 }

@@ -15,8 +15,7 @@ pub fn short_scenario(
     consequence: &str,
 ) -> Vec<String> {
     // A scenario the simulator refuses is reported by the flight itself.
-    let Ok(unscored) =
-        quadctl_sim::unscored(duration, scenario.dt, scenario.metrics.tracking_from)
+    let Ok(unscored) = quadctl_sim::unscored(duration, scenario.dt, scenario.metrics.tracking_from)
     else {
         return Vec::new();
     };
@@ -65,6 +64,10 @@ mod tests {
         }
         let lines = short_scenario("x", &s, 1.5, "shown as -");
         assert_eq!(lines.len(), 2, "{lines:?}");
-        assert!(lines[1].contains("tracking RMS / max is scored from t = 2 s"), "{}", lines[1]);
+        assert!(
+            lines[1].contains("tracking RMS / max is scored from t = 2 s"),
+            "{}",
+            lines[1]
+        );
     }
 }

@@ -516,7 +516,10 @@ fn fly_json_prints_one_object_with_four_finite_runs_and_writes_the_results() {
         // 2 s is too short to measure the ripple (it is scored from 20 s) and the tracking
         // error (scored from t = 2 s, the default): null, not NaN or 0.
         assert!(r["ripple"].is_null(), "{r}");
-        assert!(r["tracking_rms"].is_null() && r["tracking_max"].is_null(), "{r}");
+        assert!(
+            r["tracking_rms"].is_null() && r["tracking_max"].is_null(),
+            "{r}"
+        );
         let f: Vec<f64> = r["rotor_integrals"]
             .as_array()
             .unwrap()
@@ -597,7 +600,11 @@ fn fly_past_20_s_measures_the_ripple_in_the_json_and_table_4() {
     // The super-twisting observer's chattering shows in the rotor forces; the MPC's does not.
     assert!(ripple[1] > 5.0 * ripple[0], "{ripple:?}");
     // 21 s reaches both windows: no warning, and the tracking error from 2 s is measured.
-    assert!(out.stderr.is_empty(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let tracking: Vec<(f64, f64)> = v["runs"]
         .as_array()
         .unwrap()
@@ -676,7 +683,9 @@ fn fly_prints_both_tables() {
             "warning: the thrust ripple is scored from t = 20 s, with a centred 1 s mean, and \
              scenario `",
         ))
-        .stderr(predicate::str::contains("lasts 1 s (a flight of at least 20.501 s scores it)"));
+        .stderr(predicate::str::contains(
+            "lasts 1 s (a flight of at least 20.501 s scores it)",
+        ));
 }
 
 #[test]

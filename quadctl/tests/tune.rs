@@ -137,7 +137,7 @@ fn tune_says_when_the_scenario_is_too_short_for_a_metric() {
     assert!(!out.exists());
 }
 
-/// A whole search on a 15 s scenario (one MPC candidate, a reduced grid): it finishes, and
+/// A whole search on a 15 s scenario (four MPC candidates of a reduced grid): it finishes, and
 /// every ripple it prints or writes is `-`, none a 0.000 N that would read as no chattering.
 #[test]
 #[ignore = "tens of seconds in release: cargo test -p quadctl --release --test tune -- --ignored"]
@@ -151,7 +151,7 @@ fn tune_on_a_short_scenario_prints_no_fake_ripple() {
             "tune",
             "--quiet",
             "--keep",
-            "1",
+            "4",
             "--rotation-hp",
             "20",
             "--rotation-tref",
@@ -170,7 +170,10 @@ fn tune_on_a_short_scenario_prints_no_fake_ripple() {
         String::from_utf8_lossy(&o.stderr),
     );
     assert_eq!(o.status.code(), Some(0), "{err}");
-    assert!(err.contains("warning: the thrust ripple is scored from t = 20 s"), "{err}");
+    assert!(
+        err.contains("warning: the thrust ripple is scored from t = 20 s"),
+        "{err}"
+    );
     let spec = std::fs::read_to_string(&out).unwrap();
     for text in [&*stdout, &spec] {
         assert!(!text.contains("ripple 0.000"), "{text}");
@@ -182,5 +185,8 @@ fn tune_on_a_short_scenario_prints_no_fake_ripple() {
         spec.contains("--objective tracking --rotation-hp 20 --rotation-tref 0.1`"),
         "{spec}"
     );
-    assert!(spec.contains("per kind the smallest tracking RMS"), "{spec}");
+    assert!(
+        spec.contains("per kind the smallest tracking RMS"),
+        "{spec}"
+    );
 }

@@ -265,8 +265,7 @@ pub fn written_by_sweep(path: &Path) -> bool {
     {
         return false;
     }
-    head.starts_with(LINE_PREFIX.as_bytes())
-        || head == format!("{HEADER_BEFORE_LINE}\n").as_bytes()
+    head.starts_with(LINE_PREFIX.as_bytes()) || head == format!("{HEADER_BEFORE_LINE}\n").as_bytes()
 }
 
 /// Refuse to write the sweep's `path` when something other than a sweep's file is there

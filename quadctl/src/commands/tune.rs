@@ -50,8 +50,8 @@ use crate::output;
 /// the best (without the delay) may be traded for less ripple with it.
 const ISE_SLACK: f64 = 1.5;
 
-/// `--ripple`'s default share of `--ripple-delayed`'s (`analysis.ripple_max`).
-const NOMINAL_RIPPLE_SHARE: f64 = 0.2;
+/// `--ripple`'s default is `--ripple-delayed`'s (`analysis.ripple_max`) over this.
+const NOMINAL_RIPPLE_DIVISOR: f64 = 5.0;
 /// `--mass`'s default half-width, a fraction of the spec's vehicle mass.
 const MASS_SPREAD: f64 = 0.2;
 
@@ -149,7 +149,7 @@ fn settings(args: &TuneArgs, base: &Spec) -> CliResult<Settings> {
     };
     let budget = base.analysis.ripple_max;
     let ripple_delayed = args.ripple_delayed.unwrap_or(budget);
-    let ripple = args.ripple.unwrap_or(NOMINAL_RIPPLE_SHARE * budget);
+    let ripple = args.ripple.unwrap_or(budget / NOMINAL_RIPPLE_DIVISOR);
     let defaults = Axes::defaults(base);
     let pick = |given: &[usize], default: &[usize]| {
         if given.is_empty() {
@@ -340,8 +340,7 @@ fn mpc_grid(axes: &Axes) -> Vec<MpcPoint> {
             for &translation_tref in &axes.translation_tref {
                 for &rotation_hu in &axes.rotation_hu {
                     for translation_r in [0.03, 0.1, 0.3, 1.0, 3.0] {
-                        for &rotation_hp in axes.rotation_hp.iter().filter(|&&p| p >= rotation_hu)
-                        {
+                        for &rotation_hp in axes.rotation_hp.iter().filter(|&&p| p >= rotation_hu) {
                             for rotation_r in [0.3, 0.5, 1.0, 2.0] {
                                 for yaw_factor in [1.0, 10.0, 100.0] {
                                     for &rotation_tref in &axes.rotation_tref {
@@ -1235,13 +1234,17 @@ fn smdo_trade_off(
     }
     rows.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut out = match objective {
-        ObjectiveArg::Paper => String::from("SMDO trade-off (filter s: best alpha, ISE, ripple N):\n"),
-        ObjectiveArg::Tracking => String::from(
-            "SMDO trade-off (filter s: best alpha, ISE, tracking RMS, ripple N):\n",
-        ),
+        ObjectiveArg::Paper => {
+            String::from("SMDO trade-off (filter s: best alpha, ISE, ripple N):\n")
+        }
+        ObjectiveArg::Tracking => {
+            String::from("SMDO trade-off (filter s: best alpha, ISE, tracking RMS, ripple N):\n")
+        }
     };
     for (filter, alpha, f) in rows {
-        let ripple = f.ripple.map_or_else(|| "-".to_string(), |r| format!("{r:.3}"));
+        let ripple = f
+            .ripple
+            .map_or_else(|| "-".to_string(), |r| format!("{r:.3}"));
         let _ = match objective {
             ObjectiveArg::Paper => writeln!(
                 out,
@@ -1543,7 +1546,8 @@ fn write_spec(
             p.flight.iae,
             match set.objective {
                 ObjectiveArg::Paper => String::new(),
-                ObjectiveArg::Tracking => format!(", tracking RMS {}", tracking_text(p.flight.tracking)),
+                ObjectiveArg::Tracking =>
+                    format!(", tracking RMS {}", tracking_text(p.flight.tracking)),
             },
             ripple_text(p.flight.ripple),
             ripple_text(p.delayed.ripple),
@@ -1668,7 +1672,10 @@ mod tests {
     #[test]
     fn the_default_grid_keeps_its_order() {
         let g = mpc_grid(&Axes::defaults(&Spec::paper()));
-        assert_eq!((g[0].translation_r, g[0].rotation_hp, g[0].rotation_tref), (0.03, 10, 0.05));
+        assert_eq!(
+            (g[0].translation_r, g[0].rotation_hp, g[0].rotation_tref),
+            (0.03, 10, 0.05)
+        );
         assert_eq!((g[1].rotation_tref, g[3].yaw_factor), (0.1, 10.0));
         assert_eq!((g[144].translation_r, g[719].translation_r), (0.1, 3.0));
     }
@@ -1682,19 +1689,45 @@ mod tests {
         let mut on_time = flight(0.02, 0.1, false, false);
         on_time.tracking = Some(0.05);
         let flights = vec![
-            (0, smdo(3.0), Some(Scored { nominal: lags, delayed: lags })),
-            (0, smdo(4.0), Some(Scored { nominal: on_time, delayed: on_time })),
+            (
+                0,
+                smdo(3.0),
+                Some(Scored {
+                    nominal: lags,
+                    delayed: lags,
+                }),
+            ),
+            (
+                0,
+                smdo(4.0),
+                Some(Scored {
+                    nominal: on_time,
+                    delayed: on_time,
+                }),
+            ),
         ];
         let kind = quadctl_spec::ObserverKind::Smdo;
         let paper = best_of(&flights, 0, kind, &targets(1.0, 1.0, ObjectiveArg::Paper)).unwrap();
         assert_eq!(paper.point, smdo(3.0));
-        let tracking =
-            best_of(&flights, 0, kind, &targets(1.0, 1.0, ObjectiveArg::Tracking)).unwrap();
+        let tracking = best_of(
+            &flights,
+            0,
+            kind,
+            &targets(1.0, 1.0, ObjectiveArg::Tracking),
+        )
+        .unwrap();
         assert_eq!(tracking.point, smdo(4.0));
         // An unmeasured ripple (a short scenario) passes the targets, it is not read as over.
         let mut short = on_time;
         short.ripple = None;
-        let flights = vec![(0, smdo(4.0), Some(Scored { nominal: short, delayed: short }))];
+        let flights = vec![(
+            0,
+            smdo(4.0),
+            Some(Scored {
+                nominal: short,
+                delayed: short,
+            }),
+        )];
         let p = best_of(&flights, 0, kind, &targets(0.01, 0.01, ObjectiveArg::Paper)).unwrap();
         assert!(p.qualified);
         assert!(smdo_trade_off(&flights, 0, ObjectiveArg::Paper).contains("ripple -"));
@@ -1749,7 +1782,10 @@ mod tests {
             parse_shard_row("4,17,1,true,false,false,1,2,,,false,false,1,2,0.5,0.25").unwrap();
         let got = got.unwrap();
         assert_eq!((got.nominal.ripple, got.nominal.tracking), (None, None));
-        assert_eq!((got.delayed.ripple, got.delayed.tracking), (Some(0.5), Some(0.25)));
+        assert_eq!(
+            (got.delayed.ripple, got.delayed.tracking),
+            (Some(0.5), Some(0.25))
+        );
         assert!(parse_shard_row("4,17,1,true").is_err());
         assert_eq!(shard_of(Path::new("d/tune-2-of-3.csv")), Some((2, 3)));
         assert_eq!(shard_of(Path::new("tune-0-of-3.csv")), None);
@@ -1805,7 +1841,13 @@ mod tests {
         assert_eq!(p.point, smdo(8.0));
         assert!(!p.qualified);
         // Only unsound flights: no pick at all.
-        assert!(best_of(&flights[..3], 0, kind, &targets(1.0, 1.0, ObjectiveArg::Paper)).is_none());
+        assert!(best_of(
+            &flights[..3],
+            0,
+            kind,
+            &targets(1.0, 1.0, ObjectiveArg::Paper)
+        )
+        .is_none());
         let table = smdo_trade_off(&flights, 0, ObjectiveArg::Paper);
         assert!(table.contains("alpha 8"), "{table}");
         assert!(!table.contains("alpha 3 "), "{table}");
