@@ -283,7 +283,11 @@ impl<T: MpcLaw<F>, R: MpcLaw<F>, F: Real> Controller<F> for Core<T, R, F> {
                 // Limited as u_mpc is: a set-point that jumps (a step) would otherwise ask for
                 // Δs/Ts² for a sample. The feed-forward wants a smooth path.
                 let limit = F::from_f64(U_MPC_MAX);
-                (du, status, Some(ff.acceleration.map(|a| clamp_abs(a, limit))))
+                (
+                    du,
+                    status,
+                    Some(ff.acceleration.map(|a| clamp_abs(a, limit))),
+                )
             }
         };
         self.u_mpc_t = advance(&self.u_mpc_t, &du_t);
@@ -385,7 +389,9 @@ fn feedforward<F: Real>(preview: &[[F; 3]], p: &[F; 3], lead: u32, d: &Derived<F
     let j = usize::try_from(lead).unwrap_or(usize::MAX).max(1);
     let (a, b, c) = (at(j - 1), at(j), at(j.saturating_add(1)));
     let (three, four, two) = (F::from_f64(3.0), F::from_f64(4.0), F::from_f64(2.0));
-    let velocity = lanes(s0, s1, s2, |x0, x1, x2| (four * x1 - three * x0 - x2) * d.half_inv_ts);
+    let velocity = lanes(s0, s1, s2, |x0, x1, x2| {
+        (four * x1 - three * x0 - x2) * d.half_inv_ts
+    });
     let acceleration = lanes(a, b, c, |xa, xb, xc| (xc - two * xb + xa) * d.inv_ts2);
     Reference {
         position: s0,
