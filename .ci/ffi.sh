@@ -16,8 +16,8 @@ fi
 rustup target add thumbv7em-none-eabihf
 lib=target/thumbv7em-none-eabihf/release/libquadctl_ffi.a
 functions=(quadctl_abi_version quadctl_spec_id quadctl_sample_time quadctl_preview_len
-  quadctl_pool_size quadctl_open quadctl_close quadctl_step quadctl_safe_command quadctl_reset
-  quadctl_set_observer quadctl_status_str)
+  quadctl_pool_size quadctl_open quadctl_close quadctl_step quadctl_step_yaw quadctl_safe_command
+  quadctl_reset quadctl_set_observer quadctl_status_str)
 host=$(rustc -vV | sed -n 's/^host: //p')
 lld="$(rustc --print sysroot)/lib/rustlib/$host/bin/rust-lld"
 

@@ -4,10 +4,11 @@
  * quadctl.h: a quadctl controller (MPC + sliding-mode disturbance observer) behind a C ABI.
  * The library holds QUADCTL_POOL_SIZE controllers in static storage: no malloc, no
  * initialisation call. quadctl_open claims one and gives a handle (a small integer, not a
- * pointer); quadctl_step steps it once every QUADCTL_SAMPLE_TIME seconds; quadctl_close
- * gives it back. Every function returns a quadctl_status; a bad pointer, a wrong preview
- * length, a bad handle or a concurrent call on the same controller is an error code, and on
- * any code but QUADCTL_OK the outputs are left as they were.
+ * pointer); quadctl_step (or quadctl_step_yaw, with a yaw set-point) steps it once every
+ * QUADCTL_SAMPLE_TIME seconds; quadctl_close gives it back. Every function returns a
+ * quadctl_status; a bad pointer, a wrong preview length, a bad handle or a concurrent call on
+ * the same controller is an error code, and on any code but QUADCTL_OK the outputs are left
+ * as they were.
  *
  * Frames (docs/model.md): inertial frame with z up, body frame with z along the thrust,
  * Euler angles (roll, pitch, yaw) in the ZYX order; SI units (m, m/s, rad, rad/s, N, N m). */
@@ -58,7 +59,7 @@ enum {
     QUADCTL_ERR_NULL = -1,
     /** A pointer is not aligned for its type (quadctl_real for the preview). */
     QUADCTL_ERR_MISALIGNED = -2,
-    /** The preview does not hold exactly QUADCTL_PREVIEW_POINTS points. */
+    /** The preview (or the yaw preview) does not hold exactly QUADCTL_PREVIEW_POINTS points. */
     QUADCTL_ERR_PREVIEW_LENGTH = -3,
     /** The handle is not that of an open controller (never opened, closed, or out of range). */
     QUADCTL_ERR_BAD_HANDLE = -4,
@@ -149,7 +150,8 @@ typedef struct quadctl_command {
     quadctl_real thrust;
     /** Body moment M, N m. */
     quadctl_real moment[3];
-    /** Attitude command (roll, pitch, 0), rad. */
+    /** Attitude command (roll, pitch, yaw), rad; the yaw is 0 from quadctl_step, the
+     * commanded heading from quadctl_step_yaw. */
     quadctl_real eta_c[3];
     /** Desired force in the inertial frame, N. */
     quadctl_real force[3];
@@ -213,6 +215,22 @@ quadctl_status quadctl_step(quadctl_handle handle,
                             const quadctl_real *preview,
                             size_t preview_points,
                             quadctl_command *command);
+
+/** quadctl_step with a yaw set-point. yaw holds yaw_points reals, which must be
+ * QUADCTL_PREVIEW_POINTS: yaw[i] is the desired heading psi_d(k+i), rad, unwrapped (it may run
+ * past +-pi; the attitude command turns the short way to it, docs/model.md "Yaw set-point").
+ * preview is as for quadctl_step; command->eta_c[2] is the commanded heading. *command may
+ * overlap the inputs.
+ * Errors, checked in this order: QUADCTL_ERR_NULL, QUADCTL_ERR_MISALIGNED (any pointer),
+ * QUADCTL_ERR_PREVIEW_LENGTH (preview_points or yaw_points), QUADCTL_ERR_BAD_HANDLE,
+ * QUADCTL_ERR_BUSY; the controller does not step on an error. */
+quadctl_status quadctl_step_yaw(quadctl_handle handle,
+                                const quadctl_measurement *measurement,
+                                const quadctl_real *preview,
+                                size_t preview_points,
+                                const quadctl_real *yaw,
+                                size_t yaw_points,
+                                quadctl_command *command);
 
 /** The safe command (level hover at the nominal mass, status
  * QUADCTL_COMMAND_INVALID_MEASUREMENT), what a flight stack can fly when it has no valid

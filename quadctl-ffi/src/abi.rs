@@ -15,7 +15,8 @@ pub enum Status {
     Null = -1,
     /// `QUADCTL_ERR_MISALIGNED`: a pointer is not aligned for its type.
     Misaligned = -2,
-    /// `QUADCTL_ERR_PREVIEW_LENGTH`: the preview does not hold exactly H_p + 1 points.
+    /// `QUADCTL_ERR_PREVIEW_LENGTH`: the preview (or the yaw preview) does not hold exactly
+    /// H_p + 1 points.
     PreviewLength = -3,
     /// `QUADCTL_ERR_BAD_HANDLE`: not the handle of an open controller.
     BadHandle = -4,
@@ -176,7 +177,7 @@ pub struct Command {
     pub thrust: Real,
     /// Body moment M, N·m.
     pub moment: [Real; 3],
-    /// Attitude command η_c, rad.
+    /// Attitude command η_c, rad (its yaw 0 without a yaw set-point).
     pub eta_c: [Real; 3],
     /// Desired force in the inertial frame, N.
     pub force: [Real; 3],

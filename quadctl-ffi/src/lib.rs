@@ -5,12 +5,14 @@
 //! for it. The library holds [`POOL_SIZE`] controllers in static storage (`QUADCTL_POOL_SIZE`,
 //! default 1): no allocation, no initialisation call, nothing for C to size. C claims one with
 //! [`quadctl_open`], which gives a handle (a small integer, not a pointer), steps it with
-//! [`quadctl_step`] and gives it back with [`quadctl_close`]. Null or misaligned pointers, a
-//! preview of the wrong length, a bad handle and a concurrent call on the same controller are
-//! error codes ([`Status`]), never undefined behaviour. `docs/c-abi.md` has the C side.
+//! [`quadctl_step`] (or [`quadctl_step_yaw`], with a yaw set-point) and gives it back with
+//! [`quadctl_close`]. Null or misaligned pointers, a preview of the wrong length, a bad handle
+//! and a concurrent call on the same controller are error codes ([`Status`]), never undefined
+//! behaviour. `docs/c-abi.md` has the C side.
 //!
-//! The commands are those of the Rust API ([`quadctl_runtime::Controller::step`] on
-//! [`spec::controller()`]) bit for bit; the crate's tests check it from a C program.
+//! The commands are those of the Rust API ([`quadctl_runtime::Controller::step`] and
+//! [`quadctl_runtime::Controller::step_with_yaw`] on [`spec::controller()`]) bit for bit; the
+//! crate's tests check it from C programs.
 //!
 //! The same functions called from Rust, a step of the paper controller at hover:
 //!
@@ -176,14 +178,73 @@ pub unsafe extern "C" fn quadctl_step(
     preview_points: usize,
     command: *mut Command,
 ) -> i32 {
-    let checked = check_ptr(measurement)
-        .and(check_ptr(preview))
-        .and(check_ptr(command.cast_const()))
-        .and(if preview_points == PREVIEW_POINTS {
+    // SAFETY: the caller's contract is `checked_step`'s, without a yaw preview.
+    unsafe { checked_step(handle, measurement, preview, preview_points, None, command) }
+}
+
+/// One step with a yaw set-point: [`Controller::step_with_yaw`] with the measurement, the
+/// preview and the yaw preview `yaw` (ψ_d(k), ψ_d(k+1), …, ψ_d(k+H_p), rad, unwrapped), the
+/// command written to `*command`.
+///
+/// Errors, in this order: [`Status::Null`], [`Status::Misaligned`] (any pointer),
+/// [`Status::PreviewLength`] (`preview_points` or `yaw_points` ≠ [`PREVIEW_POINTS`]),
+/// [`Status::BadHandle`], [`Status::Busy`]; on an error the controller does not step and
+/// `*command` is not written.
+///
+/// # Safety
+/// As [`quadctl_step`]; besides, when not null and aligned, `yaw` must be valid for reads of
+/// `yaw_points` reals, not written during the call (`command` may overlap it too).
+#[no_mangle]
+pub unsafe extern "C" fn quadctl_step_yaw(
+    handle: u32,
+    measurement: *const Measurement,
+    preview: *const Real,
+    preview_points: usize,
+    yaw: *const Real,
+    yaw_points: usize,
+    command: *mut Command,
+) -> i32 {
+    // SAFETY: the caller's contract is `checked_step`'s, with the yaw preview.
+    unsafe {
+        checked_step(
+            handle,
+            measurement,
+            preview,
+            preview_points,
+            Some((yaw, yaw_points)),
+            command,
+        )
+    }
+}
+
+/// [`quadctl_step`] (`yaw` = `None`) and [`quadctl_step_yaw`] (`Some((yaw, yaw_points))`).
+///
+/// # Safety
+/// When not null and aligned, `measurement` must be valid for a read of a [`Measurement`],
+/// `preview` for reads of `3 * preview_points` reals, the yaw pointer for reads of
+/// `yaw_points` reals, none written during the call, and `command` valid for a write of a
+/// [`Command`].
+unsafe fn checked_step(
+    handle: u32,
+    measurement: *const Measurement,
+    preview: *const Real,
+    preview_points: usize,
+    yaw: Option<(*const Real, usize)>,
+    command: *mut Command,
+) -> i32 {
+    let length = |n: usize| {
+        if n == PREVIEW_POINTS {
             Ok(())
         } else {
             Err(Status::PreviewLength)
-        });
+        }
+    };
+    let checked = check_ptr(measurement)
+        .and(check_ptr(preview))
+        .and(yaw.map_or(Ok(()), |(y, _)| check_ptr(y)))
+        .and(check_ptr(command.cast_const()))
+        .and(length(preview_points))
+        .and(yaw.map_or(Ok(()), |(_, n)| length(n)));
     code(checked.and_then(|()| {
         let mut held = pool::hold(handle)?;
         // SAFETY: not null and aligned (checked above), valid for reads (the caller's
@@ -195,9 +256,18 @@ pub unsafe extern "C" fn quadctl_step(
         // contract).
         let preview =
             unsafe { core::slice::from_raw_parts(preview.cast::<[Real; 3]>(), preview_points) };
-        let out = Command::from(&held.controller().step(&m, preview));
+        let out = match yaw {
+            None => held.controller().step(&m, preview),
+            Some((yaw, yaw_points)) => {
+                // SAFETY: not null and aligned (checked); `PREVIEW_POINTS` reals (checked)
+                // valid for reads without writes during the call (the caller's contract).
+                let yaw = unsafe { core::slice::from_raw_parts(yaw, yaw_points) };
+                held.controller().step_with_yaw(&m, preview, yaw)
+            }
+        };
+        let out = Command::from(&out);
         // SAFETY: not null and aligned (checked), valid for writes (the caller's contract);
-        // `preview` is not used past the step, so a `command` that overlaps it is fine.
+        // the inputs are not used past the step, so a `command` that overlaps them is fine.
         unsafe { command.write(out) };
         Ok(())
     }))

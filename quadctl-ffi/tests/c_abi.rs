@@ -395,6 +395,122 @@ fn c_program_gives_the_rust_commands_bit_for_bit() {
     assert_eq!(invalid, "1", "status of the NaN sample");
 }
 
+/// ψ_d at set-point j of the yaw flight: a turn up (2π) and swinging ±0.4 rad around it, so
+/// the controller must take it to the measured yaw's branch (near 0) the short way.
+fn yaw_at(j: usize) -> Real {
+    Real::from_f64(2.0 * std::f64::consts::PI + 0.4 * (0.02 * j as f64).sin())
+}
+
+#[test]
+fn c_program_with_yaw_gives_step_with_yaw_bit_for_bit() {
+    let dir = work_dir("yaw");
+    std::fs::write(dir.join("quadctl.h"), quadctl_ffi::HEADER).unwrap();
+    let exe = dir.join("yaw");
+    let source = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/c/yaw.c");
+    run(Command::new(compiler("CC", "cc"))
+        .args([
+            "-std=c11",
+            "-O2",
+            "-Wall",
+            "-Wextra",
+            "-Werror",
+            "-pedantic",
+        ])
+        .arg("-I")
+        .arg(&dir)
+        .arg(&source)
+        .arg(staticlib())
+        .args(native_libs())
+        .arg("-o")
+        .arg(&exe));
+
+    let (ms, points) = flight();
+    let yaw: Vec<Real> = (0..points.len()).map(yaw_at).collect();
+    let mut text = format!("{} {}\n", ms.len(), points.len());
+    for row in &ms {
+        text.push_str(&row.iter().map(|x| bits(*x)).collect::<Vec<_>>().join(" "));
+        text.push('\n');
+    }
+    for (p, y) in points.iter().zip(&yaw) {
+        let words: Vec<String> = p.iter().chain([y]).map(|x| bits(*x)).collect();
+        text.push_str(&words.join(" "));
+        text.push('\n');
+    }
+    let input = dir.join("input.txt");
+    std::fs::write(&input, text).unwrap();
+    let out = run(Command::new(&exe).arg(&input));
+    let lines: Vec<&str> = out.lines().collect();
+    let id = format!("{:016x}", quadctl_ffi::SPEC_ID);
+    assert!(
+        lines.contains(&format!("K spec_id {id} {id}").as_str()),
+        "the staticlib linked ({}) is not this build's",
+        staticlib().display()
+    );
+
+    let expected = [
+        ("yaw_null", Status::Null),
+        ("yaw_misaligned", Status::Misaligned),
+        ("yaw_short", Status::PreviewLength),
+        ("yaw_long", Status::PreviewLength),
+        ("yaw_empty", Status::PreviewLength),
+        ("yaw_preview_short", Status::PreviewLength),
+        ("yaw_null_measurement", Status::Null),
+        ("yaw_null_command", Status::Null),
+        ("yaw_invalid_handle", Status::BadHandle),
+        ("yaw_closed", Status::BadHandle),
+    ];
+    for (what, status) in expected {
+        let line = format!(
+            "E {what} {} {}",
+            status as i32,
+            status.name().to_str().expect("ASCII")
+        );
+        assert!(lines.contains(&line.as_str()), "no `{line}` in:\n{out}");
+    }
+
+    // The Rust API on the same inputs: step_with_yaw, and step for contrast.
+    let mut c = spec::controller();
+    let mut plain = spec::controller();
+    let mut rust = Vec::new();
+    let mut differs = 0;
+    let mut headings = Vec::new();
+    for (k, m) in ms.iter().enumerate() {
+        let m = quadctl_runtime::Measurement {
+            p: [m[0], m[1], m[2]],
+            v: [m[3], m[4], m[5]],
+            eta: [m[6], m[7], m[8]],
+            omega: [m[9], m[10], m[11]],
+        };
+        let preview = &points[k..k + PREVIEW_POINTS];
+        let cmd = c.step_with_yaw(&m, preview, &yaw[k..k + PREVIEW_POINTS]);
+        let words = command_words(&cmd);
+        if words != command_words(&plain.step(&m, preview)) {
+            differs += 1;
+        }
+        if k != INVALID_STEP {
+            headings.push(cmd.eta_c[2].to_f64());
+        }
+        rust.push(format!("S {k} {words}"));
+    }
+    let c_steps: Vec<&str> = lines
+        .iter()
+        .copied()
+        .filter(|l| l.starts_with("S "))
+        .collect();
+    assert_eq!(c_steps.len(), rust.len(), "steps printed");
+    for (c, r) in c_steps.iter().zip(&rust) {
+        assert_eq!(*c, r.as_str(), "C and Rust commands differ");
+    }
+    // The yaw mattered (every valid sample's command differs from step's; the safe command
+    // may too, by the diagnostics it carries), and the heading commanded is the set-point on
+    // the measured yaw's branch, not a turn up.
+    assert!(differs >= ms.len() - 1, "{differs} commands that the yaw changed");
+    let (lo, hi) = headings
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &h| (lo.min(h), hi.max(h)));
+    assert!(lo < -0.1 && hi > 0.1 && lo > -0.5 && hi < 0.5, "ψ_c in [{lo}, {hi}]");
+}
+
 #[test]
 fn header_compiles_as_c99_and_cpp() {
     let dir = work_dir("syntax");
