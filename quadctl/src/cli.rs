@@ -131,7 +131,9 @@ Input (a file, a FIFO or `-` for stdin), one JSON object per line (blank lines s
   {\"t\": s, \"p\": [3], \"v\": [3], \"eta\": [3], \"omega\": [3]}
   with t increasing from line to line and an optional \"preview\": [[x, y, z], ...] of exactly
   H_p + 1 points s_p(k), s_p(k+1), ..., s_p(k+H_p) (the first is the set-point now; another
-  length is an error); without it the scenario's trajectory gives s_p(t + i*Ts), i = 0..=H_p.
+  length is an error), or points [x, y, z, yaw] that carry the yaw set-point psi_d(k+i) too
+  (rad, unwrapped; all points of a line have the same length); without it the scenario's
+  trajectory gives s_p(t + i*Ts), i = 0..=H_p (and its trajectory.yaw, if any).
 Output on stdout, one object per non-blank input line, written as soon as the line is read
 (flushed line by line unless both input and output are regular files), so a program can
 drive the controller in lock step:
@@ -139,8 +141,9 @@ drive the controller in lock step:
    \"eta_c\": [3], \"thrust\": N, \"moment\": [3], \"w_cmd\": [4], \"status\": str}
   status: ok | invalid_measurement | invalid_preview | t_<s> | r_<s> (translational or rotational solve status
   s = iteration_limit, infeasible, solver_failed, invalid_input), as in the flight logs.
-  A bad line (not JSON of that shape, a preview of another length, t not after the last) is
-  answered {\"line\", \"column\", \"error\": what} and not replayed; the stream goes on.
+  A bad line (not JSON of that shape, a preview of another length or of mixed point lengths,
+  t not after the last) is answered {\"line\", \"column\", \"error\": what} and not
+  replayed; the stream goes on.
 The controller's state carries over from command to command, as in flight. A line longer than
 1 MiB ends the stream. Exit code: 1 if any line was bad (each listed as FILE:LINE:COLUMN: what),
 3 if more than 1 % of the replayed samples failed (invalid measurements, failed solves), else 0.

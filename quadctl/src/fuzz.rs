@@ -374,11 +374,11 @@ fn replay_line(
         eta: input.eta,
         omega: input.omega,
     };
-    let preview = input
-        .preview
-        .clone()
-        .unwrap_or_else(|| vec![[0.0, 0.0, 2.0]; hp + 1]);
-    let cmd = controller.step(&m, &preview);
+    let (mut preview, mut yaw) = (Vec::new(), Vec::new());
+    if !input.preview_into(&mut preview, &mut yaw) {
+        preview = vec![[0.0, 0.0, 2.0]; hp + 1];
+    }
+    let cmd = controller.step_with_yaw(&m, &preview, &yaw);
     let finite = cmd
         .w_cmd
         .iter()

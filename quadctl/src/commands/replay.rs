@@ -1,8 +1,10 @@
 //! `quadctl replay`: measurements (JSON lines) through a controller, answered line by line.
 //!
 //! In: `{"t": s, "p": [3], "v": [3], "eta": [3], "omega": [3]}` with an optional
-//! `"preview": [[x, y, z], ...]` of exactly H_p + 1 points s_p(k) … s_p(k+H_p) (without it,
-//! the scenario's trajectory gives s_p(t + i·Ts), i = 0..=H_p). Out: exactly one JSON object
+//! `"preview": [[x, y, z], ...]` of exactly H_p + 1 points s_p(k) … s_p(k+H_p), or points of
+//! four `[x, y, z, ψ]` carrying the yaw set-point ψ_d(k+i) too (without a preview, the
+//! scenario's trajectory gives s_p(t + i·Ts), i = 0..=H_p, and its `trajectory.yaw` if it has
+//! one, as in a simulated flight). Out: exactly one JSON object
 //! per non-blank input line, written as soon as the line is read and flushed whenever the
 //! input or the output is a stream, so a program can drive the controller in lock step
 //! (docs/replay.md has the protocol). A command ([`OutLine`]) or, for a line that cannot be
@@ -19,6 +21,7 @@ use std::io::BufRead;
 use std::path::Path;
 
 use quadctl_runtime::{Command, Measurement, SubsystemDiagnostics};
+use quadctl_sim::trajectory::YawTrack;
 use quadctl_sim::{AnyTrajectory, LogRow, SampleCounts, Trajectory};
 use serde::{Deserialize, Serialize};
 
@@ -116,8 +119,76 @@ pub(crate) fn parse_line(line: &str, hp: usize) -> Result<InLine, (usize, String
                 ),
             ));
         }
+        if let Some(first) = p.first() {
+            if let Some(i) = p.iter().position(|q| q.has_yaw() != first.has_yaw()) {
+                return Err((
+                    key_column(line, "preview"),
+                    format!(
+                        "`preview` point {i} (s_p(k+{i})) has {} numbers but point 0 has {}: the \
+                         points are all [x, y, z] or all [x, y, z, yaw] (yaw ψ_d(k+i), rad)",
+                        p[i].len(),
+                        first.len()
+                    ),
+                ));
+            }
+        }
     }
     Ok(input)
+}
+
+/// One point of a preview: s_p as `[x, y, z]` (m), or `[x, y, z, ψ]` with the yaw set-point
+/// ψ_d (rad, unwrapped) as well.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Point {
+    pub(crate) xyz: [f64; 3],
+    pub(crate) yaw: Option<f64>,
+}
+
+impl Point {
+    fn has_yaw(&self) -> bool {
+        self.yaw.is_some()
+    }
+    /// Numbers in the point, 3 or 4.
+    fn len(&self) -> usize {
+        if self.has_yaw() {
+            4
+        } else {
+            3
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for Point {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct PointVisitor;
+        impl<'de> serde::de::Visitor<'de> for PointVisitor {
+            type Value = Point;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("a point of 3 numbers [x, y, z] or 4 [x, y, z, yaw]")
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> Result<Point, A::Error> {
+                let mut xyz = [0.0; 3];
+                for (i, x) in xyz.iter_mut().enumerate() {
+                    *x = seq
+                        .next_element()?
+                        .ok_or_else(|| serde::de::Error::invalid_length(i, &self))?;
+                }
+                let yaw = seq.next_element()?;
+                if yaw.is_some() {
+                    // Count what is left, so that the message says how long the point was.
+                    let mut n = 4;
+                    while seq.next_element::<serde::de::IgnoredAny>()?.is_some() {
+                        n += 1;
+                    }
+                    if n > 4 {
+                        return Err(serde::de::Error::invalid_length(n, &self));
+                    }
+                }
+                Ok(Point { xyz, yaw })
+            }
+        }
+        d.deserialize_seq(PointVisitor)
+    }
 }
 
 /// Largest |t| accepted, s (about 30 years): a larger time is a unit or encoding error.
@@ -151,7 +222,22 @@ pub(crate) struct InLine {
     pub(crate) eta: [f64; 3],
     pub(crate) omega: [f64; 3],
     #[serde(default)]
-    pub(crate) preview: Option<Vec<[f64; 3]>>,
+    pub(crate) preview: Option<Vec<Point>>,
+}
+
+impl InLine {
+    /// The line's preview into `points` and `yaw` (both cleared first): the positions, and the
+    /// yaws of points of four (none for points of three). False when the line has no preview.
+    pub(crate) fn preview_into(&self, points: &mut Vec<[f64; 3]>, yaw: &mut Vec<f64>) -> bool {
+        points.clear();
+        yaw.clear();
+        let Some(preview) = &self.preview else {
+            return false;
+        };
+        points.extend(preview.iter().map(|q| q.xyz));
+        yaw.extend(preview.iter().filter_map(|q| q.yaw));
+        true
+    }
 }
 
 /// The answer to a replayed line: the command and its diagnostics.
@@ -301,6 +387,7 @@ pub fn run(args: ReplayArgs) -> CliResult {
     let factory = Factory::new(&spec, args.implementation)?;
     let mut controller = factory.build(kind)?;
     let trajectory = AnyTrajectory::from_spec(&scenario.scenario.trajectory);
+    let mut yaw_track = YawTrack::new(scenario.scenario.yaw, &trajectory);
     let (ts, hp) = (controller.sample_time(), controller.preview_len());
 
     let label = if args.input.as_os_str() == "-" {
@@ -311,6 +398,7 @@ pub fn run(args: ReplayArgs) -> CliResult {
     let (mut reader, streaming) = open_input(&args.input)?;
     let mut answers = Sink::open(None)?.flush_each(streaming || !stdout_is_file());
     let mut preview = Vec::with_capacity(hp + 1);
+    let mut yaw = Vec::with_capacity(hp + 1);
     let mut bad = BadLines::default();
     let mut counts = SampleCounts::default();
     let mut last_t = None;
@@ -356,13 +444,13 @@ pub fn run(args: ReplayArgs) -> CliResult {
                     eta: input.eta,
                     omega: input.omega,
                 };
-                let command = match &input.preview {
-                    Some(p) => controller.step(&m, p),
-                    None => {
-                        trajectory.preview(input.t, ts, hp, &mut preview);
-                        controller.step(&m, &preview)
-                    }
-                };
+                // Points of three step without a yaw set-point (the paper's ψ_c = 0), as does a
+                // scenario without `trajectory.yaw`: `step_with_yaw` with no yaw is `step`.
+                if !input.preview_into(&mut preview, &mut yaw) {
+                    trajectory.preview(input.t, ts, hp, &mut preview);
+                    yaw_track.preview(&trajectory, input.t, ts, hp, &mut yaw);
+                }
+                let command = controller.step_with_yaw(&m, &preview, &yaw);
                 counts.record(&command);
                 last_t = Some(input.t);
                 encode(&OutLine::new(line_no, input.t, &command), line_no)?
@@ -411,8 +499,8 @@ fn summary(label: &str, hp: usize, bad: &BadLines, counts: &SampleCounts) -> Cli
         return Err(CliError::failure(format!(
             "`{label}`: {} bad line{}, each answered with an error and not replayed. Each line \
              is {{\"t\": s, \"p\": [3], \"v\": [3], \"eta\": [3], \"omega\": [3]}} with t \
-             increasing and an optional \"preview\" of H_p + 1 = {} points [[x, y, z], ...], \
-             s_p(k) ... s_p(k+H_p)",
+             increasing and an optional \"preview\" of H_p + 1 = {} points [[x, y, z], ...] \
+             s_p(k) ... s_p(k+H_p), or [[x, y, z, yaw], ...] with the yaw set-point",
             bad.total,
             if bad.total == 1 { "" } else { "s" },
             hp + 1
@@ -465,6 +553,20 @@ mod tests {
             "{{\"t\": 0, \"p\": [{}, {}, {}], \"v\": [0,0,0], \"eta\": [0,0,0], \"omega\": [0,0,0]{preview}}}",
             p[0], p[1], p[2]
         )
+    }
+
+    /// A point of 2 or 5 numbers is refused with its length and what a point is.
+    #[test]
+    fn parse_line_refuses_points_of_other_lengths() {
+        for (point, n) in [("[0, 2]", 2), ("[0, 0, 2, 1, 7]", 5), ("[]", 0)] {
+            let text = format!(
+                "{{\"t\": 0, \"p\": [0,0,0], \"v\": [0,0,0], \"eta\": [0,0,0], \"omega\": [0,0,0], \"preview\": [[0, 0, 2], {point}]}}"
+            );
+            let (col, msg) = parse_line(&text, 1).expect_err("refused");
+            assert!(msg.contains(&format!("invalid length {n}")), "{msg}");
+            assert!(msg.contains("3 numbers [x, y, z] or 4 [x, y, z, yaw]"), "{msg}");
+            assert!(col > text.find(point).unwrap(), "{col}: {text}");
+        }
     }
 
     proptest! {
@@ -532,6 +634,47 @@ mod tests {
                     prop_assert_eq!(&text[col - 1..col + 8], "\"preview\"");
                 }
             }
+        }
+
+        /// Points of four carry the yaw: every point's x, y, z and ψ read back as written.
+        #[test]
+        fn parse_line_reads_points_of_four_as_position_and_yaw(
+            hp in 1usize..30,
+            psi in proptest::collection::vec(-1e3f64..1e3, 31),
+        ) {
+            let points: Vec<String> = (0..=hp)
+                .map(|i| format!("[{i}, 0.5, 2, {:?}]", psi[i]))
+                .collect();
+            let text = format!(
+                "{{\"t\": 0, \"p\": [0,0,0], \"v\": [0,0,0], \"eta\": [0,0,0], \"omega\": [0,0,0], \"preview\": [{}]}}",
+                points.join(",")
+            );
+            let input = parse_line(&text, hp).map_err(|e| e.1);
+            prop_assert!(input.is_ok(), "{:?}", input);
+            let preview = input.unwrap().preview.unwrap();
+            prop_assert_eq!(preview.len(), hp + 1);
+            for (i, q) in preview.iter().enumerate() {
+                prop_assert_eq!(q.xyz, [i as f64, 0.5, 2.0]);
+                prop_assert_eq!(q.yaw, Some(psi[i]));
+            }
+        }
+
+        /// A preview whose points are not all of one length is refused at `"preview"`, naming
+        /// the first point that differs from the first one.
+        #[test]
+        fn parse_line_refuses_points_of_mixed_lengths(hp in 1usize..30, at in 1usize..31, first_has_yaw: bool) {
+            let at = at.min(hp);
+            let (a, b) = if first_has_yaw { ("[0, 0, 2, 1]", "[0, 0, 2]") } else { ("[0, 0, 2]", "[0, 0, 2, 1]") };
+            let points: Vec<&str> = (0..=hp).map(|i| if i < at { a } else { b }).collect();
+            let text = format!(
+                "{{\"t\": 0, \"p\": [0,0,0], \"v\": [0,0,0], \"eta\": [0,0,0], \"omega\": [0,0,0], \"preview\": [{}]}}",
+                points.join(",")
+            );
+            let (col, msg) = parse_line(&text, hp).expect_err("mixed lengths are refused");
+            prop_assert_eq!(&text[col - 1..col + 8], "\"preview\"");
+            let (n, m) = if first_has_yaw { (3, 4) } else { (4, 3) };
+            let expected = format!("point {at} (s_p(k+{at})) has {n} numbers but point 0 has {m}");
+            prop_assert!(msg.contains(&expected), "{}", msg);
         }
 
         /// Arbitrary text never panics the line parser, and an error's column is inside the
