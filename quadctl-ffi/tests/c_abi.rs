@@ -504,11 +504,19 @@ fn c_program_with_yaw_gives_step_with_yaw_bit_for_bit() {
     // The yaw mattered (every valid sample's command differs from step's; the safe command
     // may too, by the diagnostics it carries), and the heading commanded is the set-point on
     // the measured yaw's branch, not a turn up.
-    assert!(differs >= ms.len() - 1, "{differs} commands that the yaw changed");
+    assert!(
+        differs >= ms.len() - 1,
+        "{differs} commands that the yaw changed"
+    );
     let (lo, hi) = headings
         .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &h| (lo.min(h), hi.max(h)));
-    assert!(lo < -0.1 && hi > 0.1 && lo > -0.5 && hi < 0.5, "ψ_c in [{lo}, {hi}]");
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &h| {
+            (lo.min(h), hi.max(h))
+        });
+    assert!(
+        lo < -0.1 && hi > 0.1 && lo > -0.5 && hi < 0.5,
+        "ψ_c in [{lo}, {hi}]"
+    );
 }
 
 #[test]

@@ -50,7 +50,11 @@ fn sample(k: usize, ts: f64, hp: usize) -> (f64, Measurement, Vec<[f64; 3]>, Vec
     let c = circle(t);
     let m = Measurement {
         p: [c[0] + 0.01, c[1] - 0.02, c[2] + 0.005 * (k % 3) as f64],
-        v: [2.3 * (PI / 2.0 * t).cos(), -2.3 * (PI / 2.0 * t).sin(), 0.01],
+        v: [
+            2.3 * (PI / 2.0 * t).cos(),
+            -2.3 * (PI / 2.0 * t).sin(),
+            0.01,
+        ],
         eta: [0.01, -0.02, wrap(psi_d(k) - 0.1)],
         omega: [0.0, 0.01, 1.5],
     };
@@ -117,8 +121,16 @@ fn assert_same(answer: &Value, c: &Command, what: &str) {
     assert_eq!(floats(&answer["eta_c"]), c.eta_c, "{what}: eta_c");
     for (name, d) in [("translation", &c.translation), ("rotation", &c.rotation)] {
         assert_eq!(floats(&answer[name]["du"]), d.du, "{what}: {name}.du");
-        assert_eq!(floats(&answer[name]["u_mpc"]), d.u_mpc, "{what}: {name}.u_mpc");
-        assert_eq!(floats(&answer[name]["d_hat"]), d.d_hat, "{what}: {name}.d_hat");
+        assert_eq!(
+            floats(&answer[name]["u_mpc"]),
+            d.u_mpc,
+            "{what}: {name}.u_mpc"
+        );
+        assert_eq!(
+            floats(&answer[name]["d_hat"]),
+            d.d_hat,
+            "{what}: {name}.d_hat"
+        );
     }
 }
 
@@ -178,8 +190,8 @@ fn mixed_point_lengths_are_refused_and_the_stream_goes_on() {
         let (t, m, points, yaw) = sample(k, ts, hp);
         if k == 2 {
             // Point 7 loses its yaw.
-            let mut line: Value = serde_json::from_str(&request(t, &m, Some(&points), Some(&yaw)))
-                .unwrap();
+            let mut line: Value =
+                serde_json::from_str(&request(t, &m, Some(&points), Some(&yaw))).unwrap();
             line["preview"][7] = json!(points[7]);
             lines.push(line.to_string());
             continue;
@@ -200,7 +212,10 @@ fn mixed_point_lengths_are_refused_and_the_stream_goes_on() {
     let col = usize::try_from(bad["column"].as_u64().unwrap()).unwrap();
     assert_eq!(&lines[2][col - 1..col + 8], "\"preview\"", "{bad}");
     assert!(err.contains("in.jsonl:3:"), "{err}");
-    for (a, c) in [&answers[0], &answers[1], &answers[3]].into_iter().zip(&expected) {
+    for (a, c) in [&answers[0], &answers[1], &answers[3]]
+        .into_iter()
+        .zip(&expected)
+    {
         assert_same(a, c, &format!("line {}", a["line"]));
     }
 }

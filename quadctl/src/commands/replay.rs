@@ -166,7 +166,10 @@ impl<'de> Deserialize<'de> for Point {
             fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
                 f.write_str("a point of 3 numbers [x, y, z] or 4 [x, y, z, yaw]")
             }
-            fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> Result<Point, A::Error> {
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> Result<Point, A::Error> {
                 let mut xyz = [0.0; 3];
                 for (i, x) in xyz.iter_mut().enumerate() {
                     *x = seq
@@ -564,7 +567,10 @@ mod tests {
             );
             let (col, msg) = parse_line(&text, 1).expect_err("refused");
             assert!(msg.contains(&format!("invalid length {n}")), "{msg}");
-            assert!(msg.contains("3 numbers [x, y, z] or 4 [x, y, z, yaw]"), "{msg}");
+            assert!(
+                msg.contains("3 numbers [x, y, z] or 4 [x, y, z, yaw]"),
+                "{msg}"
+            );
             assert!(col > text.find(point).unwrap(), "{col}: {text}");
         }
     }
