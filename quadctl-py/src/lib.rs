@@ -138,12 +138,14 @@ fn vec3(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<[f64; 3]> {
 ///
 /// Example:
 ///     >>> c = quadctl.Controller("specs/paper.toml", observer="astsmdo")
-///     >>> cmd = c.step(p, v, eta, omega, preview)   # preview: (c.preview_len, 3)
+///     >>> cmd = c.step(p, v, eta, omega, preview)   # preview: (c.preview_len, 3 or 4)
 #[pyclass(module = "quadctl", name = "Controller")]
 pub struct Controller {
     inner: InMemoryController,
-    /// The points of a preview that is not C-contiguous, reused.
+    /// The points of a preview that is not C-contiguous or has a yaw column, reused.
     preview: Vec<[f64; 3]>,
+    /// The yaw column of a preview of four columns, reused.
+    yaw: Vec<f64>,
     label: String,
     name: String,
 }
@@ -155,22 +157,30 @@ impl Controller {
         let inner = law.build(kind);
         Ok(Controller {
             preview: Vec::with_capacity(inner.preview_len() + 1),
+            yaw: Vec::with_capacity(inner.preview_len() + 1),
             inner,
             label: loaded.label.clone(),
             name: loaded.spec.name.clone(),
         })
     }
 
-    /// One step with `preview` (shape (H_p + 1, 3)).
+    /// One step with `preview` (shape (H_p + 1, 3), or (H_p + 1, 4) with the yaw set-point).
     fn step_with(&mut self, m: &Measurement, preview: &Bound<'_, PyAny>) -> PyResult<Command> {
         let n = self.inner.preview_len() + 1;
         let a = float_array(preview, "preview")?;
-        if a.shape() != [n, 3] {
-            return Err(shape_error(
-                "preview",
-                &format!("({n}, 3): s_p(k), s_p(k+1), ..., s_p(k+H_p)"),
-                a.shape(),
-            ));
+        match a.shape() {
+            [rows, 3] if *rows == n => {}
+            [rows, 4] if *rows == n => return self.step_with_yaw(m, &a),
+            shape => {
+                return Err(shape_error(
+                    "preview",
+                    &format!(
+                        "({n}, 3) or ({n}, 4): s_p(k), s_p(k+1), ..., s_p(k+H_p), each row \
+                         [x, y, z] or [x, y, z, yaw]"
+                    ),
+                    shape,
+                ))
+            }
         }
         if a.is_c_contiguous() {
             // One copy of the flat data (without numpy's borrow tracking, which costs more than
@@ -188,6 +198,38 @@ impl Controller {
                 .map(|row| [row[[0]], row[[1]], row[[2]]]),
         );
         Ok(Command(self.inner.step(m, &self.preview)))
+    }
+
+    /// One step with a preview of shape (H_p + 1, 4): rows [x, y, z, ψ_d], split into the
+    /// positions and the yaws `Controller::step_with_yaw` takes.
+    fn step_with_yaw(
+        &mut self,
+        m: &Measurement,
+        a: &Bound<'_, PyArrayDyn<f64>>,
+    ) -> PyResult<Command> {
+        self.preview.clear();
+        self.yaw.clear();
+        if a.is_c_contiguous() {
+            // One copy of the flat data, as for three columns.
+            let flat = a.to_vec()?;
+            for row in flat.chunks_exact(4) {
+                if let &[x, y, z, psi] = row {
+                    self.preview.push([x, y, z]);
+                    self.yaw.push(psi);
+                }
+            }
+        } else {
+            let r = a.try_readonly()?;
+            for row in r.as_array().outer_iter() {
+                self.preview.push([row[[0]], row[[1]], row[[2]]]);
+                self.yaw.push(row[[3]]);
+            }
+        }
+        Ok(Command(self.inner.step_with_yaw(
+            m,
+            &self.preview,
+            &self.yaw,
+        )))
     }
 }
 
@@ -221,7 +263,10 @@ impl Controller {
     ///     eta: Euler angles (roll, pitch, yaw), ZYX, rad, shape (3,).
     ///     omega: body rates (p, q, r), rad/s, shape (3,).
     ///     preview: the set-point s_p(k), s_p(k+1), ..., s_p(k+H_p), m,
-    ///         shape (preview_len, 3).
+    ///         shape (preview_len, 3); or shape (preview_len, 4), each row
+    ///         [x, y, z, yaw] with the yaw set-point psi_d(k+i), rad, unwrapped (the Rust
+    ///         `Controller::step_with_yaw`: the attitude command turns the short way to it).
+    ///         Three columns are the paper's yaw command 0 (`Controller::step`).
     ///
     /// float64 ndarrays are read as they are; lists, tuples and other dtypes are converted
     /// with numpy.asarray first (slower).
@@ -231,7 +276,8 @@ impl Controller {
     ///     |eta| > 1e3 rad, |omega| > 1e3 rad/s, |cos(pitch)| < 1e-3) returns the safe command
     ///     (level hover at the nominal mass) with status "invalid_measurement" and leaves the
     ///     controller's state untouched, as the Rust API does. A non-finite preview point gives
-    ///     the translational move 0 and status "t_invalid_input".
+    ///     the translational move 0 and status "t_invalid_input"; a non-finite yaw, the
+    ///     rotational move 0 and status "r_invalid_input".
     ///
     /// Raises:
     ///     ValueError: an argument of another shape, or not numbers.
@@ -334,7 +380,8 @@ impl Command {
     fn moment<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         array(py, &self.0.moment)
     }
-    /// Attitude command (roll, pitch, 0), rad, shape (3,).
+    /// Attitude command (roll, pitch, yaw), rad, shape (3,); the yaw is 0 without a yaw
+    /// set-point.
     #[getter]
     fn eta_c<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         array(py, &self.0.eta_c)

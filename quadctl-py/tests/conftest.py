@@ -90,19 +90,24 @@ def rot_zyx(eta):
 
 
 def fly(controller, steps, p0, v0=(0.0, 0.0, 0.0), truth_mass=7.0, inertia=(0.3125, 0.3125, 0.625),
-        invalid=()):
+        invalid=(), setpoint=circle, yaw=None, eta0=(0.0, 0.0, 0.0)):
     """A closed loop: `controller` commands thrust and moment, a rigid body (mass
     `truth_mass`, the spec's inertia) integrates them (Euler, 10 substeps a sample), the
     measurements rounded by `q`. At the steps in `invalid` the measurement is replaced by an
-    absurd one (|p| > 1e5 m). Returns [(t, p, v, eta, omega, preview, command)]."""
+    absurd one (|p| > 1e5 m). The preview is `setpoint` (vectorised over t) and, given `yaw`
+    (ψ_d of t, vectorised), its fourth column. Returns [(t, p, v, eta, omega, preview,
+    command)]."""
     ts, n = controller.sample_time, controller.preview_len
     j = np.asarray(inertia)
     p, v = np.array(p0, dtype=float), np.array(v0, dtype=float)
-    eta, omega = np.zeros(3), np.zeros(3)
+    eta, omega = np.array(eta0, dtype=float), np.zeros(3)
     out = []
     for k in range(steps):
         t = k * ts
-        preview = q(circle(t + ts * np.arange(n)))
+        times = t + ts * np.arange(n)
+        preview = q(setpoint(times))
+        if yaw is not None:
+            preview = np.column_stack([preview, q(yaw(times))])
         mp, mv, me, mo = q(p), q(v), q(eta), q(omega)
         if k in invalid:
             mp = np.array([2.0e5, mp[1], mp[2]])

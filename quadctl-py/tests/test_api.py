@@ -253,3 +253,49 @@ def test_help_is_readable():
     assert "bit for bit" in doc and "observer" in doc
     assert "preview" in quadctl.Controller.step.__doc__
     assert quadctl.Controller.__text_signature__ == "(path, observer=None)"
+
+
+def with_yaw(pv, psi):
+    return np.column_stack([pv, np.broadcast_to(psi, pv.shape[:1])])
+
+
+def test_a_yaw_column_commands_the_heading_the_short_way(paper):
+    pv = preview_for(paper)
+    other = quadctl.Controller(SPECS / "paper.toml", observer="astsmdo")
+    plain = paper.step(P, Z, Z, Z, pv)
+    assert plain.eta_c[2] == 0.0
+    # ψ_d = 2π + 0.3 with the measured yaw at 0: ψ_c = 0.3 (wrapped to the measured branch).
+    cmd = other.step(P, Z, Z, Z, with_yaw(pv, 2 * np.pi + 0.3))
+    assert cmd.status == "ok"
+    assert abs(cmd.eta_c[2] - 0.3) < 1e-12, cmd.eta_c
+    assert cmd.rotation.du[2] != plain.rotation.du[2]
+    # The translation does not see the yaw.
+    assert cmd.translation.du.tolist() == plain.translation.du.tolist()
+
+
+def test_a_yaw_column_reads_the_same_from_any_layout(paper):
+    pv = with_yaw(preview_for(paper), np.linspace(3.0, 3.5, paper.preview_len))
+    a = paper.step(P, Z, Z, Z, pv)
+    wide = np.zeros((pv.shape[0], 8))
+    wide[:, ::2] = pv
+    for other in (pv.tolist(), wide[:, ::2], np.asfortranarray(pv)):
+        c = quadctl.Controller(SPECS / "paper.toml", observer="astsmdo")
+        assert fields(c.step(P, Z, Z, Z, other)) == fields(a)
+
+
+@pytest.mark.parametrize("shape", [(151, 5), (150, 4), (152, 4), (151, 4, 1), (604,)])
+def test_other_preview_shapes_are_refused_naming_both_forms(paper, shape):
+    with pytest.raises(ValueError, match=r"`preview` has shape .*expected \(151, 3\) or \(151, 4\)"):
+        paper.step(P, Z, Z, Z, np.zeros(shape))
+    fresh = quadctl.Controller(SPECS / "paper.toml", observer="astsmdo")
+    pv = preview_for(paper)
+    assert fields(paper.step(P, Z, Z, Z, pv)) == fields(fresh.step(P, Z, Z, Z, pv))
+
+
+def test_a_non_finite_yaw_zeroes_the_rotational_move(paper):
+    pv = with_yaw(preview_for(paper), 0.5)
+    pv[0, 3] = math.nan
+    cmd = paper.step(P, Z, Z, Z, pv)
+    assert cmd.status == "r_invalid_input"
+    assert cmd.rotation.du.tolist() == [0.0, 0.0, 0.0]
+    assert np.isfinite(cmd.w_cmd).all() and np.isfinite(cmd.eta_c).all()

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import quadctl
-from conftest import SPECS, f32_spec, fly, replay_lines
+from conftest import SPECS, circle, f32_spec, fly, replay_lines
 
 # (spec, observer, start, truth mass): the paper spec around its orbit with the 7 kg truth,
 # the constrained spec taking off from rest at the origin (its bounds active), and the f32
@@ -67,6 +67,63 @@ def test_commands_equal_the_rust_api_bit_for_bit(cli, tmp_path, spec, observer, 
     if observer != "none":
         assert any(v != 0.0 for v in out[-1]["translation"]["d_hat"])
     assert c.precision == ("f32" if spec.startswith("f32:") else "f64")
+
+
+def fields(cmd):
+    """Every number replay prints for a command, and its status."""
+    out = [cmd.w_cmd.tolist(), cmd.thrust, cmd.moment.tolist(), cmd.eta_c.tolist(), cmd.status]
+    for sub in (cmd.translation, cmd.rotation):
+        out += [sub.du.tolist(), sub.u_mpc.tolist(), sub.d_hat.tolist()]
+    return out
+
+
+def replay_fields(answer):
+    out = [answer["w_cmd"], answer["thrust"], answer["moment"], answer["eta_c"], answer["status"]]
+    for sub in ("translation", "rotation"):
+        out += [answer[sub]["du"], answer[sub]["u_mpc"], answer[sub]["d_hat"]]
+    return out
+
+
+# The hummingbird on its fast circle (r 1.5 m, π/2 rad/s; the acceleration feed-forward, which
+# takes ψ_d a lead ahead) with a yaw set-point rising at 1 rad/s through +π, while the measured
+# yaw (continuous) starts 2π below it: the command must turn the short way, on the measured
+# branch.
+HB_RATE = np.pi / 2
+HB_INERTIA = (3.65e-3, 3.68e-3, 7.03e-3)
+
+
+def hb_circle(t):
+    return circle(t, radius=1.5, height=1.0, rate=HB_RATE)
+
+
+def hb_yaw(t):
+    return 2.8 + 1.0 * np.asarray(t, dtype=np.float64)
+
+
+@pytest.mark.parametrize("observer", ["none", "astsmdo"])
+def test_a_yaw_column_equals_replays_points_of_four_bit_for_bit(cli, tmp_path, observer):
+    path = SPECS / "hummingbird.toml"
+    c = quadctl.Controller(path, observer=observer)
+    start, v0 = (0.0, 1.5, 1.0), (1.5 * HB_RATE, 0.0, 0.0)
+    flight = fly(c, STEPS, start, v0, truth_mass=0.55, inertia=HB_INERTIA, invalid=INVALID,
+                 setpoint=hb_circle, yaw=hb_yaw, eta0=(0.0, 0.0, 2.8 - 2 * np.pi))
+    assert all(pv.shape == (c.preview_len, 4) for *_, pv, _ in flight)
+    lines = tmp_path / "flight.jsonl"
+    lines.write_text(replay_lines(flight))
+    r = cli(["replay", "--spec", path, "--observer", observer, "--input", lines])
+    assert r.returncode == 0, r.stderr
+    out = [json.loads(l) for l in r.stdout.splitlines()]
+    assert len(out) == STEPS
+    for k, ((*_, cmd), rust) in enumerate(zip(flight, out)):
+        assert fields(cmd) == replay_fields(rust), k
+    assert [out[k]["status"] for k in INVALID] == ["invalid_measurement"] * len(INVALID)
+    valid = [cmd for k, (*_, cmd) in enumerate(flight) if k not in INVALID]
+    # ψ_d runs from 2.8 past π to 5.8; the commands stay on the measured branch, 2π below.
+    psi_c = np.array([cmd.eta_c[2] for cmd in valid])
+    assert psi_c.min() < -3.0 and psi_c.max() < 0.0, (psi_c.min(), psi_c.max())
+    # The vehicle turned with it: the last measured yaw is the set-point's, 2π below.
+    t, _, _, eta, *_ = flight[-1]
+    assert abs(eta[2] + 2 * np.pi - hb_yaw(t)) < 0.1, (eta[2], hb_yaw(t))
 
 
 def test_the_constrained_flight_meets_its_bounds(tmp_path):

@@ -50,7 +50,7 @@ class Command:
         """Body moment, N·m, shape (3,)."""
     @property
     def eta_c(self) -> npt.NDArray[np.float64]:
-        """Attitude command (roll, pitch, 0), rad, shape (3,)."""
+        """Attitude command (roll, pitch, yaw), rad, shape (3,); yaw 0 without a yaw set-point."""
     @property
     def force(self) -> npt.NDArray[np.float64]:
         """Desired force in the inertial frame, N, shape (3,)."""
@@ -80,7 +80,8 @@ class Controller:
     def step(
         self, p: Vector, v: Vector, eta: Vector, omega: Vector, preview: npt.ArrayLike
     ) -> Command:
-        """One step; preview has shape (preview_len, 3): s_p(k) ... s_p(k+H_p)."""
+        """One step; preview has shape (preview_len, 3): s_p(k) ... s_p(k+H_p), or
+        (preview_len, 4) with the yaw set-point psi_d(k+i) (rad, unwrapped) as a 4th column."""
     def reset(self) -> None: ...
     def set_observer(self, kind: ObserverName) -> None: ...
     @property
