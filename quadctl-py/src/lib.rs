@@ -1,6 +1,7 @@
 //! `quadctl._quadctl`, the extension module of the Python package `quadctl`: a spec's
 //! controller designed and run from memory (`quadctl_host::InMemoryLaw`, the runtime kernels
-//! of the generated module, bit for bit the Rust `Controller::step` of the same spec) behind
+//! of the generated module, bit for bit the Rust `Controller::step` of the same spec, or
+//! `Controller::step_with_yaw` for a preview with a yaw column) behind
 //! numpy arrays, and `quadctl check --json` as a dict.
 //!
 //! A step from Python costs about as much in the call and its five arguments as in the
