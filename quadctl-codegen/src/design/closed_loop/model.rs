@@ -6,7 +6,7 @@ use quadctl_spec::ObserverInput;
 
 use super::first_move::LawGains;
 use super::layout::{BUF, ETA, MEAS, OBS, OBS_STATES, OMEGA, P, PLANT, UR, UT, V, W};
-use super::{Channel, Group, GROUPS};
+use super::{Channel, GROUPS};
 use crate::design::stability::eigenvalues;
 use crate::design::{c2d, Design};
 
@@ -275,7 +275,7 @@ impl HoverLoop {
         let Some(loops) = self.group_loops(mt, delay, channels) else {
             return f64::INFINITY;
         };
-        loops.iter().map(|l| radius(&l.a)).fold(0.0, f64::max)
+        loops.iter().map(radius).fold(0.0, f64::max)
     }
 
     /// The spectral radius with no observer (the exact linear figure).
@@ -283,65 +283,24 @@ impl HoverLoop {
         self.spectral_radius(mt, delay, &[Channel::Off; 6])
     }
 
-    /// The closed loop of each group (in the order of [`GROUPS`]) as a state space, for
-    /// analyses that need the matrices themselves and not only their spectral radius (a
-    /// frequency response, say): the rows and columns of [`HoverLoop::matrix`] for truth
-    /// mass `mt`, `delay` samples and `channels` that [`HoverLoop::group_states`] gives each
-    /// group, with where its plant states sit. `None` when [`HoverLoop::matrix`] is.
+    /// Each group's closed loop (in the order of [`GROUPS`]): the rows and columns of
+    /// [`HoverLoop::matrix`] for truth mass `mt`, `delay` samples and `channels` that
+    /// [`HoverLoop::group_states`] gives the group, s_g(k+1) = a·s_g(k). `None` when
+    /// [`HoverLoop::matrix`] is.
     pub(crate) fn group_loops(
         &self,
         mt: f64,
         delay: usize,
         channels: &[Channel; 6],
-    ) -> Option<Vec<GroupLoop>> {
+    ) -> Option<Vec<DMatrix<f64>>> {
         let m = self.matrix(mt, delay, channels)?;
-        GROUPS
-            .iter()
-            .map(|group| {
-                let states = Self::group_states(group, delay);
-                let at = |full: usize| states.iter().position(|&i| i == full);
-                let wrench = match group.rotation {
-                    Some(r) => W + 1 + r,
-                    None => W,
-                };
-                Some(GroupLoop {
-                    group: *group,
-                    a: submatrix(&m, &states),
-                    p: group.translation.and_then(|a| at(P + a)),
-                    v: group.translation.and_then(|a| at(V + a)),
-                    eta: group.rotation.and_then(|r| at(ETA + r)),
-                    omega: group.rotation.and_then(|r| at(OMEGA + r)),
-                    wrench: at(wrench)?,
-                    states,
-                })
-            })
-            .collect()
+        Some(
+            GROUPS
+                .iter()
+                .map(|group| submatrix(&m, &Self::group_states(group, delay)))
+                .collect(),
+        )
     }
-}
-
-/// One group's sampled closed loop, s_g(k+1) = a·s_g(k) ([`HoverLoop::group_loops`]). The
-/// indices are positions in s_g (rows and columns of `a`) of the plant's current states,
-/// not the delayed copies the controller reads.
-// The spectral radius reads only `a`; the rest is for analyses of the loop's response.
-#[allow(dead_code)]
-#[derive(Debug, Clone, PartialEq)]
-pub(crate) struct GroupLoop {
-    /// The group.
-    pub(crate) group: Group,
-    /// The group's block of the loop matrix: it is closed (reads no state outside it).
-    pub(crate) a: DMatrix<f64>,
-    /// The full loop's state index of each position (see `layout`).
-    pub(crate) states: Vec<usize>,
-    /// Position p of the group's translational axis (`None`: the yaw group).
-    pub(crate) p: Option<usize>,
-    /// Velocity v of that axis.
-    pub(crate) v: Option<usize>,
-    /// Attitude η of the group's rotational axis (`None`: the z group).
-    pub(crate) eta: Option<usize>,
-    /// Body rate ω of that axis.
-    pub(crate) omega: Option<usize>,
-    /// The lagged wrench component the group drives (T for z, else its moment).
-    pub(crate) wrench: usize,
 }
 
 /// The rows and columns `idx` of `m`.

@@ -2,7 +2,6 @@
 
 use quadctl_spec::{ObserverKind, Spec};
 
-use super::layout::{ETA, OMEGA, P, V, W};
 use super::model::radius;
 use super::*;
 
@@ -125,8 +124,7 @@ fn observer_predictions_cover_every_case() {
     ));
 }
 
-/// Each group's loop is the group's block of the whole matrix and its indices point at the
-/// group's own plant states.
+/// Each group's loop is the group's block of the whole matrix.
 #[test]
 fn a_group_loop_is_its_block_of_the_whole_loop() {
     let (_, h) = paper();
@@ -135,21 +133,13 @@ fn a_group_loop_is_its_block_of_the_whole_loop() {
         let m = h.matrix(7.0, delay, &channels).unwrap();
         let loops = h.group_loops(7.0, delay, &channels).unwrap();
         assert_eq!(loops.len(), GROUPS.len());
-        for (l, g) in loops.iter().zip(&GROUPS) {
-            assert_eq!(l.group, *g);
-            assert_eq!(l.states, HoverLoop::group_states(g, delay));
-            for (i, &si) in l.states.iter().enumerate() {
-                for (j, &sj) in l.states.iter().enumerate() {
-                    assert_eq!(l.a[(i, j)], m[(si, sj)]);
+        for (a, g) in loops.iter().zip(&GROUPS) {
+            let states = HoverLoop::group_states(g, delay);
+            for (i, &si) in states.iter().enumerate() {
+                for (j, &sj) in states.iter().enumerate() {
+                    assert_eq!(a[(i, j)], m[(si, sj)], "{}", g.name);
                 }
             }
-            let at = |k: Option<usize>| k.map(|k| l.states[k]);
-            assert_eq!(at(l.p), g.translation.map(|a| P + a), "{}", g.name);
-            assert_eq!(at(l.v), g.translation.map(|a| V + a), "{}", g.name);
-            assert_eq!(at(l.eta), g.rotation.map(|r| ETA + r), "{}", g.name);
-            assert_eq!(at(l.omega), g.rotation.map(|r| OMEGA + r), "{}", g.name);
-            let wrench = g.rotation.map_or(W, |r| W + 1 + r);
-            assert_eq!(l.states[l.wrench], wrench, "{}", g.name);
         }
         // The whole loop's radius, not the groups' one by one.
         let whole = radius(&m);
