@@ -120,6 +120,16 @@ impl QpReplay {
         self.gradients.is_empty()
     }
 
+    /// The law the samples are solved by (to reset it between calls of [`Self::solve_at`]).
+    pub fn law_mut(&mut self) -> &mut TranslationMpc {
+        &mut self.law
+    }
+
+    /// Solve sample `i` (after a reset when the replay is cold): the first moves and status.
+    pub fn solve_at(&mut self, i: usize) -> Option<([f64; 3], SolveStatus)> {
+        self.solve(i)
+    }
+
     fn solve(&mut self, i: usize) -> Option<([f64; 3], SolveStatus)> {
         if self.cold {
             quadctl_runtime::MpcLaw::reset(&mut self.law);
