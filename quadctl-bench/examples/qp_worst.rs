@@ -46,11 +46,23 @@ fn main() {
         }
         let mut sorted = rows.clone();
         sorted.sort_by(|a, b| b.1.total_cmp(&a.1));
-        println!("{} ({} samples):", if cold { "cold" } else { "warm" }, rows.len());
+        println!(
+            "{} ({} samples):",
+            if cold { "cold" } else { "warm" },
+            rows.len()
+        );
         for (i, ns, s) in sorted.iter().take(top) {
-            println!("  sample {i:5}: {:9.0} ns  {}", ns, s.map_or("-".into(), iterations));
+            println!(
+                "  sample {i:5}: {:9.0} ns  {}",
+                ns,
+                s.map_or("-".into(), iterations)
+            );
         }
-        let first: Vec<_> = rows.iter().take(20).map(|(_, ns, s)| format!("{ns:.0}ns/{}", s.map_or("-".into(), iterations))).collect();
+        let first: Vec<_> = rows
+            .iter()
+            .take(20)
+            .map(|(_, ns, s)| format!("{ns:.0}ns/{}", s.map_or("-".into(), iterations)))
+            .collect();
         println!("  first 20: {first:?}");
     }
 }

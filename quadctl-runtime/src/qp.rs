@@ -70,8 +70,10 @@
 //! factorization of `J Q` (the private module `qp::chain`): the linear algebra of an active
 //! set of bounds on moves and on their running sums reduces to one small system per step, with
 //! one unknown per group of moves the active bounds leave free. The steps, tolerances and
-//! statuses are the same; the optimum agrees with the general kernel's to rounding. Its warm
-//! start does not need the unconstrained minimum, so the generated laws go to the solver at
+//! statuses are the same; the optimum agrees with the general kernel's to rounding. A cold
+//! start there begins from a guessed active set (the moves that follow the unconstrained
+//! minimum's running sums within the bounds), made a valid start as a warm start's set is. Its
+//! warm start does not need the unconstrained minimum, so the generated laws go to the solver at
 //! once when a nonempty active set is remembered, and test the unconstrained minimum against
 //! the bounds first otherwise.
 //!

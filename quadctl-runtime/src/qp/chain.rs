@@ -1331,22 +1331,117 @@ pub(super) fn run(
     if !reuse {
         ws.meta.built = Built::Unknown;
     }
-    if !(reuse && restart(ch, g, lower, upper, ws, x)) {
-        if reuse {
+    if reuse {
+        if !restart(ch, g, lower, upper, ws, x) {
             return None;
         }
-        ws.meta.q = 0;
-        ws.meta.built = Built::Unknown;
+    } else {
         ws.state.fill(None);
-        // A fresh start takes the factor with every move free (no rounding carried over
-        // from other solves).
-        install_start(ws, ch);
+        ws.meta.q = seed(ch, lower, upper, ws, x);
+        if ws.meta.q > 0 {
+            // The seeded set's factor is formed from its free runs alone.
+            ws.meta.reduced = 0;
+            if !restart(ch, g, lower, upper, ws, x) {
+                return None;
+            }
+        } else {
+            ws.meta.built = Built::Unknown;
+            // A fresh start takes the factor with every move free (no rounding carried
+            // over from other solves).
+            install_start(ws, ch);
+        }
     }
-    match steps(data, ch, lower, upper, max_iterations, ws, x, iterations) {
+    let r = steps(data, ch, lower, upper, max_iterations, ws, x, iterations);
+    match r {
         Ok(()) => Some(QpStatus::Optimal),
         Err(Fail::Stop(stop)) => Some(stop.into()),
         Err(Fail::Breakdown) => None,
     }
+}
+
+/// A cold start's guess of the active set, from the unconstrained minimum `x`: along each
+/// chain, the moves that follow the unconstrained running sums as closely as the bounds let
+/// them (each move the one that reaches the unconstrained sum, clipped to its own bound, then
+/// its running sum clipped to its bound, as the fallback clips a first move); the bound that
+/// clipped a move (its node's when both did) goes into `act`, in row order. The number of rows
+/// guessed.
+///
+/// A move fixes its edge or its node, never both, so no run holds two anchors: the guess is
+/// an independent set, and [`restart`] makes it a valid Goldfarb–Idnani start (the minimum on
+/// it, rows of negative multiplier dropped). The optimum, unique, is the one a start from
+/// nothing finds; a saturated start (a take-off) then needs a few steps where a start from
+/// nothing takes one step per active bound and the drops on the way.
+fn seed(ch: Chains, lower: &[f64], upper: &[f64], ws: &mut Ws<'_>, x: &[f64]) -> usize {
+    // Bounds by column: edges' in z (lower) and rv (upper), nodes' in nv and sums.
+    ws.z.fill(f64::NEG_INFINITY);
+    ws.rv.fill(f64::INFINITY);
+    ws.nv.fill(f64::NEG_INFINITY);
+    ws.sums.fill(f64::INFINITY);
+    for ((&kind, &lo), &up) in ws.kinds.iter().zip(lower).zip(upper) {
+        let (l, u, c) = match role(kind) {
+            Some(Role::Edge(c)) => (&mut *ws.z, &mut *ws.rv, c),
+            Some(Role::Node(c)) => (&mut *ws.nv, &mut *ws.sums, c),
+            None => return 0,
+        };
+        // Two rows on one edge or node (the running sum of a chain's first move is that
+        // move): their bounds intersect.
+        put(l, c, at(l, c).max(lo));
+        put(u, c, at(u, c).min(up));
+    }
+    // The unconstrained sums in u, the clipped ones in d, each move's clipping bound in
+    // sums_abs: 1, 2 its edge's lower, upper; 3, 4 its node's (0: none). (`u` is scratch
+    // until `restart` computes the multipliers.)
+    for j in 0..ch.n {
+        let before = ch.prev(j).map_or(0.0, |p| at(ws.d, p));
+        let mut code = 0.0;
+        // Every move of the chain pushed as far as its bounds let it, the way the chain's
+        // first unconstrained move goes.
+        let target = ch.prev(j).map_or(0.0, |p| at(ws.u, p)) + at(x, j);
+        put(ws.u, j, target);
+        let mut dx = target - before;
+        if dx < at(ws.z, j) {
+            (dx, code) = (at(ws.z, j), 1.0);
+        } else if dx > at(ws.rv, j) {
+            (dx, code) = (at(ws.rv, j), 2.0);
+        }
+        let mut sum = before + dx;
+        if sum < at(ws.nv, j) {
+            (sum, code) = (at(ws.nv, j), 3.0);
+        } else if sum > at(ws.sums, j) {
+            (sum, code) = (at(ws.sums, j), 4.0);
+        }
+        put(ws.d, j, sum);
+        put(ws.sums_abs, j, code);
+    }
+    let mut q = 0;
+    for (row, &kind) in ws.kinds.iter().enumerate() {
+        let (c, sides) = match role(kind) {
+            Some(Role::Edge(c)) => (c, [1.0, 2.0]),
+            Some(Role::Node(c)) => (c, [3.0, 4.0]),
+            None => return 0,
+        };
+        let (code, lo, up) = (at(ws.sums_abs, c), at(lower, row), at(upper, row));
+        let bound = if code <= 2.0 {
+            (at(ws.z, c), at(ws.rv, c))
+        } else {
+            (at(ws.nv, c), at(ws.sums, c))
+        };
+        // The row whose bound clipped, the first one of its column when two did.
+        let side = if code == sides[0] && lo == bound.0 {
+            Side::Lower
+        } else if code == sides[1] && up == bound.1 {
+            Side::Upper
+        } else {
+            continue;
+        };
+        let Some(slot) = ws.act.get_mut(q) else {
+            return 0;
+        };
+        *slot = Entry { row, side };
+        put(ws.sums_abs, c, 0.0);
+        q += 1;
+    }
+    q
 }
 
 /// The warm list, then the most violated constraint first, until none is violated.
