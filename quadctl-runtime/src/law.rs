@@ -211,7 +211,7 @@ pub fn all_finite(values: &[f64]) -> bool {
 /// the solver reports a breakdown as 0, i.e. hold u(k−1)).
 ///
 /// `data` are the generated constants: being `'static`, the solver knows them by their
-/// addresses ([`qp::solve_static_from`]) and keeps its factorization from one sample to the
+/// addresses and keeps its factorization from one sample to the
 /// next without checking their contents.
 #[inline]
 pub fn qp_step<const N: usize, const M: usize>(

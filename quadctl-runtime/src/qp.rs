@@ -39,7 +39,7 @@
 //!
 //! The workspace remembers the active set (rows, sides and order) at the end of each solve,
 //! and, when that solve was optimal, its factorization (`J Q`, `R`) together with the identity
-//! of the data: for `'static` data ([`solve_static_from`], the generated constants) their
+//! of the data: for `'static` data (the generated constants, through the laws' step) their
 //! addresses, which no other data can take and whose contents cannot change; for borrowed data
 //! ([`solve`], [`solve_from`]) the addresses and a checksum of `J` and the rows. The next
 //! solve with the same data reuses the factorization: from the unconstrained minimum it moves
@@ -367,7 +367,7 @@ pub(crate) struct Ws<'a> {
 pub(crate) enum DataKey {
     /// Nothing computed yet.
     None,
-    /// `'static` data ([`solve_static_from`]): its addresses identify it, since its contents
+    /// `'static` data (the generated constants): its addresses identify it, since its contents
     /// can never change and its memory is never reused.
     Static { j: usize, a: usize },
     /// Borrowed data: its addresses and a checksum of its contents (the checksum catches new
@@ -1004,34 +1004,6 @@ pub fn solve_from<const N: usize, const M: usize>(
     let key = DataKey::hashed(view);
     solve_keyed(
         view,
-        key,
-        g,
-        Some(x0),
-        false,
-        lower,
-        upper,
-        max_iterations,
-        &mut ws.lend(),
-        x,
-    )
-}
-
-/// [`solve_from`] for `'static` data (the generated constants): the data are identified by
-/// their addresses alone, with no checksum of their contents to recompute every solve.
-#[allow(clippy::too_many_arguments)]
-pub fn solve_static_from<const N: usize, const M: usize>(
-    data: &'static QpData<'static, N, M>,
-    g: &[f64; N],
-    x0: &[f64; N],
-    lower: &[f64; M],
-    upper: &[f64; M],
-    max_iterations: usize,
-    ws: &mut QpWorkspace<N, M>,
-    x: &mut [f64; N],
-) -> QpOutcome {
-    let key = DataKey::of_static(data);
-    solve_keyed(
-        data.view(),
         key,
         g,
         Some(x0),

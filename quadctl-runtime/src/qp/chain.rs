@@ -1351,8 +1351,7 @@ pub(super) fn run(
             install_start(ws, ch);
         }
     }
-    let r = steps(data, ch, lower, upper, max_iterations, ws, x, iterations);
-    match r {
+    match steps(data, ch, lower, upper, max_iterations, ws, x, iterations) {
         Ok(()) => Some(QpStatus::Optimal),
         Err(Fail::Stop(stop)) => Some(stop.into()),
         Err(Fail::Breakdown) => None,
