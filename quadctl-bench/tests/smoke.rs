@@ -117,6 +117,18 @@ fn the_qp_replay_reproduces_the_flown_moves_and_solves_on_active_bounds() {
     assert_eq!(pass.max_deviation, 0.0, "{pass:?}");
     assert!(2 * pass.solved > pass.samples, "{pass:?}");
     assert_eq!(pass.fallbacks, 0, "{pass:?}");
+    // The first sample, from rest with every axis saturated (the take-off's costliest QPs),
+    // is optimal with its three solves together well under one solve's iteration cap: the
+    // cap guards, it does not bound the flight.
+    quadctl_runtime::MpcLaw::reset(warm.law_mut());
+    match warm.solve_at(0) {
+        Some((_, quadctl_runtime::SolveStatus::Optimal { iterations, .. })) => assert!(
+            usize::from(iterations)
+                < quadctl_bench::generated::paper_constrained::TRANSLATION_MAX_ITERATIONS / 2,
+            "{iterations} iterations"
+        ),
+        other => panic!("the first sample: {other:?}"),
+    }
     // Cold solves reach the same optimum (unique: H is positive definite), to rounding.
     let mut cold = quadctl_bench::qp_replay::QpReplay::new(&flight, true);
     let cold_pass = cold.pass();

@@ -21,7 +21,7 @@ use quadctl_spec::{MpcSpec, Spec};
 
 pub use condensed::{Condensed, KernelProblem, MAX_CONDITION};
 pub use gains::{BoundKinds, Fold, QpGains};
-pub use report::{DesignReport, SubsystemReport};
+pub use report::{DesignReport, SubsystemReport, SOLVES};
 pub use structure::Structure;
 
 use crate::Error;

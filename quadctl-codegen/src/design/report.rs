@@ -4,6 +4,9 @@ use std::fmt;
 
 use super::{Design, Structure, SubsystemDesign};
 
+/// QPs a bounded subsystem solves a step: one per axis.
+pub const SOLVES: usize = 3;
+
 /// The figures of one subsystem's design.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SubsystemReport {
@@ -27,6 +30,13 @@ pub struct SubsystemReport {
     pub constrained: bool,
     /// The solver's iteration cap (0 when unconstrained).
     pub max_iterations: usize,
+    /// QPs solved a step (one per axis; 0 when unconstrained).
+    pub solves: usize,
+    /// The most active-set steps a step can take (0 when unconstrained): per solve the
+    /// iteration cap plus, for the warm or seeded restart, at most one drop round per variable
+    /// (a round drops at least one row of at most `variables` active ones). Reaching the cap
+    /// ends the solve with the clipped first move, flagged `IterationLimit`.
+    pub step_bound: usize,
     /// cond₂(H) over the whole subsystem.
     pub cond_h: f64,
     /// Largest cond₂ of a factored kernel Hessian.
@@ -37,6 +47,7 @@ pub struct SubsystemReport {
 
 impl SubsystemReport {
     fn new(s: &SubsystemDesign) -> Self {
+        let constrained = s.shape() == super::LawShape::Constrained;
         SubsystemReport {
             name: s.name().to_string(),
             hp: s.problem.mpc.hp,
@@ -46,8 +57,16 @@ impl SubsystemReport {
             kernels: s.kernels.len(),
             variables: s.qp_variables(),
             constraint_rows: s.qp_rows(),
-            constrained: s.shape() == super::LawShape::Constrained,
+            constrained,
             max_iterations: s.bounds.map_or(0, |b| b.max_iterations),
+            solves: if constrained { SOLVES } else { 0 },
+            step_bound: if constrained {
+                SOLVES
+                    * s.bounds
+                        .map_or(0, |b| b.max_iterations.saturating_add(s.qp_variables()))
+            } else {
+                0
+            },
             cond_h: s.cond_h,
             kernel_cond_h: s
                 .kernels
@@ -76,8 +95,10 @@ impl fmt::Display for SubsystemReport {
         if self.constrained {
             write!(
                 f,
-                "; QP with {} rows, at most {} iterations",
-                self.constraint_rows, self.max_iterations
+                "; QP with {} rows, at most {} iterations a solve (then the clipped first move, \
+                 flagged IterationLimit), {} solves a step: at most {} active-set steps a step \
+                 (iterations and restart drop rounds)",
+                self.constraint_rows, self.max_iterations, self.solves, self.step_bound
             )?;
         } else {
             write!(f, "; unconstrained")?;

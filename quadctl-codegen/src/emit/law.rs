@@ -254,9 +254,14 @@ fn qp_shared(s: &SubsystemDesign, n: &Names, _rt: &TokenStream) -> TokenStream {
         " {} bounds per axis: (Δu_min, Δu_max, u_min, u_max); ±∞ = none.",
         s.name()
     );
+    let bound = crate::design::SOLVES * b.max_iterations.saturating_add(s.qp_variables());
     let doc_iter = format!(
-        " Iteration cap of the {} MPC's active-set solver.",
-        s.name()
+        " Iteration cap of the {} MPC's active-set solver, a solve. A solve that reaches it \
+         applies its iterate's first move clipped to the bounds and reports \
+         `SolveStatus::IterationLimit`. With the restart's drop rounds (at most one per \
+         variable) the {} solves of a step take at most {bound} active-set steps.",
+        s.name(),
+        crate::design::SOLVES,
     );
     quote! {
         #[doc = #doc_rows]
@@ -359,7 +364,7 @@ fn law_struct(s: &SubsystemDesign, n: &Names, rt: &TokenStream, shape: LawShape)
         LawShape::Constrained => {
             let vars = usize_lit(s.qp_variables());
             let m = usize_lit(s.qp_rows());
-            let count_n = 3;
+            let count_n = crate::design::SOLVES;
             let count = usize_lit(count_n);
             (
                 quote! {
