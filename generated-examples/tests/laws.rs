@@ -454,12 +454,12 @@ fn the_iteration_cap_falls_back_to_the_clipped_iterate() {
     let mut rng = Rng(41);
     // Only axis 0 is excited: axes 1 and 2 sit at rest (their move is 0, unconstrained), so
     // the subsystem's status is axis 0's own. A fresh law per case: no warm start, so its one
-    // iteration is the cold solver's.
+    // iteration is the cold solver's first step from its seeded active set.
     let on_axis0 = |v: f64| [v, 0.0, 0.0];
     let sub = &design.translation;
     let b = sub.bounds.expect("bounded");
     let mut translation = Fallbacks::default();
-    for case in 0..400 {
+    for case in 0..1200 {
         let large = case < 20;
         let scale = if large {
             1.0
@@ -490,7 +490,6 @@ fn the_iteration_cap_falls_back_to_the_clipped_iterate() {
             continue;
         }
         assert_eq!([du[1], du[2]], [0.0, 0.0]);
-        assert_eq!(law.active_set().count(), 1, "one iteration holds one row");
         let axis0: Vec<f64> = pv.iter().map(|p| p[0]).collect();
         let qp = AxisZeroQp::<30, 60>::new(sub, &x, &u_prev, &axis0);
         let free = sub.first_move(&x, &u_prev, &pv)[0];
@@ -519,13 +518,18 @@ fn the_iteration_cap_falls_back_to_the_clipped_iterate() {
         });
     }
     println!("cap 1, translation: {translation:?}\ncap 1, rotation: {rotation:?}");
+    // From the seeded cold start the rotation's 3-move QPs mostly take no more than one step,
+    // so its cap of 1 is seldom hit: the capped cases it has are checked one by one in `see`,
+    // the statistics below only where there are enough of them.
     assert!(
-        translation.capped >= 100 && rotation.capped >= 100,
-        "the cap of 1 was hit only {} / {} times",
+        translation.capped >= 100,
+        "the cap of 1 was hit only {} times on the translation",
         translation.capped,
-        rotation.capped
     );
-    for (name, f) in [("translation", &translation), ("rotation", &rotation)] {
+    for (name, f) in [("translation", &translation), ("rotation", &rotation)]
+        .into_iter()
+        .filter(|(_, f)| f.capped >= 100)
+    {
         assert!(
             f.differ >= 3,
             "{name}: the fallbacks differed in {} cases only",

@@ -257,8 +257,8 @@ fn qp_shared(s: &SubsystemDesign, n: &Names, _rt: &TokenStream) -> TokenStream {
     let bound = crate::design::SOLVES * b.max_iterations.saturating_add(s.qp_variables());
     let doc_iter = format!(
         " Iteration cap of the {} MPC's active-set solver, a solve. A solve that reaches it \
-         applies its iterate's first move clipped to the bounds and reports \
-         `SolveStatus::IterationLimit`. With the restart's drop rounds (at most one per \
+         applies its iterate's first move clipped to the bounds and reports the iteration \
+         limit in its status. With the restart's drop rounds (at most one per \
          variable) the {} solves of a step take at most {bound} active-set steps.",
         s.name(),
         crate::design::SOLVES,

@@ -1995,7 +1995,7 @@ pub mod paper_constrained {
     ];
     /// Whether the first rows of the QP bound Δu.
     const T_DU_ROWS: bool = true;
-    /// Iteration cap of the translation MPC's active-set solver, a solve. A solve that reaches it applies its iterate's first move clipped to the bounds and reports `SolveStatus::IterationLimit`. With the restart's drop rounds (at most one per variable) the 3 solves of a step take at most 690 active-set steps.
+    /// Iteration cap of the translation MPC's active-set solver, a solve. A solve that reaches it applies its iterate's first move clipped to the bounds and reports the iteration limit in its status. With the restart's drop rounds (at most one per variable) the 3 solves of a step take at most 690 active-set steps.
     pub const TRANSLATION_MAX_ITERATIONS: usize = 200;
     /// translation kernel 0 (axes x, y, z): J = L⁻ᵀ for H = L·Lᵀ (so J·Jᵀ = H⁻¹), row-major.
     static T0_J: [[f64; 30]; 30] = [
@@ -8149,7 +8149,7 @@ pub mod paper_constrained {
     ];
     /// Whether the first rows of the QP bound Δu.
     const R_DU_ROWS: bool = true;
-    /// Iteration cap of the rotation MPC's active-set solver, a solve. A solve that reaches it applies its iterate's first move clipped to the bounds and reports `SolveStatus::IterationLimit`. With the restart's drop rounds (at most one per variable) the 3 solves of a step take at most 309 active-set steps.
+    /// Iteration cap of the rotation MPC's active-set solver, a solve. A solve that reaches it applies its iterate's first move clipped to the bounds and reports the iteration limit in its status. With the restart's drop rounds (at most one per variable) the 3 solves of a step take at most 309 active-set steps.
     pub const ROTATION_MAX_ITERATIONS: usize = 100;
     /// rotation kernel 0 (axes roll, pitch, yaw): J = L⁻ᵀ for H = L·Lᵀ (so J·Jᵀ = H⁻¹), row-major.
     static R0_J: [[f64; 3]; 3] = [
