@@ -1,11 +1,13 @@
 //! Control allocation: (T, M) to rotor speed commands, through the inverse of G (docs/model.md,
 //! "Rotor allocation", eqs. 9, 12).
 //!
-//! G maps squared rotor speeds to the wrench: T = b·Σω_i², Mx = L·b·(ω4² − ω2²),
-//! My = L·b·(ω1² − ω3²), Mz = d·(−ω1² + ω2² − ω3² + ω4²). Its inverse per rotor (f_i = b·ω_i²):
-//! f1 = T/4 + My/(2L) − b·Mz/(4d), f2 = T/4 − Mx/(2L) + b·Mz/(4d),
-//! f3 = T/4 − My/(2L) − b·Mz/(4d), f4 = T/4 + Mx/(2L) + b·Mz/(4d).
+//! G maps squared rotor speeds to the wrench (T, Mx, My, Mz); the vehicle's [`Mixer`] holds it
+//! and its inverse as rotor forces, both computed when the spec was designed. For the paper's
+//! "plus" vehicle G = [[b, b, b, b], [0, −Lb, 0, Lb], [Lb, 0, −Lb, 0], [−d, d, −d, d]] and the
+//! inverse per rotor (f_i = b·ω_i²) is f1 = T/4 + My/(2L) − b·Mz/(4d),
+//! f2 = T/4 − Mx/(2L) + b·Mz/(4d), f3 = T/4 − My/(2L) − b·Mz/(4d), f4 = T/4 + Mx/(2L) + b·Mz/(4d).
 
+use crate::mixer::Mixer;
 use crate::params::VehicleParams;
 use crate::real::Real;
 
@@ -21,38 +23,34 @@ pub struct Allocation<F = f64> {
     pub saturated: u8,
 }
 
-/// The allocation with the divisions done once: the constants of G⁻¹ and G for one vehicle.
-///
-/// A [`crate::Core`] builds one before its first step, so the step does no division here
-/// (divisions are the slowest arithmetic the step has).
+/// The allocation of one vehicle: its [`Mixer`] (G and G⁻¹, computed at design time) and the
+/// rotor speed limit. Building one copies numbers; it derives nothing.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Allocator<F = f64> {
-    /// 1/(2L).
-    half_arm_inv: F,
-    /// b/(4d).
-    yaw: F,
-    /// 1/b.
-    inv_b: F,
-    /// b.
-    lift: F,
-    /// L·b.
-    arm_lift: F,
-    /// d.
-    drag: F,
+    /// G and its inverse.
+    mixer: Mixer<F>,
     /// The rotor speed limit.
     w_max: F,
 }
 
+/// `Σ_j m[j]·x[j]` over the nonzero `m[j]`, in order from 0 (a zero entry contributes nothing,
+/// not even a NaN of its `x[j]`). Selects, not branches.
+#[inline]
+fn row_dot<F: Real>(m: &[F; 4], x: &[F; 4]) -> F {
+    let mut acc = F::ZERO;
+    for (&mj, &xj) in m.iter().zip(x) {
+        let sum = acc + mj * xj;
+        acc = if mj != F::ZERO { sum } else { acc };
+    }
+    acc
+}
+
 impl<F: Real> Allocator<F> {
-    /// The constants of `vehicle` (non-finite ones stay non-finite and are caught where used).
+    /// The allocation of `vehicle` (non-finite entries stay non-finite and are caught where
+    /// used).
     pub fn new(vehicle: &VehicleParams<F>) -> Self {
         Allocator {
-            half_arm_inv: F::from_f64(0.5) / vehicle.arm_length,
-            yaw: vehicle.lift_coefficient / (F::from_f64(4.0) * vehicle.drag_coefficient),
-            inv_b: F::ONE / vehicle.lift_coefficient,
-            lift: vehicle.lift_coefficient,
-            arm_lift: vehicle.arm_length * vehicle.lift_coefficient,
-            drag: vehicle.drag_coefficient,
+            mixer: vehicle.mixer,
             w_max: vehicle.rotor_speed_max,
         }
     }
@@ -60,15 +58,13 @@ impl<F: Real> Allocator<F> {
     /// The rotor forces f1..f4 that produce thrust `thrust` and body moment `moment` (unclipped).
     #[inline]
     pub fn rotor_forces(&self, thrust: F, moment: &[F; 3]) -> [F; 4] {
-        let quarter = thrust * F::from_f64(0.25);
-        let mx = moment[0] * self.half_arm_inv;
-        let my = moment[1] * self.half_arm_inv;
-        let mz = moment[2] * self.yaw;
+        let w = [thrust, moment[0], moment[1], moment[2]];
+        let inv = &self.mixer.inverse;
         [
-            quarter + my - mz,
-            quarter - mx + mz,
-            quarter - my - mz,
-            quarter + mx + mz,
+            row_dot(&inv[0], &w),
+            row_dot(&inv[1], &w),
+            row_dot(&inv[2], &w),
+            row_dot(&inv[3], &w),
         ]
     }
 
@@ -81,8 +77,12 @@ impl<F: Real> Allocator<F> {
         // f/b as f·(1/b) (b = 0 still gives ∞ or NaN). The four rotors lane by lane and with
         // selects, not branches, so that the compiler can take two square roots at once.
         let mut speed = [F::ZERO; 4];
-        for (s, &f) in speed.iter_mut().zip(forces.iter()) {
-            *s = (f.max(F::ZERO) * self.inv_b).sqrt();
+        for ((s, &f), &inv_b) in speed
+            .iter_mut()
+            .zip(forces.iter())
+            .zip(self.mixer.inv_lift.iter())
+        {
+            *s = (f.max(F::ZERO) * inv_b).sqrt();
         }
         let mut w_cmd = [F::ZERO; 4];
         let mut saturated = 0u8;
@@ -111,11 +111,12 @@ impl<F: Real> Allocator<F> {
     #[inline]
     pub fn wrench(&self, w: &[F; 4]) -> (F, [F; 3]) {
         let s = w.map(|wi| wi * wi);
-        let thrust = self.lift * (s[0] + s[1] + s[2] + s[3]);
+        let (g, k) = (&self.mixer.g, &self.mixer.g_scale);
+        let thrust = k[0] * row_dot(&g[0], &s);
         let moment = [
-            self.arm_lift * (s[3] - s[1]),
-            self.arm_lift * (s[0] - s[2]),
-            self.drag * (-s[0] + s[1] - s[2] + s[3]),
+            k[1] * row_dot(&g[1], &s),
+            k[2] * row_dot(&g[2], &s),
+            k[3] * row_dot(&g[3], &s),
         ];
         (thrust, moment)
     }

@@ -13,18 +13,20 @@
 //!
 //! ```
 //! use quadctl_runtime::allocation::Allocator;
-//! use quadctl_runtime::VehicleParams;
+//! use quadctl_runtime::{Mixer, VehicleParams};
 //!
-//! // The nominal vehicle of `specs/paper.toml`.
+//! // The nominal vehicle of `specs/paper.toml` ("plus" rotors; G and G⁻¹ are computed once,
+//! // here as when a spec is designed).
 //! let vehicle: VehicleParams<f64> = VehicleParams {
 //!     mass: 5.0,
 //!     arm_length: 0.5,
 //!     inertia: [0.3125, 0.3125, 0.625],
 //!     drag: 0.25,
 //!     lift_coefficient: 3.0e-6,
-//!     drag_coefficient: 1.0e-7,
+//!     torque_coefficient: 1.0e-7,
 //!     gravity: 9.81,
 //!     rotor_speed_max: 4000.0,
+//!     mixer: Mixer::plus(0.5, 3.0e-6, 1.0e-7).expect("the plus geometry is regular"),
 //! };
 //! let allocator = Allocator::new(&vehicle);
 //!
@@ -65,6 +67,7 @@ pub mod first_move;
 pub mod inversion;
 pub mod law;
 mod linalg;
+pub mod mixer;
 pub mod observer;
 pub mod params;
 pub mod preview_sum;
@@ -74,6 +77,7 @@ mod trig32;
 pub mod types;
 
 pub use controller::{Controller, MpcLaw};
+pub use mixer::{Degenerate, Mixer, Rotor, Spin};
 pub use params::{
     CoreParams, Discretization, ObserverInput, ObserverKind, ObserverParams, ThrustMode,
     VehicleParams,

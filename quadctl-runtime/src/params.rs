@@ -1,6 +1,7 @@
 //! Parameters of the nonlinear parts, in a form generated code can write as a `const`, in the
 //! controller's float type `F`.
 
+use crate::mixer::Mixer;
 use crate::real::Real;
 
 /// Which disturbance observer runs (see the spec's `[observer]`).
@@ -127,14 +128,16 @@ pub struct VehicleParams<F = f64> {
     pub inertia: [F; 3],
     /// Body drag k_d.
     pub drag: F,
-    /// Rotor lift coefficient b.
+    /// Rotor lift coefficient b (each rotor's own is in `mixer`).
     pub lift_coefficient: F,
-    /// Rotor yaw-drag coefficient d.
-    pub drag_coefficient: F,
+    /// Rotor torque coefficient d: yaw moment per ω², N·m·s² (each rotor's own is in `mixer`).
+    pub torque_coefficient: F,
     /// Gravity g, m/s².
     pub gravity: F,
     /// Rotor speed limit, rad/s.
     pub rotor_speed_max: F,
+    /// The rotor geometry: G and its inverse, computed at design time.
+    pub mixer: Mixer<F>,
 }
 
 /// Observer gains and settings (all kinds; `kind` picks the one that runs).
@@ -239,9 +242,10 @@ impl VehicleParams<f64> {
             inertia: self.inertia.map(c),
             drag: c(self.drag),
             lift_coefficient: c(self.lift_coefficient),
-            drag_coefficient: c(self.drag_coefficient),
+            torque_coefficient: c(self.torque_coefficient),
             gravity: c(self.gravity),
             rotor_speed_max: c(self.rotor_speed_max),
+            mixer: self.mixer.cast(),
         }
     }
 }

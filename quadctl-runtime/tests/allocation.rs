@@ -99,3 +99,19 @@ fn non_finite_requests_are_contained() {
         assert_eq!(a.saturated, 0b1111);
     }
 }
+
+/// The written-out plus mixer of the tests is what `Mixer::plus` computes, bit for bit.
+#[test]
+fn plus_mixer_matches_the_closed_form() {
+    let m = quadctl_runtime::Mixer::plus(0.5, 3.0e-6, 1.0e-7).unwrap();
+    let c = common::plus_mixer(0.5, 3.0e-6, 1.0e-7);
+    let bits = |m: &quadctl_runtime::Mixer| {
+        let mut v = Vec::new();
+        for r in m.g.iter().chain(&m.inverse) {
+            v.extend(r.iter().map(|x| if *x == 0.0 { 0 } else { x.to_bits() }));
+        }
+        v.extend(m.g_scale.iter().chain(&m.inv_lift).map(|x| x.to_bits()));
+        v
+    };
+    assert_eq!(bits(&m), bits(&c));
+}

@@ -3,7 +3,7 @@
 #![allow(dead_code)]
 
 use quadctl_runtime::{
-    CoreParams, Discretization, ObserverKind, ObserverParams, ThrustMode, VehicleParams,
+    CoreParams, Mixer, Discretization, ObserverKind, ObserverParams, ThrustMode, VehicleParams,
 };
 
 /// splitmix64: small, deterministic, good enough for test inputs.
@@ -39,9 +39,33 @@ pub const fn vehicle() -> VehicleParams {
         inertia: [0.3125, 0.3125, 0.625],
         drag: 0.25,
         lift_coefficient: 3.0e-6,
-        drag_coefficient: 1.0e-7,
+        torque_coefficient: 1.0e-7,
         gravity: 9.81,
         rotor_speed_max: 4000.0,
+        mixer: plus_mixer(0.5, 3.0e-6, 1.0e-7),
+    }
+}
+
+/// The "plus" G and G⁻¹ written out (the closed form of docs/model.md, eq. 9, which
+/// `Mixer::plus` must give bit for bit), for const contexts.
+pub const fn plus_mixer(l: f64, b: f64, d: f64) -> Mixer {
+    let h = 0.5 / l;
+    let y = b / (4.0 * d);
+    Mixer {
+        g_scale: [b, l * b, l * b, d],
+        g: [
+            [1.0, 1.0, 1.0, 1.0],
+            [0.0, -1.0, 0.0, 1.0],
+            [1.0, 0.0, -1.0, 0.0],
+            [-1.0, 1.0, -1.0, 1.0],
+        ],
+        inverse: [
+            [0.25, 0.0, h, -y],
+            [0.25, -h, 0.0, y],
+            [0.25, 0.0, -h, -y],
+            [0.25, h, 0.0, y],
+        ],
+        inv_lift: [1.0 / b; 4],
     }
 }
 

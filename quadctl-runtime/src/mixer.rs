@@ -1,0 +1,393 @@
+//! A vehicle's rotor geometry as the allocation uses it: the map G from squared rotor speeds to
+//! the wrench (T, Mx, My, Mz) and its inverse, both computed at design time (docs/model.md,
+//! "Rotor allocation").
+//!
+//! Every rotor thrusts along body +z. Rotor i at body position (x_i, y_i) (x forward, y left,
+//! z up) with lift coefficient b_i and torque coefficient d_i adds to the wrench
+//!
+//! ```text
+//! T += b_i·ω_i²,  Mx += y_i·b_i·ω_i²,  My += −x_i·b_i·ω_i²,  Mz += s_i·d_i·ω_i²
+//! ```
+//!
+//! with s_i = +1 for a rotor spinning clockwise seen from above (its drag torque on the body
+//! is then counter-clockwise, +z) and −1 for counter-clockwise. The constructors here run once,
+//! when a spec is designed; the step only reads the numbers ([`crate::allocation::Allocator`]).
+
+// Design-time code on fixed 4-element arrays, indexed by loop counters in 0..4; the step never
+// calls it.
+#![allow(clippy::indexing_slicing, clippy::needless_range_loop)]
+
+use crate::real::Real;
+
+/// The direction a rotor spins, seen from above (from body +z).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Spin {
+    /// Clockwise seen from above: yaw moment +d·ω² about body z.
+    Cw,
+    /// Counter-clockwise seen from above: yaw moment −d·ω² about body z.
+    Ccw,
+}
+
+impl Spin {
+    /// Every value with its spec spelling.
+    pub const SPELLINGS: [(&'static str, Spin); 2] = [("cw", Spin::Cw), ("ccw", Spin::Ccw)];
+
+    /// The sign of the yaw moment this rotor's drag torque gives: +1 for `Cw`, −1 for `Ccw`.
+    pub fn sign(self) -> f64 {
+        match self {
+            Spin::Cw => 1.0,
+            Spin::Ccw => -1.0,
+        }
+    }
+
+    /// The spec spelling.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Spin::Cw => "cw",
+            Spin::Ccw => "ccw",
+        }
+    }
+}
+
+/// One rotor of the geometry.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rotor {
+    /// Position (x, y) in the body frame, m (x forward, y left; z does not enter G).
+    pub position: [f64; 2],
+    /// Spin direction.
+    pub spin: Spin,
+    /// Lift coefficient b_i, N·s².
+    pub lift_coefficient: f64,
+    /// Torque (yaw) coefficient d_i, N·m·s².
+    pub torque_coefficient: f64,
+}
+
+/// The "plus" rotor positions for arm length `arm` (the paper's G, eq. 12): rotor 1 at the back
+/// (−L, 0), 2 on the right (0, −L), 3 at the front (L, 0), 4 on the left (0, L); 1 and 3 spin
+/// counter-clockwise, 2 and 4 clockwise.
+pub fn plus_rotors(arm: f64, lift: f64, torque: f64) -> [Rotor; 4] {
+    let r = |x: f64, y: f64, spin| Rotor {
+        position: [x, y],
+        spin,
+        lift_coefficient: lift,
+        torque_coefficient: torque,
+    };
+    [
+        r(-arm, 0.0, Spin::Ccw),
+        r(0.0, -arm, Spin::Cw),
+        r(arm, 0.0, Spin::Ccw),
+        r(0.0, arm, Spin::Cw),
+    ]
+}
+
+/// The "x" rotor positions for arm length `arm` (RotorPy's numbering and spins): rotor 1 front
+/// left (a, a), 2 front right (a, −a), 3 rear right (−a, −a), 4 rear left (−a, a) with
+/// a = L/√2; 1 and 3 spin clockwise, 2 and 4 counter-clockwise.
+pub fn x_rotors(arm: f64, lift: f64, torque: f64) -> [Rotor; 4] {
+    let a = arm * core::f64::consts::FRAC_1_SQRT_2;
+    let r = |x: f64, y: f64, spin| Rotor {
+        position: [x, y],
+        spin,
+        lift_coefficient: lift,
+        torque_coefficient: torque,
+    };
+    [
+        r(a, a, Spin::Cw),
+        r(a, -a, Spin::Ccw),
+        r(-a, -a, Spin::Cw),
+        r(-a, a, Spin::Ccw),
+    ]
+}
+
+/// Why a geometry has no allocation: G is singular, or too close to it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Degenerate {
+    /// All four rotors spin the same way with the same torque-to-lift ratio: the yaw moment
+    /// is tied to the thrust.
+    SameSpin,
+    /// The rotor positions lie on one line: the moment about it is tied to the thrust.
+    Collinear,
+    /// Some other dependence (two rotors at one place with one spin, say).
+    Singular,
+    /// A coefficient or position that is not finite, or a lift coefficient that is not > 0.
+    BadValue,
+}
+
+impl Degenerate {
+    /// Why, for a message.
+    pub fn reason(self) -> &'static str {
+        match self {
+            Degenerate::SameSpin => {
+                "every rotor spins the same way, so no yaw moment can be made without changing \
+                 the thrust (give two rotors spin = \"cw\" and two \"ccw\")"
+            }
+            Degenerate::Collinear => {
+                "the rotor positions lie on one line, so no moment about that line can be made \
+                 without changing the thrust"
+            }
+            Degenerate::Singular => {
+                "the rotors cannot produce thrust, roll, pitch and yaw independently (G is \
+                 singular: are two rotors at the same place with the same spin?)"
+            }
+            Degenerate::BadValue => "finite positions and lift coefficients > 0",
+        }
+    }
+}
+
+/// G and its inverse for one vehicle, in the controller's float type.
+///
+/// The forward map (what the plant does, and what the realized-input observer assumes):
+/// wrench component r = `g_scale[r] · Σ_i g[r][i]·ω_i²` (rows T, Mx, My, Mz; columns rotors
+/// 1..4), the sum taken in rotor order over the nonzero `g[r][i]` only. The allocation: rotor
+/// force f_i = b_i·ω_i² = `Σ_r inverse[i][r]·w_r` over the nonzero entries, in the order
+/// T, Mx, My, Mz; then ω_i = √(max(f_i, 0)·`inv_lift[i]`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Mixer<F = f64> {
+    /// The common factor of each row of G.
+    pub g_scale: [F; 4],
+    /// G with each row divided by its factor.
+    pub g: [[F; 4]; 4],
+    /// diag(b)·G⁻¹: the rotor forces of a wrench (rows rotors, columns T, Mx, My, Mz).
+    pub inverse: [[F; 4]; 4],
+    /// 1/b_i.
+    pub inv_lift: [F; 4],
+}
+
+/// Relative pivot below which a (row-normalised) G counts as singular.
+const SINGULAR_PIVOT: f64 = 1e-9;
+
+impl Mixer<f64> {
+    /// The paper's "plus" vehicle: arm length `arm`, lift coefficient `lift` (b) and torque
+    /// coefficient `torque` (d), with the inverse in its closed form
+    /// f1 = T/4 + My/(2L) − b·Mz/(4d), ... (as 0.25, 0.5/L and b/(4d)).
+    pub fn plus(arm: f64, lift: f64, torque: f64) -> Result<Self, Degenerate> {
+        Self::from_rotors(&plus_rotors(arm, lift, torque))
+    }
+
+    /// RotorPy's "x" vehicle (see [`x_rotors`]).
+    pub fn x(arm: f64, lift: f64, torque: f64) -> Result<Self, Degenerate> {
+        Self::from_rotors(&x_rotors(arm, lift, torque))
+    }
+
+    /// G and its inverse for four rotors.
+    ///
+    /// When every rotor has the same b and d, G = diag(b, b·c_x, b·c_y, d)·P with P of entries
+    /// in [−1, 1] and c the largest |y_i|, |x_i|; P is inverted and the inverse written as
+    /// P⁻¹[i][0], P⁻¹[i][1]/c_x, P⁻¹[i][2]/c_y and (b·P⁻¹[i][3])/d, so that the factors cancel
+    /// exactly rather than to round-off (for "plus" P⁻¹ holds 1/4 and ±1/2 exactly and the
+    /// entries are those of the closed form). Otherwise G itself is inverted.
+    pub fn from_rotors(rotors: &[Rotor; 4]) -> Result<Self, Degenerate> {
+        let finite = rotors.iter().all(|r| {
+            r.position.iter().all(|x| x.is_finite())
+                && r.lift_coefficient.is_finite()
+                && r.lift_coefficient > 0.0
+                && r.torque_coefficient.is_finite()
+                && r.torque_coefficient > 0.0
+        });
+        if !finite {
+            return Err(Degenerate::BadValue);
+        }
+        let b = rotors[0].lift_coefficient;
+        let d = rotors[0].torque_coefficient;
+        let uniform = rotors
+            .iter()
+            .all(|r| r.lift_coefficient == b && r.torque_coefficient == d);
+        let inv_lift = rotors.map(|r| 1.0 / r.lift_coefficient);
+        if uniform {
+            let cx = rotors.iter().fold(0.0f64, |m, r| m.max(r.position[1].abs()));
+            let cy = rotors.iter().fold(0.0f64, |m, r| m.max(r.position[0].abs()));
+            if cx == 0.0 || cy == 0.0 {
+                return Err(Degenerate::Collinear);
+            }
+            let mut p = [[0.0; 4]; 4];
+            for (i, r) in rotors.iter().enumerate() {
+                p[0][i] = 1.0;
+                p[1][i] = r.position[1] / cx;
+                p[2][i] = -r.position[0] / cy;
+                p[3][i] = r.spin.sign();
+            }
+            let q = invert(&p).ok_or_else(|| diagnose(rotors))?;
+            let inverse = q.map(|row| [row[0], row[1] / cx, row[2] / cy, (b * row[3]) / d]);
+            Ok(Mixer {
+                g_scale: [b, b * cx, b * cy, d],
+                g: p,
+                inverse,
+                inv_lift,
+            })
+        } else {
+            let mut g = [[0.0; 4]; 4];
+            for (i, r) in rotors.iter().enumerate() {
+                let bi = r.lift_coefficient;
+                g[0][i] = bi;
+                g[1][i] = r.position[1] * bi;
+                g[2][i] = -r.position[0] * bi;
+                g[3][i] = r.spin.sign() * r.torque_coefficient;
+            }
+            // Rows normalised for the singularity test (their scales differ by decades).
+            let mut scale = [1.0; 4];
+            let mut n = g;
+            for (row, s) in n.iter_mut().zip(scale.iter_mut()) {
+                *s = row.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+                if *s == 0.0 {
+                    return Err(diagnose(rotors));
+                }
+                for x in row.iter_mut() {
+                    *x /= *s;
+                }
+            }
+            let q = invert(&n).ok_or_else(|| diagnose(rotors))?;
+            let mut inverse = [[0.0; 4]; 4];
+            for i in 0..4 {
+                for r in 0..4 {
+                    inverse[i][r] = rotors[i].lift_coefficient * (q[i][r] / scale[r]);
+                }
+            }
+            Ok(Mixer {
+                g_scale: [1.0; 4],
+                g,
+                inverse,
+                inv_lift,
+            })
+        }
+    }
+
+    /// G as one matrix (rows T, Mx, My, Mz; columns ω_i²).
+    pub fn forward_matrix(&self) -> [[f64; 4]; 4] {
+        let mut out = self.g;
+        for (row, s) in out.iter_mut().zip(self.g_scale) {
+            for x in row.iter_mut() {
+                *x *= s;
+            }
+        }
+        out
+    }
+
+    /// The same mixer in `G`, each value rounded to nearest.
+    pub fn cast<G: Real>(&self) -> Mixer<G> {
+        let c = G::from_f64;
+        Mixer {
+            g_scale: self.g_scale.map(c),
+            g: self.g.map(|r| r.map(c)),
+            inverse: self.inverse.map(|r| r.map(c)),
+            inv_lift: self.inv_lift.map(c),
+        }
+    }
+}
+
+/// Why the four rotors have no inverse: the first of the named causes that applies.
+fn diagnose(rotors: &[Rotor; 4]) -> Degenerate {
+    let ratio = |r: &Rotor| r.spin.sign() * r.torque_coefficient / r.lift_coefficient;
+    let k = ratio(&rotors[0]);
+    if rotors
+        .iter()
+        .all(|r| (ratio(r) - k).abs() <= 1e-9 * k.abs())
+    {
+        return Degenerate::SameSpin;
+    }
+    // Collinear: every (p_i − p_0) parallel to one direction.
+    let [x0, y0] = rotors[0].position;
+    let span = rotors.iter().fold(0.0f64, |m, r| {
+        m.max((r.position[0] - x0).abs())
+            .max((r.position[1] - y0).abs())
+    });
+    let collinear = rotors.iter().all(|a| {
+        rotors.iter().all(|c| {
+            let (ax, ay) = (a.position[0] - x0, a.position[1] - y0);
+            let (cx, cy) = (c.position[0] - x0, c.position[1] - y0);
+            (ax * cy - ay * cx).abs() <= 1e-9 * span * span
+        })
+    });
+    if collinear {
+        Degenerate::Collinear
+    } else {
+        Degenerate::Singular
+    }
+}
+
+/// The inverse of a 4 × 4 matrix whose rows have largest entry about 1 (Gauss–Jordan with
+/// partial pivoting), or `None` when a pivot falls below [`SINGULAR_PIVOT`].
+fn invert(m: &[[f64; 4]; 4]) -> Option<[[f64; 4]; 4]> {
+    let mut a = *m;
+    let mut inv = [[0.0; 4]; 4];
+    for (i, row) in inv.iter_mut().enumerate() {
+        row[i] = 1.0;
+    }
+    for col in 0..4 {
+        let mut pivot = col;
+        for r in col + 1..4 {
+            if a[r][col].abs() > a[pivot][col].abs() {
+                pivot = r;
+            }
+        }
+        let size = a[pivot][col].abs();
+        if size.is_nan() || size < SINGULAR_PIVOT {
+            return None;
+        }
+        a.swap(col, pivot);
+        inv.swap(col, pivot);
+        let p = a[col][col];
+        for k in 0..4 {
+            a[col][k] /= p;
+            inv[col][k] /= p;
+        }
+        for r in 0..4 {
+            if r == col {
+                continue;
+            }
+            let f = a[r][col];
+            if f == 0.0 {
+                continue;
+            }
+            for k in 0..4 {
+                a[r][k] -= f * a[col][k];
+                inv[r][k] -= f * inv[col][k];
+            }
+        }
+    }
+    Some(inv)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn plus_inverse_is_the_closed_form_bit_for_bit() {
+        let (l, b, d) = (0.5, 3.0e-6, 1.0e-7);
+        let m = Mixer::plus(l, b, d).unwrap();
+        let h = 0.5 / l;
+        let y = b / (4.0 * d);
+        let expect = [
+            [0.25, 0.0, h, -y],
+            [0.25, -h, 0.0, y],
+            [0.25, 0.0, -h, -y],
+            [0.25, h, 0.0, y],
+        ];
+        for (row, e) in m.inverse.iter().zip(expect) {
+            for (a, e) in row.iter().zip(e) {
+                assert!(a.to_bits() == e.to_bits() || (*a == 0.0 && e == 0.0), "{a} vs {e}");
+            }
+        }
+        assert_eq!(m.g_scale, [b, b * l, b * l, d]);
+        assert_eq!(m.g[1], [0.0, -1.0, 0.0, 1.0]);
+        assert_eq!(m.g[2], [1.0, 0.0, -1.0, 0.0]);
+        assert_eq!(m.g[3], [-1.0, 1.0, -1.0, 1.0]);
+    }
+
+    #[test]
+    fn degenerate_geometries_say_why() {
+        let mut same = x_rotors(0.2, 1e-6, 1e-8);
+        for r in same.iter_mut() {
+            r.spin = Spin::Cw;
+        }
+        assert_eq!(Mixer::from_rotors(&same), Err(Degenerate::SameSpin));
+        let mut line = plus_rotors(0.2, 1e-6, 1e-8);
+        for r in line.iter_mut() {
+            r.position[1] = 0.0;
+        }
+        assert_eq!(Mixer::from_rotors(&line), Err(Degenerate::Collinear));
+        let mut twins = x_rotors(0.2, 1e-6, 1e-8);
+        twins[2] = twins[0];
+        assert_eq!(Mixer::from_rotors(&twins), Err(Degenerate::Singular));
+    }
+}
