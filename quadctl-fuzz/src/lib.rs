@@ -307,7 +307,7 @@ pub const KEYS: &[&str] = &[
     "inertia",
     "drag",
     "lift_coefficient",
-    "drag_coefficient",
+    "torque_coefficient",
     "gravity",
     "rotor_speed_max",
     "translation",

@@ -21,9 +21,11 @@ fn spec() -> Spec {
             inertia: [0.3125, 0.3126, 0.625],
             drag: 0.25,
             lift_coefficient: 3.0e-6,
-            drag_coefficient: 1.0e-7,
+            torque_coefficient: 1.0e-7,
             gravity: 9.81,
             rotor_speed_max: 4000.0,
+            layout: Layout::Plus,
+            rotors: layout_rotors(Layout::Plus, 0.5, 3.0e-6, 1.0e-7).expect("plus has positions"),
         },
         translation: mpc(1.5, 150, 30, 1, [1.0; 3], [1e-3; 3]),
         rotation: mpc(0.1, 10, 3, 1, [1e4; 3], [1.0; 3]),
@@ -68,7 +70,7 @@ fn core_params_map_every_field() {
     assert_eq!(
         (
             v.lift_coefficient,
-            v.drag_coefficient,
+            v.torque_coefficient,
             v.gravity,
             v.rotor_speed_max
         ),

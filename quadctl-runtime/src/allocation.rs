@@ -33,18 +33,6 @@ pub struct Allocator<F = f64> {
     w_max: F,
 }
 
-/// `Σ_j m[j]·x[j]` over the nonzero `m[j]`, in order from 0 (a zero entry contributes nothing,
-/// not even a NaN of its `x[j]`). Selects, not branches.
-#[inline]
-fn row_dot<F: Real>(m: &[F; 4], x: &[F; 4]) -> F {
-    let mut acc = F::ZERO;
-    for (&mj, &xj) in m.iter().zip(x) {
-        let sum = acc + mj * xj;
-        acc = if mj != F::ZERO { sum } else { acc };
-    }
-    acc
-}
-
 impl<F: Real> Allocator<F> {
     /// The allocation of `vehicle` (non-finite entries stay non-finite and are caught where
     /// used).
@@ -58,14 +46,7 @@ impl<F: Real> Allocator<F> {
     /// The rotor forces f1..f4 that produce thrust `thrust` and body moment `moment` (unclipped).
     #[inline]
     pub fn rotor_forces(&self, thrust: F, moment: &[F; 3]) -> [F; 4] {
-        let w = [thrust, moment[0], moment[1], moment[2]];
-        let inv = &self.mixer.inverse;
-        [
-            row_dot(&inv[0], &w),
-            row_dot(&inv[1], &w),
-            row_dot(&inv[2], &w),
-            row_dot(&inv[3], &w),
-        ]
+        self.mixer.forces(thrust, moment)
     }
 
     /// Rotor speed commands for (T, M), with the speed limit applied and clipping reported.
@@ -110,15 +91,7 @@ impl<F: Real> Allocator<F> {
     /// The forward map G: rotor speeds to (T, M), as the plant applies it.
     #[inline]
     pub fn wrench(&self, w: &[F; 4]) -> (F, [F; 3]) {
-        let s = w.map(|wi| wi * wi);
-        let (g, k) = (&self.mixer.g, &self.mixer.g_scale);
-        let thrust = k[0] * row_dot(&g[0], &s);
-        let moment = [
-            k[1] * row_dot(&g[1], &s),
-            k[2] * row_dot(&g[2], &s),
-            k[3] * row_dot(&g[3], &s),
-        ];
-        (thrust, moment)
+        self.mixer.wrench(&w.map(|wi| wi * wi))
     }
 }
 

@@ -153,6 +153,47 @@ pub struct Mixer<F = f64> {
     pub inv_lift: [F; 4],
 }
 
+/// `Σ_j m[j]·x[j]` over the nonzero `m[j]`, in order from 0 (a zero entry contributes nothing,
+/// not even a NaN of its `x[j]`). Selects, not branches.
+#[inline]
+fn row_dot<F: Real>(m: &[F; 4], x: &[F; 4]) -> F {
+    let mut acc = F::ZERO;
+    for (&mj, &xj) in m.iter().zip(x) {
+        let sum = acc + mj * xj;
+        acc = if mj != F::ZERO { sum } else { acc };
+    }
+    acc
+}
+
+impl<F: Real> Mixer<F> {
+    /// The forward map G: squared rotor speeds `s` (ω_i², or e_i·ω_i² for rotors of
+    /// efficiency e_i) to (T, [Mx, My, Mz]).
+    #[inline]
+    pub fn wrench(&self, s: &[F; 4]) -> (F, [F; 3]) {
+        let (g, k) = (&self.g, &self.g_scale);
+        let thrust = k[0] * row_dot(&g[0], s);
+        let moment = [
+            k[1] * row_dot(&g[1], s),
+            k[2] * row_dot(&g[2], s),
+            k[3] * row_dot(&g[3], s),
+        ];
+        (thrust, moment)
+    }
+
+    /// The rotor forces f_i = b_i·ω_i² of thrust `thrust` and moment `moment` (unclipped).
+    #[inline]
+    pub fn forces(&self, thrust: F, moment: &[F; 3]) -> [F; 4] {
+        let w = [thrust, moment[0], moment[1], moment[2]];
+        let inv = &self.inverse;
+        [
+            row_dot(&inv[0], &w),
+            row_dot(&inv[1], &w),
+            row_dot(&inv[2], &w),
+            row_dot(&inv[3], &w),
+        ]
+    }
+}
+
 /// Relative pivot below which a (row-normalised) G counts as singular.
 const SINGULAR_PIVOT: f64 = 1e-9;
 
@@ -213,7 +254,8 @@ impl Mixer<f64> {
                 g: p,
                 inverse,
                 inv_lift,
-            })
+            }
+            .tidy())
         } else {
             let mut g = [[0.0; 4]; 4];
             for (i, r) in rotors.iter().enumerate() {
@@ -247,8 +289,22 @@ impl Mixer<f64> {
                 g,
                 inverse,
                 inv_lift,
-            })
+            }
+            .tidy())
         }
+    }
+
+    /// The same mixer with every zero entry +0 (elimination can leave −0, which reads oddly in
+    /// generated code and means the same).
+    fn tidy(mut self) -> Self {
+        for row in self.g.iter_mut().chain(self.inverse.iter_mut()) {
+            for x in row.iter_mut() {
+                if *x == 0.0 {
+                    *x = 0.0;
+                }
+            }
+        }
+        self
     }
 
     /// G as one matrix (rows T, Mx, My, Mz; columns ω_i²).

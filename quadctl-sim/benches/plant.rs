@@ -13,7 +13,10 @@ fn paper_plant() -> quadctl_spec::Plant {
         inertia: [0.3125, 0.3125, 0.625],
         drag: 0.25,
         lift_coefficient: 3.0e-6,
-        drag_coefficient: 1.0e-7,
+        torque_coefficient: 1.0e-7,
+        layout: quadctl_spec::Layout::Plus,
+        rotors: quadctl_spec::layout_rotors(quadctl_spec::Layout::Plus, 0.5, 3.0e-6, 1.0e-7)
+            .expect("plus has positions"),
         rotor_time_constant: 0.01,
         rotor_speed_max: 4000.0,
         gravity: 9.81,

@@ -22,6 +22,11 @@ pub enum SimError {
         /// What was expected.
         expected: &'static str,
     },
+    /// The plant's rotors have no allocation (G is singular).
+    Geometry {
+        /// Why.
+        reason: &'static str,
+    },
 }
 
 impl fmt::Display for SimError {
@@ -38,6 +43,11 @@ impl fmt::Display for SimError {
                 value,
                 expected,
             } => write!(f, "{name} = {value}: expected {expected}"),
+            SimError::Geometry { reason } => write!(
+                f,
+                "plant rotors: expected rotors that make thrust, roll, pitch and yaw moments \
+                 independently, found that {reason}"
+            ),
         }
     }
 }

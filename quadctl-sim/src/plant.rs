@@ -6,15 +6,18 @@
 //! - η̇ = Φ(η)·ω;  J·ω̇ = −ω×(Jω) + M_b + M_w
 //! - ẇᵢ = (wᵢ,cmd − wᵢ)/T_c with wᵢ,cmd clamped to [0, ω_max] (a NaN command counts as 0)
 //! - sᵢ = eᵢ·wᵢ² with eᵢ the rotor's efficiency (1 when healthy; a fault lowers the rotor's
-//!   thrust and its yaw-drag torque alike, as a lower effective speed would);
-//!   [T, M_b] = G·s, G = [[b, b, b, b], [0, −Lb, 0, Lb], [Lb, 0, −Lb, 0], [−d, d, −d, d]];
-//!   the rotor forces are fᵢ = b·sᵢ.
+//!   thrust and its drag torque alike, as a lower effective speed would);
+//!   [T, M_b] = G·s with G the scenario's rotor geometry (`plant.layout` or `[[plant.rotor]]`,
+//!   docs/model.md, "Rotor allocation"; for "plus" G = [[b, b, b, b], [0, −Lb, 0, Lb],
+//!   [Lb, 0, −Lb, 0], [−d, d, −d, d]]), evaluated as the controller's allocation evaluates it;
+//!   the rotor forces are fᵢ = bᵢ·sᵢ.
 //!
 //! Wind (inertial velocity v_w, held constant over a step): F_w = k_w·Rᵀ·v_w in body axes,
 //! which with F_d is drag on the air-relative velocity when k_w = k_d. With
 //! `drag_with_moment` the force acts at a centre of pressure `moment_arm` above the centre of
 //! mass along body z, so M_w = moment_arm·(e3 × F_w); with `drag`, M_w = 0.
 
+use quadctl_runtime::Mixer;
 use quadctl_spec::{Scenario, WindCoupling};
 
 use crate::error::{non_negative, positive, SimError};
@@ -102,11 +105,13 @@ pub struct Accelerations {
 pub struct Plant {
     mass: f64,
     gravity: f64,
-    arm: f64,
     inertia: [f64; 3],
     drag: f64,
     b: f64,
-    d: f64,
+    /// Each rotor's lift coefficient bᵢ.
+    lift: [f64; 4],
+    /// G and its inverse.
+    mixer: Mixer,
     tc: f64,
     w_max: f64,
     coupling: WindCoupling,
@@ -128,12 +133,20 @@ impl Plant {
         moment_arm: f64,
     ) -> Result<Self, SimError> {
         let mass = positive("plant.mass", p.mass)?;
+        positive("plant.arm_length", p.arm_length)?;
+        positive("plant.torque_coefficient", p.torque_coefficient)?;
+        for r in &p.rotors {
+            positive("plant.rotor.lift_coefficient", r.lift_coefficient)?;
+            positive("plant.rotor.torque_coefficient", r.torque_coefficient)?;
+        }
+        let mixer = Mixer::from_rotors(&p.rotors).map_err(|why| SimError::Geometry {
+            reason: why.reason(),
+        })?;
         // Δm may be negative (a lighter truth) but the true mass must stay positive.
         let total = positive("plant.mass + plant.delta_mass", mass + p.delta_mass)?;
         Ok(Plant {
             mass: total,
             gravity: positive("plant.gravity", p.gravity)?,
-            arm: positive("plant.arm_length", p.arm_length)?,
             inertia: [
                 positive("plant.inertia[0]", p.inertia[0])?,
                 positive("plant.inertia[1]", p.inertia[1])?,
@@ -141,7 +154,8 @@ impl Plant {
             ],
             drag: non_negative("plant.drag", p.drag)?,
             b: positive("plant.lift_coefficient", p.lift_coefficient)?,
-            d: positive("plant.drag_coefficient", p.drag_coefficient)?,
+            lift: p.rotors.map(|r| r.lift_coefficient),
+            mixer,
             tc: positive("plant.rotor_time_constant", p.rotor_time_constant)?,
             w_max: positive("plant.rotor_speed_max", p.rotor_speed_max)?,
             coupling,
@@ -175,9 +189,23 @@ impl Plant {
         self.inertia
     }
 
-    /// Rotor speed that holds the TRUE mass in hover: √((m+Δm)·g/(4b)).
+    /// Rotor speed that holds the TRUE mass in hover when four rotors of lift b share it
+    /// equally ("plus", "x"): √((m+Δm)·g/(4b)). See [`Plant::hover_speeds`] for any geometry.
     pub fn hover_speed(&self) -> f64 {
         libm::sqrt(self.mass * self.gravity / (4.0 * self.b))
+    }
+
+    /// Rotor speeds that hold the TRUE mass in level hover with no moment: ωᵢ = √(fᵢ/bᵢ) with
+    /// f = G⁻¹·((m+Δm)·g, 0, 0, 0) (for "plus" and "x", [`Plant::hover_speed`] on every rotor).
+    pub fn hover_speeds(&self) -> [f64; 4] {
+        let weight = self.mass * self.gravity;
+        let f = self.mixer.forces(weight, &[0.0; 3]);
+        [0, 1, 2, 3].map(|i| libm::sqrt(f[i].max(0.0) / self.lift[i]))
+    }
+
+    /// The geometry's G and G⁻¹.
+    pub fn geometry(&self) -> &Mixer {
+        &self.mixer
     }
 
     /// The command after the plant's limits: [0, ω_max], NaN → 0.
@@ -186,44 +214,30 @@ impl Plant {
         w_cmd.map(|c| if c > 0.0 { c.min(self.w_max) } else { 0.0 })
     }
 
-    /// Rotor forces fᵢ = eᵢ·b·wᵢ², N.
+    /// Rotor forces fᵢ = eᵢ·bᵢ·wᵢ², N.
     #[inline]
     pub fn rotor_forces(&self, w: &[f64; 4], efficiency: &[f64; 4]) -> [f64; 4] {
-        [0, 1, 2, 3].map(|i| efficiency[i] * self.b * w[i] * w[i])
+        [0, 1, 2, 3].map(|i| efficiency[i] * self.lift[i] * w[i] * w[i])
     }
 
     /// [T, Mx, My, Mz] = G·(e∘w²).
     #[inline]
     pub fn mixer(&self, w: &[f64; 4], efficiency: &[f64; 4]) -> (f64, [f64; 3]) {
         let s = [0, 1, 2, 3].map(|i| efficiency[i] * w[i] * w[i]);
-        let lb = self.arm * self.b;
-        (
-            self.b * (s[0] + s[1] + s[2] + s[3]),
-            [
-                lb * (s[3] - s[1]),
-                lb * (s[0] - s[2]),
-                self.d * (-s[0] + s[1] - s[2] + s[3]),
-            ],
-        )
+        self.mixer.wrench(&s)
     }
 
-    /// The inverse of G as rotor forces fᵢ = b·wᵢ² (docs/model.md, "Rotor allocation",
-    /// eq. 9):
-    /// f1 = T/4 + My/(2L) − b·Mz/(4d), f2 = T/4 − Mx/(2L) + b·Mz/(4d),
-    /// f3 = T/4 − My/(2L) − b·Mz/(4d), f4 = T/4 + Mx/(2L) + b·Mz/(4d).
+    /// The inverse of G as rotor forces fᵢ = bᵢ·wᵢ² (docs/model.md, "Rotor allocation"; for
+    /// "plus", eq. 9: f1 = T/4 + My/(2L) − b·Mz/(4d), f2 = T/4 − Mx/(2L) + b·Mz/(4d),
+    /// f3 = T/4 − My/(2L) − b·Mz/(4d), f4 = T/4 + Mx/(2L) + b·Mz/(4d)).
     pub fn allocate(&self, thrust: f64, moment: &[f64; 3]) -> [f64; 4] {
-        let t = thrust / 4.0;
-        let mx = moment[0] / (2.0 * self.arm);
-        let my = moment[1] / (2.0 * self.arm);
-        let mz = self.b * moment[2] / (4.0 * self.d);
-        [t + my - mz, t - mx + mz, t - my - mz, t + mx + mz]
+        self.mixer.forces(thrust, moment)
     }
 
-    /// Rotor speed commands for (T, M): √(max(fᵢ, 0)/b), clamped to ω_max.
+    /// Rotor speed commands for (T, M): √(max(fᵢ, 0)/bᵢ), clamped to ω_max.
     pub fn rotor_commands(&self, thrust: f64, moment: &[f64; 3]) -> [f64; 4] {
-        let w = self
-            .allocate(thrust, moment)
-            .map(|f| libm::sqrt(f.max(0.0) / self.b));
+        let f = self.allocate(thrust, moment);
+        let w = [0, 1, 2, 3].map(|i| libm::sqrt(f[i].max(0.0) / self.lift[i]));
         self.clamp_commands(&w)
     }
 
@@ -316,3 +330,4 @@ impl Plant {
         *x = x.add_scaled(&sum, dt / 6.0);
     }
 }
+

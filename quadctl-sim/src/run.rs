@@ -76,7 +76,7 @@ pub fn initial_state(
     plant: &Plant,
     trajectory: &AnyTrajectory,
 ) -> Result<PlantState, SimError> {
-    let w = [plant.hover_speed(); 4];
+    let w = plant.hover_speeds();
     let x = match &scenario.initial {
         InitialState::OnTrajectory => PlantState {
             p: trajectory.position(0.0),

@@ -122,6 +122,71 @@ impl fmt::Display for SpecError {
 
 impl std::error::Error for SpecError {}
 
+/// Something in a spec or scenario file that is accepted but should change (an old key name,
+/// say): located like a [`SpecError`], printed with `warning:`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct SpecWarning {
+    /// File name as given to the parser.
+    pub file: String,
+    /// Dotted key path.
+    pub key: String,
+    /// 1-based line of `span.start`.
+    pub line: usize,
+    /// 1-based column (in characters) of `span.start`.
+    pub column: usize,
+    /// Byte range in the source.
+    pub span: Range<usize>,
+    /// What to do, e.g. ``renamed: write `vehicle.torque_coefficient` ``.
+    pub message: String,
+}
+
+impl SpecWarning {
+    /// A warning at `span` of `source`.
+    pub fn new(
+        file: &str,
+        source: &str,
+        key: impl Into<String>,
+        span: Range<usize>,
+        message: impl Into<String>,
+    ) -> Self {
+        let span = clamp_span(source, span);
+        let (line, column) = line_column(source, span.start);
+        SpecWarning {
+            file: file.to_owned(),
+            key: key.into(),
+            line,
+            column,
+            span,
+            message: message.into(),
+        }
+    }
+
+    /// The rustc-style block, as [`SpecError::render`] but headed `warning:`.
+    pub fn render(&self, source: &str) -> String {
+        let line_no = self.line.to_string();
+        let pad = " ".repeat(line_no.len());
+        let mut out = format!(
+            "warning: {}: {}\n{pad}--> {}:{}:{}\n",
+            self.key, self.message, self.file, self.line, self.column
+        );
+        if let Some((text, marker)) = snippet(source, &self.span, self.line) {
+            out.push_str(&format!("{pad} |\n{line_no} | {text}\n{pad} | {marker}\n"));
+        }
+        out
+    }
+}
+
+impl fmt::Display for SpecWarning {
+    /// One line: `file:line:column: warning: key: message`.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{}:{}:{}: warning: {}: {}",
+            self.file, self.line, self.column, self.key, self.message
+        )
+    }
+}
+
 /// Every problem found in one file (never empty when returned as an error).
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct SpecErrors {

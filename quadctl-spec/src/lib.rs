@@ -4,6 +4,7 @@
 
 mod error;
 mod fields;
+mod geometry;
 mod limits;
 mod load;
 mod locate;
@@ -13,20 +14,22 @@ mod runtime;
 mod scenario;
 mod spec;
 
-pub use error::{SpecError, SpecErrors};
+pub use error::{SpecError, SpecErrors, SpecWarning};
+pub use geometry::{layout_rotors, mixer_of, LAYOUTS, ROTORS};
 pub use limits::*;
-pub use load::{load_scenario, load_spec};
+pub use load::{load_scenario, load_scenario_with_warnings, load_spec, load_spec_with_warnings};
 pub use locate::key_position;
 pub use model::*;
 pub use reader::printable;
 pub use scenario::{
-    from_spec_path, parse_scenario, parse_scenario_in, step_divides, step_error, DEFAULT_AIRSPEED,
-    DEFAULT_DIVERGENCE_ERROR, DEFAULT_DT, DEFAULT_DURATION, DEFAULT_MOMENT_ARM, DEFAULT_SEED,
-    DEFAULT_W20, DEFAULT_WIND_ALTITUDE,
+    from_spec_path, parse_scenario, parse_scenario_in, parse_scenario_in_with_warnings,
+    step_divides, step_error, DEFAULT_AIRSPEED, DEFAULT_DIVERGENCE_ERROR, DEFAULT_DT,
+    DEFAULT_DURATION, DEFAULT_MOMENT_ARM, DEFAULT_SEED, DEFAULT_W20, DEFAULT_WIND_ALTITUDE,
 };
 pub use spec::{
-    parse_spec, DEFAULT_DECAY_TIME, DEFAULT_GRAVITY, DEFAULT_RIPPLE_FRACTION,
-    DEFAULT_ROTOR_SPEED_MAX, DEFAULT_ROTOR_TIME_CONSTANT, DEFAULT_SAMPLE_TIME,
+    parse_spec, parse_spec_with_warnings, DEFAULT_DECAY_TIME, DEFAULT_GRAVITY,
+    DEFAULT_RIPPLE_FRACTION, DEFAULT_ROTOR_SPEED_MAX, DEFAULT_ROTOR_TIME_CONSTANT,
+    DEFAULT_SAMPLE_TIME,
 };
 
 /// The paper's controller spec (`specs/paper.toml`), embedded.

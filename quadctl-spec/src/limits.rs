@@ -52,8 +52,8 @@ pub mod plausible {
     pub const DRAG: (f64, f64) = (1e-9, 1e4);
     /// `vehicle.lift_coefficient` (b), N·s².
     pub const LIFT_COEFFICIENT: (f64, f64) = (1e-12, 1.0);
-    /// `vehicle.drag_coefficient` (d), N·m·s².
-    pub const DRAG_COEFFICIENT: (f64, f64) = (1e-15, 1.0);
+    /// `vehicle.torque_coefficient` (d), N·m·s².
+    pub const TORQUE_COEFFICIENT: (f64, f64) = (1e-15, 1.0);
     /// `vehicle.gravity`, m/s².
     pub const GRAVITY: (f64, f64) = (0.1, 100.0);
     /// `vehicle.rotor_speed_max`, rad/s.

@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use crate::error::{line_column, SpecError};
+use crate::error::{line_column, SpecError, SpecWarning};
 use crate::limits::MAX_FILE_BYTES;
 use crate::model::{Scenario, Spec};
 use crate::{parse_scenario_in, parse_spec, SpecErrors};
@@ -13,6 +13,22 @@ use crate::{parse_scenario_in, parse_spec, SpecErrors};
 pub fn load_spec(path: &Path) -> Result<Spec, SpecErrors> {
     let (source, file) = read(path)?;
     parse_spec(&source, &file)
+}
+
+/// [`load_spec`], with the warnings of a spec that parsed (see
+/// [`parse_spec_with_warnings`](crate::parse_spec_with_warnings)).
+pub fn load_spec_with_warnings(path: &Path) -> Result<(Spec, Vec<SpecWarning>), SpecErrors> {
+    let (source, file) = read(path)?;
+    crate::parse_spec_with_warnings(&source, &file)
+}
+
+/// [`load_scenario`], with the warnings of a scenario that parsed.
+pub fn load_scenario_with_warnings(
+    path: &Path,
+) -> Result<(Scenario, Vec<SpecWarning>), SpecErrors> {
+    let (source, file) = read(path)?;
+    let dir = path.parent().unwrap_or(Path::new(""));
+    crate::parse_scenario_in_with_warnings(&source, &file, dir)
 }
 
 /// Read and parse a scenario file (see [`load_spec`]); a relative `plant.from_spec` is read

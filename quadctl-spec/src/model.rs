@@ -9,6 +9,33 @@ pub type Vec3 = [f64; 3];
 /// The observer, discretisation, observer-input and thrust-mode choices: the runtime's own
 /// enums, so a spec's value is the value the generated controller runs with.
 pub use quadctl_runtime::{Discretization, ObserverInput, ObserverKind, ThrustMode};
+/// One rotor of a geometry and its spin: the runtime's own types (see `quadctl_runtime::mixer`).
+pub use quadctl_runtime::{Mixer, Rotor, Spin};
+
+/// Where a vehicle's rotors come from (`layout`, or `[[rotor]]` tables).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum Layout {
+    /// The paper's "+" (`layout = "plus"`, the default): rotor 1 at the back, 2 right, 3
+    /// front, 4 left, at `arm_length`; 1 and 3 spin counter-clockwise seen from above.
+    #[default]
+    Plus,
+    /// RotorPy's "x" (`layout = "x"`): rotor 1 front left, 2 front right, 3 rear right, 4 rear
+    /// left, at `arm_length` on the diagonals; 1 and 3 spin clockwise seen from above.
+    X,
+    /// Four `[[rotor]]` tables, each with its position, spin and coefficients.
+    Rotors,
+}
+
+impl Layout {
+    /// The spec spelling (`"rotors"` for tables, which have no `layout` value).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Layout::Plus => "plus",
+            Layout::X => "x",
+            Layout::Rotors => "rotors",
+        }
+    }
+}
 
 /// A validated controller spec: one `*.toml` file.
 #[derive(Debug, Clone, PartialEq)]
@@ -107,12 +134,17 @@ pub struct Vehicle {
     pub drag: f64,
     /// Rotor lift coefficient b in N·s² (Table 1: 3.0e-6).
     pub lift_coefficient: f64,
-    /// Rotor drag (yaw) coefficient d in N·m·s² (Table 1: 1.0e-7).
-    pub drag_coefficient: f64,
+    /// Rotor torque coefficient d in N·m·s²: yaw moment per ω² (Table 1's "d": 1.0e-7;
+    /// `torque_coefficient`, once `torque_coefficient`).
+    pub torque_coefficient: f64,
     /// Gravity g in m/s² (not in Table 1; default 9.81).
     pub gravity: f64,
     /// Rotor speed limit ω_max in rad/s (not in the paper; default 4000).
     pub rotor_speed_max: f64,
+    /// How the rotors are placed (`layout`, default "plus", or `[[vehicle.rotor]]`).
+    pub layout: Layout,
+    /// The four rotors: positions, spins and coefficients (from `layout` or the tables).
+    pub rotors: [Rotor; 4],
 }
 
 /// One MPC (translational or rotational), Maciejowski's condensed form.
@@ -334,8 +366,12 @@ pub struct Plant {
     pub drag: f64,
     /// Rotor lift coefficient b.
     pub lift_coefficient: f64,
-    /// Rotor yaw-drag coefficient d.
-    pub drag_coefficient: f64,
+    /// Rotor torque coefficient d (yaw moment per ω²).
+    pub torque_coefficient: f64,
+    /// How the rotors are placed (`layout`, `[[plant.rotor]]`, or `from_spec`'s).
+    pub layout: Layout,
+    /// The four rotors of the truth.
+    pub rotors: [Rotor; 4],
     /// Rotor time constant T_c in s (Table 1: 0.01).
     pub rotor_time_constant: f64,
     /// Rotor speed limit in rad/s.

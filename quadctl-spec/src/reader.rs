@@ -10,7 +10,7 @@ use std::ops::Range;
 
 use toml_edit::{Document, Item, TableLike, Value};
 
-use crate::error::SpecError;
+use crate::error::{SpecError, SpecWarning};
 use crate::limits::MAX_ERRORS;
 use crate::model::Vec3;
 
@@ -23,6 +23,16 @@ pub(crate) fn parse_with<T>(
     read: impl FnOnce(&mut Ctx<'_>, &mut Section<'_>) -> Option<T>,
     placeholder: fn() -> T,
 ) -> Result<T, crate::SpecErrors> {
+    parse_with_warnings(source, file, read, placeholder).map(|(value, _)| value)
+}
+
+/// [`parse_with`], with the warnings of a file that parsed.
+pub(crate) fn parse_with_warnings<T>(
+    source: &str,
+    file: &str,
+    read: impl FnOnce(&mut Ctx<'_>, &mut Section<'_>) -> Option<T>,
+    placeholder: fn() -> T,
+) -> Result<(T, Vec<SpecWarning>), crate::SpecErrors> {
     let mut ctx = Ctx::new(source, file);
     let doc = match Document::parse(source) {
         Ok(doc) => doc,
@@ -45,6 +55,8 @@ pub(crate) struct Ctx<'s> {
     omitted: usize,
     /// The span of the first of them.
     first_omitted: Option<Range<usize>>,
+    /// Warnings, in the order found.
+    warnings: Vec<SpecWarning>,
 }
 
 impl<'s> Ctx<'s> {
@@ -55,7 +67,14 @@ impl<'s> Ctx<'s> {
             errors: Vec::new(),
             omitted: 0,
             first_omitted: None,
+            warnings: Vec::new(),
         }
+    }
+
+    /// Record a warning at `span`.
+    pub(crate) fn warn(&mut self, key: &str, span: Range<usize>, message: impl Into<String>) {
+        let w = SpecWarning::new(self.file, self.source, key, span, message);
+        self.warnings.push(w);
     }
 
     /// Record an error at `span`.
@@ -138,10 +157,15 @@ impl<'s> Ctx<'s> {
         }
     }
 
-    /// The parsed value if no error was recorded, else every error in file order.
-    pub(crate) fn finish<T>(mut self, value: T) -> Result<T, crate::SpecErrors> {
+    /// The parsed value and the warnings if no error was recorded, else every error in file
+    /// order.
+    pub(crate) fn finish<T>(
+        mut self,
+        value: T,
+    ) -> Result<(T, Vec<SpecWarning>), crate::SpecErrors> {
         if self.errors.is_empty() {
-            Ok(value)
+            self.warnings.sort_by_key(|w| w.span.start);
+            Ok((value, self.warnings))
         } else {
             // Stable: errors at one position keep the order they were found in.
             self.errors.sort_by_key(|e| e.span.start);
@@ -442,6 +466,45 @@ impl<'d> Entry<'d> {
         ok.then_some(out)
     }
 
+    /// A rotor position: 2 or 3 finite numbers (x, y[, z]); z is accepted and not used.
+    pub(crate) fn position(&self, ctx: &mut Ctx<'_>) -> Option<[f64; 2]> {
+        match self.item.as_value() {
+            Some(Value::Array(a)) if a.len() == 2 => {
+                self.elements::<2>(ctx, a, Rule::FINITE).map(|s| s.value)
+            }
+            Some(Value::Array(a)) if a.len() == 3 => self
+                .elements::<3>(ctx, a, Rule::FINITE)
+                .map(|s| [s.value[0], s.value[1]]),
+            _ => {
+                self.type_error(ctx, "an array of 2 or 3 numbers (x, y[, z]) in m");
+                None
+            }
+        }
+    }
+
+    /// An array of tables (`[[key]]`), one section per table (paths `key[0]`, `key[1]`, ...).
+    pub(crate) fn tables(&self, ctx: &mut Ctx<'_>) -> Option<Vec<Section<'d>>> {
+        match self.item {
+            Item::ArrayOfTables(a) => Some(
+                a.iter()
+                    .enumerate()
+                    .map(|(i, t)| Section {
+                        path: format!("{}[{i}]", self.path),
+                        table: Some(t as &dyn TableLike),
+                        anchor: t.span().unwrap_or_else(|| self.span.clone()),
+                        known: Vec::new(),
+                        aliases: Vec::new(),
+                        check_unknown: true,
+                    })
+                    .collect(),
+            ),
+            _ => {
+                self.type_error(ctx, "an array of tables ([[...]] headers)");
+                None
+            }
+        }
+    }
+
     /// A boolean.
     pub(crate) fn boolean(&self, ctx: &mut Ctx<'_>) -> Option<bool> {
         match self.item.as_value() {
@@ -461,6 +524,7 @@ impl<'d> Entry<'d> {
                 table: Some(t),
                 anchor,
                 known: Vec::new(),
+                aliases: Vec::new(),
                 check_unknown: true,
             }),
             None => {
@@ -521,6 +585,8 @@ pub(crate) struct Section<'d> {
     /// Where "missing key" errors point: the table's name, or the file start for the root.
     anchor: Range<usize>,
     known: Vec<&'static str>,
+    /// Old names still read, not listed among the known keys.
+    aliases: Vec<&'static str>,
     check_unknown: bool,
 }
 
@@ -532,6 +598,7 @@ impl<'d> Section<'d> {
             table: Some(table),
             anchor: 0..0,
             known: Vec::new(),
+            aliases: Vec::new(),
             check_unknown: true,
         }
     }
@@ -573,6 +640,17 @@ impl<'d> Section<'d> {
             path: self.path_of(key),
             span,
         })
+    }
+
+    /// Look up `key`, the old name of a key: read as known, but not offered in the list of
+    /// known keys.
+    pub(crate) fn get_alias(&mut self, key: &'static str) -> Option<Entry<'d>> {
+        let entry = self.get(key);
+        self.known.retain(|k| *k != key);
+        if !self.aliases.contains(&key) {
+            self.aliases.push(key);
+        }
+        entry
     }
 
     /// Look a required `key` up; if absent, record "expected `what`, found nothing".
@@ -771,6 +849,7 @@ impl<'d> Section<'d> {
                 table: None,
                 anchor: self.anchor.clone(),
                 known: Vec::new(),
+                aliases: Vec::new(),
                 check_unknown: false,
             }),
         }
@@ -794,7 +873,7 @@ impl<'d> Section<'d> {
         };
         let expected = format!("{where_}: {}", self.known.join(", "));
         for (key, item) in table.iter() {
-            if self.known.contains(&key) || item.is_none() {
+            if self.known.contains(&key) || self.aliases.contains(&key) || item.is_none() {
                 continue;
             }
             let span = self.key_span(key);

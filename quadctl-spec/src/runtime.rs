@@ -7,7 +7,8 @@ use quadctl_runtime as rt;
 use crate::model::Spec;
 
 impl Spec {
-    /// The runtime core's parameters: vehicle, observer, inversion, T_s.
+    /// The runtime core's parameters: vehicle (with G and G⁻¹ of its rotors, computed here once
+    /// for the generated code and the in-memory design alike), observer, inversion, T_s.
     ///
     /// ```
     /// let params = quadctl_spec::Spec::paper().core_params();
@@ -27,9 +28,10 @@ impl Spec {
                 inertia: v.inertia,
                 drag: v.drag,
                 lift_coefficient: v.lift_coefficient,
-                drag_coefficient: v.drag_coefficient,
+                torque_coefficient: v.torque_coefficient,
                 gravity: v.gravity,
                 rotor_speed_max: v.rotor_speed_max,
+                mixer: crate::geometry::mixer_of(&v.rotors),
             },
             observer: rt::ObserverParams {
                 kind: o.kind,

@@ -92,6 +92,21 @@ pub fn parse_scenario_in(source: &str, file: &str, dir: &Path) -> Result<Scenari
     )
 }
 
+/// [`parse_scenario_in`], with the warnings of a scenario that parsed (an old key name, say),
+/// in file order.
+pub fn parse_scenario_in_with_warnings(
+    source: &str,
+    file: &str,
+    dir: &Path,
+) -> Result<(Scenario, Vec<crate::SpecWarning>), SpecErrors> {
+    crate::reader::parse_with_warnings(
+        source,
+        file,
+        |ctx, root| read_scenario(ctx, root, dir),
+        placeholder,
+    )
+}
+
 /// The file a scenario's `plant.from_spec` names, resolved as [`parse_scenario_in`] reads it
 /// (relative to `dir`), or `None` when it names none. Commands use it to never write over it.
 pub fn from_spec_path(source: &str, dir: &Path) -> Option<std::path::PathBuf> {
@@ -166,7 +181,9 @@ fn placeholder() -> Scenario {
             inertia: [1.0; 3],
             drag: 1.0,
             lift_coefficient: 1.0,
-            drag_coefficient: 1.0,
+            torque_coefficient: 1.0,
+            layout: Layout::Plus,
+            rotors: quadctl_runtime::mixer::plus_rotors(1.0, 1.0, 1.0),
             rotor_time_constant: 1.0,
             rotor_speed_max: DEFAULT_ROTOR_SPEED_MAX,
             gravity: DEFAULT_GRAVITY,
@@ -349,7 +366,9 @@ fn plant_base(ctx: &mut Ctx<'_>, s: &mut Section<'_>, dir: &Path) -> PlantBase {
                 inertia: v.inertia,
                 drag: v.drag,
                 lift_coefficient: v.lift_coefficient,
-                drag_coefficient: v.drag_coefficient,
+                torque_coefficient: v.torque_coefficient,
+                layout: v.layout,
+                rotors: v.rotors,
                 rotor_time_constant: spec.analysis.rotor_time_constant,
                 rotor_speed_max: v.rotor_speed_max,
                 gravity: v.gravity,
@@ -436,11 +455,11 @@ fn read_plant(ctx: &mut Ctx<'_>, s: &mut Section<'_>, dir: &Path) -> Option<Plan
         "lift_coefficient",
         base.default(|p| p.lift_coefficient),
     );
-    let drag_coefficient = plant_number(
+    let torque_coefficient = crate::spec::torque_coefficient(
         ctx,
         s,
-        "drag_coefficient",
-        base.default(|p| p.drag_coefficient),
+        base.default(|p| p.torque_coefficient),
+        Rule::POSITIVE,
     );
     let rotor_time_constant = plant_number(
         ctx,
@@ -463,6 +482,21 @@ fn read_plant(ctx: &mut Ctx<'_>, s: &mut Section<'_>, dir: &Path) -> Option<Plan
         "gravity",
         Some(base.default(|p| p.gravity).unwrap_or(DEFAULT_GRAVITY)),
     );
+    let default_geometry = match &base {
+        PlantBase::Spec(p) => (p.layout, Some(p.rotors)),
+        _ => (Layout::Plus, None),
+    };
+    let (layout, rotors) = crate::geometry::read_geometry(
+        ctx,
+        s,
+        crate::geometry::GeometryInputs {
+            arm: arm_length,
+            lift: lift_coefficient,
+            torque: torque_coefficient,
+            weight: mass.zip(gravity).map(|(m, g)| m * g),
+            default: default_geometry,
+        },
+    )?;
     Some(Plant {
         mass: mass?,
         delta_mass: delta_mass?,
@@ -470,7 +504,9 @@ fn read_plant(ctx: &mut Ctx<'_>, s: &mut Section<'_>, dir: &Path) -> Option<Plan
         inertia: inertia?,
         drag: drag?,
         lift_coefficient: lift_coefficient?,
-        drag_coefficient: drag_coefficient?,
+        torque_coefficient: torque_coefficient?,
+        layout,
+        rotors,
         rotor_time_constant: rotor_time_constant?,
         rotor_speed_max: rotor_speed_max?,
         gravity: gravity?,

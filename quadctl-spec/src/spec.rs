@@ -65,15 +65,15 @@ const DRAG: Rule = Rule::plausible(
     plausible::DRAG.1,
     "a drag coefficient in 1e-9..=1e4 N·s/m",
 );
-const LIFT_COEFFICIENT: Rule = Rule::plausible(
+pub(crate) const LIFT_COEFFICIENT: Rule = Rule::plausible(
     plausible::LIFT_COEFFICIENT.0,
     plausible::LIFT_COEFFICIENT.1,
     "a lift coefficient in 1e-12..=1 N·s²",
 );
-const DRAG_COEFFICIENT: Rule = Rule::plausible(
-    plausible::DRAG_COEFFICIENT.0,
-    plausible::DRAG_COEFFICIENT.1,
-    "a rotor drag coefficient in 1e-15..=1 N·m·s²",
+pub(crate) const TORQUE_COEFFICIENT: Rule = Rule::plausible(
+    plausible::TORQUE_COEFFICIENT.0,
+    plausible::TORQUE_COEFFICIENT.1,
+    "a rotor torque coefficient in 1e-15..=1 N·m·s²",
 );
 const GRAVITY: Rule = Rule::plausible(
     plausible::GRAVITY.0,
@@ -107,6 +107,15 @@ pub fn parse_spec(source: &str, file: &str) -> Result<Spec, SpecErrors> {
     crate::reader::parse_with(source, file, read_spec, placeholder)
 }
 
+/// [`parse_spec`], with the warnings of a spec that parsed (an old key name, say), in file
+/// order.
+pub fn parse_spec_with_warnings(
+    source: &str,
+    file: &str,
+) -> Result<(Spec, Vec<crate::SpecWarning>), SpecErrors> {
+    crate::reader::parse_with_warnings(source, file, read_spec, placeholder)
+}
+
 /// Never returned: stands in for the spec when errors were recorded.
 fn placeholder() -> Spec {
     let mpc = MpcSpec {
@@ -127,9 +136,11 @@ fn placeholder() -> Spec {
             inertia: [1.0; 3],
             drag: 1.0,
             lift_coefficient: 1.0,
-            drag_coefficient: 1.0,
+            torque_coefficient: 1.0,
             gravity: DEFAULT_GRAVITY,
             rotor_speed_max: DEFAULT_ROTOR_SPEED_MAX,
+            layout: Layout::Plus,
+            rotors: quadctl_runtime::mixer::plus_rotors(1.0, 1.0, 1.0),
         },
         translation: mpc.clone(),
         rotation: mpc,
@@ -330,7 +341,7 @@ fn read_vehicle(ctx: &mut Ctx<'_>, s: &mut Section<'_>) -> Option<Vehicle> {
     let inertia = s.vec3(ctx, "inertia", INERTIA, false);
     let drag = s.number(ctx, "drag", DRAG);
     let lift_coefficient = s.number(ctx, "lift_coefficient", LIFT_COEFFICIENT);
-    let drag_coefficient = s.number(ctx, "drag_coefficient", DRAG_COEFFICIENT);
+    let torque_coefficient = torque_coefficient(ctx, s, None, TORQUE_COEFFICIENT);
     let gravity = s.number_or(ctx, "gravity", DEFAULT_GRAVITY, GRAVITY);
     let rotor_speed_max = s.number_or(
         ctx,
@@ -342,16 +353,75 @@ fn read_vehicle(ctx: &mut Ctx<'_>, s: &mut Section<'_>) -> Option<Vehicle> {
     {
         lift_check(ctx, s, m, b, g, w);
     }
+    let geometry = crate::geometry::read_geometry(
+        ctx,
+        s,
+        crate::geometry::GeometryInputs {
+            arm: arm_length,
+            lift: lift_coefficient,
+            torque: torque_coefficient,
+            weight: mass.zip(gravity).map(|(m, g)| m * g),
+            default: (Layout::Plus, None),
+        },
+    );
+    let (layout, rotors) = geometry?;
     Some(Vehicle {
         mass: mass?,
         arm_length: arm_length?,
         inertia: inertia?.value,
         drag: drag?,
         lift_coefficient: lift_coefficient?,
-        drag_coefficient: drag_coefficient?,
+        torque_coefficient: torque_coefficient?,
         gravity: gravity?,
         rotor_speed_max: rotor_speed_max?,
+        layout,
+        rotors,
     })
+}
+
+/// `torque_coefficient`, or its old name `drag_coefficient` with a warning (both at once is an
+/// error). Required unless `default` is given; the value must satisfy `rule`.
+pub(crate) fn torque_coefficient(
+    ctx: &mut Ctx<'_>,
+    s: &mut Section<'_>,
+    default: Option<f64>,
+    rule: Rule,
+) -> Option<f64> {
+    let new = s.get("torque_coefficient");
+    let old = s.get_alias("drag_coefficient");
+    match (new, old) {
+        (Some(_), Some(old)) => {
+            let found = ctx.text(&old.span);
+            ctx.error(
+                &old.path,
+                old.span.clone(),
+                format!(
+                    "no `drag_coefficient` next to `{}` (it is the old name of the same \
+                     value: delete it)",
+                    s.path_of("torque_coefficient")
+                ),
+                found,
+            );
+            None
+        }
+        (Some(e), None) => e.number(ctx, rule),
+        (None, Some(old)) => {
+            ctx.warn(
+                &old.path,
+                old.span.clone(),
+                format!(
+                    "`drag_coefficient` is the old name of the rotor torque coefficient (yaw \
+                     moment per ω²); write `{}` instead",
+                    s.path_of("torque_coefficient")
+                ),
+            );
+            old.number(ctx, rule)
+        }
+        (None, None) => match default {
+            Some(d) => Some(d),
+            None => s.number(ctx, "torque_coefficient", rule),
+        },
+    }
 }
 
 /// The rotors at `rotor_speed_max` must lift the vehicle: 4·b·ω_max² > m·g. The error is at

@@ -61,7 +61,7 @@ fn paper_spec_holds_tables_1_and_2() {
         (v.mass, v.arm_length, v.inertia, v.drag),
         (5.0, 0.5, [0.3125, 0.3125, 0.625], 0.25)
     );
-    assert_eq!((v.lift_coefficient, v.drag_coefficient), (3.0e-6, 1.0e-7));
+    assert_eq!((v.lift_coefficient, v.torque_coefficient), (3.0e-6, 1.0e-7));
     assert_eq!((v.gravity, v.rotor_speed_max), (9.81, 4000.0));
 
     let t = &s.translation;
@@ -107,7 +107,7 @@ fn omitted_optional_keys_take_the_documented_defaults() {
         inertia = [0.3125, 0.3125, 0.625]
         drag = 0.25
         lift_coefficient = 3.0e-6
-        drag_coefficient = 1.0e-7
+        torque_coefficient = 1.0e-7
         [translation]
         tref = 1.5
         hp = 150
@@ -180,7 +180,7 @@ fn constrained_rotation_bounds_fit_the_rotors_at_hover() {
             m,
             v.arm_length,
             v.lift_coefficient,
-            v.drag_coefficient,
+            v.torque_coefficient,
         ) {
             assert!(
                 f > 0.0 && f < f_max,

@@ -151,7 +151,7 @@ const KEYS: &[&str] = &[
     "inertia",
     "drag",
     "lift_coefficient",
-    "drag_coefficient",
+    "torque_coefficient",
     "gravity",
     "rotor_speed_max",
     "translation",

@@ -243,10 +243,9 @@ pub struct HoverLoop {
     gravity: f64,
     tau: f64,
     realized: bool,
-    /// Rotor force per roll or pitch moment at hover, 1/(2L).
-    force_per_moment: f64,
-    /// Rotor force per yaw moment at hover, b/(4d).
-    force_per_yaw: f64,
+    /// The allocation diag(b)·G⁻¹: rotor forces of a wrench (T, Mx, My, Mz), as the
+    /// controller applies it.
+    allocation: quadctl_runtime::Mixer,
 }
 
 impl HoverLoop {
@@ -267,8 +266,7 @@ impl HoverLoop {
             gravity: v.gravity,
             tau,
             realized: design.spec.observer.input == ObserverInput::Realized,
-            force_per_moment: 1.0 / (2.0 * v.arm_length),
-            force_per_yaw: v.lift_coefficient / (4.0 * v.drag_coefficient),
+            allocation: design.spec.core_params().vehicle.mixer,
         }
     }
 
@@ -769,13 +767,7 @@ impl HoverLoop {
                 break;
             }
             let w = &x.as_slice()[W..W + 4];
-            let (t4, mx, my, mz) = (
-                w[0] / 4.0,
-                w[1] * self.force_per_moment,
-                w[2] * self.force_per_moment,
-                w[3] * self.force_per_yaw,
-            );
-            forces.push([t4 + my - mz, t4 - mx + mz, t4 - my - mz, t4 + mx + mz]);
+            forces.push(self.allocation.forces(w[0], &[w[1], w[2], w[3]]));
             if k >= scored {
                 let (st, sr) = (obs_t.sigma(), obs_r.sigma());
                 let (at, ar) = (obs_t.alpha1(), obs_r.alpha1());
@@ -1128,12 +1120,18 @@ impl GroupProblem<'_> {
         };
         let wrench = mode.vector[pos].norm() * scale;
         let hover = self.hover;
-        // Rotor force amplitude from the wrench component (allocation G⁻¹ at hover).
-        let force = match self.group.rotation {
-            None => wrench / 4.0,
-            Some(2) => wrench * hover.force_per_yaw,
-            Some(_) => wrench * hover.force_per_moment,
+        // Rotor force amplitude from the wrench component (allocation G⁻¹ at hover): the
+        // largest rotor's share of it.
+        let column = match self.group.rotation {
+            None => 0,
+            Some(r) => 1 + r.min(2),
         };
+        let share = hover
+            .allocation
+            .inverse
+            .iter()
+            .fold(0.0f64, |m, row| m.max(row[column].abs()));
+        let force = wrench * share;
         ObserverPrediction::Cycle(LimitCycle {
             group: self.group.name,
             sigma: amps,

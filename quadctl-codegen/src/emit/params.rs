@@ -47,10 +47,11 @@ pub fn core_params_tokens(spec: &Spec, rt: &TokenStream) -> Result<TokenStream, 
     );
     let (lift, yaw, g, wmax) = (
         f(v.lift_coefficient),
-        f(v.drag_coefficient),
+        f(v.torque_coefficient),
         f(v.gravity),
         f(v.rotor_speed_max),
     );
+    let mixer = mixer_tokens(&v.mixer, precision, rt);
     let (alpha, a1, a2) = (f(o.smdo_alpha), f(o.stsmdo_alpha1), f(o.stsmdo_alpha2));
     let (k1, k2, am, mu, lam) = (f(o.kappa1), f(o.kappa2), f(o.alpha_m), f(o.mu), f(o.lambda));
     let (a1_init, a1_max, dmax) = (f(o.alpha1_init), f(o.alpha1_max), f(o.d_hat_max));
@@ -65,9 +66,10 @@ pub fn core_params_tokens(spec: &Spec, rt: &TokenStream) -> Result<TokenStream, 
                 inertia: #inertia,
                 drag: #drag,
                 lift_coefficient: #lift,
-                drag_coefficient: #yaw,
+                torque_coefficient: #yaw,
                 gravity: #g,
                 rotor_speed_max: #wmax,
+                mixer: #mixer,
             },
             observer: #rt::ObserverParams {
                 kind: #rt::ObserverKind::#kind,
@@ -91,4 +93,31 @@ pub fn core_params_tokens(spec: &Spec, rt: &TokenStream) -> Result<TokenStream, 
             max_tilt: #tilt,
         }
     })
+}
+
+/// `RT::Mixer { .. }`: G (row factors and rows) and diag(b)·G⁻¹ as the design computed them.
+fn mixer_tokens(m: &rt::Mixer, precision: quadctl_spec::Precision, rt: &TokenStream) -> TokenStream {
+    let f = |x: f64| float_tokens(x, precision);
+    let row = |r: &[f64; 4]| {
+        let items = r.iter().map(|&x| f(x));
+        quote!([#(#items),*])
+    };
+    let matrix = |m: &[[f64; 4]; 4]| {
+        let rows = m.iter().map(row);
+        quote!([#(#rows),*])
+    };
+    let (scale, g, inverse, inv_lift) = (
+        row(&m.g_scale),
+        matrix(&m.g),
+        matrix(&m.inverse),
+        row(&m.inv_lift),
+    );
+    quote! {
+        #rt::Mixer {
+            g_scale: #scale,
+            g: #g,
+            inverse: #inverse,
+            inv_lift: #inv_lift,
+        }
+    }
 }

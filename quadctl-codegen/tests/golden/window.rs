@@ -27,7 +27,7 @@ pub mod window {
             inertia: [0.3125, 0.3125, 0.625],
             drag: 0.25,
             lift_coefficient: 3e-6,
-            drag_coefficient: 1e-7,
+            torque_coefficient: 1e-7,
             gravity: 9.81,
             rotor_speed_max: 4000.0,
         },
