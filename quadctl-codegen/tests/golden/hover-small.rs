@@ -30,6 +30,27 @@ pub mod hover_small {
             torque_coefficient: 1e-7,
             gravity: 9.81,
             rotor_speed_max: 4000.0,
+            mixer: ::quadctl_runtime::Mixer {
+                g_scale: [3e-6, 1.5e-6, 1.5e-6, 1e-7],
+                g: [
+                    [1.0, 1.0, 1.0, 1.0],
+                    [0.0, -1.0, 0.0, 1.0],
+                    [1.0, 0.0, -1.0, 0.0],
+                    [-1.0, 1.0, -1.0, 1.0],
+                ],
+                inverse: [
+                    [0.25, 0.0, 1.0, -7.500000000000001],
+                    [0.25, -1.0, 0.0, 7.500000000000001],
+                    [0.25, 0.0, -1.0, -7.500000000000001],
+                    [0.25, 1.0, 0.0, 7.500000000000001],
+                ],
+                inv_lift: [
+                    333333.3333333333,
+                    333333.3333333333,
+                    333333.3333333333,
+                    333333.3333333333,
+                ],
+            },
         },
         observer: ::quadctl_runtime::ObserverParams {
             kind: ::quadctl_runtime::ObserverKind::Astsmdo,
