@@ -55,8 +55,9 @@ fn build() -> Result<(), Box<dyn std::error::Error>> {
 }
 
 /// The shipped specs without bounds (`specs/<name>.toml`).
-const SAME_SPECS: [&str; 6] = [
+const SAME_SPECS: [&str; 7] = [
     "paper",
+    "hummingbird",
     "robust",
     "hover-small",
     "per-axis",

@@ -6,8 +6,11 @@
 Cases: hover at 1 m in a constant 2.5 m/s wind, RotorPy's circle (r 1.5 m, 0.25 Hz) in calm
 air, the same circle at 0.05 Hz, and the first two again with a 20 % payload the controllers do not know of (the vehicle's mass
 0.6 kg; the controllers' models keep 0.5 kg). Controllers: RotorPy's SE3Control, quadctl's MPC
-alone and MPC + ASTSMDO from specs/hummingbird.toml. quadctl commands collective thrust and body
-moments (RotorPy's `cmd_ctbm`); RotorPy allocates them to its rotors.
+alone and MPC + ASTSMDO from specs/hummingbird.toml. quadctl commands RotorPy's motor speeds
+(`cmd_motor_speeds`) with its own w_cmd: the spec's `layout = "x"` is RotorPy's rotor numbering,
+positions and spins, so quadctl's allocation is the one RotorPy's rotors obey. With
+`--abstraction cmd_ctbm` quadctl hands over collective thrust and body moments instead and
+RotorPy allocates them itself.
 
 Printed per run: the position error against the time-indexed set-point, |x(t) - x_d(t)|, RMS
 and max in cm over the whole flight (the vehicle starts on the set-point, at its velocity), the wall
@@ -77,20 +80,9 @@ class PreviewSampler:
 class QuadctlController:
     """A quadctl controller behind RotorPy's controller interface (`update(t, state, flat)`)."""
 
-    def __init__(self, spec, observer, trajectory, params):
+    def __init__(self, spec, observer, trajectory):
         self.c = quadctl.Controller(spec, observer=observer)
         self.preview = PreviewSampler(trajectory, self.c.sample_time, self.c.preview_len)
-        # RotorPy's own allocation, to report the rotor speeds it will command.
-        k = params["k_m"] / params["k_eta"]
-        pos = params["rotor_pos"]
-        f_to_tm = np.vstack(
-            (
-                np.ones((1, 4)),
-                np.hstack([np.cross(pos[r], [0, 0, 1]).reshape(-1, 1)[0:2] for r in pos]),
-                (k * params["rotor_directions"]).reshape(1, -1),
-            )
-        )
-        self.tm_to_f, self.k_eta = np.linalg.inv(f_to_tm), params["k_eta"]
         self.seconds, self.step_seconds = [], []
 
     def update(self, t, state, flat_output):
@@ -100,15 +92,13 @@ class QuadctlController:
         s = time.perf_counter()
         cmd = self.c.step(state["x"], state["v"], eta, state["w"], preview)
         self.step_seconds.append(time.perf_counter() - s)
-        thrust, moment = cmd.thrust, cmd.moment
-        f = self.tm_to_f @ np.array([thrust, *moment])
-        speeds = np.sign(f) * np.sqrt(np.abs(f) / self.k_eta)
+        thrust, moment, speeds = cmd.thrust, cmd.moment, cmd.w_cmd
         self.seconds.append(time.perf_counter() - start)
         return {
             "cmd_thrust": thrust,
             "cmd_moment": moment,
+            # quadctl's rotor speeds, rotor i = RotorPy's rotor i (layout "x").
             "cmd_motor_speeds": speeds,
-            "cmd_motor_thrusts": f,
             "cmd_q": np.array([0.0, 0.0, 0.0, 1.0]),
             "cmd_w": np.zeros(3),
             "cmd_v": np.zeros(3),
@@ -130,7 +120,7 @@ class TimedSE3(SE3Control):
         return out
 
 
-def fly(case, controller_name, spec, duration):
+def fly(case, controller_name, spec, duration, abstraction="cmd_motor_speeds"):
     truth = copy.deepcopy(quad_params)
     truth["mass"] = quad_params["mass"] * case["mass_factor"]
     trajectory = case["trajectory"]()
@@ -138,7 +128,7 @@ def fly(case, controller_name, spec, duration):
         controller = TimedSE3(quad_params)  # the nominal model, as quadctl's spec
     else:
         observer = "none" if controller_name == "MPC" else "astsmdo"
-        controller = QuadctlController(spec, observer, trajectory, quad_params)
+        controller = QuadctlController(spec, observer, trajectory)
     start = trajectory.update(0.0)
     hover = np.sqrt(truth["mass"] * 9.81 / (4 * truth["k_eta"]))
     vehicle = Multirotor(
@@ -151,7 +141,8 @@ def fly(case, controller_name, spec, duration):
             "wind": np.zeros(3),
             "rotor_speeds": np.full(4, hover),
         },
-        control_abstraction="cmd_ctbm",
+        # SE3Control's outputs fit either abstraction as well.
+        control_abstraction=abstraction,
     )
     ts = 0.01
     env = Environment(
@@ -222,9 +213,17 @@ def main():
     parser.add_argument("--duration", type=float, default=10.0, help="s per flight")
     parser.add_argument("--cases", default=",".join(CASES), help="comma-separated: " + ", ".join(CASES))
     parser.add_argument("--controllers", default="SE3,MPC,MPC+ASTSMDO")
+    parser.add_argument(
+        "--abstraction",
+        default="cmd_motor_speeds",
+        choices=["cmd_motor_speeds", "cmd_ctbm"],
+        help="what the controllers command: rotor speeds (quadctl's w_cmd) or thrust and moments",
+    )
     args = parser.parse_args()
     controllers = args.controllers.split(",")
-    print(f"spec {args.spec}, {args.duration:g} s per flight, RotorPy at 100 Hz (cmd_ctbm)")
+    print(
+        f"spec {args.spec}, {args.duration:g} s per flight, RotorPy at 100 Hz ({args.abstraction})"
+    )
     header = (
         f"{'case':<44} {'controller':<12} {'RMS cm':>8} {'max cm':>8} {'wall s':>7} "
         f"{'update us':>10} {'step us':>8}"
@@ -234,7 +233,7 @@ def main():
     for key in args.cases.split(","):
         case = CASES[key]
         for name in controllers:
-            r = fly(case, name, args.spec, args.duration)
+            r = fly(case, name, args.spec, args.duration, args.abstraction)
             step = f"{r['step_us']:.1f}" if r["step_us"] is not None else "-"
             exit_note = "" if r["exit"].startswith("Timeout") else r["exit"]
             print(

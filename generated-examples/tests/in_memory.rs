@@ -18,6 +18,8 @@ use quadctl_spec::{Precision, Scenario, Spec};
 mod same {
     include!(concat!(env!("OUT_DIR"), "/same_paper_f64.rs"));
     include!(concat!(env!("OUT_DIR"), "/same_paper_f32.rs"));
+    include!(concat!(env!("OUT_DIR"), "/same_hummingbird_f64.rs"));
+    include!(concat!(env!("OUT_DIR"), "/same_hummingbird_f32.rs"));
     include!(concat!(env!("OUT_DIR"), "/same_robust_f64.rs"));
     include!(concat!(env!("OUT_DIR"), "/same_robust_f32.rs"));
     include!(concat!(env!("OUT_DIR"), "/same_hover_small_f64.rs"));
@@ -163,6 +165,7 @@ macro_rules! same {
 
 same!(paper, "paper", paper_f64, paper_f32);
 same!(robust, "robust", robust_f64, robust_f32);
+same!(hummingbird, "hummingbird", hummingbird_f64, hummingbird_f32);
 same!(hover_small, "hover-small", hover_small_f64, hover_small_f32);
 same!(per_axis, "per-axis", per_axis_f64, per_axis_f32);
 same!(

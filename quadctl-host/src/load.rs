@@ -96,9 +96,20 @@ pub struct LoadedSpec {
     pub label: String,
     /// The text it was read from (empty for a built-in spec).
     pub source: String,
+    /// What the spec reader accepted but warns about (an old key name, say), in file order.
+    pub warnings: Vec<quadctl_spec::SpecWarning>,
 }
 
 impl LoadedSpec {
+    /// The warnings rustc-style, each block ending in a newline ("" when there are none).
+    pub fn render_warnings(&self) -> String {
+        self.warnings
+            .iter()
+            .map(|w| w.render(&self.source))
+            .collect::<Vec<_>>()
+            .join("\n")
+    }
+
     /// Read and validate the spec file at `path` (`-`: stdin).
     pub fn load(path: &Path) -> Result<LoadedSpec, LoadError> {
         let source = read_text("spec", path)?;
@@ -106,11 +117,12 @@ impl LoadedSpec {
     }
     /// Validate spec text read from `label` (the name its errors carry).
     pub fn from_text(source: &str, label: &str) -> Result<LoadedSpec, LoadError> {
-        match quadctl_spec::parse_spec(source, label) {
-            Ok(spec) => Ok(LoadedSpec {
+        match quadctl_spec::parse_spec_with_warnings(source, label) {
+            Ok((spec, warnings)) => Ok(LoadedSpec {
                 spec,
                 label: label.to_string(),
                 source: source.to_string(),
+                warnings,
             }),
             Err(errors) => Err(invalid("spec", label, &errors, source)),
         }

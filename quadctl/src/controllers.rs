@@ -155,6 +155,7 @@ mod tests {
             spec,
             label: label.into(),
             source: String::new(),
+            warnings: Vec::new(),
         }
     }
 

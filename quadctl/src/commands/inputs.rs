@@ -42,9 +42,13 @@ pub fn read_text(what: &str, path: &Path) -> CliResult<String> {
     host::read_text(what, path).map_err(cli_error)
 }
 
-/// Read and validate a spec file.
+/// Read and validate a spec file; its warnings (an old key name, say) go to stderr.
 pub fn load_spec(path: &Path) -> CliResult<LoadedSpec> {
-    LoadedSpec::load(path).map_err(cli_error)
+    let loaded = LoadedSpec::load(path).map_err(cli_error)?;
+    if !loaded.warnings.is_empty() {
+        eprint!("{}", loaded.render_warnings());
+    }
+    Ok(loaded)
 }
 
 /// The spec at `path`, or the built-in paper spec.
@@ -55,6 +59,7 @@ pub fn spec_or_paper(path: Option<&Path>) -> CliResult<LoadedSpec> {
             spec: Spec::paper(),
             label: "built-in paper".into(),
             source: String::new(),
+            warnings: Vec::new(),
         }),
     }
 }
@@ -81,8 +86,11 @@ pub fn load_scenario(arg: &str) -> CliResult<LoadedScenario> {
             }
             let source = read_text("scenario", path)?;
             let dir = path.parent().unwrap_or(Path::new(""));
-            match quadctl_spec::parse_scenario_in(&source, file, dir) {
-                Ok(scenario) => {
+            match quadctl_spec::parse_scenario_in_with_warnings(&source, file, dir) {
+                Ok((scenario, warnings)) => {
+                    for w in &warnings {
+                        eprint!("{}", w.render(&source));
+                    }
                     let is_paper = same_as_paper(&scenario);
                     Ok(LoadedScenario {
                         scenario,
