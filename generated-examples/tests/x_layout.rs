@@ -58,7 +58,9 @@ fn x_forward_map_is_rotorpys_and_its_inverse_inverts_it() {
     // G·G⁻¹ = I to round-off, with G⁻¹ = diag(1/b)·inverse (squared speeds of a wrench).
     for r in 0..4 {
         for c in 0..4 {
-            let sum: f64 = (0..4).map(|i| g[r][i] * m.inverse[i][c] * m.inv_lift[i]).sum();
+            let sum: f64 = (0..4)
+                .map(|i| g[r][i] * m.inverse[i][c] * m.inv_lift[i])
+                .sum();
             let expect = if r == c { 1.0 } else { 0.0 };
             assert!((sum - expect).abs() < 1e-12, "(G·G⁻¹)[{r}][{c}] = {sum}");
         }
@@ -122,7 +124,10 @@ fn hummingbird_hovers_and_circles_on_x_rotors() {
     assert!(e < 1e-3, "hover error {e} m");
     // The rotors share the weight as the X geometry asks: equal speeds in level hover.
     let last = r.log.last().expect("logged");
-    let spread = last.w.iter().fold(0.0f64, |m, w| m.max((w - last.w[0]).abs()));
+    let spread = last
+        .w
+        .iter()
+        .fold(0.0f64, |m, w| m.max((w - last.w[0]).abs()));
     assert!(spread < 1.0, "rotor speeds {:?}", last.w);
 
     // A circle of radius 1.5 m at 0.05 Hz (0.47 m/s) at 1 m.

@@ -27,7 +27,7 @@ extern "C" {
 #define QUADCTL_SPEC_NAME "paper"
 /** The spec file and precision the library was built from; quadctl_spec_id() gives the
  * library's. A header and library that disagree come from different builds. */
-#define QUADCTL_SPEC_ID UINT64_C(0xb014caefd97d6252)
+#define QUADCTL_SPEC_ID UINT64_C(0x8b8a735c2340a67e)
 /** 1 when quadctl_real is float (precision "f32"), 0 when it is double. */
 #define QUADCTL_REAL_IS_FLOAT 0
 /** Sample time Ts, s: call quadctl_step once every Ts. */

@@ -235,8 +235,12 @@ impl Mixer<f64> {
             .all(|r| r.lift_coefficient == b && r.torque_coefficient == d);
         let inv_lift = rotors.map(|r| 1.0 / r.lift_coefficient);
         if uniform {
-            let cx = rotors.iter().fold(0.0f64, |m, r| m.max(r.position[1].abs()));
-            let cy = rotors.iter().fold(0.0f64, |m, r| m.max(r.position[0].abs()));
+            let cx = rotors
+                .iter()
+                .fold(0.0f64, |m, r| m.max(r.position[1].abs()));
+            let cy = rotors
+                .iter()
+                .fold(0.0f64, |m, r| m.max(r.position[0].abs()));
             if cx == 0.0 || cy == 0.0 {
                 return Err(Degenerate::Collinear);
             }
@@ -421,7 +425,10 @@ mod tests {
         ];
         for (row, e) in m.inverse.iter().zip(expect) {
             for (a, e) in row.iter().zip(e) {
-                assert!(a.to_bits() == e.to_bits() || (*a == 0.0 && e == 0.0), "{a} vs {e}");
+                assert!(
+                    a.to_bits() == e.to_bits() || (*a == 0.0 && e == 0.0),
+                    "{a} vs {e}"
+                );
             }
         }
         assert_eq!(m.g_scale, [b, b * l, b * l, d]);

@@ -330,4 +330,3 @@ impl Plant {
         *x = x.add_scaled(&sum, dt / 6.0);
     }
 }
-

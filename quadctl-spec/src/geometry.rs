@@ -71,12 +71,15 @@ pub(crate) fn read_geometry(
         return Some((layout, rotors));
     };
     if layout_entry.is_some() {
-        let found = "both layout and rotor tables";
         ctx.error(
             &entry.path,
             entry.span.clone(),
-            "either `layout` or [[rotor]] tables, not both",
-            found,
+            format!(
+                "either `{}` or [[{}]] tables, not both",
+                s.path_of("layout"),
+                entry.path
+            ),
+            "both",
         );
         return None;
     }

@@ -7,11 +7,17 @@ use quadctl_spec::{parse_scenario_in_with_warnings, parse_spec_with_warnings, PA
 #[test]
 fn the_old_torque_key_is_read_with_a_warning_naming_the_new_one() {
     let old = PAPER_SPEC.replace("torque_coefficient", "drag_coefficient");
-    assert_ne!(old, PAPER_SPEC, "the paper spec states the torque coefficient");
+    assert_ne!(
+        old, PAPER_SPEC,
+        "the paper spec states the torque coefficient"
+    );
     let (spec, warnings) = parse_spec_with_warnings(&old, "old.toml").expect("still valid");
     let (new, none) = parse_spec_with_warnings(PAPER_SPEC, "paper.toml").expect("valid");
     assert!(none.is_empty(), "{none:?}");
-    assert_eq!(spec.vehicle, new.vehicle, "the same vehicle under either name");
+    assert_eq!(
+        spec.vehicle, new.vehicle,
+        "the same vehicle under either name"
+    );
     assert_eq!(warnings.len(), 1, "{warnings:?}");
     let w = &warnings[0];
     let line = old
@@ -27,7 +33,11 @@ fn the_old_torque_key_is_read_with_a_warning_naming_the_new_one() {
         "{text}"
     );
     assert!(text.contains("`vehicle.torque_coefficient`"), "{text}");
-    assert!(w.render(&old).contains("drag_coefficient = "), "{}", w.render(&old));
+    assert!(
+        w.render(&old).contains("drag_coefficient = "),
+        "{}",
+        w.render(&old)
+    );
 }
 
 #[test]
@@ -39,7 +49,10 @@ fn the_old_torque_key_of_a_plant_is_read_with_a_warning() {
         parse_scenario_in_with_warnings(text, "s.toml", std::path::Path::new("")).expect("valid");
     assert_eq!(s.plant.torque_coefficient, 2e-7);
     assert_eq!(warnings.len(), 1, "{warnings:?}");
-    assert_eq!((warnings[0].key.as_str(), warnings[0].line), ("plant.drag_coefficient", 8));
+    assert_eq!(
+        (warnings[0].key.as_str(), warnings[0].line),
+        ("plant.drag_coefficient", 8)
+    );
     assert!(warnings[0].message.contains("`plant.torque_coefficient`"));
 }
 

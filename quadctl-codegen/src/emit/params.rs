@@ -96,7 +96,11 @@ pub fn core_params_tokens(spec: &Spec, rt: &TokenStream) -> Result<TokenStream, 
 }
 
 /// `RT::Mixer { .. }`: G (row factors and rows) and diag(b)·G⁻¹ as the design computed them.
-fn mixer_tokens(m: &rt::Mixer, precision: quadctl_spec::Precision, rt: &TokenStream) -> TokenStream {
+fn mixer_tokens(
+    m: &rt::Mixer,
+    precision: quadctl_spec::Precision,
+    rt: &TokenStream,
+) -> TokenStream {
     let f = |x: f64| float_tokens(x, precision);
     let row = |r: &[f64; 4]| {
         let items = r.iter().map(|&x| f(x));

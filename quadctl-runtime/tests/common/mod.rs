@@ -3,7 +3,7 @@
 #![allow(dead_code)]
 
 use quadctl_runtime::{
-    CoreParams, Mixer, Discretization, ObserverKind, ObserverParams, ThrustMode, VehicleParams,
+    CoreParams, Discretization, Mixer, ObserverKind, ObserverParams, ThrustMode, VehicleParams,
 };
 
 /// splitmix64: small, deterministic, good enough for test inputs.
