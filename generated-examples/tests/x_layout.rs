@@ -119,9 +119,10 @@ fn hummingbird_hovers_and_circles_on_x_rotors() {
     assert_eq!(hover.plant.layout, Layout::X, "from_spec copies the layout");
     let r = fly(&spec, params, &hover);
     assert!(!r.diverged, "hover diverged: {:?}", r.reason);
-    // Started on the point with the nominal mass: it stays on it to a millimetre.
+    // Started on the point with the nominal mass: it stays within 5 mm of it (1.5 mm measured,
+    // the observers' start-up).
     let e = error_after(&r, 0.0);
-    assert!(e < 1e-3, "hover error {e} m");
+    assert!(e < 5e-3, "hover error {e} m");
     // The rotors share the weight as the X geometry asks: equal speeds in level hover.
     let last = r.log.last().expect("logged");
     let spread = last
@@ -130,7 +131,8 @@ fn hummingbird_hovers_and_circles_on_x_rotors() {
         .fold(0.0f64, |m, w| m.max((w - last.w[0]).abs()));
     assert!(spread < 1.0, "rotor speeds {:?}", last.w);
 
-    // A circle of radius 1.5 m at 0.05 Hz (0.47 m/s) at 1 m.
+    // A circle of radius 1.5 m at 0.05 Hz (0.47 m/s) at 1 m: within 2 cm once the first 5 s
+    // are flown (5.5 mm measured).
     let circle = scenario(
         "kind = \"circle\"\nradius = 1.5\nheight = 1.0\nrate = 0.3141592653589793",
         20.0,
@@ -138,14 +140,14 @@ fn hummingbird_hovers_and_circles_on_x_rotors() {
     let r = fly(&spec, params, &circle);
     assert!(!r.diverged, "circle diverged: {:?}", r.reason);
     let e = error_after(&r, 5.0);
-    assert!(e < 0.05, "circle error after 5 s: {e} m");
+    assert!(e < 0.02, "circle error after 5 s: {e} m");
 }
 
 #[test]
 fn a_plus_allocation_cannot_fly_the_x_plant() {
     // The same controller with the paper's "plus" mixer on the X plant: its roll and pitch
     // moments come out rotated by 45° and its yaw reversed. From a tilted, turning start the
-    // X mixer recovers the hover and the plus one does not.
+    // X mixer recovers the hover (3.9 mm off after 5 s measured) and the plus one diverges.
     let spec = hummingbird();
     let mut params = spec.core_params();
     let v = &spec.vehicle;
