@@ -1,6 +1,8 @@
 //! The "x" rotor layout: its G is RotorPy's for the same numbers, G⁻¹ inverts it, and the
 //! hummingbird spec (layout "x") hovers and flies a circle on an "x" plant copied from it,
 //! while the same controller thinking its rotors are "plus" cannot hold the hover.
+// RotorPy's own 11-digit 1/√2, on purpose; index loops read like the matrices they check.
+#![allow(clippy::approx_constant, clippy::needless_range_loop)]
 
 use quadctl_codegen::design::law::DesignLaw;
 use quadctl_runtime::{Core, CoreParams, Mixer, ObserverKind};

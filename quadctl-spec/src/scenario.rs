@@ -307,8 +307,9 @@ fn read_scenario(ctx: &mut Ctx<'_>, root: &mut Section<'_>, dir: &Path) -> Optio
 enum PlantBase {
     /// Nowhere: the physical keys are required.
     Nothing,
-    /// `from_spec`'s vehicle (Δm = 0, T_c = its `analysis.rotor_time_constant`).
-    Spec(Plant),
+    /// `from_spec`'s vehicle (Δm = 0, T_c = its `analysis.rotor_time_constant`), boxed: it
+    /// carries four rotors.
+    Spec(Box<Plant>),
     /// `from_spec` is present but unusable (its error is recorded): keys are optional, so the
     /// one error is not followed by a "required" error per key.
     Failed,
@@ -359,7 +360,7 @@ fn plant_base(ctx: &mut Ctx<'_>, s: &mut Section<'_>, dir: &Path) -> PlantBase {
     match crate::parse_spec(&source, &shown) {
         Ok(spec) => {
             let v = spec.vehicle;
-            PlantBase::Spec(Plant {
+            PlantBase::Spec(Box::new(Plant {
                 mass: v.mass,
                 delta_mass: 0.0,
                 arm_length: v.arm_length,
@@ -372,7 +373,7 @@ fn plant_base(ctx: &mut Ctx<'_>, s: &mut Section<'_>, dir: &Path) -> PlantBase {
                 rotor_time_constant: spec.analysis.rotor_time_constant,
                 rotor_speed_max: v.rotor_speed_max,
                 gravity: v.gravity,
-            })
+            }))
         }
         Err(errors) => {
             let n = errors.errors.len();
