@@ -214,7 +214,7 @@ impl Mixer<f64> {
     ///
     /// When every rotor has the same b and d, G = diag(b, b·c_x, b·c_y, d)·P with P of entries
     /// in [−1, 1] and c the largest |y_i|, |x_i|; P is inverted and the inverse written as
-    /// P⁻¹[i][0], P⁻¹[i][1]/c_x, P⁻¹[i][2]/c_y and (b·P⁻¹[i][3])/d, so that the factors cancel
+    /// `P⁻¹[i][0]`, `P⁻¹[i][1]/c_x`, `P⁻¹[i][2]/c_y` and `(b·P⁻¹[i][3])/d`, so that the factors cancel
     /// exactly rather than to round-off (for "plus" P⁻¹ holds 1/4 and ±1/2 exactly and the
     /// entries are those of the closed form). Otherwise G itself is inverted.
     pub fn from_rotors(rotors: &[Rotor; 4]) -> Result<Self, Degenerate> {
