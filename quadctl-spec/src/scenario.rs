@@ -95,6 +95,21 @@ pub fn parse_scenario_in(source: &str, file: &str, dir: &Path) -> Result<Scenari
     )
 }
 
+/// [`parse_scenario_in`], with the warnings of a scenario that parsed (an old key name, say),
+/// in file order.
+pub fn parse_scenario_in_with_warnings(
+    source: &str,
+    file: &str,
+    dir: &Path,
+) -> Result<(Scenario, Vec<crate::SpecWarning>), SpecErrors> {
+    crate::reader::parse_with_warnings(
+        source,
+        file,
+        |ctx, root| read_scenario(ctx, root, dir),
+        placeholder,
+    )
+}
+
 /// The file a scenario's `plant.from_spec` names, resolved as [`parse_scenario_in`] reads it
 /// (relative to `dir`), or `None` when it names none. Commands use it to never write over it.
 pub fn from_spec_path(source: &str, dir: &Path) -> Option<std::path::PathBuf> {
@@ -169,7 +184,9 @@ fn placeholder() -> Scenario {
             inertia: [1.0; 3],
             drag: 1.0,
             lift_coefficient: 1.0,
-            drag_coefficient: 1.0,
+            torque_coefficient: 1.0,
+            layout: Layout::Plus,
+            rotors: quadctl_runtime::mixer::plus_rotors(1.0, 1.0, 1.0),
             rotor_time_constant: 1.0,
             rotor_speed_max: DEFAULT_ROTOR_SPEED_MAX,
             gravity: DEFAULT_GRAVITY,
@@ -310,8 +327,9 @@ fn read_scenario(ctx: &mut Ctx<'_>, root: &mut Section<'_>, dir: &Path) -> Optio
 enum PlantBase {
     /// Nowhere: the physical keys are required.
     Nothing,
-    /// `from_spec`'s vehicle (Δm = 0, T_c = its `analysis.rotor_time_constant`).
-    Spec(Plant),
+    /// `from_spec`'s vehicle (Δm = 0, T_c = its `analysis.rotor_time_constant`), boxed: it
+    /// carries four rotors.
+    Spec(Box<Plant>),
     /// `from_spec` is present but unusable (its error is recorded): keys are optional, so the
     /// one error is not followed by a "required" error per key.
     Failed,
@@ -362,18 +380,20 @@ fn plant_base(ctx: &mut Ctx<'_>, s: &mut Section<'_>, dir: &Path) -> PlantBase {
     match crate::parse_spec(&source, &shown) {
         Ok(spec) => {
             let v = spec.vehicle;
-            PlantBase::Spec(Plant {
+            PlantBase::Spec(Box::new(Plant {
                 mass: v.mass,
                 delta_mass: 0.0,
                 arm_length: v.arm_length,
                 inertia: v.inertia,
                 drag: v.drag,
                 lift_coefficient: v.lift_coefficient,
-                drag_coefficient: v.drag_coefficient,
+                torque_coefficient: v.torque_coefficient,
+                layout: v.layout,
+                rotors: v.rotors,
                 rotor_time_constant: spec.analysis.rotor_time_constant,
                 rotor_speed_max: v.rotor_speed_max,
                 gravity: v.gravity,
-            })
+            }))
         }
         Err(errors) => {
             let n = errors.errors.len();
@@ -456,11 +476,11 @@ fn read_plant(ctx: &mut Ctx<'_>, s: &mut Section<'_>, dir: &Path) -> Option<Plan
         "lift_coefficient",
         base.default(|p| p.lift_coefficient),
     );
-    let drag_coefficient = plant_number(
+    let torque_coefficient = crate::spec::torque_coefficient(
         ctx,
         s,
-        "drag_coefficient",
-        base.default(|p| p.drag_coefficient),
+        base.default(|p| p.torque_coefficient),
+        Rule::POSITIVE,
     );
     let rotor_time_constant = plant_number(
         ctx,
@@ -483,6 +503,21 @@ fn read_plant(ctx: &mut Ctx<'_>, s: &mut Section<'_>, dir: &Path) -> Option<Plan
         "gravity",
         Some(base.default(|p| p.gravity).unwrap_or(DEFAULT_GRAVITY)),
     );
+    let default_geometry = match &base {
+        PlantBase::Spec(p) => (p.layout, Some(p.rotors)),
+        _ => (Layout::Plus, None),
+    };
+    let (layout, rotors) = crate::geometry::read_geometry(
+        ctx,
+        s,
+        crate::geometry::GeometryInputs {
+            arm: arm_length,
+            lift: lift_coefficient,
+            torque: torque_coefficient,
+            weight: mass.zip(gravity).map(|(m, g)| m * g),
+            default: default_geometry,
+        },
+    )?;
     Some(Plant {
         mass: mass?,
         delta_mass: delta_mass?,
@@ -490,7 +525,9 @@ fn read_plant(ctx: &mut Ctx<'_>, s: &mut Section<'_>, dir: &Path) -> Option<Plan
         inertia: inertia?,
         drag: drag?,
         lift_coefficient: lift_coefficient?,
-        drag_coefficient: drag_coefficient?,
+        torque_coefficient: torque_coefficient?,
+        layout,
+        rotors,
         rotor_time_constant: rotor_time_constant?,
         rotor_speed_max: rotor_speed_max?,
         gravity: gravity?,

@@ -244,12 +244,18 @@ impl GroupProblem<'_> {
         };
         let wrench = mode.vector[pos].norm() * scale;
         let hover = self.hover;
-        // Rotor force amplitude from the wrench component (allocation G⁻¹ at hover).
-        let force = match self.group.rotation {
-            None => wrench / 4.0,
-            Some(2) => wrench * hover.force_per_yaw,
-            Some(_) => wrench * hover.force_per_moment,
+        // Rotor force amplitude from the wrench component (allocation G⁻¹ at hover): the
+        // largest rotor's share of it.
+        let column = match self.group.rotation {
+            None => 0,
+            Some(r) => 1 + r.min(2),
         };
+        let share = hover
+            .allocation
+            .inverse
+            .iter()
+            .fold(0.0f64, |m, row| m.max(row[column].abs()));
+        let force = wrench * share;
         ObserverPrediction::Cycle(LimitCycle {
             group: self.group.name,
             sigma: amps,

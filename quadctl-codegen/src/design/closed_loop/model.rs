@@ -49,10 +49,9 @@ pub struct HoverLoop {
     /// Whether the translational observer integrates the realised acceleration
     /// (`observer.input`) rather than the commanded u_t.
     pub(super) realized: bool,
-    /// Rotor force per roll or pitch moment at hover, 1/(2L).
-    pub(super) force_per_moment: f64,
-    /// Rotor force per yaw moment at hover, b/(4d).
-    pub(super) force_per_yaw: f64,
+    /// The allocation diag(b)·G⁻¹: rotor forces of a wrench (T, Mx, My, Mz), as the
+    /// controller applies it.
+    pub(super) allocation: quadctl_runtime::Mixer,
 }
 
 impl HoverLoop {
@@ -73,8 +72,7 @@ impl HoverLoop {
             gravity: v.gravity,
             tau,
             realized: design.spec.observer.input == ObserverInput::Realized,
-            force_per_moment: 1.0 / (2.0 * v.arm_length),
-            force_per_yaw: v.lift_coefficient / (4.0 * v.drag_coefficient),
+            allocation: design.spec.core_params().vehicle.mixer,
         }
     }
 

@@ -95,13 +95,7 @@ impl HoverLoop {
                 break;
             }
             let w = &x.as_slice()[W..W + 4];
-            let (t4, mx, my, mz) = (
-                w[0] / 4.0,
-                w[1] * self.force_per_moment,
-                w[2] * self.force_per_moment,
-                w[3] * self.force_per_yaw,
-            );
-            forces.push([t4 + my - mz, t4 - mx + mz, t4 - my - mz, t4 + mx + mz]);
+            forces.push(self.allocation.forces(w[0], &[w[1], w[2], w[3]]));
             if k >= scored {
                 let (st, sr) = (obs_t.sigma(), obs_r.sigma());
                 let (at, ar) = (obs_t.alpha1(), obs_r.alpha1());
