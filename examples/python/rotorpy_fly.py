@@ -172,11 +172,38 @@ def fly(case, controller_name, spec, duration, abstraction="cmd_motor_speeds"):
     }
 
 
+def dryden():
+    """RotorPy's Dryden gust (2 m/s mean along x, σ 1 m/s per axis), seeded.
+
+    `rotorpy.wind.dryden_utils` imports torch for its batched models only; the single-vehicle
+    model is numpy, so a stand-in `torch` module lets it import without torch installed."""
+    import sys
+    import types
+
+    if "torch" not in sys.modules:
+        try:
+            import torch  # noqa: F401
+        except ImportError:
+            stub = types.ModuleType("torch")
+            stub.__getattr__ = lambda name: (lambda *args, **kwargs: None)
+            sys.modules["torch"] = stub
+    from rotorpy.wind.dryden_winds import DrydenGust
+
+    np.random.seed(1)
+    return DrydenGust(dt=0.01, avg_wind=np.array([2.0, 0.0, 0.0]), sig_wind=np.array([1.0, 1.0, 1.0]))
+
+
 CASES = {
     "hover-wind": dict(
         label="hover at 1 m, 2.5 m/s wind",
         trajectory=lambda: HoverTraj(x0=np.array([0.0, 0.0, 1.0])),
         wind=lambda: ConstantWind(2.5, 0.0, 0.0),
+        mass_factor=1.0,
+    ),
+    "hover-dryden": dict(
+        label="hover at 1 m, Dryden (2 m/s mean)",
+        trajectory=lambda: HoverTraj(x0=np.array([0.0, 0.0, 1.0])),
+        wind=dryden,
         mass_factor=1.0,
     ),
     "circle": dict(
@@ -200,11 +227,15 @@ CASES = {
         mass_factor=1.0,
     ),
 }
-for key in ["hover-wind", "circle"]:
-    heavy = dict(CASES[key])
-    heavy["label"] = CASES[key]["label"] + ", +20 % payload"
-    heavy["mass_factor"] = 1.2
-    CASES[key + "+payload"] = heavy
+CASES["circle-wind"] = dict(
+    CASES["circle"], label="circle r 1.5 m, 0.25 Hz, 2.5 m/s wind", wind=lambda: ConstantWind(2.5, 0.0, 0.0)
+)
+CASES["hover+payload"] = dict(
+    CASES["hover-wind"], label="hover at 1 m, calm, +20 % payload", wind=NoWind, mass_factor=1.2
+)
+CASES["circle+payload"] = dict(
+    CASES["circle"], label=CASES["circle"]["label"] + ", +20 % payload", mass_factor=1.2
+)
 
 
 def main():
