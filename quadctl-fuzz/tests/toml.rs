@@ -88,6 +88,11 @@ fn specs_dir() -> PathBuf {
     workspace().join("specs")
 }
 
+/// Where the shipped scenarios live: their `plant.from_spec` is relative to it.
+fn scenarios_dir() -> PathBuf {
+    specs_dir().join("scenarios")
+}
+
 fn text_of(base: &str, e: &[quadctl_fuzz::Edit]) -> String {
     String::from_utf8_lossy(&apply(base, e)).into_owned()
 }
@@ -115,7 +120,7 @@ fn fuzz_spec_text() {
 fn fuzz_scenario_text() {
     let bases = shipped_scenarios();
     let n = bases.len();
-    let dir = specs_dir();
+    let dir = scenarios_dir();
     target(
         "scenario_text",
         cases(10_000, 0.18),
@@ -406,7 +411,7 @@ fn the_bases_are_valid_and_edits_reach_the_design() {
         let s = parse_spec(&small(&text), &name).unwrap_or_else(|e| panic!("small {name}: {e}"));
         quadctl_codegen::design(&s).unwrap_or_else(|e| panic!("small {name}: {e}"));
     }
-    let dir = specs_dir();
+    let dir = scenarios_dir();
     for (name, text) in shipped_scenarios() {
         parse_scenario_in(&text, &name, &dir).unwrap_or_else(|e| panic!("{name}: {e}"));
     }
