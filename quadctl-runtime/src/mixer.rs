@@ -17,6 +17,7 @@
 // calls it.
 #![allow(clippy::indexing_slicing, clippy::needless_range_loop)]
 
+use crate::params::spelled;
 use crate::real::Real;
 
 /// The direction a rotor spins, seen from above (from body +z).
@@ -28,23 +29,14 @@ pub enum Spin {
     Ccw,
 }
 
-impl Spin {
-    /// Every value with its spec spelling.
-    pub const SPELLINGS: [(&'static str, Spin); 2] = [("cw", Spin::Cw), ("ccw", Spin::Ccw)];
+spelled!(Spin, 2, [("cw", Spin::Cw), ("ccw", Spin::Ccw)]);
 
+impl Spin {
     /// The sign of the yaw moment this rotor's drag torque gives: +1 for `Cw`, −1 for `Ccw`.
     pub fn sign(self) -> f64 {
         match self {
             Spin::Cw => 1.0,
             Spin::Ccw => -1.0,
-        }
-    }
-
-    /// The spec spelling.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Spin::Cw => "cw",
-            Spin::Ccw => "ccw",
         }
     }
 }

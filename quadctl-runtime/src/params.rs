@@ -4,6 +4,34 @@
 use crate::mixer::Mixer;
 use crate::real::Real;
 
+/// `SPELLINGS`, `as_str` and `parse` of an enum a spec spells: each value with its spelling,
+/// in the order the spec's docs list them.
+macro_rules! spelled {
+    ($ty:ident, $n:literal, [$(($name:literal, $value:expr)),* $(,)?]) => {
+        impl $ty {
+            /// Every value with its spec spelling, in the order the spec's docs list them.
+            pub const SPELLINGS: [(&'static str, $ty); $n] = [$(($name, $value)),*];
+
+            /// The spec spelling.
+            pub fn as_str(self) -> &'static str {
+                match Self::SPELLINGS.iter().find(|(_, v)| *v == self) {
+                    Some((name, _)) => name,
+                    None => "",
+                }
+            }
+
+            /// The value a spec spelling names.
+            pub fn parse(spelling: &str) -> Option<Self> {
+                Self::SPELLINGS
+                    .iter()
+                    .find(|(name, _)| *name == spelling)
+                    .map(|(_, v)| *v)
+            }
+        }
+    };
+}
+pub(crate) use spelled;
+
 /// Which disturbance observer runs (see the spec's `[observer]`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum ObserverKind {
@@ -25,31 +53,18 @@ impl ObserverKind {
         ObserverKind::Stsmdo,
         ObserverKind::Astsmdo,
     ];
+}
 
-    /// Every value with its spec spelling, in the order the spec's docs list them.
-    pub const SPELLINGS: [(&'static str, ObserverKind); 4] = [
+spelled!(
+    ObserverKind,
+    4,
+    [
         ("none", ObserverKind::None),
         ("smdo", ObserverKind::Smdo),
         ("stsmdo", ObserverKind::Stsmdo),
         ("astsmdo", ObserverKind::Astsmdo),
-    ];
-
-    /// The spec spelling.
-    pub fn as_str(self) -> &'static str {
-        match Self::SPELLINGS.iter().find(|(_, v)| *v == self) {
-            Some((name, _)) => name,
-            None => "",
-        }
-    }
-
-    /// The value a spec spelling names.
-    pub fn parse(spelling: &str) -> Option<Self> {
-        Self::SPELLINGS
-            .iter()
-            .find(|(name, _)| *name == spelling)
-            .map(|(_, v)| *v)
-    }
-}
+    ]
+);
 
 /// Discretisation of the observer ODEs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -60,29 +75,14 @@ pub enum Discretization {
     SemiImplicit,
 }
 
-impl Discretization {
-    /// Every value with its spec spelling, in the order the spec's docs list them.
-    pub const SPELLINGS: [(&'static str, Discretization); 2] = [
+spelled!(
+    Discretization,
+    2,
+    [
         ("euler", Discretization::Euler),
         ("semi_implicit", Discretization::SemiImplicit),
-    ];
-
-    /// The spec spelling.
-    pub fn as_str(self) -> &'static str {
-        match Self::SPELLINGS.iter().find(|(_, v)| *v == self) {
-            Some((name, _)) => name,
-            None => "",
-        }
-    }
-
-    /// The value a spec spelling names.
-    pub fn parse(spelling: &str) -> Option<Self> {
-        Self::SPELLINGS
-            .iter()
-            .find(|(name, _)| *name == spelling)
-            .map(|(_, v)| *v)
-    }
-}
+    ]
+);
 
 /// Thrust magnitude choice of the dynamic inversion.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -93,29 +93,14 @@ pub enum ThrustMode {
     Norm,
 }
 
-impl ThrustMode {
-    /// Every value with its spec spelling, in the order the spec's docs list them.
-    pub const SPELLINGS: [(&'static str, ThrustMode); 2] = [
+spelled!(
+    ThrustMode,
+    2,
+    [
         ("projection", ThrustMode::Projection),
         ("norm", ThrustMode::Norm),
-    ];
-
-    /// The spec spelling.
-    pub fn as_str(self) -> &'static str {
-        match Self::SPELLINGS.iter().find(|(_, v)| *v == self) {
-            Some((name, _)) => name,
-            None => "",
-        }
-    }
-
-    /// The value a spec spelling names.
-    pub fn parse(spelling: &str) -> Option<Self> {
-        Self::SPELLINGS
-            .iter()
-            .find(|(name, _)| *name == spelling)
-            .map(|(_, v)| *v)
-    }
-}
+    ]
+);
 
 /// Nominal vehicle model used by the dynamic inversion and the allocation.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -208,29 +193,14 @@ pub enum Feedforward {
     Acceleration,
 }
 
-impl Feedforward {
-    /// Every value with its spec spelling, in the order the spec's docs list them.
-    pub const SPELLINGS: [(&'static str, Feedforward); 2] = [
+spelled!(
+    Feedforward,
+    2,
+    [
         ("none", Feedforward::None),
         ("acceleration", Feedforward::Acceleration),
-    ];
-
-    /// The spec spelling.
-    pub fn as_str(self) -> &'static str {
-        match Self::SPELLINGS.iter().find(|(_, v)| *v == self) {
-            Some((name, _)) => name,
-            None => "",
-        }
-    }
-
-    /// The value a spec spelling names.
-    pub fn parse(spelling: &str) -> Option<Self> {
-        Self::SPELLINGS
-            .iter()
-            .find(|(name, _)| *name == spelling)
-            .map(|(_, v)| *v)
-    }
-}
+    ]
+);
 
 /// Which input the observers integrate (the paper's Algorithm 1 does not say; the spec's
 /// `observer.input`, also [`crate::Core::set_observer_input`]).
@@ -247,29 +217,14 @@ pub enum ObserverInput {
     Realized,
 }
 
-impl ObserverInput {
-    /// Every value with its spec spelling, in the order the spec's docs list them.
-    pub const SPELLINGS: [(&'static str, ObserverInput); 2] = [
+spelled!(
+    ObserverInput,
+    2,
+    [
         ("commanded", ObserverInput::Commanded),
         ("realized", ObserverInput::Realized),
-    ];
-
-    /// The spec spelling.
-    pub fn as_str(self) -> &'static str {
-        match Self::SPELLINGS.iter().find(|(_, v)| *v == self) {
-            Some((name, _)) => name,
-            None => "",
-        }
-    }
-
-    /// The value a spec spelling names.
-    pub fn parse(spelling: &str) -> Option<Self> {
-        Self::SPELLINGS
-            .iter()
-            .find(|(name, _)| *name == spelling)
-            .map(|(_, v)| *v)
-    }
-}
+    ]
+);
 
 impl VehicleParams<f64> {
     /// The same vehicle in `G`, each value rounded to nearest.

@@ -26,6 +26,7 @@
 
 use nalgebra::DMatrix;
 
+use crate::design::closed_loop::LawGains;
 use crate::design::{c2d, Design, SubsystemDesign};
 use quadctl_spec::Feedforward;
 
@@ -227,9 +228,11 @@ impl Axis {
         let spec = &design.spec;
         let t_axis = 1 - rot_axis;
         let hp = design.translation.problem.mpc.hp;
-        let (x, u, g) = gains(&design.translation, t_axis, hp + 1);
-        // A one-point preview is held over the horizon: the gain on a held θ_c.
-        let (rot_x, rot_u, rot_g) = gains(&design.rotation, rot_axis, 1);
+        let (x, u) = state_gains(&LawGains::of(&design.translation), t_axis);
+        let g = preview_gains(&design.translation, t_axis, hp + 1);
+        let rotation = LawGains::of(&design.rotation);
+        let (rot_x, rot_u) = state_gains(&rotation, rot_axis);
+        let rot_g = rotation.g[(rot_axis, rot_axis)];
         let v = &spec.vehicle;
         let inertia = v.inertia[rot_axis];
         if !(tau.is_finite() && tau > 0.0) {
@@ -251,7 +254,7 @@ impl Axis {
             g,
             rot_x,
             rot_u,
-            rot_g: rot_g.first().copied().unwrap_or(0.0),
+            rot_g,
             a,
             b,
             inertia,
@@ -277,26 +280,21 @@ impl Axis {
     }
 }
 
-/// Axis `axis`'s first-move gains of `sub`: on (z, ż), on u(k−1), and on each of `points`
-/// preview samples (a one-point preview is held over the horizon).
-fn gains(sub: &SubsystemDesign, axis: usize, points: usize) -> ([f64; 2], f64, Vec<f64>) {
-    let zero_x = [0.0; 6];
-    let zero_u = [0.0; 3];
-    let mut x = [0.0; 2];
-    for (j, xj) in x.iter_mut().enumerate() {
-        let mut e = [0.0; 6];
-        e[axis + 3 * j] = 1.0;
-        *xj = -sub.first_move(&e, &zero_u, &[[0.0; 3]])[axis];
-    }
-    let mut e = [0.0; 3];
-    e[axis] = 1.0;
-    let u = -sub.first_move(&zero_x, &e, &[[0.0; 3]])[axis];
-    let g = (0..points)
+/// Axis `axis`'s gains on (z, ż) and on u(k−1) (the laws are per axis at hover).
+fn state_gains(law: &LawGains, axis: usize) -> ([f64; 2], f64) {
+    (
+        [law.x[(axis, axis)], law.x[(axis, axis + 3)]],
+        law.u[(axis, axis)],
+    )
+}
+
+/// Axis `axis`'s first-move gain on each of `points` preview samples.
+fn preview_gains(sub: &SubsystemDesign, axis: usize, points: usize) -> Vec<f64> {
+    (0..points)
         .map(|i| {
             let mut preview = vec![[0.0; 3]; points];
             preview[i][axis] = 1.0;
-            sub.first_move(&zero_x, &zero_u, &preview)[axis]
+            sub.first_move(&[0.0; 6], &[0.0; 3], &preview)[axis]
         })
-        .collect();
-    (x, u, g)
+        .collect()
 }

@@ -7,18 +7,18 @@ use crate::design::SubsystemDesign;
 
 /// The first-move gains of one law: Δu = −X·x − U·u(k−1) + G·s for a held set-point s.
 #[derive(Debug, Clone, PartialEq)]
-pub(super) struct LawGains {
+pub(crate) struct LawGains {
     /// X, 3 × 6: on the state (p, v) or (η, ω).
-    pub(super) x: DMatrix<f64>,
+    pub(crate) x: DMatrix<f64>,
     /// U, 3 × 3: on the previous input.
-    pub(super) u: DMatrix<f64>,
+    pub(crate) u: DMatrix<f64>,
     /// G, 3 × 3: on the held set-point.
-    pub(super) g: DMatrix<f64>,
+    pub(crate) g: DMatrix<f64>,
 }
 
 impl LawGains {
     /// The gains of `sub`, read off its first move one unit vector at a time.
-    pub(super) fn of(sub: &SubsystemDesign) -> Self {
+    pub(crate) fn of(sub: &SubsystemDesign) -> Self {
         let zero = [[0.0; 3]];
         let mut x = DMatrix::zeros(3, 6);
         let mut u = DMatrix::zeros(3, 3);

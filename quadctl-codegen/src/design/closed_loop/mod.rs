@@ -66,6 +66,7 @@ mod analysis;
 mod bandwidth;
 mod describing;
 mod first_move;
+pub(crate) use first_move::LawGains;
 mod harmonic;
 mod layout;
 mod margins;
