@@ -5,69 +5,15 @@
 //! `QUADCTL_BIN=/path/to/quadctl cargo test -p quadctl --test hostile` runs the same checks
 //! against another build of the binary.
 
+mod common;
+use common::*;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::Duration;
 
-fn bin() -> PathBuf {
-    match std::env::var_os("QUADCTL_BIN") {
-        Some(p) => PathBuf::from(p),
-        None => PathBuf::from(env!("CARGO_BIN_EXE_quadctl")),
-    }
-}
-
-fn quadctl(args: &[&str]) -> Command {
-    let mut c = Command::new(bin());
-    c.args(args);
-    c
-}
-
-/// Run with a time limit (a hang is a failure, not a stuck test run). The outputs are read
-/// while it runs, so a full pipe never blocks it.
-fn run_limited(mut cmd: impl std::borrow::BorrowMut<Command>, limit: Duration) -> Output {
-    let child = cmd
-        .borrow_mut()
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("quadctl runs");
-    let pid = child.id();
-    let (tx, rx) = std::sync::mpsc::channel();
-    std::thread::spawn(move || {
-        let _ = tx.send(child.wait_with_output());
-    });
-    match rx.recv_timeout(limit) {
-        Ok(out) => out.expect("output"),
-        Err(_) => {
-            let _ = Command::new("kill").arg("-9").arg(pid.to_string()).status();
-            panic!("quadctl did not finish within {limit:?}");
-        }
-    }
-}
-
-fn run(cmd: impl std::borrow::BorrowMut<Command>) -> Output {
-    run_limited(cmd, Duration::from_secs(120))
-}
-
 fn tail(bytes: &[u8]) -> String {
     String::from_utf8_lossy(&bytes[bytes.len().saturating_sub(2000)..]).into_owned()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn repo(path: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(path)
-}
-
-fn paper_spec() -> String {
-    std::fs::read_to_string(repo("specs/paper.toml")).unwrap()
 }
 
 /// `text` with the line starting `key =` (the first after `[section]`) replaced.

@@ -2,43 +2,15 @@
 //! sweep covering it exactly once, plausible values, the bounded reading of the inputs, and
 //! neither command writing over what it must not.
 
+mod common;
+use common::*;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Output};
 use std::time::Duration;
 
 const HEADER: &str = "run,seed,delta_mass,mass,controller,impl,ise,iae,er,f1,f2,f3,f4,\
 max_error,t_end,diverged,ripple,samples,failed_solves,iteration_limits,invalid_measurements,\
 invalid_previews,clipped,degraded,tracking_rms,tracking_max";
-
-fn quadctl() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_quadctl"))
-}
-
-/// Run `cmd`, killed (and the test failed) after `limit`.
-fn run_limited(mut cmd: Command, limit: Duration) -> Output {
-    let child = cmd
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("quadctl runs");
-    let pid = child.id();
-    let (tx, rx) = std::sync::mpsc::channel();
-    std::thread::spawn(move || {
-        let _ = tx.send(child.wait_with_output());
-    });
-    match rx.recv_timeout(limit) {
-        Ok(out) => out.expect("output"),
-        Err(_) => {
-            let _ = Command::new("kill").arg("-9").arg(pid.to_string()).status();
-            panic!("quadctl did not finish within {limit:?}");
-        }
-    }
-}
-
-fn run(cmd: Command) -> Output {
-    run_limited(cmd, Duration::from_secs(120))
-}
 
 /// `quadctl ARGS` with its address space limited to 4 GB, so that a merge reading without a
 /// bound fails (allocation failure) instead of exhausting the machine.
@@ -49,10 +21,6 @@ fn quadctl_limited(args: &[&std::ffi::OsStr]) -> Command {
         .arg(env!("CARGO_BIN_EXE_quadctl"))
         .args(args);
     c
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
 /// The paper's scenario for `seconds`, its tracking error scored from the start (so that the
@@ -73,7 +41,7 @@ fn scenario(dir: &Path, name: &str, seconds: f64) -> PathBuf {
 
 /// `quadctl sweep` of `scenario` with `args` into `out` (one shard when `shard`); its output.
 fn sweep_cmd(scenario: &Path, args: &[&str], out: &Path, shard: Option<&str>) -> Command {
-    let mut c = quadctl();
+    let mut c = quadctl(&[]);
     c.arg("sweep").args(args).arg("--scenario").arg(scenario);
     c.arg("--out").arg(out);
     if let Some(s) = shard {
@@ -99,7 +67,7 @@ fn shards(scenario: &Path, args: &[&str], out: &Path, n: usize) -> Vec<PathBuf> 
 }
 
 fn merge(files: &[PathBuf], out: &Path, force: bool) -> Output {
-    let mut c = quadctl();
+    let mut c = quadctl(&[]);
     c.arg("merge").args(files).arg("--out").arg(out);
     if force {
         c.arg("--force");
@@ -511,7 +479,7 @@ fn merge_refuses_a_fifo_unread() {
     let link = dir.path().join("link.csv");
     std::os::unix::fs::symlink(&fifo, &link).unwrap();
     for (given, said) in [(&fifo, "is a FIFO"), (&link, "a symbolic link to a FIFO")] {
-        let mut c = quadctl();
+        let mut c = quadctl(&[]);
         c.arg("merge")
             .arg(given)
             .arg("--out")
@@ -578,7 +546,7 @@ fn merge_refuses_files_past_its_size_cap_and_says_the_cap() {
         "{err}"
     );
     let help = run({
-        let mut c = quadctl();
+        let mut c = quadctl(&[]);
         c.args(["merge", "--help"]);
         c
     });
