@@ -10,7 +10,7 @@ use std::fmt;
 use std::io::Read;
 use std::path::Path;
 
-use quadctl_spec::{Spec, SpecErrors};
+use quadctl_spec::{Refusal, Spec, SpecErrors};
 
 /// Whose mistake a [`LoadError`] is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -143,54 +143,49 @@ pub fn read_capped(what: &str, path: &Path, cap: u64) -> Result<String, LoadErro
             path.display()
         ))
     };
-    let mut bytes = Vec::new();
-    if path.as_os_str() == "-" {
-        std::io::stdin()
-            .lock()
-            .take(cap + 1)
-            .read_to_end(&mut bytes)
-            .map_err(|e| LoadError {
-                io: Some(e.kind()),
-                ..LoadError::usage(format!("cannot read {what} from stdin: {e}"))
-            })?;
-    } else {
-        let meta = std::fs::metadata(path).map_err(|e| read_error(what, path, &e))?;
-        if meta.is_dir() {
-            return Err(LoadError {
+    let not_utf8 = |shown: String, offset: usize| {
+        LoadError::invalid(format!(
+            "{what} `{shown}` is not UTF-8 text (invalid byte at offset {offset}); give a TOML text file"
+        ))
+    };
+    if path.as_os_str() != "-" {
+        return quadctl_spec::read_regular(path, cap).map_err(|refusal| match refusal {
+            Refusal::Unreadable(kind, e) => LoadError {
+                io: Some(kind),
+                ..LoadError::usage(format!(
+                    "cannot read {what} `{}`: {e}; check the path",
+                    path.display()
+                ))
+            },
+            Refusal::Special("a directory") => LoadError {
                 directory: true,
                 ..LoadError::usage(format!(
                     "{what} `{}` is a directory; give a TOML file",
                     path.display()
                 ))
-            });
-        }
-        if !meta.is_file() {
-            return Err(LoadError::invalid(format!(
-                "{what} `{}` is not a regular file (a FIFO, socket or device); give a TOML file",
+            },
+            Refusal::Special(kind) => LoadError::invalid(format!(
+                "{what} `{}` is not a regular file ({kind}); give a TOML file",
                 path.display()
-            )));
-        }
-        if meta.len() > cap {
-            return Err(too_large(format!("{} bytes", meta.len())));
-        }
-        std::fs::File::open(path)
-            .and_then(|f| f.take(cap + 1).read_to_end(&mut bytes))
-            .map_err(|e| read_error(what, path, &e))?;
+            )),
+            Refusal::TooLarge(Some(size)) => too_large(format!("{size} bytes")),
+            Refusal::TooLarge(None) => too_large("longer".into()),
+            Refusal::NotUtf8 { offset, .. } => not_utf8(path.display().to_string(), offset),
+        });
     }
+    let mut bytes = Vec::new();
+    std::io::stdin()
+        .lock()
+        .take(cap.saturating_add(1))
+        .read_to_end(&mut bytes)
+        .map_err(|e| LoadError {
+            io: Some(e.kind()),
+            ..LoadError::usage(format!("cannot read {what} from stdin: {e}"))
+        })?;
     if bytes.len() as u64 > cap {
         return Err(too_large("longer".into()));
     }
-    String::from_utf8(bytes).map_err(|e| {
-        LoadError::invalid(format!(
-            "{what} `{}` is not UTF-8 text (invalid byte at offset {}); give a TOML text file",
-            if path.as_os_str() == "-" {
-                "<stdin>".into()
-            } else {
-                path.display().to_string()
-            },
-            e.utf8_error().valid_up_to()
-        ))
-    })
+    String::from_utf8(bytes).map_err(|e| not_utf8("<stdin>".into(), e.utf8_error().valid_up_to()))
 }
 
 /// A spec or scenario that does not validate: the count in one line, every error

@@ -17,7 +17,10 @@ mod spec;
 pub use error::{SpecError, SpecErrors, SpecWarning};
 pub use geometry::{layout_rotors, mixer_of, LAYOUTS, ROTORS};
 pub use limits::*;
-pub use load::{load_scenario, load_scenario_with_warnings, load_spec, load_spec_with_warnings};
+pub use load::{
+    load_scenario, load_scenario_with_warnings, load_spec, load_spec_with_warnings, read_regular,
+    Refusal,
+};
 pub use locate::key_position;
 pub use model::*;
 pub use reader::printable;

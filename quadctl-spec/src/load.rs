@@ -66,24 +66,29 @@ fn read(path: &Path) -> Result<(String, String), SpecErrors> {
         })
 }
 
-/// Why a file named as an input was not read.
+/// Why a file named as an input was not read ([`read_regular`]).
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub(crate) enum Refusal {
-    /// Missing or unreadable: the I/O error.
-    Unreadable(String),
+pub enum Refusal {
+    /// Missing or unreadable: the I/O error's kind and message.
+    Unreadable(std::io::ErrorKind, String),
     /// A directory, FIFO, socket or device: what it is.
     Special(&'static str),
-    /// Larger than [`MAX_FILE_BYTES`] (`None`: found while reading).
+    /// Larger than the cap: the size the file claims (`None`: found larger while reading).
     TooLarge(Option<u64>),
     /// Not UTF-8: the valid text before the first bad byte, and its offset.
-    NotUtf8 { prefix: String, offset: usize },
+    NotUtf8 {
+        /// The text before the bad byte.
+        prefix: String,
+        /// The bad byte's offset from the start of the file.
+        offset: usize,
+    },
 }
 
 impl Refusal {
     /// The error's `expected` and `found`.
     pub(crate) fn expected_found(&self) -> (String, String) {
         match self {
-            Refusal::Unreadable(e) => ("a readable file".into(), e.clone()),
+            Refusal::Unreadable(_, e) => ("a readable file".into(), e.clone()),
             Refusal::Special(kind) => (
                 "a regular file".into(),
                 format!("{kind}, which is not read"),
@@ -124,30 +129,36 @@ fn kind_of(meta: &std::fs::Metadata) -> &'static str {
     "a directory, FIFO, socket or device"
 }
 
-/// The one reader of every file a spec or scenario names or is: a regular file (a FIFO,
-/// socket or device is refused unopened, so it can neither block nor stream forever) of at
-/// most [`MAX_FILE_BYTES`] (nothing past the cap is read, whatever the file claims), in UTF-8.
-pub(crate) fn read_bounded(path: &Path) -> Result<String, Refusal> {
+/// The one reader of every input file: a regular file (a FIFO, socket or device is refused
+/// unopened, so it can neither block nor stream forever) of at most `cap` bytes (nothing past
+/// the cap is read, whatever the file claims), in UTF-8. The file opened is judged again, as
+/// the path may have been replaced since it was looked at.
+///
+/// ```
+/// use quadctl_spec::{read_regular, Refusal};
+/// assert_eq!(read_regular(std::path::Path::new("/"), 10), Err(Refusal::Special("a directory")));
+/// ```
+pub fn read_regular(path: &Path, cap: u64) -> Result<String, Refusal> {
     use std::io::Read;
-    let meta = std::fs::metadata(path).map_err(|e| Refusal::Unreadable(e.to_string()))?;
+    let unreadable = |e: std::io::Error| Refusal::Unreadable(e.kind(), e.to_string());
+    let meta = std::fs::metadata(path).map_err(unreadable)?;
     if !meta.is_file() {
         return Err(Refusal::Special(kind_of(&meta)));
     }
-    if meta.len() > MAX_FILE_BYTES {
+    if meta.len() > cap {
         return Err(Refusal::TooLarge(Some(meta.len())));
     }
-    let file = std::fs::File::open(path).map_err(|e| Refusal::Unreadable(e.to_string()))?;
-    // What was opened is judged again: the path may have been replaced since.
+    let file = std::fs::File::open(path).map_err(unreadable)?;
     match file.metadata() {
         Ok(m) if m.is_file() => {}
         Ok(m) => return Err(Refusal::Special(kind_of(&m))),
-        Err(e) => return Err(Refusal::Unreadable(e.to_string())),
+        Err(e) => return Err(unreadable(e)),
     }
     let mut bytes = Vec::new();
-    file.take(MAX_FILE_BYTES + 1)
+    file.take(cap.saturating_add(1))
         .read_to_end(&mut bytes)
-        .map_err(|e| Refusal::Unreadable(e.to_string()))?;
-    if bytes.len() as u64 > MAX_FILE_BYTES {
+        .map_err(unreadable)?;
+    if bytes.len() as u64 > cap {
         return Err(Refusal::TooLarge(None));
     }
     String::from_utf8(bytes).map_err(|e| {
@@ -157,6 +168,11 @@ pub(crate) fn read_bounded(path: &Path) -> Result<String, Refusal> {
             .to_string();
         Refusal::NotUtf8 { prefix, offset }
     })
+}
+
+/// [`read_regular`] with the spec reader's cap, [`MAX_FILE_BYTES`].
+pub(crate) fn read_bounded(path: &Path) -> Result<String, Refusal> {
+    read_regular(path, MAX_FILE_BYTES)
 }
 
 #[cfg(test)]
@@ -178,7 +194,7 @@ mod tests {
         );
         assert!(matches!(
             read_bounded(Path::new("/nonexistent/quadctl.toml")),
-            Err(Refusal::Unreadable(_))
+            Err(Refusal::Unreadable(..))
         ));
     }
 

@@ -363,7 +363,7 @@ fn plant_base(ctx: &mut Ctx<'_>, s: &mut Section<'_>, dir: &Path) -> PlantBase {
             let (expected, found) = refusal.expected_found();
             let found = format!("\"{written}\" ({shown}: {found})");
             let rule = match refusal {
-                crate::load::Refusal::Unreadable(_) => String::new(),
+                crate::load::Refusal::Unreadable(..) => String::new(),
                 _ => format!(" ({expected})"),
             };
             ctx.error(

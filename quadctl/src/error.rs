@@ -81,7 +81,7 @@ impl fmt::Display for CliError {
 pub type CliResult<T = ()> = Result<T, CliError>;
 
 /// "cannot read X `path`: reason; what to do".
-pub fn read_error(what: &str, path: &std::path::Path, err: &std::io::Error) -> CliError {
+pub fn read_error(what: &str, path: &std::path::Path, err: &dyn std::fmt::Display) -> CliError {
     CliError::usage(format!(
         "cannot read {what} `{}`: {err}; check the path",
         path.display()

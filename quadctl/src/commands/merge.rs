@@ -11,7 +11,6 @@
 //! Inputs are read through [`read_bounded`]: regular files only, [`MAX_INPUT_BYTES`] in all.
 
 use std::fmt::Write as _;
-use std::io::Read;
 use std::path::{Path, PathBuf};
 
 use clap::ValueEnum;
@@ -21,6 +20,7 @@ use crate::commands::sweep::{self, Identity, Job, Outcome, CSV_HEADER};
 use crate::error::{read_error, CliError, CliResult};
 use crate::output;
 use crate::tables::{self, Metrics};
+use quadctl_spec::Refusal;
 
 /// The most bytes the files of one merge hold together (a sweep of `sweep`'s 10 000 000 runs
 /// takes about 2.5 GB); the help states it.
@@ -73,28 +73,14 @@ fn read_bounded(path: &Path, budget: u64) -> CliResult<String> {
             "{size}, past the {MAX_INPUT_BYTES} bytes the files of one merge may hold together"
         ))
     };
-    let meta = std::fs::metadata(path).map_err(|e| read_error("sweep CSV", path, &e))?;
-    if meta.len() > budget {
-        return Err(too_large(format!("{} bytes", meta.len())));
-    }
-    let file = std::fs::File::open(path).map_err(|e| read_error("sweep CSV", path, &e))?;
-    // The file opened may not be the one looked at (replaced meanwhile): check it again.
-    match file.metadata() {
-        Ok(m) if m.is_file() => {}
-        _ => return Err(refuse("not a regular file".to_string())),
-    }
-    let mut bytes = Vec::new();
-    file.take(budget + 1)
-        .read_to_end(&mut bytes)
-        .map_err(|e| read_error("sweep CSV", path, &e))?;
-    if bytes.len() as u64 > budget {
-        return Err(too_large("longer than it said".to_string()));
-    }
-    String::from_utf8(bytes).map_err(|e| {
-        refuse(format!(
-            "not UTF-8 text (invalid byte at offset {})",
-            e.utf8_error().valid_up_to()
-        ))
+    quadctl_spec::read_regular(path, budget).map_err(|refusal| match refusal {
+        Refusal::Unreadable(_, e) => read_error("sweep CSV", path, &e),
+        Refusal::Special(kind) => refuse(format!("{kind}, not a sweep CSV")),
+        Refusal::TooLarge(Some(size)) => too_large(format!("{size} bytes")),
+        Refusal::TooLarge(None) => too_large("longer than it said".to_string()),
+        Refusal::NotUtf8 { offset, .. } => {
+            refuse(format!("not UTF-8 text (invalid byte at offset {offset})"))
+        }
     })
 }
 
