@@ -72,6 +72,14 @@ const TILT_ANGLE: Rule = Rule {
     range: None,
 };
 
+/// A heading: any direction is within one turn either way, and a larger number is most likely
+/// degrees given for radians (the controller itself refuses |ψ| > 1000 rad as a measurement).
+const HEADING: Rule = Rule {
+    ok: |x| x.abs() <= std::f64::consts::TAU,
+    text: "a heading in -2pi..=2pi rad (in radians, not degrees)",
+    range: None,
+};
+
 /// The Dryden filters' airspeed (τ = L/V): below 0.1 m/s the time constants overflow and the
 /// gusts turn NaN (the simulator refuses the same range).
 const AIRSPEED: Rule = Rule::plausible(0.1, 1000.0, "an airspeed in 0.1..=1000 m/s");
@@ -546,15 +554,15 @@ fn read_initial(ctx: &mut Ctx<'_>, s: &mut Section<'_>) -> Option<InitialState> 
             let v = s.vec3_or(ctx, "v", [0.0; 3], Rule::FINITE);
             let eta = match s.get("eta") {
                 Some(e) => e.vec3(ctx, Rule::FINITE, false).and_then(|eta| {
-                    // Yaw is free; roll and pitch must stay inside the kinematics' chart.
+                    // Roll and pitch must stay inside the kinematics' chart; yaw is any heading.
                     let mut ok = true;
-                    for i in 0..2 {
-                        if !(TILT_ANGLE.ok)(eta.value[i]) {
+                    for (i, rule) in [TILT_ANGLE, TILT_ANGLE, HEADING].iter().enumerate() {
+                        if !(rule.ok)(eta.value[i]) {
                             let found = ctx.text(&eta.spans[i]);
                             ctx.error(
                                 &format!("{}[{i}]", e.path),
                                 eta.spans[i].clone(),
-                                TILT_ANGLE.text,
+                                rule.text,
                                 found,
                             );
                             ok = false;
@@ -575,16 +583,16 @@ fn read_initial(ctx: &mut Ctx<'_>, s: &mut Section<'_>) -> Option<InitialState> 
     }
 }
 
-/// `trajectory.yaw`: a heading in rad, or `"velocity"` to face the set-point's velocity.
+/// `trajectory.yaw`: a heading in rad (within one turn), or `"velocity"` to face the set-point's velocity.
 fn read_yaw(ctx: &mut Ctx<'_>, s: &mut Section<'_>) -> Option<YawSetpoint> {
-    const EXPECTED: &str = "a heading in rad (a finite number) or \"velocity\"";
+    const EXPECTED: &str = "a heading in -2pi..=2pi rad or \"velocity\"";
     let Some(e) = s.get("yaw") else {
         return Some(YawSetpoint::None);
     };
     match e.item.as_value() {
         Some(toml_edit::Value::String(s)) if s.value() == "velocity" => Some(YawSetpoint::Velocity),
         Some(toml_edit::Value::Float(_) | toml_edit::Value::Integer(_)) => {
-            e.number(ctx, Rule::FINITE).map(YawSetpoint::Constant)
+            e.number(ctx, HEADING).map(YawSetpoint::Constant)
         }
         _ => {
             let found = ctx.describe(e.item);
