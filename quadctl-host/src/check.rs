@@ -101,7 +101,9 @@ impl Check {
         let attitude_lag = tracking::attitude_lag(&design, tau);
         let circle = options
             .circle
-            .map(|c| tracking::predict_circle(&design, c, tau, spec.analysis.delay));
+            .map(|c| tracking::predict_circle(&design, c, tau, spec.analysis.delay))
+            .transpose()
+            .map_err(|e| LoadError::usage(format!("the circle to predict: {e}")))?;
         Ok(Check {
             label: loaded.label.clone(),
             spec,

@@ -71,6 +71,7 @@ fn predict(spec: &Spec) -> TrackingPrediction {
         spec.analysis.rotor_time_constant,
         spec.analysis.delay,
     )
+    .expect("a circle the prediction takes")
     .expect("the loop settles on the circle")
 }
 

@@ -529,19 +529,7 @@ fn check(
     delay: Option<usize>,
     circle: Option<(f64, f64)>,
 ) -> PyResult<Py<PyAny>> {
-    let circle = match circle {
-        None => None,
-        Some((radius, rate))
-            if radius.is_finite() && radius > 0.0 && rate.is_finite() && rate != 0.0 =>
-        {
-            Some(quadctl_host::check::Circle { radius, rate })
-        }
-        Some((radius, rate)) => {
-            return Err(PyValueError::new_err(format!(
-                "circle ({radius}, {rate}): give a radius > 0 in m and a non-zero rate in rad/s"
-            )))
-        }
-    };
+    let circle = circle.map(|(radius, rate)| quadctl_host::check::Circle { radius, rate });
     let options = CheckOptions {
         truth_mass,
         observer: observer

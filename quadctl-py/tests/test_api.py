@@ -246,6 +246,12 @@ def test_check_options_and_errors(cli, tmp_path):
         quadctl.check(SPECS / "paper.toml", truth_mass=-1.0)
     with pytest.raises(ValueError, match="delay"):
         quadctl.check(SPECS / "paper.toml", delay=51)
+    hb = SPECS / "hummingbird.toml"
+    got = quadctl.check(hb, circle=(1.5, np.pi / 2))
+    assert got == json.loads(cli(["check", "--json", "--circle", f"1.5,{np.pi / 2!r}", hb]).stdout)
+    for circle in [(0.0, 1.0), (float("nan"), 1.0), (1.5, 0.0), (1.5, 1e-9), (1.5, 1e9)]:
+        with pytest.raises(ValueError, match="radius|Nyquist"):
+            quadctl.check(hb, circle=circle)
 
 
 def test_help_is_readable():

@@ -239,6 +239,26 @@ fn check_missing_file_is_a_usage_error() {
         .stderr(predicate::function(|s: &str| s.lines().count() == 1));
 }
 
+#[test]
+fn check_refuses_a_circle_it_cannot_predict_naming_the_range() {
+    // Too slow to settle within the simulated samples, past the Nyquist rate, too large: each
+    // a one-line usage error with the range that would work, never an allocation or a NaN.
+    for (circle, says) in [
+        ("1.5,1e-9", "Nyquist"),
+        ("1.5,1e9", "Nyquist"),
+        ("1e300,1", "radius"),
+    ] {
+        quadctl()
+            .args(["check", "--circle", circle])
+            .arg(repo("specs/hummingbird.toml"))
+            .timeout(std::time::Duration::from_secs(60))
+            .assert()
+            .code(2)
+            .stderr(predicate::str::contains(says))
+            .stderr(predicate::function(|s: &str| s.lines().count() == 1));
+    }
+}
+
 // ---------------------------------------------------------------- generate, export
 
 #[test]

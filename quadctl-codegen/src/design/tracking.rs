@@ -21,8 +21,8 @@
 //! the set-point from the phase of the x axis' fundamental.
 //!
 //! What it leaves out: the products of deviations (tilt² terms, the Euler-rate coupling), the
-//! tilt limit, the observers' switching, and yaw. `quadctl-codegen/tests/tracking.rs` and
-//! `tests/tests/agile.rs` compare it with flights.
+//! tilt limit, the observers' switching, and yaw. `quadctl-host/tests/agile.rs` compares it
+//! with flights.
 
 use nalgebra::DMatrix;
 
@@ -40,6 +40,12 @@ const READ_PERIODS: f64 = 2.0;
 /// The ramp the attitude lag is measured on is read after this long, s.
 const LAG_SETTLE: f64 = 5.0;
 
+/// The largest radius a prediction takes, m: the loop is linear, so the error scales with
+/// the radius, and past this a circle is a route, not a manoeuvre.
+pub const MAX_RADIUS: f64 = 1e4;
+/// The most samples one prediction simulates per axis (which bounds the slowest rate).
+pub const MAX_SAMPLES: usize = 1_000_000;
+
 /// A circle to predict: x = r·sin ωt, y = r·cos ωt.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Circle {
@@ -47,6 +53,65 @@ pub struct Circle {
     pub radius: f64,
     /// Angular rate ω, rad/s.
     pub rate: f64,
+}
+
+/// Why a circle cannot be predicted for a design.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum CircleError {
+    /// The radius is not in (0, [`MAX_RADIUS`]].
+    Radius(f64),
+    /// |ω| is at or above the Nyquist rate π/T_s (the sampled loop would see an alias), or so
+    /// slow that settling takes more than [`MAX_SAMPLES`] samples.
+    Rate {
+        /// The rate given, rad/s.
+        rate: f64,
+        /// The slowest |ω| predicted, rad/s.
+        slowest: f64,
+        /// π/T_s, rad/s.
+        nyquist: f64,
+    },
+}
+
+impl std::fmt::Display for CircleError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match *self {
+            CircleError::Radius(r) => write!(f, "radius {r} m: give a radius in (0, {MAX_RADIUS}] m"),
+            CircleError::Rate {
+                rate,
+                slowest,
+                nyquist,
+            } => write!(
+                f,
+                "rate {rate} rad/s: give |rate| in [{slowest:.3e}, {nyquist:.3}) rad/s (below the \
+                 Nyquist rate pi/T_s; slower circles take more than {MAX_SAMPLES} samples to settle)"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for CircleError {}
+
+impl Circle {
+    /// The circle if it can be predicted at sample time `ts`: a radius in (0, [`MAX_RADIUS`]]
+    /// and |ω| below the Nyquist rate, with its settling and reading within [`MAX_SAMPLES`].
+    pub fn checked(self, ts: f64) -> Result<Circle, CircleError> {
+        if !(self.radius > 0.0 && self.radius <= MAX_RADIUS) {
+            return Err(CircleError::Radius(self.radius));
+        }
+        let nyquist = core::f64::consts::PI / ts;
+        // Settling and reading take (SETTLE_PERIODS + READ_PERIODS) periods of 2π/|ω|.
+        let slowest = (SETTLE_PERIODS + READ_PERIODS) * 2.0 * core::f64::consts::PI
+            / (MAX_SAMPLES as f64 * ts);
+        let w = self.rate.abs();
+        if !(w >= slowest && w < nyquist) {
+            return Err(CircleError::Rate {
+                rate: self.rate,
+                slowest,
+                nyquist,
+            });
+        }
+        Ok(self)
+    }
 }
 
 /// The predicted tracking of a circle by the MPC alone.
@@ -92,18 +157,28 @@ pub fn attitude_lag(design: &Design, rotor_time_constant: f64) -> Option<f64> {
 }
 
 /// The MPC alone's steady-state tracking of `circle`, with the measurement `delay` samples old
-/// and rotor time constant `rotor_time_constant`. `None` when the loop does not settle (it
-/// diverges, or a discretisation fails).
+/// and rotor time constant `rotor_time_constant`. `Ok(None)` when the loop does not settle (it
+/// diverges, or a discretisation fails); an error when the circle cannot be predicted at the
+/// design's sample time ([`Circle::checked`]).
 pub fn predict_circle(
+    design: &Design,
+    circle: Circle,
+    rotor_time_constant: f64,
+    delay: usize,
+) -> Result<Option<TrackingPrediction>, CircleError> {
+    let ts = design.spec.sample_time;
+    let circle = circle.checked(ts)?;
+    Ok(settled_circle(design, circle, rotor_time_constant, delay))
+}
+
+/// [`predict_circle`] for a checked circle.
+fn settled_circle(
     design: &Design,
     circle: Circle,
     rotor_time_constant: f64,
     delay: usize,
 ) -> Option<TrackingPrediction> {
     let (r, w) = (circle.radius, circle.rate);
-    if !(r.is_finite() && r > 0.0 && w.is_finite() && w != 0.0) {
-        return None;
-    }
     let ts = design.spec.sample_time;
     let period = 2.0 * core::f64::consts::PI / w.abs();
     let settle = (SETTLE_PERIODS * period).max(SETTLE_MIN);
@@ -297,4 +372,46 @@ fn preview_gains(sub: &SubsystemDesign, axis: usize, points: usize) -> Vec<f64> 
             sub.first_move(&[0.0; 6], &[0.0; 3], &preview)[axis]
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_circle_is_predicted_only_within_the_radius_and_rate_it_can_be() {
+        let ts = 0.01;
+        let ok = Circle {
+            radius: 1.5,
+            rate: -1.5,
+        };
+        assert_eq!(ok.checked(ts), Ok(ok));
+        for radius in [0.0, -1.0, f64::NAN, f64::INFINITY, 2.0 * MAX_RADIUS] {
+            assert_eq!(
+                Circle { radius, rate: 1.0 }
+                    .checked(ts)
+                    .map_err(|e| matches!(e, CircleError::Radius(_))),
+                Err(true),
+                "radius {radius}"
+            );
+        }
+        // At and past Nyquist (π/T_s ≈ 314 rad/s), and so slow that settling would take more
+        // than MAX_SAMPLES samples.
+        for rate in [0.0, 1e-9, 320.0, core::f64::consts::PI / ts, f64::NAN] {
+            let e = Circle { radius: 1.0, rate }.checked(ts).unwrap_err();
+            assert!(matches!(e, CircleError::Rate { .. }), "rate {rate}: {e}");
+            assert!(e.to_string().contains("Nyquist"), "{e}");
+        }
+        let CircleError::Rate { slowest, .. } = Circle {
+            radius: 1.0,
+            rate: 0.0,
+        }
+        .checked(ts)
+        .unwrap_err() else {
+            unreachable!()
+        };
+        let periods = SETTLE_PERIODS + READ_PERIODS;
+        let samples = periods * 2.0 * core::f64::consts::PI / slowest / ts;
+        assert!((samples - MAX_SAMPLES as f64).abs() < 1.0, "{samples}");
+    }
 }
