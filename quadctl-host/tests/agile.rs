@@ -211,3 +211,36 @@ fn a_heading_across_pi_is_reached_the_short_way() {
         "it turned the long way"
     );
 }
+
+#[test]
+fn a_yaw_set_point_no_heading_could_be_holds_the_measured_heading_and_says_so() {
+    use quadctl_runtime::{Controller as _, Measurement};
+    let spec = spec();
+    let mut controller = InMemoryLaw::new(&spec)
+        .expect("design")
+        .build(ObserverKind::None);
+    let m = Measurement {
+        p: [0.0, 0.0, 1.0],
+        v: [0.0; 3],
+        eta: [0.0, 0.0, 0.4],
+        omega: [0.0; 3],
+    };
+    let preview = vec![[0.0, 0.0, 1.0]; controller.preview_len() + 1];
+    let yaw = |psi: f64| vec![psi; preview.len()];
+    let good = controller.step_with_yaw(&m, &preview, &yaw(0.7));
+    assert!(!good.preview_mismatch);
+    assert!((good.eta_c[2] - 0.7).abs() < 1e-12, "{:?}", good.eta_c);
+    for psi in [f64::NAN, f64::INFINITY, -1e300, 1e4] {
+        controller.reset();
+        let cmd = controller.step_with_yaw(&m, &preview, &yaw(psi));
+        assert!(cmd.preview_mismatch, "ψ_d = {psi}: not flagged");
+        assert_eq!(
+            cmd.eta_c[2], m.eta[2],
+            "ψ_d = {psi}: the measured heading is held"
+        );
+        assert!(
+            cmd.w_cmd.iter().all(|w| w.is_finite()),
+            "ψ_d = {psi}: {cmd:?}"
+        );
+    }
+}

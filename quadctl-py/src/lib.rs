@@ -277,8 +277,9 @@ impl Controller {
     ///     |eta| > 1e3 rad, |omega| > 1e3 rad/s, |cos(pitch)| < 1e-3) returns the safe command
     ///     (level hover at the nominal mass) with status "invalid_measurement" and leaves the
     ///     controller's state untouched, as the Rust API does. A non-finite preview point gives
-    ///     the translational move 0 and status "t_invalid_input"; a non-finite yaw, the
-    ///     rotational move 0 and status "r_invalid_input".
+    ///     the translational move 0 and status "t_invalid_input"; a yaw set-point that no
+    ///     heading could be (not finite, |yaw| > 1e3 rad) holds the measured heading, with
+    ///     status "invalid_preview".
     ///
     /// Raises:
     ///     ValueError: an argument of another shape, or not numbers.

@@ -298,10 +298,19 @@ def test_other_preview_shapes_are_refused_naming_both_forms(paper, shape):
     assert fields(paper.step(P, Z, Z, Z, pv)) == fields(fresh.step(P, Z, Z, Z, pv))
 
 
-def test_a_non_finite_yaw_zeroes_the_rotational_move(paper):
-    pv = with_yaw(preview_for(paper), 0.5)
-    pv[0, 3] = math.nan
-    cmd = paper.step(P, Z, Z, Z, pv)
-    assert cmd.status == "r_invalid_input"
-    assert cmd.rotation.du.tolist() == [0.0, 0.0, 0.0]
-    assert np.isfinite(cmd.w_cmd).all() and np.isfinite(cmd.eta_c).all()
+@pytest.mark.parametrize("bad", [math.nan, math.inf, -1e4])
+def test_a_yaw_no_heading_could_be_holds_the_measured_heading(bad):
+    # As a step asked to hold the measured heading (ψ = 0.2 here), flagged untrusted.
+    eta = np.array([0.0, 0.0, 0.2])
+    flagged = quadctl.Controller(SPECS / "paper.toml", observer="astsmdo")
+    held = quadctl.Controller(SPECS / "paper.toml", observer="astsmdo")
+    pv = with_yaw(preview_for(flagged), 0.5)
+    pv[0, 3] = bad
+    cmd = flagged.step(P, Z, eta, Z, pv)
+    pv[0, 3] = 0.2
+    want = held.step(P, Z, eta, Z, pv)
+    assert cmd.status == "invalid_preview" and want.status == "ok"
+    assert fields(cmd)[:4] == fields(want)[:4]
+    assert cmd.eta_c[2] == 0.2 and np.isfinite(cmd.w_cmd).all()
+
+

@@ -302,10 +302,20 @@ impl<T: MpcLaw<F>, R: MpcLaw<F>, F: Real> Controller<F> for Core<T, R, F> {
         // Without a yaw set-point, the paper's ψ_c = 0 with the tilt for the measured heading;
         // with one, the tilt for the commanded heading, so that R(η_c)·e3 ∥ T_E holds at the
         // attitude the rotational loop is sent to.
-        let eta_c = match yaw_setpoint(yaw, &self.params) {
+        // A yaw set-point that no measured heading could be (non-finite, past MAX_ANGLE) holds
+        // the measured heading and marks the preview untrusted.
+        let psi_d = yaw_setpoint(yaw, &self.params);
+        // |ψ| ≤ limit is false for NaN and ±∞.
+        let heading = |psi: F| psi.fabs() <= F::from_f64(MAX_ANGLE);
+        let bad_yaw = psi_d.is_some_and(|psi| !heading(psi));
+        let eta_c = match psi_d {
             None => attitude_command_sincos(&force, trig.sp, trig.cp, self.params.max_tilt),
             Some(psi_d) => {
-                let psi_c = yaw_command(m.eta[2], psi_d);
+                let psi_c = if bad_yaw {
+                    m.eta[2]
+                } else {
+                    yaw_command(m.eta[2], psi_d)
+                };
                 let (sp, cp) = psi_c.sin_cos();
                 let [phi, theta, _] = attitude_command_sincos(&force, sp, cp, self.params.max_tilt);
                 [phi, theta, psi_c]
@@ -354,7 +364,7 @@ impl<T: MpcLaw<F>, R: MpcLaw<F>, F: Real> Controller<F> for Core<T, R, F> {
             translation: diagnostics(&self.observer_t, du_t, self.u_mpc_t, status_t),
             rotation: diagnostics(&self.observer_r, du_r, self.u_mpc_r, status_r),
             status: CommandStatus::Ok,
-            preview_mismatch: preview.len() != self.translation.horizon() + 1,
+            preview_mismatch: preview.len() != self.translation.horizon() + 1 || bad_yaw,
         }
     }
     fn reset(&mut self) {

@@ -132,7 +132,9 @@ pub struct Command<F = f64> {
     pub status: CommandStatus,
     /// The preview did not hold H_p + 1 points s_p(k) … s_p(k+H_p): the command was computed
     /// with a shorter one held at its last point (an empty one holding the current position)
-    /// or a longer one cut, and should not be trusted.
+    /// or a longer one cut, and should not be trusted. Also set when the yaw set-point used is
+    /// not finite or past ±[`MAX_ANGLE`](crate::core::MAX_ANGLE) rad: the measured heading is
+    /// then held.
     pub preview_mismatch: bool,
 }
 
