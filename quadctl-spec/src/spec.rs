@@ -214,7 +214,16 @@ fn read_spec(ctx: &mut Ctx<'_>, root: &mut Section<'_>) -> Option<Spec> {
             Feedforward::None,
             &Feedforward::SPELLINGS,
         );
-        let feedforward_lead = s.number_or(ctx, "feedforward_lead", 0.0, FEEDFORWARD_LEAD);
+        let lead_entry = s.get("feedforward_lead");
+        let mut feedforward_lead = s.number_or(ctx, "feedforward_lead", 0.0, FEEDFORWARD_LEAD);
+        if let (Some(entry), Some(kind), Some(lead)) = (lead_entry, feedforward, feedforward_lead) {
+            let hp = translation.as_ref().map(|t| t.hp);
+            if let Some(expected) = lead_problem(kind, lead, sample_time, hp) {
+                let found = ctx.text(&entry.span);
+                ctx.error(&entry.path, entry.span.clone(), &expected, found);
+                feedforward_lead = None;
+            }
+        }
         s.finish(ctx);
         Some(InversionSpec {
             thrust: thrust?,
@@ -251,6 +260,34 @@ fn read_spec(ctx: &mut Ctx<'_>, root: &mut Section<'_>) -> Option<Spec> {
 }
 
 const PRECISIONS: [(&str, Precision); 2] = [("f64", Precision::F64), ("f32", Precision::F32)];
+
+/// What `inversion.feedforward_lead = lead` should be instead, if it cannot stand: it needs the
+/// acceleration feed-forward, and s̈_p(k + ℓ) needs s_p(k + ℓ + 1), so ℓ + 1 ≤ H_p (a lead
+/// past the preview would read held points: a second difference of −v/T_s, or 0).
+fn lead_problem(
+    kind: Feedforward,
+    lead: f64,
+    sample_time: Option<f64>,
+    hp: Option<usize>,
+) -> Option<String> {
+    if kind == Feedforward::None {
+        return Some(
+            "no `feedforward_lead` with `feedforward = \"none\"` (the lead is the acceleration \
+             feed-forward's; set `feedforward = \"acceleration\"` or remove it)"
+                .to_string(),
+        );
+    }
+    let (ts, hp) = (sample_time?, hp?);
+    let samples = ((lead / ts).round() as usize).max(1);
+    let most = hp.saturating_sub(1) as f64 * ts;
+    (samples + 1 > hp).then(|| {
+        format!(
+            "a lead of at most (translation.hp - 1)*sample_time = {most} s (s_p(k+l+1) must be \
+             in the preview of translation.hp + 1 = {} points)",
+            hp + 1
+        )
+    })
+}
 
 /// `precision`; f32 with bounds on either MPC is an error at the key (the QP kernel is f64).
 fn read_precision(
