@@ -244,3 +244,16 @@ fn a_yaw_set_point_no_heading_could_be_holds_the_measured_heading_and_says_so() 
         );
     }
 }
+
+#[test]
+fn an_unstable_loop_predicts_no_circle_at_any_rate() {
+    // The paper's vehicle is unstable at its 5 kg model mass with no delay (check says so): its
+    // error on any circle grows, so no steady figure may be reported for it.
+    let spec = quadctl_spec::load_spec(&root().join("specs/paper.toml")).expect("paper spec");
+    let design = quadctl_codegen::design(&spec).expect("design");
+    for rate in [0.0697, 1.0, 3.0, 100.0] {
+        let p = tracking::predict_circle(&design, Circle { radius: 5.0, rate }, 0.0, 0)
+            .expect("a circle the prediction takes");
+        assert_eq!(p, None, "rate {rate}: {p:?}");
+    }
+}

@@ -37,6 +37,9 @@ const SETTLE_PERIODS: f64 = 3.0;
 const SETTLE_MIN: f64 = 10.0;
 /// Periods the error is read over.
 const READ_PERIODS: f64 = 2.0;
+/// How much the error's RMS may differ between the read's two halves for it to count as
+/// steady (relative).
+const STEADY_TOLERANCE: f64 = 1e-3;
 /// The ramp the attitude lag is measured on is read after this long, s.
 const LAG_SETTLE: f64 = 5.0;
 
@@ -220,7 +223,22 @@ fn settled_circle(
         lead,
     };
     let finite = prediction.rms.is_finite() && prediction.lead.is_finite();
-    finite.then_some(prediction)
+    (finite && steady(&ex, &ey, n0, n1, r)).then_some(prediction)
+}
+
+/// Whether the error is periodic over the read: the RMS of its first and second halves (one
+/// period or more each) agree within [`STEADY_TOLERANCE`]. A loop that is unstable, or still
+/// settling, grows or shrinks from one to the other.
+fn steady(ex: &[(f64, f64)], ey: &[(f64, f64)], n0: usize, n1: usize, r: f64) -> bool {
+    let mid = n0 + (n1 - n0) / 2;
+    let rms = |from: usize, to: usize| {
+        let sum: f64 = (from..to)
+            .map(|k| ex[k].0 * ex[k].0 + ey[k].0 * ey[k].0)
+            .sum();
+        (sum / (to - from).max(1) as f64).sqrt()
+    };
+    let (a, b) = (rms(n0, mid), rms(mid, n1));
+    (a - b).abs() <= STEADY_TOLERANCE * a.max(b) + 1e-12 * r
 }
 
 /// One horizontal axis' error p − s_p at each sample 0..n (and its velocity error).
