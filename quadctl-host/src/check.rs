@@ -249,10 +249,21 @@ impl Check {
     }
 }
 
-/// The object of `check --json` for a spec that could not be checked: `"valid": false`, the
-/// error's one line, no closed loop.
-pub fn invalid_json(error: &str) -> Value {
-    json!({"valid": false, "errors": [error], "closed_loop": Value::Null})
+/// The object of `check --json` for a spec that could not be checked: `"valid": false`, one
+/// line per error (`file:line:column: key: expected E, found F`; the error's own line when it
+/// is not a validation error), the summary as `"message"`, no closed loop.
+pub fn invalid_json(error: &LoadError) -> Value {
+    let errors = if error.errors.is_empty() {
+        vec![error.message.clone()]
+    } else {
+        error.errors.clone()
+    };
+    json!({
+        "valid": false,
+        "errors": errors,
+        "message": error.message,
+        "closed_loop": Value::Null,
+    })
 }
 
 /// `move_error_bound` of `check --json`: per subsystem the bound on |Δu_f32 − Δu_f64| over

@@ -10,6 +10,8 @@
 //!   bit for bit, bounded or not.
 //! - [`check`]: `quadctl check` (design, whole-loop analysis, f32 move error bound) as text
 //!   and as the `check --json` object.
+//! - [`certify`]: `analysis.require` where a spec flies (the CLI's verbs, the Python
+//!   `Controller`).
 //!
 //! ```
 //! use quadctl_host::{InMemoryLaw, LoadedSpec};
@@ -27,6 +29,7 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod certify;
 pub mod check;
 pub mod in_memory;
 pub mod load;

@@ -30,6 +30,9 @@ pub struct LoadError {
     pub message: String,
     /// Every validation error rustc-style, or empty.
     pub detail: String,
+    /// Every validation error in one line each (`file:line:column: key: expected E, found F`),
+    /// or empty.
+    pub errors: Vec<String>,
     /// The I/O error's kind when reading failed.
     pub io: Option<std::io::ErrorKind>,
     /// The path is a directory.
@@ -43,6 +46,7 @@ impl LoadError {
             kind: LoadErrorKind::Usage,
             message: message.into(),
             detail: String::new(),
+            errors: Vec::new(),
             io: None,
             directory: false,
         }
@@ -53,6 +57,7 @@ impl LoadError {
             kind: LoadErrorKind::Invalid,
             message: message.into(),
             detail: String::new(),
+            errors: Vec::new(),
             io: None,
             directory: false,
         }
@@ -194,6 +199,7 @@ pub fn invalid(what: &str, label: &str, errors: &SpecErrors, source: &str) -> Lo
     let n = errors.errors.len();
     LoadError {
         detail: errors.render(source),
+        errors: errors.errors.iter().map(ToString::to_string).collect(),
         ..LoadError::invalid(format!(
             "`{label}` is not a valid {what}: {n} error{}; fix {} and run again",
             if n == 1 { "" } else { "s" },

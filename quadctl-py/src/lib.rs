@@ -154,6 +154,7 @@ pub struct Controller {
 impl Controller {
     fn from_loaded(loaded: &LoadedSpec, observer: Option<&str>) -> PyResult<Self> {
         let kind = observer_kind(observer, loaded.spec.observer.kind)?;
+        quadctl_host::certify::required(loaded).map_err(load_error)?;
         let law = InMemoryLaw::load(loaded).map_err(load_error)?;
         let inner = law.build(kind);
         Ok(Controller {
@@ -527,10 +528,21 @@ fn check(
     path: PathBuf,
     truth_mass: Option<f64>,
     observer: Option<&str>,
-    delay: Option<usize>,
+    delay: Option<i64>,
     circle: Option<(f64, f64)>,
 ) -> PyResult<Py<PyAny>> {
     let circle = circle.map(|(radius, rate)| quadctl_host::check::Circle { radius, rate });
+    // Taken as a signed integer so that a negative one is a ValueError, not an OverflowError.
+    let delay = delay
+        .map(|d| {
+            usize::try_from(d).map_err(|_| {
+                PyValueError::new_err(format!(
+                    "delay {d}: give a delay in 0..={} samples",
+                    quadctl_spec::MAX_ANALYSIS_DELAY
+                ))
+            })
+        })
+        .transpose()?;
     let options = CheckOptions {
         truth_mass,
         observer: observer
@@ -544,13 +556,13 @@ fn check(
         .map_err(|e| PyValueError::new_err(e.message))?;
     let value = match LoadedSpec::load(&path) {
         Err(e) if e.kind == LoadErrorKind::Usage => return Err(load_error(e)),
-        Err(e) => invalid_json(&e.message),
+        Err(e) => invalid_json(&e),
         Ok(loaded) => match Check::run(&loaded, &options) {
             Ok(c) => c.json(),
             Err(e) if e.kind == LoadErrorKind::Usage => {
                 return Err(PyValueError::new_err(e.message))
             }
-            Err(e) => invalid_json(&e.message),
+            Err(e) => invalid_json(&e),
         },
     };
     // Through Python's json: the dict holds exactly what the CLI prints (non-finite as None).

@@ -50,6 +50,19 @@ def test_the_command_fields_are_arrays_floats_and_a_status(paper):
     assert isinstance(cmd.saturated, int)
 
 
+def test_a_spec_that_requires_a_certification_it_fails_is_refused(tmp_path):
+    # The paper's spec is not certified at its 5 kg; with `analysis.require` it must not fly
+    # here either, as fly, replay and sweep refuse it.
+    text = (SPECS / "paper.toml").read_text() + "\n[analysis]\nrequire = true\n"
+    line = text.splitlines().index("require = true") + 1
+    path = tmp_path / "required.toml"
+    path.write_text(text)
+    with pytest.raises(quadctl.SpecError, match=f"required.toml:{line}:.*requires its closed loop certified"):
+        quadctl.Controller(path)
+    with pytest.raises(quadctl.SpecError, match="requires its closed loop certified"):
+        quadctl.Controller.from_toml(text, label="required.toml")
+
+
 def test_spec_error_carries_the_clis_message(tmp_path, cli):
     bad = tmp_path / "bad.toml"
     bad.write_text(BAD_SPEC)
@@ -240,12 +253,16 @@ def test_check_options_and_errors(cli, tmp_path):
     got = quadctl.check(bad)
     assert got == json.loads(cli(["check", "--json", bad]).stdout)
     assert got["valid"] is False and got["closed_loop"] is None
+    # One line per error with its place, not just the count.
+    assert any(e.startswith(f"{bad}:2:15: sample_time: expected a sample time") for e in got["errors"])
+    assert all(e.startswith(f"{bad}:") for e in got["errors"]) and "4 errors" in got["message"]
     with pytest.raises(FileNotFoundError):
         quadctl.check(tmp_path / "none.toml")
     with pytest.raises(ValueError, match="truth-mass"):
         quadctl.check(SPECS / "paper.toml", truth_mass=-1.0)
-    with pytest.raises(ValueError, match="delay"):
-        quadctl.check(SPECS / "paper.toml", delay=51)
+    for delay in [51, -1]:
+        with pytest.raises(ValueError, match="delay"):
+            quadctl.check(SPECS / "paper.toml", delay=delay)
     hb = SPECS / "hummingbird.toml"
     got = quadctl.check(hb, circle=(1.5, np.pi / 2))
     assert got == json.loads(cli(["check", "--json", "--circle", f"1.5,{np.pi / 2!r}", hb]).stdout)

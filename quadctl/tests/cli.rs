@@ -209,6 +209,39 @@ fn check_invalid_spec_lists_every_error_rustc_style() {
         "{stderr}"
     );
     assert!(out.stdout.is_empty());
+
+    // --json: the same errors, one line each with its place, on stdout.
+    let out = quadctl()
+        .args(["check", "--json"])
+        .arg(&path)
+        .assert()
+        .code(1)
+        .get_output()
+        .clone();
+    let v: Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
+    assert_eq!(v["valid"], false);
+    let errors: Vec<&str> = v["errors"]
+        .as_array()
+        .expect("errors")
+        .iter()
+        .map(|e| e.as_str().expect("a line"))
+        .collect();
+    assert_eq!(errors.len(), 2, "{errors:?}");
+    assert!(
+        errors
+            .iter()
+            .any(|e| e.contains(": translation.hu: expected")),
+        "{errors:?}"
+    );
+    assert_eq!(
+        errors
+            .iter()
+            .map(|e| regex_lite_find(e, &path.display().to_string()))
+            .sum::<usize>(),
+        2,
+        "{errors:?}"
+    );
+    assert!(v["message"].as_str().unwrap().contains("2 errors"), "{v}");
 }
 
 /// How many times `file:LINE:COL` appears.

@@ -21,7 +21,7 @@ pub fn run(args: CheckArgs) -> CliResult {
         circle: args.circle,
     };
     options.validate_truth_mass().map_err(inputs::cli_error)?;
-    let loaded = match inputs::load_spec(&args.file) {
+    let loaded = match inputs::load_spec_reporting(&args.file) {
         Ok(l) => l,
         Err(e) => return Err(json_invalid(args.json, e)),
     };
@@ -29,7 +29,7 @@ pub fn run(args: CheckArgs) -> CliResult {
         Ok(c) => c,
         // A usage error (the delay) prints no object; a design that cannot be made does.
         Err(e) if e.kind == LoadErrorKind::Usage => return Err(inputs::cli_error(e)),
-        Err(e) => return Err(json_invalid(args.json, inputs::cli_error(e))),
+        Err(e) => return Err(json_invalid(args.json, e)),
     };
     if args.json {
         output::stdout(&format!("{}\n", check.json()))?;
@@ -43,10 +43,10 @@ pub fn run(args: CheckArgs) -> CliResult {
 }
 
 /// In JSON mode an invalid spec still prints one object (`"valid": false`) on stdout.
-fn json_invalid(json: bool, e: CliError) -> CliError {
+fn json_invalid(json: bool, e: quadctl_host::LoadError) -> CliError {
     if json {
         // A closed stdout is the caller's business; the error below still reports.
-        let _ = output::stdout(&format!("{}\n", invalid_json(&e.to_string())));
+        let _ = output::stdout(&format!("{}\n", invalid_json(&e)));
     }
-    e
+    inputs::cli_error(e)
 }

@@ -44,7 +44,12 @@ pub fn read_text(what: &str, path: &Path) -> CliResult<String> {
 
 /// Read and validate a spec file; its warnings (an old key name, say) go to stderr.
 pub fn load_spec(path: &Path) -> CliResult<LoadedSpec> {
-    let loaded = LoadedSpec::load(path).map_err(cli_error)?;
+    load_spec_reporting(path).map_err(cli_error)
+}
+
+/// [`load_spec`] with the host's error, whose one-line errors `check --json` prints.
+pub fn load_spec_reporting(path: &Path) -> Result<LoadedSpec, LoadError> {
+    let loaded = LoadedSpec::load(path)?;
     if !loaded.warnings.is_empty() {
         eprint!("{}", loaded.render_warnings());
     }
