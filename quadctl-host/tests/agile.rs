@@ -257,3 +257,39 @@ fn an_unstable_loop_predicts_no_circle_at_any_rate() {
         assert_eq!(p, None, "rate {rate}: {p:?}");
     }
 }
+
+#[test]
+fn a_preview_point_the_feed_forward_cannot_use_holds_the_translation_and_keeps_the_rotors_on() {
+    use quadctl_runtime::{Controller as _, Measurement, SolveStatus};
+    let spec = spec();
+    let lead = spec.feedforward_lead_samples() as usize;
+    let law = InMemoryLaw::new(&spec).expect("design");
+    let m = Measurement {
+        p: [0.0, 0.0, 1.0],
+        ..Measurement::default()
+    };
+    let hover = spec.vehicle.mass * spec.vehicle.gravity;
+    let mut base = law.build(ObserverKind::None);
+    let good = base.step(&m, &vec![[0.0, 0.0, 1.0]; base.preview_len() + 1]);
+    assert_eq!(good.translation.status, SolveStatus::Unconstrained);
+    // Every point the feed-forward reads (s0, s1, s2 and the lead's three), non-finite or
+    // absurdly far: the translational move is 0 and flagged, the thrust is the hover's.
+    for row in [0, 1, 2, lead - 1, lead, lead + 1] {
+        for bad in [f64::NAN, f64::INFINITY, 1e200] {
+            let mut c = law.build(ObserverKind::None);
+            let mut preview = vec![[0.0, 0.0, 1.0]; c.preview_len() + 1];
+            preview[row][0] = bad;
+            let cmd = c.step(&m, &preview);
+            let at = format!("row {row} = {bad}");
+            assert_eq!(cmd.translation.status, SolveStatus::InvalidInput, "{at}");
+            assert_eq!(cmd.translation.du, [0.0; 3], "{at}");
+            assert!(
+                (cmd.thrust - hover).abs() < 1e-9 * hover,
+                "{at}: {}",
+                cmd.thrust
+            );
+            assert!(cmd.w_cmd.iter().all(|w| *w > 0.0), "{at}: {:?}", cmd.w_cmd);
+            assert_eq!(cmd.eta_c, [0.0; 3], "{at}");
+        }
+    }
+}

@@ -272,22 +272,26 @@ impl<T: MpcLaw<F>, R: MpcLaw<F>, F: Real> Controller<F> for Core<T, R, F> {
                 (du, status, None)
             }
             Feedforward::Acceleration => {
-                let ff = feedforward(preview, &m.p, self.params.feedforward_lead, &d);
-                // The MPC regulates the tracking error to zero: its preview is the origin.
-                let e = stack(&minus(&m.p, &ff.position), &minus(&m.v, &ff.velocity));
-                let (du, status) = checked(self.translation.solve(
-                    &e,
-                    &self.u_mpc_t,
-                    Preview::Constant([F::ZERO; 3]),
-                ));
-                // Limited as u_mpc is: a set-point that jumps (a step) would otherwise ask for
-                // Δs/Ts² for a sample. The feed-forward wants a smooth path.
-                let limit = F::from_f64(U_MPC_MAX);
-                (
-                    du,
-                    status,
-                    Some(ff.acceleration.map(|a| clamp_abs(a, limit))),
-                )
+                if let Some(ff) = feedforward(preview, &m.p, self.params.feedforward_lead, &d) {
+                    // The MPC regulates the tracking error to zero: its preview is the origin.
+                    let e = stack(&minus(&m.p, &ff.position), &minus(&m.v, &ff.velocity));
+                    let (du, status) = checked(self.translation.solve(
+                        &e,
+                        &self.u_mpc_t,
+                        Preview::Constant([F::ZERO; 3]),
+                    ));
+                    // Limited as u_mpc is: a set-point that jumps (a step) would otherwise ask
+                    // for Δs/Ts² for a sample. The feed-forward wants a smooth path.
+                    let limit = F::from_f64(U_MPC_MAX);
+                    (
+                        du,
+                        status,
+                        Some(ff.acceleration.map(|a| clamp_abs(a, limit))),
+                    )
+                } else {
+                    // As the paper's law does with a non-finite preview: hold u_mpc, say so.
+                    ([F::ZERO; 3], SolveStatus::InvalidInput, None)
+                }
             }
         };
         self.u_mpc_t = advance(&self.u_mpc_t, &du_t);
@@ -389,8 +393,15 @@ struct Reference<F> {
 }
 
 /// s_p(k), ṡ_p(k) and s̈_p(k + lead) from the preview (a short one held at its last point, an
-/// empty one at the measured position `p`, so the feed-forward is then zero).
-fn feedforward<F: Real>(preview: &[[F; 3]], p: &[F; 3], lead: u32, d: &Derived<F>) -> Reference<F> {
+/// empty one at the measured position `p`, so the feed-forward is then zero). `None` when a
+/// point it reads is not finite or past [`MAX_POSITION`]: no reference to feed forward, and
+/// nothing that may reach the thrust.
+fn feedforward<F: Real>(
+    preview: &[[F; 3]],
+    p: &[F; 3],
+    lead: u32,
+    d: &Derived<F>,
+) -> Option<Reference<F>> {
     let at = |i: usize| match preview.get(i).or(preview.last()) {
         Some(s) => *s,
         None => *p,
@@ -398,16 +409,24 @@ fn feedforward<F: Real>(preview: &[[F; 3]], p: &[F; 3], lead: u32, d: &Derived<F
     let (s0, s1, s2) = (at(0), at(1), at(2));
     let j = usize::try_from(lead).unwrap_or(usize::MAX).max(1);
     let (a, b, c) = (at(j - 1), at(j), at(j.saturating_add(1)));
+    // |x| ≤ limit is false for NaN and ±∞.
+    let limit = F::from_f64(MAX_POSITION);
+    let plausible = [s0, s1, s2, a, b, c]
+        .iter()
+        .all(|s| s.iter().all(|x| x.fabs() <= limit));
+    if !plausible {
+        return None;
+    }
     let (three, four, two) = (F::from_f64(3.0), F::from_f64(4.0), F::from_f64(2.0));
     let velocity = lanes(s0, s1, s2, |x0, x1, x2| {
         (four * x1 - three * x0 - x2) * d.half_inv_ts
     });
     let acceleration = lanes(a, b, c, |xa, xb, xc| (xc - two * xb + xa) * d.inv_ts2);
-    Reference {
+    Some(Reference {
         position: s0,
         velocity,
         acceleration,
-    }
+    })
 }
 
 /// The yaw set-point the attitude command takes: ψ_d(k), or ψ_d(k + lead) with the
