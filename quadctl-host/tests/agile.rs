@@ -230,7 +230,7 @@ fn a_yaw_set_point_no_heading_could_be_holds_the_measured_heading_and_says_so() 
     let good = controller.step_with_yaw(&m, &preview, &yaw(0.7));
     assert!(!good.preview_mismatch);
     assert!((good.eta_c[2] - 0.7).abs() < 1e-12, "{:?}", good.eta_c);
-    for psi in [f64::NAN, f64::INFINITY, -1e300, 1e4] {
+    for psi in [f64::NAN, f64::INFINITY, -1e300, 1e7] {
         controller.reset();
         let cmd = controller.step_with_yaw(&m, &preview, &yaw(psi));
         assert!(cmd.preview_mismatch, "ψ_d = {psi}: not flagged");
@@ -291,5 +291,103 @@ fn a_preview_point_the_feed_forward_cannot_use_holds_the_translation_and_keeps_t
             assert!(cmd.w_cmd.iter().all(|w| *w > 0.0), "{at}: {:?}", cmd.w_cmd);
             assert_eq!(cmd.eta_c, [0.0; 3], "{at}");
         }
+    }
+}
+
+/// A controller that sees the measured yaw as an estimator reports it: wrapped to (−π, π], or
+/// unwrapped and `turns` whole turns on.
+struct Heading<C> {
+    inner: C,
+    wrap: bool,
+    turns: f64,
+}
+
+impl<C: quadctl_runtime::Controller> quadctl_runtime::Controller for Heading<C> {
+    fn sample_time(&self) -> f64 {
+        self.inner.sample_time()
+    }
+    fn preview_len(&self) -> usize {
+        self.inner.preview_len()
+    }
+    fn step_with_yaw(
+        &mut self,
+        m: &quadctl_runtime::Measurement,
+        preview: &[[f64; 3]],
+        yaw: &[f64],
+    ) -> quadctl_runtime::Command {
+        let (pi, tau) = (core::f64::consts::PI, core::f64::consts::TAU);
+        let mut m = *m;
+        let offset = self.turns * tau;
+        m.eta[2] = if self.wrap {
+            (m.eta[2] + pi).rem_euclid(tau) - pi
+        } else {
+            m.eta[2] + offset
+        };
+        let yaw: Vec<f64> = yaw.iter().map(|y| y + offset).collect();
+        self.inner.step_with_yaw(&m, preview, &yaw)
+    }
+    fn reset(&mut self) {
+        self.inner.reset();
+    }
+}
+
+#[test]
+fn a_wrapped_and_an_unwrapped_yaw_fly_alike_for_ever() {
+    // The circle facing its velocity turns through ±π four times in 15 s. Measured wrapped to
+    // (−π, π], as an estimator reports it, or unwrapped 10⁵ turns on (past a week of turning),
+    // it flies as the simulator's own unwrapped heading does: the observer sees no turn as
+    // motion.
+    let spec = spec();
+    let scenario = scenario("hummingbird-circle-yaw.toml");
+    let law = InMemoryLaw::new(&spec).expect("design");
+    let fly = |wrap: bool, turns: f64| {
+        let mut c = Heading {
+            inner: law.build(ObserverKind::Astsmdo),
+            wrap,
+            turns,
+        };
+        let options = RunOptions {
+            log: true,
+            ..Default::default()
+        };
+        let flight = run(&mut c, &scenario, &options).expect("flight");
+        assert!(!flight.diverged, "wrap {wrap}, turns {turns}: diverged");
+        flight.log
+    };
+    let plain = fly(false, 0.0);
+    let (rms, _) = tracking(&plain);
+    // The samples just after the heading passes ±π (where the reduced heading jumps a turn).
+    let turn = |psi: f64| ((psi + core::f64::consts::PI) / core::f64::consts::TAU).floor();
+    let crossings: Vec<usize> = (1..plain.len())
+        .filter(|&k| turn(plain[k - 1].eta[2]) != turn(plain[k].eta[2]))
+        .collect();
+    assert!(
+        crossings.len() >= 3,
+        "the heading passes ±π {} times",
+        crossings.len()
+    );
+    // |d̂_r,ψ| before the heading first passes ±π (after the start) and from then on.
+    let first = crossings[0];
+    assert!(first > 150, "the first crossing at sample {first}");
+    let peaks = |log: &[LogRow]| {
+        let peak = |rows: &[LogRow]| rows.iter().map(|r| r.d_hat_r[2].abs()).fold(0.0, f64::max);
+        (peak(&log[100..first]), peak(&log[first..]))
+    };
+    for (wrap, turns, log) in [
+        (false, 0.0, plain.clone()),
+        (true, 0.0, fly(true, 0.0)),
+        (false, 1e5, fly(false, 1e5)),
+    ] {
+        let (other, _) = tracking(&log);
+        assert!(
+            (other - rms).abs() <= 0.02 * rms,
+            "wrap {wrap}, turns {turns}: {other} vs {rms} m"
+        );
+        let (before, after) = peaks(&log);
+        assert!(
+            after <= 2.0 * before,
+            "wrap {wrap}, turns {turns}: the yaw estimate grows to {after} once the heading \
+             passes ±π (at most {before} before)"
+        );
     }
 }

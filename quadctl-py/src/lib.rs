@@ -275,11 +275,11 @@ impl Controller {
     ///
     /// Returns:
     ///     Command. A measurement that is not finite or absurd (|p| > 1e5 m, |v| > 1e3 m/s,
-    ///     |eta| > 1e3 rad, |omega| > 1e3 rad/s, |cos(pitch)| < 1e-3) returns the safe command
+    ///     |roll|, |pitch| > 1e3 rad, |yaw| > 1e6 rad, |omega| > 1e3 rad/s, |cos(pitch)| < 1e-3) returns the safe command
     ///     (level hover at the nominal mass) with status "invalid_measurement" and leaves the
     ///     controller's state untouched, as the Rust API does. A non-finite preview point gives
     ///     the translational move 0 and status "t_invalid_input"; a yaw set-point that no
-    ///     heading could be (not finite, |yaw| > 1e3 rad) holds the measured heading, with
+    ///     heading could be (not finite, |yaw| > 1e6 rad) holds the measured heading, with
     ///     status "invalid_preview".
     ///
     /// Raises:

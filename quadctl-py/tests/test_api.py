@@ -315,7 +315,7 @@ def test_other_preview_shapes_are_refused_naming_both_forms(paper, shape):
     assert fields(paper.step(P, Z, Z, Z, pv)) == fields(fresh.step(P, Z, Z, Z, pv))
 
 
-@pytest.mark.parametrize("bad", [math.nan, math.inf, -1e4])
+@pytest.mark.parametrize("bad", [math.nan, math.inf, -1e7])
 def test_a_yaw_no_heading_could_be_holds_the_measured_heading(bad):
     # As a step asked to hold the measured heading (ψ = 0.2 here), flagged untrusted.
     eta = np.array([0.0, 0.0, 0.2])

@@ -50,6 +50,12 @@ fn bad_measurements(good: &Measurement) -> Vec<(String, Measurement)> {
     let mut out = Vec::new();
     for (name, field, absurd) in fields {
         for i in 0..3 {
+            // The yaw may be unwrapped: its bound is MAX_YAW, not MAX_ANGLE.
+            let absurd = if name == "eta" && i == 2 {
+                2.0e6
+            } else {
+                absurd
+            };
             for value in [f64::NAN, f64::INFINITY, absurd] {
                 let mut m = *good;
                 field(&mut m)[i] = value;

@@ -17,7 +17,9 @@
 //!
 //! A law that returns a move that is not finite gets Δu = 0 and status
 //! [`SolveStatus::InvalidInput`] (the held u_mpc stays).
-//! The measured η is used as it is (the yaw is not wrapped: the observer needs η continuous).
+//! The measured yaw may be wrapped (as an estimator reports it) or unwrapped: it is reduced to
+//! within a half turn of 0 (as it is when |ψ| ≤ π), and the rotational observer follows the
+//! whole turns it then jumps by, so that it sees η continuous either way.
 
 use crate::allocation::Allocator;
 use crate::controller::{Controller, MpcLaw};
@@ -37,8 +39,11 @@ use crate::types::{
 pub const MAX_POSITION: f64 = 1e5;
 /// Largest plausible |v_i|, m/s.
 pub const MAX_VELOCITY: f64 = 1e3;
-/// Largest plausible |η_i|, rad (about 160 turns: an unwrapped yaw may grow, but not that far).
+/// Largest plausible |φ|, |θ|, rad.
 pub const MAX_ANGLE: f64 = 1e3;
+/// Largest plausible |ψ|, rad: the measured yaw may be wrapped or unwrapped (about 160,000
+/// turns, a week of turning at π/2 rad/s); it is reduced to a turn before use.
+pub const MAX_YAW: f64 = 1e6;
 /// Largest plausible |ω_i|, rad/s.
 pub const MAX_RATE: f64 = 1e3;
 /// Smallest |cos θ| accepted: closer to θ = ±90° the Euler kinematics Φ(η) are singular.
@@ -62,7 +67,9 @@ fn within_bounds<F: Real>(m: &Measurement<F>) -> bool {
     };
     within(&m.p, MAX_POSITION)
         & within(&m.v, MAX_VELOCITY)
-        & within(&m.eta, MAX_ANGLE)
+        & (m.eta[0].fabs() <= F::from_f64(MAX_ANGLE))
+        & (m.eta[1].fabs() <= F::from_f64(MAX_ANGLE))
+        & (m.eta[2].fabs() <= F::from_f64(MAX_YAW))
         & within(&m.omega, MAX_RATE)
 }
 
@@ -251,7 +258,10 @@ impl<T: MpcLaw<F>, R: MpcLaw<F>, F: Real> Controller<F> for Core<T, R, F> {
             return self.safe_command();
         }
         // sin/cos of η once per sample: every kernel below takes them from here.
-        let trig = Trig::new(&m.eta);
+        // The heading within a half turn: a wrapped and an unwrapped yaw fly alike, for ever.
+        let psi = reduced_heading(m.eta[2]);
+        let eta = [m.eta[0], m.eta[1], psi];
+        let trig = Trig::new(&eta);
         if trig.ct.fabs() < F::from_f64(MIN_COS_THETA) {
             return self.safe_command();
         }
@@ -306,19 +316,19 @@ impl<T: MpcLaw<F>, R: MpcLaw<F>, F: Real> Controller<F> for Core<T, R, F> {
         // Without a yaw set-point, the paper's ψ_c = 0 with the tilt for the measured heading;
         // with one, the tilt for the commanded heading, so that R(η_c)·e3 ∥ T_E holds at the
         // attitude the rotational loop is sent to.
-        // A yaw set-point that no measured heading could be (non-finite, past MAX_ANGLE) holds
+        // A yaw set-point that no measured heading could be (non-finite, past MAX_YAW) holds
         // the measured heading and marks the preview untrusted.
         let psi_d = yaw_setpoint(yaw, &self.params);
         // |ψ| ≤ limit is false for NaN and ±∞.
-        let heading = |psi: F| psi.fabs() <= F::from_f64(MAX_ANGLE);
+        let heading = |psi: F| psi.fabs() <= F::from_f64(MAX_YAW);
         let bad_yaw = psi_d.is_some_and(|psi| !heading(psi));
         let eta_c = match psi_d {
             None => attitude_command_sincos(&force, trig.sp, trig.cp, self.params.max_tilt),
             Some(psi_d) => {
                 let psi_c = if bad_yaw {
-                    m.eta[2]
+                    psi
                 } else {
-                    yaw_command(m.eta[2], psi_d)
+                    yaw_command(psi, psi_d)
                 };
                 let (sp, cp) = psi_c.sin_cos();
                 let [phi, theta, _] = attitude_command_sincos(&force, sp, cp, self.params.max_tilt);
@@ -329,7 +339,8 @@ impl<T: MpcLaw<F>, R: MpcLaw<F>, F: Real> Controller<F> for Core<T, R, F> {
 
         // Rotation: Φ, Φ̇·ω and ω×(Jω) serve the state, the moment and the realized input.
         let kin = RotKinematics::new(&vehicle, &trig, &m.omega);
-        let x_r = stack(&m.eta, &kin.eta_dot);
+        let x_r = stack(&eta, &kin.eta_dot);
+        self.observer_r.follow_turns(2, psi);
         // Finite too: η̇ = Φ(η)·ω with bounded ω and |cos θ| ≥ MIN_COS_THETA; and should it
         // not be, the observer restarts the axes whose state it made non-finite.
         let d_r = self.observer_r.estimate_finite(&x_r);
@@ -444,6 +455,17 @@ fn yaw_setpoint<F: Real>(yaw: &[F], params: &CoreParams<F>) -> Option<F> {
 fn lanes<F: Copy>(a: [F; 3], b: [F; 3], c: [F; 3], f: impl Fn(F, F, F) -> F) -> [F; 3] {
     let ([a0, a1, a2], [b0, b1, b2], [c0, c1, c2]) = (a, b, c);
     [f(a0, b0, c0), f(a1, b1, c1), f(a2, b2, c2)]
+}
+
+/// ψ reduced to within a half turn of 0: as it is (bit for bit) when |ψ| ≤ π, else
+/// ψ − 2π·round(ψ/2π).
+fn reduced_heading<F: Real>(psi: F) -> F {
+    if psi.fabs() <= F::from_f64(core::f64::consts::PI) {
+        psi
+    } else {
+        let tau = F::from_f64(core::f64::consts::TAU);
+        psi - tau * (psi / tau).round()
+    }
 }
 
 /// ψ_c = ψ + wrap(ψ_d − ψ): the yaw set-point nearest the measured yaw, so the rotational MPC

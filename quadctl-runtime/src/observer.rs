@@ -414,6 +414,22 @@ impl<F: Real> Observer<F> {
         }
     }
 
+    /// Follow whole turns of position `axis` (an angle): when `z` is a whole number of turns
+    /// 2π·k away from the last measurement (it was reduced to a turn), the last measurement is
+    /// moved by the same 2π·k, so the interval to `z` sees the motion, not the turns.
+    pub(crate) fn follow_turns(&mut self, axis: usize, z: F) {
+        let (pi, tau) = (
+            F::from_f64(core::f64::consts::PI),
+            F::from_f64(core::f64::consts::TAU),
+        );
+        if let Some(last) = self.x_prev.get_mut(axis) {
+            let step = z - *last;
+            if self.started && step.fabs() > pi {
+                *last += tau * (step / tau).round();
+            }
+        }
+    }
+
     /// The estimated state x̂ = (ẑ, ẑ̇) at the last sample (the last measurement less e_o).
     pub fn state(&self) -> [F; 6] {
         let Lanes { e_pos, e_vel, .. } = self.axes;

@@ -79,6 +79,8 @@ pub trait Real:
     fn atan2(self, x: Self) -> Self;
     /// eˣ.
     fn exp(self) -> Self;
+    /// The nearest integer, halfway cases away from zero.
+    fn round(self) -> Self;
     /// Neither infinite nor NaN.
     fn is_finite(self) -> bool;
     /// NaN.
@@ -124,7 +126,7 @@ pub(crate) fn sqrt_f32(x: f32) -> f32 {
 }
 
 macro_rules! real {
-    ($t:ident, $u:expr, $compensated:expr, $tiny:expr, $huge:expr, $sqrt:ident, $fabs:ident, $sincos:path, $cos:path, $atan:ident, $atan2:ident, $exp:ident) => {
+    ($t:ident, $u:expr, $compensated:expr, $tiny:expr, $huge:expr, $sqrt:ident, $fabs:ident, $sincos:path, $cos:path, $atan:ident, $atan2:ident, $exp:ident, $round:ident) => {
         impl Real for $t {
             const ZERO: Self = 0.0;
             const ONE: Self = 1.0;
@@ -174,6 +176,10 @@ macro_rules! real {
                 libm::$exp(self)
             }
             #[inline(always)]
+            fn round(self) -> Self {
+                libm::$round(self)
+            }
+            #[inline(always)]
             fn is_finite(self) -> bool {
                 $t::is_finite(self)
             }
@@ -205,7 +211,8 @@ real!(
     libm::cos,
     atan,
     atan2,
-    exp
+    exp,
+    round
 );
 real!(
     f32,
@@ -219,7 +226,8 @@ real!(
     crate::trig32::cos,
     atanf,
     atan2f,
-    expf
+    expf,
+    roundf
 );
 
 #[cfg(test)]

@@ -5,7 +5,8 @@
 //! Cody–Waite reduction by π/2 in three parts (exact products for |x| ≤ 8192), then minimax
 //! polynomials on [−π/4, π/4] (S. L. Moshier's Cephes `sinf`/`cosf` coefficients). Within
 //! 2 ulp (of the value, or of 1/2 near a zero) of the exact value for |x| ≤ 8192 rad, which
-//! holds every angle a valid measurement has (`core::MAX_ANGLE`); the unit tests check it
+//! holds every angle the core takes the sine of (roll and pitch within `core::MAX_ANGLE`, the yaw
+//! reduced to a turn first); the unit tests check it
 //! against f64. Beyond, the result is still within [−1, 1].
 
 /// π/2 in three parts: the first two with few enough bits that k·part is exact.
