@@ -24,21 +24,21 @@ pub struct Allocation<F = f64> {
 }
 
 /// The allocation of one vehicle: its [`Mixer`] (G and G⁻¹, computed at design time) and the
-/// rotor speed limit. Building one copies numbers; it derives nothing.
+/// rotor speed limit. Building one borrows the mixer; it derives nothing.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Allocator<F = f64> {
+pub struct Allocator<'a, F = f64> {
     /// G and its inverse.
-    mixer: Mixer<F>,
+    mixer: &'a Mixer<F>,
     /// The rotor speed limit.
     w_max: F,
 }
 
-impl<F: Real> Allocator<F> {
+impl<'a, F: Real> Allocator<'a, F> {
     /// The allocation of `vehicle` (non-finite entries stay non-finite and are caught where
     /// used).
-    pub fn new(vehicle: &VehicleParams<F>) -> Self {
+    pub fn new(vehicle: &'a VehicleParams<F>) -> Self {
         Allocator {
-            mixer: vehicle.mixer,
+            mixer: &vehicle.mixer,
             w_max: vehicle.rotor_speed_max,
         }
     }

@@ -89,8 +89,6 @@ pub struct Core<T: MpcLaw<F>, R: MpcLaw<F>, F: Real = f64> {
 /// arithmetic it has, and these depend on the vehicle only.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Derived<F> {
-    /// G⁻¹ and G.
-    allocator: Allocator<F>,
     /// 1/m.
     inv_mass: F,
     /// J⁻¹ (diagonal).
@@ -106,7 +104,6 @@ impl<F: Real> Derived<F> {
         let v = &params.vehicle;
         let one = F::ONE;
         Derived {
-            allocator: Allocator::new(v),
             inv_mass: one / v.mass,
             inv_inertia: [one / v.inertia[0], one / v.inertia[1], one / v.inertia[2]],
             half_inv_ts: one / (F::from_f64(2.0) * params.sample_time),
@@ -209,11 +206,7 @@ impl<T: MpcLaw<F>, R: MpcLaw<F>, F: Real> Core<T, R, F> {
             zero
         };
         let moment = [zero; 3];
-        let allocator = match &self.derived {
-            Some(d) => d.allocator,
-            None => Allocator::new(v),
-        };
-        let alloc = allocator.allocate(thrust, &moment);
+        let alloc = Allocator::new(v).allocate(thrust, &moment);
         Command {
             w_cmd: alloc.w_cmd,
             thrust,
@@ -256,7 +249,9 @@ impl<T: MpcLaw<F>, R: MpcLaw<F>, F: Real> Controller<F> for Core<T, R, F> {
             return self.safe_command();
         }
         let d = self.derived();
-        let vehicle = self.params.vehicle;
+        // Borrowed, not copied: the vehicle holds G and G⁻¹.
+        let vehicle = &self.params.vehicle;
+        let allocator = Allocator::new(vehicle);
 
         // Translation. The observer sees the absolute state whatever the law.
         let x_t = stack(&m.p, &m.v);
@@ -298,7 +293,7 @@ impl<T: MpcLaw<F>, R: MpcLaw<F>, F: Real> Controller<F> for Core<T, R, F> {
         };
 
         // Inversion of the translation: force, attitude command, thrust.
-        let force = translational_force(&vehicle, &u_t, &m.v);
+        let force = translational_force(vehicle, &u_t, &m.v);
         // Without a yaw set-point, the paper's ψ_c = 0 with the tilt for the measured heading;
         // with one, the tilt for the commanded heading, so that R(η_c)·e3 ∥ T_E holds at the
         // attitude the rotational loop is sent to.
@@ -314,7 +309,7 @@ impl<T: MpcLaw<F>, R: MpcLaw<F>, F: Real> Controller<F> for Core<T, R, F> {
         let thrust = thrust_magnitude_trig(self.params.thrust, &force, &trig);
 
         // Rotation: Φ, Φ̇·ω and ω×(Jω) serve the state, the moment and the realized input.
-        let kin = RotKinematics::new(&vehicle, &trig, &m.omega);
+        let kin = RotKinematics::new(vehicle, &trig, &m.omega);
         let x_r = stack(&m.eta, &kin.eta_dot);
         // Finite too: η̇ = Φ(η)·ω with bounded ω and |cos θ| ≥ MIN_COS_THETA; and should it
         // not be, the observer restarts the axes whose state it made non-finite.
@@ -329,15 +324,15 @@ impl<T: MpcLaw<F>, R: MpcLaw<F>, F: Real> Controller<F> for Core<T, R, F> {
 
         // Last guard before the command leaves (only non-finite vehicle parameters could trip
         // it), here and on η_c and the force below.
-        let moment = finite_or_zero(kin.moment(&vehicle, &u_r));
-        let alloc = d.allocator.allocate(thrust, &moment);
+        let moment = finite_or_zero(kin.moment(vehicle, &u_r));
+        let alloc = allocator.allocate(thrust, &moment);
 
         let (obs_t, obs_r) = match self.params.observer.input {
             ObserverInput::Commanded => (u_t, u_r),
             ObserverInput::Realized => {
-                let (t, mo) = d.allocator.wrench(&alloc.w_cmd);
+                let (t, mo) = allocator.wrench(&alloc.w_cmd);
                 (
-                    translational_accel_inv(&vehicle, d.inv_mass, t, &trig, &m.v),
+                    translational_accel_inv(vehicle, d.inv_mass, t, &trig, &m.v),
                     kin.accel_inv(&d.inv_inertia, &mo),
                 )
             }

@@ -77,7 +77,7 @@ mod trig32;
 pub mod types;
 
 pub use controller::{Controller, MpcLaw};
-pub use mixer::{Degenerate, Mixer, Rotor, Spin};
+pub use mixer::{Degenerate, Mixer, MixerForm, Rotor, Spin};
 pub use params::{
     CoreParams, Discretization, Feedforward, ObserverInput, ObserverKind, ObserverParams,
     ThrustMode, VehicleParams,

@@ -13,10 +13,6 @@
 //! is then counter-clockwise, +z) and −1 for counter-clockwise. The constructors here run once,
 //! when a spec is designed; the step only reads the numbers ([`crate::allocation::Allocator`]).
 
-// Design-time code on fixed 4-element arrays, indexed by loop counters in 0..4; the step never
-// calls it.
-#![allow(clippy::indexing_slicing, clippy::needless_range_loop)]
-
 use crate::params::spelled;
 use crate::real::Real;
 
@@ -126,13 +122,31 @@ impl Degenerate {
     }
 }
 
+/// The structure of a vehicle's G, found at design time: what the step may skip.
+///
+/// The closed forms read the entries of [`Mixer::g`] and [`Mixer::inverse`] that their pattern
+/// leaves nonzero, share the products common to several rotors, and give bit for bit what the
+/// dense sums over the nonzero entries give.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum MixerForm {
+    /// The paper's "plus" pattern (see [`plus_rotors`]): three nonzero entries a row of the
+    /// inverse, two a row of G's moments.
+    Plus,
+    /// The "x" pattern (see [`x_rotors`]): every entry ±1 in G, ± one magnitude a column in
+    /// the inverse.
+    X,
+    /// Any other geometry: the dense sums.
+    Dense,
+}
+
 /// G and its inverse for one vehicle, in the controller's float type.
 ///
 /// The forward map (what the plant does, and what the realized-input observer assumes):
 /// wrench component r = `g_scale[r] · Σ_i g[r][i]·ω_i²` (rows T, Mx, My, Mz; columns rotors
 /// 1..4), the sum taken in rotor order over the nonzero `g[r][i]` only. The allocation: rotor
 /// force f_i = b_i·ω_i² = `Σ_r inverse[i][r]·w_r` over the nonzero entries, in the order
-/// T, Mx, My, Mz; then ω_i = √(max(f_i, 0)·`inv_lift[i]`).
+/// T, Mx, My, Mz; then ω_i = √(max(f_i, 0)·`inv_lift[i]`). `form` says which entries are
+/// nonzero and equal, so that the step computes only those (the same bits).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Mixer<F = f64> {
     /// The common factor of each row of G.
@@ -143,6 +157,8 @@ pub struct Mixer<F = f64> {
     pub inverse: [[F; 4]; 4],
     /// 1/b_i.
     pub inv_lift: [F; 4],
+    /// The pattern of `g` and `inverse`, chosen at design time.
+    pub form: MixerForm,
 }
 
 /// `Σ_j m[j]·x[j]` over the nonzero `m[j]`, in order from 0 (a zero entry contributes nothing,
@@ -162,27 +178,80 @@ impl<F: Real> Mixer<F> {
     /// efficiency e_i) to (T, [Mx, My, Mz]).
     #[inline]
     pub fn wrench(&self, s: &[F; 4]) -> (F, [F; 3]) {
-        let (g, k) = (&self.g, &self.g_scale);
-        let thrust = k[0] * row_dot(&g[0], s);
-        let moment = [
-            k[1] * row_dot(&g[1], s),
-            k[2] * row_dot(&g[2], s),
-            k[3] * row_dot(&g[3], s),
-        ];
-        (thrust, moment)
+        let k = &self.g_scale;
+        let [s1, s2, s3, s4] = *s;
+        // Every pattern's thrust row is all ones.
+        let sum = ((s1 + s2) + s3) + s4;
+        match self.form {
+            MixerForm::Plus => (
+                k[0] * sum,
+                [
+                    k[1] * (s4 - s2),
+                    k[2] * (s1 - s3),
+                    k[3] * (((s2 - s1) - s3) + s4),
+                ],
+            ),
+            MixerForm::X => (
+                k[0] * sum,
+                [
+                    k[1] * (((s1 - s2) - s3) + s4),
+                    k[2] * (((-s1 - s2) + s3) + s4),
+                    k[3] * (((s1 - s2) + s3) - s4),
+                ],
+            ),
+            MixerForm::Dense => {
+                let g = &self.g;
+                (
+                    k[0] * row_dot(&g[0], s),
+                    [
+                        k[1] * row_dot(&g[1], s),
+                        k[2] * row_dot(&g[2], s),
+                        k[3] * row_dot(&g[3], s),
+                    ],
+                )
+            }
+        }
     }
 
     /// The rotor forces f_i = b_i·ω_i² of thrust `thrust` and moment `moment` (unclipped).
     #[inline]
     pub fn forces(&self, thrust: F, moment: &[F; 3]) -> [F; 4] {
-        let w = [thrust, moment[0], moment[1], moment[2]];
         let inv = &self.inverse;
-        [
-            row_dot(&inv[0], &w),
-            row_dot(&inv[1], &w),
-            row_dot(&inv[2], &w),
-            row_dot(&inv[3], &w),
-        ]
+        let [mx, my, mz] = *moment;
+        match self.form {
+            MixerForm::Plus => {
+                // f1 = qT + h_y·My − y·Mz, f2 = qT − h_x·Mx + y·Mz, f3 = qT − h_y·My − y·Mz,
+                // f4 = qT + h_x·Mx + y·Mz, with q, h_x, h_y, y from rotor 4's and 1's rows.
+                let t = inv[0][0] * thrust;
+                let a = inv[3][1] * mx;
+                let b = inv[0][2] * my;
+                let c = inv[3][3] * mz;
+                [(t + b) - c, (t - a) + c, (t - b) - c, (t + a) + c]
+            }
+            MixerForm::X => {
+                // Rotor 1's row holds +q, +h_x, −h_y, +y; the others flip the signs of the
+                // pattern's columns.
+                let t = inv[0][0] * thrust;
+                let a = inv[0][1] * mx;
+                let b = inv[0][2] * my;
+                let c = inv[0][3] * mz;
+                [
+                    ((t + a) + b) + c,
+                    ((t - a) + b) - c,
+                    ((t - a) - b) + c,
+                    ((t + a) - b) - c,
+                ]
+            }
+            MixerForm::Dense => {
+                let w = [thrust, mx, my, mz];
+                [
+                    row_dot(&inv[0], &w),
+                    row_dot(&inv[1], &w),
+                    row_dot(&inv[2], &w),
+                    row_dot(&inv[3], &w),
+                ]
+            }
+        }
     }
 }
 
@@ -236,13 +305,12 @@ impl Mixer<f64> {
             if cx == 0.0 || cy == 0.0 {
                 return Err(Degenerate::Collinear);
             }
-            let mut p = [[0.0; 4]; 4];
-            for (i, r) in rotors.iter().enumerate() {
-                p[0][i] = 1.0;
-                p[1][i] = r.position[1] / cx;
-                p[2][i] = -r.position[0] / cy;
-                p[3][i] = r.spin.sign();
-            }
+            let p = [
+                rotors.map(|_| 1.0),
+                rotors.map(|r| r.position[1] / cx),
+                rotors.map(|r| -r.position[0] / cy),
+                rotors.map(|r| r.spin.sign()),
+            ];
             let q = invert(&p).ok_or_else(|| diagnose(rotors))?;
             let inverse = q.map(|row| [row[0], row[1] / cx, row[2] / cy, (b * row[3]) / d]);
             Ok(Mixer {
@@ -250,34 +318,31 @@ impl Mixer<f64> {
                 g: p,
                 inverse,
                 inv_lift,
+                form: MixerForm::Dense,
             }
             .tidy())
         } else {
-            let mut g = [[0.0; 4]; 4];
-            for (i, r) in rotors.iter().enumerate() {
-                let bi = r.lift_coefficient;
-                g[0][i] = bi;
-                g[1][i] = r.position[1] * bi;
-                g[2][i] = -r.position[0] * bi;
-                g[3][i] = r.spin.sign() * r.torque_coefficient;
-            }
+            let g = [
+                rotors.map(|r| r.lift_coefficient),
+                rotors.map(|r| r.position[1] * r.lift_coefficient),
+                rotors.map(|r| -r.position[0] * r.lift_coefficient),
+                rotors.map(|r| r.spin.sign() * r.torque_coefficient),
+            ];
             // Rows normalised for the singularity test (their scales differ by decades).
-            let mut scale = [1.0; 4];
+            let scale = g.map(|row| row.iter().fold(0.0f64, |m, x| m.max(x.abs())));
+            if scale.contains(&0.0) {
+                return Err(diagnose(rotors));
+            }
             let mut n = g;
-            for (row, s) in n.iter_mut().zip(scale.iter_mut()) {
-                *s = row.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-                if *s == 0.0 {
-                    return Err(diagnose(rotors));
-                }
+            for (row, s) in n.iter_mut().zip(scale) {
                 for x in row.iter_mut() {
-                    *x /= *s;
+                    *x /= s;
                 }
             }
-            let q = invert(&n).ok_or_else(|| diagnose(rotors))?;
-            let mut inverse = [[0.0; 4]; 4];
-            for i in 0..4 {
-                for r in 0..4 {
-                    inverse[i][r] = rotors[i].lift_coefficient * (q[i][r] / scale[r]);
+            let mut inverse = invert(&n).ok_or_else(|| diagnose(rotors))?;
+            for (row, rotor) in inverse.iter_mut().zip(rotors) {
+                for (x, s) in row.iter_mut().zip(scale) {
+                    *x = rotor.lift_coefficient * (*x / s);
                 }
             }
             Ok(Mixer {
@@ -285,6 +350,7 @@ impl Mixer<f64> {
                 g,
                 inverse,
                 inv_lift,
+                form: MixerForm::Dense,
             }
             .tidy())
         }
@@ -292,6 +358,7 @@ impl Mixer<f64> {
 
     /// The same mixer with every zero entry +0 (elimination can leave −0, which reads oddly in
     /// generated code and means the same).
+    /// Its [`MixerForm`] is then the first whose pattern `g` and `inverse` match exactly.
     fn tidy(mut self) -> Self {
         for row in self.g.iter_mut().chain(self.inverse.iter_mut()) {
             for x in row.iter_mut() {
@@ -300,7 +367,30 @@ impl Mixer<f64> {
                 }
             }
         }
+        self.form = if self.matches(&PLUS_PATTERN) {
+            MixerForm::Plus
+        } else if self.matches(&X_PATTERN) {
+            MixerForm::X
+        } else {
+            MixerForm::Dense
+        };
         self
+    }
+
+    /// Whether `g` is `pattern` entry for entry and `inverse[i][r]` is `pattern[r][i]` times
+    /// one magnitude a column (exactly; a NaN matches nothing).
+    fn matches(&self, pattern: &[[f64; 4]; 4]) -> bool {
+        if self.g != *pattern {
+            return false;
+        }
+        (0..4).all(|r| {
+            let column = self
+                .inverse
+                .map(|row| row.get(r).copied().unwrap_or(f64::NAN));
+            let sign = pattern.get(r).copied().unwrap_or([f64::NAN; 4]);
+            let size = column.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            size > 0.0 && column.iter().zip(sign).all(|(&x, s)| x == s * size)
+        })
     }
 
     /// G as one matrix (rows T, Mx, My, Mz; columns ω_i²).
@@ -322,9 +412,26 @@ impl Mixer<f64> {
             g: self.g.map(|r| r.map(c)),
             inverse: self.inverse.map(|r| r.map(c)),
             inv_lift: self.inv_lift.map(c),
+            form: self.form,
         }
     }
 }
+
+/// G's rows (each divided by its factor) for [`plus_rotors`].
+const PLUS_PATTERN: [[f64; 4]; 4] = [
+    [1.0, 1.0, 1.0, 1.0],
+    [0.0, -1.0, 0.0, 1.0],
+    [1.0, 0.0, -1.0, 0.0],
+    [-1.0, 1.0, -1.0, 1.0],
+];
+
+/// G's rows (each divided by its factor) for [`x_rotors`].
+const X_PATTERN: [[f64; 4]; 4] = [
+    [1.0, 1.0, 1.0, 1.0],
+    [1.0, -1.0, -1.0, 1.0],
+    [-1.0, -1.0, 1.0, 1.0],
+    [1.0, -1.0, 1.0, -1.0],
+];
 
 /// Why the four rotors have no inverse: the first of the named causes that applies.
 fn diagnose(rotors: &[Rotor; 4]) -> Degenerate {
@@ -358,6 +465,8 @@ fn diagnose(rotors: &[Rotor; 4]) -> Degenerate {
 
 /// The inverse of a 4 × 4 matrix whose rows have largest entry about 1 (Gauss–Jordan with
 /// partial pivoting), or `None` when a pivot falls below [`SINGULAR_PIVOT`].
+// Row and column counters in 0..4 on 4 × 4 arrays: every index is in bounds.
+#[allow(clippy::indexing_slicing, clippy::needless_range_loop)]
 fn invert(m: &[[f64; 4]; 4]) -> Option<[[f64; 4]; 4]> {
     let mut a = *m;
     let mut inv = [[0.0; 4]; 4];
@@ -427,6 +536,56 @@ mod tests {
         assert_eq!(m.g[1], [0.0, -1.0, 0.0, 1.0]);
         assert_eq!(m.g[2], [1.0, 0.0, -1.0, 0.0]);
         assert_eq!(m.g[3], [-1.0, 1.0, -1.0, 1.0]);
+    }
+
+    /// The mixer with its form forgotten: the dense sums over the nonzero entries.
+    fn dense(m: &Mixer) -> Mixer {
+        Mixer {
+            form: MixerForm::Dense,
+            ..*m
+        }
+    }
+
+    #[test]
+    fn closed_forms_give_the_dense_sums_bit_for_bit() {
+        let (l, b, d) = (0.17, 5.57e-6, 1.36e-7);
+        let plus = Mixer::plus(l, b, d).unwrap();
+        let x = Mixer::x(l, b, d).unwrap();
+        assert_eq!(plus.form, MixerForm::Plus);
+        assert_eq!(x.form, MixerForm::X);
+        // A plus whose rotors are listed in another order has none of the patterns.
+        let mut shuffled = plus_rotors(l, b, d);
+        shuffled.swap(0, 1);
+        assert_eq!(
+            Mixer::from_rotors(&shuffled).unwrap().form,
+            MixerForm::Dense
+        );
+        // Rotors of different coefficients neither.
+        let mut uneven = x_rotors(l, b, d);
+        uneven[0].lift_coefficient *= 1.1;
+        assert_eq!(Mixer::from_rotors(&uneven).unwrap().form, MixerForm::Dense);
+        // A small deterministic generator (xorshift) for wrenches and rotor speeds of
+        // either sign and several decades.
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            let unit = (state >> 11) as f64 / (1u64 << 53) as f64;
+            (unit - 0.3) * 10f64.powi((state % 7) as i32 - 3)
+        };
+        for m in [plus, x] {
+            let reference = dense(&m);
+            for _ in 0..2000 {
+                let (t, w) = (next().abs() * 10.0, [next(), next(), next()]);
+                let s = [next().abs(), next().abs(), next().abs(), next().abs()].map(|v| v * 1e6);
+                let bits = |f: [f64; 4]| f.map(f64::to_bits);
+                assert_eq!(bits(m.forces(t, &w)), bits(reference.forces(t, &w)));
+                let ((ta, ma), (tb, mb)) = (m.wrench(&s), reference.wrench(&s));
+                assert_eq!(ta.to_bits(), tb.to_bits());
+                assert_eq!(ma.map(f64::to_bits), mb.map(f64::to_bits));
+            }
+        }
     }
 
     #[test]

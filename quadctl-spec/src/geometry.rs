@@ -32,6 +32,7 @@ pub fn mixer_of(rotors: &[Rotor; 4]) -> Mixer {
         g: [[f64::NAN; 4]; 4],
         inverse: [[f64::NAN; 4]; 4],
         inv_lift: [f64::NAN; 4],
+        form: quadctl_runtime::MixerForm::Dense,
     })
 }
 

@@ -123,12 +123,18 @@ fn mixer_tokens(
         matrix(&m.inverse),
         row(&m.inv_lift),
     );
+    let form = match m.form {
+        rt::MixerForm::Plus => quote!(Plus),
+        rt::MixerForm::X => quote!(X),
+        rt::MixerForm::Dense => quote!(Dense),
+    };
     quote! {
         #rt::Mixer {
             g_scale: #scale,
             g: #g,
             inverse: #inverse,
             inv_lift: #inv_lift,
+            form: #rt::MixerForm::#form,
         }
     }
 }

@@ -50,6 +50,7 @@ pub mod per_axis {
                     333333.3333333333,
                     333333.3333333333,
                 ],
+                form: ::quadctl_runtime::MixerForm::Plus,
             },
         },
         observer: ::quadctl_runtime::ObserverParams {

@@ -66,6 +66,7 @@ pub const fn plus_mixer(l: f64, b: f64, d: f64) -> Mixer {
             [0.25, h, 0.0, y],
         ],
         inv_lift: [1.0 / b; 4],
+        form: quadctl_runtime::MixerForm::Plus,
     }
 }
 
