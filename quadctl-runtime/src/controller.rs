@@ -5,11 +5,12 @@
 use crate::real::Real;
 use crate::types::{Command, Measurement, Preview, SolveStatus};
 
-/// A complete quadrotor controller: measurement and set-point preview in, rotor commands out.
+/// A complete multirotor controller: measurement and set-point preview in, commands for `N`
+/// rotors out.
 ///
 /// Implemented by generated controllers and by the Clarabel reference alike, so the
 /// simulator and the comparison tests treat them the same.
-pub trait Controller<F: Real = f64> {
+pub trait Controller<F: Real = f64, const N: usize = 4> {
     /// Controller sample time Ts, s, as the design has it (in `f64` whatever `F` is).
     fn sample_time(&self) -> f64;
     /// Number of preview points after s_p(k) that the translational MPC uses (H_p).
@@ -18,7 +19,7 @@ pub trait Controller<F: Real = f64> {
     /// `preview[i]` = s_p(k+i), i = 1..=H_p. Another length sets
     /// [`Command::preview_mismatch`](crate::Command::preview_mismatch) (a shorter slice is held
     /// at its last point, a longer one cut: the command is defined but not to be trusted).
-    fn step(&mut self, measurement: &Measurement<F>, preview: &[[F; 3]]) -> Command<F> {
+    fn step(&mut self, measurement: &Measurement<F>, preview: &[[F; 3]]) -> Command<F, N> {
         self.step_with_yaw(measurement, preview, &[])
     }
     /// [`Self::step`] with a yaw set-point: `yaw[i]` = ψ_d(k+i), unwrapped (it may run past
@@ -30,7 +31,7 @@ pub trait Controller<F: Real = f64> {
         measurement: &Measurement<F>,
         preview: &[[F; 3]],
         yaw: &[F],
-    ) -> Command<F>;
+    ) -> Command<F, N>;
     /// Back to the state after construction (u(k−1) = 0, observers at rest).
     fn reset(&mut self);
 }

@@ -72,8 +72,8 @@ fn within_bounds<F: Real>(m: &Measurement<F>) -> bool {
 ///
 /// Everything is held by value (no references, no heap), so a `Core` can live in a `static`.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Core<T: MpcLaw<F>, R: MpcLaw<F>, F: Real = f64> {
-    params: CoreParams<F>,
+pub struct Core<T: MpcLaw<F>, R: MpcLaw<F>, F: Real = f64, const N: usize = 4> {
+    params: CoreParams<F, N>,
     translation: T,
     rotation: R,
     observer_t: Observer<F>,
@@ -100,7 +100,7 @@ struct Derived<F> {
 }
 
 impl<F: Real> Derived<F> {
-    fn new(params: &CoreParams<F>) -> Self {
+    fn new<const N: usize>(params: &CoreParams<F, N>) -> Self {
         let v = &params.vehicle;
         let one = F::ONE;
         Derived {
@@ -112,10 +112,10 @@ impl<F: Real> Derived<F> {
     }
 }
 
-impl<T: MpcLaw<F>, R: MpcLaw<F>, F: Real> Core<T, R, F> {
+impl<T: MpcLaw<F>, R: MpcLaw<F>, F: Real, const N: usize> Core<T, R, F, N> {
     /// A controller at rest (u(k−1) = 0, observers reset). `const`, so a `Core` can be built
     /// in a `static` or `const` initialiser.
-    pub const fn new(params: CoreParams<F>, translation: T, rotation: R) -> Self {
+    pub const fn new(params: CoreParams<F, N>, translation: T, rotation: R) -> Self {
         let observer = Observer::new(&params.observer, params.sample_time);
         Core {
             params,
@@ -155,7 +155,7 @@ impl<T: MpcLaw<F>, R: MpcLaw<F>, F: Real> Core<T, R, F> {
         self.params.observer.input
     }
     /// The parameters it was built with.
-    pub fn params(&self) -> &CoreParams<F> {
+    pub fn params(&self) -> &CoreParams<F, N> {
         &self.params
     }
     /// Switch the observer kind (resets the observers).
@@ -196,7 +196,7 @@ impl<T: MpcLaw<F>, R: MpcLaw<F>, F: Real> Core<T, R, F> {
     /// The safe command: level hover at the nominal mass (T = m·g, M = 0, equal rotor speeds,
     /// η_c = 0), with status [`CommandStatus::InvalidMeasurement`], Δu = 0, both solve statuses
     /// [`SolveStatus::InvalidInput`], and the held u_mpc and observer values as diagnostics.
-    pub fn safe_command(&self) -> Command<F> {
+    pub fn safe_command(&self) -> Command<F, N> {
         let v = &self.params.vehicle;
         let zero = F::ZERO;
         let thrust = v.mass * v.gravity;
@@ -232,14 +232,19 @@ impl<T: MpcLaw<F>, R: MpcLaw<F>, F: Real> Core<T, R, F> {
     }
 }
 
-impl<T: MpcLaw<F>, R: MpcLaw<F>, F: Real> Controller<F> for Core<T, R, F> {
+impl<T: MpcLaw<F>, R: MpcLaw<F>, F: Real, const N: usize> Controller<F, N> for Core<T, R, F, N> {
     fn sample_time(&self) -> f64 {
         self.params.sample_time.to_f64()
     }
     fn preview_len(&self) -> usize {
         self.translation.horizon()
     }
-    fn step_with_yaw(&mut self, m: &Measurement<F>, preview: &[[F; 3]], yaw: &[F]) -> Command<F> {
+    fn step_with_yaw(
+        &mut self,
+        m: &Measurement<F>,
+        preview: &[[F; 3]],
+        yaw: &[F],
+    ) -> Command<F, N> {
         if !within_bounds(m) {
             return self.safe_command();
         }
@@ -397,7 +402,7 @@ fn feedforward<F: Real>(preview: &[[F; 3]], p: &[F; 3], lead: u32, d: &Derived<F
 
 /// The yaw set-point the attitude command takes: ψ_d(k), or ψ_d(k + lead) with the
 /// acceleration feed-forward (the same inner-loop lag); a short preview holds its last point.
-fn yaw_setpoint<F: Real>(yaw: &[F], params: &CoreParams<F>) -> Option<F> {
+fn yaw_setpoint<F: Real, const N: usize>(yaw: &[F], params: &CoreParams<F, N>) -> Option<F> {
     let lead = match params.feedforward {
         Feedforward::None => 0,
         Feedforward::Acceleration => usize::try_from(params.feedforward_lead).unwrap_or(usize::MAX),

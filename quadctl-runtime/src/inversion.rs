@@ -143,7 +143,11 @@ pub struct RotKinematics<F = f64> {
 impl<F: Real> RotKinematics<F> {
     /// The kinematics at attitude `trig` = Trig(η) and body rate ω.
     #[inline]
-    pub fn new(vehicle: &VehicleParams<F>, trig: &Trig<F>, omega: &[F; 3]) -> Self {
+    pub fn new<const N: usize>(
+        vehicle: &VehicleParams<F, N>,
+        trig: &Trig<F>,
+        omega: &[F; 3],
+    ) -> Self {
         let phi = trig.phi();
         let eta_dot = mat_vec(&phi, omega);
         let coriolis = mat_vec(&trig.phi_dot(&eta_dot), omega);
@@ -159,7 +163,7 @@ impl<F: Real> RotKinematics<F> {
 
     /// M = J·Φ⁻¹·(u_r − Φ̇·ω) + ω×(Jω), see [`rotational_moment`].
     #[inline]
-    pub fn moment(&self, vehicle: &VehicleParams<F>, u_r: &[F; 3]) -> [F; 3] {
+    pub fn moment<const N: usize>(&self, vehicle: &VehicleParams<F, N>, u_r: &[F; 3]) -> [F; 3] {
         let omega_dot = mat_vec(&self.phi_inv, &sub(u_r, &self.coriolis));
         let m = hadamard(&vehicle.inertia, &omega_dot);
         let gyro = self.gyro;
@@ -168,7 +172,7 @@ impl<F: Real> RotKinematics<F> {
 
     /// η̈ = Φ̇·ω + Φ·J⁻¹·(M − ω×(Jω)), see [`rotational_accel`].
     #[inline]
-    pub fn accel(&self, vehicle: &VehicleParams<F>, moment: &[F; 3]) -> [F; 3] {
+    pub fn accel<const N: usize>(&self, vehicle: &VehicleParams<F, N>, moment: &[F; 3]) -> [F; 3] {
         let j = vehicle.inertia;
         let one = F::ONE;
         self.accel_inv(&[one / j[0], one / j[1], one / j[2]], moment)
@@ -216,8 +220,8 @@ pub fn phi_dot<F: Real>(eta: &[F; 3], eta_dot: &[F; 3]) -> Mat3<F> {
 
 /// The desired inertial force T_E = m·(u_t + g·e3) + k_d·v (nominal mass and drag).
 #[inline]
-pub fn translational_force<F: Real>(
-    vehicle: &VehicleParams<F>,
+pub fn translational_force<F: Real, const N: usize>(
+    vehicle: &VehicleParams<F, N>,
     u_t: &[F; 3],
     v: &[F; 3],
 ) -> [F; 3] {
@@ -299,8 +303,8 @@ pub(crate) fn thrust_magnitude_trig<F: Real>(
 
 /// The body moment M = J·Φ⁻¹(η)·(u_r − Φ̇(η, η̇)·ω) + ω×(Jω), η̇ = Φ(η)·ω, so that the nominal
 /// rigid body gets η̈ = u_r.
-pub fn rotational_moment<F: Real>(
-    vehicle: &VehicleParams<F>,
+pub fn rotational_moment<F: Real, const N: usize>(
+    vehicle: &VehicleParams<F, N>,
     eta: &[F; 3],
     omega: &[F; 3],
     u_r: &[F; 3],
@@ -310,8 +314,8 @@ pub fn rotational_moment<F: Real>(
 
 /// The forward model of the translation: the acceleration v̇ = (T·R(η)·e3 − k_d·v)/m − g·e3 that
 /// thrust `thrust` gives the nominal vehicle at attitude η and velocity v.
-pub fn translational_accel<F: Real>(
-    vehicle: &VehicleParams<F>,
+pub fn translational_accel<F: Real, const N: usize>(
+    vehicle: &VehicleParams<F, N>,
     thrust: F,
     eta: &[F; 3],
     v: &[F; 3],
@@ -322,8 +326,8 @@ pub fn translational_accel<F: Real>(
 /// [`translational_accel`] at the attitude whose sines and cosines are `trig`, with
 /// 1/m = `inv_m` already known (the Core holds both).
 #[inline]
-pub(crate) fn translational_accel_inv<F: Real>(
-    vehicle: &VehicleParams<F>,
+pub(crate) fn translational_accel_inv<F: Real, const N: usize>(
+    vehicle: &VehicleParams<F, N>,
     inv_m: F,
     thrust: F,
     trig: &Trig<F>,
@@ -339,8 +343,8 @@ pub(crate) fn translational_accel_inv<F: Real>(
 
 /// The forward model of the rotation: η̈ = Φ̇(η, η̇)·ω + Φ(η)·J⁻¹·(M − ω×(Jω)) that moment `moment`
 /// gives the nominal rigid body (the inverse of [`rotational_moment`]).
-pub fn rotational_accel<F: Real>(
-    vehicle: &VehicleParams<F>,
+pub fn rotational_accel<F: Real, const N: usize>(
+    vehicle: &VehicleParams<F, N>,
     eta: &[F; 3],
     omega: &[F; 3],
     moment: &[F; 3],

@@ -87,6 +87,36 @@ pub fn x_rotors(arm: f64, lift: f64, torque: f64) -> [Rotor; 4] {
     ]
 }
 
+/// The "hex-x" rotor positions for arm length `arm`: six rotors on a circle of radius L at
+/// 30°, −30°, −90°, −150°, 150° and 90° from the nose (rotor 1 front left, then clockwise seen
+/// from above), spins alternating cw, ccw, ... from rotor 1.
+pub fn hex_x_rotors(arm: f64, lift: f64, torque: f64) -> [Rotor; 6] {
+    ring(arm, lift, torque, 30.0)
+}
+
+/// The "octo-x" rotor positions for arm length `arm`: eight rotors on a circle of radius L at
+/// 22.5° − k·45° from the nose (rotor 1 front left, then clockwise seen from above), spins
+/// alternating cw, ccw, ... from rotor 1.
+pub fn octo_x_rotors(arm: f64, lift: f64, torque: f64) -> [Rotor; 8] {
+    ring(arm, lift, torque, 22.5)
+}
+
+/// `N` rotors on a circle of radius `arm`, rotor k (from 0) at `first_deg` − k·360°/N,
+/// clockwise from rotor 1 at `first_deg` (counter-clockwise positive, from the nose), spins
+/// alternating from cw.
+fn ring<const N: usize>(arm: f64, lift: f64, torque: f64, first_deg: f64) -> [Rotor; N] {
+    let step = 360.0 / N as f64;
+    core::array::from_fn(|k| {
+        let angle = (first_deg - step * k as f64).to_radians();
+        Rotor {
+            position: [arm * libm::cos(angle), arm * libm::sin(angle)],
+            spin: if k % 2 == 0 { Spin::Cw } else { Spin::Ccw },
+            lift_coefficient: lift,
+            torque_coefficient: torque,
+        }
+    })
+}
+
 /// Why a geometry has no allocation: G is singular, or too close to it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Degenerate {
@@ -99,6 +129,9 @@ pub enum Degenerate {
     Singular,
     /// A coefficient or position that is not finite, or a lift coefficient that is not > 0.
     BadValue,
+    /// A rotor count other than 4 to 8 (fewer cannot make four independent components; a
+    /// command reports at most 8 rotors clipped).
+    RotorCount,
 }
 
 impl Degenerate {
@@ -118,6 +151,7 @@ impl Degenerate {
                  singular: are two rotors at the same place with the same spin?)"
             }
             Degenerate::BadValue => "finite positions and lift coefficients > 0",
+            Degenerate::RotorCount => "4 to 8 rotors",
         }
     }
 }
@@ -129,34 +163,37 @@ impl Degenerate {
 /// dense sums over the nonzero entries give.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum MixerForm {
-    /// The paper's "plus" pattern (see [`plus_rotors`]): three nonzero entries a row of the
-    /// inverse, two a row of G's moments.
+    /// The paper's "plus" pattern (see [`plus_rotors`]; four rotors only): three nonzero
+    /// entries a row of the inverse, two a row of G's moments.
     Plus,
-    /// The "x" pattern (see [`x_rotors`]): every entry ±1 in G, ± one magnitude a column in
-    /// the inverse.
+    /// The "x" pattern (see [`x_rotors`]; four rotors only): every entry ±1 in G, ± one
+    /// magnitude a column in the inverse.
     X,
     /// Any other geometry: the dense sums.
     Dense,
 }
 
-/// G and its inverse for one vehicle, in the controller's float type.
+/// G and its inverse for one vehicle of `N` rotors, in the controller's float type.
 ///
 /// The forward map (what the plant does, and what the realized-input observer assumes):
 /// wrench component r = `g_scale[r] · Σ_i g[r][i]·ω_i²` (rows T, Mx, My, Mz; columns rotors
-/// 1..4), the sum taken in rotor order over the nonzero `g[r][i]` only. The allocation: rotor
+/// 1..N), the sum taken in rotor order over the nonzero `g[r][i]` only. The allocation: rotor
 /// force f_i = b_i·ω_i² = `Σ_r inverse[i][r]·w_r` over the nonzero entries, in the order
-/// T, Mx, My, Mz; then ω_i = √(max(f_i, 0)·`inv_lift[i]`). `form` says which entries are
-/// nonzero and equal, so that the step computes only those (the same bits).
+/// T, Mx, My, Mz; then ω_i = √(max(f_i, 0)·`inv_lift[i]`). For four rotors `inverse` is
+/// diag(b)·G⁻¹; for more, diag(b)·G⁺ with G⁺ = Gᵀ(GGᵀ)⁻¹, the squared speeds of least 2-norm
+/// that give the wrench. `form` says which entries are nonzero and equal, so that the step
+/// computes only those (the same bits).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Mixer<F = f64> {
+pub struct Mixer<F = f64, const N: usize = 4> {
     /// The common factor of each row of G.
     pub g_scale: [F; 4],
     /// G with each row divided by its factor.
-    pub g: [[F; 4]; 4],
-    /// diag(b)·G⁻¹: the rotor forces of a wrench (rows rotors, columns T, Mx, My, Mz).
-    pub inverse: [[F; 4]; 4],
+    pub g: [[F; N]; 4],
+    /// diag(b)·G⁻¹ (or diag(b)·G⁺): the rotor forces of a wrench (rows rotors, columns
+    /// T, Mx, My, Mz).
+    pub inverse: [[F; 4]; N],
     /// 1/b_i.
-    pub inv_lift: [F; 4],
+    pub inv_lift: [F; N],
     /// The pattern of `g` and `inverse`, chosen at design time.
     pub form: MixerForm,
 }
@@ -164,7 +201,7 @@ pub struct Mixer<F = f64> {
 /// `Σ_j m[j]·x[j]` over the nonzero `m[j]`, in order from 0 (a zero entry contributes nothing,
 /// not even a NaN of its `x[j]`). Selects, not branches.
 #[inline]
-fn row_dot<F: Real>(m: &[F; 4], x: &[F; 4]) -> F {
+fn row_dot<F: Real, const K: usize>(m: &[F; K], x: &[F; K]) -> F {
     let mut acc = F::ZERO;
     for (&mj, &xj) in m.iter().zip(x) {
         let sum = acc + mj * xj;
@@ -173,13 +210,25 @@ fn row_dot<F: Real>(m: &[F; 4], x: &[F; 4]) -> F {
     acc
 }
 
-impl<F: Real> Mixer<F> {
+/// The first four of `x` (`fill` past its end; the closed forms are only chosen for four).
+#[inline]
+fn first4<T: Copy, const N: usize>(x: &[T; N], fill: T) -> [T; 4] {
+    core::array::from_fn(|i| x.get(i).copied().unwrap_or(fill))
+}
+
+/// `x` in an array of `N` (zeros past its end, entries past `N` dropped).
+#[inline]
+fn widen<F: Real, const N: usize>(x: [F; 4]) -> [F; N] {
+    core::array::from_fn(|i| x.get(i).copied().unwrap_or(F::ZERO))
+}
+
+impl<F: Real, const N: usize> Mixer<F, N> {
     /// The forward map G: squared rotor speeds `s` (ω_i², or e_i·ω_i² for rotors of
     /// efficiency e_i) to (T, [Mx, My, Mz]).
     #[inline]
-    pub fn wrench(&self, s: &[F; 4]) -> (F, [F; 3]) {
+    pub fn wrench(&self, s: &[F; N]) -> (F, [F; 3]) {
         let k = &self.g_scale;
-        let [s1, s2, s3, s4] = *s;
+        let [s1, s2, s3, s4] = first4(s, F::ZERO);
         // Every pattern's thrust row is all ones.
         let sum = ((s1 + s2) + s3) + s4;
         match self.form {
@@ -215,41 +264,37 @@ impl<F: Real> Mixer<F> {
 
     /// The rotor forces f_i = b_i·ω_i² of thrust `thrust` and moment `moment` (unclipped).
     #[inline]
-    pub fn forces(&self, thrust: F, moment: &[F; 3]) -> [F; 4] {
-        let inv = &self.inverse;
+    pub fn forces(&self, thrust: F, moment: &[F; 3]) -> [F; N] {
         let [mx, my, mz] = *moment;
         match self.form {
             MixerForm::Plus => {
+                let inv = first4(&self.inverse, [F::ZERO; 4]);
                 // f1 = qT + h_y·My − y·Mz, f2 = qT − h_x·Mx + y·Mz, f3 = qT − h_y·My − y·Mz,
                 // f4 = qT + h_x·Mx + y·Mz, with q, h_x, h_y, y from rotor 4's and 1's rows.
                 let t = inv[0][0] * thrust;
                 let a = inv[3][1] * mx;
                 let b = inv[0][2] * my;
                 let c = inv[3][3] * mz;
-                [(t + b) - c, (t - a) + c, (t - b) - c, (t + a) + c]
+                widen([(t + b) - c, (t - a) + c, (t - b) - c, (t + a) + c])
             }
             MixerForm::X => {
+                let inv = first4(&self.inverse, [F::ZERO; 4]);
                 // Rotor 1's row holds +q, +h_x, −h_y, +y; the others flip the signs of the
                 // pattern's columns.
                 let t = inv[0][0] * thrust;
                 let a = inv[0][1] * mx;
                 let b = inv[0][2] * my;
                 let c = inv[0][3] * mz;
-                [
+                widen([
                     ((t + a) + b) + c,
                     ((t - a) + b) - c,
                     ((t - a) - b) + c,
                     ((t + a) - b) - c,
-                ]
+                ])
             }
             MixerForm::Dense => {
                 let w = [thrust, mx, my, mz];
-                [
-                    row_dot(&inv[0], &w),
-                    row_dot(&inv[1], &w),
-                    row_dot(&inv[2], &w),
-                    row_dot(&inv[3], &w),
-                ]
+                self.inverse.map(|row| row_dot(&row, &w))
             }
         }
     }
@@ -258,7 +303,7 @@ impl<F: Real> Mixer<F> {
 /// Relative pivot below which a (row-normalised) G counts as singular.
 const SINGULAR_PIVOT: f64 = 1e-9;
 
-impl Mixer<f64> {
+impl Mixer<f64, 4> {
     /// The paper's "plus" vehicle: arm length `arm`, lift coefficient `lift` (b) and torque
     /// coefficient `torque` (d), with the inverse in its closed form
     /// f1 = T/4 + My/(2L) − b·Mz/(4d), ... (as 0.25, 0.5/L and b/(4d)).
@@ -270,15 +315,22 @@ impl Mixer<f64> {
     pub fn x(arm: f64, lift: f64, torque: f64) -> Result<Self, Degenerate> {
         Self::from_rotors(&x_rotors(arm, lift, torque))
     }
+}
 
-    /// G and its inverse for four rotors.
+impl<const N: usize> Mixer<f64, N> {
+    /// G and its inverse (four rotors) or minimum-norm right inverse G⁺ = Gᵀ(GGᵀ)⁻¹ (five to
+    /// eight).
     ///
     /// When every rotor has the same b and d, G = diag(b, b·c_x, b·c_y, d)·P with P of entries
-    /// in [−1, 1] and c the largest |y_i|, |x_i|; P is inverted and the inverse written as
-    /// `P⁻¹[i][0]`, `P⁻¹[i][1]/c_x`, `P⁻¹[i][2]/c_y` and `(b·P⁻¹[i][3])/d`, so that the factors cancel
-    /// exactly rather than to round-off (for "plus" P⁻¹ holds 1/4 and ±1/2 exactly and the
-    /// entries are those of the closed form). Otherwise G itself is inverted.
-    pub fn from_rotors(rotors: &[Rotor; 4]) -> Result<Self, Degenerate> {
+    /// in [−1, 1] and c the largest |y_i|, |x_i|; P is inverted (P⁺ = Pᵀ(PPᵀ)⁻¹ for more than
+    /// four) and the inverse written as `P⁻¹[i][0]`, `P⁻¹[i][1]/c_x`, `P⁻¹[i][2]/c_y` and
+    /// `(b·P⁻¹[i][3])/d`, so that the factors cancel exactly rather than to round-off (for
+    /// "plus" P⁻¹ holds 1/4 and ±1/2 exactly and the entries are those of the closed form).
+    /// Otherwise G itself, each row divided by its largest entry, is inverted.
+    pub fn from_rotors(rotors: &[Rotor; N]) -> Result<Self, Degenerate> {
+        if !(4..=8).contains(&N) {
+            return Err(Degenerate::RotorCount);
+        }
         let finite = rotors.iter().all(|r| {
             r.position.iter().all(|x| x.is_finite())
                 && r.lift_coefficient.is_finite()
@@ -289,8 +341,10 @@ impl Mixer<f64> {
         if !finite {
             return Err(Degenerate::BadValue);
         }
-        let b = rotors[0].lift_coefficient;
-        let d = rotors[0].torque_coefficient;
+        let Some(first) = rotors.first() else {
+            return Err(Degenerate::RotorCount);
+        };
+        let (b, d) = (first.lift_coefficient, first.torque_coefficient);
         let uniform = rotors
             .iter()
             .all(|r| r.lift_coefficient == b && r.torque_coefficient == d);
@@ -311,7 +365,7 @@ impl Mixer<f64> {
                 rotors.map(|r| -r.position[0] / cy),
                 rotors.map(|r| r.spin.sign()),
             ];
-            let q = invert(&p).ok_or_else(|| diagnose(rotors))?;
+            let q = right_inverse(&p).ok_or_else(|| diagnose(rotors))?;
             let inverse = q.map(|row| [row[0], row[1] / cx, row[2] / cy, (b * row[3]) / d]);
             Ok(Mixer {
                 g_scale: [b, b * cx, b * cy, d],
@@ -339,7 +393,7 @@ impl Mixer<f64> {
                     *x /= s;
                 }
             }
-            let mut inverse = invert(&n).ok_or_else(|| diagnose(rotors))?;
+            let mut inverse = right_inverse(&n).ok_or_else(|| diagnose(rotors))?;
             for (row, rotor) in inverse.iter_mut().zip(rotors) {
                 for (x, s) in row.iter_mut().zip(scale) {
                     *x = rotor.lift_coefficient * (*x / s);
@@ -357,14 +411,13 @@ impl Mixer<f64> {
     }
 
     /// The same mixer with every zero entry +0 (elimination can leave −0, which reads oddly in
-    /// generated code and means the same).
-    /// Its [`MixerForm`] is then the first whose pattern `g` and `inverse` match exactly.
+    /// generated code and means the same). Its [`MixerForm`] is then the first whose pattern `g` and `inverse` match exactly.
     fn tidy(mut self) -> Self {
-        for row in self.g.iter_mut().chain(self.inverse.iter_mut()) {
-            for x in row.iter_mut() {
-                if *x == 0.0 {
-                    *x = 0.0;
-                }
+        let g = self.g.iter_mut().flat_map(|row| row.iter_mut());
+        let inverse = self.inverse.iter_mut().flat_map(|row| row.iter_mut());
+        for x in g.chain(inverse) {
+            if *x == 0.0 {
+                *x = 0.0;
             }
         }
         self.form = if self.matches(&PLUS_PATTERN) {
@@ -380,7 +433,8 @@ impl Mixer<f64> {
     /// Whether `g` is `pattern` entry for entry and `inverse[i][r]` is `pattern[r][i]` times
     /// one magnitude a column (exactly; a NaN matches nothing).
     fn matches(&self, pattern: &[[f64; 4]; 4]) -> bool {
-        if self.g != *pattern {
+        let same = self.g.iter().zip(pattern).all(|(a, b)| a[..] == b[..]);
+        if N != 4 || !same {
             return false;
         }
         (0..4).all(|r| {
@@ -394,7 +448,7 @@ impl Mixer<f64> {
     }
 
     /// G as one matrix (rows T, Mx, My, Mz; columns ω_i²).
-    pub fn forward_matrix(&self) -> [[f64; 4]; 4] {
+    pub fn forward_matrix(&self) -> [[f64; N]; 4] {
         let mut out = self.g;
         for (row, s) in out.iter_mut().zip(self.g_scale) {
             for x in row.iter_mut() {
@@ -405,7 +459,7 @@ impl Mixer<f64> {
     }
 
     /// The same mixer in `G`, each value rounded to nearest.
-    pub fn cast<G: Real>(&self) -> Mixer<G> {
+    pub fn cast<G: Real>(&self) -> Mixer<G, N> {
         let c = G::from_f64;
         Mixer {
             g_scale: self.g_scale.map(c),
@@ -433,10 +487,13 @@ const X_PATTERN: [[f64; 4]; 4] = [
     [1.0, -1.0, 1.0, -1.0],
 ];
 
-/// Why the four rotors have no inverse: the first of the named causes that applies.
-fn diagnose(rotors: &[Rotor; 4]) -> Degenerate {
+/// Why the rotors have no inverse: the first of the named causes that applies.
+fn diagnose(rotors: &[Rotor]) -> Degenerate {
+    let Some(first) = rotors.first() else {
+        return Degenerate::RotorCount;
+    };
     let ratio = |r: &Rotor| r.spin.sign() * r.torque_coefficient / r.lift_coefficient;
-    let k = ratio(&rotors[0]);
+    let k = ratio(first);
     if rotors
         .iter()
         .all(|r| (ratio(r) - k).abs() <= 1e-9 * k.abs())
@@ -444,7 +501,7 @@ fn diagnose(rotors: &[Rotor; 4]) -> Degenerate {
         return Degenerate::SameSpin;
     }
     // Collinear: every (p_i − p_0) parallel to one direction.
-    let [x0, y0] = rotors[0].position;
+    let [x0, y0] = first.position;
     let span = rotors.iter().fold(0.0f64, |m, r| {
         m.max((r.position[0] - x0).abs())
             .max((r.position[1] - y0).abs())
@@ -461,6 +518,38 @@ fn diagnose(rotors: &[Rotor; 4]) -> Degenerate {
     } else {
         Degenerate::Singular
     }
+}
+
+/// The right inverse X (N × 4, P·X = I) of a 4 × N matrix whose rows have largest entry
+/// about 1: P⁻¹ for N = 4, else the least-norm one Pᵀ(PPᵀ)⁻¹; `None` when P (or PPᵀ) is
+/// singular to [`SINGULAR_PIVOT`].
+fn right_inverse<const N: usize>(p: &[[f64; N]; 4]) -> Option<[[f64; 4]; N]> {
+    if N == 4 {
+        let mut square = [[0.0; 4]; 4];
+        for (row, src) in square.iter_mut().zip(p) {
+            for (x, &y) in row.iter_mut().zip(src) {
+                *x = y;
+            }
+        }
+        let q = invert(&square)?;
+        let mut out = [[0.0; 4]; N];
+        for (row, src) in out.iter_mut().zip(q) {
+            *row = src;
+        }
+        return Some(out);
+    }
+    // PPᵀ (4 × 4), its inverse, then Pᵀ·(PPᵀ)⁻¹, each sum in rotor (or row) order.
+    let ppt = p.map(|a| p.map(|b| a.iter().zip(&b).fold(0.0, |s, (x, y)| s + x * y)));
+    let m = invert(&ppt)?;
+    let mut out = [[0.0; 4]; N];
+    for (i, row) in out.iter_mut().enumerate() {
+        for (x, m_col) in row.iter_mut().zip(0..4) {
+            *x = p.iter().zip(&m).fold(0.0, |s, (p_k, m_k)| {
+                s + p_k.get(i).copied().unwrap_or(0.0) * m_k.get(m_col).copied().unwrap_or(0.0)
+            });
+        }
+    }
+    Some(out)
 }
 
 /// The inverse of a 4 × 4 matrix whose rows have largest entry about 1 (Gauss–Jordan with

@@ -102,9 +102,9 @@ spelled!(
     ]
 );
 
-/// Nominal vehicle model used by the dynamic inversion and the allocation.
+/// Nominal vehicle model used by the dynamic inversion and the allocation, with `N` rotors.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct VehicleParams<F = f64> {
+pub struct VehicleParams<F = f64, const N: usize = 4> {
     /// Nominal mass m, kg.
     pub mass: F,
     /// Arm length L, m.
@@ -122,7 +122,7 @@ pub struct VehicleParams<F = f64> {
     /// Rotor speed limit, rad/s.
     pub rotor_speed_max: F,
     /// The rotor geometry: G and its inverse, computed at design time.
-    pub mixer: Mixer<F>,
+    pub mixer: Mixer<F, N>,
 }
 
 /// Observer gains and settings (all kinds; `kind` picks the one that runs).
@@ -165,11 +165,11 @@ pub struct ObserverParams<F = f64> {
 
 /// Everything the shared controller core needs besides the two MPC laws.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct CoreParams<F = f64> {
+pub struct CoreParams<F = f64, const N: usize = 4> {
     /// Controller sample time Ts, s.
     pub sample_time: F,
     /// Nominal vehicle.
-    pub vehicle: VehicleParams<F>,
+    pub vehicle: VehicleParams<F, N>,
     /// Observer (the same settings for both subsystems).
     pub observer: ObserverParams<F>,
     /// Thrust magnitude choice.
@@ -226,9 +226,9 @@ spelled!(
     ]
 );
 
-impl VehicleParams<f64> {
+impl<const N: usize> VehicleParams<f64, N> {
     /// The same vehicle in `G`, each value rounded to nearest.
-    pub fn cast<G: Real>(&self) -> VehicleParams<G> {
+    pub fn cast<G: Real>(&self) -> VehicleParams<G, N> {
         let c = G::from_f64;
         VehicleParams {
             mass: c(self.mass),
@@ -269,10 +269,10 @@ impl ObserverParams<f64> {
     }
 }
 
-impl CoreParams<f64> {
+impl<const N: usize> CoreParams<f64, N> {
     /// The same parameters in `G`, each value rounded to nearest: the `f32` controller of a
     /// spec designed in `f64` (what an emitted `f32` module writes as its `PARAMS`).
-    pub fn cast<G: Real>(&self) -> CoreParams<G> {
+    pub fn cast<G: Real>(&self) -> CoreParams<G, N> {
         CoreParams {
             sample_time: G::from_f64(self.sample_time),
             vehicle: self.vehicle.cast(),

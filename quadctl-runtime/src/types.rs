@@ -109,11 +109,12 @@ pub enum CommandStatus {
     InvalidMeasurement,
 }
 
-/// What the controller commands at a sample (held by the plant until the next one).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Command<F = f64> {
+/// What the controller commands at a sample (held by the plant until the next one), for a
+/// vehicle of `N` rotors.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Command<F = f64, const N: usize = 4> {
     /// Rotor speed commands ω_i,cmd, rad/s, after the speed limit.
-    pub w_cmd: [F; 4],
+    pub w_cmd: [F; N],
     /// Thrust magnitude T, N.
     pub thrust: F,
     /// Body moment M, N·m.
@@ -152,9 +153,27 @@ impl<F: Real> SubsystemDiagnostics<F> {
     }
 }
 
-impl<F: Real> Command<F> {
+impl<F: Real, const N: usize> Default for Command<F, N> {
+    fn default() -> Self {
+        let zero = [F::ZERO; 3];
+        Command {
+            w_cmd: [F::ZERO; N],
+            thrust: F::ZERO,
+            moment: zero,
+            eta_c: zero,
+            force: zero,
+            saturated: 0,
+            translation: SubsystemDiagnostics::default(),
+            rotation: SubsystemDiagnostics::default(),
+            status: CommandStatus::Ok,
+            preview_mismatch: false,
+        }
+    }
+}
+
+impl<F: Real, const N: usize> Command<F, N> {
     /// The same command as `f64` (exact): what a simulator in `f64` applies.
-    pub fn widen(&self) -> Command<f64> {
+    pub fn widen(&self) -> Command<f64, N> {
         let w = |a: &[F; 3]| a.map(F::to_f64);
         Command {
             w_cmd: self.w_cmd.map(F::to_f64),
