@@ -260,7 +260,7 @@ pub struct PlantCase {
 impl PlantCase {
     /// The plant of `scenario` driven by the commands of `recording`.
     pub fn new(scenario: &Scenario, recording: &Recording) -> Result<Self, BenchError> {
-        let plant = Plant::from_scenario(scenario)?;
+        let plant = Plant::<4>::from_scenario(scenario)?;
         let m = recording
             .samples
             .first()

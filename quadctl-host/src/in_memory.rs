@@ -41,6 +41,10 @@ pub enum InMemoryError {
     Design(quadctl_codegen::Error),
     /// f32 with bounds: the QP runs in f64 only (the validator refuses this spec first).
     BoundedF32,
+    /// A vehicle of 6 or 8 rotors: the in-memory controllers (and so `quadctl fly`, replay and
+    /// the Python package) command four; the generated module and
+    /// `quadctl_runtime::Core<_, _, _, N>` command any of 4, 6 and 8.
+    RotorCount(usize),
 }
 
 impl InMemoryLaw {
@@ -55,6 +59,10 @@ impl InMemoryLaw {
 
     /// The laws of `design`, the design of `spec`.
     pub fn from_design(spec: &Spec, design: &Design) -> Result<Self, InMemoryError> {
+        let rotors = spec.vehicle.rotors.len();
+        if rotors != 4 {
+            return Err(InMemoryError::RotorCount(rotors));
+        }
         Ok(match spec.precision {
             Precision::F64 => InMemoryLaw::F64(Box::new((
                 SubsystemLaw::new(&design.translation),
@@ -83,6 +91,12 @@ impl InMemoryLaw {
             InMemoryError::Design(e) => design_error(loaded, &e),
             InMemoryError::BoundedF32 => LoadError::usage(format!(
                 "`{}`: f32 is available for unconstrained laws; the QP runs in f64",
+                loaded.label
+            )),
+            InMemoryError::RotorCount(n) => LoadError::usage(format!(
+                "`{}`: a vehicle of {n} rotors: this command flies 4-rotor specs; build {n}-rotor \
+                 controllers through build.rs (the generated module's `Controller` commands {n} \
+                 rotors) and fly them with `quadctl_sim::Plant::<{n}>`",
                 loaded.label
             )),
         })

@@ -32,5 +32,5 @@ pub mod in_memory;
 pub mod load;
 
 pub use check::{Check, CheckOptions};
-pub use in_memory::{InMemoryController, InMemoryLaw};
+pub use in_memory::{InMemoryController, InMemoryError, InMemoryLaw};
 pub use load::{LoadError, LoadErrorKind, LoadedSpec};

@@ -1,5 +1,6 @@
 //! Control allocation: (T, M) to rotor speed commands, through the inverse of G (docs/model.md,
-//! "Rotor allocation", eqs. 9, 12).
+//! "Rotor allocation", eqs. 9, 12), or for more than four rotors its least-norm right inverse
+//! G⁺ = Gᵀ(GGᵀ)⁻¹ with the yaw shed first at saturation ([`Allocator::allocate`]).
 //!
 //! G maps squared rotor speeds to the wrench (T, Mx, My, Mz); the vehicle's [`Mixer`] holds it
 //! and its inverse as rotor forces, both computed when the spec was designed. For the paper's

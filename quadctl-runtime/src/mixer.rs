@@ -120,7 +120,7 @@ fn ring<const N: usize>(arm: f64, lift: f64, torque: f64, first_deg: f64) -> [Ro
 /// Why a geometry has no allocation: G is singular, or too close to it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Degenerate {
-    /// All four rotors spin the same way with the same torque-to-lift ratio: the yaw moment
+    /// All rotors spin the same way with the same torque-to-lift ratio: the yaw moment
     /// is tied to the thrust.
     SameSpin,
     /// The rotor positions lie on one line: the moment about it is tied to the thrust.

@@ -24,8 +24,8 @@ fn paper_plant() -> quadctl_spec::Plant {
 }
 
 fn bench_step(c: &mut Criterion) {
-    let plant =
-        Plant::new(&paper_plant(), WindCoupling::DragWithMoment, 0.25, 0.05).expect("valid plant");
+    let plant = Plant::<4>::new(&paper_plant(), WindCoupling::DragWithMoment, 0.25, 0.05)
+        .expect("valid plant");
     let w0 = plant.hover_speed();
     let input = PlantInput {
         w_cmd: [w0 + 10.0, w0 - 5.0, w0 + 3.0, w0 - 8.0],
@@ -53,7 +53,8 @@ fn bench_step(c: &mut Criterion) {
 
 /// What the runner pays per plant step: the RK4 step plus one Dryden update.
 fn bench_step_with_wind(c: &mut Criterion) {
-    let plant = Plant::new(&paper_plant(), WindCoupling::Drag, 0.25, 0.05).expect("valid plant");
+    let plant =
+        Plant::<4>::new(&paper_plant(), WindCoupling::Drag, 0.25, 0.05).expect("valid plant");
     let w0 = plant.hover_speed();
     let wind = quadctl_spec::Wind {
         model: quadctl_spec::WindModel::Dryden8785c,

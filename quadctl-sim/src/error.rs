@@ -27,6 +27,14 @@ pub enum SimError {
         /// Why.
         reason: &'static str,
     },
+    /// The scenario's plant has another number of rotors than the plant (or the controller
+    /// flying it) is built for.
+    RotorCount {
+        /// Rotors of the scenario's plant.
+        plant: usize,
+        /// Rotors expected.
+        expected: usize,
+    },
 }
 
 impl fmt::Display for SimError {
@@ -47,6 +55,11 @@ impl fmt::Display for SimError {
                 f,
                 "plant rotors: expected rotors that make thrust, roll, pitch and yaw moments \
                  independently, found that {reason}"
+            ),
+            SimError::RotorCount { plant, expected } => write!(
+                f,
+                "plant rotors: expected {expected} (the controller's count), found {plant}: \
+                 fly a {plant}-rotor plant with a {plant}-rotor controller"
             ),
         }
     }

@@ -23,9 +23,9 @@ use quadctl_spec::{Scenario, WindCoupling};
 use crate::error::{non_negative, positive, SimError};
 use crate::kinematics::{cross, mul, mul_t, EulerTrig};
 
-/// The plant state.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct PlantState {
+/// The plant state, of a vehicle of `N` rotors.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlantState<const N: usize = 4> {
     /// Position, inertial, m.
     pub p: [f64; 3],
     /// Velocity, inertial, m/s.
@@ -35,25 +35,36 @@ pub struct PlantState {
     /// Body rates (p, q, r), rad/s.
     pub omega: [f64; 3],
     /// Rotor speeds, rad/s.
-    pub w: [f64; 4],
+    pub w: [f64; N],
 }
 
-impl PlantState {
+impl<const N: usize> Default for PlantState<N> {
+    fn default() -> Self {
+        PlantState {
+            p: [0.0; 3],
+            v: [0.0; 3],
+            eta: [0.0; 3],
+            omega: [0.0; 3],
+            w: [0.0; N],
+        }
+    }
+}
+
+impl<const N: usize> PlantState<N> {
     /// x + h·k, component-wise (the RK4 stages).
     #[inline]
-    fn add_scaled(&self, k: &PlantState, h: f64) -> PlantState {
+    fn add_scaled(&self, k: &PlantState<N>, h: f64) -> PlantState<N> {
+        let mut w = self.w;
+        for (wi, ki) in w.iter_mut().zip(&k.w) {
+            *wi += h * ki;
+        }
         let a3 = |a: &[f64; 3], b: &[f64; 3]| [a[0] + h * b[0], a[1] + h * b[1], a[2] + h * b[2]];
         PlantState {
             p: a3(&self.p, &k.p),
             v: a3(&self.v, &k.v),
             eta: a3(&self.eta, &k.eta),
             omega: a3(&self.omega, &k.omega),
-            w: [
-                self.w[0] + h * k.w[0],
-                self.w[1] + h * k.w[1],
-                self.w[2] + h * k.w[2],
-                self.w[3] + h * k.w[3],
-            ],
+            w,
         }
     }
 
@@ -71,22 +82,22 @@ impl PlantState {
 
 /// What drives the plant over one step (held constant over it).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PlantInput {
+pub struct PlantInput<const N: usize = 4> {
     /// Rotor speed commands, rad/s (clamped by the plant).
-    pub w_cmd: [f64; 4],
+    pub w_cmd: [f64; N],
     /// Wind velocity, inertial, m/s.
     pub wind: [f64; 3],
     /// Thrust efficiency of each rotor in (0, 1].
-    pub efficiency: [f64; 4],
+    pub efficiency: [f64; N],
 }
 
-impl PlantInput {
+impl<const N: usize> PlantInput<N> {
     /// Commands only: no wind, healthy rotors.
-    pub fn commands(w_cmd: [f64; 4]) -> Self {
+    pub fn commands(w_cmd: [f64; N]) -> Self {
         PlantInput {
             w_cmd,
             wind: [0.0; 3],
-            efficiency: [1.0; 4],
+            efficiency: [1.0; N],
         }
     }
 }
@@ -100,18 +111,18 @@ pub struct Accelerations {
     pub eta_ddot: [f64; 3],
 }
 
-/// Plant parameters (truth), ready to integrate.
+/// Plant parameters (truth) of `N` rotors, ready to integrate.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Plant {
+pub struct Plant<const N: usize = 4> {
     mass: f64,
     gravity: f64,
     inertia: [f64; 3],
     drag: f64,
     b: f64,
     /// Each rotor's lift coefficient bᵢ.
-    lift: [f64; 4],
+    lift: [f64; N],
     /// G and its inverse.
-    mixer: Mixer,
+    mixer: Mixer<f64, N>,
     tc: f64,
     w_max: f64,
     coupling: WindCoupling,
@@ -119,7 +130,7 @@ pub struct Plant {
     moment_arm: f64,
 }
 
-impl Plant {
+impl<const N: usize> Plant<N> {
     /// The plant of a scenario (its `plant` truth and its wind coupling).
     pub fn from_scenario(s: &Scenario) -> Result<Self, SimError> {
         Self::new(&s.plant, s.wind.coupling, s.wind.drag, s.wind.moment_arm)
@@ -139,7 +150,15 @@ impl Plant {
             positive("plant.rotor.lift_coefficient", r.lift_coefficient)?;
             positive("plant.rotor.torque_coefficient", r.torque_coefficient)?;
         }
-        let mixer = Mixer::from_rotors(&p.rotors).map_err(|why| SimError::Geometry {
+        let rotors: &[quadctl_spec::Rotor; N] =
+            p.rotors
+                .as_slice()
+                .try_into()
+                .map_err(|_| SimError::RotorCount {
+                    plant: p.rotors.len(),
+                    expected: N,
+                })?;
+        let mixer = Mixer::from_rotors(rotors).map_err(|why| SimError::Geometry {
             reason: why.reason(),
         })?;
         // Δm may be negative (a lighter truth) but the true mass must stay positive.
@@ -154,7 +173,7 @@ impl Plant {
             ],
             drag: non_negative("plant.drag", p.drag)?,
             b: positive("plant.lift_coefficient", p.lift_coefficient)?,
-            lift: p.rotors.map(|r| r.lift_coefficient),
+            lift: rotors.map(|r| r.lift_coefficient),
             mixer,
             tc: positive("plant.rotor_time_constant", p.rotor_time_constant)?,
             w_max: positive("plant.rotor_speed_max", p.rotor_speed_max)?,
@@ -189,66 +208,79 @@ impl Plant {
         self.inertia
     }
 
-    /// Rotor speed that holds the TRUE mass in hover when four rotors of lift b share it
-    /// equally ("plus", "x"): √((m+Δm)·g/(4b)). See [`Plant::hover_speeds`] for any geometry.
+    /// Rotor speed that holds the TRUE mass in hover when the N rotors of lift b share it
+    /// equally ("plus", "x", "hex-x", "octo-x"): √((m+Δm)·g/(N·b)). See
+    /// [`Plant::hover_speeds`] for any geometry.
     pub fn hover_speed(&self) -> f64 {
-        libm::sqrt(self.mass * self.gravity / (4.0 * self.b))
+        libm::sqrt(self.mass * self.gravity / (N as f64 * self.b))
     }
 
     /// Rotor speeds that hold the TRUE mass in level hover with no moment: ωᵢ = √(fᵢ/bᵢ) with
     /// f = G⁻¹·((m+Δm)·g, 0, 0, 0) (for "plus" and "x", [`Plant::hover_speed`] on every rotor).
-    pub fn hover_speeds(&self) -> [f64; 4] {
+    pub fn hover_speeds(&self) -> [f64; N] {
         let weight = self.mass * self.gravity;
-        let f = self.mixer.forces(weight, &[0.0; 3]);
-        [0, 1, 2, 3].map(|i| libm::sqrt(f[i].max(0.0) / self.lift[i]))
+        let mut w = self.mixer.forces(weight, &[0.0; 3]);
+        for (wi, b) in w.iter_mut().zip(&self.lift) {
+            *wi = libm::sqrt(wi.max(0.0) / b);
+        }
+        w
     }
 
-    /// The geometry's G and G⁻¹.
-    pub fn geometry(&self) -> &Mixer {
+    /// The geometry's G and G⁻¹ (or G⁺).
+    pub fn geometry(&self) -> &Mixer<f64, N> {
         &self.mixer
     }
 
     /// The command after the plant's limits: [0, ω_max], NaN → 0.
     #[inline]
-    pub fn clamp_commands(&self, w_cmd: &[f64; 4]) -> [f64; 4] {
+    pub fn clamp_commands(&self, w_cmd: &[f64; N]) -> [f64; N] {
         w_cmd.map(|c| if c > 0.0 { c.min(self.w_max) } else { 0.0 })
     }
 
     /// Rotor forces fᵢ = eᵢ·bᵢ·wᵢ², N.
     #[inline]
-    pub fn rotor_forces(&self, w: &[f64; 4], efficiency: &[f64; 4]) -> [f64; 4] {
-        [0, 1, 2, 3].map(|i| efficiency[i] * self.lift[i] * w[i] * w[i])
+    pub fn rotor_forces(&self, w: &[f64; N], efficiency: &[f64; N]) -> [f64; N] {
+        let mut f = *w;
+        for ((fi, e), b) in f.iter_mut().zip(efficiency).zip(&self.lift) {
+            *fi = e * b * *fi * *fi;
+        }
+        f
     }
 
     /// [T, Mx, My, Mz] = G·(e∘w²).
     #[inline]
-    pub fn mixer(&self, w: &[f64; 4], efficiency: &[f64; 4]) -> (f64, [f64; 3]) {
-        let s = [0, 1, 2, 3].map(|i| efficiency[i] * w[i] * w[i]);
+    pub fn mixer(&self, w: &[f64; N], efficiency: &[f64; N]) -> (f64, [f64; 3]) {
+        let mut s = *w;
+        for (si, e) in s.iter_mut().zip(efficiency) {
+            *si = e * *si * *si;
+        }
         self.mixer.wrench(&s)
     }
 
     /// The inverse of G as rotor forces fᵢ = bᵢ·wᵢ² (docs/model.md, "Rotor allocation"; for
     /// "plus", eq. 9: f1 = T/4 + My/(2L) − b·Mz/(4d), f2 = T/4 − Mx/(2L) + b·Mz/(4d),
     /// f3 = T/4 − My/(2L) − b·Mz/(4d), f4 = T/4 + Mx/(2L) + b·Mz/(4d)).
-    pub fn allocate(&self, thrust: f64, moment: &[f64; 3]) -> [f64; 4] {
+    pub fn allocate(&self, thrust: f64, moment: &[f64; 3]) -> [f64; N] {
         self.mixer.forces(thrust, moment)
     }
 
     /// Rotor speed commands for (T, M): √(max(fᵢ, 0)/bᵢ), clamped to ω_max.
-    pub fn rotor_commands(&self, thrust: f64, moment: &[f64; 3]) -> [f64; 4] {
-        let f = self.allocate(thrust, moment);
-        let w = [0, 1, 2, 3].map(|i| libm::sqrt(f[i].max(0.0) / self.lift[i]));
+    pub fn rotor_commands(&self, thrust: f64, moment: &[f64; 3]) -> [f64; N] {
+        let mut w = self.allocate(thrust, moment);
+        for (wi, b) in w.iter_mut().zip(&self.lift) {
+            *wi = libm::sqrt(wi.max(0.0) / b);
+        }
         self.clamp_commands(&w)
     }
 
     /// The state derivative ẋ = f(x, input).
     #[inline]
-    pub fn derivative(&self, x: &PlantState, input: &PlantInput) -> PlantState {
+    pub fn derivative(&self, x: &PlantState<N>, input: &PlantInput<N>) -> PlantState<N> {
         self.evaluate(x, input).0
     }
 
     /// The true accelerations v̇ and η̈ at (x, input).
-    pub fn accelerations(&self, x: &PlantState, input: &PlantInput) -> Accelerations {
+    pub fn accelerations(&self, x: &PlantState<N>, input: &PlantInput<N>) -> Accelerations {
         let (dx, trig) = self.evaluate(x, input);
         let phi = trig.euler_rate_matrix();
         let phi_dot = trig.euler_rate_matrix_dot(&dx.eta);
@@ -261,7 +293,7 @@ impl Plant {
     }
 
     #[inline]
-    fn evaluate(&self, x: &PlantState, input: &PlantInput) -> (PlantState, EulerTrig) {
+    fn evaluate(&self, x: &PlantState<N>, input: &PlantInput<N>) -> (PlantState<N>, EulerTrig) {
         let trig = EulerTrig::new(&x.eta);
         let r = trig.rotation();
         let (thrust, m_rotor) = self.mixer(&x.w, &input.efficiency);
@@ -304,7 +336,10 @@ impl Plant {
 
         let eta_dot = mul(&trig.euler_rate_matrix(), w);
         let cmd = self.clamp_commands(&input.w_cmd);
-        let w_dot = [0, 1, 2, 3].map(|i| (cmd[i] - x.w[i]) / self.tc);
+        let mut w_dot = cmd;
+        for (d, w) in w_dot.iter_mut().zip(&x.w) {
+            *d = (*d - w) / self.tc;
+        }
         (
             PlantState {
                 p: x.v,
@@ -319,7 +354,7 @@ impl Plant {
 
     /// One classical RK4 step of length `dt` with the input held constant.
     #[inline]
-    pub fn step(&self, x: &mut PlantState, input: &PlantInput, dt: f64) {
+    pub fn step(&self, x: &mut PlantState<N>, input: &PlantInput<N>, dt: f64) {
         let k1 = self.derivative(x, input);
         let k2 = self.derivative(&x.add_scaled(&k1, dt / 2.0), input);
         let k3 = self.derivative(&x.add_scaled(&k2, dt / 2.0), input);

@@ -74,12 +74,12 @@ pub struct RunResult {
     pub log: Vec<LogRow>,
 }
 
-/// The plant's initial state for a scenario.
-pub fn initial_state(
+/// The plant's initial state for a scenario (rotors at the plant's hover speeds).
+pub fn initial_state<const N: usize>(
     scenario: &Scenario,
-    plant: &Plant,
+    plant: &Plant<N>,
     trajectory: &AnyTrajectory,
-) -> Result<PlantState, SimError> {
+) -> Result<PlantState<N>, SimError> {
     let w = plant.hover_speeds();
     let x = match &scenario.initial {
         InitialState::OnTrajectory => PlantState {

@@ -11,7 +11,7 @@ use quadctl_spec::WindCoupling;
 fn plant_with(f: impl FnOnce(&mut quadctl_spec::Plant)) -> Plant {
     let mut p = common::paper_plant();
     f(&mut p);
-    Plant::new(&p, WindCoupling::Drag, p.drag, 0.05).expect("valid plant")
+    Plant::<4>::new(&p, WindCoupling::Drag, p.drag, 0.05).expect("valid plant")
 }
 
 fn norm(a: &[f64; 3]) -> f64 {
@@ -66,7 +66,7 @@ fn torque_free_rotation_conserves_momentum_and_energy() {
     // Asymmetric inertia, spin about the major axis (stable, θ stays small), rotors off.
     let mut p = common::paper_plant();
     p.inertia = [0.3125, 0.4, 0.625];
-    let plant = Plant::new(&p, WindCoupling::Drag, 0.25, 0.05).unwrap();
+    let plant = Plant::<4>::new(&p, WindCoupling::Drag, 0.25, 0.05).unwrap();
     let j = plant.inertia();
     let mut x = PlantState {
         eta: [0.1, 0.05, 0.0],
@@ -169,7 +169,7 @@ fn mean_wind_drags_the_vehicle_to_the_wind_speed() {
 #[test]
 fn wind_moment_is_arm_times_e3_cross_force() {
     let p = common::paper_plant();
-    let plant = Plant::new(&p, WindCoupling::DragWithMoment, 0.25, 0.05).unwrap();
+    let plant = Plant::<4>::new(&p, WindCoupling::DragWithMoment, 0.25, 0.05).unwrap();
     let x = PlantState::default();
     let input = PlantInput {
         w_cmd: [0.0; 4],
@@ -311,8 +311,8 @@ fn hover_thrust_of_the_nominal_mass_leaves_the_matched_mass_disturbance() {
 fn invalid_plant_parameters_are_errors() {
     let mut p = common::paper_plant();
     p.rotor_time_constant = 0.0;
-    assert!(Plant::new(&p, WindCoupling::Drag, 0.25, 0.05).is_err());
+    assert!(Plant::<4>::new(&p, WindCoupling::Drag, 0.25, 0.05).is_err());
     let mut p = common::paper_plant();
     p.inertia[1] = f64::NAN;
-    assert!(Plant::new(&p, WindCoupling::Drag, 0.25, 0.05).is_err());
+    assert!(Plant::<4>::new(&p, WindCoupling::Drag, 0.25, 0.05).is_err());
 }

@@ -33,7 +33,7 @@ impl FixedController {
     }
     /// Exact hover for the scenario's true mass.
     fn hover(s: &Scenario) -> Self {
-        Self::new([Plant::from_scenario(s).unwrap().hover_speed(); 4])
+        Self::new([Plant::<4>::from_scenario(s).unwrap().hover_speed(); 4])
     }
 }
 
@@ -428,7 +428,7 @@ fn ripple_is_scored_from_20_s_and_sees_chattering_but_not_a_steady_hover() {
     assert_eq!(m.ripple_samples, 1500);
     assert!(m.ripple < 1e-9, "{m:?}");
 
-    let hover = Plant::from_scenario(&s).unwrap().hover_speed();
+    let hover = Plant::<4>::from_scenario(&s).unwrap().hover_speed();
     let mut c = ChatterController {
         hover,
         depth: 0.02,

@@ -1,39 +1,68 @@
-//! The rotor geometry keys of `[vehicle]` and `[plant]`: `layout = "plus" | "x"` or four
-//! `[[...rotor]]` tables, checked for an allocation (G invertible) and a hover every rotor can
-//! give.
+//! The rotor geometry keys of `[vehicle]` and `[plant]`: `layout = "plus" | "x" | "hex-x" |
+//! "octo-x"` or four, six or eight `[[...rotor]]` tables, checked for an allocation (G of full
+//! rank) and a hover every rotor can give.
 
-use quadctl_runtime::{Mixer, Rotor, Spin};
+use quadctl_runtime::mixer::{hex_x_rotors, octo_x_rotors, plus_rotors, x_rotors};
+use quadctl_runtime::{Degenerate, Mixer, Rotor, Spin};
 
 use crate::model::Layout;
 use crate::reader::{Ctx, Section};
 
 /// The named layouts with their spellings.
-pub const LAYOUTS: [(&str, Layout); 2] = [("plus", Layout::Plus), ("x", Layout::X)];
+pub const LAYOUTS: [(&str, Layout); 4] = [
+    ("plus", Layout::Plus),
+    ("x", Layout::X),
+    ("hex-x", Layout::HexX),
+    ("octo-x", Layout::OctoX),
+];
 
-/// Rotors the runtime commands (`Command::w_cmd` is `[F; 4]`).
-pub const ROTORS: usize = 4;
+/// The rotor counts a vehicle may have (`Command::w_cmd` is `[F; N]` for these).
+pub const ROTORS: [usize; 3] = [4, 6, 8];
 
-/// The four rotors of a named layout with arm length `arm`, lift `b` and torque `d`
+/// The rotors of a named layout with arm length `arm`, lift `b` and torque `d`
 /// (`Layout::Rotors` has no positions of its own: `None`).
-pub fn layout_rotors(layout: Layout, arm: f64, b: f64, d: f64) -> Option<[Rotor; 4]> {
+pub fn layout_rotors(layout: Layout, arm: f64, b: f64, d: f64) -> Option<Vec<Rotor>> {
     match layout {
-        Layout::Plus => Some(quadctl_runtime::mixer::plus_rotors(arm, b, d)),
-        Layout::X => Some(quadctl_runtime::mixer::x_rotors(arm, b, d)),
+        Layout::Plus => Some(plus_rotors(arm, b, d).to_vec()),
+        Layout::X => Some(x_rotors(arm, b, d).to_vec()),
+        Layout::HexX => Some(hex_x_rotors(arm, b, d).to_vec()),
+        Layout::OctoX => Some(octo_x_rotors(arm, b, d).to_vec()),
         Layout::Rotors => None,
     }
 }
 
-/// G and its inverse for validated rotors. A set the reader did not validate and that has no
-/// inverse gives a mixer of NaN, which the allocation commands as 0 with every rotor reported
-/// clipped.
-pub fn mixer_of(rotors: &[Rotor; 4]) -> Mixer {
-    Mixer::from_rotors(rotors).unwrap_or(Mixer {
-        g_scale: [f64::NAN; 4],
-        g: [[f64::NAN; 4]; 4],
-        inverse: [[f64::NAN; 4]; 4],
-        inv_lift: [f64::NAN; 4],
-        form: quadctl_runtime::MixerForm::Dense,
-    })
+/// G and its inverse for validated rotors, `N` of them. A set the reader did not validate, of
+/// another count or with no inverse gives a mixer of NaN, which the allocation commands as 0
+/// with every rotor reported clipped.
+pub fn mixer_of<const N: usize>(rotors: &[Rotor]) -> Mixer<f64, N> {
+    let exact: Result<&[Rotor; N], _> = rotors.try_into();
+    match exact.map(Mixer::from_rotors) {
+        Ok(Ok(m)) => m,
+        _ => Mixer {
+            g_scale: [f64::NAN; 4],
+            g: [[f64::NAN; N]; 4],
+            inverse: [[f64::NAN; 4]; N],
+            inv_lift: [f64::NAN; N],
+            form: quadctl_runtime::MixerForm::Dense,
+        },
+    }
+}
+
+/// The rotor forces of a level hover at `weight` (G⁻¹ or G⁺ of (weight, 0, 0, 0)), or why the
+/// rotors have no allocation (a count other than 4, 6 or 8 included).
+pub fn hover_forces(rotors: &[Rotor], weight: f64) -> Result<Vec<f64>, Degenerate> {
+    fn of<const N: usize>(rotors: &[Rotor], weight: f64) -> Result<Vec<f64>, Degenerate> {
+        let exact: &[Rotor; N] = rotors.try_into().map_err(|_| Degenerate::RotorCount)?;
+        Ok(Mixer::from_rotors(exact)?
+            .forces(weight, &[0.0; 3])
+            .to_vec())
+    }
+    match rotors.len() {
+        4 => of::<4>(rotors, weight),
+        6 => of::<6>(rotors, weight),
+        8 => of::<8>(rotors, weight),
+        _ => Err(Degenerate::RotorCount),
+    }
 }
 
 /// What [`read_geometry`] needs besides the table.
@@ -45,17 +74,17 @@ pub(crate) struct GeometryInputs {
     /// m·g, for the hover check (None: skip it).
     pub weight: Option<f64>,
     /// The layout and rotors when the table names neither (`from_spec`'s, or "plus").
-    pub default: (Layout, Option<[Rotor; 4]>),
+    pub default: (Layout, Option<Vec<Rotor>>),
 }
 
-/// `layout` or `[[rotor]]` of section `s`. Errors: both given, a count other than 4, a rotor
+/// `layout` or `[[rotor]]` of section `s`. Errors: both given, a count other than 4, 6 or 8, a rotor
 /// key that is not valid, a geometry with no allocation or one whose hover needs a rotor to
 /// pull. `None` when any was recorded (or an input it needs is invalid).
 pub(crate) fn read_geometry(
     ctx: &mut Ctx<'_>,
     s: &mut Section<'_>,
     inputs: GeometryInputs,
-) -> Option<(Layout, [Rotor; 4])> {
+) -> Option<(Layout, Vec<Rotor>)> {
     let layout_entry = s.get("layout");
     let layout = match &layout_entry {
         Some(e) => Some(e.choice(ctx, &LAYOUTS)?),
@@ -85,14 +114,14 @@ pub(crate) fn read_geometry(
         return None;
     }
     let mut tables = entry.tables(ctx)?;
-    if tables.len() != ROTORS {
+    if !ROTORS.contains(&tables.len()) {
         let n = tables.len();
         ctx.error(
             &entry.path,
             entry.span.clone(),
             format!(
-                "exactly {ROTORS} [[{}]] tables (this version of quadctl commands 4 rotors; \
-                 vehicles with 6 or 8 are not supported)",
+                "4, 6 or 8 [[{}]] tables, one a rotor (the allocation needs at least 4; the \
+                 runtime commands 4, 6 or 8)",
                 entry.path
             ),
             format!("{n} table{}", if n == 1 { "" } else { "s" }),
@@ -104,7 +133,7 @@ pub(crate) fn read_geometry(
         }
         return None;
     }
-    let mut rotors = Vec::with_capacity(ROTORS);
+    let mut rotors = Vec::with_capacity(tables.len());
     for t in tables.iter_mut() {
         rotors.push(read_rotor(ctx, t, inputs.lift, inputs.torque));
     }
@@ -112,8 +141,7 @@ pub(crate) fn read_geometry(
         t.finish(ctx);
     }
     let rotors: Vec<Rotor> = rotors.into_iter().collect::<Option<_>>()?;
-    let rotors: [Rotor; 4] = rotors.try_into().ok()?;
-    if let Err(why) = Mixer::from_rotors(&rotors) {
+    if let Err(why) = hover_forces(&rotors, 1.0) {
         ctx.error(
             &entry.path,
             entry.span.clone(),
@@ -166,14 +194,16 @@ fn check_hover(
     ctx: &mut Ctx<'_>,
     key: &str,
     span: std::ops::Range<usize>,
-    rotors: &[Rotor; 4],
+    rotors: &[Rotor],
     weight: Option<f64>,
 ) -> Option<()> {
-    let (Some(weight), Ok(mixer)) = (weight, Mixer::from_rotors(rotors)) else {
+    let Some(weight) = weight else {
         return Some(());
     };
-    for (i, row) in mixer.inverse.iter().enumerate() {
-        let f = row[0] * weight;
+    let Ok(forces) = hover_forces(rotors, weight) else {
+        return Some(());
+    };
+    for (i, &f) in forces.iter().enumerate() {
         if f > 0.0 {
             continue;
         }

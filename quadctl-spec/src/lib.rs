@@ -15,7 +15,7 @@ mod scenario;
 mod spec;
 
 pub use error::{SpecError, SpecErrors, SpecWarning};
-pub use geometry::{layout_rotors, mixer_of, LAYOUTS, ROTORS};
+pub use geometry::{hover_forces, layout_rotors, mixer_of, LAYOUTS, ROTORS};
 pub use limits::*;
 pub use load::{load_scenario, load_scenario_with_warnings, load_spec, load_spec_with_warnings};
 pub use locate::key_position;

@@ -22,7 +22,13 @@ pub enum Layout {
     /// RotorPy's "x" (`layout = "x"`): rotor 1 front left, 2 front right, 3 rear right, 4 rear
     /// left, at `arm_length` on the diagonals; 1 and 3 spin clockwise seen from above.
     X,
-    /// Four `[[rotor]]` tables, each with its position, spin and coefficients.
+    /// Six rotors (`layout = "hex-x"`) on a circle of radius `arm_length`, rotor 1 at 30° left
+    /// of the nose, then clockwise every 60°; spins alternate from cw.
+    HexX,
+    /// Eight rotors (`layout = "octo-x"`) on a circle of radius `arm_length`, rotor 1 at 22.5°
+    /// left of the nose, then clockwise every 45°; spins alternate from cw.
+    OctoX,
+    /// Four, six or eight `[[rotor]]` tables, each with its position, spin and coefficients.
     Rotors,
 }
 
@@ -32,6 +38,8 @@ impl Layout {
         match self {
             Layout::Plus => "plus",
             Layout::X => "x",
+            Layout::HexX => "hex-x",
+            Layout::OctoX => "octo-x",
             Layout::Rotors => "rotors",
         }
     }
@@ -143,8 +151,8 @@ pub struct Vehicle {
     pub rotor_speed_max: f64,
     /// How the rotors are placed (`layout`, default "plus", or `[[vehicle.rotor]]`).
     pub layout: Layout,
-    /// The four rotors: positions, spins and coefficients (from `layout` or the tables).
-    pub rotors: [Rotor; 4],
+    /// The rotors (4, 6 or 8): positions, spins and coefficients (from `layout` or the tables).
+    pub rotors: Vec<Rotor>,
 }
 
 /// One MPC (translational or rotational), Maciejowski's condensed form.
@@ -412,8 +420,8 @@ pub struct Plant {
     pub torque_coefficient: f64,
     /// How the rotors are placed (`layout`, `[[plant.rotor]]`, or `from_spec`'s).
     pub layout: Layout,
-    /// The four rotors of the truth.
-    pub rotors: [Rotor; 4],
+    /// The rotors of the truth (4, 6 or 8).
+    pub rotors: Vec<Rotor>,
     /// Rotor time constant T_c in s (Table 1: 0.01).
     pub rotor_time_constant: f64,
     /// Rotor speed limit in rad/s.

@@ -18,8 +18,8 @@ impl Spec {
         (samples as u32).max(1)
     }
 
-    /// The runtime core's parameters: vehicle (with G and G⁻¹ of its rotors, computed here once
-    /// for the generated code and the in-memory design alike), observer, inversion, T_s.
+    /// The runtime core's parameters of a four-rotor spec (see [`Self::core_params_for`]; a
+    /// spec of another count gets a mixer of NaN).
     ///
     /// ```
     /// let params = quadctl_spec::Spec::paper().core_params();
@@ -27,6 +27,18 @@ impl Spec {
     /// assert_eq!(params.observer.kind, quadctl_runtime::ObserverKind::Astsmdo);
     /// ```
     pub fn core_params(&self) -> rt::CoreParams {
+        self.core_params_of()
+    }
+
+    /// The runtime core's parameters for a spec of `N` rotors: vehicle (with G and G⁻¹, or
+    /// G⁺, of its rotors, computed here once for the generated code and the in-memory design
+    /// alike), observer, inversion, T_s. `None` when the spec has another number of rotors.
+    pub fn core_params_for<const N: usize>(&self) -> Option<rt::CoreParams<f64, N>> {
+        (self.vehicle.rotors.len() == N).then(|| self.core_params_of())
+    }
+
+    /// [`Self::core_params_for`] without the count check: a mixer of NaN for another count.
+    fn core_params_of<const N: usize>(&self) -> rt::CoreParams<f64, N> {
         let v = &self.vehicle;
         let o = &self.observer;
         // The validator bounds substeps by MAX_SUBSTEPS, far inside u32.

@@ -186,7 +186,7 @@ fn placeholder() -> Scenario {
             lift_coefficient: 1.0,
             torque_coefficient: 1.0,
             layout: Layout::Plus,
-            rotors: quadctl_runtime::mixer::plus_rotors(1.0, 1.0, 1.0),
+            rotors: quadctl_runtime::mixer::plus_rotors(1.0, 1.0, 1.0).to_vec(),
             rotor_time_constant: 1.0,
             rotor_speed_max: DEFAULT_ROTOR_SPEED_MAX,
             gravity: DEFAULT_GRAVITY,
@@ -504,7 +504,7 @@ fn read_plant(ctx: &mut Ctx<'_>, s: &mut Section<'_>, dir: &Path) -> Option<Plan
         Some(base.default(|p| p.gravity).unwrap_or(DEFAULT_GRAVITY)),
     );
     let default_geometry = match &base {
-        PlantBase::Spec(p) => (p.layout, Some(p.rotors)),
+        PlantBase::Spec(p) => (p.layout, Some(p.rotors.clone())),
         _ => (Layout::Plus, None),
     };
     let (layout, rotors) = crate::geometry::read_geometry(

@@ -146,7 +146,7 @@ fn placeholder() -> Spec {
             gravity: DEFAULT_GRAVITY,
             rotor_speed_max: DEFAULT_ROTOR_SPEED_MAX,
             layout: Layout::Plus,
-            rotors: quadctl_runtime::mixer::plus_rotors(1.0, 1.0, 1.0),
+            rotors: quadctl_runtime::mixer::plus_rotors(1.0, 1.0, 1.0).to_vec(),
         },
         translation: mpc.clone(),
         rotation: mpc,

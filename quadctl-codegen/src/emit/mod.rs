@@ -85,6 +85,7 @@ pub fn module(
     let precision = spec.precision;
     let fty = literal::float_type(precision);
     let params = core_params_tokens(spec, &rt)?;
+    let rotors = params::rotor_generic(spec);
     let ts = literal::f64_tokens(spec.sample_time);
     let bytes = proc_macro2::Literal::usize_unsuffixed(design.const_bytes_in(precision));
     let name = &spec.name;
@@ -117,13 +118,13 @@ pub fn module(
             /// Bytes of constant data of both MPCs.
             pub const CONST_BYTES: usize = #bytes;
             /// The nonlinear core's parameters (vehicle, observer, inversion).
-            pub const PARAMS: #rt::CoreParams<#fty> = #params;
+            pub const PARAMS: #rt::CoreParams<#fty #rotors> = #params;
 
             #translation
             #rotation
 
             /// The whole controller: the runtime's core around the two generated MPC laws.
-            pub type Controller = #rt::Core<#tty, #rty, #fty>;
+            pub type Controller = #rt::Core<#tty, #rty, #fty #rotors>;
 
             /// A controller at rest (u(k−1) = 0, observers reset).
             pub fn controller() -> Controller {

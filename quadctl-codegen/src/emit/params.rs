@@ -55,7 +55,12 @@ pub fn core_params_tokens(spec: &Spec, rt: &TokenStream) -> Result<TokenStream, 
         f(v.gravity),
         f(v.rotor_speed_max),
     );
-    let mixer = mixer_tokens(&v.mixer, precision, rt);
+    let mixer = match spec.vehicle.rotors.len() {
+        4 => mixer_tokens(&v.mixer, precision, rt),
+        6 => mixer_of::<6>(spec, precision, rt)?,
+        8 => mixer_of::<8>(spec, precision, rt)?,
+        n => return Err(rotor_count(n)),
+    };
     let (alpha, a1, a2) = (f(o.smdo_alpha), f(o.stsmdo_alpha1), f(o.stsmdo_alpha2));
     let (k1, k2, am, mu, lam) = (f(o.kappa1), f(o.kappa2), f(o.alpha_m), f(o.mu), f(o.lambda));
     let (a1_init, a1_max, dmax) = (f(o.alpha1_init), f(o.alpha1_max), f(o.d_hat_max));
@@ -102,27 +107,54 @@ pub fn core_params_tokens(spec: &Spec, rt: &TokenStream) -> Result<TokenStream, 
     })
 }
 
-/// `RT::Mixer { .. }`: G (row factors and rows) and diag(b)·G⁻¹ as the design computed them.
-fn mixer_tokens(
-    m: &rt::Mixer,
+/// The error of a spec of `n` rotors (the reader admits 4, 6 and 8 only).
+fn rotor_count(n: usize) -> Error {
+    Error::Design {
+        key: "vehicle.rotor".to_string(),
+        message: format!("4, 6 or 8 rotors, not {n}"),
+    }
+}
+
+/// [`mixer_tokens`] of the `N`-rotor mixer of `spec`.
+fn mixer_of<const N: usize>(
+    spec: &Spec,
+    precision: quadctl_spec::Precision,
+    rt: &TokenStream,
+) -> Result<TokenStream, Error> {
+    let p = spec
+        .core_params_for::<N>()
+        .ok_or_else(|| rotor_count(spec.vehicle.rotors.len()))?;
+    Ok(mixer_tokens(&p.vehicle.mixer, precision, rt))
+}
+
+/// The generic arguments after the float type for a spec's rotor count: none for four (the
+/// runtime's default), `, N` otherwise.
+pub(crate) fn rotor_generic(spec: &Spec) -> TokenStream {
+    match spec.vehicle.rotors.len() {
+        4 => quote!(),
+        n => {
+            let n = Literal::usize_unsuffixed(n);
+            quote!(, #n)
+        }
+    }
+}
+
+/// `RT::Mixer { .. }`: G (row factors and rows) and diag(b)·G⁻¹ (or diag(b)·G⁺) as the design
+/// computed them.
+fn mixer_tokens<const N: usize>(
+    m: &rt::Mixer<f64, N>,
     precision: quadctl_spec::Precision,
     rt: &TokenStream,
 ) -> TokenStream {
     let f = |x: f64| float_tokens(x, precision);
-    let row = |r: &[f64; 4]| {
+    let row = |r: &[f64]| {
         let items = r.iter().map(|&x| f(x));
         quote!([#(#items),*])
     };
-    let matrix = |m: &[[f64; 4]; 4]| {
-        let rows = m.iter().map(row);
-        quote!([#(#rows),*])
-    };
-    let (scale, g, inverse, inv_lift) = (
-        row(&m.g_scale),
-        matrix(&m.g),
-        matrix(&m.inverse),
-        row(&m.inv_lift),
-    );
+    let scale = row(&m.g_scale);
+    let g = m.g.iter().map(|r| row(r));
+    let inverse = m.inverse.iter().map(|r| row(r));
+    let inv_lift = row(&m.inv_lift);
     let form = match m.form {
         rt::MixerForm::Plus => quote!(Plus),
         rt::MixerForm::X => quote!(X),
@@ -131,8 +163,8 @@ fn mixer_tokens(
     quote! {
         #rt::Mixer {
             g_scale: #scale,
-            g: #g,
-            inverse: #inverse,
+            g: [#(#g),*],
+            inverse: [#(#inverse),*],
             inv_lift: #inv_lift,
             form: #rt::MixerForm::#form,
         }

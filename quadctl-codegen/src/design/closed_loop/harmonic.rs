@@ -252,7 +252,6 @@ impl GroupProblem<'_> {
         };
         let share = hover
             .allocation
-            .inverse
             .iter()
             .fold(0.0f64, |m, row| m.max(row[column].abs()));
         let force = wrench * share;

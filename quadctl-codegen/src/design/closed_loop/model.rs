@@ -49,9 +49,41 @@ pub struct HoverLoop {
     /// Whether the translational observer integrates the realised acceleration
     /// (`observer.input`) rather than the commanded u_t.
     pub(super) realized: bool,
-    /// The allocation diag(b)·G⁻¹: rotor forces of a wrench (T, Mx, My, Mz), as the
-    /// controller applies it.
-    pub(super) allocation: quadctl_runtime::Mixer,
+    /// The allocation diag(b)·G⁻¹ (or diag(b)·G⁺): one row a rotor, the rotor's force of a
+    /// wrench (T, Mx, My, Mz), as the controller applies it.
+    pub(super) allocation: Vec<[f64; 4]>,
+}
+
+/// The rows of the spec's allocation, for any of its rotor counts (none for another).
+fn allocation_rows(spec: &quadctl_spec::Spec) -> Vec<[f64; 4]> {
+    match spec.vehicle.rotors.len() {
+        4 => spec.core_params().vehicle.mixer.inverse.to_vec(),
+        6 => spec
+            .core_params_for::<6>()
+            .map(|p| p.vehicle.mixer.inverse.to_vec())
+            .unwrap_or_default(),
+        8 => spec
+            .core_params_for::<8>()
+            .map(|p| p.vehicle.mixer.inverse.to_vec())
+            .unwrap_or_default(),
+        _ => Vec::new(),
+    }
+}
+
+impl HoverLoop {
+    /// The rotor forces of wrench `w` = (T, Mx, My, Mz): each row's sum over its nonzero
+    /// entries in order, as the runtime's allocation sums them.
+    pub(super) fn rotor_forces(&self, w: &[f64]) -> Vec<f64> {
+        self.allocation
+            .iter()
+            .map(|row| {
+                row.iter().zip(w).fold(
+                    0.0,
+                    |acc, (&e, &x)| if e != 0.0 { acc + e * x } else { acc },
+                )
+            })
+            .collect()
+    }
 }
 
 impl HoverLoop {
@@ -72,7 +104,7 @@ impl HoverLoop {
             gravity: v.gravity,
             tau,
             realized: design.spec.observer.input == ObserverInput::Realized,
-            allocation: design.spec.core_params().vehicle.mixer,
+            allocation: allocation_rows(&design.spec),
         }
     }
 

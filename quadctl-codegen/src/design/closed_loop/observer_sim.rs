@@ -60,7 +60,7 @@ impl HoverLoop {
         let (mut u_t_prev, mut u_r_prev) = ([0.0; 3], [0.0; 3]);
         let steps = (SIMULATION_TIME / h).round() as usize;
         let scored = (SIMULATION_SCORED_FROM / h).round() as usize;
-        let mut forces: Vec<[f64; 4]> = Vec::with_capacity(steps);
+        let mut forces: Vec<Vec<f64>> = Vec::with_capacity(steps);
         let mut sigma = [0.0f64; 6];
         let mut alpha1 = [0.0f64; 6];
         let mut diverged = false;
@@ -95,7 +95,7 @@ impl HoverLoop {
                 break;
             }
             let w = &x.as_slice()[W..W + 4];
-            forces.push(self.allocation.forces(w[0], &[w[1], w[2], w[3]]));
+            forces.push(self.rotor_forces(w));
             if k >= scored {
                 let (st, sr) = (obs_t.sigma(), obs_r.sigma());
                 let (at, ar) = (obs_t.alpha1(), obs_r.alpha1());
@@ -129,11 +129,15 @@ impl HoverLoop {
 
 /// The worst rotor's RMS of force minus its centred mean over ±`half` samples, from sample
 /// `from` on (windows inside the record), and that rotor's zero-crossing frequency.
-fn ripple_of(forces: &[[f64; 4]], from: usize, half: usize, h: f64) -> (f64, f64) {
+fn ripple_of(forces: &[Vec<f64>], from: usize, half: usize, h: f64) -> (f64, f64) {
     let n = forces.len();
     let mut best = (0.0, 0.0);
-    for r in 0..4 {
-        let f: Vec<f64> = forces.iter().map(|x| x[r]).collect();
+    let rotors = forces.first().map_or(0, Vec::len);
+    for r in 0..rotors {
+        let f: Vec<f64> = forces
+            .iter()
+            .map(|x| x.get(r).copied().unwrap_or(0.0))
+            .collect();
         let mut acc = 0.0;
         let mut count = 0usize;
         let mut crossings = 0usize;

@@ -180,6 +180,7 @@ fn warnings_read_as_their_sentences() {
         (
             Warning::Authority {
                 thrust_max: 100.0,
+                formula: "4*b*w_max^2",
                 mass: 9.5,
                 max_tilt: 0.5,
                 thrust_needed: 106.25,

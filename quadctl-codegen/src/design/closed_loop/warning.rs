@@ -37,8 +37,10 @@ pub enum Warning {
     },
     /// The rotors' thrust does not cover the certified envelope.
     Authority {
-        /// 4·b·w_max², N.
+        /// Σ_i b_i·w_max², N.
         thrust_max: f64,
+        /// How it is formed (`Authority::formula`).
+        formula: &'static str,
         /// The heaviest certified mass, kg.
         mass: f64,
         /// The tilt limit, rad.
@@ -108,12 +110,13 @@ impl fmt::Display for Warning {
             ),
             Warning::Authority {
                 thrust_max,
+                formula,
                 mass,
                 max_tilt,
                 thrust_needed,
             } => write!(
                 f,
-                "the rotors cannot carry the certified envelope: 4*b*w_max^2 = {thrust_max:.2} N, \
+                "the rotors cannot carry the certified envelope: {formula} = {thrust_max:.2} N, \
                  while {mass} kg (`analysis.mass[1]`) at the {max_tilt} rad tilt limit \
                  (`inversion.max_tilt`) needs {thrust_needed:.2} N; raise \
                  `vehicle.rotor_speed_max`, lower the mass or the tilt limit",
@@ -190,6 +193,7 @@ impl Analysis {
             let a = &self.authority;
             p.push(Warning::Authority {
                 thrust_max: a.thrust_max,
+                formula: a.formula,
                 mass: a.mass,
                 max_tilt: a.max_tilt,
                 thrust_needed: a.thrust_needed,
