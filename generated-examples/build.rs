@@ -3,7 +3,9 @@
 //! - `capped`: the constrained paper spec with an iteration cap of 1 (the solver's fallback);
 //! - `window`: `specs/window.toml` (H_w > 1: the penalty window starts later);
 //! - `same_<spec>_<precision>`: every shipped unconstrained spec at f64 and at f32, which
-//!   `tests/in_memory.rs` holds bit for bit to the design's law run from memory.
+//!   `tests/in_memory.rs` holds bit for bit to the design's law run from memory;
+//! - `hex_x`, `octo_x`: `specs/hummingbird.toml` on six and eight rotors (`layout = "hex-x"`,
+//!   `"octo-x"`), which `tests/multirotor.rs` flies.
 
 use std::path::Path;
 
@@ -39,6 +41,25 @@ fn build() -> Result<(), Box<dyn std::error::Error>> {
         "window_fixture.rs",
         &quadctl_codegen::generate_file(window)?,
     )?;
+    let hummingbird = quadctl_spec::load_spec(Path::new("../specs/hummingbird.toml"))?;
+    for (name, layout) in [
+        ("hex_x", quadctl_spec::Layout::HexX),
+        ("octo_x", quadctl_spec::Layout::OctoX),
+    ] {
+        let mut spec = hummingbird.clone();
+        let v = &mut spec.vehicle;
+        v.layout = layout;
+        v.rotors = quadctl_spec::layout_rotors(
+            layout,
+            v.arm_length,
+            v.lift_coefficient,
+            v.torque_coefficient,
+        )
+        .ok_or("a named layout has rotors")?;
+        spec.name = name.into();
+        let code = quadctl_codegen::generate(&spec)?;
+        write(&out_dir, &format!("{name}_fixture.rs"), &code)?;
+    }
     for file in SAME_SPECS {
         let path = format!("../specs/{file}.toml");
         println!("cargo:rerun-if-changed={path}");

@@ -1,13 +1,21 @@
 //! Six and eight rotors: the hummingbird's spec with `layout = "hex-x"` or `"octo-x"` designs,
 //! its controller (`Core<_, _, f64, N>`, allocation through the least-norm G⁺) hovers and flies
-//! a circle on the simulator's plant of the same rotors, and a rotor count that differs between
-//! controller and plant is refused.
+//! a circle on the simulator's plant of the same rotors, the generated module of that spec
+//! (build.rs) commands the same bits, and a rotor count that differs between controller and
+//! plant is refused.
 
 use quadctl_codegen::design::law::DesignLaw;
 use quadctl_runtime::{Controller, Core, Measurement, ObserverKind};
 use quadctl_sim::run::initial_state;
 use quadctl_sim::{AnyTrajectory, Plant, PlantInput, SimError, Trajectory};
 use quadctl_spec::{Layout, Scenario, Spec};
+
+// Only `PARAMS` and `controller` of each module are used.
+#[allow(dead_code)]
+mod generated {
+    include!(concat!(env!("OUT_DIR"), "/hex_x_fixture.rs"));
+    include!(concat!(env!("OUT_DIR"), "/octo_x_fixture.rs"));
+}
 
 fn specs_dir() -> std::path::PathBuf {
     std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs")
@@ -184,4 +192,68 @@ fn a_plant_of_another_rotor_count_is_refused() {
         }
         other => panic!("a four-rotor plant of six rotors: {other:?}"),
     }
+}
+
+/// The generated six- and eight-rotor modules: `PARAMS` is the spec's `core_params_for::<N>()`,
+/// and their `Controller` (`Core<_, _, f64, N>`) commands, bit for bit, what the in-memory
+/// design's core commands over a circle's samples.
+#[test]
+fn generated_six_and_eight_rotor_modules_command_the_in_memory_bits() {
+    fn same<const N: usize, C: Controller<f64, N>>(
+        layout: &str,
+        params: quadctl_runtime::CoreParams<f64, N>,
+        mut generated: C,
+    ) {
+        let (spec, dir) = spec_file(layout);
+        assert_eq!(
+            spec.core_params_for::<N>(),
+            Some(params),
+            "{layout}: PARAMS"
+        );
+        let design = quadctl_codegen::design(&spec).expect("designs");
+        let mut memory: Core<_, _, f64, N> = Core::new(
+            params,
+            DesignLaw::<f64>::new(&design.translation),
+            DesignLaw::<f64>::new(&design.rotation),
+        );
+        let s = scenario(
+            layout,
+            &dir,
+            "kind = \"circle\"\nradius = 1.5\nheight = 1.0\nrate = 0.3141592653589793",
+            1.0,
+        );
+        let trajectory = AnyTrajectory::from_spec(&s.trajectory);
+        let hp = generated.preview_len();
+        assert_eq!(hp, memory.preview_len());
+        let mut preview = Vec::new();
+        for k in 0..300 {
+            let t = k as f64 * spec.sample_time;
+            // Off the path by a few centimetres and tilted, so that every term acts.
+            let p = trajectory.position(t);
+            let m = Measurement {
+                p: [p[0] + 0.03, p[1] - 0.02, p[2] + 0.01],
+                v: trajectory.velocity(t),
+                eta: [0.02, -0.01, 0.05],
+                omega: [0.1, -0.05, 0.02],
+            };
+            trajectory.preview(t, spec.sample_time, hp, &mut preview);
+            let (a, b) = (generated.step(&m, &preview), memory.step(&m, &preview));
+            assert_eq!(
+                a.w_cmd.map(f64::to_bits),
+                b.w_cmd.map(f64::to_bits),
+                "{layout}: sample {k}"
+            );
+            assert_eq!(a.saturated, b.saturated);
+        }
+    }
+    same::<6, _>(
+        "hex-x",
+        generated::hex_x::PARAMS,
+        generated::hex_x::controller(),
+    );
+    same::<8, _>(
+        "octo-x",
+        generated::octo_x::PARAMS,
+        generated::octo_x::controller(),
+    );
 }
