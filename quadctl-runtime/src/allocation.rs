@@ -64,7 +64,9 @@ impl<'a, F: Real, const N: usize> Allocator<'a, F, N> {
     /// Rotor speed commands for (T, M), with the speed limit applied and clipping reported.
     ///
     /// Four rotors: each force clipped to [0, b_i·ω_max²] (the paper's). More: the yaw moment
-    /// first scaled down as far as [`Self::shed_yaw`] needs, then the same clip.
+    /// first scaled down by the largest s in [0, 1] that keeps every rotor within its range
+    /// (thrust, roll and pitch kept as asked; docs/model.md, "Rotor allocation"), then the
+    /// same clip.
     #[inline]
     pub fn allocate(&self, thrust: F, moment: &[F; 3]) -> Allocation<F, N> {
         let requested = self.rotor_forces(thrust, moment);
