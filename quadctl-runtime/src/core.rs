@@ -79,8 +79,8 @@ fn within_bounds<F: Real>(m: &Measurement<F>) -> bool {
 ///
 /// Everything is held by value (no references, no heap), so a `Core` can live in a `static`.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Core<T: MpcLaw<F>, R: MpcLaw<F>, F: Real = f64> {
-    params: CoreParams<F>,
+pub struct Core<T: MpcLaw<F>, R: MpcLaw<F>, F: Real = f64, const N: usize = 4> {
+    params: CoreParams<F, N>,
     translation: T,
     rotation: R,
     observer_t: Observer<F>,
@@ -96,8 +96,6 @@ pub struct Core<T: MpcLaw<F>, R: MpcLaw<F>, F: Real = f64> {
 /// arithmetic it has, and these depend on the vehicle only.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Derived<F> {
-    /// G⁻¹ and G.
-    allocator: Allocator<F>,
     /// 1/m.
     inv_mass: F,
     /// J⁻¹ (diagonal).
@@ -109,11 +107,10 @@ struct Derived<F> {
 }
 
 impl<F: Real> Derived<F> {
-    fn new(params: &CoreParams<F>) -> Self {
+    fn new<const N: usize>(params: &CoreParams<F, N>) -> Self {
         let v = &params.vehicle;
         let one = F::ONE;
         Derived {
-            allocator: Allocator::new(v),
             inv_mass: one / v.mass,
             inv_inertia: [one / v.inertia[0], one / v.inertia[1], one / v.inertia[2]],
             half_inv_ts: one / (F::from_f64(2.0) * params.sample_time),
@@ -122,10 +119,10 @@ impl<F: Real> Derived<F> {
     }
 }
 
-impl<T: MpcLaw<F>, R: MpcLaw<F>, F: Real> Core<T, R, F> {
+impl<T: MpcLaw<F>, R: MpcLaw<F>, F: Real, const N: usize> Core<T, R, F, N> {
     /// A controller at rest (u(k−1) = 0, observers reset). `const`, so a `Core` can be built
     /// in a `static` or `const` initialiser.
-    pub const fn new(params: CoreParams<F>, translation: T, rotation: R) -> Self {
+    pub const fn new(params: CoreParams<F, N>, translation: T, rotation: R) -> Self {
         let observer = Observer::new(&params.observer, params.sample_time);
         Core {
             params,
@@ -165,7 +162,7 @@ impl<T: MpcLaw<F>, R: MpcLaw<F>, F: Real> Core<T, R, F> {
         self.params.observer.input
     }
     /// The parameters it was built with.
-    pub fn params(&self) -> &CoreParams<F> {
+    pub fn params(&self) -> &CoreParams<F, N> {
         &self.params
     }
     /// Switch the observer kind (resets the observers).
@@ -206,7 +203,7 @@ impl<T: MpcLaw<F>, R: MpcLaw<F>, F: Real> Core<T, R, F> {
     /// The safe command: level hover at the nominal mass (T = m·g, M = 0, equal rotor speeds,
     /// η_c = 0), with status [`CommandStatus::InvalidMeasurement`], Δu = 0, both solve statuses
     /// [`SolveStatus::InvalidInput`], and the held u_mpc and observer values as diagnostics.
-    pub fn safe_command(&self) -> Command<F> {
+    pub fn safe_command(&self) -> Command<F, N> {
         let v = &self.params.vehicle;
         let zero = F::ZERO;
         let thrust = v.mass * v.gravity;
@@ -216,11 +213,7 @@ impl<T: MpcLaw<F>, R: MpcLaw<F>, F: Real> Core<T, R, F> {
             zero
         };
         let moment = [zero; 3];
-        let allocator = match &self.derived {
-            Some(d) => d.allocator,
-            None => Allocator::new(v),
-        };
-        let alloc = allocator.allocate(thrust, &moment);
+        let alloc = Allocator::new(v).allocate(thrust, &moment);
         Command {
             w_cmd: alloc.w_cmd,
             thrust,
@@ -246,14 +239,19 @@ impl<T: MpcLaw<F>, R: MpcLaw<F>, F: Real> Core<T, R, F> {
     }
 }
 
-impl<T: MpcLaw<F>, R: MpcLaw<F>, F: Real> Controller<F> for Core<T, R, F> {
+impl<T: MpcLaw<F>, R: MpcLaw<F>, F: Real, const N: usize> Controller<F, N> for Core<T, R, F, N> {
     fn sample_time(&self) -> f64 {
         self.params.sample_time.to_f64()
     }
     fn preview_len(&self) -> usize {
         self.translation.horizon()
     }
-    fn step_with_yaw(&mut self, m: &Measurement<F>, preview: &[[F; 3]], yaw: &[F]) -> Command<F> {
+    fn step_with_yaw(
+        &mut self,
+        m: &Measurement<F>,
+        preview: &[[F; 3]],
+        yaw: &[F],
+    ) -> Command<F, N> {
         if !within_bounds(m) {
             return self.safe_command();
         }
@@ -266,7 +264,9 @@ impl<T: MpcLaw<F>, R: MpcLaw<F>, F: Real> Controller<F> for Core<T, R, F> {
             return self.safe_command();
         }
         let d = self.derived();
-        let vehicle = self.params.vehicle;
+        // Borrowed, not copied: the vehicle holds G and G⁻¹.
+        let vehicle = &self.params.vehicle;
+        let allocator = Allocator::new(vehicle);
 
         // Translation. The observer sees the absolute state whatever the law.
         let x_t = stack(&m.p, &m.v);
@@ -312,7 +312,7 @@ impl<T: MpcLaw<F>, R: MpcLaw<F>, F: Real> Controller<F> for Core<T, R, F> {
         };
 
         // Inversion of the translation: force, attitude command, thrust.
-        let force = translational_force(&vehicle, &u_t, &m.v);
+        let force = translational_force(vehicle, &u_t, &m.v);
         // Without a yaw set-point, the paper's ψ_c = 0 with the tilt for the measured heading;
         // with one, the tilt for the commanded heading, so that R(η_c)·e3 ∥ T_E holds at the
         // attitude the rotational loop is sent to.
@@ -338,7 +338,7 @@ impl<T: MpcLaw<F>, R: MpcLaw<F>, F: Real> Controller<F> for Core<T, R, F> {
         let thrust = thrust_magnitude_trig(self.params.thrust, &force, &trig);
 
         // Rotation: Φ, Φ̇·ω and ω×(Jω) serve the state, the moment and the realized input.
-        let kin = RotKinematics::new(&vehicle, &trig, &m.omega);
+        let kin = RotKinematics::new(vehicle, &trig, &m.omega);
         let x_r = stack(&eta, &kin.eta_dot);
         self.observer_r.follow_turns(2, psi);
         // Finite too: η̇ = Φ(η)·ω with bounded ω and |cos θ| ≥ MIN_COS_THETA; and should it
@@ -354,15 +354,15 @@ impl<T: MpcLaw<F>, R: MpcLaw<F>, F: Real> Controller<F> for Core<T, R, F> {
 
         // Last guard before the command leaves (only non-finite vehicle parameters could trip
         // it), here and on η_c and the force below.
-        let moment = finite_or_zero(kin.moment(&vehicle, &u_r));
-        let alloc = d.allocator.allocate(thrust, &moment);
+        let moment = finite_or_zero(kin.moment(vehicle, &u_r));
+        let alloc = allocator.allocate(thrust, &moment);
 
         let (obs_t, obs_r) = match self.params.observer.input {
             ObserverInput::Commanded => (u_t, u_r),
             ObserverInput::Realized => {
-                let (t, mo) = d.allocator.wrench(&alloc.w_cmd);
+                let (t, mo) = allocator.wrench(&alloc.w_cmd);
                 (
-                    translational_accel_inv(&vehicle, d.inv_mass, t, &trig, &m.v),
+                    translational_accel_inv(vehicle, d.inv_mass, t, &trig, &m.v),
                     kin.accel_inv(&d.inv_inertia, &mo),
                 )
             }
@@ -442,7 +442,7 @@ fn feedforward<F: Real>(
 
 /// The yaw set-point the attitude command takes: ψ_d(k), or ψ_d(k + lead) with the
 /// acceleration feed-forward (the same inner-loop lag); a short preview holds its last point.
-fn yaw_setpoint<F: Real>(yaw: &[F], params: &CoreParams<F>) -> Option<F> {
+fn yaw_setpoint<F: Real, const N: usize>(yaw: &[F], params: &CoreParams<F, N>) -> Option<F> {
     let lead = match params.feedforward {
         Feedforward::None => 0,
         Feedforward::Acceleration => usize::try_from(params.feedforward_lead).unwrap_or(usize::MAX),

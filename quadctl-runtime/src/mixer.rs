@@ -13,10 +13,6 @@
 //! is then counter-clockwise, +z) and −1 for counter-clockwise. The constructors here run once,
 //! when a spec is designed; the step only reads the numbers ([`crate::allocation::Allocator`]).
 
-// Design-time code on fixed 4-element arrays, indexed by loop counters in 0..4; the step never
-// calls it.
-#![allow(clippy::indexing_slicing, clippy::needless_range_loop)]
-
 use crate::params::spelled;
 use crate::real::Real;
 
@@ -91,10 +87,40 @@ pub fn x_rotors(arm: f64, lift: f64, torque: f64) -> [Rotor; 4] {
     ]
 }
 
+/// The "hex-x" rotor positions for arm length `arm`: six rotors on a circle of radius L at
+/// 30°, −30°, −90°, −150°, 150° and 90° from the nose (rotor 1 front left, then clockwise seen
+/// from above), spins alternating cw, ccw, ... from rotor 1.
+pub fn hex_x_rotors(arm: f64, lift: f64, torque: f64) -> [Rotor; 6] {
+    ring(arm, lift, torque, 30.0)
+}
+
+/// The "octo-x" rotor positions for arm length `arm`: eight rotors on a circle of radius L at
+/// 22.5° − k·45° from the nose (rotor 1 front left, then clockwise seen from above), spins
+/// alternating cw, ccw, ... from rotor 1.
+pub fn octo_x_rotors(arm: f64, lift: f64, torque: f64) -> [Rotor; 8] {
+    ring(arm, lift, torque, 22.5)
+}
+
+/// `N` rotors on a circle of radius `arm`, rotor k (from 0) at `first_deg` − k·360°/N,
+/// clockwise from rotor 1 at `first_deg` (counter-clockwise positive, from the nose), spins
+/// alternating from cw.
+fn ring<const N: usize>(arm: f64, lift: f64, torque: f64, first_deg: f64) -> [Rotor; N] {
+    let step = 360.0 / N as f64;
+    core::array::from_fn(|k| {
+        let angle = (first_deg - step * k as f64).to_radians();
+        Rotor {
+            position: [arm * libm::cos(angle), arm * libm::sin(angle)],
+            spin: if k % 2 == 0 { Spin::Cw } else { Spin::Ccw },
+            lift_coefficient: lift,
+            torque_coefficient: torque,
+        }
+    })
+}
+
 /// Why a geometry has no allocation: G is singular, or too close to it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Degenerate {
-    /// All four rotors spin the same way with the same torque-to-lift ratio: the yaw moment
+    /// All rotors spin the same way with the same torque-to-lift ratio: the yaw moment
     /// is tied to the thrust.
     SameSpin,
     /// The rotor positions lie on one line: the moment about it is tied to the thrust.
@@ -103,6 +129,9 @@ pub enum Degenerate {
     Singular,
     /// A coefficient or position that is not finite, or a lift coefficient that is not > 0.
     BadValue,
+    /// A rotor count other than 4 to 8 (fewer cannot make four independent components; a
+    /// command reports at most 8 rotors clipped).
+    RotorCount,
 }
 
 impl Degenerate {
@@ -122,33 +151,57 @@ impl Degenerate {
                  singular: are two rotors at the same place with the same spin?)"
             }
             Degenerate::BadValue => "finite positions and lift coefficients > 0",
+            Degenerate::RotorCount => "4 to 8 rotors",
         }
     }
 }
 
-/// G and its inverse for one vehicle, in the controller's float type.
+/// The structure of a vehicle's G, found at design time: what the step may skip.
+///
+/// The closed forms read the entries of [`Mixer::g`] and [`Mixer::inverse`] that their pattern
+/// leaves nonzero, share the products common to several rotors, and give bit for bit what the
+/// dense sums over the nonzero entries give.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum MixerForm {
+    /// The paper's "plus" pattern (see [`plus_rotors`]; four rotors only): three nonzero
+    /// entries a row of the inverse, two a row of G's moments.
+    Plus,
+    /// The "x" pattern (see [`x_rotors`]; four rotors only): every entry ±1 in G, ± one
+    /// magnitude a column in the inverse.
+    X,
+    /// Any other geometry: the dense sums.
+    Dense,
+}
+
+/// G and its inverse for one vehicle of `N` rotors, in the controller's float type.
 ///
 /// The forward map (what the plant does, and what the realized-input observer assumes):
 /// wrench component r = `g_scale[r] · Σ_i g[r][i]·ω_i²` (rows T, Mx, My, Mz; columns rotors
-/// 1..4), the sum taken in rotor order over the nonzero `g[r][i]` only. The allocation: rotor
+/// 1..N), the sum taken in rotor order over the nonzero `g[r][i]` only. The allocation: rotor
 /// force f_i = b_i·ω_i² = `Σ_r inverse[i][r]·w_r` over the nonzero entries, in the order
-/// T, Mx, My, Mz; then ω_i = √(max(f_i, 0)·`inv_lift[i]`).
+/// T, Mx, My, Mz; then ω_i = √(max(f_i, 0)·`inv_lift[i]`). For four rotors `inverse` is
+/// diag(b)·G⁻¹; for more, diag(b)·G⁺ with G⁺ = Gᵀ(GGᵀ)⁻¹, the squared speeds of least 2-norm
+/// that give the wrench. `form` says which entries are nonzero and equal, so that the step
+/// computes only those (the same bits).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Mixer<F = f64> {
+pub struct Mixer<F = f64, const N: usize = 4> {
     /// The common factor of each row of G.
     pub g_scale: [F; 4],
     /// G with each row divided by its factor.
-    pub g: [[F; 4]; 4],
-    /// diag(b)·G⁻¹: the rotor forces of a wrench (rows rotors, columns T, Mx, My, Mz).
-    pub inverse: [[F; 4]; 4],
+    pub g: [[F; N]; 4],
+    /// diag(b)·G⁻¹ (or diag(b)·G⁺): the rotor forces of a wrench (rows rotors, columns
+    /// T, Mx, My, Mz).
+    pub inverse: [[F; 4]; N],
     /// 1/b_i.
-    pub inv_lift: [F; 4],
+    pub inv_lift: [F; N],
+    /// The pattern of `g` and `inverse`, chosen at design time.
+    pub form: MixerForm,
 }
 
 /// `Σ_j m[j]·x[j]` over the nonzero `m[j]`, in order from 0 (a zero entry contributes nothing,
 /// not even a NaN of its `x[j]`). Selects, not branches.
 #[inline]
-fn row_dot<F: Real>(m: &[F; 4], x: &[F; 4]) -> F {
+fn row_dot<F: Real, const K: usize>(m: &[F; K], x: &[F; K]) -> F {
     let mut acc = F::ZERO;
     for (&mj, &xj) in m.iter().zip(x) {
         let sum = acc + mj * xj;
@@ -157,39 +210,100 @@ fn row_dot<F: Real>(m: &[F; 4], x: &[F; 4]) -> F {
     acc
 }
 
-impl<F: Real> Mixer<F> {
+/// The first four of `x` (`fill` past its end; the closed forms are only chosen for four).
+#[inline]
+fn first4<T: Copy, const N: usize>(x: &[T; N], fill: T) -> [T; 4] {
+    core::array::from_fn(|i| x.get(i).copied().unwrap_or(fill))
+}
+
+/// `x` in an array of `N` (zeros past its end, entries past `N` dropped).
+#[inline]
+fn widen<F: Real, const N: usize>(x: [F; 4]) -> [F; N] {
+    core::array::from_fn(|i| x.get(i).copied().unwrap_or(F::ZERO))
+}
+
+impl<F: Real, const N: usize> Mixer<F, N> {
     /// The forward map G: squared rotor speeds `s` (ω_i², or e_i·ω_i² for rotors of
     /// efficiency e_i) to (T, [Mx, My, Mz]).
     #[inline]
-    pub fn wrench(&self, s: &[F; 4]) -> (F, [F; 3]) {
-        let (g, k) = (&self.g, &self.g_scale);
-        let thrust = k[0] * row_dot(&g[0], s);
-        let moment = [
-            k[1] * row_dot(&g[1], s),
-            k[2] * row_dot(&g[2], s),
-            k[3] * row_dot(&g[3], s),
-        ];
-        (thrust, moment)
+    pub fn wrench(&self, s: &[F; N]) -> (F, [F; 3]) {
+        let k = &self.g_scale;
+        let [s1, s2, s3, s4] = first4(s, F::ZERO);
+        // Every pattern's thrust row is all ones.
+        let sum = ((s1 + s2) + s3) + s4;
+        match self.form {
+            MixerForm::Plus => (
+                k[0] * sum,
+                [
+                    k[1] * (s4 - s2),
+                    k[2] * (s1 - s3),
+                    k[3] * (((s2 - s1) - s3) + s4),
+                ],
+            ),
+            MixerForm::X => (
+                k[0] * sum,
+                [
+                    k[1] * (((s1 - s2) - s3) + s4),
+                    k[2] * (((-s1 - s2) + s3) + s4),
+                    k[3] * (((s1 - s2) + s3) - s4),
+                ],
+            ),
+            MixerForm::Dense => {
+                let g = &self.g;
+                (
+                    k[0] * row_dot(&g[0], s),
+                    [
+                        k[1] * row_dot(&g[1], s),
+                        k[2] * row_dot(&g[2], s),
+                        k[3] * row_dot(&g[3], s),
+                    ],
+                )
+            }
+        }
     }
 
     /// The rotor forces f_i = b_i·ω_i² of thrust `thrust` and moment `moment` (unclipped).
     #[inline]
-    pub fn forces(&self, thrust: F, moment: &[F; 3]) -> [F; 4] {
-        let w = [thrust, moment[0], moment[1], moment[2]];
-        let inv = &self.inverse;
-        [
-            row_dot(&inv[0], &w),
-            row_dot(&inv[1], &w),
-            row_dot(&inv[2], &w),
-            row_dot(&inv[3], &w),
-        ]
+    pub fn forces(&self, thrust: F, moment: &[F; 3]) -> [F; N] {
+        let [mx, my, mz] = *moment;
+        match self.form {
+            MixerForm::Plus => {
+                let inv = first4(&self.inverse, [F::ZERO; 4]);
+                // f1 = qT + h_y·My − y·Mz, f2 = qT − h_x·Mx + y·Mz, f3 = qT − h_y·My − y·Mz,
+                // f4 = qT + h_x·Mx + y·Mz, with q, h_x, h_y, y from rotor 4's and 1's rows.
+                let t = inv[0][0] * thrust;
+                let a = inv[3][1] * mx;
+                let b = inv[0][2] * my;
+                let c = inv[3][3] * mz;
+                widen([(t + b) - c, (t - a) + c, (t - b) - c, (t + a) + c])
+            }
+            MixerForm::X => {
+                let inv = first4(&self.inverse, [F::ZERO; 4]);
+                // Rotor 1's row holds +q, +h_x, −h_y, +y; the others flip the signs of the
+                // pattern's columns.
+                let t = inv[0][0] * thrust;
+                let a = inv[0][1] * mx;
+                let b = inv[0][2] * my;
+                let c = inv[0][3] * mz;
+                widen([
+                    ((t + a) + b) + c,
+                    ((t - a) + b) - c,
+                    ((t - a) - b) + c,
+                    ((t + a) - b) - c,
+                ])
+            }
+            MixerForm::Dense => {
+                let w = [thrust, mx, my, mz];
+                self.inverse.map(|row| row_dot(&row, &w))
+            }
+        }
     }
 }
 
 /// Relative pivot below which a (row-normalised) G counts as singular.
 const SINGULAR_PIVOT: f64 = 1e-9;
 
-impl Mixer<f64> {
+impl Mixer<f64, 4> {
     /// The paper's "plus" vehicle: arm length `arm`, lift coefficient `lift` (b) and torque
     /// coefficient `torque` (d), with the inverse in its closed form
     /// f1 = T/4 + My/(2L) − b·Mz/(4d), ... (as 0.25, 0.5/L and b/(4d)).
@@ -201,15 +315,22 @@ impl Mixer<f64> {
     pub fn x(arm: f64, lift: f64, torque: f64) -> Result<Self, Degenerate> {
         Self::from_rotors(&x_rotors(arm, lift, torque))
     }
+}
 
-    /// G and its inverse for four rotors.
+impl<const N: usize> Mixer<f64, N> {
+    /// G and its inverse (four rotors) or minimum-norm right inverse G⁺ = Gᵀ(GGᵀ)⁻¹ (five to
+    /// eight).
     ///
     /// When every rotor has the same b and d, G = diag(b, b·c_x, b·c_y, d)·P with P of entries
-    /// in [−1, 1] and c the largest |y_i|, |x_i|; P is inverted and the inverse written as
-    /// `P⁻¹[i][0]`, `P⁻¹[i][1]/c_x`, `P⁻¹[i][2]/c_y` and `(b·P⁻¹[i][3])/d`, so that the factors cancel
-    /// exactly rather than to round-off (for "plus" P⁻¹ holds 1/4 and ±1/2 exactly and the
-    /// entries are those of the closed form). Otherwise G itself is inverted.
-    pub fn from_rotors(rotors: &[Rotor; 4]) -> Result<Self, Degenerate> {
+    /// in [−1, 1] and c the largest |y_i|, |x_i|; P is inverted (P⁺ = Pᵀ(PPᵀ)⁻¹ for more than
+    /// four) and the inverse written as `P⁻¹[i][0]`, `P⁻¹[i][1]/c_x`, `P⁻¹[i][2]/c_y` and
+    /// `(b·P⁻¹[i][3])/d`, so that the factors cancel exactly rather than to round-off (for
+    /// "plus" P⁻¹ holds 1/4 and ±1/2 exactly and the entries are those of the closed form).
+    /// Otherwise G itself, each row divided by its largest entry, is inverted.
+    pub fn from_rotors(rotors: &[Rotor; N]) -> Result<Self, Degenerate> {
+        if !(4..=8).contains(&N) {
+            return Err(Degenerate::RotorCount);
+        }
         let finite = rotors.iter().all(|r| {
             r.position.iter().all(|x| x.is_finite())
                 && r.lift_coefficient.is_finite()
@@ -220,8 +341,10 @@ impl Mixer<f64> {
         if !finite {
             return Err(Degenerate::BadValue);
         }
-        let b = rotors[0].lift_coefficient;
-        let d = rotors[0].torque_coefficient;
+        let Some(first) = rotors.first() else {
+            return Err(Degenerate::RotorCount);
+        };
+        let (b, d) = (first.lift_coefficient, first.torque_coefficient);
         let uniform = rotors
             .iter()
             .all(|r| r.lift_coefficient == b && r.torque_coefficient == d);
@@ -236,48 +359,44 @@ impl Mixer<f64> {
             if cx == 0.0 || cy == 0.0 {
                 return Err(Degenerate::Collinear);
             }
-            let mut p = [[0.0; 4]; 4];
-            for (i, r) in rotors.iter().enumerate() {
-                p[0][i] = 1.0;
-                p[1][i] = r.position[1] / cx;
-                p[2][i] = -r.position[0] / cy;
-                p[3][i] = r.spin.sign();
-            }
-            let q = invert(&p).ok_or_else(|| diagnose(rotors))?;
+            let p = [
+                rotors.map(|_| 1.0),
+                rotors.map(|r| r.position[1] / cx),
+                rotors.map(|r| -r.position[0] / cy),
+                rotors.map(|r| r.spin.sign()),
+            ];
+            let q = right_inverse(&p).ok_or_else(|| diagnose(rotors))?;
             let inverse = q.map(|row| [row[0], row[1] / cx, row[2] / cy, (b * row[3]) / d]);
             Ok(Mixer {
                 g_scale: [b, b * cx, b * cy, d],
                 g: p,
                 inverse,
                 inv_lift,
+                form: MixerForm::Dense,
             }
             .tidy())
         } else {
-            let mut g = [[0.0; 4]; 4];
-            for (i, r) in rotors.iter().enumerate() {
-                let bi = r.lift_coefficient;
-                g[0][i] = bi;
-                g[1][i] = r.position[1] * bi;
-                g[2][i] = -r.position[0] * bi;
-                g[3][i] = r.spin.sign() * r.torque_coefficient;
-            }
+            let g = [
+                rotors.map(|r| r.lift_coefficient),
+                rotors.map(|r| r.position[1] * r.lift_coefficient),
+                rotors.map(|r| -r.position[0] * r.lift_coefficient),
+                rotors.map(|r| r.spin.sign() * r.torque_coefficient),
+            ];
             // Rows normalised for the singularity test (their scales differ by decades).
-            let mut scale = [1.0; 4];
+            let scale = g.map(|row| row.iter().fold(0.0f64, |m, x| m.max(x.abs())));
+            if scale.contains(&0.0) {
+                return Err(diagnose(rotors));
+            }
             let mut n = g;
-            for (row, s) in n.iter_mut().zip(scale.iter_mut()) {
-                *s = row.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-                if *s == 0.0 {
-                    return Err(diagnose(rotors));
-                }
+            for (row, s) in n.iter_mut().zip(scale) {
                 for x in row.iter_mut() {
-                    *x /= *s;
+                    *x /= s;
                 }
             }
-            let q = invert(&n).ok_or_else(|| diagnose(rotors))?;
-            let mut inverse = [[0.0; 4]; 4];
-            for i in 0..4 {
-                for r in 0..4 {
-                    inverse[i][r] = rotors[i].lift_coefficient * (q[i][r] / scale[r]);
+            let mut inverse = right_inverse(&n).ok_or_else(|| diagnose(rotors))?;
+            for (row, rotor) in inverse.iter_mut().zip(rotors) {
+                for (x, s) in row.iter_mut().zip(scale) {
+                    *x = rotor.lift_coefficient * (*x / s);
                 }
             }
             Ok(Mixer {
@@ -285,26 +404,51 @@ impl Mixer<f64> {
                 g,
                 inverse,
                 inv_lift,
+                form: MixerForm::Dense,
             }
             .tidy())
         }
     }
 
     /// The same mixer with every zero entry +0 (elimination can leave −0, which reads oddly in
-    /// generated code and means the same).
+    /// generated code and means the same). Its [`MixerForm`] is then the first whose pattern `g` and `inverse` match exactly.
     fn tidy(mut self) -> Self {
-        for row in self.g.iter_mut().chain(self.inverse.iter_mut()) {
-            for x in row.iter_mut() {
-                if *x == 0.0 {
-                    *x = 0.0;
-                }
+        let g = self.g.iter_mut().flat_map(|row| row.iter_mut());
+        let inverse = self.inverse.iter_mut().flat_map(|row| row.iter_mut());
+        for x in g.chain(inverse) {
+            if *x == 0.0 {
+                *x = 0.0;
             }
         }
+        self.form = if self.matches(&PLUS_PATTERN) {
+            MixerForm::Plus
+        } else if self.matches(&X_PATTERN) {
+            MixerForm::X
+        } else {
+            MixerForm::Dense
+        };
         self
     }
 
+    /// Whether `g` is `pattern` entry for entry and `inverse[i][r]` is `pattern[r][i]` times
+    /// one magnitude a column (exactly; a NaN matches nothing).
+    fn matches(&self, pattern: &[[f64; 4]; 4]) -> bool {
+        let same = self.g.iter().zip(pattern).all(|(a, b)| a[..] == b[..]);
+        if N != 4 || !same {
+            return false;
+        }
+        (0..4).all(|r| {
+            let column = self
+                .inverse
+                .map(|row| row.get(r).copied().unwrap_or(f64::NAN));
+            let sign = pattern.get(r).copied().unwrap_or([f64::NAN; 4]);
+            let size = column.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            size > 0.0 && column.iter().zip(sign).all(|(&x, s)| x == s * size)
+        })
+    }
+
     /// G as one matrix (rows T, Mx, My, Mz; columns ω_i²).
-    pub fn forward_matrix(&self) -> [[f64; 4]; 4] {
+    pub fn forward_matrix(&self) -> [[f64; N]; 4] {
         let mut out = self.g;
         for (row, s) in out.iter_mut().zip(self.g_scale) {
             for x in row.iter_mut() {
@@ -315,21 +459,41 @@ impl Mixer<f64> {
     }
 
     /// The same mixer in `G`, each value rounded to nearest.
-    pub fn cast<G: Real>(&self) -> Mixer<G> {
+    pub fn cast<G: Real>(&self) -> Mixer<G, N> {
         let c = G::from_f64;
         Mixer {
             g_scale: self.g_scale.map(c),
             g: self.g.map(|r| r.map(c)),
             inverse: self.inverse.map(|r| r.map(c)),
             inv_lift: self.inv_lift.map(c),
+            form: self.form,
         }
     }
 }
 
-/// Why the four rotors have no inverse: the first of the named causes that applies.
-fn diagnose(rotors: &[Rotor; 4]) -> Degenerate {
+/// G's rows (each divided by its factor) for [`plus_rotors`].
+const PLUS_PATTERN: [[f64; 4]; 4] = [
+    [1.0, 1.0, 1.0, 1.0],
+    [0.0, -1.0, 0.0, 1.0],
+    [1.0, 0.0, -1.0, 0.0],
+    [-1.0, 1.0, -1.0, 1.0],
+];
+
+/// G's rows (each divided by its factor) for [`x_rotors`].
+const X_PATTERN: [[f64; 4]; 4] = [
+    [1.0, 1.0, 1.0, 1.0],
+    [1.0, -1.0, -1.0, 1.0],
+    [-1.0, -1.0, 1.0, 1.0],
+    [1.0, -1.0, 1.0, -1.0],
+];
+
+/// Why the rotors have no inverse: the first of the named causes that applies.
+fn diagnose(rotors: &[Rotor]) -> Degenerate {
+    let Some(first) = rotors.first() else {
+        return Degenerate::RotorCount;
+    };
     let ratio = |r: &Rotor| r.spin.sign() * r.torque_coefficient / r.lift_coefficient;
-    let k = ratio(&rotors[0]);
+    let k = ratio(first);
     if rotors
         .iter()
         .all(|r| (ratio(r) - k).abs() <= 1e-9 * k.abs())
@@ -337,7 +501,7 @@ fn diagnose(rotors: &[Rotor; 4]) -> Degenerate {
         return Degenerate::SameSpin;
     }
     // Collinear: every (p_i − p_0) parallel to one direction.
-    let [x0, y0] = rotors[0].position;
+    let [x0, y0] = first.position;
     let span = rotors.iter().fold(0.0f64, |m, r| {
         m.max((r.position[0] - x0).abs())
             .max((r.position[1] - y0).abs())
@@ -356,8 +520,42 @@ fn diagnose(rotors: &[Rotor; 4]) -> Degenerate {
     }
 }
 
+/// The right inverse X (N × 4, P·X = I) of a 4 × N matrix whose rows have largest entry
+/// about 1: P⁻¹ for N = 4, else the least-norm one Pᵀ(PPᵀ)⁻¹; `None` when P (or PPᵀ) is
+/// singular to [`SINGULAR_PIVOT`].
+fn right_inverse<const N: usize>(p: &[[f64; N]; 4]) -> Option<[[f64; 4]; N]> {
+    if N == 4 {
+        let mut square = [[0.0; 4]; 4];
+        for (row, src) in square.iter_mut().zip(p) {
+            for (x, &y) in row.iter_mut().zip(src) {
+                *x = y;
+            }
+        }
+        let q = invert(&square)?;
+        let mut out = [[0.0; 4]; N];
+        for (row, src) in out.iter_mut().zip(q) {
+            *row = src;
+        }
+        return Some(out);
+    }
+    // PPᵀ (4 × 4), its inverse, then Pᵀ·(PPᵀ)⁻¹, each sum in rotor (or row) order.
+    let ppt = p.map(|a| p.map(|b| a.iter().zip(&b).fold(0.0, |s, (x, y)| s + x * y)));
+    let m = invert(&ppt)?;
+    let mut out = [[0.0; 4]; N];
+    for (i, row) in out.iter_mut().enumerate() {
+        for (x, m_col) in row.iter_mut().zip(0..4) {
+            *x = p.iter().zip(&m).fold(0.0, |s, (p_k, m_k)| {
+                s + p_k.get(i).copied().unwrap_or(0.0) * m_k.get(m_col).copied().unwrap_or(0.0)
+            });
+        }
+    }
+    Some(out)
+}
+
 /// The inverse of a 4 × 4 matrix whose rows have largest entry about 1 (Gauss–Jordan with
 /// partial pivoting), or `None` when a pivot falls below [`SINGULAR_PIVOT`].
+// Row and column counters in 0..4 on 4 × 4 arrays: every index is in bounds.
+#[allow(clippy::indexing_slicing, clippy::needless_range_loop)]
 fn invert(m: &[[f64; 4]; 4]) -> Option<[[f64; 4]; 4]> {
     let mut a = *m;
     let mut inv = [[0.0; 4]; 4];
@@ -427,6 +625,56 @@ mod tests {
         assert_eq!(m.g[1], [0.0, -1.0, 0.0, 1.0]);
         assert_eq!(m.g[2], [1.0, 0.0, -1.0, 0.0]);
         assert_eq!(m.g[3], [-1.0, 1.0, -1.0, 1.0]);
+    }
+
+    /// The mixer with its form forgotten: the dense sums over the nonzero entries.
+    fn dense(m: &Mixer) -> Mixer {
+        Mixer {
+            form: MixerForm::Dense,
+            ..*m
+        }
+    }
+
+    #[test]
+    fn closed_forms_give_the_dense_sums_bit_for_bit() {
+        let (l, b, d) = (0.17, 5.57e-6, 1.36e-7);
+        let plus = Mixer::plus(l, b, d).unwrap();
+        let x = Mixer::x(l, b, d).unwrap();
+        assert_eq!(plus.form, MixerForm::Plus);
+        assert_eq!(x.form, MixerForm::X);
+        // A plus whose rotors are listed in another order has none of the patterns.
+        let mut shuffled = plus_rotors(l, b, d);
+        shuffled.swap(0, 1);
+        assert_eq!(
+            Mixer::from_rotors(&shuffled).unwrap().form,
+            MixerForm::Dense
+        );
+        // Rotors of different coefficients neither.
+        let mut uneven = x_rotors(l, b, d);
+        uneven[0].lift_coefficient *= 1.1;
+        assert_eq!(Mixer::from_rotors(&uneven).unwrap().form, MixerForm::Dense);
+        // A small deterministic generator (xorshift) for wrenches and rotor speeds of
+        // either sign and several decades.
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            let unit = (state >> 11) as f64 / (1u64 << 53) as f64;
+            (unit - 0.3) * 10f64.powi((state % 7) as i32 - 3)
+        };
+        for m in [plus, x] {
+            let reference = dense(&m);
+            for _ in 0..2000 {
+                let (t, w) = (next().abs() * 10.0, [next(), next(), next()]);
+                let s = [next().abs(), next().abs(), next().abs(), next().abs()].map(|v| v * 1e6);
+                let bits = |f: [f64; 4]| f.map(f64::to_bits);
+                assert_eq!(bits(m.forces(t, &w)), bits(reference.forces(t, &w)));
+                let ((ta, ma), (tb, mb)) = (m.wrench(&s), reference.wrench(&s));
+                assert_eq!(ta.to_bits(), tb.to_bits());
+                assert_eq!(ma.map(f64::to_bits), mb.map(f64::to_bits));
+            }
+        }
     }
 
     #[test]
