@@ -5,7 +5,7 @@
 
 use generated_examples::{paper, paper_constrained};
 use nalgebra::{DMatrix, DVector};
-use quadctl_runtime::qp::{self, QpData, QpStatus, QpWorkspace, Side};
+use quadctl_runtime::qp::{self, HeapQp, QpStatus, Side};
 use quadctl_runtime::{MpcLaw, Preview, SolveStatus};
 use quadctl_spec::Spec;
 
@@ -317,8 +317,9 @@ fn bounded_translation_moves_respect_the_bounds() {
 /// Axis 0's QP of a bounded per-axis subsystem as the generated code holds it, from the
 /// design: N = H_u variables, M = 2·H_u rows (Δu, then u).
 struct AxisZeroQp<const N: usize, const M: usize> {
-    j: Box<[[f64; N]; N]>,
-    a: Box<[[f64; N]; M]>,
+    /// The runtime's QP of the design's `J` (its `H` and start factor as the generated
+    /// constants hold them).
+    qp: HeapQp,
     g: [f64; N],
     lower: [f64; M],
     upper: [f64; M],
@@ -344,13 +345,13 @@ impl<const N: usize, const M: usize> AxisZeroQp<N, M> {
             .map(|&p| DVector::from_element(1, p))
             .collect();
         let f = gains.linear.apply(cd, &xa, &ua, &pvs);
+        let j: Vec<f64> = (0..N)
+            .flat_map(|r| (0..N).map(move |c| (r, c)))
+            .map(|(r, c)| gains.j[(r, c)])
+            .collect();
+        let qp = HeapQp::new(j, N, gains.inputs, gains.kinds.du, gains.kinds.u).expect("structure");
         AxisZeroQp {
-            j: Box::new(core::array::from_fn(|r| {
-                core::array::from_fn(|c| gains.j[(r, c)])
-            })),
-            a: Box::new(core::array::from_fn(|r| {
-                core::array::from_fn(|c| gains.rows[(r, c)])
-            })),
+            qp,
             g: core::array::from_fn(|i| -f[i]),
             lower: core::array::from_fn(|i| {
                 if i < N {
@@ -371,21 +372,10 @@ impl<const N: usize, const M: usize> AxisZeroQp<N, M> {
 
     /// A cold solve with `cap` iterations: (status, ΔU).
     fn solve(&self, cap: usize) -> (QpStatus, [f64; N]) {
-        let mut ws = Box::new(QpWorkspace::<N, M>::new());
+        let mut cold = self.qp.clone();
+        cold.reset();
         let mut x = [0.0; N];
-        let data = QpData {
-            j: &self.j,
-            a: &self.a,
-        };
-        let out = qp::solve(
-            &data,
-            &self.g,
-            &self.lower,
-            &self.upper,
-            cap,
-            &mut ws,
-            &mut x,
-        );
+        let out = cold.solve(&self.g, &self.lower, &self.upper, cap, &mut x);
         (out.status, x)
     }
 }

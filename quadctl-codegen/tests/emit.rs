@@ -219,8 +219,7 @@ fn const_bytes_counts_the_emitted_f64_data() {
                     .chars()
                     .nth(1)
                     .is_some_and(|c| c.is_ascii_digit() || c == '_')
-                && !ident.ends_with("_QP")
-                && !ident.ends_with("DU_ROWS");
+                && !ident.ends_with("_QP");
             if is_gain {
                 floats += count_floats(expr);
             }

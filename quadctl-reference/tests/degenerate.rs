@@ -2,7 +2,7 @@
 //! bound, rows that coincide. The active rows are then linearly dependent (and some have zero
 //! multipliers); the polish must still succeed with the DEFAULT settings, and its ΔU must equal
 //! an independent solution: the condensed QP (explicit matrix powers, `common::condensed`)
-//! solved by quadctl-runtime's dual active-set kernel.
+//! solved by quadctl-runtime's dense dual active-set kernel (its test oracle).
 
 #![allow(clippy::needless_range_loop)] // index loops read like the matrix formulas they check
 
@@ -10,7 +10,8 @@ mod common;
 
 use common::*;
 use quadctl_reference::{BoundKind, ClarabelMpc, FullSolution, ReferenceSettings};
-use quadctl_runtime::qp::{self, QpData, QpStatus, QpWorkspace};
+use quadctl_runtime::qp::dense::{self, QpData, QpWorkspace};
+use quadctl_runtime::qp::QpStatus;
 use quadctl_runtime::{MpcLaw, Preview, SolveStatus};
 use quadctl_spec::{Constraints, MpcSpec};
 
@@ -119,7 +120,7 @@ fn independent<const N: usize, const M: usize>(
     let mut ws = Box::new(QpWorkspace::<N, M>::new());
     let mut du = [0.0; N];
     let data = QpData { j: &j, a: &a };
-    let out = qp::solve(&data, &g, &lower, &upper, 10_000, &mut ws, &mut du);
+    let out = dense::solve(&data, &g, &lower, &upper, 10_000, &mut ws, &mut du);
     assert_eq!(out.status, QpStatus::Optimal, "independent solve: {out:?}");
     du.to_vec()
 }

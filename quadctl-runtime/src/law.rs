@@ -8,7 +8,7 @@
 //! length (a length mismatch is a caller's bug, caught by `debug_assert!`); all loops run
 //! through iterators: no index can fail.
 
-use crate::qp::{self, Data, DataKey, QpData, QpStatus, QpWorkspace, Ws};
+use crate::qp::{self, BoundedMoves, Data, QpStatus, QpWorkspace, Ws};
 use crate::{Preview, SolveStatus};
 
 /// The point a short preview holds: its last sample, or `z` (z(k)) when it is empty.
@@ -202,24 +202,22 @@ pub fn all_finite(values: &[f64]) -> bool {
 /// One axis's constrained first move (min ½ΔUᵀHΔU + gᵀΔU under the bounds) and its status.
 ///
 /// The QP's `N` variables are the axis's moves, `bounds` = (Δu_min, Δu_max, u_min, u_max),
-/// and the first `N` rows bound Δu when `du_rows`, the rest bound u. The unconstrained
+/// and its rows those of `data` (Δu, then u; see [`BoundedMoves`]). The unconstrained
 /// optimum is taken when it meets every bound; otherwise the dual active-set solver runs (at
 /// once, when it remembers a nonempty active set it can warm-start from). When it stops
 /// without an optimum (iteration cap, infeasible bounds) the first move of its current
 /// iterate, which meets the constraints taken so far, is clipped to the first-move bounds and
-/// applied (the iterate is the unconstrained minimum when the bounds cannot be solved for;
-/// the solver reports a breakdown as 0, i.e. hold u(k−1)).
+/// applied (the iterate is the unconstrained minimum when the bounds cannot be solved for or
+/// the solver's numbers broke down, reported as [`SolveStatus::SolverFailed`]).
 ///
 /// `data` are the generated constants: being `'static`, the solver knows them by their
-/// addresses and keeps its factorization from one sample to the
-/// next without checking their contents.
+/// address and keeps its active set's structure from one sample to the next.
 #[inline]
 pub fn qp_step<const N: usize, const M: usize>(
-    data: &'static QpData<'static, N, M>,
+    data: &'static BoundedMoves<'static, N>,
     g: &[f64; N],
     u_prev: f64,
     bounds: &[f64; 4],
-    du_rows: bool,
     max_iterations: usize,
     ws: &mut QpWorkspace<N, M>,
 ) -> (f64, SolveStatus) {
@@ -234,16 +232,10 @@ pub fn qp_step<const N: usize, const M: usize>(
     let step = Step {
         u_prev,
         bounds,
-        du_rows,
         max_iterations,
     };
-    step.run(
-        data.view(),
-        DataKey::of_static(data),
-        g,
-        &mut ws.lend(),
-        scratch,
-    )
+    let view = data.view();
+    step.run(view, g, &mut ws.lend(view), scratch)
 }
 
 /// [`qp_step`] for a QP whose sizes are known at run time only (a design held in memory):
@@ -255,7 +247,6 @@ pub fn qp_step_heap(
     g: &[f64],
     u_prev: f64,
     bounds: &[f64; 4],
-    du_rows: bool,
     max_iterations: usize,
 ) -> (f64, SolveStatus) {
     let (data, mut ws, s) = qp.lend_step();
@@ -271,10 +262,9 @@ pub fn qp_step_heap(
     let step = Step {
         u_prev,
         bounds,
-        du_rows,
         max_iterations,
     };
-    step.run(data, DataKey::Owned, g, &mut ws, scratch)
+    step.run(data, g, &mut ws, scratch)
 }
 
 /// The scratch of [`Step::run`]: the unconstrained moves and the iterate (the QP's
@@ -290,7 +280,6 @@ struct Scratch<'a> {
 struct Step<'a> {
     u_prev: f64,
     bounds: &'a [f64; 4],
-    du_rows: bool,
     max_iterations: usize,
 }
 
@@ -299,7 +288,6 @@ impl Step<'_> {
     fn run(
         &self,
         data: Data<'_>,
-        key: DataKey,
         g: &[f64],
         ws: &mut Ws<'_>,
         scratch: Scratch<'_>,
@@ -312,12 +300,13 @@ impl Step<'_> {
         } = scratch;
         let (up, b) = (self.u_prev, self.bounds);
         let n = moves.len();
+        let (key, du_rows) = (qp::key_of(data), data.ch.du);
         // A warm start from a nonempty active set goes to the solver at once: it tests that
         // set under the new gradient and bounds itself, and drops it when the unconstrained
         // minimum is the optimum. Otherwise the unconstrained minimum is tested first.
-        let warm = ws.warm_structured(key);
+        let warm = ws.warm_start(key);
         if !warm {
-            qp::unconstrained_known(data, key, g, ws, moves);
+            qp::unconstrained_of(data, g, ws, moves);
             // u along the horizon: the bounds hold when no move leaves them.
             let mut u = up;
             let mut admissible = true;
@@ -333,7 +322,7 @@ impl Step<'_> {
             }
         }
         for (i, (lo, hi)) in lower.iter_mut().zip(upper.iter_mut()).enumerate() {
-            if self.du_rows && i < n {
+            if du_rows && i < n {
                 *lo = b[0];
                 *hi = b[1];
             } else {
@@ -343,7 +332,7 @@ impl Step<'_> {
         }
         x.fill(0.0);
         // Every row takes one of these two pairs of bounds.
-        let bounds_valid = (!self.du_rows || n == 0 || qp::bounds_usable(b[0], b[1]))
+        let bounds_valid = (!du_rows || n == 0 || qp::bounds_usable(b[0], b[1]))
             && qp::bounds_usable(b[2] - up, b[3] - up);
         // The unconstrained minimum, when computed, is in `moves`: the solver starts from it.
         let outcome = qp::solve_keyed(
@@ -377,6 +366,7 @@ impl Step<'_> {
             }
             QpStatus::IterationLimit => SolveStatus::IterationLimit,
             QpStatus::Infeasible => SolveStatus::Infeasible,
+            QpStatus::Breakdown => SolveStatus::SolverFailed,
         };
         // The iterate, not the unconstrained move: the latter can point away from the
         // constrained optimum, the iterate has already moved towards it (the solver returns
@@ -565,26 +555,42 @@ mod tests {
         assert_eq!(merge(S::Unconstrained, S::Unconstrained), S::Unconstrained);
     }
 
-    /// One axis, two moves, H = I (J = I): ΔU* = −g.
+    /// One axis, two moves, H = I (J = I): ΔU* = −g; Δu rows of both moves, then u rows.
     static J: [[f64; 2]; 2] = [[1.0, 0.0], [0.0, 1.0]];
-    /// Δu rows of both moves, then u rows.
-    static ROWS: [[f64; 2]; 4] = [[1.0, 0.0], [0.0, 1.0], [1.0, 0.0], [1.0, 1.0]];
-    static DATA: QpData<'static, 2, 4> = QpData { j: &J, a: &ROWS };
+    static H: [[f64; 2]; 2] = [[1.0, 0.0], [0.0, 1.0]];
+    /// The reduced Hessian with both moves free, `[[1, −1], [−1, 2]]`, factored.
+    static START: [f64; 3] = [1.0, -1.0, 1.0];
+    static DATA: BoundedMoves<'static, 2> = BoundedMoves {
+        j: &J,
+        h: &H,
+        start: &START,
+        inputs: 1,
+        du: true,
+        u: true,
+    };
+
+    /// [`DATA`]'s `H` and start factor are those [`qp::structure`] computes.
+    #[test]
+    fn the_test_data_are_structured() {
+        let (h, start) = qp::structure(J.as_flattened(), 2, 1, true, true).unwrap();
+        assert_eq!(h, H.as_flattened());
+        assert_eq!(start, START);
+    }
 
     #[test]
     fn qp_step_takes_an_admissible_unconstrained_move() {
-        let mut ws = QpWorkspace::new();
+        let mut ws = QpWorkspace::<2, 4>::new();
         let bounds = [-1.0, 1.0, -10.0, 10.0];
-        let (du, status) = qp_step(&DATA, &[-0.5, -0.25], 0.0, &bounds, true, 10, &mut ws);
+        let (du, status) = qp_step(&DATA, &[-0.5, -0.25], 0.0, &bounds, 10, &mut ws);
         assert_eq!(du, 0.5);
         assert_eq!(status, SolveStatus::Unconstrained);
     }
 
     #[test]
     fn qp_step_solves_when_a_bound_is_hit() {
-        let mut ws = QpWorkspace::new();
+        let mut ws = QpWorkspace::<2, 4>::new();
         let bounds = [-1.0, 1.0, -10.0, 10.0];
-        let (du, status) = qp_step(&DATA, &[-2.0, 0.0], 0.0, &bounds, true, 10, &mut ws);
+        let (du, status) = qp_step(&DATA, &[-2.0, 0.0], 0.0, &bounds, 10, &mut ws);
         assert!((du - 1.0).abs() < 1e-12, "{du:?}");
         assert!(
             matches!(status, SolveStatus::Optimal { active: 1, .. }),
@@ -597,10 +603,10 @@ mod tests {
 
     #[test]
     fn qp_step_clips_the_first_move_when_infeasible() {
-        let mut ws = QpWorkspace::new();
+        let mut ws = QpWorkspace::<2, 4>::new();
         // u_min > u_max: no point meets the u rows.
         let bounds = [-1.0, 1.0, 2.0, 1.0];
-        let (du, status) = qp_step(&DATA, &[-0.5, 0.0], 0.0, &bounds, true, 10, &mut ws);
+        let (du, status) = qp_step(&DATA, &[-0.5, 0.0], 0.0, &bounds, 10, &mut ws);
         assert!(
             matches!(
                 status,
@@ -618,10 +624,10 @@ mod tests {
     fn a_warm_step_falls_back_and_frees_as_a_new_one() {
         let bounds = [-1.0, 1.0, -10.0, 10.0];
         let step = |ws: &mut QpWorkspace<2, 4>, g: &[f64; 2], b: &[f64; 4]| {
-            qp_step(&DATA, g, 0.0, b, true, 10, ws)
+            qp_step(&DATA, g, 0.0, b, 10, ws)
         };
         let warm = || {
-            let mut ws = QpWorkspace::new();
+            let mut ws = QpWorkspace::<2, 4>::new();
             let (_, status) = step(&mut ws, &[-2.0, 0.0], &bounds);
             assert!(
                 matches!(status, SolveStatus::Optimal { active: 1, .. }),
@@ -632,12 +638,12 @@ mod tests {
         // A NaN bound: no solve, and the clip keeps the unconstrained move inside Δu's bounds.
         let unusable = [-1.0, 1.0, f64::NAN, 10.0];
         let (du, status) = step(&mut warm(), &[-0.5, 0.0], &unusable);
-        let (du_new, status_new) = step(&mut QpWorkspace::new(), &[-0.5, 0.0], &unusable);
+        let (du_new, status_new) = step(&mut QpWorkspace::<2, 4>::new(), &[-0.5, 0.0], &unusable);
         assert_eq!(status_new, SolveStatus::Infeasible);
         assert!(du_new != 0.0, "{du_new}");
         assert_eq!((du.to_bits(), status), (du_new.to_bits(), status_new));
         let (du, status) = step(&mut warm(), &[-0.5, 0.2], &bounds);
-        let (du_new, status_new) = step(&mut QpWorkspace::new(), &[-0.5, 0.2], &bounds);
+        let (du_new, status_new) = step(&mut QpWorkspace::<2, 4>::new(), &[-0.5, 0.2], &bounds);
         assert_eq!(
             (status, status_new),
             (SolveStatus::Unconstrained, SolveStatus::Unconstrained)
@@ -654,27 +660,30 @@ mod tests {
     #[cfg(feature = "alloc")]
     #[test]
     fn qp_step_heap_is_qp_step_bit_for_bit() {
+        use alloc::boxed::Box;
         static J3: [[f64; 3]; 3] = [[0.9, -0.2, 0.1], [0.0, 0.8, -0.3], [0.0, 0.0, 0.7]];
-        static ROWS3: [[f64; 3]; 6] = [
-            [1.0, 0.0, 0.0],
-            [0.0, 1.0, 0.0],
-            [0.0, 0.0, 1.0],
-            [1.0, 0.0, 0.0],
-            [1.0, 1.0, 0.0],
-            [1.0, 1.0, 1.0],
-        ];
-        static DATA3: QpData<'static, 3, 6> = QpData { j: &J3, a: &ROWS3 };
-        let mut ws = QpWorkspace::new();
-        let mut heap =
-            qp::HeapQp::new(J3.as_flattened().to_vec(), ROWS3.as_flattened().to_vec(), 3).unwrap();
+        let (h, start) = qp::structure(J3.as_flattened(), 3, 1, true, true).unwrap();
+        let h: &'static [[f64; 3]; 3] = Box::leak(Box::new(core::array::from_fn(|r| {
+            core::array::from_fn(|c| h[3 * r + c])
+        })));
+        let data3: &'static BoundedMoves<'static, 3> = Box::leak(Box::new(BoundedMoves {
+            j: &J3,
+            h,
+            start: Box::leak(start.into_boxed_slice()),
+            inputs: 1,
+            du: true,
+            u: true,
+        }));
+        let mut ws = QpWorkspace::<3, 6>::new();
+        let mut heap = qp::HeapQp::new(J3.as_flattened().to_vec(), 3, 1, true, true).unwrap();
         let bounds = [-0.4, 0.4, -0.9, 0.8];
         let mut solved = 0;
         for k in 0..200 {
             let t = k as f64 * 0.173;
             let g = [2.0 * t.sin(), -1.5 * (0.7 * t).cos(), 0.8 * (1.3 * t).sin()];
             let u = 0.5 * (0.31 * t).sin();
-            let fixed = qp_step(&DATA3, &g, u, &bounds, true, 20, &mut ws);
-            let dynamic = qp_step_heap(&mut heap, &g, u, &bounds, true, 20);
+            let fixed = qp_step(data3, &g, u, &bounds, 20, &mut ws);
+            let dynamic = qp_step_heap(&mut heap, &g, u, &bounds, 20);
             assert_eq!(fixed.0.to_bits(), dynamic.0.to_bits(), "sample {k}");
             assert_eq!(fixed.1, dynamic.1, "sample {k}");
             assert!(ws.active().eq(heap.active()), "sample {k}");

@@ -73,7 +73,8 @@ pub enum SolveStatus {
     IterationLimit,
     /// The QP was infeasible (bounds contradict u(k−1)); the fallback was used.
     Infeasible,
-    /// A general-purpose solver failed (reference only); Δu = 0 was applied.
+    /// A solver failed numerically: the reference's general-purpose solver (Δu = 0 applied), or
+    /// a breakdown of the runtime's QP kernel (the clipped unconstrained move applied).
     SolverFailed,
     /// The inputs were not finite; Δu = 0 was applied and the state was not updated.
     InvalidInput,

@@ -10,9 +10,9 @@
 //! the whole ΔU and the active set.
 
 use nalgebra::{DMatrix, DVector};
-use quadctl_codegen::design::{Kernel, SubsystemDesign};
+use quadctl_codegen::design::{Kernel, QpGains, SubsystemDesign};
 use quadctl_reference::{BoundKind, BoundRow};
-use quadctl_runtime::qp::{self, QpData, QpStatus, QpWorkspace, Side};
+use quadctl_runtime::qp::{HeapQp, QpStatus, Side};
 use quadctl_spec::Spec;
 
 use crate::cases::{CasePreview, LawCase, Subsystem};
@@ -82,8 +82,7 @@ impl Mirror {
         self
     }
 
-    /// Solves every kernel's QP of the sample; `None` when a kernel's size has no
-    /// instantiation here (see `solve_sized`).
+    /// Solves every kernel's QP of the sample; `None` when a kernel's QP cannot be built.
     pub fn solve(&self, case: &LawCase) -> Option<MirrorSolution> {
         let bounds = self.design.bounds?;
         let hu = self.design.problem.mpc.hu;
@@ -118,8 +117,7 @@ impl Mirror {
                         }
                     })
                     .unzip();
-                let (x, x0, act, status, its) =
-                    solve_sized(&gains.j, &gains.rows, &g, &lower, &upper, cap)?;
+                let (x, x0, act, status, its) = solve_heap(gains, &g, &lower, &upper, cap)?;
                 optimal &= status == QpStatus::Optimal;
                 for &a in &group {
                     axis_optimal[a] = status == QpStatus::Optimal;
@@ -219,63 +217,32 @@ fn linear_term(kernel: &Kernel, group: &[usize], case: &LawCase) -> DVector<f64>
     fold.apply(cd, &x, &u, &preview)
 }
 
-/// Runs the runtime's solver on a QP whose size is fixed at compile time: the sizes of the
-/// shipped specs' kernels (H_u = 30 and 3, with Δu and u rows, or one kind only).
-fn solve_sized(
-    j: &DMatrix<f64>,
-    rows: &DMatrix<f64>,
+/// Runs the runtime's solver, cold, on the QP of `gains` (its `H` and start factor computed
+/// from `J` as the generated constants are).
+fn solve_heap(
+    gains: &QpGains,
     g: &[f64],
     lower: &[f64],
     upper: &[f64],
     max_iterations: usize,
 ) -> Option<KernelOutcome> {
-    match (j.nrows(), rows.nrows()) {
-        (30, 60) => solve_n::<30, 60>(j, rows, g, lower, upper, max_iterations),
-        (30, 30) => solve_n::<30, 30>(j, rows, g, lower, upper, max_iterations),
-        (3, 6) => solve_n::<3, 6>(j, rows, g, lower, upper, max_iterations),
-        (3, 3) => solve_n::<3, 3>(j, rows, g, lower, upper, max_iterations),
-        (5, 10) => solve_n::<5, 10>(j, rows, g, lower, upper, max_iterations),
-        _ => None,
-    }
-}
-
-fn solve_n<const N: usize, const M: usize>(
-    j: &DMatrix<f64>,
-    rows: &DMatrix<f64>,
-    g: &[f64],
-    lower: &[f64],
-    upper: &[f64],
-    max_iterations: usize,
-) -> Option<KernelOutcome> {
-    let mut jm = Box::new([[0.0; N]; N]);
-    for (r, row) in jm.iter_mut().enumerate() {
-        for (c, v) in row.iter_mut().enumerate() {
-            *v = j[(r, c)];
-        }
-    }
-    let mut am = Box::new([[0.0; N]; M]);
-    for (r, row) in am.iter_mut().enumerate() {
-        for (c, v) in row.iter_mut().enumerate() {
-            *v = rows[(r, c)];
-        }
-    }
-    let g: [f64; N] = g.try_into().ok()?;
-    let lower: [f64; M] = lower.try_into().ok()?;
-    let upper: [f64; M] = upper.try_into().ok()?;
-    let data = QpData { j: &jm, a: &am };
-    let mut ws = Box::new(QpWorkspace::<N, M>::new());
-    let mut x0 = [0.0; N];
-    qp::unconstrained(&jm, &g, &mut x0);
-    let mut x = [0.0; N];
-    let outcome = qp::solve(&data, &g, &lower, &upper, max_iterations, &mut ws, &mut x);
-    let active = ws
+    let n = gains.j.nrows();
+    let j: Vec<f64> = (0..n)
+        .flat_map(|r| (0..n).map(move |c| (r, c)))
+        .map(|(r, c)| gains.j[(r, c)])
+        .collect();
+    let mut qp = HeapQp::new(j, n, gains.inputs, gains.kinds.du, gains.kinds.u)?;
+    let (mut x0, mut x) = (vec![0.0; n], vec![0.0; n]);
+    qp.unconstrained(g, &mut x0);
+    let outcome = qp.solve(g, lower, upper, max_iterations, &mut x);
+    let active = qp
         .active()
-        .zip(ws.multipliers())
+        .zip(qp.multipliers())
         .map(|((row, side), lambda)| (row, side, lambda))
         .collect();
     Some((
-        x.to_vec(),
-        x0.to_vec(),
+        x,
+        x0,
         active,
         outcome.status,
         usize::from(outcome.iterations),

@@ -95,15 +95,23 @@ pub struct QpGains {
     pub linear: Fold,
     /// J = L⁻ᵀ, H = L·Lᵀ.
     pub j: DMatrix<f64>,
-    /// Constraint rows: first the Δu rows (if any), then the u rows (if any), each H_u·m.
+    /// H = J⁻ᵀJ⁻¹ as the runtime's `qp::structure` computes it from `j` (emitted).
+    pub h: DMatrix<f64>,
+    /// The runtime's start factor (the reduced Hessian with every move free, packed; emitted).
+    pub start: Vec<f64>,
+    /// Inputs per move (the stride of the running sums).
+    pub inputs: usize,
+    /// Constraint rows: first the Δu rows (if any), then the u rows (if any), each H_u·m. The
+    /// runtime reads them off `kinds` (they are not emitted); the checks use them.
     pub rows: DMatrix<f64>,
     /// Which bound kinds the rows hold.
     pub kinds: BoundKinds,
 }
 
 impl QpGains {
-    /// Build the QP data of a kernel.
-    pub fn new(cd: &Condensed, kinds: BoundKinds) -> QpGains {
+    /// Build the QP data of a kernel; `None` when the runtime's structure of `J` fails (a
+    /// reduced Hessian not numerically positive definite).
+    pub fn new(cd: &Condensed, kinds: BoundKinds) -> Option<QpGains> {
         let m = cd.inputs();
         let vars = cd.problem.hu * m;
         let blocks = usize::from(kinds.du) + usize::from(kinds.u);
@@ -122,17 +130,25 @@ impl QpGains {
                 }
             }
         }
-        QpGains {
+        let j_rows: Vec<f64> = (0..vars)
+            .flat_map(|r| (0..vars).map(move |c| (r, c)))
+            .map(|(r, c)| cd.j[(r, c)])
+            .collect();
+        let (h, start) = quadctl_runtime::qp::structure(&j_rows, vars, m, kinds.du, kinds.u)?;
+        Some(QpGains {
             linear: Fold::new(cd, &cd.g),
             j: cd.j.clone(),
+            h: DMatrix::from_row_slice(vars, vars, &h),
+            start,
+            inputs: m,
             rows,
             kinds,
-        }
+        })
     }
 
-    /// Number of f64 constants emitted (J, rows and the linear fold).
+    /// Number of f64 constants emitted (J, H, the start factor and the linear fold).
     pub fn len(&self) -> usize {
-        self.linear.len() + self.j.len() + self.rows.len()
+        self.linear.len() + self.j.len() + self.h.len() + self.start.len()
     }
 
     /// Whether there is no data (never, for a designed kernel).

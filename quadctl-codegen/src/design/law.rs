@@ -139,7 +139,6 @@ pub struct DesignQpLaw {
     kernels: Vec<LinearTables>,
     /// Per axis: (Δu_min, Δu_max, u_min, u_max).
     bounds: [[f64; 4]; 3],
-    du_rows: bool,
     max_iterations: usize,
     /// The QP of each axis (data, workspace and warm start).
     qps: [HeapQp; 3],
@@ -159,11 +158,10 @@ impl DesignQpLaw {
         let bounds = design.bounds.as_ref()?;
         let first = design.kernels.first()?.qp.as_ref()?;
         let axis_kernel = <[usize; 3]>::try_from(design.structure.axis_kernel.as_slice()).ok()?;
-        let rows = row_major(&first.rows);
         let n = first.j.nrows();
         let qp_of = |a: usize| {
             let qp = design.kernels.get(axis_kernel[a])?.qp.as_ref()?;
-            HeapQp::new(row_major(&qp.j), rows.clone(), n)
+            HeapQp::new(row_major(&qp.j), n, qp.inputs, qp.kinds.du, qp.kinds.u)
         };
         let qps = [qp_of(0)?, qp_of(1)?, qp_of(2)?];
         let kernels = design
@@ -195,7 +193,6 @@ impl DesignQpLaw {
             linear: vec![[vec![0.0; n], vec![0.0; n], vec![0.0; n]]; kernels.len()],
             kernels,
             bounds: [per_axis(0), per_axis(1), per_axis(2)],
-            du_rows: first.kinds.du,
             max_iterations: bounds.max_iterations,
             qps,
             qp_ran: [false; 3],
@@ -260,7 +257,6 @@ impl MpcLaw<f64> for DesignQpLaw {
                 &self.g[a],
                 u_prev[a],
                 &self.bounds[a],
-                self.du_rows,
                 self.max_iterations,
             );
             self.qp_ran[a] = !matches!(st, SolveStatus::Unconstrained);

@@ -125,11 +125,11 @@ pub struct Kernel {
 }
 
 impl Kernel {
-    /// f64 constants this kernel emits (the QP's rows are shared by a subsystem's kernels and
-    /// counted there).
+    /// f64 constants this kernel emits (the QP's bounds are shared by a subsystem's kernels
+    /// and counted there).
     pub fn constants(&self) -> usize {
         match &self.qp {
-            Some(qp) => qp.linear.len() + qp.j.len(),
+            Some(qp) => qp.len(),
             // A per-axis kernel's preview gain is emitted once per axis ([g_i; 3]) so that it
             // lines up with the preview's (x, y, z) (`quadctl_runtime::preview_sum`).
             None if self.condensed.outputs() == 1 => {
@@ -186,14 +186,14 @@ impl SubsystemDesign {
         &self.problem.name
     }
 
-    /// f64 constants the subsystem's generated code holds (kernels, QP rows, bounds).
+    /// f64 constants the subsystem's generated code holds (kernels, QP bounds).
     pub fn constants(&self) -> usize {
         let kernels: usize = self.kernels.iter().map(Kernel::constants).sum();
         let shared = match (
             &self.bounds,
             self.kernels.first().and_then(|k| k.qp.as_ref()),
         ) {
-            (Some(_), Some(qp)) => qp.rows.len() + 12,
+            (Some(_), Some(_)) => 12,
             _ => 0,
         };
         kernels + shared
@@ -372,7 +372,16 @@ pub fn design_subsystem(problem: &SubsystemProblem) -> Result<SubsystemDesign, E
         })?;
         let k1 = condensed.k.rows(0, condensed.inputs()).into_owned();
         let first_move = Fold::new(&condensed, &k1);
-        let qp = kinds.map(|kinds| QpGains::new(&condensed, kinds));
+        let qp = match kinds {
+            Some(kinds) => Some(QpGains::new(&condensed, kinds).ok_or_else(|| {
+                design_error(
+                    problem,
+                    "hu",
+                    "the QP's reduced Hessian is not numerically positive definite",
+                )
+            })?),
+            None => None,
+        };
         kernels.push(Kernel {
             axes,
             condensed,
@@ -580,6 +589,7 @@ fn check_finite(design: &SubsystemDesign) -> Result<(), Error> {
                     &l.state,
                     &l.input,
                     &qp.j,
+                    &qp.h,
                     &qp.rows,
                 ]
                 .iter()

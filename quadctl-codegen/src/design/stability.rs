@@ -250,13 +250,11 @@ pub fn size_floor(problem: &SubsystemProblem) -> usize {
     let constants = if bounded(problem) {
         let vars = mpc.hu;
         let square = vars.saturating_mul(vars);
-        let c = problem.mpc.constraints.as_ref();
-        let blocks = usize::from(c.is_some_and(|c| c.du_min.is_some() || c.du_max.is_some()))
-            + usize::from(c.is_some_and(|c| c.u_min.is_some() || c.u_max.is_some()));
-        // Linear term, J, the constraint rows and the 12 bound values.
+        let triangle = square.saturating_add(vars) / 2;
+        // Linear term, J, H, the packed start factor and the 12 bound values.
         fold(vars)
-            .saturating_add(square)
-            .saturating_add(square.saturating_mul(blocks))
+            .saturating_add(square.saturating_mul(2))
+            .saturating_add(triangle)
             .saturating_add(12)
     } else {
         // The per-axis preview gain is emitted once per axis (3 × rows; a coupled kernel's

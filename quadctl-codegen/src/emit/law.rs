@@ -228,28 +228,14 @@ fn axis_kernel_consts(
     }
 }
 
-/// QP constants shared by a subsystem's kernels: rows, bounds, iteration cap.
+/// QP constants shared by a subsystem's kernels: bounds, iteration cap.
 fn qp_shared(s: &SubsystemDesign, n: &Names, _rt: &TokenStream) -> TokenStream {
-    let (Some(b), Some(qp)) = (&s.bounds, s.kernels.first().and_then(|k| k.qp.as_ref())) else {
+    let (Some(b), Some(_)) = (&s.bounds, s.kernels.first().and_then(|k| k.qp.as_ref())) else {
         return quote! {};
     };
-    let (vars, m) = (usize_lit(qp.rows.ncols()), usize_lit(qp.rows.nrows()));
-    let rows_t = rows(&qp.rows);
     let per_axis = (0..3).map(|a| vector(&[b.du_min[a], b.du_max[a], b.u_min[a], b.u_max[a]]));
-    let (rows_i, bounds_i, iter_i, du_i) = (
-        n.shared("ROWS"),
-        n.shared("BOUNDS"),
-        n.public("MAX_ITERATIONS"),
-        n.shared("DU_ROWS"),
-    );
+    let (bounds_i, iter_i) = (n.shared("BOUNDS"), n.public("MAX_ITERATIONS"));
     let iters = usize_lit(b.max_iterations);
-    let du_rows = qp.kinds.du;
-    let order = match (qp.kinds.du, qp.kinds.u) {
-        (true, true) => "the Δu rows of every variable, then the u rows",
-        (true, false) => "the Δu rows of every variable",
-        _ => "the u rows (u(k−1) + running sum of the moves)",
-    };
-    let doc_rows = format!(" {} QP constraint rows ({order}).", s.name());
     let doc_bounds = format!(
         " {} bounds per axis: (Δu_min, Δu_max, u_min, u_max); ±∞ = none.",
         s.name()
@@ -264,12 +250,8 @@ fn qp_shared(s: &SubsystemDesign, n: &Names, _rt: &TokenStream) -> TokenStream {
         crate::design::SOLVES,
     );
     quote! {
-        #[doc = #doc_rows]
-        static #rows_i: [[f64; #vars]; #m] = #rows_t;
         #[doc = #doc_bounds]
         static #bounds_i: [[f64; 4]; 3] = [#(#per_axis),*];
-        /// Whether the first rows of the QP bound Δu.
-        const #du_i: bool = #du_rows;
         #[doc = #doc_iter]
         pub const #iter_i: usize = #iters;
     }
@@ -285,15 +267,16 @@ fn qp_kernel_consts(
 ) -> TokenStream {
     let l = &qp.linear;
     let vars = usize_lit(qp.j.nrows());
-    let m = usize_lit(qp.rows.nrows());
     let np = usize_lit(l.preview.ncols());
     let (sl, stl, il) = (
         usize_lit(l.shaping.ncols()),
         usize_lit(l.state.ncols()),
         usize_lit(l.input.ncols()),
     );
-    let (j_i, pv_i, sum_i, sh_i, st_i, in_i, qp_i) = (
+    let (j_i, h_i, start_i, pv_i, sum_i, sh_i, st_i, in_i, qp_i) = (
         n.kernel(k, "J"),
+        n.kernel(k, "H"),
+        n.kernel(k, "START"),
         n.kernel(k, "LIN_PREVIEW"),
         n.kernel(k, "LIN_PREVIEW_SUM"),
         n.kernel(k, "LIN_SHAPING"),
@@ -301,7 +284,6 @@ fn qp_kernel_consts(
         n.kernel(k, "LIN_INPUT"),
         n.kernel(k, "QP"),
     );
-    let rows_i = n.shared("ROWS");
     let who = format!(
         "{} kernel {k} ({})",
         s.name(),
@@ -313,25 +295,40 @@ fn qp_kernel_consts(
         quote!([f64; #vars]),
         vector(&l.preview_sum.column(0).iter().copied().collect::<Vec<_>>()),
     );
-    let (j, sh, st, inp) = (
+    let (j, h, start, sl_start, sh, st, inp) = (
         rows(&qp.j),
+        rows(&qp.h),
+        vector(&qp.start),
+        usize_lit(qp.start.len()),
         columns(&l.shaping),
         columns(&l.state),
         columns(&l.input),
     );
+    let (inputs, du, u) = (usize_lit(qp.inputs), qp.kinds.du, qp.kinds.u);
+    let order = match (du, u) {
+        (true, true) => "Δu rows of every move, then u rows",
+        (true, false) => "Δu rows of every move",
+        _ => "u rows (u(k−1) + running sum of the moves)",
+    };
     let docs = [
         format!(" {who}: J = L⁻ᵀ for H = L·Lᵀ (so J·Jᵀ = H⁻¹), row-major."),
+        format!(" {who}: H, row-major."),
+        format!(" {who}: the solver's start factor (the reduced Hessian with every move free, its Cholesky factor packed by rows)."),
         format!(" {who}: columns of G = Θ_zᵀQ per sample s_p(k+i), i = H_w ..= H_p (the QP's linear term)."),
         format!(" {who}: Σ_i of the G columns (a constant set-point)."),
         format!(" {who}: columns of the gain on s_p(k) from the reference shaping, Σ_i G_i·exp(−i·Ts/T_ref)."),
         format!(" {who}: columns of the gain on the state, G·Ψ_z minus the shaping gain on z."),
         format!(" {who}: columns of the gain on u(k−1), G·Υ_z."),
-        format!(" {who}: the data of the runtime's dual active-set solver."),
+        format!(" {who}: the bounded-moves QP of the runtime's dual active-set solver ({order})."),
     ];
-    let [d0, d1, d2, d3, d4, d5, d6] = &docs;
+    let [d0, dh, ds, d1, d2, d3, d4, d5, d6] = &docs;
     quote! {
         #[doc = #d0]
         static #j_i: [[f64; #vars]; #vars] = #j;
+        #[doc = #dh]
+        static #h_i: [[f64; #vars]; #vars] = #h;
+        #[doc = #ds]
+        static #start_i: [f64; #sl_start] = #start;
         #[doc = #d1]
         static #pv_i: #pv_ty = #pv;
         #[doc = #d2]
@@ -343,7 +340,14 @@ fn qp_kernel_consts(
         #[doc = #d5]
         static #in_i: [[f64; #vars]; #il] = #inp;
         #[doc = #d6]
-        static #qp_i: #rt::qp::QpData<'static, #vars, #m> = #rt::qp::QpData { j: &#j_i, a: &#rows_i };
+        static #qp_i: #rt::qp::BoundedMoves<'static, #vars> = #rt::qp::BoundedMoves {
+            j: &#j_i,
+            h: &#h_i,
+            start: &#start_i,
+            inputs: #inputs,
+            du: #du,
+            u: #u,
+        };
     }
 }
 
@@ -507,11 +511,7 @@ fn axis_solve(s: &SubsystemDesign, n: &Names, rt: &TokenStream) -> TokenStream {
 fn axis_qp_solve(s: &SubsystemDesign, n: &Names, rt: &TokenStream) -> (TokenStream, TokenStream) {
     let hw = n.public("HW");
     let axis_kernel = &s.structure.axis_kernel;
-    let (bounds, du_rows, iters) = (
-        n.shared("BOUNDS"),
-        n.shared("DU_ROWS"),
-        n.public("MAX_ITERATIONS"),
-    );
+    let (bounds, iters) = (n.shared("BOUNDS"), n.public("MAX_ITERATIONS"));
     let vars = usize_lit(s.qp_variables());
     let mut out = TokenStream::new();
     for (k, _) in s.kernels.iter().enumerate() {
@@ -543,7 +543,7 @@ fn axis_qp_solve(s: &SubsystemDesign, n: &Names, rt: &TokenStream) -> (TokenStre
             #rt::law::gradient(&#l[#ai], &#sh, &#st, &#inp, &[s0[#ai]], &[#(x[#xs]),*], &[u_prev[#ai]], &mut g[#ai]);
         });
         steps.push(quote! {
-            let (#d, #st_a) = #rt::law::qp_step(&#qp, #g, u_prev[#ai], &#bounds[#ai], #du_rows, #iters, &mut self.workspaces[#ai]);
+            let (#d, #st_a) = #rt::law::qp_step(&#qp, #g, u_prev[#ai], &#bounds[#ai], #iters, &mut self.workspaces[#ai]);
             self.qp_ran[#ai] = !matches!(#st_a, #rt::SolveStatus::Unconstrained);
         });
     }

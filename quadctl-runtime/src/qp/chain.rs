@@ -20,22 +20,20 @@
 //!
 //! Each Goldfarb–Idnani step then solves the `p × p` system `K = Zᵀ H Z` of the `p` free
 //! runs (few when many bounds are active, as in a saturated take-off) instead of updating an
-//! `N × N` factorization by rotations; `H` is formed once per data from `J`. The Cholesky
+//! `N × N` factorization by rotations; `H` comes with the data. The Cholesky
 //! factor of `K` is kept from step to step and from solve to solve, one column per free run:
 //! a run that stops being free (anchored, joined or split) loses its column, deleted with
 //! rotations in `O(p²)`, and a new free run gets a column appended in `O(p²)`. The runs are
 //! updated in place as rows join and leave the set (a fixed edge joins two runs, a freed one
 //! splits its run, a node anchors or frees its run), and the factor follows at the next step
 //! with the columns a rebuild would give, in the same order. A fresh start
-//! (every move free) takes a factor computed once per data. The order of the steps, the
-//! violation and noise tolerances, the warm list and the statuses are the general kernel's
-//! (see [`super`]), so the optimum is the same up to rounding.
+//! (every move free) takes the factor the data carry ([`super::structure`]).
 //!
 //! A warm start from the last optimal active set computes the minimum on that set and its
 //! multipliers directly (a point on the set, its gradient, one reduced solve, the differences)
 //! and drops the most negative multiplier's row of each run, then takes the minimum again,
-//! until no multiplier is negative (the general kernel's restart drops every negative one at
-//! once; one a run at a time keeps the rows the smaller set would violate again). It needs no
+//! until no multiplier is negative (one a run at a time keeps the rows the smaller set would
+//! violate again). It needs no
 //! unconstrained minimum. Three things carry over from the last solve: the
 //! runs and the reduced factor while the active set is unchanged; the free runs' place, so the
 //! new point differs from the last one only where bounds moved; and `H` times that last
@@ -43,8 +41,8 @@
 //! [`PRODUCT_REFRESH`] updates, and whenever more than a quarter of the moves changed).
 
 use super::{
-    entry, row_eval, row_of, running_sums, shift_left, side_violation, Data, Entry, Meta, QpStatus,
-    RowKind, Side, Stop, Ws, NOISE_TOL,
+    row_of, running_sums, shift_left, side_violation, Entry, Meta, QpStatus, Side, Stop, Ws,
+    NOISE_TOL,
 };
 use crate::real::sqrt_f64 as sqrt;
 use libm::fabs;
@@ -113,14 +111,74 @@ pub(crate) const DIR: Dir = Dir {
     minus: NONE,
 };
 
-/// The chains of `n` moves with stride `s`.
+/// The chains of `n` moves with stride `s`, and which rows bound them.
 #[derive(Debug, Clone, Copy)]
-struct Chains {
-    n: usize,
+pub(crate) struct Chains {
+    /// Moves.
+    pub(crate) n: usize,
+    /// The stride of the chains (`n` when no running sum is bounded: every move its own).
     s: usize,
+    /// Rows `0..n` bound the moves.
+    pub(crate) du: bool,
+    /// The next `n` rows bound the running sums.
+    u: bool,
 }
 
 impl Chains {
+    /// The chains of `n` moves of `inputs` inputs, with the rows `du`, `u` (see
+    /// [`super::BoundedMoves`]).
+    pub(crate) fn new(n: usize, inputs: usize, du: bool, u: bool) -> Self {
+        let s = if u && inputs > 0 && inputs < n {
+            inputs
+        } else {
+            n
+        };
+        Chains { n, s, du, u }
+    }
+
+    /// Constraint rows.
+    pub(crate) fn rows(self) -> usize {
+        self.n * (usize::from(self.du) + usize::from(self.u))
+    }
+
+    /// What row `row` bounds: a move, or a running sum (a chain's first running sum is its
+    /// first move, an edge); `None` past the rows.
+    pub(crate) fn role(self, row: usize) -> Option<Role> {
+        let k = match (self.du, row.checked_sub(self.n)) {
+            (true, None) => return Some(Role::Edge(row)),
+            (true, Some(k)) => k,
+            (false, _) => row,
+        };
+        if !self.u || k >= self.n {
+            None
+        } else if k < self.s {
+            Some(Role::Edge(k))
+        } else {
+            Some(Role::Node(k))
+        }
+    }
+
+    /// The value of the row of role `role` at `x` and the scale of its rounding error
+    /// (`path` = Σ t ‖z‖∞ of the steps so far), summed along its chain in column order (as
+    /// [`running_sums`]).
+    fn value(self, role: Role, x: &[f64], path: f64) -> (f64, f64) {
+        match role {
+            Role::Edge(c) => {
+                let v = at(x, c);
+                (v, fabs(v) + path)
+            }
+            Role::Node(c) => {
+                let (mut ax, mut ax_abs) = (0.0, 0.0);
+                let count = c / self.s + 1;
+                for v in x.iter().skip(c % self.s).step_by(self.s).take(count) {
+                    ax += v;
+                    ax_abs += fabs(*v);
+                }
+                (ax, ax_abs + count as f64 * path)
+            }
+        }
+    }
+
     /// The move before `j` on its chain (`None`: `j` follows the origin).
     fn prev(self, j: usize) -> Option<usize> {
         j.checked_sub(self.s)
@@ -134,26 +192,18 @@ impl Chains {
 
 /// What a row bounds.
 #[derive(Debug, Clone, Copy)]
-enum Role {
+pub(crate) enum Role {
     /// The move at this column.
     Edge(usize),
     /// The running sum ending at this column.
     Node(usize),
 }
 
-fn role(kind: RowKind) -> Option<Role> {
-    match kind {
-        RowKind::Unit(c) => Some(Role::Edge(c)),
-        RowKind::Sum { last, .. } => Some(Role::Node(last)),
-        RowKind::Dense => None,
-    }
-}
-
 /// Why a structured solve stopped early.
 enum Fail {
-    /// As in the general kernel.
+    /// The iteration cap, or infeasible constraints.
     Stop(Stop),
-    /// The structure or the numbers are not usable: the general kernel takes over.
+    /// The numbers are not usable.
     Breakdown,
 }
 
@@ -161,11 +211,6 @@ impl From<Stop> for Fail {
     fn from(stop: Stop) -> Self {
         Fail::Stop(stop)
     }
-}
-
-/// Whether the kernel applies to rows of these kinds and a `J` of this shape.
-pub(super) fn applies(kinds: &[RowKind], upper: bool) -> bool {
-    upper && kinds.iter().all(|&k| role(k).is_some())
 }
 
 #[inline]
@@ -182,6 +227,7 @@ fn put(v: &mut [f64], i: usize, value: f64) {
 
 /// `H = J⁻ᵀ J⁻¹` into `h` for an upper-triangular `J` (`n × n`, flat), with `t` as scratch
 /// for `J⁻¹`; `false` when `J` is singular or `H` is not finite.
+#[cfg(any(test, feature = "alloc"))]
 pub(super) fn hessian(j: &[f64], n: usize, h: &mut [f64], t: &mut [f64]) -> bool {
     t.fill(0.0);
     // T = J⁻¹, upper triangular, column by column from J T e_c = e_c.
@@ -189,9 +235,9 @@ pub(super) fn hessian(j: &[f64], n: usize, h: &mut [f64], t: &mut [f64]) -> bool
         for i in (0..=c).rev() {
             let mut acc = if i == c { 1.0 } else { 0.0 };
             for k in i + 1..=c {
-                acc -= entry(j, n, i, k).unwrap_or(0.0) * entry(t, n, k, c).unwrap_or(0.0);
+                acc -= at(j, i * n + k) * at(t, k * n + c);
             }
-            let d = entry(j, n, i, i).unwrap_or(0.0);
+            let d = at(j, i * n + i);
             if d == 0.0 {
                 return false;
             }
@@ -203,7 +249,7 @@ pub(super) fn hessian(j: &[f64], n: usize, h: &mut [f64], t: &mut [f64]) -> bool
         for b in a..n {
             let mut acc = 0.0;
             for k in 0..=a {
-                acc += entry(t, n, k, a).unwrap_or(0.0) * entry(t, n, k, b).unwrap_or(0.0);
+                acc += at(t, k * n + a) * at(t, k * n + b);
             }
             put(h, a * n + b, acc);
             put(h, b * n + a, acc);
@@ -212,22 +258,9 @@ pub(super) fn hessian(j: &[f64], n: usize, h: &mut [f64], t: &mut [f64]) -> bool
     h.iter().all(|v| v.is_finite())
 }
 
-/// The chains of the workspace's data.
-fn chains(ws: &Ws<'_>) -> Chains {
-    let n = ws.n;
-    Chains {
-        n,
-        s: if ws.meta.stride == 0 {
-            n
-        } else {
-            ws.meta.stride
-        },
-    }
-}
-
 /// The directions with every move free, the latest move first (as [`sync`] appends them).
-fn start_dirs(ws: &mut Ws<'_>, ch: Chains) {
-    for (k, d) in ws.dirs.iter_mut().enumerate().take(ch.n) {
+pub(super) fn start_dirs(dirs: &mut [Dir], ch: Chains) {
+    for (k, d) in dirs.iter_mut().enumerate().take(ch.n) {
         let j = ch.n - 1 - k;
         *d = Dir {
             plus: j,
@@ -236,43 +269,19 @@ fn start_dirs(ws: &mut Ws<'_>, ch: Chains) {
     }
 }
 
-/// Factor `K` with every move free, once per data (`H` in `ws.jqt`): kept as `Lᵀ` in the
-/// strict upper triangle of `ws.r` and the diagonal in `ws.start_diag`, which the kernel's
-/// updates never write. `false` when `K` is not numerically positive definite.
-pub(super) fn prepare(ws: &mut Ws<'_>) -> bool {
-    let ch = chains(ws);
-    let n = ch.n;
-    start_dirs(ws, ch);
-    if !factor_reduced(ws, ch, n) {
-        return false;
-    }
-    for i in 0..n {
-        put(ws.start_diag, i, at(ws.r, i * n + i));
-        for j in 0..i {
-            let v = at(ws.r, i * n + j);
-            put(ws.r, j * n + i, v);
-        }
-    }
-    true
-}
-
-/// The factor with every move free as the reduced factor (see [`prepare`]).
+/// The factor with every move free (the data's, packed by rows) as the reduced factor.
 fn install_start(ws: &mut Ws<'_>, ch: Chains) {
     let n = ch.n;
-    start_dirs(ws, ch);
-    for i in 0..n {
-        let Some(start) = i.checked_mul(n).filter(|&start| start <= ws.r.len()) else {
+    start_dirs(ws.dirs, ch);
+    let mut packed = ws.start;
+    for (i, row) in ws.r.chunks_exact_mut(n.max(1)).enumerate().take(n) {
+        let Some((from, rest)) = packed.split_at_checked(i + 1) else {
             return;
         };
-        let Some((above, below)) = ws.r.split_at_mut_checked(start) else {
-            return;
-        };
-        if let Some((diag, row)) = below.get_mut(..=i).and_then(|row| row.split_last_mut()) {
-            for (l, u) in row.iter_mut().zip(above.iter().skip(i).step_by(n.max(1))) {
-                *l = *u;
-            }
-            *diag = at(ws.start_diag, i);
+        for (l, v) in row.iter_mut().zip(from) {
+            *l = *v;
         }
+        packed = rest;
     }
     ws.meta.reduced = n;
 }
@@ -283,7 +292,7 @@ fn install_start(ws: &mut Ws<'_>, ch: Chains) {
 fn rebuild(ws: &mut Ws<'_>, ch: Chains) -> Option<()> {
     ws.cols.fill(COL);
     for e in ws.act.iter().take(ws.meta.q) {
-        let col = match role(ws.kinds.get(e.row).copied()?)? {
+        let col = match ch.role(e.row)? {
             Role::Edge(c) => &mut ws.cols.get_mut(c)?.edge,
             Role::Node(c) => &mut ws.cols.get_mut(c)?.node,
         };
@@ -468,7 +477,7 @@ fn append_columns(ws: &mut Ws<'_>, ch: Chains, start: usize, p: usize) -> Option
     ws.meta.reduced = p;
     ws.meta.fresh = start;
     for k in start..p {
-        if !append_column(ws.jqt, ws.r, ws.dirs, n, k) {
+        if !append_column(ws.h, ws.r, ws.dirs, n, k) {
             ws.meta.reduced = 0;
             if !factor_reduced(ws, ch, p) {
                 return None;
@@ -725,25 +734,29 @@ fn run_of(cols: &[Col], runs: &[Run], c: usize) -> Run {
 /// `K = Zᵀ H Z` over the `p` free runs, Cholesky-factored (`K = L Lᵀ`, `L` in the lower
 /// triangle of `ws.r`); `false` when `K` is not numerically positive definite.
 fn factor_reduced(ws: &mut Ws<'_>, ch: Chains, p: usize) -> bool {
-    let n = ch.n;
-    let h = &*ws.jqt;
-    for (u, du) in ws.dirs.iter().enumerate().take(p) {
+    factor(ws.h, ws.dirs, ws.r, ch.n, p)
+}
+
+/// [`factor_reduced`] on slices: `K` over the directions `dirs[..p]` for `H` = `h` into the
+/// lower triangle of `r` (`n × n` each).
+pub(super) fn factor(h: &[f64], dirs: &[Dir], r: &mut [f64], n: usize, p: usize) -> bool {
+    for (u, du) in dirs.iter().enumerate().take(p) {
         // Row u of H Z's transpose, read at the other runs' ends: (H e_a − H e_m)ᵀ z_v.
         let plus = row_of(h, n, du.plus).unwrap_or(&[]);
         let minus = row_of(h, n, du.minus).unwrap_or(&[]);
         let at_both =
             |c: usize| plus.get(c).copied().unwrap_or(0.0) - minus.get(c).copied().unwrap_or(0.0);
-        let Some(out) = ws.r.get_mut(u * n..u * n + u + 1) else {
+        let Some(out) = r.get_mut(u * n..u * n + u + 1) else {
             return false;
         };
-        for (k, dv) in out.iter_mut().zip(ws.dirs.iter()) {
+        for (k, dv) in out.iter_mut().zip(dirs.iter()) {
             *k = at_both(dv.plus) - at_both(dv.minus);
         }
     }
     for i in 0..p {
         for j in 0..=i {
-            let mut s = entry(ws.r, n, i, j).unwrap_or(0.0);
-            if let (Some(ri), Some(rj)) = (row_of(ws.r, n, i), row_of(ws.r, n, j)) {
+            let mut s = at(r, i * n + j);
+            if let (Some(ri), Some(rj)) = (row_of(r, n, i), row_of(r, n, j)) {
                 for (a, b) in ri.iter().zip(rj).take(j) {
                     s -= a * b;
                 }
@@ -752,10 +765,10 @@ fn factor_reduced(ws: &mut Ws<'_>, ch: Chains, p: usize) -> bool {
                 if s <= 0.0 || !s.is_finite() {
                     return false;
                 }
-                put(ws.r, i * n + i, sqrt(s));
+                put(r, i * n + i, sqrt(s));
             } else {
-                let d = entry(ws.r, n, j, j).unwrap_or(0.0);
-                put(ws.r, i * n + j, s / d);
+                let d = at(r, j * n + j);
+                put(r, i * n + j, s / d);
             }
         }
     }
@@ -876,8 +889,7 @@ fn flows(ws: &mut Ws<'_>, ch: Chains) {
     let v = &*ws.nv;
     let end = |run: &Run| ch.next(run.last).map_or(0.0, |e| at(v, e));
     for (e, r) in ws.act.iter().zip(ws.rv.iter_mut()).take(q) {
-        let kind = ws.kinds.get(e.row).copied().unwrap_or(RowKind::Dense);
-        let value = match role(kind) {
+        let value = match ch.role(e.row) {
             Some(Role::Edge(c)) => {
                 let run = run_of(ws.cols, ws.runs, c);
                 match run.anchor {
@@ -903,9 +915,9 @@ fn flows(ws: &mut Ws<'_>, ch: Chains) {
 /// updated in place when they were those of the set before ([`update`]), else left to the
 /// next [`structure`].
 fn restructure(ws: &mut Ws<'_>, row: usize, on: bool) {
-    let role = ws.kinds.get(row).copied().and_then(role);
-    ws.meta.built = match (ws.meta.built, role) {
-        (Built::Runs | Built::Factor(_), Some(role)) => match update(ws, chains(ws), role, on) {
+    let ch = ws.ch;
+    ws.meta.built = match (ws.meta.built, ch.role(row)) {
+        (Built::Runs | Built::Factor(_), Some(role)) => match update(ws, ch, role, on) {
             Some(()) => Built::Runs,
             None => Built::Unknown,
         },
@@ -949,7 +961,6 @@ fn pop(ws: &mut Ws<'_>, k: usize) {
 /// Goldfarb–Idnani steps for one violated constraint `p` until it is active.
 #[allow(clippy::too_many_arguments)]
 fn add(
-    data: Data<'_>,
     ch: Chains,
     p: Entry,
     lower: &[f64],
@@ -960,17 +971,10 @@ fn add(
     iterations: &mut usize,
 ) -> Result<(), Fail> {
     let n = ch.n;
-    let (Some(&lo), Some(&up), Some(kind)) = (
-        lower.get(p.row),
-        upper.get(p.row),
-        ws.kinds.get(p.row).copied(),
-    ) else {
+    let (Some(&lo), Some(&up), Some(role)) = (lower.get(p.row), upper.get(p.row), ch.role(p.row))
+    else {
         return Err(Fail::Breakdown);
     };
-    let Some(role) = role(kind) else {
-        return Err(Fail::Breakdown);
-    };
-    let a = row_of(data.a, n, p.row).unwrap_or(&[]);
     let (sign, b) = one_sided(p.side, lo, up);
     let mut u_p = 0.0;
     loop {
@@ -1022,7 +1026,7 @@ fn add(
             // z = Z w; nv = −H z, over the nonzero entries of z (H symmetric: rows for
             // columns).
             direction_sum(ws.dirs, free, ws.d, ws.z);
-            sub_product(ws.nv, ws.jqt, n, ws.z);
+            sub_product(ws.nv, ws.h, n, ws.z);
         }
         // nv = n − H z: what the active normals must make up, Σ r_i n_i.
         add_normal(ws.nv, ch, role, sign);
@@ -1043,7 +1047,7 @@ fn add(
         let t2 = if dependent {
             f64::INFINITY
         } else {
-            (b - sign * row_eval(kind, ch.s, a, x, 0.0).0).max(0.0) / zeta
+            (b - sign * ch.value(role, x, 0.0).0).max(0.0) / zeta
         };
         if t1 == f64::INFINITY && t2 == f64::INFINITY {
             return Err(Stop::Infeasible.into());
@@ -1158,7 +1162,7 @@ fn drop_most_negative(ws: &mut Ws<'_>) {
     // move, in `z`).
     ws.z.fill(0.0);
     for (e, (r, &u)) in ws.act.iter().zip(ws.nz.iter_mut().zip(ws.u.iter())).take(q) {
-        let c = match ws.kinds.get(e.row).copied().and_then(role) {
+        let c = match ws.ch.role(e.row) {
             Some(Role::Edge(c) | Role::Node(c)) => c,
             None => NONE,
         };
@@ -1194,7 +1198,7 @@ fn place(ch: Chains, lower: &[f64], upper: &[f64], ws: &mut Ws<'_>) -> bool {
             Side::Lower => at(lower, e.row),
             Side::Upper => at(upper, e.row),
         };
-        match ws.kinds.get(e.row).copied().and_then(role) {
+        match ch.role(e.row) {
             Some(Role::Edge(c)) => put(ws.z, c, value),
             Some(Role::Node(c)) => put(ws.rv, c, value),
             None => return false,
@@ -1256,7 +1260,7 @@ fn gradient_at(ws: &mut Ws<'_>, n: usize, g: &[f64]) {
                 .sums_abs
                 .iter()
                 .zip(ws.point.iter_mut())
-                .zip(super::rows_of(ws.jqt, n))
+                .zip(super::rows_of(ws.h, n))
             {
                 if *x != *p {
                     // H symmetric: row k for column k.
@@ -1270,7 +1274,7 @@ fn gradient_at(ws: &mut Ws<'_>, n: usize, g: &[f64]) {
             ws.meta.product_age = Some(age + 1);
         }
         _ => {
-            for (h, row) in ws.product.iter_mut().zip(super::rows_of(ws.jqt, n)) {
+            for (h, row) in ws.product.iter_mut().zip(super::rows_of(ws.h, n)) {
                 *h = super::dot_slice(row, ws.sums_abs);
             }
             super::copy(ws.point, ws.sums_abs);
@@ -1307,26 +1311,25 @@ fn minimize_free(ws: &mut Ws<'_>, n: usize, free: usize, from: usize) {
         for (xc, zc) in ws.sums_abs.iter_mut().zip(ws.z.iter()) {
             *xc -= zc;
         }
-        sub_product(ws.nv, ws.jqt, n, ws.z);
+        sub_product(ws.nv, ws.h, n, ws.z);
     }
 }
 
-/// The structured solve after validation, `x = x₀` on entry: a warm start from the last
-/// optimal active set when `reuse`, the warm list, then the most violated constraint first.
-/// `None` when the structure or the numbers fail (the general kernel then starts afresh).
+/// The solve after validation, `x = x₀` on entry (unless `reuse`): a warm start from the
+/// last optimal active set when `reuse`, else from a guessed one; the warm list, then the
+/// most violated constraint first. `None` when the numbers fail.
 #[allow(clippy::too_many_arguments)]
 pub(super) fn run(
-    data: Data<'_>,
-    g: &[f64],
     lower: &[f64],
     upper: &[f64],
+    g: &[f64],
     max_iterations: usize,
     reuse: bool,
     ws: &mut Ws<'_>,
     x: &mut [f64],
     iterations: &mut usize,
 ) -> Option<QpStatus> {
-    let ch = chains(ws);
+    let ch = ws.ch;
     ws.meta.path = 0.0;
     if !reuse {
         ws.meta.built = Built::Unknown;
@@ -1351,7 +1354,7 @@ pub(super) fn run(
             install_start(ws, ch);
         }
     }
-    match steps(data, ch, lower, upper, max_iterations, ws, x, iterations) {
+    match steps(ch, lower, upper, max_iterations, ws, x, iterations) {
         Ok(()) => Some(QpStatus::Optimal),
         Err(Fail::Stop(stop)) => Some(stop.into()),
         Err(Fail::Breakdown) => None,
@@ -1376,8 +1379,8 @@ fn seed(ch: Chains, lower: &[f64], upper: &[f64], ws: &mut Ws<'_>, x: &[f64]) ->
     ws.rv.fill(f64::INFINITY);
     ws.nv.fill(f64::NEG_INFINITY);
     ws.sums.fill(f64::INFINITY);
-    for ((&kind, &lo), &up) in ws.kinds.iter().zip(lower).zip(upper) {
-        let (l, u, c) = match role(kind) {
+    for (row, (&lo, &up)) in lower.iter().zip(upper).enumerate() {
+        let (l, u, c) = match ch.role(row) {
             Some(Role::Edge(c)) => (&mut *ws.z, &mut *ws.rv, c),
             Some(Role::Node(c)) => (&mut *ws.nv, &mut *ws.sums, c),
             None => return 0,
@@ -1413,8 +1416,8 @@ fn seed(ch: Chains, lower: &[f64], upper: &[f64], ws: &mut Ws<'_>, x: &[f64]) ->
         put(ws.sums_abs, j, code);
     }
     let mut q = 0;
-    for (row, &kind) in ws.kinds.iter().enumerate() {
-        let (c, sides) = match role(kind) {
+    for row in 0..lower.len() {
+        let (c, sides) = match ch.role(row) {
             Some(Role::Edge(c)) => (c, [1.0, 2.0]),
             Some(Role::Node(c)) => (c, [3.0, 4.0]),
             None => return 0,
@@ -1446,7 +1449,6 @@ fn seed(ch: Chains, lower: &[f64], upper: &[f64], ws: &mut Ws<'_>, x: &[f64]) ->
 /// The warm list, then the most violated constraint first, until none is violated.
 #[allow(clippy::too_many_arguments)]
 fn steps(
-    data: Data<'_>,
     ch: Chains,
     lower: &[f64],
     upper: &[f64],
@@ -1460,65 +1462,83 @@ fn steps(
         let Some(&e) = ws.warm.get(w) else {
             continue;
         };
-        if ws.warm_violated(data, ch.s, lower, upper, x, e) {
-            add(data, ch, e, lower, upper, max_iterations, ws, x, iterations)?;
+        if warm_violated(ch, lower, upper, ws, x, e) {
+            add(ch, e, lower, upper, max_iterations, ws, x, iterations)?;
         }
     }
     while let Some(e) = most_violated(lower, upper, ws, x) {
-        add(data, ch, e, lower, upper, max_iterations, ws, x, iterations)?;
+        add(ch, e, lower, upper, max_iterations, ws, x, iterations)?;
     }
     Ok(())
 }
 
-/// The value of a unit or running-sum row at `x` (its running sums in `sums`), its scale
-/// (the sum of its terms' magnitudes) and its number of terms; `None` for a dense row.
+/// Whether the warm-list entry `e` is inactive and its side violated at `x`: the warm
+/// start adds such entries in list order, before any search.
+fn warm_violated(
+    ch: Chains,
+    lower: &[f64],
+    upper: &[f64],
+    ws: &Ws<'_>,
+    x: &[f64],
+    e: Entry,
+) -> bool {
+    if ws.state.get(e.row).copied().flatten().is_some() {
+        return false;
+    }
+    let (Some(role), Some(&lo), Some(&up)) = (ch.role(e.row), lower.get(e.row), upper.get(e.row))
+    else {
+        return false;
+    };
+    let (ax, scale) = ch.value(role, x, ws.meta.path);
+    side_violation(ax, scale, lo, up, e.side).is_some()
+}
+
+/// The value of the row of role `role` at `x` (its running sums in `sums`), its scale (the
+/// sum of its terms' magnitudes) and its number of terms.
 #[inline]
 fn structured_value(
-    kind: RowKind,
+    ch: Chains,
+    role: Role,
     x: &[f64],
     sums: &[f64],
     sums_abs: &[f64],
-) -> Option<(f64, f64, usize)> {
-    match kind {
-        RowKind::Unit(c) => {
+) -> (f64, f64, usize) {
+    match role {
+        Role::Edge(c) => {
             let v = at(x, c);
-            Some((v, fabs(v), 1))
+            (v, fabs(v), 1)
         }
-        RowKind::Sum { last, count } => Some((at(sums, last), at(sums_abs, last), count)),
-        RowKind::Dense => None,
+        Role::Node(c) => (at(sums, c), at(sums_abs, c), c / ch.s + 1),
     }
 }
 
-/// The rows with no active side: index, bounds and kind.
+/// The rows with no active side: index, bounds and role.
 #[inline]
 fn inactive_rows<'a>(
+    ch: Chains,
     lower: &'a [f64],
     upper: &'a [f64],
     state: &'a [Option<Side>],
-    kinds: &'a [RowKind],
-) -> impl Iterator<Item = (usize, f64, f64, RowKind)> + 'a {
+) -> impl Iterator<Item = (usize, f64, f64, Role)> + 'a {
     lower
         .iter()
         .zip(upper)
         .zip(state)
-        .zip(kinds)
         .enumerate()
-        .filter(|(_, ((_, st), _))| st.is_none())
-        .map(|(i, (((&lo, &up), _), &kind))| (i, lo, up, kind))
+        .filter(|(_, (_, st))| st.is_none())
+        .filter_map(move |(i, ((&lo, &up), _))| Some((i, lo, up, ch.role(i)?)))
 }
 
-/// [`super::most_violated`] for rows that are all unit or running-sum rows: the same
-/// values, tolerances and order. The largest excess over a bound is found first, with no
-/// tolerance: when it clears its tolerance it is the answer (no side that clears its own has
-/// a larger one, and none before it an equal one); only when it does not are the tolerances
-/// of every side tested.
+/// The most violated side among the rows with no active side, if any. The largest excess
+/// over a bound is found first, with no tolerance: when it clears its tolerance it is the
+/// answer (no side that clears its own has a larger one, and none before it an equal one);
+/// only when it does not are the tolerances of every side tested.
 fn most_violated(lower: &[f64], upper: &[f64], ws: &mut Ws<'_>, x: &[f64]) -> Option<Entry> {
-    ws.sum_up(x);
+    let ch = ws.ch;
+    running_sums(x, ch.s, ws.sums, ws.sums_abs);
     let mut best: Option<(Entry, f64)> = None;
-    for (i, lo, up, kind) in inactive_rows(lower, upper, ws.state, ws.kinds) {
-        let Some((ax, _, _)) = structured_value(kind, x, ws.sums, ws.sums_abs) else {
-            continue;
-        };
+    for (i, lo, up, role) in inactive_rows(ch, lower, upper, ws.state) {
+        let (ax, _, _) = structured_value(ch, role, x, ws.sums, ws.sums_abs);
         for (side, excess) in [(Side::Lower, lo - ax), (Side::Upper, ax - up)] {
             if excess > 0.0 && best.is_none_or(|(_, bv)| excess > bv) {
                 best = Some((Entry { row: i, side }, excess));
@@ -1526,8 +1546,7 @@ fn most_violated(lower: &[f64], upper: &[f64], ws: &mut Ws<'_>, x: &[f64]) -> Op
         }
     }
     let (e, _) = best?;
-    let kind = ws.kinds.get(e.row).copied().unwrap_or(RowKind::Dense);
-    let (ax, ax_abs, count) = structured_value(kind, x, ws.sums, ws.sums_abs)?;
+    let (ax, ax_abs, count) = structured_value(ch, ch.role(e.row)?, x, ws.sums, ws.sums_abs);
     let scale = ax_abs + count as f64 * ws.meta.path;
     if side_violation(ax, scale, at(lower, e.row), at(upper, e.row), e.side).is_some() {
         return Some(e);
@@ -1537,18 +1556,16 @@ fn most_violated(lower: &[f64], upper: &[f64], ws: &mut Ws<'_>, x: &[f64]) -> Op
 
 /// [`most_violated`] with every side's tolerance tested (the running sums already in `ws`).
 fn most_violated_tested(lower: &[f64], upper: &[f64], ws: &mut Ws<'_>, x: &[f64]) -> Option<Entry> {
-    let path = ws.meta.path;
+    let (ch, path) = (ws.ch, ws.meta.path);
     let mut best: Option<(Entry, f64)> = None;
-    for (i, lo, up, kind) in inactive_rows(lower, upper, ws.state, ws.kinds) {
-        let Some((ax, ax_abs, count)) = structured_value(kind, x, ws.sums, ws.sums_abs) else {
-            continue;
-        };
+    for (i, lo, up, role) in inactive_rows(ch, lower, upper, ws.state) {
+        let (ax, ax_abs, count) = structured_value(ch, role, x, ws.sums, ws.sums_abs);
         // A violation beyond the tolerance is positive: a row whose sides hold is out at once.
         let (below, above) = (lo - ax, ax - up);
         if !(below > 0.0 || above > 0.0) {
             continue;
         }
-        // (`1.0 · path` is `path`: a unit row's scale as in `row_eval`.)
+        // (`1.0 · path` is `path`: a unit row's scale as in `Chains::value`.)
         let scale = ax_abs + count as f64 * path;
         for (side, excess) in [(Side::Lower, below), (Side::Upper, above)] {
             if excess > 0.0 {
@@ -1565,7 +1582,9 @@ fn most_violated_tested(lower: &[f64], upper: &[f64], ws: &mut Ws<'_>, x: &[f64]
 
 #[cfg(test)]
 mod tests {
-    use super::super::{solve, unconstrained, QpData, QpStatus, QpWorkspace};
+    extern crate std;
+    use super::super::{solve, structure, BoundedMoves, QpStatus, QpWorkspace};
+    use std::boxed::Box;
 
     /// `J = L⁻ᵀ` for `H = L Lᵀ`.
     #[allow(clippy::needless_range_loop)] // matrix indices, as in the formulas
@@ -1595,24 +1614,37 @@ mod tests {
         j
     }
 
-    /// An MPC-shaped QP of `N` moves: `J` for a dense `H`, the unit rows of the moves, then
-    /// the running-sum rows (`M = 2N`).
-    #[allow(clippy::needless_range_loop)] // matrix indices, as in the formulas
-    fn mpc_qp<const N: usize, const M: usize>() -> ([[f64; N]; N], [[f64; N]; M]) {
+    /// An MPC-shaped QP of `N` moves of `inputs` inputs, for a dense `H`: bounds on the
+    /// moves and on their running sums (`M = 2N` rows), as the code generator emits it.
+    pub(in crate::qp) fn mpc_qp<const N: usize>(
+        inputs: usize,
+    ) -> &'static BoundedMoves<'static, N> {
         let mut h = [[0.0; N]; N];
         for (i, row) in h.iter_mut().enumerate() {
             for (j, v) in row.iter_mut().enumerate() {
                 *v = 1.0 / (1.0 + i.abs_diff(j) as f64) + if i == j { 0.5 } else { 0.0 };
             }
         }
-        let mut a = [[0.0; N]; M];
-        for k in 0..N {
-            a[k][k] = 1.0;
-            for c in 0..=k {
-                a[N + k][c] = 1.0;
-            }
-        }
-        (inverse_factor(&h), a)
+        leak(inverse_factor(&h), inputs)
+    }
+
+    /// The `'static` bounded-moves data of `J` (both row blocks), with `H` and the start
+    /// factor from [`structure`].
+    pub(in crate::qp) fn leak<const N: usize>(
+        j: [[f64; N]; N],
+        inputs: usize,
+    ) -> &'static BoundedMoves<'static, N> {
+        let (h, start) =
+            structure(j.as_flattened(), N, inputs, true, true).expect("positive definite");
+        let h: [[f64; N]; N] = core::array::from_fn(|r| core::array::from_fn(|c| h[r * N + c]));
+        Box::leak(Box::new(BoundedMoves {
+            j: Box::leak(Box::new(j)),
+            h: Box::leak(Box::new(h)),
+            start: Box::leak(start.into_boxed_slice()),
+            inputs,
+            du: true,
+            u: true,
+        }))
     }
 
     /// A reset workspace solves a sequence of MPC QPs bit for bit as a new one does: nothing
@@ -1621,8 +1653,7 @@ mod tests {
     fn a_reset_workspace_solves_as_a_new_one() {
         const N: usize = 12;
         const M: usize = 24;
-        let (j, a) = mpc_qp::<N, M>();
-        let data = QpData { j: &j, a: &a };
+        let data = mpc_qp::<N>(1);
         let run = |ws: &mut QpWorkspace<N, M>, from: u32| -> [u64; N * 40] {
             let mut bits = [0; N * 40];
             for s in 0..40 {
@@ -1631,7 +1662,7 @@ mod tests {
                 let lower: [f64; M] = core::array::from_fn(|i| if i < N { -0.4 } else { -1.0 });
                 let upper: [f64; M] = core::array::from_fn(|i| if i < N { 0.3 } else { 0.8 });
                 let mut x = [0.0; N];
-                let out = solve(&data, &g, &lower, &upper, 10 * M, ws, &mut x);
+                let out = solve(data, &g, &lower, &upper, 10 * M, ws, &mut x);
                 assert_eq!(out.status, QpStatus::Optimal, "{s}: {out:?}");
                 for (b, v) in bits[N * s as usize..].iter_mut().zip(x) {
                     *b = v.to_bits();
@@ -1655,29 +1686,14 @@ mod tests {
         updates_match_rebuilds::<12, 24>(2);
     }
 
-    /// The running-sum rows of stride `s` (row `N + k` sums the moves of `k`'s chain up to
-    /// `k`) after the unit rows.
-    fn strided_rows<const N: usize, const M: usize>(s: usize) -> [[f64; N]; M] {
-        let mut a = [[0.0; N]; M];
-        for k in 0..N {
-            a[k][k] = 1.0;
-            for c in (k % s..=k).step_by(s) {
-                a[N + k][c] = 1.0;
-            }
-        }
-        a
-    }
-
     fn updates_match_rebuilds<const N: usize, const M: usize>(s: usize) {
         use super::super::{Entry, Side};
         use super::{pop, push, rebuild, structure, Anchor, Built};
-        let (j, _) = mpc_qp::<N, M>();
-        let a = strided_rows::<N, M>(s);
-        let data = QpData { j: &j, a: &a };
+        let data = mpc_qp::<N>(s);
+        let view = data.view();
         let mut ws = QpWorkspace::<N, M>::new();
         let (mut x, g) = ([0.0; N], [0.0; N]);
-        solve(&data, &g, &[-1.0; M], &[1.0; M], M, &mut ws, &mut x);
-        assert!(ws.meta.chain && ws.meta.stride == s % N, "{s}");
+        solve(data, &g, &[-1.0; M], &[1.0; M], M, &mut ws, &mut x);
         let mut seed = 0x2545_f491_4f6c_dd1d_u64;
         let mut next = |bound: usize| {
             seed ^= seed << 13;
@@ -1702,29 +1718,29 @@ mod tests {
                 };
                 // Only rows that keep the set independent (as the solver's steps do).
                 let mut trial = ws.clone();
-                push(&mut trial.lend(), Entry { row, side }, 0.0);
-                let mut tw = trial.lend();
-                let ch = super::chains(&tw);
+                push(&mut trial.lend(view), Entry { row, side }, 0.0);
+                let mut tw = trial.lend(view);
+                let ch = tw.ch;
                 if rebuild(&mut tw, ch).is_none() {
                     continue;
                 }
-                push(&mut ws.lend(), Entry { row, side }, 0.0);
-                push(&mut before.lend(), Entry { row, side }, 0.0);
+                push(&mut ws.lend(view), Entry { row, side }, 0.0);
+                push(&mut before.lend(view), Entry { row, side }, 0.0);
                 gained += 1;
                 changes += 1;
             } else {
                 for _ in 0..1 + next(3).min(q - 1) {
                     let k = next(ws.meta.q);
-                    pop(&mut ws.lend(), k);
-                    pop(&mut before.lend(), k);
+                    pop(&mut ws.lend(view), k);
+                    pop(&mut before.lend(view), k);
                     lost += 1;
                     changes += 1;
                 }
             }
             assert!(changes > 0);
             before.meta.built = Built::Unknown;
-            let (mut w1, mut w2) = (ws.lend(), before.lend());
-            let ch = super::chains(&w1);
+            let (mut w1, mut w2) = (ws.lend(view), before.lend(view));
+            let ch = w1.ch;
             let (p1, p2) = (structure(&mut w1, ch), structure(&mut w2, ch));
             assert_eq!(p1, p2, "{s} {step}");
             let p = p1.expect("an independent set has a structure");
@@ -1747,31 +1763,26 @@ mod tests {
     }
 
     #[test]
-    fn mpc_rows_take_the_structured_kernel_and_keep_it() {
-        stays_structured::<6, 12>();
-        stays_structured::<30, 60>();
+    fn warm_started_mpc_solves_never_break_down() {
+        never_breaks_down::<6, 12>();
+        never_breaks_down::<30, 60>();
     }
 
-    /// Warm-started MPC solves (the reduced factor carried from one to the next) never hand
-    /// over to the general kernel.
-    fn stays_structured<const N: usize, const M: usize>() {
-        let (j, a) = mpc_qp::<N, M>();
-        let data = QpData { j: &j, a: &a };
+    /// Warm-started MPC solves (the reduced factor carried from one to the next) end optimal,
+    /// never in a breakdown.
+    fn never_breaks_down<const N: usize, const M: usize>() {
+        let data = mpc_qp::<N>(1);
         let mut ws = QpWorkspace::<N, M>::new();
         let mut constrained = 0;
         for s in 0..200 {
             let t = f64::from(s) * 0.37;
             let g: [f64; N] = core::array::from_fn(|i| 3.0 * (t + i as f64).sin());
-            let mut x0 = [0.0; N];
-            unconstrained(&j, &g, &mut x0);
             let lower: [f64; M] = core::array::from_fn(|i| if i < N { -0.4 } else { -1.0 });
             let upper: [f64; M] = core::array::from_fn(|i| if i < N { 0.3 } else { 0.8 });
             let mut x = [0.0; N];
-            let out = solve(&data, &g, &lower, &upper, 10 * M, &mut ws, &mut x);
+            let out = solve(data, &g, &lower, &upper, 10 * M, &mut ws, &mut x);
             assert_eq!(out.status, QpStatus::Optimal, "{s}: {out:?}");
             constrained += usize::from(out.active > 0);
-            // No breakdown handed the solve to the general kernel.
-            assert!(ws.meta.chain, "{s}: the structured kernel broke down");
         }
         assert!(constrained > 100, "{constrained}");
     }

@@ -1,18 +1,25 @@
-//! The dual active-set QP kernel against the KKT conditions, a brute force over active sets
-//! (N = 3) and Clarabel (N = 10, 30); warm start, iteration cap, fallback and infeasibility.
+//! The shipped kernel and the dense oracle against the KKT conditions, a brute force over
+//! active sets (N = 3) and Clarabel (N = 10, 30), and against each other on the MPC layout;
+//! warm start, iteration cap, fallback and infeasibility.
 
 // Matrix code in these tests reads more plainly with index loops.
 #![allow(clippy::needless_range_loop)]
 
+extern crate std;
+
+use super::{
+    clip_first_move, dense, solve, structure, unconstrained, BoundedMoves, QpOutcome, QpStatus,
+    QpWorkspace, Side,
+};
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
 };
 use nalgebra::{DMatrix, DVector};
-use quadctl_runtime::qp::{
-    clip_first_move, solve, unconstrained, unconstrained_static, QpData, QpOutcome, QpStatus,
-    QpWorkspace, Side,
-};
+use std::boxed::Box;
+use std::format;
+use std::println;
+use std::vec::Vec;
 
 /// KKT tolerance, relative to the problem's scale (see `check_kkt`).
 const KKT_TOL: f64 = 1e-9;
@@ -45,7 +52,8 @@ impl Rng {
     }
 }
 
-/// One QP with its Hessian kept for the checks.
+/// One QP with its Hessian kept for the checks; in the MPC layout, also as the shipped
+/// kernel's data.
 #[derive(Clone)]
 struct Problem<const N: usize, const M: usize> {
     h: [[f64; N]; N],
@@ -54,15 +62,88 @@ struct Problem<const N: usize, const M: usize> {
     g: [f64; N],
     lower: [f64; M],
     upper: [f64; M],
+    moves: Option<&'static BoundedMoves<'static, N>>,
+}
+
+/// The shipped kernel's `'static` data for the upper-triangular `j`: both row blocks, one
+/// input.
+fn moves_of<const N: usize>(j: &[[f64; N]; N]) -> &'static BoundedMoves<'static, N> {
+    let (h, start) = structure(j.as_flattened(), N, 1, true, true).expect("positive definite");
+    let h: [[f64; N]; N] = core::array::from_fn(|r| core::array::from_fn(|c| h[r * N + c]));
+    Box::leak(Box::new(BoundedMoves {
+        j: Box::leak(Box::new(*j)),
+        h: Box::leak(Box::new(h)),
+        start: Box::leak(start.into_boxed_slice()),
+        inputs: 1,
+        du: true,
+        u: true,
+    }))
+}
+
+/// Which kernel solves.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Kernel {
+    /// The shipped structured kernel (MPC layout only).
+    Shipped,
+    /// The dense oracle.
+    Oracle,
+}
+
+/// A workspace of either kernel.
+enum Work<const N: usize, const M: usize> {
+    Shipped(Box<QpWorkspace<N, M>>),
+    Oracle(Box<dense::QpWorkspace<N, M>>),
+}
+
+impl<const N: usize, const M: usize> Work<N, M> {
+    fn new(kernel: Kernel) -> Self {
+        match kernel {
+            Kernel::Shipped => Work::Shipped(Box::default()),
+            Kernel::Oracle => Work::Oracle(Box::default()),
+        }
+    }
+    fn solve(&mut self, p: &Problem<N, M>, cap: usize, x: &mut [f64; N]) -> QpOutcome {
+        match self {
+            Work::Shipped(ws) => {
+                let data = p.moves.expect("the shipped kernel takes the MPC layout");
+                solve(data, &p.g, &p.lower, &p.upper, cap, ws, x)
+            }
+            Work::Oracle(ws) => {
+                let data = dense::QpData { j: &p.j, a: &p.a };
+                dense::solve(&data, &p.g, &p.lower, &p.upper, cap, ws, x)
+            }
+        }
+    }
+    fn active(&self) -> Vec<(usize, Side)> {
+        match self {
+            Work::Shipped(ws) => ws.active().collect(),
+            Work::Oracle(ws) => ws.active().collect(),
+        }
+    }
+    fn multipliers(&self) -> Vec<f64> {
+        match self {
+            Work::Shipped(ws) => ws.multipliers().collect(),
+            Work::Oracle(ws) => ws.multipliers().collect(),
+        }
+    }
+    fn reset(&mut self) {
+        match self {
+            Work::Shipped(ws) => ws.reset(),
+            Work::Oracle(ws) => ws.reset(),
+        }
+    }
+}
+
+/// The kernels that take `p`: both in the MPC layout, the oracle otherwise.
+fn kernels<const N: usize, const M: usize>(p: &Problem<N, M>) -> &'static [Kernel] {
+    if p.moves.is_some() {
+        &[Kernel::Shipped, Kernel::Oracle]
+    } else {
+        &[Kernel::Oracle]
+    }
 }
 
 impl<const N: usize, const M: usize> Problem<N, M> {
-    fn data(&self) -> QpData<'_, N, M> {
-        QpData {
-            j: &self.j,
-            a: &self.a,
-        }
-    }
     fn hmat(&self) -> DMatrix<f64> {
         DMatrix::from_fn(N, N, |r, c| self.h[r][c])
     }
@@ -175,7 +256,8 @@ fn random_problem<const N: usize, const M: usize>(rng: &mut Rng, family: Family)
         *v = rng.normal() * 10f64.powf(rng.range(-1.0, 1.0));
     }
     let mut a = [[0.0; N]; M];
-    if rng.chance(dense) {
+    let layout = !rng.chance(dense);
+    if !layout {
         for row in a.iter_mut() {
             for v in row.iter_mut() {
                 *v = rng.normal();
@@ -193,7 +275,7 @@ fn random_problem<const N: usize, const M: usize>(rng: &mut Rng, family: Family)
         }
     }
     let mut xu = [0.0; N];
-    unconstrained(&j, &g, &mut xu);
+    dense::unconstrained(&j, &g, &mut xu);
     let factor = 10f64.powf(rng.range(loose.0.log10(), loose.1.log10()));
     let mut lower = [0.0; M];
     let mut upper = [0.0; M];
@@ -216,6 +298,7 @@ fn random_problem<const N: usize, const M: usize>(rng: &mut Rng, family: Family)
     }
     Problem {
         h,
+        moves: layout.then(|| moves_of(&j)),
         j,
         a,
         g,
@@ -239,12 +322,12 @@ fn abs_terms<const N: usize>(a: &[f64; N], x: &[f64; N]) -> f64 {
 /// Tolerance: KKT_TOL × (1 + the sum of the magnitudes of the terms in each quantity).
 fn check_kkt<const N: usize, const M: usize>(
     p: &Problem<N, M>,
-    ws: &QpWorkspace<N, M>,
+    ws: &Work<N, M>,
     x: &[f64; N],
     what: &str,
 ) {
-    let active: Vec<(usize, Side)> = ws.active().collect();
-    let lambda: Vec<f64> = ws.multipliers().collect();
+    let active = ws.active();
+    let lambda = ws.multipliers();
     assert_eq!(active.len(), lambda.len(), "{what}");
     let mut rows_seen = std::collections::HashSet::new();
     // Per component: the residual and the size of the terms summed into it.
@@ -454,8 +537,9 @@ struct Tally {
     iterations: usize,
 }
 
-/// Solve `count` random problems of size (N, M): KKT, the cross-check, and a warm start from
-/// the previous (unrelated) problem's active set that must land on the same optimum.
+/// Solve `count` random problems of size (N, M) with each kernel that takes them: KKT, the
+/// cross-check, and a warm start from the previous (unrelated) problem's active set that must
+/// land on the same optimum; in the MPC layout the two kernels agree to 1e-9.
 fn random_suite<const N: usize, const M: usize>(
     seed: u64,
     count: usize,
@@ -464,29 +548,60 @@ fn random_suite<const N: usize, const M: usize>(
     ref_tol: f64,
 ) -> Tally {
     let mut rng = Rng(seed);
-    let mut warm_ws = Box::new(QpWorkspace::<N, M>::new());
+    let mut warm = [
+        Work::<N, M>::new(Kernel::Shipped),
+        Work::new(Kernel::Oracle),
+    ];
     let mut tally = Tally::default();
     for k in 0..count {
         let p = random_problem::<N, M>(&mut rng, family);
-        let what = format!("N={N} problem {k}");
-        let mut cold_ws = Box::new(QpWorkspace::<N, M>::new());
+        let mut optima: Vec<[f64; N]> = Vec::new();
+        for &kernel in kernels(&p) {
+            let warm_ws = &mut warm[usize::from(kernel == Kernel::Oracle)];
+            let what = format!("N={N} problem {k} ({kernel:?})");
+            let x = suite_case(&p, kernel, warm_ws, reference, ref_tol, &what, &mut tally);
+            if let Some(first) = optima.first() {
+                let d = max_diff(first, &x);
+                assert!(
+                    d <= 1e-9 * (1.0 + max_abs(first)),
+                    "{what}: shipped vs oracle {d:e}"
+                );
+            }
+            optima.push(x);
+        }
+    }
+    println!(
+        "N={N} M={M}: {} solves, {:.0}% with an active constraint, {:.1}% of rows active on \
+         average, {:.1} iterations on average",
+        tally.problems,
+        100.0 * tally.with_active as f64 / tally.problems as f64,
+        100.0 * tally.active_rows as f64 / tally.rows as f64,
+        tally.iterations as f64 / tally.problems as f64
+    );
+    tally
+}
+
+/// One problem of [`random_suite`] on one kernel, cold then warm; the cold optimum.
+fn suite_case<const N: usize, const M: usize>(
+    p: &Problem<N, M>,
+    kernel: Kernel,
+    warm_ws: &mut Work<N, M>,
+    reference: fn(&Problem<N, M>) -> [f64; N],
+    ref_tol: f64,
+    what: &str,
+    tally: &mut Tally,
+) -> [f64; N] {
+    {
+        let mut cold_ws = Work::<N, M>::new(kernel);
         let mut x = [0.0; N];
-        let out = solve(
-            &p.data(),
-            &p.g,
-            &p.lower,
-            &p.upper,
-            10 * M,
-            &mut cold_ws,
-            &mut x,
-        );
+        let out = cold_ws.solve(p, 10 * M, &mut x);
         assert_eq!(out.status, QpStatus::Optimal, "{what}: {out:?}");
-        assert_eq!(usize::from(out.active), cold_ws.active().count(), "{what}");
-        check_kkt(&p, &cold_ws, &x, &what);
+        assert_eq!(usize::from(out.active), cold_ws.active().len(), "{what}");
+        check_kkt(p, &cold_ws, &x, what);
 
         // The same optimum: objective to 1e-9 relative, x to `ref_tol` relative (Clarabel's
         // interior point stops at ~1e-6 relative in x on the worst-conditioned cases).
-        let xr = reference(&p);
+        let xr = reference(p);
         let (f, fr) = (p.objective(&x), p.objective(&xr));
         assert!(
             (f - fr).abs() <= 1e-9 * (1.0 + fr.abs()),
@@ -499,17 +614,9 @@ fn random_suite<const N: usize, const M: usize>(
         );
 
         let mut xw = [0.0; N];
-        let outw = solve(
-            &p.data(),
-            &p.g,
-            &p.lower,
-            &p.upper,
-            10 * M,
-            &mut warm_ws,
-            &mut xw,
-        );
+        let outw = warm_ws.solve(p, 10 * M, &mut xw);
         assert_eq!(outw.status, QpStatus::Optimal, "{what} (warm): {outw:?}");
-        check_kkt(&p, &warm_ws, &xw, &format!("{what} (warm)"));
+        check_kkt(p, warm_ws, &xw, &format!("{what} (warm)"));
         let dw = max_diff(&x, &xw);
         assert!(
             dw <= 1e-9 * (1.0 + max_abs(&x)),
@@ -521,16 +628,8 @@ fn random_suite<const N: usize, const M: usize>(
         tally.active_rows += usize::from(out.active);
         tally.rows += M;
         tally.iterations += usize::from(out.iterations);
+        x
     }
-    println!(
-        "N={N} M={M}: {} problems, {:.0}% with an active constraint, {:.1}% of rows active on \
-         average, {:.1} iterations on average",
-        tally.problems,
-        100.0 * tally.with_active as f64 / tally.problems as f64,
-        100.0 * tally.active_rows as f64 / tally.rows as f64,
-        tally.iterations as f64 / tally.problems as f64
-    );
-    tally
 }
 
 #[test]
@@ -542,7 +641,7 @@ fn random_problems_satisfy_kkt_and_match_cross_checks() {
     ];
     let total: usize = tallies.iter().map(|t| t.problems).sum();
     let with_active: usize = tallies.iter().map(|t| t.with_active).sum();
-    assert!(total >= 1000);
+    assert!(total >= 1500);
     // The suite must exercise the constrained path: most problems have active constraints.
     assert!(
         with_active * 10 >= total * 8,
@@ -552,21 +651,26 @@ fn random_problems_satisfy_kkt_and_match_cross_checks() {
 
 #[test]
 fn iteration_cap_returns_the_current_iterate() {
+    iteration_cap_on(Kernel::Shipped);
+    iteration_cap_on(Kernel::Oracle);
+}
+
+fn iteration_cap_on(kernel: Kernel) {
     let mut rng = Rng(11);
     // A problem whose optimum needs several steps.
     let (p, needed) = loop {
         let p = random_problem::<10, 20>(&mut rng, MPC_ONLY);
-        let mut ws = QpWorkspace::<10, 20>::new();
+        let mut ws = Work::<10, 20>::new(kernel);
         let mut x = [0.0; 10];
-        let out = solve(&p.data(), &p.g, &p.lower, &p.upper, 1000, &mut ws, &mut x);
+        let out = ws.solve(&p, 1000, &mut x);
         if out.status == QpStatus::Optimal && out.iterations >= 4 {
             break (p, out.iterations);
         }
     };
     for cap in 0..usize::from(needed) {
-        let mut ws = QpWorkspace::<10, 20>::new();
+        let mut ws = Work::<10, 20>::new(kernel);
         let mut x = [f64::NAN; 10];
-        let out = solve(&p.data(), &p.g, &p.lower, &p.upper, cap, &mut ws, &mut x);
+        let out = ws.solve(&p, cap, &mut x);
         assert_eq!(out.status, QpStatus::IterationLimit, "cap {cap}");
         assert_eq!(usize::from(out.iterations), cap);
         assert!(x.iter().all(|v| v.is_finite()), "cap {cap}: {x:?}");
@@ -584,17 +688,9 @@ fn iteration_cap_returns_the_current_iterate() {
             );
         }
     }
-    let mut ws = QpWorkspace::<10, 20>::new();
+    let mut ws = Work::<10, 20>::new(kernel);
     let mut x = [0.0; 10];
-    let out = solve(
-        &p.data(),
-        &p.g,
-        &p.lower,
-        &p.upper,
-        usize::from(needed),
-        &mut ws,
-        &mut x,
-    );
+    let out = ws.solve(&p, usize::from(needed), &mut x);
     assert_eq!(out.status, QpStatus::Optimal);
 }
 
@@ -645,13 +741,25 @@ fn mpc3(g: [f64; 3]) -> Problem<3, 6> {
     p
 }
 
+/// Both kernels report `p` infeasible with a finite `x`; the shipped kernel's outcome.
 fn expect_infeasible(p: &Problem<3, 6>, what: &str) -> QpOutcome {
-    let mut ws = QpWorkspace::<3, 6>::new();
-    let mut x = [f64::NAN; 3];
-    let out = solve(&p.data(), &p.g, &p.lower, &p.upper, 100, &mut ws, &mut x);
-    assert_eq!(out.status, QpStatus::Infeasible, "{what}: {out:?}");
-    assert!(x.iter().all(|v| v.is_finite()), "{what}: {x:?}");
-    out
+    let mut outs = [Kernel::Oracle, Kernel::Shipped].map(|kernel| {
+        let mut ws = Work::<3, 6>::new(kernel);
+        let mut x = [f64::NAN; 3];
+        let out = ws.solve(p, 100, &mut x);
+        assert_eq!(
+            out.status,
+            QpStatus::Infeasible,
+            "{what} ({kernel:?}): {out:?}"
+        );
+        assert!(
+            x.iter().all(|v| v.is_finite()),
+            "{what} ({kernel:?}): {x:?}"
+        );
+        out
+    });
+    outs[1].status = outs[0].status;
+    outs[1]
 }
 
 #[test]
@@ -698,41 +806,49 @@ fn duplicated_equalities_are_not_infeasible() {
     p.lower[3] = 0.3;
     p.upper[3] = 0.3;
     p.upper[5] = 0.5;
-    let mut ws = QpWorkspace::<3, 6>::new();
-    let mut x = [0.0; 3];
-    let out = solve(&p.data(), &p.g, &p.lower, &p.upper, 100, &mut ws, &mut x);
-    assert_eq!(out.status, QpStatus::Optimal, "{out:?}");
-    check_kkt(&p, &ws, &x, "duplicated equalities");
-    let xr = brute_force(&p);
-    assert!(max_diff(&x, &xr) <= 1e-9, "{x:?} vs {xr:?}");
+    for &kernel in kernels(&p) {
+        let mut ws = Work::<3, 6>::new(kernel);
+        let mut x = [0.0; 3];
+        let out = ws.solve(&p, 100, &mut x);
+        assert_eq!(out.status, QpStatus::Optimal, "{kernel:?}: {out:?}");
+        check_kkt(&p, &ws, &x, "duplicated equalities");
+        let xr = brute_force(&p);
+        assert!(max_diff(&x, &xr) <= 1e-9, "{kernel:?}: {x:?} vs {xr:?}");
+    }
 }
 
 #[test]
 fn unconstrained_minimum_when_nothing_is_violated() {
     let p = mpc3([1.0, -2.0, 0.5]);
-    let mut ws = QpWorkspace::<3, 6>::new();
-    let mut x = [0.0; 3];
-    let out = solve(&p.data(), &p.g, &p.lower, &p.upper, 0, &mut ws, &mut x);
-    assert_eq!(
-        out,
-        QpOutcome {
-            status: QpStatus::Optimal,
-            iterations: 0,
-            active: 0
+    for &kernel in kernels(&p) {
+        let mut ws = Work::<3, 6>::new(kernel);
+        let mut x = [0.0; 3];
+        let out = ws.solve(&p, 0, &mut x);
+        assert_eq!(
+            out,
+            QpOutcome {
+                status: QpStatus::Optimal,
+                iterations: 0,
+                active: 0
+            },
+            "{kernel:?}"
+        );
+        // H x = −g.
+        for r in 0..3 {
+            let hx = dotn(&p.h[r], &x);
+            assert!((hx + p.g[r]).abs() <= 1e-12, "row {r}: {hx} vs {}", -p.g[r]);
         }
-    );
-    // H x = −g.
-    for r in 0..3 {
-        let hx = dotn(&p.h[r], &x);
-        assert!((hx + p.g[r]).abs() <= 1e-12, "row {r}: {hx} vs {}", -p.g[r]);
+        let mut y = [0.0; 3];
+        match kernel {
+            Kernel::Shipped => unconstrained(p.moves.expect("MPC layout"), &p.g, &mut y),
+            Kernel::Oracle => dense::unconstrained(&p.j, &p.g, &mut y),
+        }
+        assert_eq!(x, y, "{kernel:?}");
     }
-    let mut y = [0.0; 3];
-    unconstrained(&p.j, &p.g, &mut y);
-    assert_eq!(x, y);
 }
 
 /// The same checks on 30× more problems, with other seeds:
-/// `cargo test -p quadctl-runtime --test qp -- --ignored --nocapture`.
+/// `cargo test -p quadctl-runtime --lib qp::tests -- --ignored --nocapture`.
 #[test]
 #[ignore = "long: ~30 000 problems"]
 fn random_problems_stress() {
@@ -829,9 +945,11 @@ fn mpc_layout<const N: usize, const M: usize>(hm: &DMatrix<f64>) -> Problem<N, M
             a[N + j][c] = 1.0;
         }
     }
+    let j = inverse_factor::<N>(hm);
     Problem {
         h,
-        j: inverse_factor::<N>(hm),
+        moves: Some(moves_of(&j)),
+        j,
         a,
         g: [0.0; N],
         lower: [f64::NEG_INFINITY; M],
@@ -844,8 +962,8 @@ fn mpc_layout<const N: usize, const M: usize>(hm: &DMatrix<f64>) -> Problem<N, M
 /// constrained samples and the mean active count.
 fn closed_loop(steps: usize) -> (usize, usize, usize, f64) {
     let mut mpc = DoubleIntegratorMpc::new();
-    let mut warm = Box::new(QpWorkspace::<30, 60>::new());
-    let mut cold = Box::new(QpWorkspace::<30, 60>::new());
+    let mut warm = Work::<30, 60>::new(Kernel::Shipped);
+    let mut cold = Work::<30, 60>::new(Kernel::Shipped);
     let (mut p, mut v, mut u) = (0.0, 0.0, 0.0);
     let (mut it_warm, mut it_cold, mut active, mut constrained) = (0, 0, 0, 0);
     for k in 0..steps {
@@ -853,25 +971,9 @@ fn closed_loop(steps: usize) -> (usize, usize, usize, f64) {
         let r = if (k / 100) % 2 == 0 { 3.0 } else { -2.0 };
         let prob = mpc.at(p, v, u, r).clone();
         let (mut xw, mut xc) = ([0.0; 30], [0.0; 30]);
-        let ow = solve(
-            &prob.data(),
-            &prob.g,
-            &prob.lower,
-            &prob.upper,
-            600,
-            &mut warm,
-            &mut xw,
-        );
+        let ow = warm.solve(&prob, 600, &mut xw);
         cold.reset();
-        let oc = solve(
-            &prob.data(),
-            &prob.g,
-            &prob.lower,
-            &prob.upper,
-            600,
-            &mut cold,
-            &mut xc,
-        );
+        let oc = cold.solve(&prob, 600, &mut xc);
         assert_eq!(ow.status, QpStatus::Optimal, "step {k}");
         assert_eq!(oc.status, QpStatus::Optimal, "step {k}");
         check_kkt(&prob, &warm, &xw, &format!("closed loop step {k}"));
@@ -908,40 +1010,16 @@ fn reset_forgets_the_warm_start() {
     let mut mpc = DoubleIntegratorMpc::new();
     let first = mpc.at(0.0, 0.0, 0.0, 3.0).clone();
     let second = mpc.at(0.1, 0.3, 0.2, 3.0).clone();
-    let mut ws = Box::new(QpWorkspace::<30, 60>::new());
+    let mut ws = Work::<30, 60>::new(Kernel::Shipped);
     let mut x = [0.0; 30];
-    let out = solve(
-        &first.data(),
-        &first.g,
-        &first.lower,
-        &first.upper,
-        600,
-        &mut ws,
-        &mut x,
-    );
+    let out = ws.solve(&first, 600, &mut x);
     assert!(out.active > 0);
     ws.reset();
-    assert_eq!(ws.active().count(), 0);
-    let mut fresh = Box::new(QpWorkspace::<30, 60>::new());
+    assert_eq!(ws.active().len(), 0);
+    let mut fresh = Work::<30, 60>::new(Kernel::Shipped);
     let mut y = [0.0; 30];
-    let a = solve(
-        &second.data(),
-        &second.g,
-        &second.lower,
-        &second.upper,
-        600,
-        &mut ws,
-        &mut x,
-    );
-    let b = solve(
-        &second.data(),
-        &second.g,
-        &second.lower,
-        &second.upper,
-        600,
-        &mut fresh,
-        &mut y,
-    );
+    let a = ws.solve(&second, 600, &mut x);
+    let b = fresh.solve(&second, 600, &mut y);
     // The same path as a fresh workspace: same counts, bit-identical result.
     assert_eq!(a, b);
     assert_eq!(x, y);
@@ -951,21 +1029,13 @@ fn reset_forgets_the_warm_start() {
 /// relative), KKT on the warm result. Returns the warm outcome.
 fn warm_matches_cold<const N: usize, const M: usize>(
     p: &Problem<N, M>,
-    warm: &mut QpWorkspace<N, M>,
+    warm: &mut Work<N, M>,
     what: &str,
 ) -> QpOutcome {
     let (mut xw, mut xc) = ([0.0; N], [0.0; N]);
-    let ow = solve(&p.data(), &p.g, &p.lower, &p.upper, 10 * M, warm, &mut xw);
-    let mut cold = Box::new(QpWorkspace::<N, M>::new());
-    let oc = solve(
-        &p.data(),
-        &p.g,
-        &p.lower,
-        &p.upper,
-        10 * M,
-        &mut cold,
-        &mut xc,
-    );
+    let ow = warm.solve(p, 10 * M, &mut xw);
+    let mut cold = Work::<N, M>::new(Kernel::Shipped);
+    let oc = cold.solve(p, 10 * M, &mut xc);
     assert_eq!(ow.status, QpStatus::Optimal, "{what} (warm): {ow:?}");
     assert_eq!(oc.status, QpStatus::Optimal, "{what} (cold): {oc:?}");
     check_kkt(p, warm, &xw, &format!("{what} (warm)"));
@@ -978,11 +1048,11 @@ fn warm_matches_cold<const N: usize, const M: usize>(
 }
 
 #[test]
-fn repeated_solve_reuses_the_factorization() {
+fn repeated_solve_takes_no_step() {
     // The steady receding-horizon case: the same QP again takes no step at all.
     let mut mpc = DoubleIntegratorMpc::new();
     let p = mpc.at(0.0, 0.0, 0.0, 3.0).clone();
-    let mut ws = Box::new(QpWorkspace::<30, 60>::new());
+    let mut ws = Work::<30, 60>::new(Kernel::Shipped);
     let first = warm_matches_cold(&p, &mut ws, "first");
     assert!(first.active > 0 && first.iterations > 0, "{first:?}");
     let again = warm_matches_cold(&p, &mut ws, "again");
@@ -991,32 +1061,12 @@ fn repeated_solve_reuses_the_factorization() {
 }
 
 #[test]
-fn new_contents_at_the_same_address_are_not_mistaken_for_the_old_data() {
-    // One Problem value mutated in place: the data's address stays, its contents change (a
-    // stale factorization would give the old Hessian's optimum).
-    let mut rng = Rng(21);
-    let mut p = Box::new(random_problem::<10, 20>(&mut rng, MPC_ONLY));
-    let mut ws = Box::new(QpWorkspace::<10, 20>::new());
-    let mut changed = 0;
-    for k in 0..60 {
-        let out = warm_matches_cold(&p, &mut ws, &format!("problem {k}"));
-        changed += usize::from(out.active > 0);
-        let q = random_problem::<10, 20>(&mut rng, MPC_ONLY);
-        // Same constraint rows and bounds (so the remembered set stays plausible), new H and g.
-        p.h = q.h;
-        p.j = q.j;
-        p.g = q.g;
-    }
-    assert!(changed >= 30, "only {changed} constrained problems");
-}
-
-#[test]
 fn warm_start_drops_bounds_that_vanished_or_went_slack() {
     let mut mpc = DoubleIntegratorMpc::new();
     let mut p = mpc.at(0.0, 0.0, 0.0, 3.0).clone();
-    let mut ws = Box::new(QpWorkspace::<30, 60>::new());
+    let mut ws = Work::<30, 60>::new(Kernel::Shipped);
     warm_matches_cold(&p, &mut ws, "start");
-    let active: Vec<(usize, Side)> = ws.active().collect();
+    let active: Vec<(usize, Side)> = ws.active();
     assert!(active.len() >= 2, "{active:?}");
     // Remove the bound of the first active row: it cannot stay active.
     let (row, side) = active[0];
@@ -1025,7 +1075,7 @@ fn warm_start_drops_bounds_that_vanished_or_went_slack() {
         Side::Upper => p.upper[row] = f64::INFINITY,
     }
     warm_matches_cold(&p, &mut ws, "bound removed");
-    assert!(ws.active().all(|(r, s)| (r, s) != (row, side)));
+    assert!(ws.active().iter().all(|&(r, s)| (r, s) != (row, side)));
     // Reverse the set-point: the remembered multipliers turn negative and must be dropped.
     let mut flipped = mpc.at(0.0, 0.0, 0.0, -3.0).clone();
     flipped.lower = p.lower;
@@ -1053,12 +1103,12 @@ const MPC_MIXED: Family = Family {
     equal: 0.03,
 };
 
-/// MPC rows with an upper-triangular `J` take the structured kernel, a rotated (dense) `J`
-/// with the same `H` the general one: both reach the same optimum, cold and warm.
+/// The shipped kernel on MPC rows and the oracle on the same rows with a rotated (dense) `J`
+/// of the same `H` reach the same optimum, cold and warm.
 fn kernels_agree<const N: usize, const M: usize>(seed: u64, count: usize) {
     let mut rng = Rng(seed);
-    let mut warm_s = Box::new(QpWorkspace::<N, M>::new());
-    let mut warm_g = Box::new(QpWorkspace::<N, M>::new());
+    let mut warm_s = Work::<N, M>::new(Kernel::Shipped);
+    let mut warm_g = Work::<N, M>::new(Kernel::Oracle);
     let mut active = 0;
     for k in 0..count {
         let p = random_problem::<N, M>(&mut rng, MPC_MIXED);
@@ -1067,23 +1117,15 @@ fn kernels_agree<const N: usize, const M: usize>(seed: u64, count: usize) {
         let what = format!("N={N} problem {k}");
         for (ws_s, ws_g, how) in [
             (
-                &mut *Box::new(QpWorkspace::<N, M>::new()),
-                &mut *Box::new(QpWorkspace::<N, M>::new()),
+                &mut Work::<N, M>::new(Kernel::Shipped),
+                &mut Work::<N, M>::new(Kernel::Oracle),
                 "cold",
             ),
-            (&mut *warm_s, &mut *warm_g, "warm"),
+            (&mut warm_s, &mut warm_g, "warm"),
         ] {
             let (mut xs, mut xg) = ([0.0; N], [0.0; N]);
-            let os = solve(&p.data(), &p.g, &p.lower, &p.upper, 10 * M, ws_s, &mut xs);
-            let og = solve(
-                &dense.data(),
-                &dense.g,
-                &dense.lower,
-                &dense.upper,
-                10 * M,
-                ws_g,
-                &mut xg,
-            );
+            let os = ws_s.solve(&p, 10 * M, &mut xs);
+            let og = ws_g.solve(&dense, 10 * M, &mut xg);
             assert_eq!(os.status, QpStatus::Optimal, "{what} {how}: {os:?}");
             assert_eq!(og.status, QpStatus::Optimal, "{what} {how}: {og:?}");
             check_kkt(&p, ws_s, &xs, &format!("{what} {how} (structured)"));
@@ -1103,7 +1145,7 @@ fn kernels_agree<const N: usize, const M: usize>(seed: u64, count: usize) {
 }
 
 #[test]
-fn structured_and_general_kernels_agree() {
+fn shipped_kernel_and_rotated_oracle_agree() {
     kernels_agree::<3, 6>(41, 400);
     kernels_agree::<10, 20>(42, 300);
     kernels_agree::<30, 60>(43, 150);
@@ -1123,13 +1165,11 @@ fn upper_unconstrained_is_dense<const N: usize>() {
     for (i, v) in g.iter_mut().enumerate() {
         *v = (i as f64 * 0.7).sin() - 0.2;
     }
-    let j: &'static [[f64; N]; N] = Box::leak(Box::new(j));
-    let a: &'static [[f64; N]; 1] = Box::leak(Box::new([[1.0; N]]));
-    let data: &'static QpData<'static, N, 1> = Box::leak(Box::new(QpData { j, a }));
-    let mut ws = QpWorkspace::<N, 1>::new();
-    let (mut x, mut dense) = ([0.0; N], [0.0; N]);
-    unconstrained_static(data, &g, &mut ws, &mut x);
-    unconstrained(j, &g, &mut dense);
+    let data = moves_of(&j);
+    let (mut x, mut full) = ([0.0; N], [0.0; N]);
+    unconstrained(data, &g, &mut x);
+    dense::unconstrained(&j, &g, &mut full);
+    let dense = full;
     let scale = dense.iter().fold(1.0f64, |m, v| m.max(v.abs()));
     for (i, (u, d)) in x.iter().zip(&dense).enumerate() {
         assert!((u - d).abs() <= 1e-13 * scale, "N {N}, x[{i}]: {u} vs {d}");
