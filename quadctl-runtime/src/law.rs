@@ -213,13 +213,13 @@ pub fn all_finite(values: &[f64]) -> bool {
 /// `data` are the generated constants: being `'static`, the solver knows them by their
 /// address and keeps its active set's structure from one sample to the next.
 #[inline]
-pub fn qp_step<const N: usize, const M: usize>(
+pub fn qp_step<const N: usize, const M: usize, const L: usize>(
     data: &'static BoundedMoves<'static, N>,
     g: &[f64; N],
     u_prev: f64,
     bounds: &[f64; 4],
     max_iterations: usize,
-    ws: &mut QpWorkspace<N, M>,
+    ws: &mut QpWorkspace<N, M, L>,
 ) -> (f64, SolveStatus) {
     let (mut moves, mut x) = ([0.0; N], [0.0; N]);
     let (mut lower, mut upper) = ([0.0; M], [0.0; M]);
@@ -410,8 +410,8 @@ pub fn merge(a: SolveStatus, b: SolveStatus) -> SolveStatus {
 
 /// Forget every workspace's warm-start data.
 #[inline]
-pub fn reset_workspaces<const N: usize, const M: usize, const K: usize>(
-    workspaces: &mut [QpWorkspace<N, M>; K],
+pub fn reset_workspaces<const N: usize, const M: usize, const L: usize, const K: usize>(
+    workspaces: &mut [QpWorkspace<N, M, L>; K],
 ) {
     workspaces.iter_mut().for_each(QpWorkspace::reset);
 }
@@ -579,7 +579,7 @@ mod tests {
 
     #[test]
     fn qp_step_takes_an_admissible_unconstrained_move() {
-        let mut ws = QpWorkspace::<2, 4>::new();
+        let mut ws = QpWorkspace::<2, 4, 3>::new();
         let bounds = [-1.0, 1.0, -10.0, 10.0];
         let (du, status) = qp_step(&DATA, &[-0.5, -0.25], 0.0, &bounds, 10, &mut ws);
         assert_eq!(du, 0.5);
@@ -588,7 +588,7 @@ mod tests {
 
     #[test]
     fn qp_step_solves_when_a_bound_is_hit() {
-        let mut ws = QpWorkspace::<2, 4>::new();
+        let mut ws = QpWorkspace::<2, 4, 3>::new();
         let bounds = [-1.0, 1.0, -10.0, 10.0];
         let (du, status) = qp_step(&DATA, &[-2.0, 0.0], 0.0, &bounds, 10, &mut ws);
         assert!((du - 1.0).abs() < 1e-12, "{du:?}");
@@ -603,7 +603,7 @@ mod tests {
 
     #[test]
     fn qp_step_clips_the_first_move_when_infeasible() {
-        let mut ws = QpWorkspace::<2, 4>::new();
+        let mut ws = QpWorkspace::<2, 4, 3>::new();
         // u_min > u_max: no point meets the u rows.
         let bounds = [-1.0, 1.0, 2.0, 1.0];
         let (du, status) = qp_step(&DATA, &[-0.5, 0.0], 0.0, &bounds, 10, &mut ws);
@@ -623,11 +623,11 @@ mod tests {
     #[test]
     fn a_warm_step_falls_back_and_frees_as_a_new_one() {
         let bounds = [-1.0, 1.0, -10.0, 10.0];
-        let step = |ws: &mut QpWorkspace<2, 4>, g: &[f64; 2], b: &[f64; 4]| {
+        let step = |ws: &mut QpWorkspace<2, 4, 3>, g: &[f64; 2], b: &[f64; 4]| {
             qp_step(&DATA, g, 0.0, b, 10, ws)
         };
         let warm = || {
-            let mut ws = QpWorkspace::<2, 4>::new();
+            let mut ws = QpWorkspace::<2, 4, 3>::new();
             let (_, status) = step(&mut ws, &[-2.0, 0.0], &bounds);
             assert!(
                 matches!(status, SolveStatus::Optimal { active: 1, .. }),
@@ -638,12 +638,13 @@ mod tests {
         // A NaN bound: no solve, and the clip keeps the unconstrained move inside Δu's bounds.
         let unusable = [-1.0, 1.0, f64::NAN, 10.0];
         let (du, status) = step(&mut warm(), &[-0.5, 0.0], &unusable);
-        let (du_new, status_new) = step(&mut QpWorkspace::<2, 4>::new(), &[-0.5, 0.0], &unusable);
+        let (du_new, status_new) =
+            step(&mut QpWorkspace::<2, 4, 3>::new(), &[-0.5, 0.0], &unusable);
         assert_eq!(status_new, SolveStatus::Infeasible);
         assert!(du_new != 0.0, "{du_new}");
         assert_eq!((du.to_bits(), status), (du_new.to_bits(), status_new));
         let (du, status) = step(&mut warm(), &[-0.5, 0.2], &bounds);
-        let (du_new, status_new) = step(&mut QpWorkspace::<2, 4>::new(), &[-0.5, 0.2], &bounds);
+        let (du_new, status_new) = step(&mut QpWorkspace::<2, 4, 3>::new(), &[-0.5, 0.2], &bounds);
         assert_eq!(
             (status, status_new),
             (SolveStatus::Unconstrained, SolveStatus::Unconstrained)
@@ -674,7 +675,7 @@ mod tests {
             du: true,
             u: true,
         }));
-        let mut ws = QpWorkspace::<3, 6>::new();
+        let mut ws = QpWorkspace::<3, 6, 6>::new();
         let mut heap = qp::HeapQp::new(J3.as_flattened().to_vec(), 3, 1, true, true).unwrap();
         let bounds = [-0.4, 0.4, -0.9, 0.8];
         let mut solved = 0;

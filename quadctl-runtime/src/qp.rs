@@ -156,7 +156,7 @@ impl Data<'_> {
         let square = n.checked_mul(n);
         square == Some(self.j.len())
             && square == Some(self.h.len())
-            && n.checked_mul(n + 1).map(|t| t / 2) == Some(self.start.len())
+            && chain::tri(n) == self.start.len()
             && self.ch.rows() == m
     }
 }
@@ -288,13 +288,14 @@ impl Meta {
     }
 }
 
-/// All scratch of [`solve`], sized at compile time (`N` variables, `M` rows); it lives inside
-/// the controller, not on the stack, and carries the warm-start active set from one solve to
-/// the next.
+/// All scratch of [`solve`], sized at compile time (`N` variables, `M` rows, `L = N(N+1)/2`
+/// entries of the packed reduced factor: a solve with another `L` reports
+/// [`QpStatus::Infeasible`]); it lives inside the controller, not on the stack, and carries
+/// the warm-start active set from one solve to the next.
 #[derive(Debug, Clone)]
-pub struct QpWorkspace<const N: usize, const M: usize> {
-    /// The reduced factor `L` (lower triangle, `p × p` used), row-major.
-    r: [[f64; N]; N],
+pub struct QpWorkspace<const N: usize, const M: usize, const L: usize> {
+    /// The reduced factor (lower triangle packed by rows, `p` rows used).
+    r: [f64; L],
     /// Multipliers of the active constraints (nonnegative), in active-list order.
     u: [f64; N],
     /// Scratch: a vector over the moves (a gradient, a normal, bounds by column).
@@ -363,7 +364,7 @@ macro_rules! lend {
             ch: $data.ch,
             h: $data.h,
             start: $data.start,
-            r: $s.r.as_flattened_mut(),
+            r: &mut $s.r[..],
             u: &mut $s.u[..],
             nv: &mut $s.nv[..],
             nz: &mut $s.nz[..],
@@ -385,17 +386,17 @@ macro_rules! lend {
     };
 }
 
-impl<const N: usize, const M: usize> Default for QpWorkspace<N, M> {
+impl<const N: usize, const M: usize, const L: usize> Default for QpWorkspace<N, M, L> {
     fn default() -> Self {
         Self::new()
     }
 }
 
-impl<const N: usize, const M: usize> QpWorkspace<N, M> {
+impl<const N: usize, const M: usize, const L: usize> QpWorkspace<N, M, L> {
     /// An empty workspace (no warm-start data).
     pub const fn new() -> Self {
         Self {
-            r: [[0.0; N]; N],
+            r: [0.0; L],
             u: [0.0; N],
             nv: [0.0; N],
             nz: [0; N],
@@ -531,14 +532,8 @@ pub fn structure(
     }
     let mut dirs = vec![DIR; n];
     chain::start_dirs(&mut dirs, ch);
-    if !chain::factor(&h, &dirs, &mut t, n, n) {
-        return None;
-    }
-    let start = rows_of(&t, n)
-        .enumerate()
-        .flat_map(|(i, row)| row.iter().take(i + 1).copied())
-        .collect();
-    Some((h, start))
+    let mut start = vec![0.0; chain::tri(n)];
+    chain::factor(&h, &dirs, &mut start, n, n).then_some((h, start))
 }
 
 #[cfg(feature = "alloc")]
@@ -555,7 +550,7 @@ impl HeapQp {
             j: j.into_boxed_slice(),
             h: h.into_boxed_slice(),
             start: start.into_boxed_slice(),
-            r: vec![0.0; n * n].into_boxed_slice(),
+            r: vec![0.0; chain::tri(n)].into_boxed_slice(),
             u: vec![0.0; n].into_boxed_slice(),
             nv: vec![0.0; n].into_boxed_slice(),
             nz: vec![0; n].into_boxed_slice(),
@@ -796,13 +791,13 @@ pub fn clip_first_move(
 /// Solve the QP (see the module documentation), warm-started from `ws`'s remembered active
 /// set. `x` receives the optimum, or the current iterate when the solve stops early. `data`
 /// is `'static` (the generated constants): the workspace knows it by its address.
-pub fn solve<const N: usize, const M: usize>(
+pub fn solve<const N: usize, const M: usize, const L: usize>(
     data: &'static BoundedMoves<'static, N>,
     g: &[f64; N],
     lower: &[f64; M],
     upper: &[f64; M],
     max_iterations: usize,
-    ws: &mut QpWorkspace<N, M>,
+    ws: &mut QpWorkspace<N, M, L>,
     x: &mut [f64; N],
 ) -> QpOutcome {
     let view = data.view();
@@ -849,6 +844,7 @@ pub(crate) fn solve_keyed(
     ws.meta.factored = false;
     ws.meta.key = Some(key);
     let usable = data.fits(ws.state.len())
+        && ws.r.len() == chain::tri(n)
         && g.len() == n
         && x.len() == n
         && x0.is_none_or(|x0| x0.len() == n)

@@ -366,14 +366,17 @@ fn law_struct(s: &SubsystemDesign, n: &Names, rt: &TokenStream, shape: LawShape)
     );
     let (fields, init, active_set) = match shape {
         LawShape::Constrained => {
-            let vars = usize_lit(s.qp_variables());
+            let vars_n = s.qp_variables();
+            let vars = usize_lit(vars_n);
             let m = usize_lit(s.qp_rows());
+            // The packed reduced factor's length.
+            let packed = usize_lit(vars_n * (vars_n + 1) / 2);
             let count_n = crate::design::SOLVES;
             let count = usize_lit(count_n);
             (
                 quote! {
                     /// Solver workspace (and warm-start active set) per QP.
-                    workspaces: [#rt::qp::QpWorkspace<#vars, #m>; #count],
+                    workspaces: [#rt::qp::QpWorkspace<#vars, #m, #packed>; #count],
                     /// Per QP: the last solve ran the solver (its workspace holds that active set).
                     qp_ran: [bool; #count],
                 },

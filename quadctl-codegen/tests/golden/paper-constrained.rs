@@ -7475,7 +7475,7 @@ pub mod paper_constrained {
     #[derive(Debug, Clone)]
     pub struct TranslationMpc {
         /// Solver workspace (and warm-start active set) per QP.
-        workspaces: [::quadctl_runtime::qp::QpWorkspace<30, 60>; 3],
+        workspaces: [::quadctl_runtime::qp::QpWorkspace<30, 60, 465>; 3],
         /// Per QP: the last solve ran the solver (its workspace holds that active set).
         qp_ran: [bool; 3],
     }
@@ -7730,7 +7730,7 @@ pub mod paper_constrained {
     #[derive(Debug, Clone)]
     pub struct RotationMpc {
         /// Solver workspace (and warm-start active set) per QP.
-        workspaces: [::quadctl_runtime::qp::QpWorkspace<3, 6>; 3],
+        workspaces: [::quadctl_runtime::qp::QpWorkspace<3, 6, 6>; 3],
         /// Per QP: the last solve ran the solver (its workspace holds that active set).
         qp_ran: [bool; 3],
     }

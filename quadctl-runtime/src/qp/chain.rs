@@ -45,6 +45,7 @@ use super::{
     NOISE_TOL,
 };
 use crate::real::sqrt_f64 as sqrt;
+use core::num::NonZeroUsize;
 use libm::fabs;
 
 /// No index.
@@ -117,7 +118,7 @@ pub(crate) struct Chains {
     /// Moves.
     pub(crate) n: usize,
     /// The stride of the chains (`n` when no running sum is bounded: every move its own).
-    s: usize,
+    s: NonZeroUsize,
     /// Rows `0..n` bound the moves.
     pub(crate) du: bool,
     /// The next `n` rows bound the running sums.
@@ -133,6 +134,7 @@ impl Chains {
         } else {
             n
         };
+        let s = NonZeroUsize::new(s).unwrap_or(NonZeroUsize::MIN);
         Chains { n, s, du, u }
     }
 
@@ -151,7 +153,7 @@ impl Chains {
         };
         if !self.u || k >= self.n {
             None
-        } else if k < self.s {
+        } else if k < self.s.get() {
             Some(Role::Edge(k))
         } else {
             Some(Role::Node(k))
@@ -169,24 +171,26 @@ impl Chains {
             }
             Role::Node(c) => {
                 let (mut ax, mut ax_abs) = (0.0, 0.0);
-                let count = c / self.s + 1;
-                for v in x.iter().skip(c % self.s).step_by(self.s).take(count) {
+                let mut j = Some(c % self.s);
+                while let Some(k) = j.filter(|&k| k <= c) {
+                    let v = at(x, k);
                     ax += v;
-                    ax_abs += fabs(*v);
+                    ax_abs += fabs(v);
+                    j = self.next(k);
                 }
-                (ax, ax_abs + count as f64 * path)
+                (ax, ax_abs + (c / self.s + 1) as f64 * path)
             }
         }
     }
 
     /// The move before `j` on its chain (`None`: `j` follows the origin).
     fn prev(self, j: usize) -> Option<usize> {
-        j.checked_sub(self.s)
+        j.checked_sub(self.s.get())
     }
 
     /// The move after `j` on its chain.
     fn next(self, j: usize) -> Option<usize> {
-        j.checked_add(self.s).filter(|&k| k < self.n)
+        j.checked_add(self.s.get()).filter(|&k| k < self.n)
     }
 }
 
@@ -223,6 +227,12 @@ fn put(v: &mut [f64], i: usize, value: f64) {
     if let Some(slot) = v.get_mut(i) {
         *slot = value;
     }
+}
+
+/// Where row `i` of a lower triangle packed by rows starts (`tri(n)` entries hold `n` rows).
+#[inline]
+pub(super) const fn tri(i: usize) -> usize {
+    i * (i + 1) / 2
 }
 
 /// `H = J⁻ᵀ J⁻¹` into `h` for an upper-triangular `J` (`n × n`, flat), with `t` as scratch
@@ -271,19 +281,9 @@ pub(super) fn start_dirs(dirs: &mut [Dir], ch: Chains) {
 
 /// The factor with every move free (the data's, packed by rows) as the reduced factor.
 fn install_start(ws: &mut Ws<'_>, ch: Chains) {
-    let n = ch.n;
     start_dirs(ws.dirs, ch);
-    let mut packed = ws.start;
-    for (i, row) in ws.r.chunks_exact_mut(n.max(1)).enumerate().take(n) {
-        let Some((from, rest)) = packed.split_at_checked(i + 1) else {
-            return;
-        };
-        for (l, v) in row.iter_mut().zip(from) {
-            *l = *v;
-        }
-        packed = rest;
-    }
-    ws.meta.reduced = n;
+    super::copy(ws.r, ws.start);
+    ws.meta.reduced = ch.n;
 }
 
 /// The runs of the active set `act[..q]` into `ws.cols`, `ws.runs` (a run is stored at the
@@ -425,7 +425,7 @@ fn prune(
         if keep(ws, kept, d) {
             kept += 1;
         } else {
-            delete_column(ws.r, n, p, kept, ws.d, ws.z);
+            delete_column(ws.r, p, kept, ws.d, ws.z);
             super::shift_left(ws.dirs.get_mut(kept..p)?);
             p -= 1;
         }
@@ -605,7 +605,7 @@ fn relabel(cols: &mut [Col], ch: Chains, from: usize, to: usize, run: usize) -> 
     let mut j = from;
     while j <= to {
         cols.get_mut(j)?.run = run;
-        j = j.checked_add(ch.s)?;
+        j = j.checked_add(ch.s.get())?;
     }
     Some(())
 }
@@ -627,17 +627,14 @@ fn append_column(h: &[f64], r: &mut [f64], dirs: &[Dir], n: usize, k: usize) -> 
     };
     let hp = row_of(h, n, dk.plus).unwrap_or(&[]);
     let hm = row_of(h, n, dk.minus).unwrap_or(&[]);
-    let Some(at) = k.checked_mul(n).filter(|&at| at <= r.len()) else {
-        return false;
-    };
-    let Some((above, below)) = r.split_at_mut_checked(at) else {
+    let Some((above, below)) = r.split_at_mut_checked(tri(k)) else {
         return false;
     };
     let Some((diag, head)) = below.get_mut(..=k).and_then(|row| row.split_last_mut()) else {
         return false;
     };
     for j in 0..k {
-        let (Some(lj), Some(&dv)) = (above.get(j * n..j * n + j + 1), dirs.get(j)) else {
+        let (Some(lj), Some(&dv)) = (above.get(tri(j)..tri(j + 1)), dirs.get(j)) else {
             return false;
         };
         let Some((solved, rest)) = head.split_at_mut_checked(j) else {
@@ -660,18 +657,15 @@ fn append_column(h: &[f64], r: &mut [f64], dirs: &[Dir], n: usize, k: usize) -> 
 /// `n` columns): rows `k + 1..p` move up one row, and rotations of column pairs restore the
 /// triangle (`L Lᵀ` is then `K` without its row and column `k`). Only the lower triangle of
 /// `r` is written. The rotations go through `cs`, `sn` (`p` each) as scratch.
-fn delete_column(r: &mut [f64], n: usize, p: usize, k: usize, cs: &mut [f64], sn: &mut [f64]) {
+fn delete_column(r: &mut [f64], p: usize, k: usize, cs: &mut [f64], sn: &mut [f64]) {
     for i in k..p.saturating_sub(1) {
         // Row i ← row i + 1 (its columns 0..=i; column i + 1 aside), then the rotations so
         // far, then its own, which takes column i + 1 to zero.
-        let Some(at) = (i + 1).checked_mul(n).filter(|&at| at <= r.len()) else {
-            return;
-        };
-        let Some((above, below)) = r.split_at_mut_checked(at) else {
+        let Some((above, below)) = r.split_at_mut_checked(tri(i + 1)) else {
             return;
         };
         let (Some(row), Some(from), Some(&beyond)) = (
-            above.get_mut(i * n..i * n + i + 1),
+            above.get_mut(tri(i)..tri(i) + i + 1),
             below.get(..=i),
             below.get(i + 1),
         ) else {
@@ -746,7 +740,7 @@ pub(super) fn factor(h: &[f64], dirs: &[Dir], r: &mut [f64], n: usize, p: usize)
         let minus = row_of(h, n, du.minus).unwrap_or(&[]);
         let at_both =
             |c: usize| plus.get(c).copied().unwrap_or(0.0) - minus.get(c).copied().unwrap_or(0.0);
-        let Some(out) = r.get_mut(u * n..u * n + u + 1) else {
+        let Some(out) = r.get_mut(tri(u)..tri(u + 1)) else {
             return false;
         };
         for (k, dv) in out.iter_mut().zip(dirs.iter()) {
@@ -755,8 +749,8 @@ pub(super) fn factor(h: &[f64], dirs: &[Dir], r: &mut [f64], n: usize, p: usize)
     }
     for i in 0..p {
         for j in 0..=i {
-            let mut s = at(r, i * n + j);
-            if let (Some(ri), Some(rj)) = (row_of(r, n, i), row_of(r, n, j)) {
+            let mut s = at(r, tri(i) + j);
+            if let (Some(ri), Some(rj)) = (r.get(tri(i)..tri(i + 1)), r.get(tri(j)..tri(j + 1))) {
                 for (a, b) in ri.iter().zip(rj).take(j) {
                     s -= a * b;
                 }
@@ -765,10 +759,10 @@ pub(super) fn factor(h: &[f64], dirs: &[Dir], r: &mut [f64], n: usize, p: usize)
                 if s <= 0.0 || !s.is_finite() {
                     return false;
                 }
-                put(r, i * n + i, sqrt(s));
+                put(r, tri(i) + i, sqrt(s));
             } else {
-                let d = at(r, j * n + j);
-                put(r, i * n + j, s / d);
+                let d = at(r, tri(j) + j);
+                put(r, tri(i) + j, s / d);
             }
         }
     }
@@ -776,14 +770,14 @@ pub(super) fn factor(h: &[f64], dirs: &[Dir], r: &mut [f64], n: usize, p: usize)
 }
 
 /// `b ← K⁻¹ b` for the reduced factor (`b = ws.d[..p]`, zero before entry `from`).
-fn solve_reduced(ws: &mut Ws<'_>, n: usize, p: usize, from: usize) {
+fn solve_reduced(ws: &mut Ws<'_>, p: usize, from: usize) {
     let Some(d) = ws.d.get_mut(..p) else {
         return;
     };
     // L y = b: entries before `from` stay 0.
     for i in from..p {
         let (Some(row), Some((solved, rest))) =
-            (ws.r.get(i * n..i * n + i + 1), d.split_at_mut_checked(i))
+            (ws.r.get(tri(i)..tri(i + 1)), d.split_at_mut_checked(i))
         else {
             return;
         };
@@ -797,7 +791,7 @@ fn solve_reduced(ws: &mut Ws<'_>, n: usize, p: usize, from: usize) {
     // Lᵀ x = y, by columns of Lᵀ (rows of L, contiguous).
     for i in (0..p).rev() {
         let (Some(row), Some((head, rest))) =
-            (ws.r.get(i * n..i * n + i + 1), d.split_at_mut_checked(i))
+            (ws.r.get(tri(i)..tri(i + 1)), d.split_at_mut_checked(i))
         else {
             return;
         };
@@ -1018,7 +1012,7 @@ fn add(
                 }
             }
             let from = zn.iter().map(|&(k, _)| k).min().unwrap_or(0);
-            solve_reduced(ws, n, free, from);
+            solve_reduced(ws, free, from);
             zeta = zn.iter().map(|&(k, v)| v * at(ws.d, k)).sum::<f64>();
             if zeta <= 0.0 || !zeta.is_finite() {
                 return Err(Fail::Breakdown);
@@ -1088,7 +1082,7 @@ fn restart(
     } else {
         x
     };
-    running_sums(from, ch.s, ws.sums, ws.sums_abs);
+    running_sums(from, ch.s.get(), ws.sums, ws.sums_abs);
     // The rows whose bound is gone leave the set.
     while let Some(k) = ws.act.iter().take(ws.meta.q).position(|e| {
         let (lo, up) = (at(lower, e.row), at(upper, e.row));
@@ -1300,7 +1294,7 @@ fn minimize_free(ws: &mut Ws<'_>, n: usize, free: usize, from: usize) {
             let zg = fa.map_or(0.0, |c| at(ws.nv, c)) - fm.map_or(0.0, |c| at(ws.nv, c));
             put(ws.d, k, -zg);
         }
-        solve_reduced(ws, n, free, from);
+        solve_reduced(ws, free, from);
         // x += Z w, H x + g += H Z w (over the nonzero entries of Z w).
         // (−Z w in z: the product below subtracts.)
         for w in ws.d.iter_mut().take(free) {
@@ -1535,7 +1529,7 @@ fn inactive_rows<'a>(
 /// only when it does not are the tolerances of every side tested.
 fn most_violated(lower: &[f64], upper: &[f64], ws: &mut Ws<'_>, x: &[f64]) -> Option<Entry> {
     let ch = ws.ch;
-    running_sums(x, ch.s, ws.sums, ws.sums_abs);
+    running_sums(x, ch.s.get(), ws.sums, ws.sums_abs);
     let mut best: Option<(Entry, f64)> = None;
     for (i, lo, up, role) in inactive_rows(ch, lower, upper, ws.state) {
         let (ax, _, _) = structured_value(ch, role, x, ws.sums, ws.sums_abs);
@@ -1653,8 +1647,9 @@ mod tests {
     fn a_reset_workspace_solves_as_a_new_one() {
         const N: usize = 12;
         const M: usize = 24;
+        const L: usize = 78;
         let data = mpc_qp::<N>(1);
-        let run = |ws: &mut QpWorkspace<N, M>, from: u32| -> [u64; N * 40] {
+        let run = |ws: &mut QpWorkspace<N, M, L>, from: u32| -> [u64; N * 40] {
             let mut bits = [0; N * 40];
             for s in 0..40 {
                 let t = f64::from(from + s) * 0.37;
@@ -1670,10 +1665,10 @@ mod tests {
             }
             bits
         };
-        let mut used = QpWorkspace::<N, M>::new();
+        let mut used = QpWorkspace::<N, M, L>::new();
         run(&mut used, 100);
         used.reset();
-        let mut new = QpWorkspace::<N, M>::new();
+        let mut new = QpWorkspace::<N, M, L>::new();
         assert_eq!(run(&mut used, 0), run(&mut new, 0));
     }
 
@@ -1682,16 +1677,16 @@ mod tests {
     /// the bit: on one chain and on two interleaved ones.
     #[test]
     fn runs_updated_in_place_are_those_rebuilt() {
-        updates_match_rebuilds::<12, 24>(1);
-        updates_match_rebuilds::<12, 24>(2);
+        updates_match_rebuilds::<12, 24, 78>(1);
+        updates_match_rebuilds::<12, 24, 78>(2);
     }
 
-    fn updates_match_rebuilds<const N: usize, const M: usize>(s: usize) {
+    fn updates_match_rebuilds<const N: usize, const M: usize, const L: usize>(s: usize) {
         use super::super::{Entry, Side};
         use super::{pop, push, rebuild, structure, Anchor, Built};
         let data = mpc_qp::<N>(s);
         let view = data.view();
-        let mut ws = QpWorkspace::<N, M>::new();
+        let mut ws = QpWorkspace::<N, M, L>::new();
         let (mut x, g) = ([0.0; N], [0.0; N]);
         solve(data, &g, &[-1.0; M], &[1.0; M], M, &mut ws, &mut x);
         let mut seed = 0x2545_f491_4f6c_dd1d_u64;
@@ -1754,7 +1749,7 @@ mod tests {
             assert_eq!(w1.dirs[..p], w2.dirs[..p], "{s} {step}");
             for i in 0..p {
                 for k in 0..=i {
-                    let (r1, r2) = (w1.r[i * N + k], w2.r[i * N + k]);
+                    let (r1, r2) = (w1.r[super::tri(i) + k], w2.r[super::tri(i) + k]);
                     assert_eq!(r1.to_bits(), r2.to_bits(), "{s} {step}: L[{i}][{k}]");
                 }
             }
@@ -1764,15 +1759,15 @@ mod tests {
 
     #[test]
     fn warm_started_mpc_solves_never_break_down() {
-        never_breaks_down::<6, 12>();
-        never_breaks_down::<30, 60>();
+        never_breaks_down::<6, 12, 21>();
+        never_breaks_down::<30, 60, 465>();
     }
 
     /// Warm-started MPC solves (the reduced factor carried from one to the next) end optimal,
     /// never in a breakdown.
-    fn never_breaks_down<const N: usize, const M: usize>() {
+    fn never_breaks_down<const N: usize, const M: usize, const L: usize>() {
         let data = mpc_qp::<N>(1);
-        let mut ws = QpWorkspace::<N, M>::new();
+        let mut ws = QpWorkspace::<N, M, L>::new();
         let mut constrained = 0;
         for s in 0..200 {
             let t = f64::from(s) * 0.37;

@@ -90,12 +90,12 @@ enum Kernel {
 }
 
 /// A workspace of either kernel.
-enum Work<const N: usize, const M: usize> {
-    Shipped(Box<QpWorkspace<N, M>>),
+enum Work<const N: usize, const M: usize, const L: usize> {
+    Shipped(Box<QpWorkspace<N, M, L>>),
     Oracle(Box<dense::QpWorkspace<N, M>>),
 }
 
-impl<const N: usize, const M: usize> Work<N, M> {
+impl<const N: usize, const M: usize, const L: usize> Work<N, M, L> {
     fn new(kernel: Kernel) -> Self {
         match kernel {
             Kernel::Shipped => Work::Shipped(Box::default()),
@@ -320,9 +320,9 @@ fn abs_terms<const N: usize>(a: &[f64; N], x: &[f64; N]) -> f64 {
 /// upper sides (the kernel reports λ ≥ 0), primal feasibility, and complementary slackness
 /// (every side with λ ≠ 0 holds with equality; every other side has λ = 0 by construction).
 /// Tolerance: KKT_TOL × (1 + the sum of the magnitudes of the terms in each quantity).
-fn check_kkt<const N: usize, const M: usize>(
+fn check_kkt<const N: usize, const M: usize, const L: usize>(
     p: &Problem<N, M>,
-    ws: &Work<N, M>,
+    ws: &Work<N, M, L>,
     x: &[f64; N],
     what: &str,
 ) {
@@ -540,7 +540,7 @@ struct Tally {
 /// Solve `count` random problems of size (N, M) with each kernel that takes them: KKT, the
 /// cross-check, and a warm start from the previous (unrelated) problem's active set that must
 /// land on the same optimum; in the MPC layout the two kernels agree to 1e-9.
-fn random_suite<const N: usize, const M: usize>(
+fn random_suite<const N: usize, const M: usize, const L: usize>(
     seed: u64,
     count: usize,
     family: Family,
@@ -549,7 +549,7 @@ fn random_suite<const N: usize, const M: usize>(
 ) -> Tally {
     let mut rng = Rng(seed);
     let mut warm = [
-        Work::<N, M>::new(Kernel::Shipped),
+        Work::<N, M, L>::new(Kernel::Shipped),
         Work::new(Kernel::Oracle),
     ];
     let mut tally = Tally::default();
@@ -582,17 +582,17 @@ fn random_suite<const N: usize, const M: usize>(
 }
 
 /// One problem of [`random_suite`] on one kernel, cold then warm; the cold optimum.
-fn suite_case<const N: usize, const M: usize>(
+fn suite_case<const N: usize, const M: usize, const L: usize>(
     p: &Problem<N, M>,
     kernel: Kernel,
-    warm_ws: &mut Work<N, M>,
+    warm_ws: &mut Work<N, M, L>,
     reference: fn(&Problem<N, M>) -> [f64; N],
     ref_tol: f64,
     what: &str,
     tally: &mut Tally,
 ) -> [f64; N] {
     {
-        let mut cold_ws = Work::<N, M>::new(kernel);
+        let mut cold_ws = Work::<N, M, L>::new(kernel);
         let mut x = [0.0; N];
         let out = cold_ws.solve(p, 10 * M, &mut x);
         assert_eq!(out.status, QpStatus::Optimal, "{what}: {out:?}");
@@ -635,9 +635,9 @@ fn suite_case<const N: usize, const M: usize>(
 #[test]
 fn random_problems_satisfy_kkt_and_match_cross_checks() {
     let tallies = [
-        random_suite::<3, 6>(1, 600, MIXED, brute_force::<3, 6>, 1e-9),
-        random_suite::<10, 20>(2, 300, MIXED, clarabel::<10, 20>, 1e-5),
-        random_suite::<30, 60>(3, 150, MIXED, clarabel::<30, 60>, 1e-5),
+        random_suite::<3, 6, 6>(1, 600, MIXED, brute_force::<3, 6>, 1e-9),
+        random_suite::<10, 20, 55>(2, 300, MIXED, clarabel::<10, 20>, 1e-5),
+        random_suite::<30, 60, 465>(3, 150, MIXED, clarabel::<30, 60>, 1e-5),
     ];
     let total: usize = tallies.iter().map(|t| t.problems).sum();
     let with_active: usize = tallies.iter().map(|t| t.with_active).sum();
@@ -660,7 +660,7 @@ fn iteration_cap_on(kernel: Kernel) {
     // A problem whose optimum needs several steps.
     let (p, needed) = loop {
         let p = random_problem::<10, 20>(&mut rng, MPC_ONLY);
-        let mut ws = Work::<10, 20>::new(kernel);
+        let mut ws = Work::<10, 20, 55>::new(kernel);
         let mut x = [0.0; 10];
         let out = ws.solve(&p, 1000, &mut x);
         if out.status == QpStatus::Optimal && out.iterations >= 4 {
@@ -668,7 +668,7 @@ fn iteration_cap_on(kernel: Kernel) {
         }
     };
     for cap in 0..usize::from(needed) {
-        let mut ws = Work::<10, 20>::new(kernel);
+        let mut ws = Work::<10, 20, 55>::new(kernel);
         let mut x = [f64::NAN; 10];
         let out = ws.solve(&p, cap, &mut x);
         assert_eq!(out.status, QpStatus::IterationLimit, "cap {cap}");
@@ -688,7 +688,7 @@ fn iteration_cap_on(kernel: Kernel) {
             );
         }
     }
-    let mut ws = Work::<10, 20>::new(kernel);
+    let mut ws = Work::<10, 20, 55>::new(kernel);
     let mut x = [0.0; 10];
     let out = ws.solve(&p, usize::from(needed), &mut x);
     assert_eq!(out.status, QpStatus::Optimal);
@@ -744,7 +744,7 @@ fn mpc3(g: [f64; 3]) -> Problem<3, 6> {
 /// Both kernels report `p` infeasible with a finite `x`; the shipped kernel's outcome.
 fn expect_infeasible(p: &Problem<3, 6>, what: &str) -> QpOutcome {
     let mut outs = [Kernel::Oracle, Kernel::Shipped].map(|kernel| {
-        let mut ws = Work::<3, 6>::new(kernel);
+        let mut ws = Work::<3, 6, 6>::new(kernel);
         let mut x = [f64::NAN; 3];
         let out = ws.solve(p, 100, &mut x);
         assert_eq!(
@@ -807,7 +807,7 @@ fn duplicated_equalities_are_not_infeasible() {
     p.upper[3] = 0.3;
     p.upper[5] = 0.5;
     for &kernel in kernels(&p) {
-        let mut ws = Work::<3, 6>::new(kernel);
+        let mut ws = Work::<3, 6, 6>::new(kernel);
         let mut x = [0.0; 3];
         let out = ws.solve(&p, 100, &mut x);
         assert_eq!(out.status, QpStatus::Optimal, "{kernel:?}: {out:?}");
@@ -821,7 +821,7 @@ fn duplicated_equalities_are_not_infeasible() {
 fn unconstrained_minimum_when_nothing_is_violated() {
     let p = mpc3([1.0, -2.0, 0.5]);
     for &kernel in kernels(&p) {
-        let mut ws = Work::<3, 6>::new(kernel);
+        let mut ws = Work::<3, 6, 6>::new(kernel);
         let mut x = [0.0; 3];
         let out = ws.solve(&p, 0, &mut x);
         assert_eq!(
@@ -852,9 +852,9 @@ fn unconstrained_minimum_when_nothing_is_violated() {
 #[test]
 #[ignore = "long: ~30 000 problems"]
 fn random_problems_stress() {
-    random_suite::<3, 6>(101, 18_000, MIXED, brute_force::<3, 6>, 1e-9);
-    random_suite::<10, 20>(102, 9_000, MIXED, clarabel::<10, 20>, 1e-5);
-    random_suite::<30, 60>(103, 4_500, MIXED, clarabel::<30, 60>, 1e-5);
+    random_suite::<3, 6, 6>(101, 18_000, MIXED, brute_force::<3, 6>, 1e-9);
+    random_suite::<10, 20, 55>(102, 9_000, MIXED, clarabel::<10, 20>, 1e-5);
+    random_suite::<30, 60, 465>(103, 4_500, MIXED, clarabel::<30, 60>, 1e-5);
 }
 
 /// Many equality rows on the MPC layout (with its duplicated and dependent rows): one side
@@ -867,9 +867,9 @@ fn equality_and_dependent_rows_reach_the_optimum() {
         loose: (0.5, 5.0),
         equal: 0.3,
     };
-    random_suite::<3, 6>(21, 300, family, brute_force::<3, 6>, 1e-9);
-    random_suite::<10, 20>(22, 1000, family, clarabel::<10, 20>, 1e-5);
-    random_suite::<30, 60>(23, 100, family, clarabel::<30, 60>, 1e-5);
+    random_suite::<3, 6, 6>(21, 300, family, brute_force::<3, 6>, 1e-9);
+    random_suite::<10, 20, 55>(22, 1000, family, clarabel::<10, 20>, 1e-5);
+    random_suite::<30, 60, 465>(23, 100, family, clarabel::<30, 60>, 1e-5);
 }
 
 /// Closed-loop MPC of a double integrator (Hu = 30 moves, Hp = 60, Ts = 0.1 s) tracking
@@ -962,8 +962,8 @@ fn mpc_layout<const N: usize, const M: usize>(hm: &DMatrix<f64>) -> Problem<N, M
 /// constrained samples and the mean active count.
 fn closed_loop(steps: usize) -> (usize, usize, usize, f64) {
     let mut mpc = DoubleIntegratorMpc::new();
-    let mut warm = Work::<30, 60>::new(Kernel::Shipped);
-    let mut cold = Work::<30, 60>::new(Kernel::Shipped);
+    let mut warm = Work::<30, 60, 465>::new(Kernel::Shipped);
+    let mut cold = Work::<30, 60, 465>::new(Kernel::Shipped);
     let (mut p, mut v, mut u) = (0.0, 0.0, 0.0);
     let (mut it_warm, mut it_cold, mut active, mut constrained) = (0, 0, 0, 0);
     for k in 0..steps {
@@ -1010,13 +1010,13 @@ fn reset_forgets_the_warm_start() {
     let mut mpc = DoubleIntegratorMpc::new();
     let first = mpc.at(0.0, 0.0, 0.0, 3.0).clone();
     let second = mpc.at(0.1, 0.3, 0.2, 3.0).clone();
-    let mut ws = Work::<30, 60>::new(Kernel::Shipped);
+    let mut ws = Work::<30, 60, 465>::new(Kernel::Shipped);
     let mut x = [0.0; 30];
     let out = ws.solve(&first, 600, &mut x);
     assert!(out.active > 0);
     ws.reset();
     assert_eq!(ws.active().len(), 0);
-    let mut fresh = Work::<30, 60>::new(Kernel::Shipped);
+    let mut fresh = Work::<30, 60, 465>::new(Kernel::Shipped);
     let mut y = [0.0; 30];
     let a = ws.solve(&second, 600, &mut x);
     let b = fresh.solve(&second, 600, &mut y);
@@ -1027,14 +1027,14 @@ fn reset_forgets_the_warm_start() {
 
 /// Solve `p` on `warm` and on a fresh workspace: the same status and optimum (to 1e-9
 /// relative), KKT on the warm result. Returns the warm outcome.
-fn warm_matches_cold<const N: usize, const M: usize>(
+fn warm_matches_cold<const N: usize, const M: usize, const L: usize>(
     p: &Problem<N, M>,
-    warm: &mut Work<N, M>,
+    warm: &mut Work<N, M, L>,
     what: &str,
 ) -> QpOutcome {
     let (mut xw, mut xc) = ([0.0; N], [0.0; N]);
     let ow = warm.solve(p, 10 * M, &mut xw);
-    let mut cold = Work::<N, M>::new(Kernel::Shipped);
+    let mut cold = Work::<N, M, L>::new(Kernel::Shipped);
     let oc = cold.solve(p, 10 * M, &mut xc);
     assert_eq!(ow.status, QpStatus::Optimal, "{what} (warm): {ow:?}");
     assert_eq!(oc.status, QpStatus::Optimal, "{what} (cold): {oc:?}");
@@ -1052,7 +1052,7 @@ fn repeated_solve_takes_no_step() {
     // The steady receding-horizon case: the same QP again takes no step at all.
     let mut mpc = DoubleIntegratorMpc::new();
     let p = mpc.at(0.0, 0.0, 0.0, 3.0).clone();
-    let mut ws = Work::<30, 60>::new(Kernel::Shipped);
+    let mut ws = Work::<30, 60, 465>::new(Kernel::Shipped);
     let first = warm_matches_cold(&p, &mut ws, "first");
     assert!(first.active > 0 && first.iterations > 0, "{first:?}");
     let again = warm_matches_cold(&p, &mut ws, "again");
@@ -1064,7 +1064,7 @@ fn repeated_solve_takes_no_step() {
 fn warm_start_drops_bounds_that_vanished_or_went_slack() {
     let mut mpc = DoubleIntegratorMpc::new();
     let mut p = mpc.at(0.0, 0.0, 0.0, 3.0).clone();
-    let mut ws = Work::<30, 60>::new(Kernel::Shipped);
+    let mut ws = Work::<30, 60, 465>::new(Kernel::Shipped);
     warm_matches_cold(&p, &mut ws, "start");
     let active: Vec<(usize, Side)> = ws.active();
     assert!(active.len() >= 2, "{active:?}");
@@ -1105,10 +1105,10 @@ const MPC_MIXED: Family = Family {
 
 /// The shipped kernel on MPC rows and the oracle on the same rows with a rotated (dense) `J`
 /// of the same `H` reach the same optimum, cold and warm.
-fn kernels_agree<const N: usize, const M: usize>(seed: u64, count: usize) {
+fn kernels_agree<const N: usize, const M: usize, const L: usize>(seed: u64, count: usize) {
     let mut rng = Rng(seed);
-    let mut warm_s = Work::<N, M>::new(Kernel::Shipped);
-    let mut warm_g = Work::<N, M>::new(Kernel::Oracle);
+    let mut warm_s = Work::<N, M, L>::new(Kernel::Shipped);
+    let mut warm_g = Work::<N, M, L>::new(Kernel::Oracle);
     let mut active = 0;
     for k in 0..count {
         let p = random_problem::<N, M>(&mut rng, MPC_MIXED);
@@ -1117,8 +1117,8 @@ fn kernels_agree<const N: usize, const M: usize>(seed: u64, count: usize) {
         let what = format!("N={N} problem {k}");
         for (ws_s, ws_g, how) in [
             (
-                &mut Work::<N, M>::new(Kernel::Shipped),
-                &mut Work::<N, M>::new(Kernel::Oracle),
+                &mut Work::<N, M, L>::new(Kernel::Shipped),
+                &mut Work::<N, M, L>::new(Kernel::Oracle),
                 "cold",
             ),
             (&mut warm_s, &mut warm_g, "warm"),
@@ -1146,9 +1146,9 @@ fn kernels_agree<const N: usize, const M: usize>(seed: u64, count: usize) {
 
 #[test]
 fn shipped_kernel_and_rotated_oracle_agree() {
-    kernels_agree::<3, 6>(41, 400);
-    kernels_agree::<10, 20>(42, 300);
-    kernels_agree::<30, 60>(43, 150);
+    kernels_agree::<3, 6, 6>(41, 400);
+    kernels_agree::<10, 20, 55>(42, 300);
+    kernels_agree::<30, 60, 465>(43, 150);
 }
 
 /// The unconstrained minimum of upper-triangular data (read in blocks of four rows, the
