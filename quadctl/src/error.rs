@@ -58,15 +58,15 @@ impl CliError {
     pub fn report(&self) -> ExitCode {
         if !self.detail.is_empty() {
             // The block, then a blank line before the summary, as rustc does.
-            eprintln!("{}", self.detail.trim_end());
-            eprintln!();
+            diag!("{}", self.detail.trim_end());
+            diag!();
         }
         let word = if self.code == EXIT_DEGRADED {
             "warning"
         } else {
             "error"
         };
-        eprintln!("{word}: {}", self.message);
+        diag!("{word}: {}", self.message);
         ExitCode::from(self.code)
     }
 }

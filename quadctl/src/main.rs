@@ -7,6 +7,9 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+// First, so that its macros are in scope in every module after it.
+#[macro_use]
+mod diag;
 mod certify;
 mod cli;
 mod commands;
@@ -43,7 +46,7 @@ fn main() -> ExitCode {
             .location()
             .map(|l| format!(" at {}:{}", l.file(), l.line()))
             .unwrap_or_default();
-        eprintln!("error: internal error: {msg}{at}; this is a bug in quadctl, please report it with the command line");
+        diag!("error: internal error: {msg}{at}; this is a bug in quadctl, please report it with the command line");
     }));
     let cli = match cli::Cli::try_parse() {
         Ok(cli) => cli,

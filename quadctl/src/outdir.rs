@@ -133,7 +133,7 @@ impl OutDir {
                 self.phase = Phase::Switching;
                 let removed = self.switch(&m)?;
                 self.phase = Phase::Done;
-                eprintln!(
+                diag!(
                     "note: finished putting in place the run an interrupted quadctl had completed \
                      in {} ({} files){}",
                     self.dir.display(),
@@ -151,7 +151,7 @@ impl OutDir {
                         self.staging.display()
                     ))
                 })?;
-                eprintln!(
+                diag!(
                     "note: removed `{}` ({n} files, {bytes} bytes), the unfinished files of an \
                      interrupted run; the previous run in {} is as it was",
                     self.staging.display(),
@@ -186,7 +186,7 @@ impl OutDir {
                 )));
             }
             for (p, bytes) in output::remove_leftovers(&path) {
-                eprintln!(
+                diag!(
                     "note: removed `{}` ({bytes} bytes), the unfinished file of a run that was killed",
                     p.display()
                 );
@@ -612,7 +612,7 @@ fn take_lock(lock: &Path, dir: &Path) -> CliResult {
                 match stale_reason(lock, &text, &me) {
                     Some(why) => {
                         if take_over(lock, &text) {
-                            eprintln!("note: the lock `{}` {why}; taking it over", lock.display());
+                            diag!("note: the lock `{}` {why}; taking it over", lock.display());
                         }
                         continue;
                     }

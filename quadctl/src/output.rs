@@ -86,9 +86,9 @@ fn interrupted(sig: i32) {
         _ => "SIGHUP",
     };
     if removed.is_empty() {
-        eprintln!("error: interrupted by {name}");
+        diag!("error: interrupted by {name}");
     } else {
-        eprintln!(
+        diag!(
             "error: interrupted by {name}; nothing of this run was kept (removed {}); earlier results are as they were",
             removed.join(", ")
         );
@@ -314,7 +314,7 @@ pub fn remove_leftovers(path: &Path) -> Vec<(PathBuf, u64)> {
 fn create_temporary(path: &Path) -> CliResult<(PathBuf, std::fs::File)> {
     install();
     for (p, bytes) in remove_leftovers(path) {
-        eprintln!(
+        diag!(
             "note: removed `{}` ({bytes} bytes), the unfinished output of a run that was killed",
             p.display()
         );

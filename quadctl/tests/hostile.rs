@@ -1185,3 +1185,59 @@ fn wind_refuses_to_replace_a_file_it_did_not_write() {
         .unwrap()
         .starts_with("t,u,v,w\n"));
 }
+
+/// A stderr that cannot be written (`2>/dev/full`) loses the diagnostics, never the exit code:
+/// an invalid scenario still exits 1, a missing file 2, a replay with bad lines 1, and a run
+/// that writes notes and warnings 0, never an abort (134).
+#[test]
+fn an_unwritable_stderr_keeps_the_documented_exit_codes() {
+    let full = Path::new("/dev/full");
+    if !full.exists() {
+        eprintln!("no /dev/full here: this test checks nothing");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let bad = write(
+        dir.path(),
+        "bad.toml",
+        "name = \"b\"\nduration = 0.5\nnot_a_key = 1\n[trajectory]\nkind = \"hover\"\npoint = [0, 0, 1]\n",
+    );
+    let lines = write(dir.path(), "bad.jsonl", "{\"t\": 0}\nnot json\n");
+    let short = hover_scenario(dir.path(), 0.2, "[0.0, 0.0, 1.0]");
+    let out = dir.path().join("out");
+    let cases: Vec<(Vec<std::ffi::OsString>, i32)> = vec![
+        (
+            vec!["fly".into(), "--scenario".into(), bad.clone().into()],
+            1,
+        ),
+        (
+            vec!["fly".into(), "--scenario".into(), "missing/x.toml".into()],
+            2,
+        ),
+        (
+            vec!["replay".into(), "--input".into(), lines.clone().into()],
+            1,
+        ),
+        (
+            vec![
+                "fly".into(),
+                "--controllers".into(),
+                "mpc".into(),
+                "--scenario".into(),
+                short.clone().into(),
+                "--out".into(),
+                out.clone().into(),
+            ],
+            0,
+        ),
+    ];
+    for (args, code) in cases {
+        let mut cmd = Command::new(bin());
+        cmd.args(&args)
+            .stdin(Stdio::null())
+            .stdout(Stdio::null())
+            .stderr(std::fs::OpenOptions::new().write(true).open(full).unwrap());
+        let status = cmd.status().unwrap();
+        assert_eq!(status.code(), Some(code), "{args:?}: {status:?}");
+    }
+}

@@ -13,7 +13,7 @@ pub fn run(args: BenchArgs) -> CliResult {
         quadctl_bench::BenchOptions::default()
     };
     if cfg!(debug_assertions) {
-        eprintln!("note: this quadctl is a debug build; time it with `cargo run --release -p quadctl -- bench`");
+        diag!("note: this quadctl is a debug build; time it with `cargo run --release -p quadctl -- bench`");
     }
     let report = quadctl_bench::run_report(&options)
         .map_err(|e| CliError::failure(format!("the benchmark could not run: {e}")))?;

@@ -166,7 +166,7 @@ pub fn run(args: FlyArgs) -> CliResult {
         ),
     ])?;
     for gone in removed {
-        eprintln!(
+        diag!(
             "note: removed `{gone}` of the previous run in {}",
             args.out.display()
         );
@@ -251,14 +251,14 @@ pub fn degraded_warnings(
     let mut n = 0;
     for ((c, m), reason) in runs.iter().zip(diverged) {
         if let Some((t, why)) = reason {
-            eprintln!(
+            diag!(
                 "warning: {} DIVERGED at t = {t:.2} s: {why}; its metrics are not the controller's",
                 tables::title(*c),
             );
         }
         if m.degraded() {
             let k = &m.counts;
-            eprintln!(
+            diag!(
                 "warning: {} is DEGRADED: of {} samples, {} failed solves, {} invalid measurements, \
                  {} bad previews ({} iteration-limit hits, {} clipped commands); its metrics are not \
                  the controller's",

@@ -46,7 +46,7 @@ pub fn read_text(what: &str, path: &Path) -> CliResult<String> {
 pub fn load_spec(path: &Path) -> CliResult<LoadedSpec> {
     let loaded = LoadedSpec::load(path).map_err(cli_error)?;
     if !loaded.warnings.is_empty() {
-        eprint!("{}", loaded.render_warnings());
+        diag_raw!("{}", loaded.render_warnings());
     }
     Ok(loaded)
 }
@@ -89,7 +89,7 @@ pub fn load_scenario(arg: &str) -> CliResult<LoadedScenario> {
             match quadctl_spec::parse_scenario_in_with_warnings(&source, file, dir) {
                 Ok((scenario, warnings)) => {
                     for w in &warnings {
-                        eprint!("{}", w.render(&source));
+                        diag_raw!("{}", w.render(&source));
                     }
                     let is_paper = same_as_paper(&scenario);
                     Ok(LoadedScenario {

@@ -599,7 +599,7 @@ pub fn run(args: TuneArgs) -> CliResult {
     let quiet = args.quiet;
     let say = |s: String| {
         if !quiet {
-            eprintln!("{s}");
+            diag!("{s}");
         }
     };
 

@@ -94,20 +94,24 @@ pub fn run(args: WindArgs) -> CliResult {
     }
     let mut sink = Sink::open(args.output.as_deref())?;
     let tb = *field.turbulence();
-    eprintln!(
+    diag!(
         "Dryden {}: altitude {} m, W20 {} m/s, airspeed {} m/s, seed {seed}",
         wind.model.as_str(),
         num(wind.altitude),
         num(wind.w20),
         num(wind.airspeed)
     );
-    eprintln!(
+    diag!(
         "  scale lengths L_u, L_v, L_w = {:.3}, {:.3}, {:.3} m",
-        tb.length[0], tb.length[1], tb.length[2]
+        tb.length[0],
+        tb.length[1],
+        tb.length[2]
     );
-    eprintln!(
+    diag!(
         "  intensities sigma_u, sigma_v, sigma_w = {:.4}, {:.4}, {:.4} m/s",
-        tb.sigma[0], tb.sigma[1], tb.sigma[2]
+        tb.sigma[0],
+        tb.sigma[1],
+        tb.sigma[2]
     );
 
     // The rows go to a temporary file renamed onto `-o` at the end (an interrupted or killed
