@@ -28,6 +28,9 @@ pub struct SpecError {
     pub found: String,
     /// A close known name, for unknown keys and misspelt choices.
     pub suggestion: Option<String>,
+    /// Lines that go with the error, each complete: the errors of the spec a scenario's
+    /// `plant.from_spec` names, say, each with its own file, line and column.
+    pub notes: Vec<String>,
 }
 
 impl SpecError {
@@ -53,7 +56,14 @@ impl SpecError {
             expected: expected.into(),
             found: found.into(),
             suggestion: None,
+            notes: Vec::new(),
         }
+    }
+
+    /// The same error with `notes` (see [`SpecError::notes`]).
+    pub fn with_notes(mut self, notes: Vec<String>) -> Self {
+        self.notes = notes;
+        self
     }
 
     /// The same error with a "did you mean" suggestion.
@@ -95,6 +105,9 @@ impl SpecError {
         if let Some((text, marker)) = snippet(source, &self.span, self.line) {
             out.push_str(&format!("{pad} |\n{line_no} | {text}\n{pad} | {marker}\n"));
         }
+        for note in &self.notes {
+            out.push_str(&format!("{pad} = note: {note}\n"));
+        }
         if let Some(help) = self.help() {
             out.push_str(&format!("{pad} = help: {help}\n"));
         }
@@ -103,7 +116,8 @@ impl SpecError {
 }
 
 impl fmt::Display for SpecError {
-    /// One line: `file:line:column: key: expected E, found F` (plus `; help: ...`).
+    /// One line: `file:line:column: key: expected E, found F` (plus `: note; note` and
+    /// `; help: ...`).
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(
             f,
@@ -113,6 +127,9 @@ impl fmt::Display for SpecError {
             self.column,
             self.message()
         )?;
+        if !self.notes.is_empty() {
+            write!(f, ": {}", self.notes.join("; "))?;
+        }
         if let Some(help) = self.help() {
             write!(f, "; help: {help}")?;
         }

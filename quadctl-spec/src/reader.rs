@@ -88,6 +88,23 @@ impl<'s> Ctx<'s> {
         self.error_with(key, span, expected, found, None);
     }
 
+    /// Record an error with lines that go with it ([`SpecError::notes`]), kept whole: each is
+    /// built from bounded parts (another file's errors, say).
+    pub(crate) fn error_with_notes(
+        &mut self,
+        key: &str,
+        span: Range<usize>,
+        expected: impl Into<String>,
+        found: impl Into<String>,
+        notes: Vec<String>,
+    ) {
+        let before = self.errors.len();
+        self.error_with(key, span, expected, found, None);
+        if let Some(e) = self.errors.get_mut(before) {
+            e.notes = notes;
+        }
+    }
+
     /// Record an error with an optional suggestion.
     pub(crate) fn error_with(
         &mut self,

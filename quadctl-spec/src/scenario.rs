@@ -354,6 +354,10 @@ impl PlantBase {
     }
 }
 
+/// Most errors of a `plant.from_spec` spec listed with the scenario's error (each is bounded;
+/// the rest are counted).
+const MAX_FROM_SPEC_NOTES: usize = 20;
+
 /// `plant.from_spec`: the vehicle of a controller spec, the path relative to `dir`.
 fn plant_base(ctx: &mut Ctx<'_>, s: &mut Section<'_>, dir: &Path) -> PlantBase {
     let Some(entry) = s.get("from_spec") else {
@@ -405,17 +409,33 @@ fn plant_base(ctx: &mut Ctx<'_>, s: &mut Section<'_>, dir: &Path) -> PlantBase {
         }
         Err(errors) => {
             let n = errors.errors.len();
-            let listed: Vec<String> = errors.errors.iter().map(ToString::to_string).collect();
+            let mut notes: Vec<String> = errors
+                .errors
+                .iter()
+                .take(MAX_FROM_SPEC_NOTES)
+                .map(ToString::to_string)
+                .collect();
+            if n > MAX_FROM_SPEC_NOTES {
+                notes.push(format!(
+                    "and {} more errors of `{shown}` (`quadctl check` on it lists them all)",
+                    n - MAX_FROM_SPEC_NOTES
+                ));
+            }
             let found = format!(
-                "\"{written}\", with {n} error{}: {}",
+                "\"{written}\", with {n} error{}{}",
                 if n == 1 { "" } else { "s" },
-                listed.join("; ")
+                if n <= MAX_FROM_SPEC_NOTES {
+                    ", each below"
+                } else {
+                    ", the first below"
+                }
             );
-            ctx.error(
+            ctx.error_with_notes(
                 &entry.path,
                 entry.span.clone(),
                 "a valid controller spec",
                 found,
+                notes,
             );
             PlantBase::Failed
         }

@@ -118,11 +118,48 @@ fn a_bad_spec_is_one_error_at_the_key_listing_its_errors_with_their_positions() 
     assert_eq!((err.key.as_str(), err.line), ("plant.from_spec", 5));
     let bad = dir.join("bad.toml").display().to_string();
     assert!(err.found.contains("2 errors"), "{err}");
+    assert_eq!(err.notes.len(), 2, "{err}");
     assert!(
-        err.found.contains(&format!("{bad}:12:8: vehicle.mass"))
-            && err.found.contains(&format!("{bad}:26:6: translation.hu")),
+        err.notes[0].starts_with(&format!("{bad}:12:8: vehicle.mass"))
+            && err.notes[1].starts_with(&format!("{bad}:26:6: translation.hu")),
         "{err}"
     );
+    assert!(err.to_string().contains(&err.notes[1]), "{err}");
+}
+
+/// Every error of the spec is listed whole, each with its own file, line and column: in the
+/// rendered block (one `= note:` line each) and in the one-line form. None is cut short, however
+/// many there are and however long each is.
+#[test]
+fn every_error_of_a_bad_spec_is_listed_whole() {
+    let dir = temp_dir("bad6");
+    let spec = PAPER_SPEC
+        .replacen("mass = 5.0 ", "mass = -5.0", 1)
+        .replacen("drag = 0.25 ", "drag = -1.0 ", 1)
+        .replacen("gravity = 9.81 ", "gravity = 1e9 ", 1)
+        .replacen("hu = 30 ", "hu = 300", 1)
+        .replacen("kind = \"astsmdo\" ", "kind = \"astmdo\" ", 1)
+        .replacen("thrust = \"projection\"", "thrust = \"projektion\"", 1);
+    fs::write(dir.join("bad6.toml"), &spec).expect("write");
+    let own = parse_spec(&spec, &dir.join("bad6.toml").display().to_string()).unwrap_err();
+    assert_eq!(own.errors.len(), 6, "{own}");
+    let text = scenario("from_spec = \"bad6.toml\"");
+    let e = parse_scenario_in(&text, "mine.toml", &dir).unwrap_err();
+    let _ = fs::remove_dir_all(&dir);
+    assert_eq!(e.errors.len(), 1, "{e}");
+    let err = &e.errors[0];
+    assert!(err.found.contains("6 errors"), "{err}");
+    let rendered = e.render(&text);
+    for own in &own.errors {
+        let line = own.to_string();
+        assert!(err.notes.contains(&line), "{line} not in {:?}", err.notes);
+        assert!(
+            rendered.contains(&format!("= note: {line}\n")),
+            "{rendered}"
+        );
+        assert!(err.to_string().contains(&line), "{err}");
+    }
+    assert!(!err.to_string().contains('…'), "{err}");
 }
 
 #[test]
