@@ -3,20 +3,24 @@
 use crate::limits::MAX_NAME_LEN;
 use crate::reader::{Ctx, Section, Spanned3};
 
-/// The expected text of a `name`.
-const NAME_RULE: &str =
+/// What a spec's or scenario's `name` must be, as messages say it.
+pub const NAME_RULE: &str =
     "a name of ASCII letters, digits, `_` or `-`, starting with a letter, at most 64 characters";
 
-/// `name`: required; it becomes a module name once `-` is mapped to `_`, so it is kept to
-/// identifier-like characters.
+/// Whether `s` is a valid `name` ([`NAME_RULE`]): it becomes a module name once `-` is mapped
+/// to `_`, so it is kept to identifier-like characters.
+pub fn valid_name(s: &str) -> bool {
+    s.len() <= MAX_NAME_LEN
+        && s.chars().next().is_some_and(|c| c.is_ascii_alphabetic())
+        && s.chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+}
+
+/// `name`: required, [`valid_name`].
 pub(crate) fn name(ctx: &mut Ctx<'_>, root: &mut Section<'_>) -> Option<String> {
     let entry = root.require(ctx, "name", NAME_RULE)?;
     let s = entry.string(ctx, NAME_RULE)?;
-    let ok = s.len() <= MAX_NAME_LEN
-        && s.chars().next().is_some_and(|c| c.is_ascii_alphabetic())
-        && s.chars()
-            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
-    if ok {
+    if valid_name(s) {
         Some(s.to_owned())
     } else {
         let found = ctx.describe(entry.item);

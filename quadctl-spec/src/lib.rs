@@ -15,6 +15,7 @@ mod scenario;
 mod spec;
 
 pub use error::{SpecError, SpecErrors, SpecWarning};
+pub use fields::{valid_name, NAME_RULE};
 pub use geometry::{layout_rotors, mixer_of, LAYOUTS, ROTORS};
 pub use limits::*;
 pub use load::{

@@ -137,6 +137,56 @@ fn tune_says_when_the_scenario_is_too_short_for_a_metric() {
     assert!(!out.exists());
 }
 
+/// `-o tuned.v2.toml`: the stem is no valid spec name, so the written spec is named
+/// `tuned_v2`, said before the search, and the file it writes is a valid spec that `check`
+/// accepts. (A reduced grid on a 1 s circle of the hummingbird.)
+#[test]
+fn tune_names_the_written_spec_validly_whatever_the_file_name() {
+    let dir = tempfile::tempdir().unwrap();
+    let repo = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let text = std::fs::read_to_string(repo.join("specs/scenarios/hummingbird-circle.toml"))
+        .unwrap()
+        .replace("duration = 15.0", "duration = 1.0")
+        .replace("tracking_from = 2.0 ", "tracking_from = 0.5 ")
+        .replace(
+            "from_spec = \"../hummingbird.toml\"",
+            &format!(
+                "from_spec = {:?}",
+                repo.join("specs/hummingbird.toml").display().to_string()
+            ),
+        );
+    assert!(text.contains("duration = 1.0") && text.contains("tracking_from = 0.5"));
+    let scenario = dir.path().join("circle.toml");
+    std::fs::write(&scenario, text).unwrap();
+    let out = dir.path().join("tuned.v2.toml");
+    let o = Command::cargo_bin("quadctl")
+        .unwrap()
+        .args(["tune", "--quiet", "--keep", "1", "--rotation-hp", "20"])
+        .args(["--rotation-tref", "0.05", "--spec"])
+        .arg(repo.join("specs/hummingbird.toml"))
+        .arg("--scenario")
+        .arg(&scenario)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(0), "{err}");
+    assert!(
+        err.contains("note: the written spec's `name` is `tuned_v2`"),
+        "{err}"
+    );
+    let spec = std::fs::read_to_string(&out).unwrap();
+    assert!(spec.contains("name = \"tuned_v2\""), "{spec}");
+    let o = Command::cargo_bin("quadctl")
+        .unwrap()
+        .arg("check")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
 /// A whole search on a 15 s scenario (four MPC candidates of a reduced grid): it finishes, and
 /// every ripple it prints or writes is `-`, none a 0.000 N that would read as no chattering.
 #[test]

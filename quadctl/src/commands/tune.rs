@@ -525,6 +525,17 @@ pub fn run(args: TuneArgs) -> CliResult {
             args.out.display()
         )));
     }
+    if args.shard.is_none() {
+        let (name, derived) = spec_name(&args.out);
+        if derived {
+            diag!(
+                "note: the written spec's `name` is `{name}`: the file name `{}` does not make \
+                 one ({}); edit `name` in it to change that",
+                args.out.display(),
+                quadctl_spec::NAME_RULE
+            );
+        }
+    }
     let loaded = inputs::spec_or_paper(args.spec.as_deref())?;
     let base = loaded.spec;
     if base.translation.constraints.is_some() || base.rotation.constraints.is_some() {
@@ -1392,6 +1403,36 @@ struct Searched {
 
 /// The winner as a spec: the base spec's text with the tuned fields set (comments kept), a
 /// header saying how it was found, and an `[analysis]` table with what was certified.
+/// The `name` of the spec written to `out`: the file's stem when it is a valid name
+/// ([`quadctl_spec::valid_name`]), else one made from it (`true`): every character that may
+/// not be in a name becomes `_`, leading `_` and `-` are dropped, a leading digit gets
+/// `tuned_` before it, nothing left gives `tuned`, and the result is cut to the longest name.
+fn spec_name(out: &Path) -> (String, bool) {
+    let stem = out
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    if quadctl_spec::valid_name(&stem) {
+        return (stem, false);
+    }
+    let mapped: String = stem
+        .chars()
+        .map(|c| match c {
+            'a'..='z' | 'A'..='Z' | '0'..='9' | '_' | '-' => c,
+            _ => '_',
+        })
+        .collect();
+    let mapped = mapped.trim_start_matches(['_', '-']);
+    let mut name = match mapped.chars().next() {
+        None => "tuned".to_string(),
+        Some(c) if c.is_ascii_digit() => format!("tuned_{mapped}"),
+        Some(_) => mapped.to_string(),
+    };
+    // ASCII only by now: any byte is a character boundary.
+    name.truncate(quadctl_spec::MAX_NAME_LEN);
+    (name, true)
+}
+
 fn write_spec(
     label: &str,
     spec: &Spec,
@@ -1408,11 +1449,7 @@ fn write_spec(
     let mut doc: toml_edit::DocumentMut = source
         .parse()
         .map_err(|e| CliError::failure(format!("cannot edit `{label}`: {e}")))?;
-    let name = args
-        .out
-        .file_stem()
-        .map_or_else(|| "tuned".to_string(), |s| s.to_string_lossy().into_owned());
-    doc["name"] = toml_edit::value(name);
+    doc["name"] = toml_edit::value(spec_name(&args.out).0);
     let p = &cand.point;
     let o = &spec.observer;
     // (table path, key, value): the fields the search set, each marked in the file.
@@ -1572,6 +1609,34 @@ fn write_spec(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Every output file name gives the written spec a name the spec reader accepts; a valid
+    /// stem is kept as it is.
+    #[test]
+    fn the_written_spec_is_named_validly_whatever_the_file_name() {
+        let long = format!("{}.toml", "a".repeat(80));
+        for (file, want) in [
+            ("robust.toml", Some("robust")),
+            ("dir.d/my-spec_2.toml", Some("my-spec_2")),
+            ("tuned.v2.toml", Some("tuned_v2")),
+            ("9lives.toml", Some("tuned_9lives")),
+            ("my spec.toml", Some("my_spec")),
+            ("été.toml", None),
+            (".toml", Some("toml")),
+            ("-.toml", Some("tuned")),
+            (long.as_str(), None),
+        ] {
+            let (name, derived) = spec_name(Path::new(file));
+            assert!(quadctl_spec::valid_name(&name), "{file} -> {name}");
+            assert_eq!(
+                derived,
+                !file.ends_with("robust.toml") && !file.contains("my-spec_2")
+            );
+            if let Some(want) = want {
+                assert_eq!(name, want, "{file}");
+            }
+        }
+    }
 
     fn flight(ise: f64, ripple: f64, diverged: bool, degraded: bool) -> Flight {
         Flight {
