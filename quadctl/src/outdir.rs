@@ -16,8 +16,9 @@
 //!   staging folder without a manifest is an unfinished run and is deleted.
 //! - So `DIR/manifest.json` always names the files of one complete run, and every file it
 //!   lists is that run's. A file in the way that no manifest lists (someone else's) is refused
-//!   unless `--force`; a directory, device, FIFO or socket in the way always; an input of the
-//!   run is never written.
+//!   unless `--force`, and so is a file it lists whose content changed since (its size or its
+//!   hash is not the manifest's: someone edited it); a directory, device, FIFO or socket in
+//!   the way always; an input of the run is never written.
 
 use std::io::{ErrorKind, Write};
 use std::path::{Path, PathBuf};
@@ -54,6 +55,10 @@ pub struct ManifestFile {
     pub name: String,
     /// Size, bytes.
     pub bytes: u64,
+    /// FNV-1a 64-bit hash of its content, 16 hex digits ([`content_hash`]); absent in the
+    /// manifests of earlier versions, whose files are judged by their size alone.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fnv1a64: Option<String>,
 }
 
 /// Where a run stands.
@@ -78,6 +83,8 @@ pub struct OutDir {
     inputs: Vec<PathBuf>,
     files: Vec<ManifestFile>,
     phase: Phase,
+    /// `--force`: files in the way, someone else's or changed since the manifest, may go.
+    force: bool,
 }
 
 impl OutDir {
@@ -99,6 +106,7 @@ impl OutDir {
             inputs: inputs.iter().map(|p| p.to_path_buf()).collect(),
             files: Vec::new(),
             phase: Phase::Idle,
+            force: false,
         };
         out.recover()?;
         Ok(out)
@@ -166,7 +174,23 @@ impl OutDir {
     /// over a directory, device, FIFO or socket, or over an input; and remove the temporary
     /// files that killed runs of an earlier quadctl left for these names.
     pub fn prepare(&self, names: &[String], force: bool) -> CliResult {
-        let previous = self.previous();
+        let listed = self.previous_files();
+        if !force {
+            for f in &listed {
+                let Some(how) = self.changed(f) else { continue };
+                let fate = if names.contains(&f.name) {
+                    "replace"
+                } else {
+                    "delete"
+                };
+                return Err(CliError::usage(format!(
+                    "`{}` changed since the run that wrote it ({how}); this run would {fate} it: \
+                     move it away or give another --out, or --force to {fate} it",
+                    self.dir.join(&f.name).display()
+                )));
+            }
+        }
+        let previous: Vec<String> = listed.into_iter().map(|f| f.name).collect();
         let ours = |n: &str| previous.iter().any(|p| p == n) || n == MANIFEST;
         for n in names.iter().map(String::as_str).chain([MANIFEST]) {
             let path = self.dir.join(n);
@@ -195,11 +219,38 @@ impl OutDir {
         Ok(())
     }
 
-    /// The previous run's file names (none without a readable manifest).
-    fn previous(&self) -> Vec<String> {
+    /// The previous run's files (none without a readable manifest).
+    fn previous_files(&self) -> Vec<ManifestFile> {
         read_manifest(&self.dir.join(MANIFEST))
-            .map(|m| m.files.into_iter().map(|f| f.name).collect())
+            .map(|m| m.files)
             .unwrap_or_default()
+    }
+
+    /// How the previous run's file `f` in the folder differs from what its manifest says, or
+    /// `None` when it is as written (or gone, or not a regular file: a link is replaced, its
+    /// target never written).
+    fn changed(&self, f: &ManifestFile) -> Option<String> {
+        if !plain_name(&f.name) || f.name == MANIFEST {
+            return None;
+        }
+        let path = self.dir.join(&f.name);
+        let meta = std::fs::symlink_metadata(&path).ok()?;
+        if !meta.is_file() {
+            return None;
+        }
+        if meta.len() != f.bytes {
+            return Some(format!(
+                "it has {} bytes, the manifest lists {}",
+                meta.len(),
+                f.bytes
+            ));
+        }
+        let listed = f.fnv1a64.as_deref()?;
+        match file_hash(&path) {
+            Ok(now) if now == listed => None,
+            Ok(_) => Some("its content is not the one the manifest lists".into()),
+            Err(e) => Some(format!("it cannot be read to compare: {e}")),
+        }
     }
 
     fn input_refs(&self) -> Vec<&Path> {
@@ -214,8 +265,10 @@ impl OutDir {
     /// Start writing `names` (checked again, see [`OutDir::prepare`]): an empty staging folder.
     pub fn begin(&mut self, names: &[String], force: bool) -> CliResult {
         self.prepare(names, force)?;
+        self.force = force;
         {
-            // Created and registered as one step: a signal in between would leave it behind.
+            // Created, marked and registered as one step: a signal in between would leave it
+            // behind.
             let _critical = output::critical();
             std::fs::create_dir(&self.staging)
                 .map_err(|e| output::write_failure(&self.staging, &e))?;
@@ -244,6 +297,7 @@ impl OutDir {
         self.files.push(ManifestFile {
             name: name.to_string(),
             bytes: bytes.len() as u64,
+            fnv1a64: Some(content_hash(bytes)),
         });
         Ok(())
     }
@@ -290,18 +344,28 @@ impl OutDir {
     fn switch(&self, m: &Manifest) -> CliResult<Vec<String>> {
         let manifest = self.dir.join(MANIFEST);
         let new: Vec<&str> = m.files.iter().map(|f| f.name.as_str()).collect();
+        let previous = self.previous_files();
+        // Edited while this run flew (checked before it started): kept, or refused below.
+        let changed: Vec<&str> = previous
+            .iter()
+            .filter(|f| !self.force && self.changed(f).is_some())
+            .map(|f| f.name.as_str())
+            .collect();
         let mut removed = Vec::new();
-        for p in self.previous() {
-            if !plain_name(&p) || new.contains(&p.as_str()) || p == MANIFEST {
+        for p in previous.iter().map(|f| &f.name) {
+            if !plain_name(p) || new.contains(&p.as_str()) || p == MANIFEST {
                 continue;
             }
-            let path = self.dir.join(&p);
+            let path = self.dir.join(p);
             let regular = std::fs::symlink_metadata(&path).is_ok_and(|m| !m.is_dir());
-            if !regular || self.inputs.iter().any(|i| output::same_file(&path, i)) {
+            if !regular
+                || changed.contains(&p.as_str())
+                || self.inputs.iter().any(|i| output::same_file(&path, i))
+            {
                 continue;
             }
             if std::fs::remove_file(&path).is_ok() {
-                removed.push(p);
+                removed.push(p.clone());
             }
         }
         let cut_short = |what: &Path, e: &std::io::Error| {
@@ -331,11 +395,12 @@ impl OutDir {
                 )));
             }
             if output::special_kind(&to).is_some()
+                || changed.contains(name)
                 || self.inputs.iter().any(|i| output::same_file(&to, i))
             {
                 return Err(CliError::failure(format!(
-                    "`{}` became a non-regular file or an input of this run while it flew; the \
-                     complete run waits in `{}`: move `{}` away and run again",
+                    "`{}` became a non-regular file or an input of this run, or was edited, \
+                     while it flew; the complete run waits in `{}`: move `{}` away and run again",
                     to.display(),
                     self.staging.display(),
                     to.display()
@@ -396,6 +461,40 @@ fn tree_size(dir: &Path) -> (usize, u64) {
             .filter_map(|e| e.metadata().ok())
             .fold((0, 0), |(n, b), m| (n + 1, b + m.len()))
     })
+}
+
+/// FNV-1a 64-bit offset basis and prime.
+const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
+const FNV_PRIME: u64 = 0x0000_0100_0000_01b3;
+
+fn fnv1a(mut h: u64, bytes: &[u8]) -> u64 {
+    for &b in bytes {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(FNV_PRIME);
+    }
+    h
+}
+
+/// The FNV-1a 64-bit hash of `bytes`, 16 lower-case hex digits: what a manifest records to
+/// tell a file edited since from the one the run wrote (a check against accidents, not an
+/// adversary).
+pub fn content_hash(bytes: &[u8]) -> String {
+    format!("{:016x}", fnv1a(FNV_OFFSET, bytes))
+}
+
+/// [`content_hash`] of the file at `path`, read in chunks.
+fn file_hash(path: &Path) -> std::io::Result<String> {
+    use std::io::Read;
+    let mut file = std::fs::File::open(path)?;
+    let mut buf = vec![0u8; 1 << 16];
+    let mut h = FNV_OFFSET;
+    loop {
+        let n = file.read(&mut buf)?;
+        if n == 0 {
+            return Ok(format!("{h:016x}"));
+        }
+        h = fnv1a(h, &buf[..n]);
+    }
 }
 
 /// Sync a directory's entries (renames and creations in it) to disk.
@@ -688,6 +787,20 @@ mod tests {
         assert_eq!(Holder::parse(""), None);
         assert_eq!(Holder::parse("garbage\0\n"), None);
         assert_eq!(Holder::parse("pid x\n"), None);
+    }
+
+    /// The published FNV-1a 64 test vectors, and the chunked file hash agrees with the one of
+    /// the bytes across a chunk boundary.
+    #[test]
+    fn the_content_hash_is_fnv1a_64() {
+        assert_eq!(content_hash(b""), "cbf29ce484222325");
+        assert_eq!(content_hash(b"a"), "af63dc4c8601ec8c");
+        assert_eq!(content_hash(b"foobar"), "85944171f73967e8");
+        let dir = tempfile::tempdir().unwrap();
+        let bytes: Vec<u8> = (0..200_000u32).map(|i| (i % 251) as u8).collect();
+        let path = dir.path().join("f");
+        std::fs::write(&path, &bytes).unwrap();
+        assert_eq!(file_hash(&path).unwrap(), content_hash(&bytes));
     }
 
     #[test]

@@ -298,6 +298,47 @@ fn a_switch_cut_short_is_finished_by_the_next_run() {
     assert_one_complete_run(&out, Some(&completed));
 }
 
+/// A file of the previous run that the user edited since (it is still listed in the
+/// manifest) is neither replaced nor deleted without `--force`: the refusal names it and
+/// `--force`, before anything flies. An edit that keeps the size is caught by the manifest's
+/// hash. With `--force` the run goes ahead.
+#[test]
+fn fly_never_discards_a_listed_file_that_was_edited_since() {
+    let dir = tempfile::tempdir().unwrap();
+    let sc = scenario(dir.path(), "small.toml", 0.2, "");
+    let out = dir.path().join("out");
+    let o = fly(&out, &sc, "mpc,astsmdo", &[]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    // Deleted by a run that does not write it.
+    write(&out, "mpc_astsmdo.csv", "my precious notes\n");
+    let o = fly(&out, &sc, "mpc", &[]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(
+        err.contains("mpc_astsmdo.csv") && err.contains("--force") && err.contains("delete"),
+        "{err}"
+    );
+    assert_eq!(
+        std::fs::read_to_string(out.join("mpc_astsmdo.csv")).unwrap(),
+        "my precious notes\n"
+    );
+    // Replaced by a run that writes it: an edit of the same length.
+    let log = out.join("mpc.csv");
+    let mut bytes = std::fs::read(&log).unwrap();
+    let last = bytes.len() - 2;
+    bytes[last] = if bytes[last] == b'7' { b'8' } else { b'7' };
+    std::fs::write(&log, &bytes).unwrap();
+    let o = fly(&out, &sc, "mpc", &[]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("mpc.csv"), "{}", stderr(&o));
+    assert_eq!(std::fs::read(&log).unwrap(), bytes);
+    let o = fly(&out, &sc, "mpc", &["--force"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_ne!(std::fs::read(&log).unwrap(), bytes);
+    assert!(!out.join("mpc_astsmdo.csv").exists());
+    assert_one_complete_run(&out, None);
+}
+
 /// Temporary files that a killed earlier version left in the folder (`.mpc.csv.PID.tmp`) are
 /// removed by the next run, `--force` or not.
 #[test]
