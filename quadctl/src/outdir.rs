@@ -8,7 +8,9 @@
 //!   holds no pid (a run killed as it started). A lock of another host is never taken over.
 //! - Staging: the run's files are written to `DIR/.quadctl-run/`, each synced; nothing in `DIR`
 //!   changes while they are written, so a failed or interrupted run (an error, a full disk,
-//!   `ulimit -f`, SIGINT, SIGTERM, SIGKILL) leaves the previous run as it was.
+//!   `ulimit -f`, SIGINT, SIGTERM, SIGKILL) leaves the previous run as it was. The folder
+//!   holds a marker, [`STAGING_MARKER`], from the moment it is made: a folder of that name
+//!   without it is not quadctl's and is never deleted (an empty one is, it holds nothing).
 //! - Switch: the new manifest is written into the staging folder last; from then on the new
 //!   run is complete, and the switch is only renames and deletions: the previous run's files
 //!   that the new one does not write are deleted, its manifest removed, the new files renamed
@@ -34,6 +36,8 @@ pub const LOCK: &str = ".quadctl.lock";
 pub const MANIFEST: &str = "manifest.json";
 /// The staging folder's name.
 pub const STAGING: &str = ".quadctl-run";
+/// The file in a staging folder that says quadctl made it.
+pub const STAGING_MARKER: &str = ".quadctl-staging";
 
 /// `manifest.json`.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -122,6 +126,20 @@ impl OutDir {
             return Err(CliError::usage(format!(
                 "`{}` is in the way of quadctl's staging folder and is not one; move it away or \
                  give another --out",
+                self.staging.display()
+            )));
+        }
+        let marked =
+            std::fs::symlink_metadata(self.staging.join(STAGING_MARKER)).is_ok_and(|m| m.is_file());
+        if !marked {
+            // Empty: a run killed as it made the folder; nothing to lose.
+            if std::fs::remove_dir(&self.staging).is_ok() {
+                return Ok(());
+            }
+            return Err(CliError::usage(format!(
+                "`{}` is in the way of quadctl's staging folder and is not one (it has no \
+                 `{STAGING_MARKER}`, which quadctl writes in every staging folder it makes, so \
+                 quadctl does not delete it); move it away or give another --out",
                 self.staging.display()
             )));
         }
@@ -272,6 +290,18 @@ impl OutDir {
             let _critical = output::critical();
             std::fs::create_dir(&self.staging)
                 .map_err(|e| output::write_failure(&self.staging, &e))?;
+            let marker = self.staging.join(STAGING_MARKER);
+            if let Err(e) = std::fs::write(
+                &marker,
+                format!(
+                    "staging folder of quadctl fly, pid {}\n",
+                    std::process::id()
+                ),
+            ) {
+                let _ = std::fs::remove_file(&marker);
+                let _ = std::fs::remove_dir(&self.staging);
+                return Err(output::write_failure(&marker, &e));
+            }
             output::track(&self.staging);
         }
         self.phase = Phase::Staging;
@@ -453,11 +483,13 @@ fn read_manifest(path: &Path) -> Option<Manifest> {
     serde_json::from_str::<Manifest>(&text).ok()
 }
 
-/// Files and bytes under `dir`, one level (the staging folder has no subfolders).
+/// Files and bytes under `dir`, one level (the staging folder has no subfolders), its
+/// [`STAGING_MARKER`] not counted.
 fn tree_size(dir: &Path) -> (usize, u64) {
     std::fs::read_dir(dir).map_or((0, 0), |entries| {
         entries
             .flatten()
+            .filter(|e| e.file_name() != STAGING_MARKER)
             .filter_map(|e| e.metadata().ok())
             .fold((0, 0), |(n, b), m| (n + 1, b + m.len()))
     })

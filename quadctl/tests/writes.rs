@@ -276,6 +276,12 @@ fn a_switch_cut_short_is_finished_by_the_next_run() {
     // The state of `out` when the switch to `other`'s run was killed half-way.
     let staging = out.join(".quadctl-run");
     std::fs::create_dir(&staging).unwrap();
+    // The marker quadctl writes in each staging folder it makes.
+    write(
+        &staging,
+        ".quadctl-staging",
+        "staging folder of quadctl fly, pid 1\n",
+    );
     for (name, bytes) in &completed {
         std::fs::write(staging.join(name), bytes).unwrap();
     }
@@ -336,6 +342,37 @@ fn fly_never_discards_a_listed_file_that_was_edited_since() {
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert_ne!(std::fs::read(&log).unwrap(), bytes);
     assert!(!out.join("mpc_astsmdo.csv").exists());
+    assert_one_complete_run(&out, None);
+}
+
+/// A folder named `.quadctl-run` that quadctl did not make (no marker in it) is never
+/// deleted: the run refuses, naming it, and leaves it as it was.
+#[test]
+fn a_staging_folder_quadctl_did_not_make_is_left_alone() {
+    let dir = tempfile::tempdir().unwrap();
+    let sc = scenario(dir.path(), "small.toml", 0.2, "");
+    let out = dir.path().join("out");
+    let staging = out.join(".quadctl-run");
+    std::fs::create_dir_all(staging.join("sub")).unwrap();
+    write(&staging, "thesis.tex", "thesis");
+    let o = fly(&out, &sc, "mpc", &[]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains(".quadctl-run") && !stderr(&o).contains("removed"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(
+        std::fs::read_to_string(staging.join("thesis.tex")).unwrap(),
+        "thesis"
+    );
+    assert!(staging.join("sub").is_dir());
+    assert!(!out.join(".quadctl.lock").exists());
+    // An empty one holds nothing to lose: removed, and the run goes ahead.
+    std::fs::remove_dir_all(&staging).unwrap();
+    std::fs::create_dir(&staging).unwrap();
+    let o = fly(&out, &sc, "mpc", &[]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert_one_complete_run(&out, None);
 }
 
