@@ -336,25 +336,39 @@ pub struct Unscored {
 pub fn unscored(duration: f64, dt: f64, tracking_from: f64) -> Result<Vec<Unscored>, SimError> {
     let steps = (non_negative("duration", duration)? / positive("dt", dt)?).round();
     let ripple = RippleMeter::with_defaults(dt)?;
-    let tracking = TrackingMeter::new(dt, tracking_from)?;
+    TrackingMeter::new(dt, tracking_from)?;
+    // In f64: the meter's step count saturates for a start no flight reaches (1e308 s), and
+    // past f64 (1e308 / 1e-3) the start itself is the flight it needs.
+    let tracking_steps = (tracking_from / dt - 1e-9).ceil().max(0.0) + 1.0;
+    let tracking_needs = if tracking_steps.is_finite() {
+        tracking_steps * dt
+    } else {
+        tracking_from
+    };
+    let ripple_steps = ripple.steps_to_score() as f64;
     let mut out = Vec::new();
-    for (metric, window, needed) in [
+    for (metric, window, needed, needs) in [
         (
             "thrust ripple",
             format!("from t = {RIPPLE_START} s, with a centred {RIPPLE_WINDOW} s mean"),
-            ripple.steps_to_score(),
+            ripple_steps,
+            ripple_steps * dt,
         ),
         (
             "tracking RMS / max",
-            format!("from t = {tracking_from} s (metrics.tracking_from)"),
-            tracking.steps_to_score(),
+            format!(
+                "from t = {} s (metrics.tracking_from)",
+                quadctl_spec::shown::number(tracking_from)
+            ),
+            tracking_steps,
+            tracking_needs,
         ),
     ] {
-        if steps < needed as f64 {
+        if steps < needed {
             out.push(Unscored {
                 metric,
                 window,
-                needs: needed as f64 * dt,
+                needs,
             });
         }
     }
@@ -493,6 +507,12 @@ mod tests {
         }
         assert_eq!(t.samples(), 1);
         assert!(unscored(1.0, 0.0, 2.0).is_err());
+        // A start no flight reaches: the flight it needs is that start, not a saturated count.
+        let u = &unscored(1.0, DT, 1e308).unwrap()[1];
+        assert!(
+            (u.needs / 1e308 - 1.0).abs() < 1e-12 && u.window.contains("t = 1e308 s"),
+            "{u:?}"
+        );
     }
 
     #[test]

@@ -349,7 +349,9 @@ fn divergence(x: &PlantState, err: f64, limit: f64) -> Option<String> {
     // A NaN error counts as beyond the limit.
     if err.is_nan() || err > limit {
         return Some(format!(
-            "tracking error {err:.3} m exceeds divergence_error {limit} m"
+            "tracking error {} m exceeds divergence_error {} m",
+            quadctl_spec::shown::fixed(err, 3),
+            quadctl_spec::shown::number(limit)
         ));
     }
     for (name, a) in [("roll", x.eta[0]), ("pitch", x.eta[1])] {

@@ -12,6 +12,7 @@ pub mod model;
 mod reader;
 mod runtime;
 mod scenario;
+pub mod shown;
 mod spec;
 
 pub use error::{SpecError, SpecErrors, SpecWarning};

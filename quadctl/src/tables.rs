@@ -120,12 +120,7 @@ pub fn sig4(x: f64) -> String {
 /// `x` as Rust prints it when it is of ordinary size (`100`, `0.25`), in exponent form
 /// otherwise (`1e300` instead of 301 digits, `1e-9`).
 pub fn num(x: f64) -> String {
-    let a = x.abs();
-    if x == 0.0 || !x.is_finite() || (1e-4..1e9).contains(&a) {
-        format!("{x}")
-    } else {
-        format!("{x:e}")
-    }
+    quadctl_spec::shown::number(x)
 }
 
 /// Tables 3 and 4 for the runs (in the order given). With `with_paper`, each controller gets

@@ -1241,3 +1241,30 @@ fn an_unwritable_stderr_keeps_the_documented_exit_codes() {
         assert_eq!(status.code(), Some(code), "{args:?}: {status:?}");
     }
 }
+
+/// Whether `text` holds a number of 30 or more digits in a row (a 300-digit positional float).
+fn has_long_number(text: &str) -> bool {
+    text.split(|c: char| !c.is_ascii_digit())
+        .any(|run| run.len() >= 30)
+}
+
+/// The divergence warning of a flight that leaves at once (a circle at 1e300 rad/s) prints the
+/// error in exponent form, not as 300 digits.
+#[test]
+fn the_divergence_warning_prints_huge_errors_in_exponent_form() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = repo("specs/hummingbird.toml");
+    let sc = write(
+        dir.path(),
+        "rate.toml",
+        &format!(
+            "name = \"r\"\nduration = 0.1\n[plant]\nfrom_spec = {:?}\n[trajectory]\nkind = \"circle\"\nradius = 1.5\nheight = 1.0\nrate = -1e300\n",
+            spec.display().to_string()
+        ),
+    );
+    let spec = spec.display().to_string();
+    let o = fly_into(&dir.path().join("out"), &sc, "mpc", &["--spec", &spec]);
+    let err = stderr(&o);
+    assert!(err.contains("DIVERGED"), "{err}");
+    assert!(!has_long_number(&err), "{err}");
+}

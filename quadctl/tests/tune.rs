@@ -134,6 +134,15 @@ fn tune_says_when_the_scenario_is_too_short_for_a_metric() {
     ] {
         assert!(err.contains(part), "{part} not in {err}");
     }
+    // Each warning says what happens to its own metric.
+    let tracking = err
+        .lines()
+        .find(|l| l.contains("tracking RMS / max is scored"))
+        .unwrap();
+    assert!(
+        tracking.ends_with("its tracking RMS figures show -") && !tracking.contains("--ripple"),
+        "{tracking}"
+    );
     assert!(!out.exists());
 }
 

@@ -58,7 +58,7 @@ pub fn run(args: FlyArgs) -> CliResult {
         &sc.label,
         &sc.scenario,
         sc.scenario.duration,
-        "its cells show -, and null in the JSON",
+        crate::windows::Consequence::same("its cells show -, and null in the JSON"),
     );
     let controllers = dedup(&args.controllers);
     let samples = (sc.scenario.duration / spec.spec.sample_time).ceil() + 1.0;

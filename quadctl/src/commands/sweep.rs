@@ -318,7 +318,7 @@ pub fn run(args: SweepArgs) -> CliResult {
         &sc.label,
         &sc.scenario,
         sc.scenario.duration,
-        "its summary cells show - and its CSV cells are empty",
+        crate::windows::Consequence::same("its summary cells show - and its CSV cells are empty"),
     );
     let masses = match args.mass_variation {
         Some(r) => r.values(args.mass_steps as usize),

@@ -551,7 +551,11 @@ pub fn run(args: TuneArgs) -> CliResult {
         &loaded_scenario.label,
         &scenario,
         scenario.duration,
-        "the --ripple and --ripple-delayed targets are not applied, and its figures show -",
+        crate::windows::Consequence {
+            ripple:
+                "the --ripple and --ripple-delayed targets are not applied, and its figures show -",
+            tracking: "its tracking RMS figures show -",
+        },
     );
     if set.objective == ObjectiveArg::Tracking
         && scenario.metrics.tracking_from >= scenario.duration

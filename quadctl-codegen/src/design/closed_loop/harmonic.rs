@@ -384,12 +384,16 @@ impl ObserverPrediction {
             }
             ObserverPrediction::Cycle(c) => {
                 let sigma: Vec<String> = c.sigma.iter().map(|s| format!("{s:.3e}")).collect();
+                let ripple = if c.ripple.is_finite() {
+                    format!("~{} N RMS", quadctl_spec::shown::fixed(c.ripple, 3))
+                } else {
+                    "unbounded".to_string()
+                };
                 let mut line = format!(
-                    "limit cycle in the {} group at {:.2} Hz, sigma amplitude {}, rotor thrust ripple ~{:.3} N RMS",
+                    "limit cycle in the {} group at {:.2} Hz, sigma amplitude {}, rotor thrust ripple {ripple}",
                     c.group,
                     c.frequency,
                     sigma.join(" / "),
-                    c.ripple
                 );
                 if !c.alpha1.is_empty() {
                     let a: Vec<String> = c.alpha1.iter().map(|a| format!("{a:.2}")).collect();

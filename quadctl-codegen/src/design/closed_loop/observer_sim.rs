@@ -168,8 +168,10 @@ impl ObserverSimulation {
         }
         let sigma = self.sigma.iter().copied().fold(0.0, f64::max);
         format!(
-            "rotor thrust ripple {:.3} N RMS at {:.2} Hz, largest |sigma| {:.2e}",
-            self.ripple, self.frequency, sigma
+            "rotor thrust ripple {} N RMS at {:.2} Hz, largest |sigma| {:.2e}",
+            quadctl_spec::shown::fixed(self.ripple, 3),
+            self.frequency,
+            sigma
         )
     }
 }
