@@ -1242,6 +1242,41 @@ fn an_unwritable_stderr_keeps_the_documented_exit_codes() {
     }
 }
 
+/// A vehicle whose rotor allocation needs unbounded forces (rotors 1e-301 m from the centre):
+/// `check` never prints `inf` or a 300-digit number, and its text and JSON agree that the
+/// observer simulation diverges. (Should such positions be refused at their key, that is
+/// checked instead.)
+#[test]
+fn check_says_unbounded_ripple_in_words_and_agrees_with_its_json() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(repo("specs/hummingbird.toml")).unwrap();
+    assert!(text.contains("layout = \"x\"\n"));
+    let mut text = text.replacen("layout = \"x\"\n", "", 1);
+    for (x, y, spin) in [(1, 1, "cw"), (1, -1, "ccw"), (-1, -1, "cw"), (-1, 1, "ccw")] {
+        text.push_str(&format!(
+            "\n[[vehicle.rotor]]\nposition = [{x}.2e-301, {y}.2e-301]\nspin = \"{spin}\"\n"
+        ));
+    }
+    let spec = write(dir.path(), "tiny.toml", &text);
+    let o = run(quadctl(&["check"]).arg(&spec));
+    let all = format!("{}{}", stdout(&o), stderr(&o));
+    if o.status.code() == Some(1) {
+        assert!(all.contains("vehicle.rotor"), "{all}");
+        return;
+    }
+    assert!(!all.contains(" inf ") && !has_long_number(&all), "{all}");
+    let o = run(quadctl(&["check", "--json"]).arg(&spec));
+    let j = json(&stdout(&o));
+    let observer = &j["closed_loop"]["observer"];
+    let simulated = &observer["simulated"];
+    assert!(simulated["ripple"].is_null(), "{observer}");
+    assert_eq!(simulated["diverged"], true, "{observer}");
+    let prediction = observer["describing_function"]["prediction"]
+        .as_str()
+        .unwrap_or("");
+    assert!(!has_long_number(prediction), "{prediction}");
+}
+
 /// Whether `text` holds a number of 30 or more digits in a row (a 300-digit positional float).
 fn has_long_number(text: &str) -> bool {
     text.split(|c: char| !c.is_ascii_digit())

@@ -17,7 +17,9 @@ pub const SIMULATION_SCORED_FROM: f64 = 30.0;
 /// in its steady state.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ObserverSimulation {
-    /// The simulated loop left the linear range (a state beyond 1e3) or stopped being finite.
+    /// The simulated loop left the linear range (a state beyond 1e3) or stopped being finite,
+    /// or its rotor forces did (a vehicle whose allocation needs unbounded forces): then
+    /// `ripple` is infinite.
     pub diverged: bool,
     /// Rotor thrust ripple of the worst rotor: RMS of its force minus the centred 1 s mean, N.
     pub ripple: f64,
@@ -95,7 +97,12 @@ impl HoverLoop {
                 break;
             }
             let w = &x.as_slice()[W..W + 4];
-            forces.push(self.allocation.forces(w[0], &[w[1], w[2], w[3]]));
+            let f = self.allocation.forces(w[0], &[w[1], w[2], w[3]]);
+            if !f.iter().all(|v| v.is_finite()) {
+                diverged = true;
+                break;
+            }
+            forces.push(f);
             if k >= scored {
                 let (st, sr) = (obs_t.sigma(), obs_r.sigma());
                 let (at, ar) = (obs_t.alpha1(), obs_r.alpha1());
@@ -117,6 +124,16 @@ impl HoverLoop {
             });
         }
         let (ripple, frequency) = ripple_of(&forces, scored, (0.5 / h).round() as usize, h);
+        if !ripple.is_finite() {
+            // Finite forces whose spread overflows: as unbounded as the above.
+            return Some(ObserverSimulation {
+                diverged: true,
+                ripple: f64::INFINITY,
+                frequency: 0.0,
+                sigma: [f64::INFINITY; 6],
+                alpha1,
+            });
+        }
         Some(ObserverSimulation {
             diverged,
             ripple,
