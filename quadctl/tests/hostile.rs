@@ -1242,6 +1242,36 @@ fn an_unwritable_stderr_keeps_the_documented_exit_codes() {
     }
 }
 
+/// A replay whose every yaw set-point is one no heading could be (1e4 rad) is degraded by its
+/// untrusted previews, and says so with their count: not as invalid measurements or failed
+/// solves, and not as the safe command (roll and pitch stay controlled).
+#[test]
+fn a_degraded_replay_names_its_actual_causes() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut text = String::new();
+    for k in 0..20 {
+        let preview = vec!["[0.0, 0.0, 2.0, 10000.0]"; 151].join(", ");
+        text.push_str(&format!(
+            "{{\"t\": {:?}, \"p\": [0.0, 0.0, 2.0], \"v\": [0.0, 0.0, 0.0], \"eta\": [0.0, 0.0, 0.0], \"omega\": [0.0, 0.0, 0.0], \"preview\": [{preview}]}}\n",
+            k as f64 * 0.01
+        ));
+    }
+    let input = write(dir.path(), "yaw.jsonl", &text);
+    let o = run(quadctl(&["replay", "--input"]).arg(&input));
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(
+        err.contains("20 of 20 replayed samples failed") && err.contains("20 untrusted previews"),
+        "{err}"
+    );
+    assert!(
+        !err.contains("invalid measurement")
+            && !err.contains("failed solve")
+            && !err.contains("safe fallback"),
+        "{err}"
+    );
+}
+
 /// A vehicle whose rotor allocation needs unbounded forces (rotors 1e-301 m from the centre):
 /// `check` never prints `inf` or a 300-digit number, and its text and JSON agree that the
 /// observer simulation diverges. (Should such positions be refused at their key, that is

@@ -512,17 +512,47 @@ fn summary(label: &str, hp: usize, bad: &BadLines, counts: &SampleCounts) -> Cli
     }
     if counts.degraded() {
         return Err(CliError::degraded(format!(
-            "`{label}`: {} of {} replayed samples failed ({} invalid measurements, {} failed \
-             solves), more than {} %: the commands are the controller's safe fallbacks, not \
-             its law",
+            "`{label}`: {} of {} replayed samples failed, more than {} %: {}; those commands \
+             are not the controller's law on a valid input",
             counts.failed(),
             counts.samples,
-            counts.invalid_measurements,
-            counts.failed_solves,
-            quadctl_sim::DEGRADED_FRACTION * 100.0
+            quadctl_sim::DEGRADED_FRACTION * 100.0,
+            failure_causes(counts)
         )));
     }
     Ok(())
+}
+
+/// The causes of a replay's failed samples that occurred, each with its count and what the
+/// controller did about it.
+fn failure_causes(counts: &SampleCounts) -> String {
+    let plural = |n: u64| if n == 1 { "" } else { "s" };
+    let mut causes = Vec::new();
+    let n = counts.invalid_measurements;
+    if n > 0 {
+        causes.push(format!(
+            "{n} invalid measurement{} (not finite or implausible: the safe command was sent)",
+            plural(n)
+        ));
+    }
+    let n = counts.invalid_previews;
+    if n > 0 {
+        causes.push(format!(
+            "{n} untrusted preview{} (status `invalid_preview`: not H_p + 1 points, or a yaw \
+             set-point no heading could be, for which the measured heading was held; roll and \
+             pitch stayed controlled)",
+            plural(n)
+        ));
+    }
+    let n = counts.failed_solves;
+    if n > 0 {
+        causes.push(format!(
+            "{n} failed solve{} (infeasible, solver failure or invalid input in either loop: \
+             that loop's fallback was sent)",
+            plural(n)
+        ));
+    }
+    causes.join(", ")
 }
 
 #[cfg(test)]
