@@ -729,6 +729,7 @@ fn take_lock(lock: &Path, dir: &Path) -> CliResult {
                     });
             }
             Err(e) if e.kind() == ErrorKind::AlreadyExists => {
+                refuse_foreign_lock(lock)?;
                 let text = read_lock(lock);
                 let young = std::fs::metadata(lock)
                     .and_then(|m| m.modified())
@@ -772,6 +773,32 @@ fn take_lock(lock: &Path, dir: &Path) -> CliResult {
     }
     Err(CliError::failure(format!(
         "cannot take the lock `{}`: other runs keep taking it; give another --out",
+        lock.display()
+    )))
+}
+
+/// A lock is a regular file quadctl wrote: anything else at its name (a symbolic link, a
+/// directory, a FIFO) is not judged, taken over or followed, but refused by name.
+fn refuse_foreign_lock(lock: &Path) -> CliResult {
+    let Ok(meta) = std::fs::symlink_metadata(lock) else {
+        return Ok(()); // gone meanwhile: the next attempt creates it
+    };
+    if meta.is_file() {
+        return Ok(());
+    }
+    let what = if meta.file_type().is_symlink() {
+        let target = std::fs::read_link(lock)
+            .map(|t| format!(" (to `{}`)", t.display()))
+            .unwrap_or_default();
+        format!("a symbolic link{target}")
+    } else if meta.is_dir() {
+        "a directory".to_string()
+    } else {
+        "not a regular file".to_string()
+    };
+    Err(CliError::usage(format!(
+        "`{}` is {what}, not a lock quadctl writes (quadctl neither follows nor removes it); \
+         move it away or give another --out",
         lock.display()
     )))
 }

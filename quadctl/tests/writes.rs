@@ -741,6 +741,43 @@ fn an_empty_or_garbage_lock_is_taken_over_with_a_note() {
     }
 }
 
+/// A lock that is a symbolic link (here to a directory of the user's) or a directory is not a
+/// lock quadctl wrote: the run refuses, naming what it is, and neither the link nor its target
+/// is touched.
+#[cfg(unix)]
+#[test]
+fn a_lock_that_is_a_link_or_a_directory_is_refused_by_name() {
+    let dir = tempfile::tempdir().unwrap();
+    let sc = scenario(dir.path(), "small.toml", 0.2, "");
+    let important = dir.path().join("important");
+    std::fs::create_dir(&important).unwrap();
+    write(&important, "data.txt", "data");
+    let out = dir.path().join("out");
+    std::fs::create_dir(&out).unwrap();
+    let lock = out.join(".quadctl.lock");
+    std::os::unix::fs::symlink("../important", &lock).unwrap();
+    let o = fly(&out, &sc, "mpc", &[]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("is a symbolic link (to `../important`)")
+            && !stderr(&o).contains("empty"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(std::fs::symlink_metadata(&lock)
+        .unwrap()
+        .file_type()
+        .is_symlink());
+    assert_eq!(entries(&important), ["data.txt"]);
+    std::fs::remove_file(&lock).unwrap();
+    std::fs::create_dir(&lock).unwrap();
+    let o = fly(&out, &sc, "mpc", &[]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("is a directory"), "{}", stderr(&o));
+    assert!(lock.is_dir());
+    assert_eq!(entries(&out), [".quadctl.lock"]);
+}
+
 /// A lock naming a live pid that is not its run's: another process now has the pid (its start
 /// time differs), or the lock predates the last boot. Both are taken over with a note.
 #[test]
