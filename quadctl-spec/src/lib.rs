@@ -12,9 +12,11 @@ pub mod model;
 mod reader;
 mod runtime;
 mod scenario;
+pub mod shown;
 mod spec;
 
 pub use error::{SpecError, SpecErrors, SpecWarning};
+pub use fields::{valid_name, NAME_RULE};
 pub use geometry::{hover_forces, layout_rotors, mixer_of, LAYOUTS, ROTORS};
 pub use limits::*;
 pub use load::{

@@ -1185,3 +1185,151 @@ fn wind_refuses_to_replace_a_file_it_did_not_write() {
         .unwrap()
         .starts_with("t,u,v,w\n"));
 }
+
+/// A stderr that cannot be written (`2>/dev/full`) loses the diagnostics, never the exit code:
+/// an invalid scenario still exits 1, a missing file 2, a replay with bad lines 1, and a run
+/// that writes notes and warnings 0, never an abort (134).
+#[test]
+fn an_unwritable_stderr_keeps_the_documented_exit_codes() {
+    let full = Path::new("/dev/full");
+    if !full.exists() {
+        eprintln!("no /dev/full here: this test checks nothing");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let bad = write(
+        dir.path(),
+        "bad.toml",
+        "name = \"b\"\nduration = 0.5\nnot_a_key = 1\n[trajectory]\nkind = \"hover\"\npoint = [0, 0, 1]\n",
+    );
+    let lines = write(dir.path(), "bad.jsonl", "{\"t\": 0}\nnot json\n");
+    let short = hover_scenario(dir.path(), 0.2, "[0.0, 0.0, 1.0]");
+    let out = dir.path().join("out");
+    let cases: Vec<(Vec<std::ffi::OsString>, i32)> = vec![
+        (
+            vec!["fly".into(), "--scenario".into(), bad.clone().into()],
+            1,
+        ),
+        (
+            vec!["fly".into(), "--scenario".into(), "missing/x.toml".into()],
+            2,
+        ),
+        (
+            vec!["replay".into(), "--input".into(), lines.clone().into()],
+            1,
+        ),
+        (
+            vec![
+                "fly".into(),
+                "--controllers".into(),
+                "mpc".into(),
+                "--scenario".into(),
+                short.clone().into(),
+                "--out".into(),
+                out.clone().into(),
+            ],
+            0,
+        ),
+    ];
+    for (args, code) in cases {
+        let mut cmd = Command::new(bin());
+        cmd.args(&args)
+            .stdin(Stdio::null())
+            .stdout(Stdio::null())
+            .stderr(std::fs::OpenOptions::new().write(true).open(full).unwrap());
+        let status = cmd.status().unwrap();
+        assert_eq!(status.code(), Some(code), "{args:?}: {status:?}");
+    }
+}
+
+/// A replay whose every yaw set-point is one no heading could be (1e4 rad) is degraded by its
+/// untrusted previews, and says so with their count: not as invalid measurements or failed
+/// solves, and not as the safe command (roll and pitch stay controlled).
+#[test]
+fn a_degraded_replay_names_its_actual_causes() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut text = String::new();
+    for k in 0..20 {
+        let preview = vec!["[0.0, 0.0, 2.0, 10000.0]"; 151].join(", ");
+        text.push_str(&format!(
+            "{{\"t\": {:?}, \"p\": [0.0, 0.0, 2.0], \"v\": [0.0, 0.0, 0.0], \"eta\": [0.0, 0.0, 0.0], \"omega\": [0.0, 0.0, 0.0], \"preview\": [{preview}]}}\n",
+            k as f64 * 0.01
+        ));
+    }
+    let input = write(dir.path(), "yaw.jsonl", &text);
+    let o = run(quadctl(&["replay", "--input"]).arg(&input));
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(
+        err.contains("20 of 20 replayed samples failed") && err.contains("20 untrusted previews"),
+        "{err}"
+    );
+    assert!(
+        !err.contains("invalid measurement")
+            && !err.contains("failed solve")
+            && !err.contains("safe fallback"),
+        "{err}"
+    );
+}
+
+/// A vehicle whose rotor allocation needs unbounded forces (rotors 1e-301 m from the centre):
+/// `check` never prints `inf` or a 300-digit number, and its text and JSON agree that the
+/// observer simulation diverges. (Should such positions be refused at their key, that is
+/// checked instead.)
+#[test]
+fn check_says_unbounded_ripple_in_words_and_agrees_with_its_json() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(repo("specs/hummingbird.toml")).unwrap();
+    assert!(text.contains("layout = \"x\"\n"));
+    let mut text = text.replacen("layout = \"x\"\n", "", 1);
+    for (x, y, spin) in [(1, 1, "cw"), (1, -1, "ccw"), (-1, -1, "cw"), (-1, 1, "ccw")] {
+        text.push_str(&format!(
+            "\n[[vehicle.rotor]]\nposition = [{x}.2e-301, {y}.2e-301]\nspin = \"{spin}\"\n"
+        ));
+    }
+    let spec = write(dir.path(), "tiny.toml", &text);
+    let o = run(quadctl(&["check"]).arg(&spec));
+    let all = format!("{}{}", stdout(&o), stderr(&o));
+    if o.status.code() == Some(1) {
+        assert!(all.contains("vehicle.rotor"), "{all}");
+        return;
+    }
+    assert!(!all.contains(" inf ") && !has_long_number(&all), "{all}");
+    let o = run(quadctl(&["check", "--json"]).arg(&spec));
+    let j = json(&stdout(&o));
+    let observer = &j["closed_loop"]["observer"];
+    let simulated = &observer["simulated"];
+    assert!(simulated["ripple"].is_null(), "{observer}");
+    assert_eq!(simulated["diverged"], true, "{observer}");
+    let prediction = observer["describing_function"]["prediction"]
+        .as_str()
+        .unwrap_or("");
+    assert!(!has_long_number(prediction), "{prediction}");
+}
+
+/// Whether `text` holds a number of 30 or more digits in a row (a 300-digit positional float).
+fn has_long_number(text: &str) -> bool {
+    text.split(|c: char| !c.is_ascii_digit())
+        .any(|run| run.len() >= 30)
+}
+
+/// The divergence warning of a flight that leaves at once (a circle at 1e300 rad/s) prints the
+/// error in exponent form, not as 300 digits.
+#[test]
+fn the_divergence_warning_prints_huge_errors_in_exponent_form() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = repo("specs/hummingbird.toml");
+    let sc = write(
+        dir.path(),
+        "rate.toml",
+        &format!(
+            "name = \"r\"\nduration = 0.1\n[plant]\nfrom_spec = {:?}\n[trajectory]\nkind = \"circle\"\nradius = 1.5\nheight = 1.0\nrate = -1e300\n",
+            spec.display().to_string()
+        ),
+    );
+    let spec = spec.display().to_string();
+    let o = fly_into(&dir.path().join("out"), &sc, "mpc", &["--spec", &spec]);
+    let err = stderr(&o);
+    assert!(err.contains("DIVERGED"), "{err}");
+    assert!(!has_long_number(&err), "{err}");
+}

@@ -276,6 +276,12 @@ fn a_switch_cut_short_is_finished_by_the_next_run() {
     // The state of `out` when the switch to `other`'s run was killed half-way.
     let staging = out.join(".quadctl-run");
     std::fs::create_dir(&staging).unwrap();
+    // The marker quadctl writes in each staging folder it makes.
+    write(
+        &staging,
+        ".quadctl-staging",
+        "staging folder of quadctl fly, pid 1\n",
+    );
     for (name, bytes) in &completed {
         std::fs::write(staging.join(name), bytes).unwrap();
     }
@@ -296,6 +302,78 @@ fn a_switch_cut_short_is_finished_by_the_next_run() {
     );
     std::fs::remove_file(&fifo).unwrap();
     assert_one_complete_run(&out, Some(&completed));
+}
+
+/// A file of the previous run that the user edited since (it is still listed in the
+/// manifest) is neither replaced nor deleted without `--force`: the refusal names it and
+/// `--force`, before anything flies. An edit that keeps the size is caught by the manifest's
+/// hash. With `--force` the run goes ahead.
+#[test]
+fn fly_never_discards_a_listed_file_that_was_edited_since() {
+    let dir = tempfile::tempdir().unwrap();
+    let sc = scenario(dir.path(), "small.toml", 0.2, "");
+    let out = dir.path().join("out");
+    let o = fly(&out, &sc, "mpc,astsmdo", &[]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    // Deleted by a run that does not write it.
+    write(&out, "mpc_astsmdo.csv", "my precious notes\n");
+    let o = fly(&out, &sc, "mpc", &[]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(
+        err.contains("mpc_astsmdo.csv") && err.contains("--force") && err.contains("delete"),
+        "{err}"
+    );
+    assert_eq!(
+        std::fs::read_to_string(out.join("mpc_astsmdo.csv")).unwrap(),
+        "my precious notes\n"
+    );
+    // Replaced by a run that writes it: an edit of the same length.
+    let log = out.join("mpc.csv");
+    let mut bytes = std::fs::read(&log).unwrap();
+    let last = bytes.len() - 2;
+    bytes[last] = if bytes[last] == b'7' { b'8' } else { b'7' };
+    std::fs::write(&log, &bytes).unwrap();
+    let o = fly(&out, &sc, "mpc", &[]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("mpc.csv"), "{}", stderr(&o));
+    assert_eq!(std::fs::read(&log).unwrap(), bytes);
+    let o = fly(&out, &sc, "mpc", &["--force"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_ne!(std::fs::read(&log).unwrap(), bytes);
+    assert!(!out.join("mpc_astsmdo.csv").exists());
+    assert_one_complete_run(&out, None);
+}
+
+/// A folder named `.quadctl-run` that quadctl did not make (no marker in it) is never
+/// deleted: the run refuses, naming it, and leaves it as it was.
+#[test]
+fn a_staging_folder_quadctl_did_not_make_is_left_alone() {
+    let dir = tempfile::tempdir().unwrap();
+    let sc = scenario(dir.path(), "small.toml", 0.2, "");
+    let out = dir.path().join("out");
+    let staging = out.join(".quadctl-run");
+    std::fs::create_dir_all(staging.join("sub")).unwrap();
+    write(&staging, "thesis.tex", "thesis");
+    let o = fly(&out, &sc, "mpc", &[]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains(".quadctl-run") && !stderr(&o).contains("removed"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(
+        std::fs::read_to_string(staging.join("thesis.tex")).unwrap(),
+        "thesis"
+    );
+    assert!(staging.join("sub").is_dir());
+    assert!(!out.join(".quadctl.lock").exists());
+    // An empty one holds nothing to lose: removed, and the run goes ahead.
+    std::fs::remove_dir_all(&staging).unwrap();
+    std::fs::create_dir(&staging).unwrap();
+    let o = fly(&out, &sc, "mpc", &[]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_one_complete_run(&out, None);
 }
 
 /// Temporary files that a killed earlier version left in the folder (`.mpc.csv.PID.tmp`) are
@@ -661,6 +739,43 @@ fn an_empty_or_garbage_lock_is_taken_over_with_a_note() {
         assert!(!err.contains('\0'), "raw NUL echoed: {err:?}");
         assert!(!out.join(".quadctl.lock").exists());
     }
+}
+
+/// A lock that is a symbolic link (here to a directory of the user's) or a directory is not a
+/// lock quadctl wrote: the run refuses, naming what it is, and neither the link nor its target
+/// is touched.
+#[cfg(unix)]
+#[test]
+fn a_lock_that_is_a_link_or_a_directory_is_refused_by_name() {
+    let dir = tempfile::tempdir().unwrap();
+    let sc = scenario(dir.path(), "small.toml", 0.2, "");
+    let important = dir.path().join("important");
+    std::fs::create_dir(&important).unwrap();
+    write(&important, "data.txt", "data");
+    let out = dir.path().join("out");
+    std::fs::create_dir(&out).unwrap();
+    let lock = out.join(".quadctl.lock");
+    std::os::unix::fs::symlink("../important", &lock).unwrap();
+    let o = fly(&out, &sc, "mpc", &[]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("is a symbolic link (to `../important`)")
+            && !stderr(&o).contains("empty"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(std::fs::symlink_metadata(&lock)
+        .unwrap()
+        .file_type()
+        .is_symlink());
+    assert_eq!(entries(&important), ["data.txt"]);
+    std::fs::remove_file(&lock).unwrap();
+    std::fs::create_dir(&lock).unwrap();
+    let o = fly(&out, &sc, "mpc", &[]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("is a directory"), "{}", stderr(&o));
+    assert!(lock.is_dir());
+    assert_eq!(entries(&out), [".quadctl.lock"]);
 }
 
 /// A lock naming a live pid that is not its run's: another process now has the pid (its start

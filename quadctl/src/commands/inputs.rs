@@ -51,7 +51,7 @@ pub fn load_spec(path: &Path) -> CliResult<LoadedSpec> {
 pub fn load_spec_reporting(path: &Path) -> Result<LoadedSpec, LoadError> {
     let loaded = LoadedSpec::load(path)?;
     if !loaded.warnings.is_empty() {
-        eprint!("{}", loaded.render_warnings());
+        diag_raw!("{}", loaded.render_warnings());
     }
     Ok(loaded)
 }
@@ -94,7 +94,7 @@ pub fn load_scenario(arg: &str) -> CliResult<LoadedScenario> {
             match quadctl_spec::parse_scenario_in_with_warnings(&source, file, dir) {
                 Ok((scenario, warnings)) => {
                     for w in &warnings {
-                        eprint!("{}", w.render(&source));
+                        diag_raw!("{}", w.render(&source));
                     }
                     let is_paper = same_as_paper(&scenario);
                     Ok(LoadedScenario {
