@@ -299,7 +299,10 @@ enum {{
     QUADCTL_COMMAND_OK = 0,
     /** The measurement was not finite or absurd: the command is the safe one (level hover at
      * the nominal mass) and the controller's state was left untouched. */
-    QUADCTL_COMMAND_INVALID_MEASUREMENT = 1
+    QUADCTL_COMMAND_INVALID_MEASUREMENT = 1,
+    /** The yaw set-point was no heading (not finite, or past +-1e6 rad): the measured heading
+     * was held; a command to fly, not to trust. */
+    QUADCTL_COMMAND_INVALID_PREVIEW = 2
 }};
 
 /** What the controller measures at a sample. */

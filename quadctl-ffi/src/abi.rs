@@ -117,6 +117,10 @@ pub mod solve {
 pub const COMMAND_OK: u32 = 0;
 /// `QUADCTL_COMMAND_INVALID_MEASUREMENT`.
 pub const COMMAND_INVALID_MEASUREMENT: u32 = 1;
+/// `QUADCTL_COMMAND_INVALID_PREVIEW`: the yaw set-point was no heading (not finite, or past
+/// ±1e6 rad), so the measured heading was held: a command to fly, not to trust (the Rust
+/// `Command::preview_mismatch`; a preview of another length is refused instead).
+pub const COMMAND_INVALID_PREVIEW: u32 = 2;
 
 /// `quadctl_subsystem`: [`SubsystemDiagnostics`] in C layout.
 #[repr(C)]
@@ -185,7 +189,7 @@ pub struct Command {
     pub translation: Subsystem,
     /// Rotational diagnostics.
     pub rotation: Subsystem,
-    /// [`COMMAND_OK`] or [`COMMAND_INVALID_MEASUREMENT`].
+    /// [`COMMAND_OK`], [`COMMAND_INVALID_MEASUREMENT`] or [`COMMAND_INVALID_PREVIEW`].
     pub status: u32,
     /// Rotors whose command was clipped, bit i for rotor i+1.
     pub saturated: u32,
@@ -202,8 +206,9 @@ impl From<&quadctl_runtime::Command<Real>> for Command {
             translation: Subsystem::from(&c.translation),
             rotation: Subsystem::from(&c.rotation),
             status: match c.status {
-                CommandStatus::Ok => COMMAND_OK,
                 CommandStatus::InvalidMeasurement => COMMAND_INVALID_MEASUREMENT,
+                CommandStatus::Ok if c.preview_mismatch => COMMAND_INVALID_PREVIEW,
+                CommandStatus::Ok => COMMAND_OK,
             },
             saturated: u32::from(c.saturated),
         }
