@@ -203,7 +203,7 @@ impl Check {
                 "    attitude loop lag (pitch on a ramp): {:.3} s; inversion.feedforward = \"{}\", feedforward_lead = {} s\n",
                 lag,
                 spec.inversion.feedforward.as_str(),
-                spec.inversion.feedforward_lead
+                quadctl_spec::shown::number(spec.inversion.feedforward_lead)
             ),
             None => "    attitude loop lag: the pitch loop does not settle on a ramp\n".to_string(),
         });
@@ -211,12 +211,12 @@ impl Check {
             None => {}
             Some(None) => text.push_str("    circle: the loop does not settle on it\n"),
             Some(Some(p)) => text.push_str(&format!(
-                "    circle r {} m at {} rad/s ({:.2} m/s): error {:.2} cm RMS, {:.2} cm max; flown radius {:.3}x, {:.0} ms {}\n",
-                p.circle.radius,
-                p.circle.rate,
-                p.circle.radius * p.circle.rate.abs(),
-                100.0 * p.rms,
-                100.0 * p.max,
+                "    circle r {} m at {} rad/s ({} m/s): error {} cm RMS, {} cm max; flown radius {:.3}x, {:.0} ms {}\n",
+                quadctl_spec::shown::number(p.circle.radius),
+                quadctl_spec::shown::number(p.circle.rate),
+                quadctl_spec::shown::fixed(p.circle.radius * p.circle.rate.abs(), 2),
+                quadctl_spec::shown::fixed(100.0 * p.rms, 2),
+                quadctl_spec::shown::fixed(100.0 * p.max, 2),
                 p.amplitude_ratio,
                 1000.0 * p.lead.abs(),
                 if p.lead >= 0.0 { "ahead" } else { "behind" },
