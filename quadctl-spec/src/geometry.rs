@@ -6,7 +6,7 @@ use quadctl_runtime::mixer::{hex_x_rotors, octo_x_rotors, plus_rotors, x_rotors}
 use quadctl_runtime::{Degenerate, Mixer, Rotor, Spin};
 
 use crate::model::Layout;
-use crate::reader::{Ctx, Section};
+use crate::reader::{Ctx, Rule, Section};
 
 /// The named layouts with their spellings.
 pub const LAYOUTS: [(&str, Layout); 4] = [
@@ -93,6 +93,30 @@ pub(crate) fn read_geometry(
     let rotor_entry = s.get("rotor");
     let Some(entry) = rotor_entry else {
         let layout = layout.unwrap_or(inputs.default.0);
+        if layout == Layout::Rotors {
+            // from_spec's own tables fix every rotor's position and coefficients: an override
+            // of the vehicle-wide value would change nothing, so it is refused, not ignored.
+            let mut overridden = false;
+            for key in ["arm_length", "lift_coefficient", "torque_coefficient"] {
+                if let Some(e) = s.get(key) {
+                    let found = ctx.text(&e.span);
+                    ctx.error(
+                        &e.path,
+                        e.span.clone(),
+                        format!(
+                            "no `{key}` over a from_spec vehicle of [[vehicle.rotor]] tables (they \
+                             fix each rotor's); give [[{}]] tables of the plant's own",
+                            s.path_of("rotor")
+                        ),
+                        found,
+                    );
+                    overridden = true;
+                }
+            }
+            if overridden {
+                return None;
+            }
+        }
         let rotors = match layout_rotors(layout, inputs.arm?, inputs.lift?, inputs.torque?) {
             Some(r) => r,
             // Only a default can be `Rotors`: from_spec's, already checked.
@@ -114,8 +138,16 @@ pub(crate) fn read_geometry(
         return None;
     }
     let mut tables = entry.tables(ctx)?;
-    if !ROTORS.contains(&tables.len()) {
-        let n = tables.len();
+    // Every table is read, so that its own errors are reported with a wrong count.
+    let mut rotors = Vec::with_capacity(tables.len());
+    for t in tables.iter_mut() {
+        rotors.push(read_rotor(ctx, t, inputs.lift, inputs.torque));
+    }
+    for t in tables {
+        t.finish(ctx);
+    }
+    if !ROTORS.contains(&rotors.len()) {
+        let n = rotors.len();
         ctx.error(
             &entry.path,
             entry.span.clone(),
@@ -126,19 +158,7 @@ pub(crate) fn read_geometry(
             ),
             format!("{n} table{}", if n == 1 { "" } else { "s" }),
         );
-        for t in tables {
-            let mut t = t;
-            t.accept_any_key();
-            t.finish(ctx);
-        }
         return None;
-    }
-    let mut rotors = Vec::with_capacity(tables.len());
-    for t in tables.iter_mut() {
-        rotors.push(read_rotor(ctx, t, inputs.lift, inputs.torque));
-    }
-    for t in tables {
-        t.finish(ctx);
     }
     let rotors: Vec<Rotor> = rotors.into_iter().collect::<Option<_>>()?;
     if let Err(why) = hover_forces(&rotors, 1.0) {
@@ -150,9 +170,40 @@ pub(crate) fn read_geometry(
         );
         return None;
     }
+    // Each axis needs a moment arm: rotors spread less than a millimetre along x or y give
+    // pitch or roll next to no authority (the independence test above is scale-free).
+    let span = |axis: usize| {
+        let values = rotors.iter().map(|r| r.position[axis]);
+        values.clone().fold(f64::MIN, f64::max) - values.fold(f64::MAX, f64::min)
+    };
+    let (min_arm, _) = crate::limits::plausible::ARM_LENGTH;
+    if span(0) < min_arm || span(1) < min_arm {
+        ctx.error(
+            &entry.path,
+            entry.span.clone(),
+            format!(
+                "rotors spread at least {min_arm} m along x and along y (moment arms for pitch \
+                 and roll)"
+            ),
+            format!(
+                "a spread of {} m along x, {} m along y",
+                crate::shown::number(span(0)),
+                crate::shown::number(span(1))
+            ),
+        );
+        return None;
+    }
     check_hover(ctx, &entry.path, entry.span.clone(), &rotors, inputs.weight)?;
     Some((Layout::Rotors, rotors))
 }
+
+/// A rotor's body coordinate: within the plausible arm length of the centre (a position typed
+/// in cm or mm is an error at its line, as `arm_length` is).
+const ROTOR_COORDINATE: Rule = Rule {
+    ok: |x| x.abs() <= crate::limits::plausible::ARM_LENGTH.1,
+    text: "a coordinate in -100..=100 m",
+    range: None,
+};
 
 /// One `[[rotor]]` table: `position` (2 or 3 numbers), `spin`, optional coefficients.
 fn read_rotor(
@@ -166,7 +217,7 @@ fn read_rotor(
         "position",
         "an array of 2 or 3 numbers (x, y[, z]) in m",
     ) {
-        Some(e) => e.position(ctx),
+        Some(e) => e.position(ctx, ROTOR_COORDINATE),
         None => None,
     };
     let spin = t.choice(ctx, "spin", &Spin::SPELLINGS);

@@ -484,13 +484,13 @@ impl<'d> Entry<'d> {
     }
 
     /// A rotor position: 2 or 3 finite numbers (x, y[, z]); z is accepted and not used.
-    pub(crate) fn position(&self, ctx: &mut Ctx<'_>) -> Option<[f64; 2]> {
+    pub(crate) fn position(&self, ctx: &mut Ctx<'_>, rule: Rule) -> Option<[f64; 2]> {
         match self.item.as_value() {
             Some(Value::Array(a)) if a.len() == 2 => {
-                self.elements::<2>(ctx, a, Rule::FINITE).map(|s| s.value)
+                self.elements::<2>(ctx, a, rule).map(|s| s.value)
             }
             Some(Value::Array(a)) if a.len() == 3 => self
-                .elements::<3>(ctx, a, Rule::FINITE)
+                .elements::<3>(ctx, a, rule)
                 .map(|s| [s.value[0], s.value[1]]),
             _ => {
                 self.type_error(ctx, "an array of 2 or 3 numbers (x, y[, z]) in m");

@@ -179,3 +179,32 @@ fn without_from_spec_the_physical_keys_stay_required() {
         "{keys:?}"
     );
 }
+
+#[test]
+fn a_coefficient_over_a_spec_of_rotor_tables_is_refused_not_ignored() {
+    // The rotor tables of the spec fix each rotor's position and coefficients: a vehicle-wide
+    // override would fly the spec's own rotors, so it is an error at its key; the plant's own
+    // tables are the way to change them. Over a named layout the override applies.
+    let dir = temp_dir("rotor-tables");
+    let rotors = "\n[[vehicle.rotor]]\nposition = [0.12, 0.12]\nspin = \"cw\"\n\
+        [[vehicle.rotor]]\nposition = [0.12, -0.12]\nspin = \"ccw\"\n\
+        [[vehicle.rotor]]\nposition = [-0.12, -0.12]\nspin = \"cw\"\n\
+        [[vehicle.rotor]]\nposition = [-0.12, 0.12]\nspin = \"ccw\"\n";
+    fs::write(dir.join("tables.toml"), format!("{PAPER_SPEC}{rotors}")).expect("write");
+    for key in [
+        "lift_coefficient = 6e-6",
+        "torque_coefficient = 2e-7",
+        "arm_length = 0.3",
+    ] {
+        let text = scenario(&format!("from_spec = \"tables.toml\"\n{key}"));
+        let e = parse_scenario_in(&text, "mine.toml", &dir).unwrap_err();
+        let name = key.split(' ').next().unwrap();
+        assert_eq!(e.errors.len(), 1, "{key}: {e}");
+        assert_eq!(e.errors[0].key, format!("plant.{name}"), "{e}");
+        assert!(e.errors[0].expected.contains("[[plant.rotor]]"), "{e}");
+    }
+    let text = scenario("from_spec = \"../hummingbird.toml\"\nlift_coefficient = 6e-6");
+    let s = parse_scenario_in(&text, "mine.toml", &scenarios_dir()).expect("parses");
+    assert!(s.plant.rotors.iter().all(|r| r.lift_coefficient == 6e-6));
+    let _ = fs::remove_dir_all(&dir);
+}
