@@ -403,10 +403,6 @@ fn read_vehicle(ctx: &mut Ctx<'_>, s: &mut Section<'_>) -> Option<Vehicle> {
         DEFAULT_ROTOR_SPEED_MAX,
         ROTOR_SPEED_MAX,
     );
-    if let (Some(m), Some(b), Some(g), Some(w)) = (mass, lift_coefficient, gravity, rotor_speed_max)
-    {
-        lift_check(ctx, s, m, b, g, w);
-    }
     let geometry = crate::geometry::read_geometry(
         ctx,
         s,
@@ -419,6 +415,10 @@ fn read_vehicle(ctx: &mut Ctx<'_>, s: &mut Section<'_>) -> Option<Vehicle> {
         },
     );
     let (layout, rotors) = geometry?;
+    if let (Some(m), Some(g), Some(w)) = (mass, gravity, rotor_speed_max) {
+        let lift: f64 = rotors.iter().map(|r| r.lift_coefficient).sum();
+        lift_check(ctx, s, m, lift, g, w, rotors.len());
+    }
     Some(Vehicle {
         mass: mass?,
         arm_length: arm_length?,
@@ -478,12 +478,21 @@ pub(crate) fn torque_coefficient(
     }
 }
 
-/// The rotors at `rotor_speed_max` must lift the vehicle: 4·b·ω_max² > m·g. The error is at
+/// The rotors at `rotor_speed_max` must lift the vehicle: Σ b_i·ω_max² > m·g, with `lift` =
+/// Σ b_i over the `rotors` rotors (each its own coefficient). The error is at
 /// `rotor_speed_max` (or the `[vehicle]` table when it is left at its default).
-fn lift_check(ctx: &mut Ctx<'_>, s: &mut Section<'_>, mass: f64, b: f64, g: f64, w_max: f64) {
-    let lift = 4.0 * b * w_max * w_max;
+fn lift_check(
+    ctx: &mut Ctx<'_>,
+    s: &mut Section<'_>,
+    mass: f64,
+    lift: f64,
+    g: f64,
+    w_max: f64,
+    rotors: usize,
+) {
+    let thrust = lift * w_max * w_max;
     let weight = mass * g;
-    if lift > weight {
+    if thrust > weight {
         return;
     }
     let (span, found) = match s.get("rotor_speed_max") {
@@ -494,12 +503,12 @@ fn lift_check(ctx: &mut Ctx<'_>, s: &mut Section<'_>, mass: f64, b: f64, g: f64,
         &s.path_of("rotor_speed_max"),
         span,
         format!(
-            "a rotor speed whose thrust lifts the vehicle: 4·b·ω_max² = {} N is not more than \
-             its weight m·g = {} N; raise rotor_speed_max above {:.1} rad/s or check mass and \
-             lift_coefficient",
-            newtons(lift),
+            "a rotor speed whose thrust lifts the vehicle: the {rotors} rotors' Σ b_i·ω_max² = {} N \
+             is not more than its weight m·g = {} N; raise rotor_speed_max above {:.1} rad/s or \
+             check mass and the lift coefficients",
+            newtons(thrust),
             newtons(weight),
-            (weight / (4.0 * b)).sqrt()
+            (weight / lift).sqrt()
         ),
         found,
     );
