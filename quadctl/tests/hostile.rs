@@ -1242,7 +1242,7 @@ fn an_unwritable_stderr_keeps_the_documented_exit_codes() {
     }
 }
 
-/// A replay whose every yaw set-point is one no heading could be (1e4 rad) is degraded by its
+/// A replay whose every yaw set-point is one no heading could be (1e7 rad) is degraded by its
 /// untrusted previews, and says so with their count: not as invalid measurements or failed
 /// solves, and not as the safe command (roll and pitch stay controlled).
 #[test]
@@ -1250,7 +1250,7 @@ fn a_degraded_replay_names_its_actual_causes() {
     let dir = tempfile::tempdir().unwrap();
     let mut text = String::new();
     for k in 0..20 {
-        let preview = vec!["[0.0, 0.0, 2.0, 10000.0]"; 151].join(", ");
+        let preview = vec!["[0.0, 0.0, 2.0, 1e7]"; 151].join(", ");
         text.push_str(&format!(
             "{{\"t\": {:?}, \"p\": [0.0, 0.0, 2.0], \"v\": [0.0, 0.0, 0.0], \"eta\": [0.0, 0.0, 0.0], \"omega\": [0.0, 0.0, 0.0], \"preview\": [{preview}]}}\n",
             k as f64 * 0.01
