@@ -151,7 +151,12 @@ fn invalid_measurement_returns_safe_command_and_keeps_state() {
             ..hover(1.0)
         },
         Measurement {
-            eta: [0.0, 0.0, 5e3],
+            eta: [5e3, 0.0, 0.0],
+            ..hover(1.0)
+        },
+        // The yaw may be unwrapped, up to MAX_YAW.
+        Measurement {
+            eta: [0.0, 0.0, 5e6],
             ..hover(1.0)
         },
     ];
