@@ -117,10 +117,14 @@ def test_a_yaw_column_equals_replays_points_of_four_bit_for_bit(cli, tmp_path, o
     for k, ((*_, cmd), rust) in enumerate(zip(flight, out)):
         assert fields(cmd) == replay_fields(rust), k
     assert [out[k]["status"] for k in INVALID] == ["invalid_measurement"] * len(INVALID)
-    valid = [cmd for k, (*_, cmd) in enumerate(flight) if k not in INVALID]
-    # ψ_d runs from 2.8 past π to 5.8; the commands stay on the measured branch, 2π below.
-    psi_c = np.array([cmd.eta_c[2] for cmd in valid])
-    assert psi_c.min() < -3.0 and psi_c.max() < 0.0, (psi_c.min(), psi_c.max())
+    valid = [(pv, cmd) for k, (*_, pv, cmd) in enumerate(flight) if k not in INVALID]
+    # ψ_d runs from 2.8 past π to 5.8 and the measured yaw from 2.8 − 2π: the commands are on
+    # the measured heading's branch reduced to a half turn, so they pass from +π to −π with
+    # it, and each is ψ_d(k + lead) modulo 2π (lead: feedforward_lead = 0.1 s, 10 samples).
+    psi_c = np.array([cmd.eta_c[2] for _, cmd in valid])
+    assert np.abs(psi_c).max() < np.pi + 0.5 and psi_c.min() < -2.5 and psi_c.max() > 3.0
+    gap = [np.angle(np.exp(1j * (cmd.eta_c[2] - pv[10, 3]))) for pv, cmd in valid]
+    assert np.abs(gap).max() < 1e-9, np.abs(gap).max()
     # The vehicle turned with it: the last measured yaw is the set-point's, 2π below.
     t, _, _, eta, *_ = flight[-1]
     assert abs(eta[2] + 2 * np.pi - hb_yaw(t)) < 0.1, (eta[2], hb_yaw(t))
