@@ -134,6 +134,12 @@ impl OutDir {
         if !marked {
             // Empty: a run killed as it made the folder; nothing to lose.
             if std::fs::remove_dir(&self.staging).is_ok() {
+                diag!(
+                    "note: removed `{}`, the unfinished (empty) staging folder of a run killed as \
+                     it made it; the previous run in {} is as it was",
+                    self.staging.display(),
+                    self.dir.display()
+                );
                 return Ok(());
             }
             return Err(CliError::usage(format!(
