@@ -15,6 +15,7 @@ mod cli;
 mod commands;
 mod controllers;
 mod error;
+mod fnv;
 #[cfg(test)]
 mod fuzz;
 mod generated;

@@ -28,6 +28,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{CliError, CliResult};
+use crate::fnv::{self, fnv1a};
 use crate::output;
 
 /// The lock's file name.
@@ -501,23 +502,11 @@ fn tree_size(dir: &Path) -> (usize, u64) {
     })
 }
 
-/// FNV-1a 64-bit offset basis and prime.
-const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
-const FNV_PRIME: u64 = 0x0000_0100_0000_01b3;
-
-fn fnv1a(mut h: u64, bytes: &[u8]) -> u64 {
-    for &b in bytes {
-        h ^= u64::from(b);
-        h = h.wrapping_mul(FNV_PRIME);
-    }
-    h
-}
-
 /// The FNV-1a 64-bit hash of `bytes`, 16 lower-case hex digits: what a manifest records to
 /// tell a file edited since from the one the run wrote (a check against accidents, not an
 /// adversary).
 pub fn content_hash(bytes: &[u8]) -> String {
-    format!("{:016x}", fnv1a(FNV_OFFSET, bytes))
+    format!("{:016x}", fnv1a(fnv::OFFSET, bytes))
 }
 
 /// [`content_hash`] of the file at `path`, read in chunks.
@@ -525,7 +514,7 @@ fn file_hash(path: &Path) -> std::io::Result<String> {
     use std::io::Read;
     let mut file = std::fs::File::open(path)?;
     let mut buf = vec![0u8; 1 << 16];
-    let mut h = FNV_OFFSET;
+    let mut h = fnv::OFFSET;
     loop {
         let n = file.read(&mut buf)?;
         if n == 0 {

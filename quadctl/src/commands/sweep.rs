@@ -81,11 +81,7 @@ pub struct Identity {
 /// FNV-1a (64 bits) of `value`'s `Debug` text: the same parsed spec or scenario gives the same
 /// hash in every process of one quadctl build, whatever file or path it was read from.
 pub fn content_hash(value: &impl std::fmt::Debug) -> u64 {
-    format!("{value:?}")
-        .bytes()
-        .fold(0xcbf2_9ce4_8422_2325, |h, b| {
-            (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
-        })
+    crate::fnv::fnv1a(crate::fnv::OFFSET, format!("{value:?}").as_bytes())
 }
 
 impl Identity {
