@@ -284,7 +284,18 @@ fn design_and_step(spec: &Spec, tally: &Tally) -> Result<(), TestCaseError> {
         // f32 with bounds: refused by name (the validator refuses it first).
         Err(_) => return Ok(()),
     };
-    let mut c: InMemoryController = law.build(spec.observer.kind);
+    match law.rotors() {
+        6 => step_finite::<6>(&law, spec),
+        8 => step_finite::<8>(&law, spec),
+        _ => step_finite::<4>(&law, spec),
+    }
+}
+
+/// Every command of `law`'s controller of `N` rotors on [`measurements`] is finite or flagged.
+fn step_finite<const N: usize>(law: &InMemoryLaw, spec: &Spec) -> Result<(), TestCaseError> {
+    let mut c: InMemoryController<N> = law
+        .build(spec.observer.kind)
+        .map_err(|e| TestCaseError::fail(format!("{e:?}")))?;
     let preview = vec![[0.0, 0.0, 2.0]; c.preview_len() + 1];
     for m in measurements() {
         let cmd = c.step(&m, &preview);
@@ -347,7 +358,9 @@ fn fly(scenario: &Scenario, tally: &Tally) -> Result<(), TestCaseError> {
         return Ok(());
     }
     tally.deeper.set(tally.deeper.get() + 1);
-    let mut c = flight_law().build(quadctl_runtime::ObserverKind::Astsmdo);
+    let mut c = flight_law()
+        .build::<4>(quadctl_runtime::ObserverKind::Astsmdo)
+        .expect("hover-small has four rotors");
     let options = quadctl_sim::RunOptions {
         duration: Some(FLIGHT),
         log: true,

@@ -10,40 +10,43 @@
 use quadctl_codegen::design::law::{DesignLaw, SubsystemLaw};
 use quadctl_codegen::Design;
 use quadctl_runtime::{self as rt, Command, Controller, Measurement, ObserverKind};
-use quadctl_sim::Narrow;
+use quadctl_sim::{AnyController, Narrow};
 use quadctl_spec::{Precision, Spec};
 
 use crate::load::{design_error, LoadError, LoadedSpec};
 
-/// The f64 laws and core parameters.
-type Double = (SubsystemLaw, SubsystemLaw, rt::CoreParams);
-/// The f32 laws, the f32 core parameters and the f64 sample time.
-type Single = (DesignLaw<f32>, DesignLaw<f32>, rt::CoreParams<f32>, f64);
-
-/// The f64 in-memory controller.
-pub type DoubleCore = rt::Core<SubsystemLaw, SubsystemLaw>;
-/// The f32 in-memory controller behind its f64 interface.
-pub type SingleCore = Narrow<rt::Core<DesignLaw<f32>, DesignLaw<f32>, f32>, f32>;
+/// The f64 in-memory controller of `N` rotors.
+pub type DoubleCore<const N: usize = 4> = rt::Core<SubsystemLaw, SubsystemLaw, f64, N>;
+/// The f32 in-memory controller of `N` rotors behind its f64 interface.
+pub type SingleCore<const N: usize = 4> =
+    Narrow<rt::Core<DesignLaw<f32>, DesignLaw<f32>, f32, N>, f32>;
 
 /// A spec's laws and runtime parameters, ready to build controllers of any observer kind.
 #[derive(Debug, Clone)]
-pub enum InMemoryLaw {
-    /// `precision = "f64"` (bounded or not).
-    F64(Box<Double>),
-    /// `precision = "f32"` (unconstrained).
-    F32(Box<Single>),
+pub struct InMemoryLaw {
+    laws: Laws,
+    /// The spec, for its runtime parameters at its rotor count.
+    spec: Box<Spec>,
 }
 
-/// Why a spec has no in-memory law.
+/// The two subsystems' laws at the spec's precision.
+#[derive(Debug, Clone)]
+enum Laws {
+    /// `precision = "f64"` (bounded or not).
+    F64(Box<(SubsystemLaw, SubsystemLaw)>),
+    /// `precision = "f32"` (unconstrained).
+    F32(Box<(DesignLaw<f32>, DesignLaw<f32>)>),
+}
+
+/// Why a spec has no in-memory law, or no controller of the rotor count asked for.
 #[derive(Debug)]
 pub enum InMemoryError {
     /// The design failed (what `quadctl check` refuses).
     Design(quadctl_codegen::Error),
     /// f32 with bounds: the QP runs in f64 only (the validator refuses this spec first).
     BoundedF32,
-    /// A vehicle of 6 or 8 rotors: the in-memory controllers (and so `quadctl fly`, replay and
-    /// the Python package) command four; the generated module and
-    /// `quadctl_runtime::Core<_, _, _, N>` command any of 4, 6 and 8.
+    /// A controller of another rotor count than the spec's was asked for
+    /// ([`InMemoryLaw::build`]); holds the spec's count.
     RotorCount(usize),
 }
 
@@ -59,27 +62,24 @@ impl InMemoryLaw {
 
     /// The laws of `design`, the design of `spec`.
     pub fn from_design(spec: &Spec, design: &Design) -> Result<Self, InMemoryError> {
-        let rotors = spec.vehicle.rotors.len();
-        if rotors != 4 {
-            return Err(InMemoryError::RotorCount(rotors));
-        }
-        Ok(match spec.precision {
-            Precision::F64 => InMemoryLaw::F64(Box::new((
+        let laws = match spec.precision {
+            Precision::F64 => Laws::F64(Box::new((
                 SubsystemLaw::new(&design.translation),
                 SubsystemLaw::new(&design.rotation),
-                spec.core_params(),
             ))),
             Precision::F32 => {
                 if bounded(spec) {
                     return Err(InMemoryError::BoundedF32);
                 }
-                InMemoryLaw::F32(Box::new((
+                Laws::F32(Box::new((
                     DesignLaw::new(&design.translation),
                     DesignLaw::new(&design.rotation),
-                    spec.core_params().cast(),
-                    spec.sample_time,
                 )))
             }
+        };
+        Ok(InMemoryLaw {
+            laws,
+            spec: Box::new(spec.clone()),
         })
     }
 
@@ -87,46 +87,70 @@ impl InMemoryLaw {
     /// design at the line and column of the key responsible (invalid), f32 with bounds a usage
     /// error.
     pub fn load(loaded: &LoadedSpec) -> Result<Self, LoadError> {
-        InMemoryLaw::new(&loaded.spec).map_err(|e| match e {
-            InMemoryError::Design(e) => design_error(loaded, &e),
-            InMemoryError::BoundedF32 => LoadError::usage(format!(
-                "`{}`: f32 is available for unconstrained laws; the QP runs in f64",
-                loaded.label
-            )),
-            InMemoryError::RotorCount(n) => LoadError::usage(format!(
-                "`{}`: a vehicle of {n} rotors: this command flies 4-rotor specs; build {n}-rotor \
-                 controllers through build.rs (the generated module's `Controller` commands {n} \
-                 rotors) and fly them with `quadctl_sim::Plant::<{n}>`",
-                loaded.label
-            )),
-        })
+        InMemoryLaw::new(&loaded.spec).map_err(|e| in_memory_error(loaded, e))
     }
 
     /// The precision the laws run in.
     pub fn precision(&self) -> Precision {
-        match self {
-            InMemoryLaw::F64(_) => Precision::F64,
-            InMemoryLaw::F32(_) => Precision::F32,
+        match self.laws {
+            Laws::F64(_) => Precision::F64,
+            Laws::F32(_) => Precision::F32,
         }
     }
 
-    /// A controller at rest with observer `kind`.
-    pub fn build(&self, kind: ObserverKind) -> InMemoryController {
-        match self {
-            InMemoryLaw::F64(laws) => {
-                let (t, r, params) = &**laws;
-                let mut params = *params;
-                params.observer.kind = kind;
+    /// The spec's rotor count (4, 6 or 8): the `N` of [`InMemoryLaw::build`].
+    pub fn rotors(&self) -> usize {
+        self.spec.vehicle.rotors.len()
+    }
+
+    /// A controller of `N` rotors at rest with observer `kind`;
+    /// [`InMemoryError::RotorCount`] when the spec has another count.
+    pub fn build<const N: usize>(
+        &self,
+        kind: ObserverKind,
+    ) -> Result<InMemoryController<N>, InMemoryError> {
+        let mut params = self
+            .spec
+            .core_params_for::<N>()
+            .ok_or(InMemoryError::RotorCount(self.rotors()))?;
+        params.observer.kind = kind;
+        Ok(match &self.laws {
+            Laws::F64(laws) => {
+                let (t, r) = &**laws;
                 InMemoryController::F64(Box::new(rt::Core::new(params, t.clone(), r.clone())))
             }
-            InMemoryLaw::F32(laws) => {
-                let (t, r, params, ts) = &**laws;
-                let mut params = *params;
-                params.observer.kind = kind;
-                let core = rt::Core::new(params, t.clone(), r.clone());
-                InMemoryController::F32(Box::new(Narrow::new(core, *ts)))
+            Laws::F32(laws) => {
+                let (t, r) = &**laws;
+                let core = rt::Core::new(params.cast(), t.clone(), r.clone());
+                InMemoryController::F32(Box::new(Narrow::new(core, self.spec.sample_time)))
             }
-        }
+        })
+    }
+
+    /// A controller of the spec's rotor count at rest with observer `kind`, the count known
+    /// at run time (what `quadctl fly` flies).
+    pub fn build_any(&self, kind: ObserverKind) -> Result<AnyController, InMemoryError> {
+        Ok(match self.rotors() {
+            4 => AnyController::Four(Box::new(self.build::<4>(kind)?)),
+            6 => AnyController::Six(Box::new(self.build::<6>(kind)?)),
+            8 => AnyController::Eight(Box::new(self.build::<8>(kind)?)),
+            n => return Err(InMemoryError::RotorCount(n)),
+        })
+    }
+}
+
+/// An [`InMemoryError`] as the CLI words it, for `loaded`.
+pub fn in_memory_error(loaded: &LoadedSpec, e: InMemoryError) -> LoadError {
+    match e {
+        InMemoryError::Design(e) => design_error(loaded, &e),
+        InMemoryError::BoundedF32 => LoadError::usage(format!(
+            "`{}`: f32 is available for unconstrained laws; the QP runs in f64",
+            loaded.label
+        )),
+        InMemoryError::RotorCount(n) => LoadError::usage(format!(
+            "`{}`: a vehicle of {n} rotors, where a controller of another count was asked for",
+            loaded.label
+        )),
     }
 }
 
@@ -134,16 +158,17 @@ fn bounded(spec: &Spec) -> bool {
     spec.translation.constraints.is_some() || spec.rotation.constraints.is_some()
 }
 
-/// An in-memory controller at the spec's precision, behind the f64 [`Controller`] interface.
+/// An in-memory controller of `N` rotors at the spec's precision, behind the f64
+/// [`Controller`] interface.
 #[derive(Debug, Clone)]
-pub enum InMemoryController {
+pub enum InMemoryController<const N: usize = 4> {
     /// f64.
-    F64(Box<DoubleCore>),
+    F64(Box<DoubleCore<N>>),
     /// f32 behind [`Narrow`].
-    F32(Box<SingleCore>),
+    F32(Box<SingleCore<N>>),
 }
 
-impl InMemoryController {
+impl<const N: usize> InMemoryController<N> {
     /// Switch the observer kind, as [`rt::Core::set_observer`] does: the observers restart,
     /// the MPC state (held u_mpc, warm start) carries on.
     pub fn set_observer(&mut self, kind: ObserverKind) {
@@ -168,7 +193,7 @@ impl InMemoryController {
     }
 }
 
-impl Controller for InMemoryController {
+impl<const N: usize> Controller<f64, N> for InMemoryController<N> {
     fn sample_time(&self) -> f64 {
         match self {
             InMemoryController::F64(c) => c.sample_time(),
@@ -187,7 +212,7 @@ impl Controller for InMemoryController {
         measurement: &Measurement,
         preview: &[[f64; 3]],
         yaw: &[f64],
-    ) -> Command {
+    ) -> Command<f64, N> {
         match self {
             InMemoryController::F64(c) => c.step_with_yaw(measurement, preview, yaw),
             InMemoryController::F32(c) => c.step_with_yaw(measurement, preview, yaw),
@@ -226,8 +251,8 @@ mod tests {
         let law32 = InMemoryLaw::new(&single).unwrap();
         assert_eq!(law32.precision(), Precision::F32);
         let preview: Vec<[f64; 3]> = (0..=150).map(|i| [0.0035 * i as f64, 5.0, 2.0]).collect();
-        let mut c = law.build(ObserverKind::Astsmdo);
-        let mut c32 = law32.build(ObserverKind::Astsmdo);
+        let mut c = law.build::<4>(ObserverKind::Astsmdo).unwrap();
+        let mut c32 = law32.build::<4>(ObserverKind::Astsmdo).unwrap();
         assert_eq!(c.preview_len(), 150);
         assert_eq!(c.sample_time(), 0.01);
         assert_eq!(c32.sample_time(), 0.01);
@@ -246,7 +271,7 @@ mod tests {
         c.set_observer(ObserverKind::Stsmdo);
         assert_eq!(c.observer(), ObserverKind::Stsmdo);
         c.reset();
-        let mut fresh = law.build(ObserverKind::Stsmdo);
+        let mut fresh = law.build::<4>(ObserverKind::Stsmdo).unwrap();
         assert_eq!(
             c.step(&measurement(), &preview),
             fresh.step(&measurement(), &preview)

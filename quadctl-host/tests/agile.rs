@@ -32,7 +32,7 @@ fn scenario(name: &str) -> Scenario {
 
 fn fly(spec: &Spec, scenario: &Scenario, observer: ObserverKind) -> Vec<LogRow> {
     let law = InMemoryLaw::new(spec).expect("design");
-    let mut controller = law.build(observer);
+    let mut controller = law.build::<4>(observer).unwrap();
     let options = RunOptions {
         log: true,
         ..Default::default()
@@ -218,7 +218,8 @@ fn a_yaw_set_point_no_heading_could_be_holds_the_measured_heading_and_says_so() 
     let spec = spec();
     let mut controller = InMemoryLaw::new(&spec)
         .expect("design")
-        .build(ObserverKind::None);
+        .build::<4>(ObserverKind::None)
+        .unwrap();
     let m = Measurement {
         p: [0.0, 0.0, 1.0],
         v: [0.0; 3],
@@ -269,14 +270,14 @@ fn a_preview_point_the_feed_forward_cannot_use_holds_the_translation_and_keeps_t
         ..Measurement::default()
     };
     let hover = spec.vehicle.mass * spec.vehicle.gravity;
-    let mut base = law.build(ObserverKind::None);
+    let mut base = law.build::<4>(ObserverKind::None).unwrap();
     let good = base.step(&m, &vec![[0.0, 0.0, 1.0]; base.preview_len() + 1]);
     assert_eq!(good.translation.status, SolveStatus::Unconstrained);
     // Every point the feed-forward reads (s0, s1, s2 and the lead's three), non-finite or
     // absurdly far: the translational move is 0 and flagged, the thrust is the hover's.
     for row in [0, 1, 2, lead - 1, lead, lead + 1] {
         for bad in [f64::NAN, f64::INFINITY, 1e200] {
-            let mut c = law.build(ObserverKind::None);
+            let mut c = law.build::<4>(ObserverKind::None).unwrap();
             let mut preview = vec![[0.0, 0.0, 1.0]; c.preview_len() + 1];
             preview[row][0] = bad;
             let cmd = c.step(&m, &preview);
@@ -342,7 +343,7 @@ fn a_wrapped_and_an_unwrapped_yaw_fly_alike_for_ever() {
     let law = InMemoryLaw::new(&spec).expect("design");
     let fly = |wrap: bool, turns: f64| {
         let mut c = Heading {
-            inner: law.build(ObserverKind::Astsmdo),
+            inner: law.build::<4>(ObserverKind::Astsmdo).unwrap(),
             wrap,
             turns,
         };

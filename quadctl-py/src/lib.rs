@@ -21,11 +21,13 @@ use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::PyString;
 use quadctl_host::check::{invalid_json, Check, CheckOptions};
-use quadctl_host::{InMemoryController, InMemoryLaw, LoadError, LoadErrorKind, LoadedSpec};
+use quadctl_host::{
+    InMemoryController, InMemoryError, InMemoryLaw, LoadError, LoadErrorKind, LoadedSpec,
+};
 use quadctl_runtime::{
     self as rt, CommandStatus, Controller as _, Measurement, ObserverKind, SolveStatus,
 };
-use quadctl_sim::LogRow;
+use quadctl_sim::{LogRow, MAX_ROTORS};
 
 pyo3::create_exception!(
     quadctl,
@@ -142,7 +144,7 @@ fn vec3(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<[f64; 3]> {
 ///     >>> cmd = c.step(p, v, eta, omega, preview)   # preview: (c.preview_len, 3 or 4)
 #[pyclass(module = "quadctl", name = "Controller")]
 pub struct Controller {
-    inner: InMemoryController,
+    inner: Inner,
     /// The points of a preview that is not C-contiguous or has a yaw column, reused.
     preview: Vec<[f64; 3]>,
     /// The yaw column of a preview of four columns, reused.
@@ -151,12 +153,69 @@ pub struct Controller {
     name: String,
 }
 
+/// The in-memory controller of the spec's rotor count.
+enum Inner {
+    Four(InMemoryController<4>),
+    Six(InMemoryController<6>),
+    Eight(InMemoryController<8>),
+}
+
+/// `$body` with `$c` the controller, whatever its rotor count.
+macro_rules! each {
+    ($inner:expr, $c:ident => $body:expr) => {
+        match $inner {
+            Inner::Four($c) => $body,
+            Inner::Six($c) => $body,
+            Inner::Eight($c) => $body,
+        }
+    };
+}
+
+impl Inner {
+    fn new(law: &InMemoryLaw, kind: ObserverKind) -> Result<Self, InMemoryError> {
+        Ok(match law.rotors() {
+            6 => Inner::Six(law.build(kind)?),
+            8 => Inner::Eight(law.build(kind)?),
+            _ => Inner::Four(law.build(kind)?),
+        })
+    }
+    fn step(&mut self, m: &Measurement, preview: &[[f64; 3]], yaw: &[f64]) -> Command {
+        each!(self, c => Command::new(&c.step_with_yaw(m, preview, yaw)))
+    }
+    fn preview_len(&self) -> usize {
+        each!(self, c => c.preview_len())
+    }
+    fn sample_time(&self) -> f64 {
+        each!(self, c => c.sample_time())
+    }
+    fn reset(&mut self) {
+        each!(self, c => c.reset())
+    }
+    fn set_observer(&mut self, kind: ObserverKind) {
+        each!(self, c => c.set_observer(kind))
+    }
+    fn observer(&self) -> ObserverKind {
+        each!(self, c => c.observer())
+    }
+    fn precision(&self) -> quadctl_spec::Precision {
+        each!(self, c => c.precision())
+    }
+    fn rotors(&self) -> usize {
+        match self {
+            Inner::Four(_) => 4,
+            Inner::Six(_) => 6,
+            Inner::Eight(_) => 8,
+        }
+    }
+}
+
 impl Controller {
     fn from_loaded(loaded: &LoadedSpec, observer: Option<&str>) -> PyResult<Self> {
         let kind = observer_kind(observer, loaded.spec.observer.kind)?;
         quadctl_host::certify::required(loaded).map_err(load_error)?;
         let law = InMemoryLaw::load(loaded).map_err(load_error)?;
-        let inner = law.build(kind);
+        let inner = Inner::new(&law, kind)
+            .map_err(|e| load_error(quadctl_host::in_memory_error(loaded, e)))?;
         Ok(Controller {
             preview: Vec::with_capacity(inner.preview_len() + 1),
             yaw: Vec::with_capacity(inner.preview_len() + 1),
@@ -189,7 +248,7 @@ impl Controller {
             // the controller's step), read as points in place.
             let flat = a.to_vec()?;
             let points: &[[f64; 3]] = bytemuck::cast_slice(&flat);
-            return Ok(Command(self.inner.step(m, points)));
+            return Ok(self.inner.step(m, points, &[]));
         }
         // A strided view or Fortran order: row by row into the reused buffer.
         let r = a.try_readonly()?;
@@ -199,7 +258,7 @@ impl Controller {
                 .outer_iter()
                 .map(|row| [row[[0]], row[[1]], row[[2]]]),
         );
-        Ok(Command(self.inner.step(m, &self.preview)))
+        Ok(self.inner.step(m, &self.preview, &[]))
     }
 
     /// One step with a preview of shape (H_p + 1, 4): rows [x, y, z, ψ_d], split into the
@@ -227,11 +286,7 @@ impl Controller {
                 self.yaw.push(row[[3]]);
             }
         }
-        Ok(Command(self.inner.step_with_yaw(
-            m,
-            &self.preview,
-            &self.yaw,
-        )))
+        Ok(self.inner.step(m, &self.preview, &self.yaw))
     }
 }
 
@@ -339,6 +394,12 @@ impl Controller {
         self.inner.precision().as_str()
     }
 
+    /// The vehicle's rotor count (4, 6 or 8): the length of `Command.w_cmd`.
+    #[getter]
+    fn rotors(&self) -> usize {
+        self.inner.rotors()
+    }
+
     /// The spec's `name`.
     #[getter]
     fn name(&self) -> &str {
@@ -358,20 +419,49 @@ impl Controller {
     }
 }
 
-fn array<'py, const N: usize>(py: Python<'py>, a: &[f64; N]) -> Bound<'py, PyArray1<f64>> {
+fn array<'py>(py: Python<'py>, a: &[f64]) -> Bound<'py, PyArray1<f64>> {
     PyArray1::from_slice(py, a)
 }
 
 /// What the controller commands at a sample. Arrays are made when a field is read.
 #[pyclass(module = "quadctl", name = "Command", frozen)]
-pub struct Command(rt::Command);
+pub struct Command(rt::Command<f64, MAX_ROTORS>, usize);
+
+impl Command {
+    /// The command of a controller of `N` ≤ [`MAX_ROTORS`] rotors, its rotor speeds at the
+    /// front of `w_cmd` and their count beside it.
+    fn new<const N: usize>(c: &rt::Command<f64, N>) -> Self {
+        let mut w_cmd = [0.0; MAX_ROTORS];
+        for (w, c) in w_cmd.iter_mut().zip(&c.w_cmd) {
+            *w = *c;
+        }
+        let command = rt::Command {
+            w_cmd,
+            thrust: c.thrust,
+            moment: c.moment,
+            eta_c: c.eta_c,
+            force: c.force,
+            saturated: c.saturated,
+            translation: c.translation,
+            rotation: c.rotation,
+            status: c.status,
+            preview_mismatch: c.preview_mismatch,
+        };
+        Command(command, N.min(MAX_ROTORS))
+    }
+    /// The rotor speed commands, one per rotor.
+    fn rotor_speeds(&self) -> &[f64] {
+        self.0.w_cmd.get(..self.1).unwrap_or(&self.0.w_cmd)
+    }
+}
 
 #[pymethods]
 impl Command {
-    /// Rotor speed commands, rad/s, after the speed limit, shape (4,).
+    /// Rotor speed commands, rad/s, after the speed limit, shape (rotors,): (4,) for a
+    /// quadrotor, (6,) or (8,) for the spec's six or eight rotors.
     #[getter]
     fn w_cmd<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        array(py, &self.0.w_cmd)
+        array(py, self.rotor_speeds())
     }
     /// Thrust magnitude T, N.
     #[getter]
@@ -432,7 +522,7 @@ impl Command {
         format!(
             "<quadctl.Command {}: w_cmd {:?}, thrust {}, moment {:?}, eta_c {:?}>",
             self.status(),
-            self.0.w_cmd,
+            self.rotor_speeds(),
             self.0.thrust,
             self.0.moment,
             self.0.eta_c

@@ -136,3 +136,25 @@ def test_the_constrained_flight_meets_its_bounds(tmp_path):
     c = quadctl.Controller(SPECS / "paper-constrained.toml", observer="none")
     flight = fly(c, 60, (0.0, 0.0, 0.0))
     assert any(cmd.translation.status == "optimal" for *_, cmd in flight)
+
+
+def test_a_hexarotors_six_commands_equal_replays_bit_for_bit(cli, tmp_path):
+    """Six rotors (`layout = "hex-x"`): `w_cmd` has six entries, each the Rust API's."""
+    path = SPECS / "hexarotor.toml"
+    c = quadctl.Controller(path, observer="astsmdo")
+    assert c.rotors == 6
+    start, v0 = (0.0, 1.5, 1.0), (1.5 * HB_RATE, 0.0, 0.0)
+    flight = fly(c, STEPS, start, v0, truth_mass=0.55, inertia=HB_INERTIA, invalid=INVALID,
+                 setpoint=hb_circle)
+    lines = tmp_path / "flight.jsonl"
+    lines.write_text(replay_lines(flight))
+    r = cli(["replay", "--spec", path, "--input", lines])
+    assert r.returncode == 0, r.stderr
+    out = [json.loads(l) for l in r.stdout.splitlines()]
+    assert len(out) == STEPS
+    for k, ((*_, cmd), rust) in enumerate(zip(flight, out)):
+        assert cmd.w_cmd.shape == (6,), k
+        assert fields(cmd) == replay_fields(rust), k
+    # It flew the circle: the last position is within 10 cm of the set-point.
+    t, p, *_ = flight[-1]
+    assert np.linalg.norm(p - hb_circle(t)) < 0.1, (p, hb_circle(t))

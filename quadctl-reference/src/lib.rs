@@ -67,8 +67,9 @@ pub use settings::ReferenceSettings;
 
 use quadctl_spec::Spec;
 
-/// The reference controller: the runtime's core around two Clarabel MPCs.
-pub type ReferenceController = quadctl_runtime::Core<ClarabelMpc, ClarabelMpc>;
+/// The reference controller of `N` rotors: the runtime's core around two Clarabel MPCs.
+pub type ReferenceController<const N: usize = 4> =
+    quadctl_runtime::Core<ClarabelMpc, ClarabelMpc, f64, N>;
 
 /// The reference controller of `spec` with the default [`ReferenceSettings`].
 pub fn reference_controller(spec: &Spec) -> Result<ReferenceController, ReferenceError> {
@@ -80,11 +81,26 @@ pub fn reference_controller_with(
     spec: &Spec,
     settings: &ReferenceSettings,
 ) -> Result<ReferenceController, ReferenceError> {
+    reference_controller_of::<4>(spec, settings)
+}
+
+/// The reference controller of `spec`, a vehicle of `N` rotors (4, 6 or 8), with explicit
+/// solver settings; a spec of another rotor count is [`ReferenceError::InvalidSpec`] at
+/// `vehicle.rotor`.
+pub fn reference_controller_of<const N: usize>(
+    spec: &Spec,
+    settings: &ReferenceSettings,
+) -> Result<ReferenceController<N>, ReferenceError> {
+    let params = spec
+        .core_params_for::<N>()
+        .ok_or_else(|| ReferenceError::InvalidSpec {
+            field: "vehicle.rotor",
+            reason: format!(
+                "the spec has {} rotors, the controller asked for {N}",
+                spec.vehicle.rotors.len()
+            ),
+        })?;
     let translation = ClarabelMpc::new(&spec.translation, spec.sample_time, settings)?;
     let rotation = ClarabelMpc::new(&spec.rotation, spec.sample_time, settings)?;
-    Ok(quadctl_runtime::Core::new(
-        core_params(spec),
-        translation,
-        rotation,
-    ))
+    Ok(quadctl_runtime::Core::new(params, translation, rotation))
 }

@@ -39,7 +39,7 @@ fn failed(s: SolveStatus) -> bool {
 
 impl SampleCounts {
     /// Count one controller sample's command.
-    pub fn record(&mut self, cmd: &Command) {
+    pub fn record<const N: usize>(&mut self, cmd: &Command<f64, N>) {
         self.samples += 1;
         if cmd.status == CommandStatus::InvalidMeasurement {
             self.invalid_measurements += 1;

@@ -35,6 +35,13 @@ pub enum SimError {
         /// Rotors expected.
         expected: usize,
     },
+    /// `faults.rotor.index` names a rotor the vehicle does not have.
+    RotorIndex {
+        /// The index given (1-based).
+        index: usize,
+        /// Rotors of the vehicle.
+        rotors: usize,
+    },
 }
 
 impl fmt::Display for SimError {
@@ -60,6 +67,11 @@ impl fmt::Display for SimError {
                 f,
                 "plant rotors: expected {expected} (the controller's count), found {plant}: \
                  fly a {plant}-rotor plant with a {plant}-rotor controller"
+            ),
+            SimError::RotorIndex { index, rotors } => write!(
+                f,
+                "faults.rotor.index = {index}: expected a rotor index 1..={rotors} (the vehicle \
+                 has {rotors} rotors)"
             ),
         }
     }

@@ -6,8 +6,8 @@
 //!   exactly discretised, seeded and reproducible on every platform, plus a mean wind.
 //! - [`trajectory`]: set-point trajectories (circle, hover, step, figure-eight) with the
 //!   preview an MPC needs and the tracking error of the paper's metrics.
-//! - [`run()`]: the closed loop over any [`quadctl_runtime::Controller`], with
-//!   [`Metrics`] (ISE, IAE, E_r, f1..f4, thrust ripple), divergence detection and a per-sample CSV log.
+//! - [`run()`]: the closed loop over any [`quadctl_runtime::Controller`] of 4, 6 or 8 rotors, with
+//!   [`Metrics`] (ISE, IAE, E_r, f1..fN, thrust ripple), divergence detection and a per-sample CSV log.
 //!
 //! Every transcendental function goes through `libm`, and every random number through the
 //! crate's own xoshiro256** generator, so a scenario and a seed give the same flight on
@@ -38,6 +38,7 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+mod any;
 pub mod counts;
 pub mod dryden;
 mod error;
@@ -47,9 +48,11 @@ pub mod metrics;
 pub mod narrow;
 pub mod plant;
 pub mod rng;
+mod rotors;
 pub mod run;
 pub mod trajectory;
 
+pub use any::AnyController;
 pub use counts::{SampleCounts, DEGRADED_FRACTION};
 pub use dryden::{intensities, scale_lengths, Turbulence, WindField};
 pub use error::SimError;
@@ -59,5 +62,6 @@ pub use metrics::{
 };
 pub use narrow::Narrow;
 pub use plant::{Accelerations, Plant, PlantInput, PlantState};
+pub use rotors::{Rotors, MAX_ROTORS};
 pub use run::{run, RunOptions, RunResult};
 pub use trajectory::{AnyTrajectory, Trajectory};

@@ -11,6 +11,8 @@ use std::io::{self, Write};
 
 use quadctl_runtime::{CommandStatus, SolveStatus};
 
+use crate::rotors::Rotors;
+
 /// One logged controller sample.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct LogRow {
@@ -25,11 +27,11 @@ pub struct LogRow {
     /// Body rates, rad/s.
     pub omega: [f64; 3],
     /// Rotor speeds, rad/s.
-    pub w: [f64; 4],
+    pub w: Rotors,
     /// Rotor speed commands as the plant applies them (after its clamp), rad/s.
-    pub w_cmd: [f64; 4],
+    pub w_cmd: Rotors,
     /// Rotor forces, N.
-    pub f: [f64; 4],
+    pub f: Rotors,
     /// Wind velocity, inertial, m/s.
     pub wind: [f64; 3],
     /// Tracking error, m.
@@ -74,6 +76,13 @@ pub struct LogRow {
     pub preview_mismatch: bool,
 }
 
+/// The header's columns after the rotors'.
+const TAIL: &str = "wind_x,wind_y,wind_z,err,\
+xd,yd,zd,phi_c,theta_c,psi_c,thrust,mx,my,mz,ut_x,ut_y,ut_z,ur_x,ur_y,ur_z,\
+dt_x,dt_y,dt_z,dr_x,dr_y,dr_z,dhat_t_x,dhat_t_y,dhat_t_z,dhat_r_x,dhat_r_y,dhat_r_z,\
+alpha1_t_x,alpha1_t_y,alpha1_t_z,alpha1_r_x,alpha1_r_y,alpha1_r_z,\
+sigma_t_x,sigma_t_y,sigma_t_z,sigma_r_x,sigma_r_y,sigma_r_z,status,saturated";
+
 fn solve_token(s: SolveStatus) -> Option<&'static str> {
     match s {
         SolveStatus::Unconstrained | SolveStatus::Optimal { .. } => None,
@@ -85,13 +94,19 @@ fn solve_token(s: SolveStatus) -> Option<&'static str> {
 }
 
 impl LogRow {
-    /// The CSV header (state, rotors, forces, wind and error first, then the extras for plots).
-    pub const HEADER: &'static str = "t,x,y,z,vx,vy,vz,phi,theta,psi,p,q,r,w1,w2,w3,w4,\
-w1_cmd,w2_cmd,w3_cmd,w4_cmd,f1,f2,f3,f4,wind_x,wind_y,wind_z,err,\
-xd,yd,zd,phi_c,theta_c,psi_c,thrust,mx,my,mz,ut_x,ut_y,ut_z,ur_x,ur_y,ur_z,\
-dt_x,dt_y,dt_z,dr_x,dr_y,dr_z,dhat_t_x,dhat_t_y,dhat_t_z,dhat_r_x,dhat_r_y,dhat_r_z,\
-alpha1_t_x,alpha1_t_y,alpha1_t_z,alpha1_r_x,alpha1_r_y,alpha1_r_z,\
-sigma_t_x,sigma_t_y,sigma_t_z,sigma_r_x,sigma_r_y,sigma_r_z,status,saturated";
+    /// The CSV header of a vehicle of `rotors` rotors: state, rotor speeds `w1..`, commands
+    /// `w1_cmd..` and forces `f1..` (one column each per rotor), wind and error first, then the
+    /// extras for plots.
+    pub fn header(rotors: usize) -> String {
+        let per_rotor =
+            |f: &dyn Fn(usize) -> String| (1..=rotors).map(f).collect::<Vec<_>>().join(",");
+        format!(
+            "t,x,y,z,vx,vy,vz,phi,theta,psi,p,q,r,{},{},{},{TAIL}",
+            per_rotor(&|i| format!("w{i}")),
+            per_rotor(&|i| format!("w{i}_cmd")),
+            per_rotor(&|i| format!("f{i}")),
+        )
+    }
 
     /// The `status` column's token (see the module doc).
     pub fn status_token(&self) -> String {
@@ -112,7 +127,7 @@ sigma_t_x,sigma_t_y,sigma_t_z,sigma_r_x,sigma_r_y,sigma_r_z,status,saturated";
 
     /// The numeric columns in header order (everything but `status` and `saturated`).
     pub fn values(&self) -> Vec<f64> {
-        let mut v = Vec::with_capacity(69);
+        let mut v = Vec::with_capacity(57 + 3 * self.w.len());
         v.push(self.t);
         for a in [&self.p, &self.v, &self.eta, &self.omega] {
             v.extend_from_slice(a);
@@ -144,10 +159,12 @@ sigma_t_x,sigma_t_y,sigma_t_z,sigma_r_x,sigma_r_y,sigma_r_z,status,saturated";
     }
 }
 
-/// Write `rows` as CSV with [`LogRow::HEADER`]; numbers in Rust's shortest round-trip form.
+/// Write `rows` as CSV with [`LogRow::header`] of their rotor count (the first row's; a
+/// flight's rows all have one); numbers in Rust's shortest round-trip form.
 pub fn write_csv(rows: &[LogRow], w: impl Write) -> io::Result<()> {
     let mut w = io::BufWriter::new(w);
-    writeln!(w, "{}", LogRow::HEADER)?;
+    let rotors = rows.first().map_or(4, |r| r.w.len());
+    writeln!(w, "{}", LogRow::header(rotors))?;
     for row in rows {
         for x in row.values() {
             write!(w, "{x},")?;
@@ -163,7 +180,7 @@ mod tests {
 
     #[test]
     fn header_and_rows_have_the_same_width() {
-        let cols = LogRow::HEADER.split(',').count();
+        let cols = LogRow::header(4).split(',').count();
         assert_eq!(cols, LogRow::default().values().len() + 2);
         let mut out = Vec::new();
         write_csv(&[LogRow::default(), LogRow::default()], &mut out).unwrap();
@@ -176,6 +193,21 @@ mod tests {
              f1,f2,f3,f4,wind_x,wind_y,wind_z,err,"
         ));
         assert!(lines[1].ends_with(",ok,0"));
+        // Six rotors: six columns of each per-rotor kind.
+        let six = LogRow {
+            w: Rotors::zeros(6),
+            w_cmd: Rotors::zeros(6),
+            f: Rotors::zeros(6),
+            ..LogRow::default()
+        };
+        let mut out = Vec::new();
+        write_csv(&[six], &mut out).unwrap();
+        let text = String::from_utf8(out).unwrap();
+        assert!(text.starts_with(
+            "t,x,y,z,vx,vy,vz,phi,theta,psi,p,q,r,w1,w2,w3,w4,w5,w6,w1_cmd,w2_cmd,w3_cmd,w4_cmd,\
+             w5_cmd,w6_cmd,f1,f2,f3,f4,f5,f6,wind_x,"
+        ));
+        assert!(text.lines().all(|l| l.split(',').count() == cols + 6));
     }
 
     #[test]

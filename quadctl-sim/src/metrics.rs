@@ -26,6 +26,7 @@
 
 use crate::counts::SampleCounts;
 use crate::error::{non_negative, positive, SimError};
+use crate::rotors::Rotors;
 
 /// Time from which the ripple is scored, s (the paper's transients are over by then).
 pub const RIPPLE_START: f64 = 20.0;
@@ -41,8 +42,8 @@ pub struct Metrics {
     pub iae: f64,
     /// E_r = ∫ Σᵢ |fᵢ| dt, N·s.
     pub er: f64,
-    /// f1..f4 = ∫ |fᵢ| dt, N·s.
-    pub rotor: [f64; 4],
+    /// f1..fN = ∫ |fᵢ| dt, N·s, one per rotor.
+    pub rotor: Rotors,
     /// Largest error seen, m.
     pub max_error: f64,
     /// Time flown, s (the duration, or the time of divergence).
@@ -51,7 +52,7 @@ pub struct Metrics {
     /// (0 when not measured, see [`Metrics::ripple_samples`]).
     pub ripple: f64,
     /// Thrust ripple per rotor, N: RMS of fᵢ minus its centred-window mean (module docs).
-    pub ripple_rotor: [f64; 4],
+    pub ripple_rotor: Rotors,
     /// Plant steps the ripple was scored over; 0 means the flight was too short to measure it.
     pub ripple_samples: u64,
     /// RMS of the time-indexed tracking error |p(t) − s_p(t)| from `tracking_from`, m (module
@@ -68,10 +69,19 @@ pub struct Metrics {
 }
 
 impl Metrics {
+    /// Zero metrics of a vehicle of `rotors` rotors.
+    pub fn new(rotors: usize) -> Self {
+        Metrics {
+            rotor: Rotors::zeros(rotors),
+            ripple_rotor: Rotors::zeros(rotors),
+            ..Metrics::default()
+        }
+    }
+
     /// Add one plant step of length `dt` with tracking error `err` (m) and rotor forces
     /// `forces` (N) taken at the step's start.
     #[inline]
-    pub fn accumulate(&mut self, err: f64, forces: &[f64; 4], dt: f64) {
+    pub fn accumulate(&mut self, err: f64, forces: &[f64], dt: f64) {
         let e = err.abs();
         self.ise += e * e * dt;
         self.iae += e * dt;
@@ -204,21 +214,22 @@ pub struct RippleMeter {
     /// First step index that may be scored.
     first: u64,
     /// The last 2h + 1 force samples; step j sits at j mod (2h + 1).
-    ring: Vec<[f64; 4]>,
+    ring: Vec<Rotors>,
     /// Sum of the ring's samples per rotor.
-    sum: [f64; 4],
+    sum: Rotors,
     /// Steps pushed so far.
     pushed: u64,
     /// Σ (f − f̄)² over the scored steps, per rotor.
-    squares: [f64; 4],
+    squares: Rotors,
     /// Steps scored.
     scored: u64,
 }
 
 impl RippleMeter {
-    /// A meter for plant step `dt` (s), scoring from `start` (s, ≥ 0) with a centred window of
-    /// `window` (s, > 0). The window is rounded to an even number of steps, at least 2.
-    pub fn new(dt: f64, start: f64, window: f64) -> Result<Self, SimError> {
+    /// A meter of `rotors` rotors for plant step `dt` (s), scoring from `start` (s, ≥ 0) with a
+    /// centred window of `window` (s, > 0). The window is rounded to an even number of steps,
+    /// at least 2.
+    pub fn new(rotors: usize, dt: f64, start: f64, window: f64) -> Result<Self, SimError> {
         let dt = positive("dt", dt)?;
         let start = non_negative("ripple start", start)?;
         let window = positive("ripple window", window)?;
@@ -241,36 +252,41 @@ impl RippleMeter {
         Ok(RippleMeter {
             half,
             first,
-            ring: vec![[0.0; 4]; (2 * half + 1) as usize],
-            sum: [0.0; 4],
+            ring: vec![Rotors::zeros(rotors); (2 * half + 1) as usize],
+            sum: Rotors::zeros(rotors),
             pushed: 0,
-            squares: [0.0; 4],
+            squares: Rotors::zeros(rotors),
             scored: 0,
         })
     }
 
-    /// A meter with the defaults [`RIPPLE_START`] and [`RIPPLE_WINDOW`].
-    pub fn with_defaults(dt: f64) -> Result<Self, SimError> {
-        Self::new(dt, RIPPLE_START, RIPPLE_WINDOW)
+    /// A meter of `rotors` rotors with the defaults [`RIPPLE_START`] and [`RIPPLE_WINDOW`].
+    pub fn with_defaults(rotors: usize, dt: f64) -> Result<Self, SimError> {
+        Self::new(rotors, dt, RIPPLE_START, RIPPLE_WINDOW)
     }
 
-    /// Add the rotor forces (N) of the next plant step; scores the step h steps back when its
+    /// Add the rotor forces (N) of the next plant step, one per rotor of the meter (extra
+    /// values are ignored, missing ones read as 0); scores the step h steps back when its
     /// window is complete.
     #[inline]
-    pub fn push(&mut self, forces: &[f64; 4]) {
+    pub fn push(&mut self, forces: &[f64]) {
         let len = self.ring.len();
         let j = self.pushed;
         let slot = (j % len as u64) as usize;
-        let old = core::mem::replace(&mut self.ring[slot], *forces);
-        for i in 0..4 {
-            self.sum[i] += forces[i] - old[i];
+        let mut new = Rotors::zeros(self.sum.len());
+        for (n, f) in new.iter_mut().zip(forces) {
+            *n = *f;
+        }
+        let old = core::mem::replace(&mut self.ring[slot], new);
+        for ((s, f), o) in self.sum.iter_mut().zip(new.iter()).zip(old.iter()) {
+            *s += f - o;
         }
         self.pushed += 1;
         if slot == len - 1 {
             // Once per window, an exact sum so rounding cannot build up over a long flight.
-            self.sum = self.ring.iter().fold([0.0; 4], |mut s, f| {
-                for i in 0..4 {
-                    s[i] += f[i];
+            self.sum = self.ring.iter().fold(Rotors::zeros(new.len()), |mut s, f| {
+                for (a, b) in s.iter_mut().zip(f.iter()) {
+                    *a += b;
                 }
                 s
             });
@@ -285,8 +301,8 @@ impl RippleMeter {
         let oldest = self.ring[(slot + 1) % len];
         let c = self.ring[(centre % len as u64) as usize];
         let span = (2 * self.half) as f64;
-        for i in 0..4 {
-            let mean = (self.sum[i] - 0.5 * (oldest[i] + forces[i])) / span;
+        for i in 0..new.len() {
+            let mean = (self.sum[i] - 0.5 * (oldest[i] + new[i])) / span;
             let d = c[i] - mean;
             self.squares[i] += d * d;
         }
@@ -294,17 +310,21 @@ impl RippleMeter {
     }
 
     /// Ripple per rotor, N (0 while nothing is scored).
-    pub fn ripple_rotor(&self) -> [f64; 4] {
+    pub fn ripple_rotor(&self) -> Rotors {
+        let mut r = Rotors::zeros(self.squares.len());
         if self.scored == 0 {
-            return [0.0; 4];
+            return r;
         }
         let n = self.scored as f64;
-        self.squares.map(|s| libm::sqrt(s / n))
+        for (r, s) in r.iter_mut().zip(self.squares.iter()) {
+            *r = libm::sqrt(s / n);
+        }
+        r
     }
 
     /// The worst rotor's ripple, N (0 while nothing is scored).
     pub fn ripple(&self) -> f64 {
-        self.ripple_rotor().into_iter().fold(0.0, f64::max)
+        self.ripple_rotor().iter().copied().fold(0.0, f64::max)
     }
 
     /// Steps scored so far.
@@ -335,7 +355,7 @@ pub struct Unscored {
 /// Invalid steps or times give the meters' errors.
 pub fn unscored(duration: f64, dt: f64, tracking_from: f64) -> Result<Vec<Unscored>, SimError> {
     let steps = (non_negative("duration", duration)? / positive("dt", dt)?).round();
-    let ripple = RippleMeter::with_defaults(dt)?;
+    let ripple = RippleMeter::with_defaults(4, dt)?;
     TrackingMeter::new(dt, tracking_from)?;
     // In f64: the meter's step count saturates for a start no flight reaches (1e308 s), and
     // past f64 (1e308 / 1e-3) the start itself is the flight it needs.
@@ -383,7 +403,7 @@ mod tests {
 
     /// Feed `steps` plant steps of `f(t)` and return the meter.
     fn meter(steps: u64, f: impl Fn(f64) -> [f64; 4]) -> RippleMeter {
-        let mut m = RippleMeter::with_defaults(DT).unwrap();
+        let mut m = RippleMeter::with_defaults(4, DT).unwrap();
         for j in 0..steps {
             m.push(&f(j as f64 * DT));
         }
@@ -398,7 +418,7 @@ mod tests {
     fn constant_force_has_no_ripple() {
         let m = meter(40_000, |_| [17.0, 16.5, 0.0, 30.25]);
         assert!(m.samples() > 0);
-        assert_eq!(m.ripple_rotor(), [0.0; 4]);
+        assert_eq!(*m.ripple_rotor(), [0.0; 4]);
         assert_eq!(m.ripple(), 0.0);
     }
 
@@ -407,7 +427,7 @@ mod tests {
         for (a, hz) in [(2.0, 2.0), (0.5, 5.0), (1.0, 13.0)] {
             let m = meter(40_000, |t| [17.0 + sine(a, hz, t); 4]);
             let want = a / core::f64::consts::SQRT_2;
-            for r in m.ripple_rotor() {
+            for r in m.ripple_rotor().iter() {
                 assert!((r - want).abs() < 0.01 * want, "{hz} Hz: {r} vs {want}");
             }
         }
@@ -559,18 +579,18 @@ mod tests {
 
     #[test]
     fn options_are_checked_and_the_window_is_rounded_to_whole_steps() {
-        assert!(RippleMeter::new(DT, -1.0, 1.0).is_err());
-        assert!(RippleMeter::new(DT, 20.0, 0.0).is_err());
-        assert!(RippleMeter::new(0.0, 20.0, 1.0).is_err());
-        assert!(RippleMeter::new(1e-9, 20.0, 1e3).is_err());
+        assert!(RippleMeter::new(4, DT, -1.0, 1.0).is_err());
+        assert!(RippleMeter::new(4, DT, 20.0, 0.0).is_err());
+        assert!(RippleMeter::new(4, 0.0, 20.0, 1.0).is_err());
+        assert!(RippleMeter::new(4, 1e-9, 20.0, 1e3).is_err());
         // Start 0, window 0.2 s: the first scored step is the one at 0.1 s.
-        let mut m = RippleMeter::new(DT, 0.0, 0.2).unwrap();
+        let mut m = RippleMeter::new(4, DT, 0.0, 0.2).unwrap();
         for _ in 0..=200 {
             m.push(&[1.0; 4]);
         }
         assert_eq!(m.samples(), 1);
         assert_eq!(m.ring.len(), 201);
         // A window narrower than two steps is two steps.
-        assert_eq!(RippleMeter::new(DT, 0.0, 1e-4).unwrap().ring.len(), 3);
+        assert_eq!(RippleMeter::new(4, DT, 0.0, 1e-4).unwrap().ring.len(), 3);
     }
 }

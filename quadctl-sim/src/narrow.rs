@@ -16,7 +16,7 @@ pub struct Narrow<C, F> {
     yaw: Vec<F>,
 }
 
-impl<C: Controller<F>, F: Real> Narrow<C, F> {
+impl<C, F: Real> Narrow<C, F> {
     /// Wrap `inner`, whose design sample time is `sample_time` s (the f64 value: an f32
     /// controller's own is that rounded, which the simulator's hold would not divide evenly).
     pub fn new(inner: C, sample_time: f64) -> Self {
@@ -37,7 +37,7 @@ impl<C: Controller<F>, F: Real> Narrow<C, F> {
     }
 }
 
-impl<C: Controller<F>, F: Real> Controller for Narrow<C, F> {
+impl<C: Controller<F, N>, F: Real, const N: usize> Controller<f64, N> for Narrow<C, F> {
     fn sample_time(&self) -> f64 {
         self.sample_time
     }
@@ -49,7 +49,7 @@ impl<C: Controller<F>, F: Real> Controller for Narrow<C, F> {
         measurement: &Measurement,
         preview: &[[f64; 3]],
         yaw: &[f64],
-    ) -> Command {
+    ) -> Command<f64, N> {
         self.preview.clear();
         self.preview
             .extend(preview.iter().map(|p| p.map(F::from_f64)));

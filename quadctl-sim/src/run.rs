@@ -31,6 +31,7 @@ use crate::log::LogRow;
 use crate::metrics::{Metrics, RippleMeter, TrackingMeter};
 use crate::plant::{Plant, PlantInput, PlantState};
 use crate::rng::Rng;
+use crate::rotors::Rotors;
 use crate::trajectory::YawTrack;
 use crate::trajectory::{AnyTrajectory, Trajectory};
 
@@ -137,7 +138,7 @@ struct Sensor {
 }
 
 impl Sensor {
-    fn measure(&mut self, x: &PlantState) -> Measurement {
+    fn measure<const N: usize>(&mut self, x: &PlantState<N>) -> Measurement {
         let mut m = Measurement {
             p: x.p,
             v: x.v,
@@ -177,9 +178,10 @@ fn sub3(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
 
-/// Fly `scenario` with `controller`. Errors only for a bad setup; a diverging flight is an
-/// `Ok` result with `diverged = true`.
-pub fn run<C: Controller + ?Sized>(
+/// Fly `scenario` with `controller`, a controller of `N` rotors (4 by default) on the
+/// scenario's plant, which must have as many. Errors only for a bad setup; a diverging flight
+/// is an `Ok` result with `diverged = true`.
+pub fn run<C: Controller<f64, N> + ?Sized, const N: usize>(
     controller: &mut C,
     scenario: &Scenario,
     options: &RunOptions,
@@ -199,7 +201,7 @@ pub fn run<C: Controller + ?Sized>(
     let total = total_f as u64;
     let divergence_error = positive("divergence_error", scenario.divergence_error)?;
 
-    let plant = Plant::from_scenario(scenario)?;
+    let plant = Plant::<N>::from_scenario(scenario)?;
     let mut wind = WindField::new(
         &scenario.wind,
         scenario.faults.gust_scale,
@@ -234,11 +236,10 @@ pub fn run<C: Controller + ?Sized>(
     };
     let rotor_fault = match &faults.rotor {
         Some(f) => {
-            if !(1..=4).contains(&f.rotor) {
-                return Err(SimError::InvalidParameter {
-                    name: "faults.rotor.rotor",
-                    value: f.rotor as f64,
-                    expected: "a rotor index 1..=4",
+            if !(1..=N).contains(&f.rotor) {
+                return Err(SimError::RotorIndex {
+                    index: f.rotor,
+                    rotors: N,
                 });
             }
             let e = non_negative("faults.rotor.efficiency", f.efficiency)?;
@@ -247,7 +248,7 @@ pub fn run<C: Controller + ?Sized>(
         None => None,
     };
     let efficiency_at = |t: f64| {
-        let mut e = [1.0; 4];
+        let mut e = [1.0; N];
         if let Some((i, eff, t0)) = rotor_fault {
             if t >= t0 {
                 e[i] = eff;
@@ -263,10 +264,10 @@ pub fn run<C: Controller + ?Sized>(
     if options.log {
         log.reserve((total / hold + 1).min(1 << 24) as usize);
     }
-    let mut metrics = Metrics::default();
-    let mut ripple = RippleMeter::with_defaults(dt)?;
+    let mut metrics = Metrics::new(N);
+    let mut ripple = RippleMeter::with_defaults(N, dt)?;
     let mut tracking = TrackingMeter::new(dt, scenario.metrics.tracking_from)?;
-    let mut held = [0.0; 4];
+    let mut held = [0.0; N];
     let mut reason: Option<String> = None;
     let mut t_end = total as f64 * dt;
     let mut last_percent = 0u64;
@@ -281,7 +282,7 @@ pub fn run<C: Controller + ?Sized>(
             let m = sensor.measure(&x);
             trajectory.preview(t, ts, hp, &mut preview);
             yaw_track.preview(&trajectory, t, ts, hp, &mut yaw);
-            let cmd: Command = controller.step_with_yaw(&m, &preview, &yaw);
+            let cmd: Command<f64, N> = controller.step_with_yaw(&m, &preview, &yaw);
             metrics.counts.record(&cmd);
             if !cmd.w_cmd.iter().all(|w| w.is_finite()) {
                 reason = Some(format!(
@@ -342,7 +343,7 @@ pub fn run<C: Controller + ?Sized>(
 }
 
 /// Why the state counts as diverged, if it does.
-fn divergence(x: &PlantState, err: f64, limit: f64) -> Option<String> {
+fn divergence<const N: usize>(x: &PlantState<N>, err: f64, limit: f64) -> Option<String> {
     if !x.is_finite() {
         return Some("non-finite plant state".to_string());
     }
@@ -362,13 +363,13 @@ fn divergence(x: &PlantState, err: f64, limit: f64) -> Option<String> {
     None
 }
 
-fn log_row(
-    plant: &Plant,
+fn log_row<const N: usize>(
+    plant: &Plant<N>,
     trajectory: &AnyTrajectory,
     t: f64,
-    x: &PlantState,
-    input: &PlantInput,
-    cmd: &Command,
+    x: &PlantState<N>,
+    input: &PlantInput<N>,
+    cmd: &Command<f64, N>,
 ) -> LogRow {
     let acc = plant.accelerations(x, input);
     let (tr, ro) = (&cmd.translation, &cmd.rotation);
@@ -380,9 +381,9 @@ fn log_row(
         v: x.v,
         eta: x.eta,
         omega: x.omega,
-        w: x.w,
-        w_cmd: input.w_cmd,
-        f: plant.rotor_forces(&x.w, &input.efficiency),
+        w: Rotors::from_array(x.w),
+        w_cmd: Rotors::from_array(input.w_cmd),
+        f: Rotors::from_array(plant.rotor_forces(&x.w, &input.efficiency)),
         wind: input.wind,
         err: trajectory.error(t, &x.p),
         setpoint: trajectory.position(t),

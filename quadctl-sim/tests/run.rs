@@ -173,7 +173,7 @@ fn a_hover_controller_ends_cleanly_with_one_row_per_sample() {
     write_csv(&r.log, &mut csv).unwrap();
     let text = String::from_utf8(csv).unwrap();
     assert_eq!(text.lines().count(), 201);
-    assert!(text.starts_with(LogRow::HEADER));
+    assert!(text.starts_with(&LogRow::header(4)));
 }
 
 #[test]

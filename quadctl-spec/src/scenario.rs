@@ -299,7 +299,7 @@ fn read_scenario(ctx: &mut Ctx<'_>, root: &mut Section<'_>, dir: &Path) -> Optio
         None => Some(no_wind(plant_drag)),
     };
     let faults = root.table_or_empty(ctx, "faults").and_then(|mut s| {
-        let f = read_faults(ctx, &mut s);
+        let f = read_faults(ctx, &mut s, plant.as_ref().map_or(4, |p| p.rotors.len()));
         s.finish(ctx);
         f
     });
@@ -688,10 +688,18 @@ fn read_wind(ctx: &mut Ctx<'_>, s: &mut Section<'_>, plant_drag: f64) -> Option<
     })
 }
 
-fn read_faults(ctx: &mut Ctx<'_>, s: &mut Section<'_>) -> Option<Faults> {
+/// `[faults]` of a scenario whose plant has `rotors` rotors.
+fn read_faults(ctx: &mut Ctx<'_>, s: &mut Section<'_>, rotors: usize) -> Option<Faults> {
     let rotor = match s.table(ctx, "rotor", false) {
         Some(mut t) => {
-            let index = t.integer(ctx, "index", 1, 4, "1..=4");
+            let n = rotors.max(1) as i64;
+            let index = t.integer(
+                ctx,
+                "index",
+                1,
+                n,
+                &format!("1..={n} (a rotor of the plant)"),
+            );
             let efficiency = t.number(ctx, "efficiency", Rule::FRACTION);
             let time = t.number(ctx, "time", Rule::NON_NEGATIVE);
             t.finish(ctx);

@@ -3,10 +3,12 @@
 //! emitted module's runtime kernels, its QP included, and is its law bit for bit, at either
 //! precision, bounded or not), or the Clarabel reference built at run time (`--impl
 //! reference`, the independent check). All are a runtime `Core` behind the `Controller` trait
-//! (an f32 one behind `quadctl_sim::Narrow`); the observer kind is set when one is built.
+//! (an f32 one behind `quadctl_sim::Narrow`), of the spec's rotor count
+//! ([`quadctl_sim::AnyController`]); the observer kind is set when one is built.
 
 use quadctl_host::InMemoryLaw;
-use quadctl_runtime::{self as rt, Controller};
+use quadctl_runtime as rt;
+use quadctl_sim::AnyController;
 use quadctl_spec::{Precision, Spec};
 
 use crate::cli::{ControllerArg, ImplArg};
@@ -14,14 +16,15 @@ use crate::commands::inputs::{self, LoadedSpec};
 use crate::error::{CliError, CliResult};
 
 /// A controller ready to fly.
-pub type Boxed = Box<dyn Controller>;
+pub type Boxed = AnyController;
 
 /// A controller compiled into this binary by build.rs.
 pub struct Compiled {
     /// That spec, parsed (what a user's spec is compared with).
     pub spec: fn() -> Spec,
     /// A controller at rest: the generated MPC laws around the given runtime parameters
-    /// (vehicle, observer, inversion: everything the MPC design does not depend on).
+    /// (vehicle, observer, inversion: everything the MPC design does not depend on), for a
+    /// vehicle of four rotors.
     pub make: fn(rt::CoreParams) -> Boxed,
 }
 
@@ -77,7 +80,7 @@ impl Factory {
         if requested == ImplArg::Generated {
             if let Some(c) = compiled()
                 .iter()
-                .filter(|_| spec.precision == Precision::F64)
+                .filter(|_| spec.precision == Precision::F64 && spec.vehicle.rotors.len() == 4)
                 .find(|c| same_controller(spec, &(c.spec)()))
             {
                 return Ok(Factory {
@@ -100,7 +103,7 @@ impl Factory {
         // controller either.
         quadctl_codegen::design(spec).map_err(|e| inputs::codegen_error(loaded, &e))?;
         // Fail now, not in the middle of a batch of runs.
-        quadctl_reference::reference_controller(spec).map_err(|e| reference_error(loaded, &e))?;
+        reference(spec, rt::ObserverKind::None).map_err(|e| reference_error(loaded, &e))?;
         Ok(Factory {
             source: Source::Reference(Box::new(spec.clone())),
             implementation: ImplArg::Reference,
@@ -115,16 +118,40 @@ impl Factory {
                 params.observer.kind = kind;
                 Ok(make(params))
             }
-            Source::InMemory(law) => Ok(Box::new(law.build(kind))),
-            Source::Reference(spec) => {
-                let mut c = quadctl_reference::reference_controller(spec).map_err(|e| {
-                    CliError::failure(format!("cannot build the reference controller: {e}"))
-                })?;
-                c.set_observer(kind);
-                Ok(Box::new(c))
-            }
+            Source::InMemory(law) => law.build_any(kind).map_err(|e| {
+                CliError::failure(format!("cannot build the in-memory controller: {e:?}"))
+            }),
+            Source::Reference(spec) => reference(spec, kind).map_err(|e| {
+                CliError::failure(format!("cannot build the reference controller: {e}"))
+            }),
         }
     }
+}
+
+/// The reference controller of `spec`'s rotor count with observer `kind`.
+fn reference(
+    spec: &Spec,
+    kind: rt::ObserverKind,
+) -> Result<AnyController, quadctl_reference::ReferenceError> {
+    use quadctl_reference::reference_controller_of as of;
+    let settings = quadctl_reference::ReferenceSettings::default();
+    Ok(match spec.vehicle.rotors.len() {
+        6 => {
+            let mut c = of::<6>(spec, &settings)?;
+            c.set_observer(kind);
+            AnyController::Six(Box::new(c))
+        }
+        8 => {
+            let mut c = of::<8>(spec, &settings)?;
+            c.set_observer(kind);
+            AnyController::Eight(Box::new(c))
+        }
+        _ => {
+            let mut c = of::<4>(spec, &settings)?;
+            c.set_observer(kind);
+            AnyController::Four(Box::new(c))
+        }
+    })
 }
 
 /// A reference controller that cannot be built, at the line and column of the spec value it
@@ -147,7 +174,16 @@ fn reference_error(loaded: &LoadedSpec, e: &quadctl_reference::ReferenceError) -
 #[cfg(test)]
 mod tests {
     use super::*;
+    use quadctl_runtime::Controller;
     use quadctl_spec as spec;
+
+    /// The four-rotor controller a paper-spec factory builds.
+    fn four(c: AnyController) -> Box<dyn Controller + Send> {
+        match c {
+            AnyController::Four(c) => c,
+            other => panic!("{other:?}"),
+        }
+    }
 
     /// `spec` as if read from a file called `label` (no source text: no positions).
     fn loaded(spec: Spec, label: &str) -> LoadedSpec {
@@ -215,8 +251,8 @@ mod tests {
             .map(|i| [0.35 * i as f64 * 0.01, 5.0, 2.0])
             .collect();
         for kind in [rt::ObserverKind::None, rt::ObserverKind::Astsmdo] {
-            let mut g = generated.build(kind).unwrap();
-            let mut r = reference.build(kind).unwrap();
+            let mut g = four(generated.build(kind).unwrap());
+            let mut r = four(reference.build(kind).unwrap());
             let (cg, cr) = (g.step(&m, &preview), r.step(&m, &preview));
             for i in 0..4 {
                 let tol = 1e-4 * cr.w_cmd[i].abs().max(1.0);
@@ -241,7 +277,7 @@ mod tests {
         };
         for imp in [ImplArg::Generated, ImplArg::Reference] {
             let f = Factory::new(&loaded(spec.clone(), "x"), imp).unwrap();
-            let mut c = f.build(rt::ObserverKind::None).unwrap();
+            let mut c = four(f.build(rt::ObserverKind::None).unwrap());
             let hp = c.preview_len();
             assert_eq!(hp, 150);
             for (n, flagged) in [

@@ -397,10 +397,15 @@ fn replay_line(
 
 /// Streams of edited measurement lines through parse, time check and controller step.
 fn replay_streams(name: &str, cases: u32, messages: Messages) {
-    let hp = replay_law().build(ObserverKind::Astsmdo).preview_len();
+    let hp = replay_law()
+        .build::<4>(ObserverKind::Astsmdo)
+        .expect("four rotors")
+        .preview_len();
     let stream = proptest::collection::vec(line_case(hp), 1..12);
     target(name, cases, stream, |lines, seen| {
-        let mut controller = replay_law().build(ObserverKind::Astsmdo);
+        let mut controller = replay_law()
+            .build::<4>(ObserverKind::Astsmdo)
+            .expect("four rotors");
         let mut last_t = None;
         let mut t = 0.0;
         for case in &lines {

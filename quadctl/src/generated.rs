@@ -2,6 +2,7 @@
 //! `specs/paper-constrained.toml` and `specs/robust.toml`.
 
 use quadctl_runtime::{Core, CoreParams};
+use quadctl_sim::AnyController;
 use quadctl_spec::Spec;
 
 use crate::controllers::{Boxed, Compiled};
@@ -16,29 +17,29 @@ mod compiled_in {
 
 fn paper(params: CoreParams) -> Boxed {
     use compiled_in::paper as m;
-    Box::new(Core::new(
+    AnyController::Four(Box::new(Core::new(
         params,
         m::TranslationMpc::new(),
         m::RotationMpc::new(),
-    ))
+    )))
 }
 
 fn paper_constrained(params: CoreParams) -> Boxed {
     use compiled_in::paper_constrained as m;
-    Box::new(Core::new(
+    AnyController::Four(Box::new(Core::new(
         params,
         m::TranslationMpc::new(),
         m::RotationMpc::new(),
-    ))
+    )))
 }
 
 fn robust(params: CoreParams) -> Boxed {
     use compiled_in::robust as m;
-    Box::new(Core::new(
+    AnyController::Four(Box::new(Core::new(
         params,
         m::TranslationMpc::new(),
         m::RotationMpc::new(),
-    ))
+    )))
 }
 
 /// Every compiled-in controller, with the built-in spec it was generated from.

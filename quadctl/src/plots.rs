@@ -23,8 +23,8 @@ pub struct RunSeries {
     pub setpoint: Vec<[f64; 3]>,
     /// Euler angles (φ, θ, ψ), rad.
     pub euler: Vec<[f64; 3]>,
-    /// Rotor thrusts f1..f4, N.
-    pub thrust: Vec<[f64; 4]>,
+    /// Rotor thrusts f1..fN, N.
+    pub thrust: Vec<quadctl_sim::Rotors>,
     /// Translational disturbance D_t = (m+Δm)·d_t, N.
     pub dist_t: Vec<[f64; 3]>,
     /// Its estimate D̂_t = m·d̂_t, N.
@@ -57,11 +57,16 @@ struct Panel {
     lines: Vec<Line>,
 }
 
-const AXIS_COLORS: [RGBColor; 4] = [
+/// Line colours by axis or rotor (eight, for the most rotors a vehicle has).
+const AXIS_COLORS: [RGBColor; 8] = [
     RGBColor(0x1f, 0x77, 0xb4),
     RGBColor(0xd6, 0x27, 0x28),
     RGBColor(0x2c, 0xa0, 0x2c),
     RGBColor(0x94, 0x67, 0xbd),
+    RGBColor(0xff, 0x7f, 0x0e),
+    RGBColor(0x8c, 0x56, 0x4b),
+    RGBColor(0xe3, 0x77, 0xc2),
+    RGBColor(0x17, 0xbe, 0xcf),
 ];
 const REF_COLOR: RGBColor = RGBColor(0x40, 0x40, 0x40);
 
@@ -123,16 +128,20 @@ pub fn render_all(runs: &[RunSeries]) -> Result<Vec<(&'static str, String)>, Str
     Ok(files)
 }
 
-fn axis_lines<const N: usize>(
+fn axis_lines<V: AsRef<[f64]>, S: AsRef<str>>(
     t: &[f64],
-    values: &[[f64; N]],
-    names: [&str; N],
+    values: &[V],
+    names: &[S],
     dashed: bool,
 ) -> Vec<Line> {
-    (0..N)
+    (0..names.len())
         .map(|i| Line {
-            label: names[i].to_string(),
-            points: decimate(t.iter().zip(values).map(|(&t, v)| (t, v[i]))),
+            label: names[i].as_ref().to_string(),
+            points: decimate(
+                t.iter()
+                    .zip(values)
+                    .filter_map(|(&t, v)| v.as_ref().get(i).map(|&x| (t, x))),
+            ),
             color: AXIS_COLORS[i % AXIS_COLORS.len()],
             dashed,
         })
@@ -163,11 +172,11 @@ fn trajectory_panel(run: &RunSeries) -> Panel {
 }
 
 fn position_panel(run: &RunSeries) -> Panel {
-    let mut lines = axis_lines(&run.t, &run.position, ["x", "y", "z"], false);
+    let mut lines = axis_lines(&run.t, &run.position, &["x", "y", "z"], false);
     lines.extend(axis_lines(
         &run.t,
         &run.setpoint,
-        ["x_d", "y_d", "z_d"],
+        &["x_d", "y_d", "z_d"],
         true,
     ));
     Panel {
@@ -183,8 +192,14 @@ fn euler_panel(run: &RunSeries) -> Panel {
         title: run.label.clone(),
         x_desc: "t [s]".into(),
         y_desc: "angle [rad]".into(),
-        lines: axis_lines(&run.t, &run.euler, ["phi", "theta", "psi"], false),
+        lines: axis_lines(&run.t, &run.euler, &["phi", "theta", "psi"], false),
     }
+}
+
+/// `f1` … `fN`, N the rotors of the run's vehicle.
+fn rotor_names(run: &RunSeries) -> Vec<String> {
+    let n = run.thrust.first().map_or(4, |f| f.len());
+    (1..=n).map(|i| format!("f{i}")).collect()
 }
 
 fn thrust_panel(run: &RunSeries) -> Panel {
@@ -192,23 +207,23 @@ fn thrust_panel(run: &RunSeries) -> Panel {
         title: run.label.clone(),
         x_desc: "t [s]".into(),
         y_desc: "thrust [N]".into(),
-        lines: axis_lines(&run.t, &run.thrust, ["f1", "f2", "f3", "f4"], false),
+        lines: axis_lines(&run.t, &run.thrust, &rotor_names(run), false),
     }
 }
 
 fn disturbance_panels(run: &RunSeries) -> [Panel; 2] {
-    let mut lt = axis_lines(&run.t, &run.dist_t, ["D_x", "D_y", "D_z"], false);
+    let mut lt = axis_lines(&run.t, &run.dist_t, &["D_x", "D_y", "D_z"], false);
     lt.extend(axis_lines(
         &run.t,
         &run.dist_t_hat,
-        ["D^_x", "D^_y", "D^_z"],
+        &["D^_x", "D^_y", "D^_z"],
         true,
     ));
-    let mut lr = axis_lines(&run.t, &run.dist_r, ["D_phi", "D_theta", "D_psi"], false);
+    let mut lr = axis_lines(&run.t, &run.dist_r, &["D_phi", "D_theta", "D_psi"], false);
     lr.extend(axis_lines(
         &run.t,
         &run.dist_r_hat,
-        ["D^_phi", "D^_theta", "D^_psi"],
+        &["D^_phi", "D^_theta", "D^_psi"],
         true,
     ));
     [
@@ -233,13 +248,13 @@ fn gain_panels(run: &RunSeries) -> [Panel; 2] {
             title: "translational".into(),
             x_desc: "t [s]".into(),
             y_desc: "alpha1".into(),
-            lines: axis_lines(&run.t, &run.gain_t, ["x", "y", "z"], false),
+            lines: axis_lines(&run.t, &run.gain_t, &["x", "y", "z"], false),
         },
         Panel {
             title: "rotational".into(),
             x_desc: "t [s]".into(),
             y_desc: "alpha1".into(),
-            lines: axis_lines(&run.t, &run.gain_r, ["phi", "theta", "psi"], false),
+            lines: axis_lines(&run.t, &run.gain_r, &["phi", "theta", "psi"], false),
         },
     ]
 }
@@ -393,7 +408,10 @@ mod tests {
             }),
             setpoint: v3(&circle),
             euler: v3(&|t| [0.01 * t.sin(), 0.0, 0.0]),
-            thrust: t.iter().map(|_| [17.2; 4]).collect(),
+            thrust: t
+                .iter()
+                .map(|_| quadctl_sim::Rotors::from_array([17.2; 4]))
+                .collect(),
             dist_t: v3(&|t| [t.sin(), 0.0, -19.6]),
             dist_t_hat: v3(&|t| [t.sin() + 0.1, 0.0, -19.0]),
             dist_r: v3(&|_| [0.0; 3]),

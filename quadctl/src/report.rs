@@ -36,8 +36,8 @@ pub struct RunReport {
     pub iae: f64,
     /// E_r, N·s.
     pub er: f64,
-    /// [f1, f2, f3, f4], N·s.
-    pub rotor_integrals: [f64; 4],
+    /// [f1, …, fN], N·s, one per rotor.
+    pub rotor_integrals: Vec<f64>,
     /// The worst rotor's thrust ripple from 20 s, N; `null` when the run was too short.
     pub ripple: Option<f64>,
     /// RMS of the time-indexed tracking error |p(t) − s_p(t)| from `tracking_from`, m;
@@ -73,7 +73,7 @@ impl RunReport {
             ise: m.ise,
             iae: m.iae,
             er: m.er,
-            rotor_integrals: m.rotor,
+            rotor_integrals: m.rotor.to_vec(),
             ripple: m.ripple,
             tracking_rms: m.tracking.map(|t| t.0),
             tracking_max: m.tracking.map(|t| t.1),
@@ -109,7 +109,7 @@ mod tests {
             ise: 1.0,
             iae: 2.0,
             er: 3.0,
-            rotor: [0.5; 4],
+            rotor: quadctl_sim::Rotors::from_array([0.5; 4]),
             ripple: Some(2.5),
             tracking: Some((0.25, 0.5)),
             diverged: false,

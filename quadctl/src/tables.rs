@@ -2,7 +2,7 @@
 
 use std::fmt::Write as _;
 
-use quadctl_sim::SampleCounts;
+use quadctl_sim::{Rotors, SampleCounts};
 
 use crate::cli::ControllerArg;
 
@@ -16,7 +16,7 @@ pub struct Metrics {
     /// E_r = Σ f_i integrals, N·s.
     pub er: f64,
     /// ∫ |f_i| dt per rotor, N·s.
-    pub rotor: [f64; 4],
+    pub rotor: Rotors,
     /// The worst rotor's thrust ripple from 20 s, N (`quadctl_sim::metrics`); `None` when the
     /// run was too short to measure it.
     pub ripple: Option<f64>,
@@ -173,21 +173,24 @@ pub fn render(runs: &[(ControllerArg, Metrics)], with_paper: bool, tracking_from
         s,
         "Table 4: rotor effort ∫|f_i| dt and E_r, N·s, and thrust ripple, N"
     );
+    // One column per rotor, as many as the vehicle has (the paper's four).
+    let rotors = runs.first().map_or(4, |(_, m)| m.rotor.len());
+    let cells = |v: &[f64]| -> String { v.iter().map(|x| format!(" {:>9}", sig4(*x))).collect() };
+    let heads: String = (1..=rotors)
+        .map(|i| format!(" {:>9}", format!("f{i}")))
+        .collect();
     let _ = writeln!(
         s,
-        "{:<14} {:<6} {:>9} {:>9} {:>9} {:>9} {:>10} {:>11}",
-        "controller", "", "f1", "f2", "f3", "f4", "E_r", "ripple (N)"
+        "{:<14} {:<6}{heads} {:>10} {:>11}",
+        "controller", "", "E_r", "ripple (N)"
     );
     for (c, m) in runs {
         let _ = writeln!(
             s,
-            "{:<14} {:<6} {:>9} {:>9} {:>9} {:>9} {:>10} {:>11}{}",
+            "{:<14} {:<6}{} {:>10} {:>11}{}",
             title(*c),
             "ours",
-            sig4(m.rotor[0]),
-            sig4(m.rotor[1]),
-            sig4(m.rotor[2]),
-            sig4(m.rotor[3]),
+            cells(&m.rotor),
             sig4(m.er),
             ripple_cell(m.ripple),
             flag(m)
@@ -197,13 +200,10 @@ pub fn render(runs: &[(ControllerArg, Metrics)], with_paper: bool, tracking_from
             let p = paper_row(*c);
             let _ = writeln!(
                 s,
-                "{:<14} {:<6} {:>9} {:>9} {:>9} {:>9} {:>10} {:>11}",
+                "{:<14} {:<6}{} {:>10} {:>11}",
                 "",
                 "paper",
-                sig4(p.rotor[0]),
-                sig4(p.rotor[1]),
-                sig4(p.rotor[2]),
-                sig4(p.rotor[3]),
+                cells(&p.rotor),
                 sig4(p.er),
                 "-"
             );
@@ -324,7 +324,7 @@ mod tests {
             ise: 1.0,
             iae: 2.0,
             er: 4.0,
-            rotor: [1.0; 4],
+            rotor: Rotors::from_array([1.0; 4]),
             ripple: Some(0.0625),
             tracking: Some((0.0123, 0.05)),
             diverged: true,

@@ -25,7 +25,7 @@ const STEPS: usize = 60;
 fn rust_controller() -> InMemoryController {
     let loaded = LoadedSpec::load(&repo(SPEC)).expect("the spec loads");
     let law = InMemoryLaw::load(&loaded).expect("the spec designs");
-    law.build(loaded.spec.observer.kind)
+    law.build(loaded.spec.observer.kind).expect("four rotors")
 }
 
 /// ψ wrapped to (−π, π], as an attitude estimator reports it.

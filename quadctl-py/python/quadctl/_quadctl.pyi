@@ -41,7 +41,7 @@ class Command:
 
     @property
     def w_cmd(self) -> npt.NDArray[np.float64]:
-        """Rotor speed commands, rad/s, shape (4,)."""
+        """Rotor speed commands, rad/s, shape (rotors,): (4,), (6,) or (8,)."""
     @property
     def thrust(self) -> float:
         """Thrust magnitude, N."""
@@ -94,6 +94,9 @@ class Controller:
     def observer(self) -> ObserverName: ...
     @property
     def precision(self) -> Literal["f64", "f32"]: ...
+    @property
+    def rotors(self) -> int:
+        """The vehicle's rotor count (4, 6 or 8): the length of `Command.w_cmd`."""
     @property
     def name(self) -> str: ...
 

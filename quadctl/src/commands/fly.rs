@@ -318,7 +318,7 @@ fn fly_one(
         progress: Some(&progress),
         duration: None,
     };
-    let result = quadctl_sim::run(controller.as_mut(), scenario, &options).map_err(|e| {
+    let result = controller.fly(scenario, &options).map_err(|e| {
         CliError::failure(format!(
             "cannot fly `{}` with {}: {e}",
             scenario.name,

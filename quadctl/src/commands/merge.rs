@@ -20,6 +20,7 @@ use crate::commands::sweep::{self, Identity, Job, Outcome, CSV_HEADER};
 use crate::error::{read_error, CliError, CliResult};
 use crate::output;
 use crate::tables::{self, Metrics};
+use quadctl_sim::Rotors;
 use quadctl_spec::Refusal;
 
 /// The most bytes the files of one merge hold together (a sweep of `sweep`'s 10 000 000 runs
@@ -95,6 +96,7 @@ pub fn run(args: MergeArgs) -> CliResult {
     let mut rows: Vec<Row> = Vec::new();
     // The first file's sweep, and each file's shard (i, n).
     let mut sweep_of: Option<Identity> = None;
+    let mut sweep_rotors: Option<usize> = None;
     let mut shards: Vec<(usize, usize)> = Vec::new();
     for (file, path) in files.iter().enumerate() {
         let text = read_bounded(path, budget)?;
@@ -133,17 +135,36 @@ pub fn run(args: MergeArgs) -> CliResult {
             }
         }
         let first = sweep_of.as_ref().map_or(&id, |f| f);
-        if lines.next() != Some(CSV_HEADER) {
+        let header = lines.next().unwrap_or_default();
+        let Some(rotors) = sweep::header_rotors(header) else {
             return Err(bad(
                 path,
                 2,
-                format!("the header is not a quadctl sweep's `{CSV_HEADER}`"),
+                format!(
+                    "the header is not a quadctl sweep's `{CSV_HEADER}` (with `,f5,f6` or \
+                     `,f5,f6,f7,f8` after it for six or eight rotors)"
+                ),
             ));
+        };
+        match sweep_rotors {
+            None => sweep_rotors = Some(rotors),
+            Some(first) if first != rotors => {
+                return Err(bad(
+                    path,
+                    2,
+                    format!(
+                        "a sweep of {rotors} rotors, where `{}`:2 has {first}",
+                        files[0].display()
+                    ),
+                ));
+            }
+            Some(_) => {}
         }
         shards.push((i, n));
         for (k, line) in lines.enumerate() {
             let line_no = k + 3;
-            let (outcome, implementation) = parse_row(line).map_err(|m| bad(path, line_no, m))?;
+            let (outcome, implementation) =
+                parse_row_of(line, rotors).map_err(|m| bad(path, line_no, m))?;
             check_row(first, (i, n), line, &outcome, &implementation)
                 .map_err(|m| bad(path, line_no, m))?;
             rows.push(Row {
@@ -162,7 +183,8 @@ pub fn run(args: MergeArgs) -> CliResult {
     check_runs(files, &rows, &identity, shards[0].1)?;
 
     let outcomes: Vec<Outcome> = rows.iter().map(|r| r.outcome).collect();
-    let mut csv = format!("{}\n{CSV_HEADER}\n", identity.line());
+    let rotors = sweep_rotors.unwrap_or(4);
+    let mut csv = format!("{}\n{}\n", identity.line(), sweep::csv_header(rotors));
     for r in &rows {
         csv.push_str(&r.text);
         csv.push('\n');
@@ -346,9 +368,16 @@ fn check_runs(files: &[PathBuf], rows: &[Row], id: &Identity, n: usize) -> CliRe
 /// column parses, the metrics are finite and non-negative, the counts are at most `samples`
 /// (at most [`MAX_SAMPLES`]) and `degraded` agrees with them. A message shows a bad value
 /// escaped and shortened ([`shown`]).
+#[cfg(test)]
 pub(crate) fn parse_row(line: &str) -> Result<(Outcome, String), String> {
+    parse_row_of(line, 4)
+}
+
+/// [`parse_row`] for a sweep of `rotors` rotors (the columns of [`sweep::csv_header`]).
+pub(crate) fn parse_row_of(line: &str, rotors: usize) -> Result<(Outcome, String), String> {
     let cols: Vec<&str> = line.split(',').collect();
-    let names: Vec<&str> = CSV_HEADER.split(',').collect();
+    let header = sweep::csv_header(rotors);
+    let names: Vec<&str> = header.split(',').collect();
     if cols.len() != names.len() {
         return Err(format!(
             "{} columns, expected the header's {}",
@@ -481,7 +510,13 @@ pub(crate) fn parse_row(line: &str) -> Result<(Outcome, String), String> {
             ise: metric(6)?,
             iae: metric(7)?,
             er: metric(8)?,
-            rotor: [metric(9)?, metric(10)?, metric(11)?, metric(12)?],
+            rotor: {
+                // f1..f4 at 9..=12, the rotors past the fourth after the other columns.
+                let base = CSV_HEADER.split(',').count();
+                let ks = (9..=12).chain(base..base + rotors.saturating_sub(4));
+                let f = ks.map(metric).collect::<Result<Vec<f64>, String>>()?;
+                Rotors::from_slice(&f)
+            },
             ripple,
             tracking,
             diverged,

@@ -20,9 +20,9 @@
 use std::io::BufRead;
 use std::path::Path;
 
-use quadctl_runtime::{Command, Measurement, SubsystemDiagnostics};
+use quadctl_runtime::{Command, Controller, Measurement, SubsystemDiagnostics};
 use quadctl_sim::trajectory::YawTrack;
-use quadctl_sim::{AnyTrajectory, LogRow, SampleCounts, Trajectory};
+use quadctl_sim::{AnyController, AnyTrajectory, LogRow, SampleCounts, Trajectory};
 use serde::{Deserialize, Serialize};
 
 use crate::cli::ReplayArgs;
@@ -253,7 +253,8 @@ struct OutLine {
     eta_c: [f64; 3],
     thrust: f64,
     moment: [f64; 3],
-    w_cmd: [f64; 4],
+    /// One per rotor of the spec's vehicle.
+    w_cmd: Vec<f64>,
     status: String,
 }
 
@@ -284,7 +285,7 @@ impl From<&SubsystemDiagnostics> for OutSubsystem {
 }
 
 impl OutLine {
-    fn new(line: usize, t: f64, c: &Command) -> Self {
+    fn new<const N: usize>(line: usize, t: f64, c: &Command<f64, N>) -> Self {
         // The same status token as the simulator's log (`ok`, `invalid_measurement`, `t_…`, `r_…`).
         let status = LogRow {
             command_status: c.status,
@@ -302,7 +303,7 @@ impl OutLine {
             eta_c: c.eta_c,
             thrust: c.thrust,
             moment: c.moment,
-            w_cmd: c.w_cmd,
+            w_cmd: c.w_cmd.to_vec(),
             status,
         }
     }
@@ -453,10 +454,20 @@ pub fn run(args: ReplayArgs) -> CliResult {
                     trajectory.preview(input.t, ts, hp, &mut preview);
                     yaw_track.preview(&trajectory, input.t, ts, hp, &mut yaw);
                 }
-                let command = controller.step_with_yaw(&m, &preview, &yaw);
-                counts.record(&command);
+                let sample = Sample {
+                    m: &m,
+                    preview: &preview,
+                    yaw: &yaw,
+                    line: line_no,
+                    t: input.t,
+                };
+                let out = match &mut controller {
+                    AnyController::Four(c) => sample.step(c.as_mut(), &mut counts),
+                    AnyController::Six(c) => sample.step(c.as_mut(), &mut counts),
+                    AnyController::Eight(c) => sample.step(c.as_mut(), &mut counts),
+                };
                 last_t = Some(input.t);
-                encode(&OutLine::new(line_no, input.t, &command), line_no)?
+                encode(&out, line_no)?
             }
             Err((col, msg)) => {
                 bad.push(at(col), &msg);
@@ -467,6 +478,28 @@ pub fn run(args: ReplayArgs) -> CliResult {
     }
     answers.finish()?;
     summary(&label, hp, &bad, &counts)
+}
+
+/// One input line's controller inputs.
+struct Sample<'a> {
+    m: &'a Measurement,
+    preview: &'a [[f64; 3]],
+    yaw: &'a [f64],
+    line: usize,
+    t: f64,
+}
+
+impl Sample<'_> {
+    /// Step a controller of `N` rotors, count its command and answer.
+    fn step<const N: usize>(
+        &self,
+        c: &mut (dyn Controller<f64, N> + Send),
+        counts: &mut SampleCounts,
+    ) -> OutLine {
+        let command = c.step_with_yaw(self.m, self.preview, self.yaw);
+        counts.record(&command);
+        OutLine::new(self.line, self.t, &command)
+    }
 }
 
 /// One JSON answer and its newline.

@@ -41,6 +41,21 @@ pub const CSV_HEADER: &str = "run,seed,delta_mass,mass,controller,impl,ise,iae,e
 max_error,t_end,diverged,ripple,samples,failed_solves,iteration_limits,invalid_measurements,\
 invalid_previews,clipped,degraded,tracking_rms,tracking_max";
 
+/// The header of `sweep.csv` for a vehicle of `rotors` rotors: [`CSV_HEADER`] (a
+/// quadrotor's), then `f5`, `f6`, … for the rotors past the fourth (newer columns go last).
+pub fn csv_header(rotors: usize) -> String {
+    let mut h = CSV_HEADER.to_string();
+    for i in 5..=rotors {
+        h.push_str(&format!(",f{i}"));
+    }
+    h
+}
+
+/// The rotor count of a sweep's header (4, 6 or 8), or `None` when it is none of theirs.
+pub fn header_rotors(header: &str) -> Option<usize> {
+    [4, 6, 8].into_iter().find(|&n| csv_header(n) == header)
+}
+
 /// The header that began a sweep's CSV before the sweep's line was written first (those
 /// files had no tracking columns): such a file is a sweep's, and replaced without `--force`.
 const HEADER_BEFORE_LINE: &str = "run,seed,delta_mass,mass,controller,impl,ise,iae,er,f1,f2,\
@@ -481,7 +496,7 @@ fn fly(factory: &Factory, base: &Scenario, job: &Job) -> CliResult<Outcome> {
         progress: None,
         duration: None,
     };
-    let r = quadctl_sim::run(controller.as_mut(), &scenario, &options).map_err(|e| {
+    let r = controller.fly(&scenario, &options).map_err(|e| {
         CliError::failure(format!(
             "cannot fly `{}` (seed {}, Δm {} kg) with {}: {e}",
             scenario.name,
@@ -504,10 +519,11 @@ fn csv(
     mass_nominal: f64,
     implementation: &str,
 ) -> String {
-    let mut s = format!("{}\n{CSV_HEADER}\n", identity.line());
+    let rotors = outcomes.first().map_or(4, |o| o.metrics.rotor.len());
+    let mut s = format!("{}\n{}\n", identity.line(), csv_header(rotors));
     for o in outcomes {
         let m = &o.metrics;
-        let _ = writeln!(
+        let _ = write!(
             s,
             "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             o.job.index,
@@ -537,6 +553,11 @@ fn csv(
             m.tracking.map_or_else(String::new, |t| t.0.to_string()),
             m.tracking.map_or_else(String::new, |t| t.1.to_string()),
         );
+        // The rotors past the fourth, last.
+        for f in m.rotor.iter().skip(4) {
+            let _ = write!(s, ",{f}");
+        }
+        s.push('\n');
     }
     s
 }

@@ -455,6 +455,20 @@ impl Flight {
     }
 }
 
+/// [`fly`] on a vehicle of `N` rotors (`None` when the spec has another count).
+fn fly_rotors<const N: usize>(
+    cand: &Candidate,
+    spec: &Spec,
+    kind: quadctl_spec::ObserverKind,
+    scenario: &Scenario,
+) -> Option<quadctl_sim::RunResult> {
+    let mut params = spec.core_params_for::<N>()?;
+    params.observer.kind = kind;
+    let (t, r) = &cand.laws;
+    let mut c: Core<_, _, f64, N> = Core::new(params, t.clone(), r.clone());
+    quadctl_sim::run(&mut c, scenario, &quadctl_sim::RunOptions::default()).ok()
+}
+
 /// Fly the candidate's laws with `spec`'s core parameters and observer `kind` (the observer
 /// settings do not enter the MPC design, so one design serves every setting).
 fn fly(
@@ -463,11 +477,11 @@ fn fly(
     kind: quadctl_spec::ObserverKind,
     scenario: &Scenario,
 ) -> Option<Flight> {
-    let mut params = spec.core_params();
-    params.observer.kind = kind;
-    let (t, r) = &cand.laws;
-    let mut c = Core::new(params, t.clone(), r.clone());
-    let r = quadctl_sim::run(&mut c, scenario, &quadctl_sim::RunOptions::default()).ok()?;
+    let r = match spec.vehicle.rotors.len() {
+        6 => fly_rotors::<6>(cand, spec, kind, scenario),
+        8 => fly_rotors::<8>(cand, spec, kind, scenario),
+        _ => fly_rotors::<4>(cand, spec, kind, scenario),
+    }?;
     Some(Flight {
         diverged: r.diverged,
         degraded: r.metrics.counts.degraded(),
