@@ -11,8 +11,8 @@ use quadctl_sim::{run, write_csv, LogRow, Plant, RunOptions, SimError};
 use quadctl_spec::{InitialState, RotorFault, Scenario, Trajectory};
 
 /// Commands fixed rotor speeds; records what it was given.
-struct FixedController {
-    w_cmd: [f64; 4],
+struct FixedController<const N: usize = 4> {
+    w_cmd: [f64; N],
     ts: f64,
     hp: usize,
     measurements: Vec<Measurement>,
@@ -20,8 +20,8 @@ struct FixedController {
     first_preview: Vec<[f64; 3]>,
 }
 
-impl FixedController {
-    fn new(w_cmd: [f64; 4]) -> Self {
+impl<const N: usize> FixedController<N> {
+    fn new(w_cmd: [f64; N]) -> Self {
         FixedController {
             w_cmd,
             ts: 0.01,
@@ -33,18 +33,23 @@ impl FixedController {
     }
     /// Exact hover for the scenario's true mass.
     fn hover(s: &Scenario) -> Self {
-        Self::new([Plant::<4>::from_scenario(s).unwrap().hover_speed(); 4])
+        Self::new(Plant::<N>::from_scenario(s).unwrap().hover_speeds())
     }
 }
 
-impl Controller for FixedController {
+impl<const N: usize> Controller<f64, N> for FixedController<N> {
     fn sample_time(&self) -> f64 {
         self.ts
     }
     fn preview_len(&self) -> usize {
         self.hp
     }
-    fn step_with_yaw(&mut self, m: &Measurement, preview: &[[f64; 3]], _: &[f64]) -> Command {
+    fn step_with_yaw(
+        &mut self,
+        m: &Measurement,
+        preview: &[[f64; 3]],
+        _: &[f64],
+    ) -> Command<f64, N> {
         self.measurements.push(*m);
         self.preview_lens.push(preview.len());
         if self.first_preview.is_empty() {
@@ -77,7 +82,7 @@ fn constant_radial_offset_gives_ise_001t_and_iae_01t() {
         eta: [0.0; 3],
         omega: [0.0; 3],
     };
-    let mut c = FixedController::hover(&s);
+    let mut c = FixedController::<4>::hover(&s);
     let r = run(&mut c, &s, &RunOptions::default()).unwrap();
     let t = 20.0;
     assert!(!r.diverged, "{:?}", r.reason);
@@ -119,7 +124,7 @@ fn along_track_lag_is_seen_by_the_tracking_metric_and_not_by_the_circle_error() 
         rate,
     };
     s.metrics.tracking_from = 2.0;
-    let mut c = FixedController::hover(&s);
+    let mut c = FixedController::<4>::hover(&s);
     // At rest at s_p(0) (on_trajectory would give it the orbit's velocity).
     s.initial = InitialState::Explicit {
         p: [0.0, radius, 2.0],
@@ -155,7 +160,7 @@ fn along_track_lag_is_seen_by_the_tracking_metric_and_not_by_the_circle_error() 
 #[test]
 fn a_hover_controller_ends_cleanly_with_one_row_per_sample() {
     let s = common::calm_hover(2.0);
-    let mut c = FixedController::hover(&s);
+    let mut c = FixedController::<4>::hover(&s);
     let r = run(&mut c, &s, &logged()).unwrap();
     assert!(!r.diverged && r.reason.is_none());
     assert_eq!(r.log.len(), 200);
@@ -179,7 +184,7 @@ fn a_hover_controller_ends_cleanly_with_one_row_per_sample() {
 #[test]
 fn nonsense_commands_are_reported_diverged_without_panic() {
     let s = common::calm_hover(10.0);
-    let mut c = FixedController::new([4000.0, 0.0, 0.0, 0.0]);
+    let mut c = FixedController::<4>::new([4000.0, 0.0, 0.0, 0.0]);
     let r = run(&mut c, &s, &logged()).unwrap();
     assert!(r.diverged);
     let reason = r.reason.expect("a reason");
@@ -198,7 +203,7 @@ fn nonsense_commands_are_reported_diverged_without_panic() {
 #[test]
 fn a_nan_command_is_a_divergence_not_a_nan_downstream() {
     let s = common::calm_hover(1.0);
-    let mut c = FixedController::new([f64::NAN; 4]);
+    let mut c = FixedController::<4>::new([f64::NAN; 4]);
     let r = run(&mut c, &s, &RunOptions::default()).unwrap();
     assert!(r.diverged);
     assert!(r.reason.unwrap().contains("non-finite rotor command"));
@@ -208,7 +213,7 @@ fn a_nan_command_is_a_divergence_not_a_nan_downstream() {
 #[test]
 fn sample_time_must_be_a_multiple_of_dt() {
     let s = common::calm_hover(1.0);
-    let mut c = FixedController::hover(&s);
+    let mut c = FixedController::<4>::hover(&s);
     c.ts = 0.0105;
     match run(&mut c, &s, &RunOptions::default()) {
         Err(SimError::StepMismatch { .. }) => {}
@@ -226,7 +231,7 @@ fn measurements_are_delayed_by_n_samples() {
     let mut s = common::paper_scenario();
     s.duration = 0.5;
     s.faults.delay_samples = 3;
-    let mut c = FixedController::hover(&s);
+    let mut c = FixedController::<4>::hover(&s);
     let r = run(&mut c, &s, &logged()).unwrap();
     // Before the first three samples: the first measurement; then the truth of k − 3.
     for k in 0..3 {
@@ -243,7 +248,7 @@ fn measurement_noise_has_its_standard_deviation() {
     // 1000 samples × 3 axes: the standard error of the estimated σ is 1.3 %; tolerance 8 %.
     let mut s = common::calm_hover(10.0);
     s.faults.noise = [0.05, 0.0, 0.0, 0.01];
-    let mut c = FixedController::hover(&s);
+    let mut c = FixedController::<4>::hover(&s);
     let r = run(&mut c, &s, &logged()).unwrap();
     let mut sp = 0.0;
     let mut sw = 0.0;
@@ -264,7 +269,7 @@ fn runs_are_reproducible_and_seeded() {
     let mut s = common::paper_scenario();
     s.duration = 1.0;
     let fly = |s: &Scenario| {
-        let mut c = FixedController::hover(s);
+        let mut c = FixedController::<4>::hover(s);
         run(&mut c, s, &logged()).unwrap()
     };
     let (a, b) = (fly(&s), fly(&s));
@@ -281,7 +286,7 @@ fn the_log_holds_the_true_matched_disturbance() {
     let mut s = common::calm_hover(0.2);
     s.plant.delta_mass = 2.0;
     let w_nominal = (5.0 * 9.81 / (4.0 * 3.0e-6f64)).sqrt();
-    let mut c = FixedController::new([w_nominal; 4]);
+    let mut c = FixedController::<4>::new([w_nominal; 4]);
     let r = run(&mut c, &s, &logged()).unwrap();
     let row = &r.log[10];
     assert!(
@@ -302,7 +307,7 @@ fn a_rotor_fault_cuts_its_thrust_from_its_time() {
         efficiency: 0.7,
         time: 0.5,
     });
-    let mut c = FixedController::hover(&s);
+    let mut c = FixedController::<4>::hover(&s);
     let r = run(&mut c, &s, &logged()).unwrap();
     let b = 3.0e-6;
     let before = &r.log[49];
@@ -318,7 +323,7 @@ fn a_rotor_fault_cuts_its_thrust_from_its_time() {
 fn preview_and_initial_state_follow_the_trajectory() {
     let mut s = common::paper_scenario();
     s.duration = 0.05;
-    let mut c = FixedController::hover(&s);
+    let mut c = FixedController::<4>::hover(&s);
     let r = run(&mut c, &s, &logged()).unwrap();
     let Trajectory::Circle {
         radius,
@@ -351,13 +356,17 @@ fn every_shipped_scenario_sets_up_and_flies() {
         }
         let s = quadctl_spec::load_scenario(&path)
             .unwrap_or_else(|e| panic!("{}: {e:?}", path.display()));
-        let mut c = FixedController::hover(&s);
         let options = RunOptions {
             log: true,
             duration: Some(0.5),
             ..RunOptions::default()
         };
-        let r = run(&mut c, &s, &options).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let r = match s.plant.rotors.len() {
+            6 => run(&mut FixedController::<6>::hover(&s), &s, &options),
+            8 => run(&mut FixedController::<8>::hover(&s), &s, &options),
+            _ => run(&mut FixedController::<4>::hover(&s), &s, &options),
+        }
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         assert_eq!(r.log.len(), 50, "{}", path.display());
         assert!(r
             .log
@@ -378,7 +387,7 @@ fn progress_is_reported_up_to_one_and_duration_can_be_overridden() {
         progress: Some(&record),
         duration: Some(1.0),
     };
-    let mut c = FixedController::hover(&s);
+    let mut c = FixedController::<4>::hover(&s);
     let r = run(&mut c, &s, &options).unwrap();
     assert!((r.metrics.t_end - 1.0).abs() < 1e-12);
     assert!(r.log.is_empty());
@@ -422,7 +431,7 @@ impl Controller for ChatterController {
 #[test]
 fn ripple_is_scored_from_20_s_and_sees_chattering_but_not_a_steady_hover() {
     let s = common::calm_hover(22.0);
-    let mut c = FixedController::hover(&s);
+    let mut c = FixedController::<4>::hover(&s);
     let m = run(&mut c, &s, &RunOptions::default()).unwrap().metrics;
     // Steps at 20.000 ..= 21.499 s have their whole 1 s window inside the 22 s flight.
     assert_eq!(m.ripple_samples, 1500);
@@ -448,7 +457,7 @@ fn ripple_is_scored_from_20_s_and_sees_chattering_but_not_a_steady_hover() {
 
     // Too short to score a step: not measured, and 0 rather than NaN.
     let s = common::calm_hover(2.0);
-    let mut c = FixedController::hover(&s);
+    let mut c = FixedController::<4>::hover(&s);
     let m = run(&mut c, &s, &RunOptions::default()).unwrap().metrics;
     assert_eq!(
         (m.ripple, m.ripple_samples, m.ripple_measured()),
