@@ -78,7 +78,7 @@ fn shipped_specs_read_the_defaults() {
                 assert!(s.analysis.require);
                 continue;
             }
-            if p.ends_with("hummingbird.toml") {
+            if p.ends_with("hummingbird.toml") || p.ends_with("hexarotor.toml") {
                 // A vehicle of its own: its rotors' lag and the payload it certifies for.
                 assert_eq!(s.analysis.mass, [0.5, 0.6]);
                 assert_eq!(s.analysis.rotor_time_constant, 0.005);
