@@ -2,6 +2,8 @@
 //! Flights use a 2 s copy of the paper scenario and the generated implementation, so the whole
 //! file runs in well under a minute.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 
 use assert_cmd::Command;
@@ -573,16 +575,8 @@ fn fly_json_prints_one_object_with_four_finite_runs_and_writes_the_results() {
             r["tracking_rms"].is_null() && r["tracking_max"].is_null(),
             "{r}"
         );
-        let f: Vec<f64> = r["rotor_integrals"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|x| x.as_f64().unwrap())
-            .collect();
+        let f = common::rotor_integrals(r);
         assert_eq!(f.len(), 4);
-        // E_r is the sum of the rotor integrals.
-        let er = r["er"].as_f64().unwrap();
-        assert!((f.iter().sum::<f64>() - er).abs() <= 1e-9 * er, "{r}");
         assert!(f.iter().all(|x| *x >= 0.0), "{f:?}");
         if r["diverged"] == false {
             // 2 s near hover at 7 kg: each rotor carries about 17 N, so ∫f ≈ 34 N·s (±50 %).

@@ -57,18 +57,8 @@ fn fly_logs_and_tabulates_six_rotors() {
     let metrics: serde_json::Value =
         serde_json::from_slice(&std::fs::read(out.join("metrics.json")).unwrap()).unwrap();
     for r in metrics["runs"].as_array().unwrap() {
-        let f: Vec<f64> = r["rotor_integrals"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|x| x.as_f64().unwrap())
-            .collect();
+        let f = common::rotor_integrals(r);
         assert_eq!(f.len(), 6);
-        let er = r["er"].as_f64().unwrap();
-        assert!(
-            (f.iter().sum::<f64>() - er).abs() < 1e-9 * er,
-            "{f:?} vs {er}"
-        );
         // Rotor 2 lost 30 % of its thrust at 0.5 s: its integral is the smallest.
         assert!(f.iter().all(|x| *x >= f[1]), "{f:?}");
     }

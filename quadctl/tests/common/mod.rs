@@ -74,3 +74,19 @@ pub fn repo(path: &str) -> PathBuf {
 pub fn paper_spec() -> String {
     std::fs::read_to_string(repo("specs/paper.toml")).expect("specs/paper.toml reads")
 }
+
+/// A `fly` report run's `rotor_integrals`, N·s, asserted to sum to its `er` (to 1e-9).
+pub fn rotor_integrals(run: &serde_json::Value) -> Vec<f64> {
+    let f: Vec<f64> = run["rotor_integrals"]
+        .as_array()
+        .expect("rotor_integrals")
+        .iter()
+        .map(|x| x.as_f64().expect("a number"))
+        .collect();
+    let er = run["er"].as_f64().expect("er");
+    assert!(
+        (f.iter().sum::<f64>() - er).abs() <= 1e-9 * er,
+        "E_r is the sum of the rotor integrals: {f:?} vs {er}"
+    );
+    f
+}
