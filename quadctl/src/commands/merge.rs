@@ -364,16 +364,16 @@ fn check_runs(files: &[PathBuf], rows: &[Row], id: &Identity, n: usize) -> CliRe
     Ok(())
 }
 
-/// One data row of `sweep.csv` (the columns of [`CSV_HEADER`]) and its `impl` column: every
-/// column parses, the metrics are finite and non-negative, the counts are at most `samples`
-/// (at most [`MAX_SAMPLES`]) and `degraded` agrees with them. A message shows a bad value
-/// escaped and shortened ([`shown`]).
+/// [`parse_row_of`] for a quadrotor's sweep (the columns of [`CSV_HEADER`]).
 #[cfg(test)]
 pub(crate) fn parse_row(line: &str) -> Result<(Outcome, String), String> {
     parse_row_of(line, 4)
 }
 
-/// [`parse_row`] for a sweep of `rotors` rotors (the columns of [`sweep::csv_header`]).
+/// One data row of a sweep of `rotors` rotors (the columns of [`sweep::csv_header`]) and its
+/// `impl` column: every column parses, the metrics are finite and non-negative, the counts are
+/// at most `samples` (at most [`MAX_SAMPLES`]) and `degraded` agrees with them. A message
+/// shows a bad value escaped and shortened ([`shown`]).
 pub(crate) fn parse_row_of(line: &str, rotors: usize) -> Result<(Outcome, String), String> {
     let cols: Vec<&str> = line.split(',').collect();
     let header = sweep::csv_header(rotors);
