@@ -160,3 +160,52 @@ fn sweep_shards_of_a_hexarotor_merge_byte_for_byte_and_do_not_mix_with_a_quadrot
         stderr(&o)
     );
 }
+
+/// A spec and a scenario of different rotor counts are refused before anything flies, naming
+/// both, by every command that flies them.
+#[test]
+fn a_spec_and_a_plant_of_other_rotor_counts_are_refused_up_front() {
+    let dir = tempfile::tempdir().unwrap();
+    let hex = scenario(dir.path(), 1.0);
+    let hex = hex.display().to_string();
+    let out = dir.path().join("out").display().to_string();
+    for args in [
+        vec!["fly", "--scenario", &hex, "--out", &out],
+        vec![
+            "sweep",
+            "--seeds",
+            "1..2",
+            "--scenario",
+            &hex,
+            "--out",
+            &out,
+        ],
+        vec![
+            "fly",
+            "--spec",
+            &spec(),
+            "--scenario",
+            "paper",
+            "--out",
+            &out,
+        ],
+        vec![
+            "tune",
+            "--spec",
+            &spec(),
+            "--scenario",
+            "paper",
+            "--out",
+            &out,
+        ],
+    ] {
+        let o = run(quadctl(&args));
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        let e = stderr(&o);
+        assert!(
+            e.contains("rotors, and scenario") && e.contains("plant has"),
+            "{args:?}: {e}"
+        );
+    }
+    assert!(!dir.path().join("out").exists(), "nothing was written");
+}

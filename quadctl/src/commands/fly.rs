@@ -41,6 +41,7 @@ pub fn run(args: FlyArgs) -> CliResult {
         spec.spec.precision = p.precision();
     }
     let mut sc = inputs::load_scenario(&args.scenario)?;
+    inputs::same_rotors(&spec, &sc)?;
     if let Some(seed) = args.seed {
         sc.scenario.seed = seed;
     }

@@ -25,6 +25,23 @@ pub struct LoadedScenario {
     pub is_paper: bool,
 }
 
+/// The spec's vehicle and the scenario's plant have as many rotors (a controller of four
+/// cannot fly a hexarotor's plant); refused up front, naming both files, otherwise.
+pub fn same_rotors(spec: &LoadedSpec, scenario: &LoadedScenario) -> CliResult<()> {
+    let (ours, theirs) = (
+        spec.spec.vehicle.rotors.len(),
+        scenario.scenario.plant.rotors.len(),
+    );
+    if ours == theirs {
+        return Ok(());
+    }
+    Err(CliError::usage(format!(
+        "`{}` commands {ours} rotors, and scenario `{}`'s plant has {theirs}: fly a scenario \
+         whose plant has the spec's rotors (`plant.from_spec` copies them)",
+        spec.label, scenario.label
+    )))
+}
+
 /// A load error as the CLI reports it: a usage error exits 2, invalid input 1.
 pub fn cli_error(e: LoadError) -> CliError {
     let error = match e.kind {

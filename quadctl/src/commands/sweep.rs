@@ -325,6 +325,7 @@ pub struct Outcome {
 pub fn run(args: SweepArgs) -> CliResult {
     let spec = inputs::spec_or_paper(args.spec.as_deref())?;
     let sc = inputs::load_scenario(&args.scenario)?;
+    inputs::same_rotors(&spec, &sc)?;
     crate::windows::warn_short(
         &sc.label,
         &sc.scenario,

@@ -551,7 +551,7 @@ pub fn run(args: TuneArgs) -> CliResult {
         }
     }
     let loaded = inputs::spec_or_paper(args.spec.as_deref())?;
-    let base = loaded.spec;
+    let base = loaded.spec.clone();
     if base.translation.constraints.is_some() || base.rotation.constraints.is_some() {
         return Err(CliError::usage(format!(
             "`{}` has bounds; tune searches unconstrained laws (remove the bounds, tune, add them back)",
@@ -559,6 +559,7 @@ pub fn run(args: TuneArgs) -> CliResult {
         )));
     }
     let loaded_scenario = inputs::load_scenario(&args.scenario)?;
+    inputs::same_rotors(&loaded, &loaded_scenario)?;
     let scenario = loaded_scenario.scenario;
     let set = settings(&args, &base)?;
     crate::windows::warn_short(
