@@ -63,6 +63,7 @@ fn build() -> Result<(), Box<dyn std::error::Error>> {
 
     let source = std::fs::read(&spec_path)?;
     let spec = quadctl_spec::load_spec(&spec_path).map_err(|e| format!("{e:?}"))?;
+    header::rotor_count(&spec, &label)?;
     let settings = header::settings(
         &spec,
         &label,
@@ -81,6 +82,9 @@ fn build() -> Result<(), Box<dyn std::error::Error>> {
          pub type Real = {real};\n\
          /// Controllers in the static pool (`QUADCTL_POOL_SIZE`), `QUADCTL_POOL_SIZE` in C.\n\
          pub const POOL_SIZE: usize = {pool};\n\
+         /// Rotors the controller commands (the spec's), `QUADCTL_ROTORS` in C: the length of\n\
+         /// `w_cmd`.\n\
+         pub const ROTORS: usize = {rotors};\n\
          /// The spec file and precision the library is built from, `QUADCTL_SPEC_ID` in C.\n\
          pub const SPEC_ID: u64 = 0x{id:016x};\n\
          /// The version of the C interface, `QUADCTL_ABI_VERSION` in C.\n\
@@ -88,6 +92,7 @@ fn build() -> Result<(), Box<dyn std::error::Error>> {
          /// The spec file as given (`QUADCTL_SPEC`, default `{default}`).\n\
          pub const SPEC_FILE: &str = {label:?};\n",
         pool = settings.pool_size,
+        rotors = settings.rotors,
         id = settings.spec_id,
         abi = header::ABI_VERSION,
         default = header::DEFAULT_SPEC,

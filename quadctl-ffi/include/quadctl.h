@@ -39,6 +39,9 @@ extern "C" {
 #define QUADCTL_PREVIEW_POINTS 151
 /** Controllers the library holds (the build's QUADCTL_POOL_SIZE). */
 #define QUADCTL_POOL_SIZE 1
+/** Rotors the controller commands, 4, 6 or 8 (the spec's vehicle.layout or [[vehicle.rotor]]
+ * tables): quadctl_command.w_cmd holds this many speeds. */
+#define QUADCTL_ROTORS 4
 /** No controller: quadctl_open never gives it, so a handle variable can start at it. */
 #define QUADCTL_INVALID_HANDLE 0u
 
@@ -147,8 +150,9 @@ typedef struct quadctl_subsystem {
 
 /** What the controller commands at a sample (held until the next one). */
 typedef struct quadctl_command {
-    /** Rotor speed commands, rad/s, after the speed limit (rotor order: docs/c-abi.md). */
-    quadctl_real w_cmd[4];
+    /** Rotor speed commands, rad/s, after the speed limit; w_cmd[i] is rotor i+1 of the spec
+     * (rotor order: docs/c-abi.md). */
+    quadctl_real w_cmd[QUADCTL_ROTORS];
     /** Thrust magnitude T, N. */
     quadctl_real thrust;
     /** Body moment M, N m. */
@@ -164,7 +168,9 @@ typedef struct quadctl_command {
     quadctl_subsystem rotation;
     /** QUADCTL_COMMAND_*. */
     uint32_t status;
-    /** Rotors whose command was clipped (to 0 or the limit), bit i for rotor i+1. */
+    /** Rotors whose requested force was out of range, bit i for rotor i+1 (bits from
+     * QUADCTL_ROTORS up are 0): 4 rotors clip it to 0 or the limit; 6 or 8 shed the yaw
+     * first, then clip (docs/model.md, "Rotor allocation"). */
     uint32_t saturated;
 } quadctl_command;
 
@@ -193,6 +199,9 @@ uint32_t quadctl_preview_len(void);
 
 /** Controllers in the pool (QUADCTL_POOL_SIZE). */
 uint32_t quadctl_pool_size(void);
+
+/** Rotors the controller commands (QUADCTL_ROTORS), the length of quadctl_command.w_cmd. */
+uint32_t quadctl_rotors(void);
 
 /** Claim a controller of the pool, at rest (u(k-1) = 0, observers reset, the spec's observer),
  * and write its handle to *handle.

@@ -3,7 +3,7 @@
 
 use quadctl_runtime::{CommandStatus, SolveStatus, SubsystemDiagnostics};
 
-use crate::Real;
+use crate::{Real, ROTORS};
 
 /// A status code (`quadctl_status` in C, an `int32_t`): the functions return `Status as i32`.
 #[repr(i32)]
@@ -170,13 +170,19 @@ impl From<&SubsystemDiagnostics<Real>> for Subsystem {
     }
 }
 
-/// `quadctl_command`: [`quadctl_runtime::Command`] in C layout. Its `preview_mismatch` has no
-/// field: the C API refuses a preview of the wrong length instead.
+/// `quadctl_command` of this build: [`CommandOf`] of its [`ROTORS`] rotors.
+pub type Command = CommandOf<ROTORS>;
+
+/// `quadctl_command` of an `N`-rotor build (`w_cmd[QUADCTL_ROTORS]`):
+/// [`quadctl_runtime::Command`] in C layout. Its `preview_mismatch` has no field: the C API
+/// refuses a preview of the wrong length instead. The library takes and gives [`Command`]
+/// only; the other counts are here so that tests can hold headers of 4, 6 and 8 rotors
+/// against Rust's layout in one build.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Command {
-    /// Rotor speed commands, rad/s.
-    pub w_cmd: [Real; 4],
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CommandOf<const N: usize> {
+    /// Rotor speed commands, rad/s; `w_cmd[i]` is rotor i+1 of the spec.
+    pub w_cmd: [Real; N],
     /// Thrust magnitude T, N.
     pub thrust: Real,
     /// Body moment M, N·m.
@@ -191,13 +197,31 @@ pub struct Command {
     pub rotation: Subsystem,
     /// [`COMMAND_OK`], [`COMMAND_INVALID_MEASUREMENT`] or [`COMMAND_INVALID_PREVIEW`].
     pub status: u32,
-    /// Rotors whose command was clipped, bit i for rotor i+1.
+    /// Rotors whose requested force was out of range (the runtime's `Command::saturated`:
+    /// clipped, with 6 or 8 rotors after the yaw was shed), bit i for rotor i+1; the bits from
+    /// `N` up are 0.
     pub saturated: u32,
 }
 
-impl From<&quadctl_runtime::Command<Real>> for Command {
-    fn from(c: &quadctl_runtime::Command<Real>) -> Self {
-        Command {
+impl<const N: usize> Default for CommandOf<N> {
+    fn default() -> Self {
+        CommandOf {
+            w_cmd: [0.0; N],
+            thrust: 0.0,
+            moment: [0.0; 3],
+            eta_c: [0.0; 3],
+            force: [0.0; 3],
+            translation: Subsystem::default(),
+            rotation: Subsystem::default(),
+            status: COMMAND_OK,
+            saturated: 0,
+        }
+    }
+}
+
+impl<const N: usize> From<&quadctl_runtime::Command<Real, N>> for CommandOf<N> {
+    fn from(c: &quadctl_runtime::Command<Real, N>) -> Self {
+        CommandOf {
             w_cmd: c.w_cmd,
             thrust: c.thrust,
             moment: c.moment,

@@ -6,9 +6,10 @@
 //! default 1): no allocation, no initialisation call, nothing for C to size. C claims one with
 //! [`quadctl_open`], which gives a handle (a small integer, not a pointer), steps it with
 //! [`quadctl_step`] (or [`quadctl_step_yaw`], with a yaw set-point) and gives it back with
-//! [`quadctl_close`]. Null or misaligned pointers, a preview of the wrong length, a bad handle
-//! and a concurrent call on the same controller are error codes ([`Status`]), never undefined
-//! behaviour. `docs/c-abi.md` has the C side.
+//! [`quadctl_close`]. The spec's rotor count, 4, 6 or 8, is the library's ([`ROTORS`],
+//! `QUADCTL_ROTORS` in C): the length of the command's `w_cmd`. Null or misaligned pointers, a
+//! preview of the wrong length, a bad handle and a concurrent call on the same controller are
+//! error codes ([`Status`]), never undefined behaviour. `docs/c-abi.md` has the C side.
 //!
 //! The commands are those of the Rust API ([`quadctl_runtime::Controller::step`] and
 //! [`quadctl_runtime::Controller::step_with_yaw`] on [`spec::controller()`]) bit for bit; the
@@ -80,6 +81,10 @@ use quadctl_runtime::{Controller, ObserverKind};
 /// Points of the preview a step takes, H_p + 1 (`QUADCTL_PREVIEW_POINTS` in C).
 pub const PREVIEW_POINTS: usize = spec::TRANSLATION_HP + 1;
 
+// The counts the build script admits; `saturated` has a bit for each rotor. That `ROTORS` is
+// the generated controller's count is checked by the types (`abi::Command::from`).
+const _: () = assert!(ROTORS == 4 || ROTORS == 6 || ROTORS == 8);
+
 /// The handle no controller has (`QUADCTL_INVALID_HANDLE`).
 pub const INVALID_HANDLE: u32 = 0;
 
@@ -135,6 +140,13 @@ pub extern "C" fn quadctl_preview_len() -> u32 {
 pub extern "C" fn quadctl_pool_size() -> u32 {
     // At most 255 (checked at build time).
     u32::try_from(POOL_SIZE).unwrap_or(u32::MAX)
+}
+
+/// Rotors the controller commands: the length of `w_cmd` ([`ROTORS`], 4, 6 or 8).
+#[no_mangle]
+pub extern "C" fn quadctl_rotors() -> u32 {
+    // 4, 6 or 8 (checked at build time).
+    u32::try_from(ROTORS).unwrap_or(u32::MAX)
 }
 
 /// Claim a controller of the pool, at rest, and write its handle to `*handle`.

@@ -137,7 +137,7 @@ fn subsystem_words(d: &SubsystemDiagnostics<Real>, out: &mut Vec<String>) {
 
 /// A Rust command in the C program's words, straight from the runtime's `Command` (not through
 /// the crate's conversion, which the comparison tests too).
-fn command_words(c: &RustCommand<Real>) -> String {
+fn command_words<const N: usize>(c: &RustCommand<Real, N>) -> String {
     let mut w = Vec::new();
     w.extend(c.w_cmd.iter().map(|x| bits(*x)));
     w.push(bits(c.thrust));
@@ -190,8 +190,12 @@ fn input_file(ms: &[[Real; 12]], points: &[[Real; 3]]) -> String {
     s
 }
 
-/// What the Rust API gives for the same flight, in the C program's lines.
-fn rust_lines(ms: &[[Real; 12]], points: &[[Real; 3]]) -> (String, Vec<String>) {
+/// The roll rate of the C program's saturating step (`ROLL_RATE` in `tests/c/flight.c`).
+const ROLL_RATE: f64 = 30.0;
+
+/// What the Rust API gives for the same flight, in the C program's lines, and (the third) the
+/// saturating step after the flight.
+fn rust_lines(ms: &[[Real; 12]], points: &[[Real; 3]]) -> (String, Vec<String>, String) {
     let mut c = spec::controller();
     let safe = format!("SAFE {}", command_words(&c.safe_command()));
     let mut lines = Vec::new();
@@ -214,7 +218,40 @@ fn rust_lines(ms: &[[Real; 12]], points: &[[Real; 3]]) -> (String, Vec<String>) 
             lines.push(format!("S {run} {k} {}", command_words(&cmd)));
         }
     }
-    (safe, lines)
+    let m = &ms[0];
+    let rolling = quadctl_runtime::Measurement {
+        p: [m[0], m[1], m[2]],
+        v: [m[3], m[4], m[5]],
+        eta: [m[6], m[7], m[8]],
+        omega: [Real::from_f64(ROLL_RATE), m[10], m[11]],
+    };
+    c.reset();
+    let cmd = c.step(&rolling, &points[..PREVIEW_POINTS]);
+    let saturating = format!("X {}", command_words(&cmd));
+    (safe, lines, saturating)
+}
+
+/// The rotor count of the spec this build is of (`SPEC_FILE`, relative to the workspace root
+/// unless absolute), read by the spec loader rather than the build script; checked against
+/// `QUADCTL_EXPECT_ROTORS` when that is set (`.ci/ffi.sh` sets it for its six-rotor build, so
+/// that a build of another spec cannot pass for it).
+fn spec_rotors() -> usize {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let path = root.join(quadctl_ffi::SPEC_FILE);
+    let spec = quadctl_spec::load_spec(&path).unwrap_or_else(|e| panic!("{e:?}"));
+    let n = spec.vehicle.rotors.len();
+    if let Some(want) = std::env::var("QUADCTL_EXPECT_ROTORS")
+        .ok()
+        .filter(|v| !v.is_empty())
+    {
+        assert_eq!(
+            n.to_string(),
+            want,
+            "{}: QUADCTL_EXPECT_ROTORS",
+            quadctl_ffi::SPEC_FILE
+        );
+    }
+    n
 }
 
 #[test]
@@ -269,6 +306,14 @@ fn c_program_gives_the_rust_commands_bit_for_bit() {
     assert_eq!(k("preview_points"), PREVIEW_POINTS.to_string());
     let pool = quadctl_ffi::POOL_SIZE;
     assert_eq!(k("pool_size"), format!("{pool} {pool}"), "{lib}");
+    // The rotor count: the header's, the library's and w_cmd's length, the spec's.
+    let rotors = quadctl_ffi::ROTORS;
+    assert_eq!(k("rotors"), format!("{rotors} {rotors} {rotors}"), "{lib}");
+    assert_eq!(
+        rotors,
+        spec_rotors(),
+        "ROTORS is not the spec's rotor count"
+    );
     let ts: Vec<f64> = k("sample_time")
         .split(' ')
         .map(|t| t.parse().unwrap())
@@ -350,7 +395,7 @@ fn c_program_gives_the_rust_commands_bit_for_bit() {
     }
 
     // The commands, bit for bit.
-    let (safe, rust) = rust_lines(&ms, &points);
+    let (safe, rust, saturating) = rust_lines(&ms, &points);
     let c_safe = lines
         .iter()
         .find(|l| l.starts_with("SAFE "))
@@ -364,6 +409,24 @@ fn c_program_gives_the_rust_commands_bit_for_bit() {
     assert_eq!(c_steps.len(), rust.len(), "steps printed");
     for (c, r) in c_steps.iter().zip(&rust) {
         assert_eq!(*c, r.as_str(), "C and Rust commands differ");
+    }
+    // Each line holds every rotor's speed ("S run k", the rotors, thrust, moment, eta_c, force,
+    // two subsystems of 18 reals and 3 words, status, saturated), and each rotor's moves: the
+    // bits compared are not a constant or a zero in some slot.
+    for c in &c_steps {
+        assert_eq!(c.split(' ').count(), 3 + rotors + 10 + 2 * 21 + 2, "{c}");
+    }
+    for r in 0..rotors {
+        let speeds: std::collections::HashSet<&str> = c_steps
+            .iter()
+            .map(|l| l.split(' ').nth(3 + r).unwrap())
+            .collect();
+        assert!(
+            speeds.len() > ms.len(),
+            "rotor {} takes {} speeds",
+            r + 1,
+            speeds.len()
+        );
     }
 
     // The comparison is not between constant lines: the commands move and the observers
@@ -393,6 +456,20 @@ fn c_program_gives_the_rust_commands_bit_for_bit() {
     );
     let invalid = c_steps[INVALID_STEP].rsplit(' ').nth(1).unwrap();
     assert_eq!(invalid, "1", "status of the NaN sample");
+
+    // Saturation: the mask is Rust's, has a bit for a rotor past the fourth when there is one,
+    // and none past the last.
+    let c_saturating = lines
+        .iter()
+        .find(|l| l.starts_with("X "))
+        .expect("an X line");
+    assert_eq!(*c_saturating, saturating, "the saturating step");
+    let mask: u32 = c_saturating.rsplit(' ').next().unwrap().parse().unwrap();
+    assert_ne!(mask, 0, "no rotor saturated rolling at {ROLL_RATE} rad/s");
+    assert_eq!(mask >> rotors, 0, "mask {mask:#x} past rotor {rotors}");
+    if rotors > 4 {
+        assert_ne!(mask >> 4, 0, "mask {mask:#x}: no rotor past the fourth");
+    }
 }
 
 /// ψ_d at set-point j of the yaw flight: a turn up (2π) and swinging ±0.4 rad around it, so

@@ -10,7 +10,9 @@
  *   "E <what> <status> <status name>"  an error path and the status it gave;
  *   "SAFE <words>"                     the safe command;
  *   "S <run> <k> <words>"              the command of step k of run <run> (the spec's observer,
- *                                      then none, SMDO, STSMDO, ASTSMDO).
+ *                                      then none, SMDO, STSMDO, ASTSMDO);
+ *   "X <words>"                        after a reset, the step of sample 0 rolling at
+ *                                      ROLL_RATE rad/s: rotors saturate.
  * Exit status 0, or 1 with a message on stderr. */
 #include <errno.h>
 #include <inttypes.h>
@@ -21,6 +23,9 @@
 #include <string.h>
 
 #include "quadctl.h"
+
+/* The roll rate of the saturating step: far more than the rotors can stop in a sample. */
+#define ROLL_RATE 30.0
 
 #if QUADCTL_REAL_IS_FLOAT
 typedef uint32_t word_t;
@@ -61,7 +66,7 @@ static void put_subsystem(const quadctl_subsystem *s) {
 }
 
 static void put_command(const quadctl_command *c) {
-    put_n(c->w_cmd, 4);
+    put_n(c->w_cmd, QUADCTL_ROTORS);
     put(c->thrust);
     put_n(c->moment, 3);
     put_n(c->eta_c, 3);
@@ -152,6 +157,8 @@ int main(int argc, char **argv) {
     printf("K preview_len %d %u\n", QUADCTL_PREVIEW_LEN, (unsigned)quadctl_preview_len());
     printf("K preview_points %d\n", QUADCTL_PREVIEW_POINTS);
     printf("K pool_size %d %u\n", QUADCTL_POOL_SIZE, (unsigned)quadctl_pool_size());
+    printf("K rotors %d %u %u\n", QUADCTL_ROTORS, (unsigned)quadctl_rotors(),
+           (unsigned)(sizeof cmd.w_cmd / sizeof cmd.w_cmd[0]));
     printf("K sample_time %.17g %.17g\n", (double)QUADCTL_SAMPLE_TIME, quadctl_sample_time());
     printf("K real_size %u\n", (unsigned)sizeof(quadctl_real));
     printf("K sizeof %u %u %u\n", (unsigned)sizeof(quadctl_measurement),
@@ -273,6 +280,15 @@ int main(int argc, char **argv) {
             put_command(&cmd);
         }
     }
+    /* Saturated rotors, after a reset (the last run's observer kept). */
+    m = ms[0];
+    m.omega[0] = (quadctl_real)ROLL_RATE;
+    if (quadctl_reset(h) != QUADCTL_OK ||
+        quadctl_step(h, &m, sp[0], QUADCTL_PREVIEW_POINTS, &cmd) != QUADCTL_OK) {
+        return fail("the saturating step failed");
+    }
+    printf("X");
+    put_command(&cmd);
     if (quadctl_close(h) != QUADCTL_OK) {
         return fail("close failed");
     }

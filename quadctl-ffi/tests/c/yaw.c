@@ -60,7 +60,7 @@ static void put_subsystem(const quadctl_subsystem *s) {
 }
 
 static void put_command(const quadctl_command *c) {
-    put_n(c->w_cmd, 4);
+    put_n(c->w_cmd, QUADCTL_ROTORS);
     put(c->thrust);
     put_n(c->moment, 3);
     put_n(c->eta_c, 3);
