@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The C ABI (quadctl-ffi, docs/c-abi.md) beyond `cargo test --workspace`, which already runs its
-# C test at the default settings: the float API and a larger pool on the host, a six-rotor spec,
-# and the staticlib for the Cortex-M4F/M7 target at both precisions and for six rotors.
+# C test at the default settings: the float API and a larger pool on the host, six and eight
+# rotors, and the staticlib for the Cortex-M4F/M7 target at both precisions and for six rotors.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export CARGO_TERM_COLOR=never
@@ -12,6 +12,10 @@ QUADCTL_PRECISION=f32 QUADCTL_POOL_SIZE=3 cargo test -p quadctl-ffi
 # build is of six rotors (QUADCTL_EXPECT_ROTORS) and that rotors past the fourth saturate.
 hexarotor=specs/hexarotor.toml
 QUADCTL_SPEC=$hexarotor QUADCTL_EXPECT_ROTORS=6 cargo test -p quadctl-ffi
+# Eight: the same vehicle on "octo-x" (no spec of the repository has eight rotors).
+mkdir -p target
+sed 's/^layout = "hex-x"/layout = "octo-x"/' "$hexarotor" >target/ffi-octorotor.toml
+QUADCTL_SPEC=target/ffi-octorotor.toml QUADCTL_EXPECT_ROTORS=8 cargo test -p quadctl-ffi
 
 if ! command -v rustup >/dev/null 2>&1; then
   echo "error: rustup is missing: cannot add the target thumbv7em-none-eabihf" >&2
