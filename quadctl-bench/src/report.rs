@@ -243,6 +243,11 @@ impl BenchReport {
         self.median("qp_take_off_warm") / self.median("bare_kernel")
     }
 
+    /// `qp_take_off_cold`'s median over `bare_kernel`'s.
+    pub fn qp_cold_over_bare(&self) -> f64 {
+        self.median("qp_take_off_cold") / self.median("bare_kernel")
+    }
+
     /// `qp_take_off_warm`'s p99 over its median.
     pub fn qp_warm_p99_over_median(&self) -> f64 {
         self.p99("qp_take_off_warm") / self.median("qp_take_off_warm")
@@ -282,15 +287,21 @@ impl BenchReport {
                 at_most: true,
             },
             Target {
-                claim: "QP take-off warm / bare kernel ≤ 40",
+                claim: "QP take-off warm / bare kernel ≤ 30",
                 value: self.qp_warm_over_bare(),
-                bound: 40.0,
+                bound: 30.0,
                 at_most: true,
             },
             Target {
-                claim: "QP take-off warm, p99 / median ≤ 2.5",
+                claim: "QP take-off warm, p99 / median ≤ 2.0",
                 value: self.qp_warm_p99_over_median(),
-                bound: 2.5,
+                bound: 2.0,
+                at_most: true,
+            },
+            Target {
+                claim: "QP take-off cold / bare kernel ≤ 400",
+                value: self.qp_cold_over_bare(),
+                bound: 400.0,
                 at_most: true,
             },
             Target {

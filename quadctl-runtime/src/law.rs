@@ -561,7 +561,6 @@ mod tests {
     /// The reduced Hessian with both moves free, `[[1, −1], [−1, 2]]`, factored.
     static START: [f64; 3] = [1.0, -1.0, 1.0];
     static DATA: BoundedMoves<'static, 2> = BoundedMoves {
-        j: &J,
         h: &H,
         start: &START,
         inputs: 1,
@@ -668,7 +667,6 @@ mod tests {
             core::array::from_fn(|c| h[3 * r + c])
         })));
         let data3: &'static BoundedMoves<'static, 3> = Box::leak(Box::new(BoundedMoves {
-            j: &J3,
             h,
             start: Box::leak(start.into_boxed_slice()),
             inputs: 1,

@@ -95,7 +95,7 @@ use crate::real::sqrt_f64 as sqrt;
 use alloc::boxed::Box;
 #[cfg(any(test, feature = "alloc"))]
 use alloc::{vec, vec::Vec};
-use chain::{Chains, Col, Dir, Run, COL, DIR, RUN};
+use chain::{Chains, Col, Dir, Ix, Run, COL, RUN};
 use libm::{fabs, hypot};
 
 /// Relative tolerance of the violation test (see the module documentation).
@@ -109,14 +109,12 @@ pub const NOISE_TOL: f64 = 1e-12;
 /// generator emits it: everything the kernel needs, nothing it must derive.
 #[derive(Debug, Clone, Copy)]
 pub struct BoundedMoves<'a, const N: usize> {
-    /// `J = L⁻ᵀ` for `H = L Lᵀ` (upper triangular, so `J Jᵀ = H⁻¹`), row-major: the
-    /// unconstrained minimum `−J Jᵀ g`.
-    pub j: &'a [[f64; N]; N],
     /// `H`, row-major (symmetric).
     pub h: &'a [[f64; N]; N],
     /// The Cholesky factor `L` of the reduced Hessian with every move free (see the module
     /// `chain`), its lower triangle packed by rows: row `i` is `start[i(i+1)/2..][..=i]`,
-    /// `N(N+1)/2` entries. [`structure`] computes it.
+    /// `N(N+1)/2` entries. [`structure`] computes it; it also gives the unconstrained
+    /// minimum ([`unconstrained`]).
     pub start: &'a [f64],
     /// Inputs per move: the stride of the running sums (`x_c, x_{c+s}, …` are one input's
     /// moves).
@@ -131,7 +129,6 @@ impl<const N: usize> BoundedMoves<'_, N> {
     /// The flat view the kernel works on.
     pub(crate) fn view(&self) -> Data<'_> {
         Data {
-            j: self.j.as_flattened(),
             h: self.h.as_flattened(),
             start: self.start,
             ch: Chains::new(N, self.inputs, self.du, self.u),
@@ -139,11 +136,10 @@ impl<const N: usize> BoundedMoves<'_, N> {
     }
 }
 
-/// A QP's data as flat row-major slices (`n × n` each, the packed start factor) and its
+/// A QP's data as flat row-major slices (`H`, `n × n`, and the packed start factor) and its
 /// rows' structure.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Data<'a> {
-    j: &'a [f64],
     h: &'a [f64],
     start: &'a [f64],
     pub(crate) ch: Chains,
@@ -153,9 +149,8 @@ impl Data<'_> {
     /// Whether the slices have the sizes of `ch` and `m` rows.
     fn fits(&self, m: usize) -> bool {
         let n = self.ch.n;
-        let square = n.checked_mul(n);
-        square == Some(self.j.len())
-            && square == Some(self.h.len())
+        n <= chain::MAX_MOVES
+            && n.checked_mul(n) == Some(self.h.len())
             && chain::tri(n) == self.start.len()
             && self.ch.rows() == m
     }
@@ -222,12 +217,12 @@ pub struct QpOutcome {
 /// One active constraint: a row and the side of it that holds with equality.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) struct Entry {
-    row: usize,
+    row: Ix,
     side: Side,
 }
 
 const NO_ENTRY: Entry = Entry {
-    row: 0,
+    row: Ix::ZERO,
     side: Side::Lower,
 };
 
@@ -300,8 +295,8 @@ pub struct QpWorkspace<const N: usize, const M: usize, const L: usize> {
     u: [f64; N],
     /// Scratch: a vector over the moves (a gradient, a normal, bounds by column).
     nv: [f64; N],
-    /// Scratch: indices (the run of each active row).
-    nz: [usize; N],
+    /// Scratch: the run of each active row.
+    nz: [Option<Ix>; N],
     /// Scratch: the reduced system's right-hand side and solution.
     d: [f64; N],
     /// Scratch: primal step direction.
@@ -322,8 +317,8 @@ pub struct QpWorkspace<const N: usize, const M: usize, const L: usize> {
     cols: [Col; N],
     /// The runs.
     runs: [Run; N],
-    /// The directions of the free runs.
-    dirs: [Dir; N],
+    /// The directions of the reduced factor's columns (`None`: a column to delete).
+    dirs: [Option<Dir>; N],
     /// The last point on an active set, kept from solve to solve.
     point: [f64; N],
     /// `H` times `point`.
@@ -340,7 +335,7 @@ pub(crate) struct Ws<'a> {
     r: &'a mut [f64],
     u: &'a mut [f64],
     nv: &'a mut [f64],
-    nz: &'a mut [usize],
+    nz: &'a mut [Option<Ix>],
     d: &'a mut [f64],
     z: &'a mut [f64],
     rv: &'a mut [f64],
@@ -351,7 +346,7 @@ pub(crate) struct Ws<'a> {
     warm: &'a mut [Entry],
     cols: &'a mut [Col],
     runs: &'a mut [Run],
-    dirs: &'a mut [Dir],
+    dirs: &'a mut [Option<Dir>],
     point: &'a mut [f64],
     product: &'a mut [f64],
     meta: &'a mut Meta,
@@ -399,7 +394,7 @@ impl<const N: usize, const M: usize, const L: usize> QpWorkspace<N, M, L> {
             r: [0.0; L],
             u: [0.0; N],
             nv: [0.0; N],
-            nz: [0; N],
+            nz: [None; N],
             d: [0.0; N],
             z: [0.0; N],
             rv: [0.0; N],
@@ -410,7 +405,7 @@ impl<const N: usize, const M: usize, const L: usize> QpWorkspace<N, M, L> {
             warm: [NO_ENTRY; N],
             cols: [COL; N],
             runs: [RUN; N],
-            dirs: [DIR; N],
+            dirs: [None; N],
             point: [0.0; N],
             product: [0.0; N],
             meta: META,
@@ -430,7 +425,10 @@ impl<const N: usize, const M: usize, const L: usize> QpWorkspace<N, M, L> {
     /// The active set at the end of the last solve, in the order the constraints were added:
     /// `(row, side)`.
     pub fn active(&self) -> impl Iterator<Item = (usize, Side)> + '_ {
-        self.act.iter().take(self.meta.q).map(|e| (e.row, e.side))
+        self.act
+            .iter()
+            .take(self.meta.q)
+            .map(|e| (e.row.get(), e.side))
     }
 
     /// The multipliers λ ≥ 0 of [`active`](Self::active), in the same order. At the optimum
@@ -471,13 +469,12 @@ impl Ws<'_> {
 #[derive(Debug, Clone)]
 pub struct HeapQp {
     ch: Chains,
-    j: Box<[f64]>,
     h: Box<[f64]>,
     start: Box<[f64]>,
     r: Box<[f64]>,
     u: Box<[f64]>,
     nv: Box<[f64]>,
-    nz: Box<[usize]>,
+    nz: Box<[Option<Ix>]>,
     d: Box<[f64]>,
     z: Box<[f64]>,
     rv: Box<[f64]>,
@@ -488,7 +485,7 @@ pub struct HeapQp {
     warm: Box<[Entry]>,
     cols: Box<[Col]>,
     runs: Box<[Run]>,
-    dirs: Box<[Dir]>,
+    dirs: Box<[Option<Dir>]>,
     point: Box<[f64]>,
     product: Box<[f64]>,
     meta: Meta,
@@ -521,7 +518,7 @@ pub fn structure(
     du: bool,
     u: bool,
 ) -> Option<(Vec<f64>, Vec<f64>)> {
-    if n == 0 || j.len() != n.checked_mul(n)? {
+    if n == 0 || n > chain::MAX_MOVES || j.len() != n.checked_mul(n)? {
         return None;
     }
     let ch = Chains::new(n, inputs, du, u);
@@ -530,7 +527,7 @@ pub fn structure(
     if !chain::hessian(j, n, &mut h, &mut t) {
         return None;
     }
-    let mut dirs = vec![DIR; n];
+    let mut dirs = vec![None; n];
     chain::start_dirs(&mut dirs, ch);
     let mut start = vec![0.0; chain::tri(n)];
     chain::factor(&h, &dirs, &mut start, n, n).then_some((h, start))
@@ -547,13 +544,12 @@ impl HeapQp {
         let m = ch.rows();
         Some(HeapQp {
             ch,
-            j: j.into_boxed_slice(),
             h: h.into_boxed_slice(),
             start: start.into_boxed_slice(),
             r: vec![0.0; chain::tri(n)].into_boxed_slice(),
             u: vec![0.0; n].into_boxed_slice(),
             nv: vec![0.0; n].into_boxed_slice(),
-            nz: vec![0; n].into_boxed_slice(),
+            nz: vec![None; n].into_boxed_slice(),
             d: vec![0.0; n].into_boxed_slice(),
             z: vec![0.0; n].into_boxed_slice(),
             rv: vec![0.0; n].into_boxed_slice(),
@@ -564,7 +560,7 @@ impl HeapQp {
             warm: vec![NO_ENTRY; n].into_boxed_slice(),
             cols: vec![COL; n].into_boxed_slice(),
             runs: vec![RUN; n].into_boxed_slice(),
-            dirs: vec![DIR; n].into_boxed_slice(),
+            dirs: vec![None; n].into_boxed_slice(),
             point: vec![0.0; n].into_boxed_slice(),
             product: vec![0.0; n].into_boxed_slice(),
             meta: META,
@@ -604,7 +600,6 @@ impl HeapQp {
             upper: &mut self.upper,
         };
         let data = Data {
-            j: &self.j,
             h: &self.h,
             start: &self.start,
             ch: self.ch,
@@ -637,8 +632,7 @@ impl HeapQp {
 
     /// The unconstrained minimum `x = −H⁻¹g` (`g`, `x` of [`Self::variables`] entries).
     pub fn unconstrained(&mut self, g: &[f64], x: &mut [f64]) {
-        let n = self.ch.n;
-        unconstrained_upper(&self.j, n, g, x, &mut self.d);
+        chain::unconstrained(self.ch, &self.start, g, x, &mut self.d);
     }
 
     /// [`solve`] on this QP (`g`, `x` of [`Self::variables`] entries, `lower`, `upper` of
@@ -668,7 +662,10 @@ impl HeapQp {
 
     /// The active set at the end of the last solve, as [`QpWorkspace::active`].
     pub fn active(&self) -> impl Iterator<Item = (usize, Side)> + '_ {
-        self.act.iter().take(self.meta.q).map(|e| (e.row, e.side))
+        self.act
+            .iter()
+            .take(self.meta.q)
+            .map(|e| (e.row.get(), e.side))
     }
 
     /// The multipliers of [`Self::active`], as [`QpWorkspace::multipliers`].
@@ -679,87 +676,13 @@ impl HeapQp {
 
 /// [`unconstrained`] on the kernel's views (`ws.d` as scratch).
 pub(crate) fn unconstrained_of(data: Data<'_>, g: &[f64], ws: &mut Ws<'_>, x: &mut [f64]) {
-    unconstrained_upper(data.j, data.ch.n, g, x, ws.d);
+    chain::unconstrained(data.ch, data.start, g, x, ws.d);
 }
 
-/// `x = −J Jᵀ g`: the unconstrained minimum of ½ xᵀHx + gᵀx.
+/// `x = −H⁻¹ g`: the unconstrained minimum of ½ xᵀHx + gᵀx, from the start factor.
 pub fn unconstrained<const N: usize>(data: &BoundedMoves<'_, N>, g: &[f64; N], x: &mut [f64; N]) {
-    unconstrained_upper(data.j.as_flattened(), N, g, x, &mut [0.0; N]);
-}
-
-/// `x = −J Jᵀ g` for the upper-triangular `J`, with `w` as scratch (receives `Jᵀg`).
-///
-/// `w = Jᵀg` takes four rows of `J` at a time: each `w_k` still adds `J_ik·g_i` in the order
-/// of `i`, so the sums are those of a row-by-row sweep, with `w` read and written once per
-/// four rows.
-fn unconstrained_upper(j: &[f64], n: usize, g: &[f64], x: &mut [f64], w: &mut [f64]) {
-    w.fill(0.0);
-    let width = n.max(1);
-    let square = j.get(..if n == 0 { 0 } else { j.len() }).unwrap_or(&[]);
-    let quads = square
-        .chunks_exact(width.saturating_mul(4))
-        .zip(g.chunks_exact(4));
-    let mut i = 0;
-    for (quad, gq) in quads {
-        let mut r = quad.chunks_exact(width);
-        let (Some(r0), Some(r1), Some(r2), Some(r3), Some(&[g0, g1, g2, g3])) = (
-            r.next(),
-            r.next(),
-            r.next(),
-            r.next(),
-            gq.first_chunk::<4>(),
-        ) else {
-            break;
-        };
-        // Row i + d from column i + d on: the triangle w_i..w_{i+2}, which the later rows
-        // only partly reach, first, then w_{i+3}.. with all four rows.
-        let head = (
-            r0.get(i..).and_then(|r| r.first_chunk::<3>()),
-            r1.get(i + 1..).and_then(|r| r.first_chunk::<2>()),
-            r2.get(i + 2),
-            w.get_mut(i..).and_then(|w| w.split_first_chunk_mut::<3>()),
-        );
-        if let (Some([j00, j01, j02]), Some([j11, j12]), Some(j22), Some(([w0, w1, w2], body))) =
-            head
-        {
-            *w0 += j00 * g0;
-            *w1 = (*w1 + j01 * g0) + j11 * g1;
-            *w2 = ((*w2 + j02 * g0) + j12 * g1) + j22 * g2;
-            let [b0, b1, b2, b3] = [r0, r1, r2, r3].map(|r| r.get(i + 3..).unwrap_or(&[]));
-            let rows = b0.iter().zip(b1).zip(b2).zip(b3);
-            for (wk, (((a0, a1), a2), a3)) in body.iter_mut().zip(rows) {
-                *wk = (((*wk + a0 * g0) + a1 * g1) + a2 * g2) + a3 * g3;
-            }
-        } else {
-            for (d, (row, gi)) in [(r0, g0), (r1, g1), (r2, g2), (r3, g3)]
-                .into_iter()
-                .enumerate()
-            {
-                add_row_from(w, row, i + d, gi);
-            }
-        }
-        i += 4;
-    }
-    for (row, gi) in rows_of(j, n).zip(g).skip(i) {
-        add_row_from(w, row, i, *gi);
-        i += 1;
-    }
-    for (i, (xi, row)) in x.iter_mut().zip(rows_of(j, n)).enumerate() {
-        *xi = match (row.get(i..), w.get(i..)) {
-            (Some(rt), Some(wt)) => -dot_slice(rt, wt),
-            _ => 0.0,
-        };
-    }
-}
-
-/// `w[i..] += row[i..]·gi` (nothing when row `i` has no column `i`).
-#[inline(always)]
-fn add_row_from(w: &mut [f64], row: &[f64], i: usize, gi: f64) {
-    if let (Some(wt), Some(rt)) = (w.get_mut(i..), row.get(i..)) {
-        for (wk, jik) in wt.iter_mut().zip(rt) {
-            *wk += jik * gi;
-        }
-    }
+    let view = data.view();
+    chain::unconstrained(view.ch, view.start, g, x, &mut [0.0; N]);
 }
 
 /// The fallback for the first move when the QP is not solved to optimality: clip
@@ -859,7 +782,7 @@ pub(crate) fn solve_keyed(
     // x = x₀ (a warm start places its point itself: x = 0 stands in).
     let start = |ws: &mut Ws<'_>, x: &mut [f64]| match x0 {
         Some(x0) => copy(x, x0),
-        None => unconstrained_upper(data.j, n, g, x, ws.d),
+        None => chain::unconstrained(data.ch, data.start, g, x, ws.d),
     };
     if usable && reuse && x0.is_none() {
         x.fill(0.0);

@@ -146,9 +146,10 @@ impl QpGains {
         })
     }
 
-    /// Number of f64 constants emitted (J, H, the start factor and the linear fold).
+    /// Number of f64 constants emitted (H, the start factor and the linear fold; `J` is not
+    /// emitted: the start factor gives the unconstrained minimum).
     pub fn len(&self) -> usize {
-        self.linear.len() + self.j.len() + self.h.len() + self.start.len()
+        self.linear.len() + self.h.len() + self.start.len()
     }
 
     /// Whether there is no data (never, for a designed kernel).

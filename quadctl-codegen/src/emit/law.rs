@@ -266,15 +266,14 @@ fn qp_kernel_consts(
     rt: &TokenStream,
 ) -> TokenStream {
     let l = &qp.linear;
-    let vars = usize_lit(qp.j.nrows());
+    let vars = usize_lit(qp.h.nrows());
     let np = usize_lit(l.preview.ncols());
     let (sl, stl, il) = (
         usize_lit(l.shaping.ncols()),
         usize_lit(l.state.ncols()),
         usize_lit(l.input.ncols()),
     );
-    let (j_i, h_i, start_i, pv_i, sum_i, sh_i, st_i, in_i, qp_i) = (
-        n.kernel(k, "J"),
+    let (h_i, start_i, pv_i, sum_i, sh_i, st_i, in_i, qp_i) = (
         n.kernel(k, "H"),
         n.kernel(k, "START"),
         n.kernel(k, "LIN_PREVIEW"),
@@ -295,8 +294,7 @@ fn qp_kernel_consts(
         quote!([f64; #vars]),
         vector(&l.preview_sum.column(0).iter().copied().collect::<Vec<_>>()),
     );
-    let (j, h, start, sl_start, sh, st, inp) = (
-        rows(&qp.j),
+    let (h, start, sl_start, sh, st, inp) = (
         rows(&qp.h),
         vector(&qp.start),
         usize_lit(qp.start.len()),
@@ -311,7 +309,6 @@ fn qp_kernel_consts(
         _ => "u rows (u(k−1) + running sum of the moves)",
     };
     let docs = [
-        format!(" {who}: J = L⁻ᵀ for H = L·Lᵀ (so J·Jᵀ = H⁻¹), row-major."),
         format!(" {who}: H, row-major."),
         format!(" {who}: the solver's start factor (the reduced Hessian with every move free, its Cholesky factor packed by rows)."),
         format!(" {who}: columns of G = Θ_zᵀQ per sample s_p(k+i), i = H_w ..= H_p (the QP's linear term)."),
@@ -321,10 +318,8 @@ fn qp_kernel_consts(
         format!(" {who}: columns of the gain on u(k−1), G·Υ_z."),
         format!(" {who}: the bounded-moves QP of the runtime's dual active-set solver ({order})."),
     ];
-    let [d0, dh, ds, d1, d2, d3, d4, d5, d6] = &docs;
+    let [dh, ds, d1, d2, d3, d4, d5, d6] = &docs;
     quote! {
-        #[doc = #d0]
-        static #j_i: [[f64; #vars]; #vars] = #j;
         #[doc = #dh]
         static #h_i: [[f64; #vars]; #vars] = #h;
         #[doc = #ds]
@@ -341,7 +336,6 @@ fn qp_kernel_consts(
         static #in_i: [[f64; #vars]; #il] = #inp;
         #[doc = #d6]
         static #qp_i: #rt::qp::BoundedMoves<'static, #vars> = #rt::qp::BoundedMoves {
-            j: &#j_i,
             h: &#h_i,
             start: &#start_i,
             inputs: #inputs,

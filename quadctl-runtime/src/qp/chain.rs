@@ -45,11 +45,36 @@ use super::{
     NOISE_TOL,
 };
 use crate::real::sqrt_f64 as sqrt;
-use core::num::NonZeroUsize;
+use core::num::{NonZeroU16, NonZeroUsize};
 use libm::fabs;
 
-/// No index.
-const NONE: usize = usize::MAX;
+/// An index into the workspace (a move, a run, a row, a free run's column), in 16 bits: a
+/// workspace serves at most [`MAX_MOVES`] moves and twice as many rows, and `Option<Ix>`
+/// takes no more room than `Ix`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub(crate) struct Ix(NonZeroU16);
+
+/// The most moves a workspace serves (rows `2 · MAX_MOVES` fit an [`Ix`]).
+pub(crate) const MAX_MOVES: usize = (u16::MAX as usize) / 2;
+
+impl Ix {
+    /// Index 0.
+    pub(crate) const ZERO: Ix = Ix(NonZeroU16::MIN);
+
+    /// Index `i` (saturated at the largest: the sizes are checked up front, see
+    /// [`MAX_MOVES`]).
+    #[inline]
+    pub(crate) fn of(i: usize) -> Ix {
+        let stored = u16::try_from(i.saturating_add(1)).unwrap_or(u16::MAX);
+        Ix(NonZeroU16::new(stored).unwrap_or(NonZeroU16::MAX))
+    }
+
+    /// The index.
+    #[inline]
+    pub(crate) fn get(self) -> usize {
+        usize::from(self.0.get()) - 1
+    }
+}
 
 /// One move's place in the structure of the active set.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -59,14 +84,14 @@ pub(crate) struct Col {
     /// The bound on the running sum that ends at the move (its node) is active.
     node: bool,
     /// The run its sum belongs to.
-    run: usize,
+    run: Ix,
 }
 
 /// A column with nothing active.
 pub(crate) const COL: Col = Col {
     edge: false,
     node: false,
-    run: 0,
+    run: Ix::ZERO,
 };
 
 /// What fixes a run's sums.
@@ -77,40 +102,35 @@ enum Anchor {
     /// A fixed edge from the origin to its first sum.
     Origin,
     /// The fixed node at this column.
-    Node(usize),
+    Node(Ix),
 }
 
 /// Consecutive sums of one chain joined by fixed edges.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) struct Run {
-    first: usize,
-    last: usize,
+    first: Ix,
+    last: Ix,
     anchor: Anchor,
-    /// Its index among the free runs (`NONE` when anchored).
-    free: usize,
+    /// Its column among the free runs (`None` when anchored, or not yet given one).
+    free: Option<Ix>,
 }
 
 /// An empty run.
 pub(crate) const RUN: Run = Run {
-    first: 0,
-    last: 0,
+    first: Ix::ZERO,
+    last: Ix::ZERO,
     anchor: Anchor::Free,
-    free: NONE,
+    free: None,
 };
 
-/// The direction of a free run in the moves: `+1` at `plus`, `−1` at `minus` (`NONE`: the
-/// run ends the chain).
+/// The direction of a free run in the moves: `+1` at `plus`, `−1` at `minus` (`None`: the
+/// run ends the chain). A column of the reduced factor holds `None` when its run has changed
+/// (the next [`structure`] deletes it).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) struct Dir {
-    plus: usize,
-    minus: usize,
+    plus: Ix,
+    minus: Option<Ix>,
 }
-
-/// No direction.
-pub(crate) const DIR: Dir = Dir {
-    plus: 0,
-    minus: NONE,
-};
 
 /// The chains of `n` moves with stride `s`, and which rows bound them.
 #[derive(Debug, Clone, Copy)]
@@ -269,13 +289,13 @@ pub(super) fn hessian(j: &[f64], n: usize, h: &mut [f64], t: &mut [f64]) -> bool
 }
 
 /// The directions with every move free, the latest move first (as [`sync`] appends them).
-pub(super) fn start_dirs(dirs: &mut [Dir], ch: Chains) {
+pub(super) fn start_dirs(dirs: &mut [Option<Dir>], ch: Chains) {
     for (k, d) in dirs.iter_mut().enumerate().take(ch.n) {
         let j = ch.n - 1 - k;
-        *d = Dir {
-            plus: j,
-            minus: ch.next(j).unwrap_or(NONE),
-        };
+        *d = Some(Dir {
+            plus: Ix::of(j),
+            minus: ch.next(j).map(Ix::of),
+        });
     }
 }
 
@@ -292,7 +312,7 @@ fn install_start(ws: &mut Ws<'_>, ch: Chains) {
 fn rebuild(ws: &mut Ws<'_>, ch: Chains) -> Option<()> {
     ws.cols.fill(COL);
     for e in ws.act.iter().take(ws.meta.q) {
-        let col = match ch.role(e.row)? {
+        let col = match ch.role(e.row.get())? {
             Role::Edge(c) => &mut ws.cols.get_mut(c)?.edge,
             Role::Node(c) => &mut ws.cols.get_mut(c)?.node,
         };
@@ -306,26 +326,26 @@ fn rebuild(ws: &mut Ws<'_>, ch: Chains) -> Option<()> {
         let run = match (col.edge, ch.prev(j)) {
             (true, Some(p)) => {
                 let r = ws.cols.get(p)?.run;
-                ws.runs.get_mut(r)?.last = j;
+                ws.runs.get_mut(r.get())?.last = Ix::of(j);
                 r
             }
             (linked, _) => {
                 *ws.runs.get_mut(j)? = Run {
-                    first: j,
-                    last: j,
+                    first: Ix::of(j),
+                    last: Ix::of(j),
                     anchor: if linked { Anchor::Origin } else { Anchor::Free },
-                    free: NONE,
+                    free: None,
                 };
-                j
+                Ix::of(j)
             }
         };
         ws.cols.get_mut(j)?.run = run;
         if col.node {
-            let r = ws.runs.get_mut(run)?;
+            let r = ws.runs.get_mut(run.get())?;
             if r.anchor != Anchor::Free {
                 return None;
             }
-            r.anchor = Anchor::Node(j);
+            r.anchor = Anchor::Node(Ix::of(j));
         }
     }
     Some(())
@@ -338,7 +358,7 @@ pub(crate) enum Built {
     /// the general kernel.
     Unknown,
     /// The runs (`cols`, `runs`), updated in place; the reduced factor is still that of an
-    /// earlier set, its columns whose run has changed marked [`DEAD`].
+    /// earlier set, its columns whose run has changed marked `None`.
     Runs,
     /// The runs and the reduced factor, with this many free runs.
     Factor(usize),
@@ -347,12 +367,6 @@ pub(crate) enum Built {
 /// How many runs [`update`] lists as maybe free with no column before [`append_fresh`] looks
 /// at every run instead (a step changes at most two).
 pub(crate) const FREED: usize = 4;
-
-/// The mark of a column whose run has changed (deleted by the next [`structure`]).
-const DEAD: Dir = Dir {
-    plus: NONE,
-    minus: NONE,
-};
 
 /// The runs and the reduced factor of the active set: as they are, or the factor brought to
 /// runs updated in place ([`settle`]), or both formed again ([`rebuild`], [`sync`]). The
@@ -372,7 +386,7 @@ fn structure(ws: &mut Ws<'_>, ch: Chains) -> Option<usize> {
 fn dir_of(ch: Chains, r: &Run) -> Dir {
     Dir {
         plus: r.first,
-        minus: ch.next(r.last).unwrap_or(NONE),
+        minus: ch.next(r.last.get()).map(Ix::of),
     }
 }
 
@@ -382,28 +396,33 @@ fn dir_of(ch: Chains, r: &Run) -> Dir {
 /// `p`, or `None` when `K` is not numerically positive definite.
 fn sync(ws: &mut Ws<'_>, ch: Chains) -> Option<usize> {
     prune(ws, ch, false, |ws, k, d| {
+        let Some(d) = d else {
+            return false;
+        };
         ws.cols
-            .get(d.plus)
-            .and_then(|c| ws.runs.get_mut(c.run))
+            .get(d.plus.get())
+            .and_then(|c| ws.runs.get_mut(c.run.get()))
             .is_some_and(|r| {
                 let same = r.anchor == Anchor::Free
                     && r.first == d.plus
-                    && r.free == NONE
-                    && ch.next(r.last).unwrap_or(NONE) == d.minus;
+                    && r.free.is_none()
+                    && dir_of(ch, r).minus == d.minus;
                 if same {
-                    r.free = k;
+                    r.free = Some(Ix::of(k));
                 }
                 same
             })
     })
 }
 
-/// Bring the reduced factor to runs updated in place ([`update`]): its [`DEAD`] columns are
+/// Bring the reduced factor to runs updated in place ([`update`]): its `None` columns are
 /// deleted, the new free runs appended, and each free run's `free` becomes its column, as
 /// [`sync`] does after a [`rebuild`] of the same set.
 fn settle(ws: &mut Ws<'_>, ch: Chains) -> Option<usize> {
     prune(ws, ch, true, |ws, k, d| {
-        d != DEAD && ws.runs.get_mut(d.plus).map(|r| r.free = k).is_some()
+        d.and_then(|d| ws.runs.get_mut(d.plus.get()))
+            .map(|r| r.free = Some(Ix::of(k)))
+            .is_some()
     })
 }
 
@@ -415,7 +434,7 @@ fn prune(
     ws: &mut Ws<'_>,
     ch: Chains,
     listed: bool,
-    mut keep: impl FnMut(&mut Ws<'_>, usize, Dir) -> bool,
+    mut keep: impl FnMut(&mut Ws<'_>, usize, Option<Dir>) -> bool,
 ) -> Option<usize> {
     let n = ch.n;
     let mut p = ws.meta.reduced.min(n);
@@ -441,13 +460,13 @@ fn prune(
 fn append_fresh(ws: &mut Ws<'_>, ch: Chains, start: usize, listed: bool) -> Option<usize> {
     let mut p = start;
     let mut add = |ws: &mut Ws<'_>, j: usize| -> Option<()> {
-        if ws.cols.get(j).is_none_or(|c| c.run != j) {
+        if ws.cols.get(j).is_none_or(|c| c.run.get() != j) {
             return Some(());
         }
         let r = ws.runs.get_mut(j)?;
-        if r.anchor == Anchor::Free && r.free == NONE {
-            r.free = p;
-            *ws.dirs.get_mut(p)? = dir_of(ch, r);
+        if r.anchor == Anchor::Free && r.free.is_none() {
+            r.free = Some(Ix::of(p));
+            *ws.dirs.get_mut(p)? = Some(dir_of(ch, r));
             p += 1;
         }
         Some(())
@@ -501,10 +520,9 @@ fn append_columns(ws: &mut Ws<'_>, ch: Chains, start: usize, p: usize) -> Option
 fn update(ws: &mut Ws<'_>, ch: Chains, role: Role, on: bool) -> Option<()> {
     let dirs = &mut *ws.dirs;
     let mut kill = |run: &mut Run| {
-        if let Some(d) = dirs.get_mut(run.free) {
-            *d = DEAD;
+        if let Some(d) = run.free.take().and_then(|k| dirs.get_mut(k.get())) {
+            *d = None;
         }
-        run.free = NONE;
     };
     match (role, on) {
         (Role::Node(m), _) => {
@@ -513,13 +531,13 @@ fn update(ws: &mut Ws<'_>, ch: Chains, role: Role, on: bool) -> Option<()> {
                 return None;
             }
             col.node = on;
-            let run = ws.runs.get_mut(col.run)?;
+            let run = ws.runs.get_mut(col.run.get())?;
             run.anchor = match (on, run.anchor) {
                 (true, Anchor::Free) => {
                     kill(run);
-                    Anchor::Node(m)
+                    Anchor::Node(Ix::of(m))
                 }
-                (false, Anchor::Node(k)) if k == m => {
+                (false, Anchor::Node(k)) if k.get() == m => {
                     list_freed(ws.meta, col.run);
                     Anchor::Free
                 }
@@ -528,7 +546,7 @@ fn update(ws: &mut Ws<'_>, ch: Chains, role: Role, on: bool) -> Option<()> {
         }
         (Role::Edge(c), true) => {
             let col = ws.cols.get_mut(c)?;
-            if col.edge || col.run != c {
+            if col.edge || col.run.get() != c {
                 return None;
             }
             col.edge = true;
@@ -542,7 +560,7 @@ fn update(ws: &mut Ws<'_>, ch: Chains, role: Role, on: bool) -> Option<()> {
                 return Some(());
             };
             let r = ws.cols.get(pc)?.run;
-            let a = ws.runs.get_mut(r)?;
+            let a = ws.runs.get_mut(r.get())?;
             a.anchor = match (a.anchor, b.anchor) {
                 (Anchor::Free, other) | (other, Anchor::Free) => other,
                 _ => return None,
@@ -559,11 +577,11 @@ fn update(ws: &mut Ws<'_>, ch: Chains, role: Role, on: bool) -> Option<()> {
             }
             col.edge = false;
             let r = col.run;
-            let run = ws.runs.get_mut(r)?;
+            let run = ws.runs.get_mut(r.get())?;
             let whole = *run;
             kill(run);
             let Some(pc) = ch.prev(c) else {
-                if whole.first != c || whole.anchor != Anchor::Origin {
+                if whole.first.get() != c || whole.anchor != Anchor::Origin {
                     return None;
                 }
                 run.anchor = Anchor::Free;
@@ -572,20 +590,20 @@ fn update(ws: &mut Ws<'_>, ch: Chains, role: Role, on: bool) -> Option<()> {
             };
             // The anchor stays with the part that holds it; the other part is free.
             let (before, after) = match whole.anchor {
-                Anchor::Node(m) if m >= c => (Anchor::Free, whole.anchor),
+                Anchor::Node(m) if m.get() >= c => (Anchor::Free, whole.anchor),
                 other => (other, Anchor::Free),
             };
-            run.last = pc;
+            run.last = Ix::of(pc);
             run.anchor = before;
             *ws.runs.get_mut(c)? = Run {
-                first: c,
+                first: Ix::of(c),
                 last: whole.last,
                 anchor: after,
-                free: NONE,
+                free: None,
             };
-            relabel(ws.cols, ch, c, whole.last, c)?;
+            relabel(ws.cols, ch, c, whole.last, Ix::of(c))?;
             list_freed(ws.meta, r);
-            list_freed(ws.meta, c);
+            list_freed(ws.meta, Ix::of(c));
         }
     }
     Some(())
@@ -593,17 +611,17 @@ fn update(ws: &mut Ws<'_>, ch: Chains, role: Role, on: bool) -> Option<()> {
 
 /// List the run stored at `j` among those that may be free with no column (`Meta::freed`;
 /// past the list's room only the count grows, and every run is then looked at).
-fn list_freed(meta: &mut Meta, j: usize) {
+fn list_freed(meta: &mut Meta, j: Ix) {
     if let Some(slot) = meta.freed.get_mut(meta.freed_len) {
-        *slot = j;
+        *slot = j.get();
     }
     meta.freed_len = meta.freed_len.saturating_add(1);
 }
 
 /// Every move of the chain from `from` to `to` into the run stored at `run`.
-fn relabel(cols: &mut [Col], ch: Chains, from: usize, to: usize, run: usize) -> Option<()> {
+fn relabel(cols: &mut [Col], ch: Chains, from: usize, to: Ix, run: Ix) -> Option<()> {
     let mut j = from;
-    while j <= to {
+    while j <= to.get() {
         cols.get_mut(j)?.run = run;
         j = j.checked_add(ch.s.get())?;
     }
@@ -614,19 +632,28 @@ fn relabel(cols: &mut [Col], ch: Chains, from: usize, to: usize, run: usize) -> 
 /// as `hp`, `hm`) and the direction `dv`.
 #[inline]
 fn k_entry(hp: &[f64], hm: &[f64], dv: Dir) -> f64 {
-    let at_both = |c: usize| hp.get(c).copied().unwrap_or(0.0) - hm.get(c).copied().unwrap_or(0.0);
-    at_both(dv.plus) - at_both(dv.minus)
+    let at_both = |c: Option<Ix>| {
+        c.map_or(0.0, |c| {
+            hp.get(c.get()).copied().unwrap_or(0.0) - hm.get(c.get()).copied().unwrap_or(0.0)
+        })
+    };
+    at_both(Some(dv.plus)) - at_both(dv.minus)
+}
+
+/// `H`'s rows at the ends of the direction `d` (empty where it has none).
+fn rows_at(h: &[f64], n: usize, d: Dir) -> (&[f64], &[f64]) {
+    let row = |c: Option<Ix>| c.and_then(|c| row_of(h, n, c.get())).unwrap_or(&[]);
+    (row(Some(d.plus)), row(d.minus))
 }
 
 /// Append column `k` (direction `dirs[k]`) to the factor of `K` over `dirs[..k]` (`L` in
 /// the lower triangle of `r`, `n` columns): row `k` of `L` from `L l = Zᵀ H z_k`; `false`
 /// when the new pivot is not positive.
-fn append_column(h: &[f64], r: &mut [f64], dirs: &[Dir], n: usize, k: usize) -> bool {
-    let Some(&dk) = dirs.get(k) else {
+fn append_column(h: &[f64], r: &mut [f64], dirs: &[Option<Dir>], n: usize, k: usize) -> bool {
+    let Some(&Some(dk)) = dirs.get(k) else {
         return false;
     };
-    let hp = row_of(h, n, dk.plus).unwrap_or(&[]);
-    let hm = row_of(h, n, dk.minus).unwrap_or(&[]);
+    let (hp, hm) = rows_at(h, n, dk);
     let Some((above, below)) = r.split_at_mut_checked(tri(k)) else {
         return false;
     };
@@ -634,7 +661,7 @@ fn append_column(h: &[f64], r: &mut [f64], dirs: &[Dir], n: usize, k: usize) -> 
         return false;
     };
     for j in 0..k {
-        let (Some(lj), Some(&dv)) = (above.get(tri(j)..tri(j + 1)), dirs.get(j)) else {
+        let (Some(lj), Some(&Some(dv))) = (above.get(tri(j)..tri(j + 1)), dirs.get(j)) else {
             return false;
         };
         let Some((solved, rest)) = head.split_at_mut_checked(j) else {
@@ -712,15 +739,15 @@ fn delete_column(r: &mut [f64], p: usize, k: usize, cs: &mut [f64], sn: &mut [f6
 #[inline]
 fn direction(ws: &Ws<'_>, k: usize) -> (Option<usize>, Option<usize>) {
     match ws.dirs.get(k) {
-        Some(d) => (Some(d.plus), (d.minus != NONE).then_some(d.minus)),
-        None => (None, None),
+        Some(Some(d)) => (Some(d.plus.get()), d.minus.map(Ix::get)),
+        _ => (None, None),
     }
 }
 
 /// The run of column `c`.
 fn run_of(cols: &[Col], runs: &[Run], c: usize) -> Run {
     cols.get(c)
-        .and_then(|col| runs.get(col.run))
+        .and_then(|col| runs.get(col.run.get()))
         .copied()
         .unwrap_or(RUN)
 }
@@ -733,18 +760,15 @@ fn factor_reduced(ws: &mut Ws<'_>, ch: Chains, p: usize) -> bool {
 
 /// [`factor_reduced`] on slices: `K` over the directions `dirs[..p]` for `H` = `h` into the
 /// lower triangle of `r` (`n × n` each).
-pub(super) fn factor(h: &[f64], dirs: &[Dir], r: &mut [f64], n: usize, p: usize) -> bool {
+pub(super) fn factor(h: &[f64], dirs: &[Option<Dir>], r: &mut [f64], n: usize, p: usize) -> bool {
     for (u, du) in dirs.iter().enumerate().take(p) {
         // Row u of H Z's transpose, read at the other runs' ends: (H e_a − H e_m)ᵀ z_v.
-        let plus = row_of(h, n, du.plus).unwrap_or(&[]);
-        let minus = row_of(h, n, du.minus).unwrap_or(&[]);
-        let at_both =
-            |c: usize| plus.get(c).copied().unwrap_or(0.0) - minus.get(c).copied().unwrap_or(0.0);
-        let Some(out) = r.get_mut(tri(u)..tri(u + 1)) else {
+        let (Some(du), Some(out)) = (du, r.get_mut(tri(u)..tri(u + 1))) else {
             return false;
         };
+        let (plus, minus) = rows_at(h, n, *du);
         for (k, dv) in out.iter_mut().zip(dirs.iter()) {
-            *k = at_both(dv.plus) - at_both(dv.minus);
+            *k = dv.map_or(0.0, |dv| k_entry(plus, minus, dv));
         }
     }
     for i in 0..p {
@@ -771,13 +795,19 @@ pub(super) fn factor(h: &[f64], dirs: &[Dir], r: &mut [f64], n: usize, p: usize)
 
 /// `b ← K⁻¹ b` for the reduced factor (`b = ws.d[..p]`, zero before entry `from`).
 fn solve_reduced(ws: &mut Ws<'_>, p: usize, from: usize) {
-    let Some(d) = ws.d.get_mut(..p) else {
+    solve_packed(ws.r, ws.d, p, from);
+}
+
+/// `b ← K⁻¹ b` for `K = L Lᵀ`, `L` packed by rows in `r` (`b = d[..p]`, zero before entry
+/// `from`).
+fn solve_packed(r: &[f64], d: &mut [f64], p: usize, from: usize) {
+    let Some(d) = d.get_mut(..p) else {
         return;
     };
     // L y = b: entries before `from` stay 0.
     for i in from..p {
         let (Some(row), Some((solved, rest))) =
-            (ws.r.get(tri(i)..tri(i + 1)), d.split_at_mut_checked(i))
+            (r.get(tri(i)..tri(i + 1)), d.split_at_mut_checked(i))
         else {
             return;
         };
@@ -791,7 +821,7 @@ fn solve_reduced(ws: &mut Ws<'_>, p: usize, from: usize) {
     // Lᵀ x = y, by columns of Lᵀ (rows of L, contiguous).
     for i in (0..p).rev() {
         let (Some(row), Some((head, rest))) =
-            (ws.r.get(tri(i)..tri(i + 1)), d.split_at_mut_checked(i))
+            (r.get(tri(i)..tri(i + 1)), d.split_at_mut_checked(i))
         else {
             return;
         };
@@ -803,6 +833,28 @@ fn solve_reduced(ws: &mut Ws<'_>, p: usize, from: usize) {
         for (h, l) in head.iter_mut().zip(li) {
             *h -= l * xi;
         }
+    }
+}
+
+/// `x = −H⁻¹ g` from the start factor (`start`, packed; every move free, the directions of
+/// [`start_dirs`]): `x = Z w` with `K w = −Zᵀ g`, `Z` square and invertible. `w` (`n`
+/// entries) is scratch.
+pub(super) fn unconstrained(ch: Chains, start: &[f64], g: &[f64], x: &mut [f64], w: &mut [f64]) {
+    let n = ch.n;
+    // Column k is move j = n − 1 − k: +1 at j, −1 at the move after it on its chain.
+    let minus = |j: usize| ch.next(j).map_or(0.0, |m| at(g, m));
+    for (k, wk) in w.iter_mut().enumerate().take(n) {
+        let j = n - 1 - k;
+        *wk = minus(j) - at(g, j);
+    }
+    solve_packed(start, w, n, 0);
+    x.fill(0.0);
+    for (k, &wk) in w.iter().enumerate().take(n) {
+        let j = n - 1 - k;
+        if let Some(m) = ch.next(j) {
+            put(x, m, at(x, m) - wk);
+        }
+        put(x, j, at(x, j) + wk);
     }
 }
 
@@ -831,12 +883,15 @@ fn sub_product(v: &mut [f64], h: &[f64], n: usize, z: &[f64]) {
 }
 
 /// `z += Z w` for the directions `dirs[..p]` and the weights `w[..p]`.
-fn direction_sum(dirs: &[Dir], p: usize, w: &[f64], z: &mut [f64]) {
+fn direction_sum(dirs: &[Option<Dir>], p: usize, w: &[f64], z: &mut [f64]) {
     for (d, &wk) in dirs.iter().zip(w).take(p) {
-        if let Some(slot) = z.get_mut(d.plus) {
+        let Some(d) = d else {
+            continue;
+        };
+        if let Some(slot) = z.get_mut(d.plus.get()) {
             *slot += wk;
         }
-        if let Some(slot) = z.get_mut(d.minus) {
+        if let Some(slot) = d.minus.and_then(|m| z.get_mut(m.get())) {
             *slot -= wk;
         }
     }
@@ -881,20 +936,20 @@ fn add_normal(v: &mut [f64], ch: Chains, role: Role, sign: f64) {
 fn flows(ws: &mut Ws<'_>, ch: Chains) {
     let q = ws.meta.q;
     let v = &*ws.nv;
-    let end = |run: &Run| ch.next(run.last).map_or(0.0, |e| at(v, e));
+    let end = |run: &Run| ch.next(run.last.get()).map_or(0.0, |e| at(v, e));
     for (e, r) in ws.act.iter().zip(ws.rv.iter_mut()).take(q) {
-        let value = match ch.role(e.row) {
+        let value = match ch.role(e.row.get()) {
             Some(Role::Edge(c)) => {
                 let run = run_of(ws.cols, ws.runs, c);
                 match run.anchor {
                     // Before its node, an edge carries what the node does not.
-                    Anchor::Node(m) if c <= m => at(v, c) - at(v, run.first),
+                    Anchor::Node(m) if c <= m.get() => at(v, c) - at(v, run.first.get()),
                     _ => at(v, c) - end(&run),
                 }
             }
             Some(Role::Node(c)) => {
                 let run = run_of(ws.cols, ws.runs, c);
-                at(v, run.first) - end(&run)
+                at(v, run.first.get()) - end(&run)
             }
             None => 0.0,
         };
@@ -925,11 +980,11 @@ fn push(ws: &mut Ws<'_>, p: Entry, u_p: f64) {
     if let (Some(uq), Some(aq)) = (ws.u.get_mut(q), ws.act.get_mut(q)) {
         *uq = u_p;
         *aq = p;
-        if let Some(st) = ws.state.get_mut(p.row) {
+        if let Some(st) = ws.state.get_mut(p.row.get()) {
             *st = Some(p.side);
         }
         ws.meta.q = q + 1;
-        restructure(ws, p.row, true);
+        restructure(ws, p.row.get(), true);
     }
 }
 
@@ -939,7 +994,7 @@ fn pop(ws: &mut Ws<'_>, k: usize) {
     let Some(&e) = ws.act.get(k).filter(|_| k < q) else {
         return;
     };
-    if let Some(st) = ws.state.get_mut(e.row) {
+    if let Some(st) = ws.state.get_mut(e.row.get()) {
         *st = None;
     }
     if let Some(seg) = ws.act.get_mut(k..q) {
@@ -949,7 +1004,7 @@ fn pop(ws: &mut Ws<'_>, k: usize) {
         shift_left(seg);
     }
     ws.meta.q = q - 1;
-    restructure(ws, e.row, false);
+    restructure(ws, e.row.get(), false);
 }
 
 /// Goldfarb–Idnani steps for one violated constraint `p` until it is active.
@@ -965,8 +1020,11 @@ fn add(
     iterations: &mut usize,
 ) -> Result<(), Fail> {
     let n = ch.n;
-    let (Some(&lo), Some(&up), Some(role)) = (lower.get(p.row), upper.get(p.row), ch.role(p.row))
-    else {
+    let (Some(&lo), Some(&up), Some(role)) = (
+        lower.get(p.row.get()),
+        upper.get(p.row.get()),
+        ch.role(p.row.get()),
+    ) else {
         return Err(Fail::Breakdown);
     };
     let (sign, b) = one_sided(p.side, lo, up);
@@ -979,41 +1037,42 @@ fn add(
             return Err(Fail::Breakdown);
         };
         // Zᵀn: at most two entries (the free runs the row's edge or node touches).
-        let mut zn = [(NONE, 0.0); 2];
+        let mut zn: [(Option<Ix>, f64); 2] = [(None, 0.0); 2];
         match role {
             Role::Edge(c) => {
                 let here = run_of(ws.cols, ws.runs, c);
-                if here.free != NONE && here.first == c {
+                if here.first.get() == c {
                     zn[0] = (here.free, sign);
                 }
                 if let Some(pc) = ch.prev(c) {
                     let before = run_of(ws.cols, ws.runs, pc);
-                    if before.free != NONE && ch.next(before.last) == Some(c) {
+                    if ch.next(before.last.get()) == Some(c) {
                         zn[1] = (before.free, -sign);
                     }
                 }
             }
             Role::Node(c) => {
                 let here = run_of(ws.cols, ws.runs, c);
-                if here.free != NONE {
-                    zn[0] = (here.free, sign);
-                }
+                zn[0] = (here.free, sign);
             }
         }
-        let dependent = zn.iter().all(|&(k, _)| k == NONE);
+        let dependent = zn.iter().all(|&(k, _)| k.is_none());
         ws.z.fill(0.0);
         ws.nv.fill(0.0);
         let mut zeta = 0.0;
         if !dependent {
             ws.d.fill(0.0);
             for &(k, v) in &zn {
-                if let Some(slot) = ws.d.get_mut(k) {
+                if let Some(slot) = k.and_then(|k| ws.d.get_mut(k.get())) {
                     *slot += v;
                 }
             }
-            let from = zn.iter().map(|&(k, _)| k).min().unwrap_or(0);
+            let from = zn.iter().filter_map(|&(k, _)| k).min().map_or(0, Ix::get);
             solve_reduced(ws, free, from);
-            zeta = zn.iter().map(|&(k, v)| v * at(ws.d, k)).sum::<f64>();
+            zeta = zn
+                .iter()
+                .filter_map(|&(k, v)| Some(v * at(ws.d, k?.get())))
+                .sum::<f64>();
             if zeta <= 0.0 || !zeta.is_finite() {
                 return Err(Fail::Breakdown);
             }
@@ -1085,7 +1144,7 @@ fn restart(
     running_sums(from, ch.s.get(), ws.sums, ws.sums_abs);
     // The rows whose bound is gone leave the set.
     while let Some(k) = ws.act.iter().take(ws.meta.q).position(|e| {
-        let (lo, up) = (at(lower, e.row), at(upper, e.row));
+        let (lo, up) = (at(lower, e.row.get()), at(upper, e.row.get()));
         !one_sided(e.side, lo, up).1.is_finite()
     }) {
         pop(ws, k);
@@ -1136,7 +1195,7 @@ fn restart(
         }
         ws.meta.path = step;
         for e in ws.act.iter().take(ws.meta.q) {
-            if let Some(st) = ws.state.get_mut(e.row) {
+            if let Some(st) = ws.state.get_mut(e.row.get()) {
                 *st = Some(e.side);
             }
         }
@@ -1156,12 +1215,11 @@ fn drop_most_negative(ws: &mut Ws<'_>) {
     // move, in `z`).
     ws.z.fill(0.0);
     for (e, (r, &u)) in ws.act.iter().zip(ws.nz.iter_mut().zip(ws.u.iter())).take(q) {
-        let c = match ws.ch.role(e.row) {
-            Some(Role::Edge(c) | Role::Node(c)) => c,
-            None => NONE,
+        *r = match ws.ch.role(e.row.get()) {
+            Some(Role::Edge(c) | Role::Node(c)) => ws.cols.get(c).map(|col| col.run),
+            None => None,
         };
-        *r = ws.cols.get(c).map_or(NONE, |col| col.run);
-        if let Some(least) = ws.z.get_mut(*r) {
+        if let Some(least) = r.and_then(|r| ws.z.get_mut(r.get())) {
             if u < *least {
                 *least = u;
             }
@@ -1172,7 +1230,10 @@ fn drop_most_negative(ws: &mut Ws<'_>) {
         let (Some(&u), Some(&r)) = (ws.u.get(k), ws.nz.get(k)) else {
             continue;
         };
-        if u < 0.0 && ws.z.get(r).is_some_and(|&least| u == least) {
+        if u < 0.0
+            && r.and_then(|r| ws.z.get(r.get()))
+                .is_some_and(|&least| u == least)
+        {
             pop(ws, k);
         }
     }
@@ -1189,10 +1250,10 @@ fn place(ch: Chains, lower: &[f64], upper: &[f64], ws: &mut Ws<'_>) -> bool {
     ws.rv.fill(0.0);
     for e in ws.act.iter().take(q) {
         let value = match e.side {
-            Side::Lower => at(lower, e.row),
-            Side::Upper => at(upper, e.row),
+            Side::Lower => at(lower, e.row.get()),
+            Side::Upper => at(upper, e.row.get()),
         };
-        match ch.role(e.row) {
+        match ch.role(e.row.get()) {
             Some(Role::Edge(c)) => put(ws.z, c, value),
             Some(Role::Node(c)) => put(ws.rv, c, value),
             None => return false,
@@ -1203,16 +1264,17 @@ fn place(ch: Chains, lower: &[f64], upper: &[f64], ws: &mut Ws<'_>) -> bool {
     // run meets its node's bound and a free run starts at the sum in `sums` there. The
     // running sums of the point go into nv.
     for j in 0..n {
-        let Some(run) = ws.cols.get(j).and_then(|col| ws.runs.get(col.run)) else {
+        let Some(run) = ws.cols.get(j).and_then(|col| ws.runs.get(col.run.get())) else {
             return false;
         };
         let before = ch.prev(j).map_or(0.0, |pj| at(ws.nv, pj));
-        let x = if j != run.first || run.anchor == Anchor::Origin {
+        let x = if j != run.first.get() || run.anchor == Anchor::Origin {
             at(ws.z, j)
         } else {
             let first_sum = match run.anchor {
                 // The node's bound less the fixed moves after the first one, up to the node.
                 Anchor::Node(m) => {
+                    let m = m.get();
                     let mut sum = at(ws.rv, m);
                     let mut next = ch.next(j);
                     while let Some(c) = next.filter(|&c| c <= m) {
@@ -1433,7 +1495,10 @@ fn seed(ch: Chains, lower: &[f64], upper: &[f64], ws: &mut Ws<'_>, x: &[f64]) ->
         let Some(slot) = ws.act.get_mut(q) else {
             return 0;
         };
-        *slot = Entry { row, side };
+        *slot = Entry {
+            row: Ix::of(row),
+            side,
+        };
         put(ws.sums_abs, c, 0.0);
         q += 1;
     }
@@ -1476,11 +1541,14 @@ fn warm_violated(
     x: &[f64],
     e: Entry,
 ) -> bool {
-    if ws.state.get(e.row).copied().flatten().is_some() {
+    if ws.state.get(e.row.get()).copied().flatten().is_some() {
         return false;
     }
-    let (Some(role), Some(&lo), Some(&up)) = (ch.role(e.row), lower.get(e.row), upper.get(e.row))
-    else {
+    let (Some(role), Some(&lo), Some(&up)) = (
+        ch.role(e.row.get()),
+        lower.get(e.row.get()),
+        upper.get(e.row.get()),
+    ) else {
         return false;
     };
     let (ax, scale) = ch.value(role, x, ws.meta.path);
@@ -1535,14 +1603,28 @@ fn most_violated(lower: &[f64], upper: &[f64], ws: &mut Ws<'_>, x: &[f64]) -> Op
         let (ax, _, _) = structured_value(ch, role, x, ws.sums, ws.sums_abs);
         for (side, excess) in [(Side::Lower, lo - ax), (Side::Upper, ax - up)] {
             if excess > 0.0 && best.is_none_or(|(_, bv)| excess > bv) {
-                best = Some((Entry { row: i, side }, excess));
+                best = Some((
+                    Entry {
+                        row: Ix::of(i),
+                        side,
+                    },
+                    excess,
+                ));
             }
         }
     }
     let (e, _) = best?;
-    let (ax, ax_abs, count) = structured_value(ch, ch.role(e.row)?, x, ws.sums, ws.sums_abs);
+    let (ax, ax_abs, count) = structured_value(ch, ch.role(e.row.get())?, x, ws.sums, ws.sums_abs);
     let scale = ax_abs + count as f64 * ws.meta.path;
-    if side_violation(ax, scale, at(lower, e.row), at(upper, e.row), e.side).is_some() {
+    if side_violation(
+        ax,
+        scale,
+        at(lower, e.row.get()),
+        at(upper, e.row.get()),
+        e.side,
+    )
+    .is_some()
+    {
         return Some(e);
     }
     most_violated_tested(lower, upper, ws, x)
@@ -1565,7 +1647,13 @@ fn most_violated_tested(lower: &[f64], upper: &[f64], ws: &mut Ws<'_>, x: &[f64]
             if excess > 0.0 {
                 if let Some(v) = side_violation(ax, scale, lo, up, side) {
                     if best.is_none_or(|(_, bv)| v > bv) {
-                        best = Some((Entry { row: i, side }, v));
+                        best = Some((
+                            Entry {
+                                row: Ix::of(i),
+                                side,
+                            },
+                            v,
+                        ));
                     }
                 }
             }
@@ -1632,7 +1720,6 @@ mod tests {
             structure(j.as_flattened(), N, inputs, true, true).expect("positive definite");
         let h: [[f64; N]; N] = core::array::from_fn(|r| core::array::from_fn(|c| h[r * N + c]));
         Box::leak(Box::new(BoundedMoves {
-            j: Box::leak(Box::new(j)),
             h: Box::leak(Box::new(h)),
             start: Box::leak(start.into_boxed_slice()),
             inputs,
@@ -1683,7 +1770,7 @@ mod tests {
 
     fn updates_match_rebuilds<const N: usize, const M: usize, const L: usize>(s: usize) {
         use super::super::{Entry, Side};
-        use super::{pop, push, rebuild, structure, Anchor, Built};
+        use super::{pop, push, rebuild, structure, Anchor, Built, Ix};
         let data = mpc_qp::<N>(s);
         let view = data.view();
         let mut ws = QpWorkspace::<N, M, L>::new();
@@ -1713,14 +1800,35 @@ mod tests {
                 };
                 // Only rows that keep the set independent (as the solver's steps do).
                 let mut trial = ws.clone();
-                push(&mut trial.lend(view), Entry { row, side }, 0.0);
+                push(
+                    &mut trial.lend(view),
+                    Entry {
+                        row: Ix::of(row),
+                        side,
+                    },
+                    0.0,
+                );
                 let mut tw = trial.lend(view);
                 let ch = tw.ch;
                 if rebuild(&mut tw, ch).is_none() {
                     continue;
                 }
-                push(&mut ws.lend(view), Entry { row, side }, 0.0);
-                push(&mut before.lend(view), Entry { row, side }, 0.0);
+                push(
+                    &mut ws.lend(view),
+                    Entry {
+                        row: Ix::of(row),
+                        side,
+                    },
+                    0.0,
+                );
+                push(
+                    &mut before.lend(view),
+                    Entry {
+                        row: Ix::of(row),
+                        side,
+                    },
+                    0.0,
+                );
                 gained += 1;
                 changes += 1;
             } else {
@@ -1741,9 +1849,12 @@ mod tests {
             let p = p1.expect("an independent set has a structure");
             assert_eq!(w1.cols, w2.cols, "{s} {step}");
             for (c, col) in w1.cols.iter().enumerate() {
-                if col.run == c {
+                if col.run.get() == c {
                     assert_eq!(w1.runs[c], w2.runs[c], "{s} {step}: run {c}");
-                    assert!(w1.runs[c].anchor != Anchor::Free || w1.runs[c].free < p);
+                    assert!(
+                        w1.runs[c].anchor != Anchor::Free
+                            || w1.runs[c].free.is_some_and(|k| k.get() < p)
+                    );
                 }
             }
             assert_eq!(w1.dirs[..p], w2.dirs[..p], "{s} {step}");

@@ -8,6 +8,7 @@
 //! its optimum is the shipped kernel's up to rounding. With the `oracle` feature (off in the
 //! shipped runtime) or in this crate's tests.
 
+use super::chain::Ix;
 use super::{
     dot_slice, givens, max_abs, row_of, shift_left, side_violation, Entry, QpOutcome, QpStatus,
     Side, Stop, NOISE_TOL, NO_ENTRY,
@@ -92,7 +93,7 @@ impl<const N: usize, const M: usize> QpWorkspace<N, M> {
 
     /// The active set at the end of the last solve, in the order the constraints were added.
     pub fn active(&self) -> impl Iterator<Item = (usize, Side)> + '_ {
-        self.act.iter().take(self.q).map(|e| (e.row, e.side))
+        self.act.iter().take(self.q).map(|e| (e.row.get(), e.side))
     }
 
     /// The multipliers λ ≥ 0 of [`active`](Self::active), in the same order.
@@ -176,12 +177,14 @@ fn run<const N: usize, const M: usize>(
         let Some(&e) = ws.warm.get(w) else {
             continue;
         };
-        let (Some(a), Some(&lo), Some(&up)) =
-            (data.a.get(e.row), lower.get(e.row), upper.get(e.row))
-        else {
+        let (Some(a), Some(&lo), Some(&up)) = (
+            data.a.get(e.row.get()),
+            lower.get(e.row.get()),
+            upper.get(e.row.get()),
+        ) else {
             continue;
         };
-        if ws.state.get(e.row).copied().flatten().is_some() {
+        if ws.state.get(e.row.get()).copied().flatten().is_some() {
             continue;
         }
         let (ax, scale) = row_value(a, x, ws.path);
@@ -232,7 +235,13 @@ fn most_violated<const N: usize, const M: usize>(
         for side in [Side::Lower, Side::Upper] {
             if let Some(v) = side_violation(ax, scale, lo, up, side) {
                 if best.is_none_or(|(_, bv)| v > bv) {
-                    best = Some((Entry { row: i, side }, v));
+                    best = Some((
+                        Entry {
+                            row: Ix::of(i),
+                            side,
+                        },
+                        v,
+                    ));
                 }
             }
         }
@@ -253,8 +262,11 @@ fn add<const N: usize, const M: usize>(
     x: &mut [f64; N],
     iterations: &mut usize,
 ) -> Result<(), Stop> {
-    let (Some(a), Some(&lo), Some(&up)) = (data.a.get(p.row), lower.get(p.row), upper.get(p.row))
-    else {
+    let (Some(a), Some(&lo), Some(&up)) = (
+        data.a.get(p.row.get()),
+        lower.get(p.row.get()),
+        upper.get(p.row.get()),
+    ) else {
         return Err(Stop::Infeasible);
     };
     let (sign, b) = match p.side {
@@ -380,7 +392,7 @@ fn append<const N: usize, const M: usize>(ws: &mut QpWorkspace<N, M>, p: Entry, 
         *uq = u_p;
         *aq = p;
     }
-    if let Some(st) = ws.state.get_mut(p.row) {
+    if let Some(st) = ws.state.get_mut(p.row.get()) {
         *st = Some(p.side);
     }
     ws.q = q + 1;
@@ -393,7 +405,7 @@ fn remove<const N: usize, const M: usize>(ws: &mut QpWorkspace<N, M>, k: usize) 
     if k >= q {
         return;
     }
-    if let Some(st) = ws.act.get(k).and_then(|e| ws.state.get_mut(e.row)) {
+    if let Some(st) = ws.act.get(k).and_then(|e| ws.state.get_mut(e.row.get())) {
         *st = None;
     }
     for (i, row) in ws.r.iter_mut().enumerate().take(q) {

@@ -71,7 +71,6 @@ fn moves_of<const N: usize>(j: &[[f64; N]; N]) -> &'static BoundedMoves<'static,
     let (h, start) = structure(j.as_flattened(), N, 1, true, true).expect("positive definite");
     let h: [[f64; N]; N] = core::array::from_fn(|r| core::array::from_fn(|c| h[r * N + c]));
     Box::leak(Box::new(BoundedMoves {
-        j: Box::leak(Box::new(*j)),
         h: Box::leak(Box::new(h)),
         start: Box::leak(start.into_boxed_slice()),
         inputs: 1,
@@ -1151,9 +1150,9 @@ fn shipped_kernel_and_rotated_oracle_agree() {
     kernels_agree::<30, 60, 465>(43, 150);
 }
 
-/// The unconstrained minimum of upper-triangular data (read in blocks of four rows, the
-/// rows past the last block one at a time) against the dense product, for sizes with and
-/// without such rows.
+/// The unconstrained minimum from the start factor (`x = Z w`, `K w = −Zᵀ g`) solves
+/// `H x = −g` to rounding: a backward error `‖H x + g‖∞ ≤ 1e-13 (‖H‖∞ ‖x‖∞ + ‖g‖∞)`, as a
+/// Cholesky solve gives, and it agrees with the dense `−J Jᵀ g` within `cond(H)` times that.
 fn upper_unconstrained_is_dense<const N: usize>() {
     let mut j = [[0.0; N]; N];
     for (i, row) in j.iter_mut().enumerate() {
@@ -1169,11 +1168,54 @@ fn upper_unconstrained_is_dense<const N: usize>() {
     let (mut x, mut full) = ([0.0; N], [0.0; N]);
     unconstrained(data, &g, &mut x);
     dense::unconstrained(&j, &g, &mut full);
-    let dense = full;
-    let scale = dense.iter().fold(1.0f64, |m, v| m.max(v.abs()));
-    for (i, (u, d)) in x.iter().zip(&dense).enumerate() {
-        assert!((u - d).abs() <= 1e-13 * scale, "N {N}, x[{i}]: {u} vs {d}");
+    let norm = |v: &[f64]| v.iter().fold(0.0f64, |m, e| m.max(e.abs()));
+    let h_norm = data
+        .h
+        .iter()
+        .map(|r| r.iter().map(|e| e.abs()).sum::<f64>());
+    let h_norm = h_norm.fold(0.0f64, f64::max);
+    let residual: [f64; N] =
+        core::array::from_fn(|i| data.h[i].iter().zip(&x).map(|(a, b)| a * b).sum::<f64>() + g[i]);
+    let backward = 1e-13 * (h_norm * norm(&x) + norm(&g));
+    assert!(
+        norm(&residual) <= backward,
+        "N {N}: ‖Hx + g‖ {:e}",
+        norm(&residual)
+    );
+    let scale = norm(&full).max(1.0);
+    for (i, (u, d)) in x.iter().zip(&full).enumerate() {
+        assert!(
+            (u - d).abs() <= 1e-13 * cond_inf(&data.h) * scale,
+            "N {N}, x[{i}]: {u} vs {d}"
+        );
     }
+}
+
+/// `‖H‖∞ ‖H⁻¹‖∞` of a symmetric positive definite `H`, `H⁻¹` by Gauss–Jordan.
+fn cond_inf<const N: usize>(h: &[[f64; N]; N]) -> f64 {
+    let mut a = *h;
+    let mut inv: [[f64; N]; N] =
+        core::array::from_fn(|r| core::array::from_fn(|c| f64::from(u8::from(r == c))));
+    for c in 0..N {
+        let p = a[c][c];
+        for k in 0..N {
+            a[c][k] /= p;
+            inv[c][k] /= p;
+        }
+        for r in (0..N).filter(|&r| r != c) {
+            let f = a[r][c];
+            for k in 0..N {
+                a[r][k] -= f * a[c][k];
+                inv[r][k] -= f * inv[c][k];
+            }
+        }
+    }
+    let norm = |m: &[[f64; N]; N]| {
+        m.iter()
+            .map(|r| r.iter().map(|e| e.abs()).sum::<f64>())
+            .fold(0.0, f64::max)
+    };
+    norm(h) * norm(&inv)
 }
 
 #[test]
