@@ -8,7 +8,7 @@
 //! length (a length mismatch is a caller's bug, caught by `debug_assert!`); all loops run
 //! through iterators: no index can fail.
 
-use crate::qp::{self, BoundedMoves, Data, QpStatus, QpWorkspace, Ws};
+use crate::qp::{self, BoundedMoves, Data, QpScratch, QpStatus, QpWorkspace, StepScratch, Ws};
 use crate::{Preview, SolveStatus};
 
 /// The point a short preview holds: its last sample, or `z` (z(k)) when it is empty.
@@ -211,7 +211,8 @@ pub fn all_finite(values: &[f64]) -> bool {
 /// the solver's numbers broke down, reported as [`SolveStatus::SolverFailed`]).
 ///
 /// `data` are the generated constants: being `'static`, the solver knows them by their
-/// address and keeps its active set's structure from one sample to the next.
+/// address and keeps its active set's structure from one sample to the next. `scratch` holds
+/// nothing from one step to the next: the axes of a law share one.
 #[inline]
 pub fn qp_step<const N: usize, const M: usize, const L: usize>(
     data: &'static BoundedMoves<'static, N>,
@@ -220,22 +221,16 @@ pub fn qp_step<const N: usize, const M: usize, const L: usize>(
     bounds: &[f64; 4],
     max_iterations: usize,
     ws: &mut QpWorkspace<N, M, L>,
+    scratch: &mut QpScratch<N, M>,
 ) -> (f64, SolveStatus) {
-    let (mut moves, mut x) = ([0.0; N], [0.0; N]);
-    let (mut lower, mut upper) = ([0.0; M], [0.0; M]);
-    let scratch = Scratch {
-        moves: &mut moves,
-        iterate: &mut x,
-        lower: &mut lower,
-        upper: &mut upper,
-    };
     let step = Step {
         u_prev,
         bounds,
         max_iterations,
     };
     let view = data.view();
-    step.run(view, g, &mut ws.lend(view), scratch)
+    let (mut lent, scratch) = ws.lend(view, scratch);
+    step.run(view, g, &mut lent, scratch)
 }
 
 /// [`qp_step`] for a QP whose sizes are known at run time only (a design held in memory):
@@ -249,31 +244,16 @@ pub fn qp_step_heap(
     bounds: &[f64; 4],
     max_iterations: usize,
 ) -> (f64, SolveStatus) {
-    let (data, mut ws, s) = qp.lend_step();
-    if g.len() != s.moves.len() {
+    let (data, mut ws, scratch) = qp.lend_step();
+    if g.len() != scratch.moves.len() {
         return (0.0, SolveStatus::InvalidInput);
     }
-    let scratch = Scratch {
-        moves: s.moves,
-        iterate: s.iterate,
-        lower: s.lower,
-        upper: s.upper,
-    };
     let step = Step {
         u_prev,
         bounds,
         max_iterations,
     };
     step.run(data, g, &mut ws, scratch)
-}
-
-/// The scratch of [`Step::run`]: the unconstrained moves and the iterate (the QP's
-/// variables), the row bounds (its rows).
-struct Scratch<'a> {
-    moves: &'a mut [f64],
-    iterate: &'a mut [f64],
-    lower: &'a mut [f64],
-    upper: &'a mut [f64],
 }
 
 /// The axis's side of a bounded step.
@@ -290,9 +270,9 @@ impl Step<'_> {
         data: Data<'_>,
         g: &[f64],
         ws: &mut Ws<'_>,
-        scratch: Scratch<'_>,
+        scratch: StepScratch<'_>,
     ) -> (f64, SolveStatus) {
-        let Scratch {
+        let StepScratch {
             moves,
             iterate: x,
             lower,
@@ -580,7 +560,15 @@ mod tests {
     fn qp_step_takes_an_admissible_unconstrained_move() {
         let mut ws = QpWorkspace::<2, 4, 3>::new();
         let bounds = [-1.0, 1.0, -10.0, 10.0];
-        let (du, status) = qp_step(&DATA, &[-0.5, -0.25], 0.0, &bounds, 10, &mut ws);
+        let (du, status) = qp_step(
+            &DATA,
+            &[-0.5, -0.25],
+            0.0,
+            &bounds,
+            10,
+            &mut ws,
+            &mut QpScratch::new(),
+        );
         assert_eq!(du, 0.5);
         assert_eq!(status, SolveStatus::Unconstrained);
     }
@@ -589,7 +577,15 @@ mod tests {
     fn qp_step_solves_when_a_bound_is_hit() {
         let mut ws = QpWorkspace::<2, 4, 3>::new();
         let bounds = [-1.0, 1.0, -10.0, 10.0];
-        let (du, status) = qp_step(&DATA, &[-2.0, 0.0], 0.0, &bounds, 10, &mut ws);
+        let (du, status) = qp_step(
+            &DATA,
+            &[-2.0, 0.0],
+            0.0,
+            &bounds,
+            10,
+            &mut ws,
+            &mut QpScratch::new(),
+        );
         assert!((du - 1.0).abs() < 1e-12, "{du:?}");
         assert!(
             matches!(status, SolveStatus::Optimal { active: 1, .. }),
@@ -605,7 +601,15 @@ mod tests {
         let mut ws = QpWorkspace::<2, 4, 3>::new();
         // u_min > u_max: no point meets the u rows.
         let bounds = [-1.0, 1.0, 2.0, 1.0];
-        let (du, status) = qp_step(&DATA, &[-0.5, 0.0], 0.0, &bounds, 10, &mut ws);
+        let (du, status) = qp_step(
+            &DATA,
+            &[-0.5, 0.0],
+            0.0,
+            &bounds,
+            10,
+            &mut ws,
+            &mut QpScratch::new(),
+        );
         assert!(
             matches!(
                 status,
@@ -623,7 +627,7 @@ mod tests {
     fn a_warm_step_falls_back_and_frees_as_a_new_one() {
         let bounds = [-1.0, 1.0, -10.0, 10.0];
         let step = |ws: &mut QpWorkspace<2, 4, 3>, g: &[f64; 2], b: &[f64; 4]| {
-            qp_step(&DATA, g, 0.0, b, 10, ws)
+            qp_step(&DATA, g, 0.0, b, 10, ws, &mut QpScratch::new())
         };
         let warm = || {
             let mut ws = QpWorkspace::<2, 4, 3>::new();
@@ -681,7 +685,7 @@ mod tests {
             let t = k as f64 * 0.173;
             let g = [2.0 * t.sin(), -1.5 * (0.7 * t).cos(), 0.8 * (1.3 * t).sin()];
             let u = 0.5 * (0.31 * t).sin();
-            let fixed = qp_step(data3, &g, u, &bounds, 20, &mut ws);
+            let fixed = qp_step(data3, &g, u, &bounds, 20, &mut ws, &mut QpScratch::new());
             let dynamic = qp_step_heap(&mut heap, &g, u, &bounds, 20);
             assert_eq!(fixed.0.to_bits(), dynamic.0.to_bits(), "sample {k}");
             assert_eq!(fixed.1, dynamic.1, "sample {k}");

@@ -283,30 +283,17 @@ impl Meta {
     }
 }
 
-/// All scratch of [`solve`], sized at compile time (`N` variables, `M` rows, `L = N(N+1)/2`
-/// entries of the packed reduced factor: a solve with another `L` reports
-/// [`QpStatus::Infeasible`]); it lives inside the controller, not on the stack, and carries
-/// the warm-start active set from one solve to the next.
+/// What [`solve`] keeps of one QP from one solve to the next, sized at compile time (`N`
+/// variables, `M` rows, `L = N(N+1)/2` entries of the packed reduced factor: a solve with
+/// another `L` reports [`QpStatus::Infeasible`]): the warm-start active set, its structure and
+/// factor. It lives inside the controller, not on the stack; the per-solve scratch is a
+/// [`QpScratch`].
 #[derive(Debug, Clone)]
 pub struct QpWorkspace<const N: usize, const M: usize, const L: usize> {
     /// The reduced factor (lower triangle packed by rows, `p` rows used).
     r: [f64; L],
     /// Multipliers of the active constraints (nonnegative), in active-list order.
     u: [f64; N],
-    /// Scratch: a vector over the moves (a gradient, a normal, bounds by column).
-    nv: [f64; N],
-    /// Scratch: the run of each active row.
-    nz: [Option<Ix>; N],
-    /// Scratch: the reduced system's right-hand side and solution.
-    d: [f64; N],
-    /// Scratch: primal step direction.
-    z: [f64; N],
-    /// Scratch: dual step direction.
-    rv: [f64; N],
-    /// Scratch: running sums of `x` along the stride.
-    sums: [f64; N],
-    /// Scratch: the running sums of `|x|`, or a point on the active set.
-    sums_abs: [f64; N],
     /// Active list, in the order the constraints were added.
     act: [Entry; N],
     /// Which side of each row is active, if any.
@@ -325,6 +312,60 @@ pub struct QpWorkspace<const N: usize, const M: usize, const L: usize> {
     product: [f64; N],
     /// Counts, flags and the identity of the data.
     meta: Meta,
+}
+
+/// The scratch of a solve and of a bounded step (nothing in it outlives one): one serves
+/// every QP of a law, solved one after the other, beside their [`QpWorkspace`]s. `N`
+/// variables, `M` rows.
+#[derive(Debug, Clone)]
+pub struct QpScratch<const N: usize, const M: usize> {
+    /// A vector over the moves (a gradient, a normal, bounds by column).
+    nv: [f64; N],
+    /// The run of each active row.
+    nz: [Option<Ix>; N],
+    /// The reduced system's right-hand side and solution.
+    d: [f64; N],
+    /// Primal step direction.
+    z: [f64; N],
+    /// Dual step direction.
+    rv: [f64; N],
+    /// Running sums of `x` along the stride.
+    sums: [f64; N],
+    /// The running sums of `|x|`, or a point on the active set.
+    sums_abs: [f64; N],
+    /// The bounded step's unconstrained moves.
+    moves: [f64; N],
+    /// The bounded step's iterate.
+    iterate: [f64; N],
+    /// The bounded step's row bounds.
+    lower: [f64; M],
+    /// See `lower`.
+    upper: [f64; M],
+}
+
+impl<const N: usize, const M: usize> Default for QpScratch<N, M> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl<const N: usize, const M: usize> QpScratch<N, M> {
+    /// Scratch for QPs of `N` variables and `M` rows.
+    pub const fn new() -> Self {
+        Self {
+            nv: [0.0; N],
+            nz: [None; N],
+            d: [0.0; N],
+            z: [0.0; N],
+            rv: [0.0; N],
+            sums: [0.0; N],
+            sums_abs: [0.0; N],
+            moves: [0.0; N],
+            iterate: [0.0; N],
+            lower: [0.0; M],
+            upper: [0.0; M],
+        }
+    }
 }
 
 /// A workspace lent to the kernel as slices, with the data's `H`, start factor and rows.
@@ -352,32 +393,41 @@ pub(crate) struct Ws<'a> {
     meta: &'a mut Meta,
 }
 
-/// Lend a workspace's fields (arrays or boxed slices alike) with the data as a [`Ws`].
+/// Lend a workspace's fields and a scratch's (arrays or boxed slices alike) with the data:
+/// the [`Ws`] and the bounded step's [`StepScratch`].
 macro_rules! lend {
-    ($s:expr, $data:expr) => {
-        Ws {
-            ch: $data.ch,
-            h: $data.h,
-            start: $data.start,
-            r: &mut $s.r[..],
-            u: &mut $s.u[..],
-            nv: &mut $s.nv[..],
-            nz: &mut $s.nz[..],
-            d: &mut $s.d[..],
-            z: &mut $s.z[..],
-            rv: &mut $s.rv[..],
-            sums: &mut $s.sums[..],
-            sums_abs: &mut $s.sums_abs[..],
-            act: &mut $s.act[..],
-            state: &mut $s.state[..],
-            warm: &mut $s.warm[..],
-            cols: &mut $s.cols[..],
-            runs: &mut $s.runs[..],
-            dirs: &mut $s.dirs[..],
-            point: &mut $s.point[..],
-            product: &mut $s.product[..],
-            meta: &mut $s.meta,
-        }
+    ($s:expr, $t:expr, $data:expr) => {
+        (
+            Ws {
+                ch: $data.ch,
+                h: $data.h,
+                start: $data.start,
+                r: &mut $s.r[..],
+                u: &mut $s.u[..],
+                nv: &mut $t.nv[..],
+                nz: &mut $t.nz[..],
+                d: &mut $t.d[..],
+                z: &mut $t.z[..],
+                rv: &mut $t.rv[..],
+                sums: &mut $t.sums[..],
+                sums_abs: &mut $t.sums_abs[..],
+                act: &mut $s.act[..],
+                state: &mut $s.state[..],
+                warm: &mut $s.warm[..],
+                cols: &mut $s.cols[..],
+                runs: &mut $s.runs[..],
+                dirs: &mut $s.dirs[..],
+                point: &mut $s.point[..],
+                product: &mut $s.product[..],
+                meta: &mut $s.meta,
+            },
+            StepScratch {
+                moves: &mut $t.moves[..],
+                iterate: &mut $t.iterate[..],
+                lower: &mut $t.lower[..],
+                upper: &mut $t.upper[..],
+            },
+        )
     };
 }
 
@@ -393,13 +443,6 @@ impl<const N: usize, const M: usize, const L: usize> QpWorkspace<N, M, L> {
         Self {
             r: [0.0; L],
             u: [0.0; N],
-            nv: [0.0; N],
-            nz: [None; N],
-            d: [0.0; N],
-            z: [0.0; N],
-            rv: [0.0; N],
-            sums: [0.0; N],
-            sums_abs: [0.0; N],
             act: [NO_ENTRY; N],
             state: [None; M],
             warm: [NO_ENTRY; N],
@@ -412,9 +455,13 @@ impl<const N: usize, const M: usize, const L: usize> QpWorkspace<N, M, L> {
         }
     }
 
-    /// The workspace as the kernel's slices, with `data`.
-    pub(crate) fn lend<'a>(&'a mut self, data: Data<'a>) -> Ws<'a> {
-        lend!(self, data)
+    /// The workspace and `scratch` as the kernel's slices, with `data`.
+    pub(crate) fn lend<'a>(
+        &'a mut self,
+        data: Data<'a>,
+        scratch: &'a mut QpScratch<N, M>,
+    ) -> (Ws<'a>, StepScratch<'a>) {
+        lend!(self, scratch, data)
     }
 
     /// Forget the warm-start active set (the next solve is a cold start).
@@ -497,8 +544,8 @@ pub struct HeapQp {
     upper: Box<[f64]>,
 }
 
-/// The scratch of one bounded step (see [`crate::law`]).
-#[cfg(feature = "alloc")]
+/// The scratch of one bounded step (see [`crate::law`]): the unconstrained moves and the
+/// iterate (the QP's variables), the row bounds (its rows).
 pub(crate) struct StepScratch<'a> {
     pub(crate) moves: &'a mut [f64],
     pub(crate) iterate: &'a mut [f64],
@@ -593,40 +640,12 @@ impl HeapQp {
 
     /// The data and the workspace as the kernel's views, with the bounded step's scratch.
     pub(crate) fn lend_step(&mut self) -> (Data<'_>, Ws<'_>, StepScratch<'_>) {
-        let scratch = StepScratch {
-            moves: &mut self.moves,
-            iterate: &mut self.iterate,
-            lower: &mut self.lower,
-            upper: &mut self.upper,
-        };
         let data = Data {
             h: &self.h,
             start: &self.start,
             ch: self.ch,
         };
-        let ws = Ws {
-            ch: self.ch,
-            h: &self.h,
-            start: &self.start,
-            r: &mut self.r,
-            u: &mut self.u,
-            nv: &mut self.nv,
-            nz: &mut self.nz,
-            d: &mut self.d,
-            z: &mut self.z,
-            rv: &mut self.rv,
-            sums: &mut self.sums,
-            sums_abs: &mut self.sums_abs,
-            act: &mut self.act,
-            state: &mut self.state,
-            warm: &mut self.warm,
-            cols: &mut self.cols,
-            runs: &mut self.runs,
-            dirs: &mut self.dirs,
-            point: &mut self.point,
-            product: &mut self.product,
-            meta: &mut self.meta,
-        };
+        let (ws, scratch) = lend!(self, self, data);
         (data, ws, scratch)
     }
 
@@ -724,6 +743,9 @@ pub fn solve<const N: usize, const M: usize, const L: usize>(
     x: &mut [f64; N],
 ) -> QpOutcome {
     let view = data.view();
+    // (Scratch on the stack: the generated laws share one beside their workspaces.)
+    let mut scratch = QpScratch::new();
+    let (mut lent, _) = ws.lend(view, &mut scratch);
     solve_keyed(
         view,
         key_of(view),
@@ -733,7 +755,7 @@ pub fn solve<const N: usize, const M: usize, const L: usize>(
         lower,
         upper,
         max_iterations,
-        &mut ws.lend(view),
+        &mut lent,
         x,
     )
 }

@@ -373,10 +373,12 @@ fn law_struct(s: &SubsystemDesign, n: &Names, rt: &TokenStream, shape: LawShape)
                     workspaces: [#rt::qp::QpWorkspace<#vars, #m, #packed>; #count],
                     /// Per QP: the last solve ran the solver (its workspace holds that active set).
                     qp_ran: [bool; #count],
+                    /// The scratch of a solve, shared by the QPs (solved one after the other).
+                    scratch: #rt::qp::QpScratch<#vars, #m>,
                 },
                 {
                     let each = (0..count_n).map(|_| quote!(#rt::qp::QpWorkspace::new()));
-                    quote! { workspaces: [#(#each),*], qp_ran: [false; #count] }
+                    quote! { workspaces: [#(#each),*], qp_ran: [false; #count], scratch: #rt::qp::QpScratch::new() }
                 },
                 active_set(s, n, rt),
             )
@@ -540,7 +542,7 @@ fn axis_qp_solve(s: &SubsystemDesign, n: &Names, rt: &TokenStream) -> (TokenStre
             #rt::law::gradient(&#l[#ai], &#sh, &#st, &#inp, &[s0[#ai]], &[#(x[#xs]),*], &[u_prev[#ai]], &mut g[#ai]);
         });
         steps.push(quote! {
-            let (#d, #st_a) = #rt::law::qp_step(&#qp, #g, u_prev[#ai], &#bounds[#ai], #iters, &mut self.workspaces[#ai]);
+            let (#d, #st_a) = #rt::law::qp_step(&#qp, #g, u_prev[#ai], &#bounds[#ai], #iters, &mut self.workspaces[#ai], &mut self.scratch);
             self.qp_ran[#ai] = !matches!(#st_a, #rt::SolveStatus::Unconstrained);
         });
     }

@@ -6515,6 +6515,8 @@ pub mod paper_constrained {
         workspaces: [::quadctl_runtime::qp::QpWorkspace<30, 60, 465>; 3],
         /// Per QP: the last solve ran the solver (its workspace holds that active set).
         qp_ran: [bool; 3],
+        /// The scratch of a solve, shared by the QPs (solved one after the other).
+        scratch: ::quadctl_runtime::qp::QpScratch<30, 60>,
     }
     impl TranslationMpc {
         /// The law at rest (no warm-start data).
@@ -6526,6 +6528,7 @@ pub mod paper_constrained {
                     ::quadctl_runtime::qp::QpWorkspace::new(),
                 ],
                 qp_ran: [false; 3],
+                scratch: ::quadctl_runtime::qp::QpScratch::new(),
             }
         }
     }
@@ -6634,6 +6637,7 @@ pub mod paper_constrained {
                 &T_BOUNDS[0],
                 TRANSLATION_MAX_ITERATIONS,
                 &mut self.workspaces[0],
+                &mut self.scratch,
             );
             self.qp_ran[0] = !matches!(
                 status0, ::quadctl_runtime::SolveStatus::Unconstrained
@@ -6645,6 +6649,7 @@ pub mod paper_constrained {
                 &T_BOUNDS[1],
                 TRANSLATION_MAX_ITERATIONS,
                 &mut self.workspaces[1],
+                &mut self.scratch,
             );
             self.qp_ran[1] = !matches!(
                 status1, ::quadctl_runtime::SolveStatus::Unconstrained
@@ -6656,6 +6661,7 @@ pub mod paper_constrained {
                 &T_BOUNDS[2],
                 TRANSLATION_MAX_ITERATIONS,
                 &mut self.workspaces[2],
+                &mut self.scratch,
             );
             self.qp_ran[2] = !matches!(
                 status2, ::quadctl_runtime::SolveStatus::Unconstrained
@@ -6763,6 +6769,8 @@ pub mod paper_constrained {
         workspaces: [::quadctl_runtime::qp::QpWorkspace<3, 6, 6>; 3],
         /// Per QP: the last solve ran the solver (its workspace holds that active set).
         qp_ran: [bool; 3],
+        /// The scratch of a solve, shared by the QPs (solved one after the other).
+        scratch: ::quadctl_runtime::qp::QpScratch<3, 6>,
     }
     impl RotationMpc {
         /// The law at rest (no warm-start data).
@@ -6774,6 +6782,7 @@ pub mod paper_constrained {
                     ::quadctl_runtime::qp::QpWorkspace::new(),
                 ],
                 qp_ran: [false; 3],
+                scratch: ::quadctl_runtime::qp::QpScratch::new(),
             }
         }
     }
@@ -6882,6 +6891,7 @@ pub mod paper_constrained {
                 &R_BOUNDS[0],
                 ROTATION_MAX_ITERATIONS,
                 &mut self.workspaces[0],
+                &mut self.scratch,
             );
             self.qp_ran[0] = !matches!(
                 status0, ::quadctl_runtime::SolveStatus::Unconstrained
@@ -6893,6 +6903,7 @@ pub mod paper_constrained {
                 &R_BOUNDS[1],
                 ROTATION_MAX_ITERATIONS,
                 &mut self.workspaces[1],
+                &mut self.scratch,
             );
             self.qp_ran[1] = !matches!(
                 status1, ::quadctl_runtime::SolveStatus::Unconstrained
@@ -6904,6 +6915,7 @@ pub mod paper_constrained {
                 &R_BOUNDS[2],
                 ROTATION_MAX_ITERATIONS,
                 &mut self.workspaces[2],
+                &mut self.scratch,
             );
             self.qp_ran[2] = !matches!(
                 status2, ::quadctl_runtime::SolveStatus::Unconstrained

@@ -45,34 +45,32 @@ use super::{
     NOISE_TOL,
 };
 use crate::real::sqrt_f64 as sqrt;
-use core::num::{NonZeroU16, NonZeroUsize};
+use core::num::NonZeroUsize;
 use libm::fabs;
 
 /// An index into the workspace (a move, a run, a row, a free run's column), in 16 bits: a
-/// workspace serves at most [`MAX_MOVES`] moves and twice as many rows, and `Option<Ix>`
-/// takes no more room than `Ix`.
+/// workspace serves at most [`MAX_MOVES`] moves and twice as many rows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
-pub(crate) struct Ix(NonZeroU16);
+pub(crate) struct Ix(u16);
 
-/// The most moves a workspace serves (rows `2 · MAX_MOVES` fit an [`Ix`]).
+/// The most moves a workspace serves (its rows, `2 · MAX_MOVES`, fit an [`Ix`]).
 pub(crate) const MAX_MOVES: usize = (u16::MAX as usize) / 2;
 
 impl Ix {
     /// Index 0.
-    pub(crate) const ZERO: Ix = Ix(NonZeroU16::MIN);
+    pub(crate) const ZERO: Ix = Ix(0);
 
     /// Index `i` (saturated at the largest: the sizes are checked up front, see
     /// [`MAX_MOVES`]).
     #[inline]
     pub(crate) fn of(i: usize) -> Ix {
-        let stored = u16::try_from(i.saturating_add(1)).unwrap_or(u16::MAX);
-        Ix(NonZeroU16::new(stored).unwrap_or(NonZeroU16::MAX))
+        Ix(u16::try_from(i).unwrap_or(u16::MAX))
     }
 
     /// The index.
     #[inline]
     pub(crate) fn get(self) -> usize {
-        usize::from(self.0.get()) - 1
+        usize::from(self.0)
     }
 }
 
@@ -1598,34 +1596,23 @@ fn inactive_rows<'a>(
 fn most_violated(lower: &[f64], upper: &[f64], ws: &mut Ws<'_>, x: &[f64]) -> Option<Entry> {
     let ch = ws.ch;
     running_sums(x, ch.s.get(), ws.sums, ws.sums_abs);
-    let mut best: Option<(Entry, f64)> = None;
+    let mut best: Option<(usize, Side, f64)> = None;
     for (i, lo, up, role) in inactive_rows(ch, lower, upper, ws.state) {
         let (ax, _, _) = structured_value(ch, role, x, ws.sums, ws.sums_abs);
         for (side, excess) in [(Side::Lower, lo - ax), (Side::Upper, ax - up)] {
-            if excess > 0.0 && best.is_none_or(|(_, bv)| excess > bv) {
-                best = Some((
-                    Entry {
-                        row: Ix::of(i),
-                        side,
-                    },
-                    excess,
-                ));
+            if excess > 0.0 && best.is_none_or(|(_, _, bv)| excess > bv) {
+                best = Some((i, side, excess));
             }
         }
     }
-    let (e, _) = best?;
-    let (ax, ax_abs, count) = structured_value(ch, ch.role(e.row.get())?, x, ws.sums, ws.sums_abs);
+    let (row, side, _) = best?;
+    let (ax, ax_abs, count) = structured_value(ch, ch.role(row)?, x, ws.sums, ws.sums_abs);
     let scale = ax_abs + count as f64 * ws.meta.path;
-    if side_violation(
-        ax,
-        scale,
-        at(lower, e.row.get()),
-        at(upper, e.row.get()),
-        e.side,
-    )
-    .is_some()
-    {
-        return Some(e);
+    if side_violation(ax, scale, at(lower, row), at(upper, row), side).is_some() {
+        return Some(Entry {
+            row: Ix::of(row),
+            side,
+        });
     }
     most_violated_tested(lower, upper, ws, x)
 }
@@ -1633,7 +1620,7 @@ fn most_violated(lower: &[f64], upper: &[f64], ws: &mut Ws<'_>, x: &[f64]) -> Op
 /// [`most_violated`] with every side's tolerance tested (the running sums already in `ws`).
 fn most_violated_tested(lower: &[f64], upper: &[f64], ws: &mut Ws<'_>, x: &[f64]) -> Option<Entry> {
     let (ch, path) = (ws.ch, ws.meta.path);
-    let mut best: Option<(Entry, f64)> = None;
+    let mut best: Option<(usize, Side, f64)> = None;
     for (i, lo, up, role) in inactive_rows(ch, lower, upper, ws.state) {
         let (ax, ax_abs, count) = structured_value(ch, role, x, ws.sums, ws.sums_abs);
         // A violation beyond the tolerance is positive: a row whose sides hold is out at once.
@@ -1646,26 +1633,23 @@ fn most_violated_tested(lower: &[f64], upper: &[f64], ws: &mut Ws<'_>, x: &[f64]
         for (side, excess) in [(Side::Lower, below), (Side::Upper, above)] {
             if excess > 0.0 {
                 if let Some(v) = side_violation(ax, scale, lo, up, side) {
-                    if best.is_none_or(|(_, bv)| v > bv) {
-                        best = Some((
-                            Entry {
-                                row: Ix::of(i),
-                                side,
-                            },
-                            v,
-                        ));
+                    if best.is_none_or(|(_, _, bv)| v > bv) {
+                        best = Some((i, side, v));
                     }
                 }
             }
         }
     }
-    best.map(|(e, _)| e)
+    best.map(|(row, side, _)| Entry {
+        row: Ix::of(row),
+        side,
+    })
 }
 
 #[cfg(test)]
 mod tests {
     extern crate std;
-    use super::super::{solve, structure, BoundedMoves, QpStatus, QpWorkspace};
+    use super::super::{solve, structure, BoundedMoves, QpScratch, QpStatus, QpWorkspace};
     use std::boxed::Box;
 
     /// `J = L⁻ᵀ` for `H = L Lᵀ`.
@@ -1783,6 +1767,7 @@ mod tests {
             seed ^= seed << 17;
             (seed % bound as u64) as usize
         };
+        let (mut s1, mut s2) = (QpScratch::<N, M>::new(), QpScratch::<N, M>::new());
         let (mut gained, mut lost) = (0, 0);
         for step in 0..3000 {
             let mut before = ws.clone();
@@ -1801,20 +1786,20 @@ mod tests {
                 // Only rows that keep the set independent (as the solver's steps do).
                 let mut trial = ws.clone();
                 push(
-                    &mut trial.lend(view),
+                    &mut trial.lend(view, &mut s1).0,
                     Entry {
                         row: Ix::of(row),
                         side,
                     },
                     0.0,
                 );
-                let mut tw = trial.lend(view);
+                let mut tw = trial.lend(view, &mut s1).0;
                 let ch = tw.ch;
                 if rebuild(&mut tw, ch).is_none() {
                     continue;
                 }
                 push(
-                    &mut ws.lend(view),
+                    &mut ws.lend(view, &mut s1).0,
                     Entry {
                         row: Ix::of(row),
                         side,
@@ -1822,7 +1807,7 @@ mod tests {
                     0.0,
                 );
                 push(
-                    &mut before.lend(view),
+                    &mut before.lend(view, &mut s1).0,
                     Entry {
                         row: Ix::of(row),
                         side,
@@ -1834,15 +1819,15 @@ mod tests {
             } else {
                 for _ in 0..1 + next(3).min(q - 1) {
                     let k = next(ws.meta.q);
-                    pop(&mut ws.lend(view), k);
-                    pop(&mut before.lend(view), k);
+                    pop(&mut ws.lend(view, &mut s1).0, k);
+                    pop(&mut before.lend(view, &mut s1).0, k);
                     lost += 1;
                     changes += 1;
                 }
             }
             assert!(changes > 0);
             before.meta.built = Built::Unknown;
-            let (mut w1, mut w2) = (ws.lend(view), before.lend(view));
+            let (mut w1, mut w2) = (ws.lend(view, &mut s1).0, before.lend(view, &mut s2).0);
             let ch = w1.ch;
             let (p1, p2) = (structure(&mut w1, ch), structure(&mut w2, ch));
             assert_eq!(p1, p2, "{s} {step}");
