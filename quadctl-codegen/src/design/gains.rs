@@ -7,7 +7,8 @@
 //!
 //! Constrained: the same fold of G = Θ_zᵀQ gives the QP's linear term
 //! f = Σ_i G_i·s_p(k+i) − S_G·s_p(k) − X_G·x − U_G·u(k−1) (minimise ½ΔUᵀHΔU − fᵀΔU),
-//! plus J = L⁻ᵀ and the constraint rows.
+//! plus H, the solver's start factor and the constraint rows (J = L⁻ᵀ is kept for the
+//! design's own checks, not emitted).
 
 use nalgebra::{DMatrix, DVector};
 

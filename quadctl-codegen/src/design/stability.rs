@@ -8,7 +8,7 @@
 //! A subsystem whose generated constants would exceed [`MAX_SUBSYSTEM_CONST_BYTES`] is refused
 //! (`<subsystem>.hu`). [`size_floor`] bounds the size from below from the horizons alone,
 //! before anything is designed, so an absurd spec (e.g. a bounded MPC with H_u = 2000, whose
-//! J = L⁻ᵀ alone is 32 MB) fails at once instead of after minutes of factorisation; the
+//! H alone is 32 MB) fails at once instead of after minutes of factorisation; the
 //! exact figure ([`SubsystemDesign::const_bytes`]) is checked once the design exists.
 //!
 //! # Nominal closed loop
@@ -251,9 +251,9 @@ pub fn size_floor(problem: &SubsystemProblem) -> usize {
         let vars = mpc.hu;
         let square = vars.saturating_mul(vars);
         let triangle = square.saturating_add(vars) / 2;
-        // Linear term, J, H, the packed start factor and the 12 bound values.
+        // Linear term, H, the packed start factor and the 12 bound values.
         fold(vars)
-            .saturating_add(square.saturating_mul(2))
+            .saturating_add(square)
             .saturating_add(triangle)
             .saturating_add(12)
     } else {
