@@ -10,6 +10,12 @@ const INSTRUCTION_TARGETS: [(Cpu, &str, u64); 2] =
     [(Cpu::M4f, "f32", 8_000), (Cpu::M7, "f64", 4_000)];
 /// Flash target of the paper controller, f32 on the M4F, bytes.
 const FLASH_TARGET: (Cpu, &str, u64) = (Cpu::M4f, "f32", 48 * 1024);
+/// The bounded take-off build's targets on either CPU: RAM and flash, bytes.
+const TAKEOFF_RAM: u64 = 24 * 1024;
+/// See [`TAKEOFF_RAM`].
+const TAKEOFF_FLASH: u64 = 96 * 1024;
+/// Most instructions of the take-off's worst step on the M7.
+const TAKEOFF_WORST_M7: u64 = 1_000_000;
 
 /// One CPU and case, measured.
 #[derive(Debug, Clone)]
@@ -113,6 +119,23 @@ impl Row {
     fn targets(&self) -> Vec<(String, bool)> {
         let precision = self.case.precision();
         let mut out = Vec::new();
+        if self.case.spec() == "paper-constrained.toml" {
+            out.push((
+                format!("RAM <= {} KiB", TAKEOFF_RAM / 1024),
+                self.ram <= TAKEOFF_RAM,
+            ));
+            out.push((
+                format!("flash <= {} KiB", TAKEOFF_FLASH / 1024),
+                self.flash <= TAKEOFF_FLASH,
+            ));
+            if self.cpu == Cpu::M7 {
+                out.push((
+                    format!("worst step <= {TAKEOFF_WORST_M7} instructions"),
+                    self.max() <= TAKEOFF_WORST_M7,
+                ));
+            }
+            return out;
+        }
         if self.case.spec() != "paper.toml" {
             return out;
         }
