@@ -1185,13 +1185,14 @@ fn upper_unconstrained_is_dense<const N: usize>() {
     let scale = norm(&full).max(1.0);
     for (i, (u, d)) in x.iter().zip(&full).enumerate() {
         assert!(
-            (u - d).abs() <= 1e-13 * cond_inf(&data.h) * scale,
+            (u - d).abs() <= 1e-13 * cond_inf(data.h) * scale,
             "N {N}, x[{i}]: {u} vs {d}"
         );
     }
 }
 
 /// `‖H‖∞ ‖H⁻¹‖∞` of a symmetric positive definite `H`, `H⁻¹` by Gauss–Jordan.
+#[allow(clippy::needless_range_loop)] // matrix indices, as in the formulas
 fn cond_inf<const N: usize>(h: &[[f64; N]; N]) -> f64 {
     let mut a = *h;
     let mut inv: [[f64; N]; N] =
