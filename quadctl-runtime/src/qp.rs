@@ -95,7 +95,7 @@ use crate::real::sqrt_f64 as sqrt;
 use alloc::boxed::Box;
 #[cfg(any(test, feature = "alloc"))]
 use alloc::{vec, vec::Vec};
-use chain::{Chains, Col, Dir, Run, COL, DIR, RUN};
+use chain::{Chains, Col, Dir, Ix, Run, COL, RUN};
 use libm::{fabs, hypot};
 
 /// Relative tolerance of the violation test (see the module documentation).
@@ -109,14 +109,12 @@ pub const NOISE_TOL: f64 = 1e-12;
 /// generator emits it: everything the kernel needs, nothing it must derive.
 #[derive(Debug, Clone, Copy)]
 pub struct BoundedMoves<'a, const N: usize> {
-    /// `J = L⁻ᵀ` for `H = L Lᵀ` (upper triangular, so `J Jᵀ = H⁻¹`), row-major: the
-    /// unconstrained minimum `−J Jᵀ g`.
-    pub j: &'a [[f64; N]; N],
     /// `H`, row-major (symmetric).
     pub h: &'a [[f64; N]; N],
     /// The Cholesky factor `L` of the reduced Hessian with every move free (see the module
     /// `chain`), its lower triangle packed by rows: row `i` is `start[i(i+1)/2..][..=i]`,
-    /// `N(N+1)/2` entries. [`structure`] computes it.
+    /// `N(N+1)/2` entries. [`structure`] computes it; it also gives the unconstrained
+    /// minimum ([`unconstrained`]).
     pub start: &'a [f64],
     /// Inputs per move: the stride of the running sums (`x_c, x_{c+s}, …` are one input's
     /// moves).
@@ -131,7 +129,6 @@ impl<const N: usize> BoundedMoves<'_, N> {
     /// The flat view the kernel works on.
     pub(crate) fn view(&self) -> Data<'_> {
         Data {
-            j: self.j.as_flattened(),
             h: self.h.as_flattened(),
             start: self.start,
             ch: Chains::new(N, self.inputs, self.du, self.u),
@@ -139,11 +136,10 @@ impl<const N: usize> BoundedMoves<'_, N> {
     }
 }
 
-/// A QP's data as flat row-major slices (`n × n` each, the packed start factor) and its
+/// A QP's data as flat row-major slices (`H`, `n × n`, and the packed start factor) and its
 /// rows' structure.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Data<'a> {
-    j: &'a [f64],
     h: &'a [f64],
     start: &'a [f64],
     pub(crate) ch: Chains,
@@ -153,9 +149,8 @@ impl Data<'_> {
     /// Whether the slices have the sizes of `ch` and `m` rows.
     fn fits(&self, m: usize) -> bool {
         let n = self.ch.n;
-        let square = n.checked_mul(n);
-        square == Some(self.j.len())
-            && square == Some(self.h.len())
+        n <= chain::MAX_MOVES
+            && n.checked_mul(n) == Some(self.h.len())
             && chain::tri(n) == self.start.len()
             && self.ch.rows() == m
     }
@@ -222,12 +217,12 @@ pub struct QpOutcome {
 /// One active constraint: a row and the side of it that holds with equality.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) struct Entry {
-    row: usize,
+    row: Ix,
     side: Side,
 }
 
 const NO_ENTRY: Entry = Entry {
-    row: 0,
+    row: Ix::ZERO,
     side: Side::Lower,
 };
 
@@ -288,30 +283,17 @@ impl Meta {
     }
 }
 
-/// All scratch of [`solve`], sized at compile time (`N` variables, `M` rows, `L = N(N+1)/2`
-/// entries of the packed reduced factor: a solve with another `L` reports
-/// [`QpStatus::Infeasible`]); it lives inside the controller, not on the stack, and carries
-/// the warm-start active set from one solve to the next.
+/// What [`solve`] keeps of one QP from one solve to the next, sized at compile time (`N`
+/// variables, `M` rows, `L = N(N+1)/2` entries of the packed reduced factor: a solve with
+/// another `L` reports [`QpStatus::Infeasible`]): the warm-start active set, its structure and
+/// factor. It lives inside the controller, not on the stack; the per-solve scratch is a
+/// [`QpScratch`].
 #[derive(Debug, Clone)]
 pub struct QpWorkspace<const N: usize, const M: usize, const L: usize> {
     /// The reduced factor (lower triangle packed by rows, `p` rows used).
     r: [f64; L],
     /// Multipliers of the active constraints (nonnegative), in active-list order.
     u: [f64; N],
-    /// Scratch: a vector over the moves (a gradient, a normal, bounds by column).
-    nv: [f64; N],
-    /// Scratch: indices (the run of each active row).
-    nz: [usize; N],
-    /// Scratch: the reduced system's right-hand side and solution.
-    d: [f64; N],
-    /// Scratch: primal step direction.
-    z: [f64; N],
-    /// Scratch: dual step direction.
-    rv: [f64; N],
-    /// Scratch: running sums of `x` along the stride.
-    sums: [f64; N],
-    /// Scratch: the running sums of `|x|`, or a point on the active set.
-    sums_abs: [f64; N],
     /// Active list, in the order the constraints were added.
     act: [Entry; N],
     /// Which side of each row is active, if any.
@@ -322,14 +304,68 @@ pub struct QpWorkspace<const N: usize, const M: usize, const L: usize> {
     cols: [Col; N],
     /// The runs.
     runs: [Run; N],
-    /// The directions of the free runs.
-    dirs: [Dir; N],
+    /// The directions of the reduced factor's columns (`None`: a column to delete).
+    dirs: [Option<Dir>; N],
     /// The last point on an active set, kept from solve to solve.
     point: [f64; N],
     /// `H` times `point`.
     product: [f64; N],
     /// Counts, flags and the identity of the data.
     meta: Meta,
+}
+
+/// The scratch of a solve and of a bounded step (nothing in it outlives one): one serves
+/// every QP of a law, solved one after the other, beside their [`QpWorkspace`]s. `N`
+/// variables, `M` rows.
+#[derive(Debug, Clone)]
+pub struct QpScratch<const N: usize, const M: usize> {
+    /// A vector over the moves (a gradient, a normal, bounds by column).
+    nv: [f64; N],
+    /// The run of each active row.
+    nz: [Option<Ix>; N],
+    /// The reduced system's right-hand side and solution.
+    d: [f64; N],
+    /// Primal step direction.
+    z: [f64; N],
+    /// Dual step direction.
+    rv: [f64; N],
+    /// Running sums of `x` along the stride.
+    sums: [f64; N],
+    /// The running sums of `|x|`, or a point on the active set.
+    sums_abs: [f64; N],
+    /// The bounded step's unconstrained moves.
+    moves: [f64; N],
+    /// The bounded step's iterate.
+    iterate: [f64; N],
+    /// The bounded step's row bounds.
+    lower: [f64; M],
+    /// See `lower`.
+    upper: [f64; M],
+}
+
+impl<const N: usize, const M: usize> Default for QpScratch<N, M> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl<const N: usize, const M: usize> QpScratch<N, M> {
+    /// Scratch for QPs of `N` variables and `M` rows.
+    pub const fn new() -> Self {
+        Self {
+            nv: [0.0; N],
+            nz: [None; N],
+            d: [0.0; N],
+            z: [0.0; N],
+            rv: [0.0; N],
+            sums: [0.0; N],
+            sums_abs: [0.0; N],
+            moves: [0.0; N],
+            iterate: [0.0; N],
+            lower: [0.0; M],
+            upper: [0.0; M],
+        }
+    }
 }
 
 /// A workspace lent to the kernel as slices, with the data's `H`, start factor and rows.
@@ -340,7 +376,7 @@ pub(crate) struct Ws<'a> {
     r: &'a mut [f64],
     u: &'a mut [f64],
     nv: &'a mut [f64],
-    nz: &'a mut [usize],
+    nz: &'a mut [Option<Ix>],
     d: &'a mut [f64],
     z: &'a mut [f64],
     rv: &'a mut [f64],
@@ -351,38 +387,47 @@ pub(crate) struct Ws<'a> {
     warm: &'a mut [Entry],
     cols: &'a mut [Col],
     runs: &'a mut [Run],
-    dirs: &'a mut [Dir],
+    dirs: &'a mut [Option<Dir>],
     point: &'a mut [f64],
     product: &'a mut [f64],
     meta: &'a mut Meta,
 }
 
-/// Lend a workspace's fields (arrays or boxed slices alike) with the data as a [`Ws`].
+/// Lend a workspace's fields and a scratch's (arrays or boxed slices alike) with the data:
+/// the [`Ws`] and the bounded step's [`StepScratch`].
 macro_rules! lend {
-    ($s:expr, $data:expr) => {
-        Ws {
-            ch: $data.ch,
-            h: $data.h,
-            start: $data.start,
-            r: &mut $s.r[..],
-            u: &mut $s.u[..],
-            nv: &mut $s.nv[..],
-            nz: &mut $s.nz[..],
-            d: &mut $s.d[..],
-            z: &mut $s.z[..],
-            rv: &mut $s.rv[..],
-            sums: &mut $s.sums[..],
-            sums_abs: &mut $s.sums_abs[..],
-            act: &mut $s.act[..],
-            state: &mut $s.state[..],
-            warm: &mut $s.warm[..],
-            cols: &mut $s.cols[..],
-            runs: &mut $s.runs[..],
-            dirs: &mut $s.dirs[..],
-            point: &mut $s.point[..],
-            product: &mut $s.product[..],
-            meta: &mut $s.meta,
-        }
+    ($s:expr, $t:expr, $data:expr) => {
+        (
+            Ws {
+                ch: $data.ch,
+                h: $data.h,
+                start: $data.start,
+                r: &mut $s.r[..],
+                u: &mut $s.u[..],
+                nv: &mut $t.nv[..],
+                nz: &mut $t.nz[..],
+                d: &mut $t.d[..],
+                z: &mut $t.z[..],
+                rv: &mut $t.rv[..],
+                sums: &mut $t.sums[..],
+                sums_abs: &mut $t.sums_abs[..],
+                act: &mut $s.act[..],
+                state: &mut $s.state[..],
+                warm: &mut $s.warm[..],
+                cols: &mut $s.cols[..],
+                runs: &mut $s.runs[..],
+                dirs: &mut $s.dirs[..],
+                point: &mut $s.point[..],
+                product: &mut $s.product[..],
+                meta: &mut $s.meta,
+            },
+            StepScratch {
+                moves: &mut $t.moves[..],
+                iterate: &mut $t.iterate[..],
+                lower: &mut $t.lower[..],
+                upper: &mut $t.upper[..],
+            },
+        )
     };
 }
 
@@ -398,28 +443,25 @@ impl<const N: usize, const M: usize, const L: usize> QpWorkspace<N, M, L> {
         Self {
             r: [0.0; L],
             u: [0.0; N],
-            nv: [0.0; N],
-            nz: [0; N],
-            d: [0.0; N],
-            z: [0.0; N],
-            rv: [0.0; N],
-            sums: [0.0; N],
-            sums_abs: [0.0; N],
             act: [NO_ENTRY; N],
             state: [None; M],
             warm: [NO_ENTRY; N],
             cols: [COL; N],
             runs: [RUN; N],
-            dirs: [DIR; N],
+            dirs: [None; N],
             point: [0.0; N],
             product: [0.0; N],
             meta: META,
         }
     }
 
-    /// The workspace as the kernel's slices, with `data`.
-    pub(crate) fn lend<'a>(&'a mut self, data: Data<'a>) -> Ws<'a> {
-        lend!(self, data)
+    /// The workspace and `scratch` as the kernel's slices, with `data`.
+    pub(crate) fn lend<'a>(
+        &'a mut self,
+        data: Data<'a>,
+        scratch: &'a mut QpScratch<N, M>,
+    ) -> (Ws<'a>, StepScratch<'a>) {
+        lend!(self, scratch, data)
     }
 
     /// Forget the warm-start active set (the next solve is a cold start).
@@ -430,7 +472,10 @@ impl<const N: usize, const M: usize, const L: usize> QpWorkspace<N, M, L> {
     /// The active set at the end of the last solve, in the order the constraints were added:
     /// `(row, side)`.
     pub fn active(&self) -> impl Iterator<Item = (usize, Side)> + '_ {
-        self.act.iter().take(self.meta.q).map(|e| (e.row, e.side))
+        self.act
+            .iter()
+            .take(self.meta.q)
+            .map(|e| (e.row.get(), e.side))
     }
 
     /// The multipliers λ ≥ 0 of [`active`](Self::active), in the same order. At the optimum
@@ -471,13 +516,12 @@ impl Ws<'_> {
 #[derive(Debug, Clone)]
 pub struct HeapQp {
     ch: Chains,
-    j: Box<[f64]>,
     h: Box<[f64]>,
     start: Box<[f64]>,
     r: Box<[f64]>,
     u: Box<[f64]>,
     nv: Box<[f64]>,
-    nz: Box<[usize]>,
+    nz: Box<[Option<Ix>]>,
     d: Box<[f64]>,
     z: Box<[f64]>,
     rv: Box<[f64]>,
@@ -488,7 +532,7 @@ pub struct HeapQp {
     warm: Box<[Entry]>,
     cols: Box<[Col]>,
     runs: Box<[Run]>,
-    dirs: Box<[Dir]>,
+    dirs: Box<[Option<Dir>]>,
     point: Box<[f64]>,
     product: Box<[f64]>,
     meta: Meta,
@@ -500,8 +544,8 @@ pub struct HeapQp {
     upper: Box<[f64]>,
 }
 
-/// The scratch of one bounded step (see [`crate::law`]).
-#[cfg(feature = "alloc")]
+/// The scratch of one bounded step (see [`crate::law`]): the unconstrained moves and the
+/// iterate (the QP's variables), the row bounds (its rows).
 pub(crate) struct StepScratch<'a> {
     pub(crate) moves: &'a mut [f64],
     pub(crate) iterate: &'a mut [f64],
@@ -521,7 +565,7 @@ pub fn structure(
     du: bool,
     u: bool,
 ) -> Option<(Vec<f64>, Vec<f64>)> {
-    if n == 0 || j.len() != n.checked_mul(n)? {
+    if n == 0 || n > chain::MAX_MOVES || j.len() != n.checked_mul(n)? {
         return None;
     }
     let ch = Chains::new(n, inputs, du, u);
@@ -530,7 +574,7 @@ pub fn structure(
     if !chain::hessian(j, n, &mut h, &mut t) {
         return None;
     }
-    let mut dirs = vec![DIR; n];
+    let mut dirs = vec![None; n];
     chain::start_dirs(&mut dirs, ch);
     let mut start = vec![0.0; chain::tri(n)];
     chain::factor(&h, &dirs, &mut start, n, n).then_some((h, start))
@@ -547,13 +591,12 @@ impl HeapQp {
         let m = ch.rows();
         Some(HeapQp {
             ch,
-            j: j.into_boxed_slice(),
             h: h.into_boxed_slice(),
             start: start.into_boxed_slice(),
             r: vec![0.0; chain::tri(n)].into_boxed_slice(),
             u: vec![0.0; n].into_boxed_slice(),
             nv: vec![0.0; n].into_boxed_slice(),
-            nz: vec![0; n].into_boxed_slice(),
+            nz: vec![None; n].into_boxed_slice(),
             d: vec![0.0; n].into_boxed_slice(),
             z: vec![0.0; n].into_boxed_slice(),
             rv: vec![0.0; n].into_boxed_slice(),
@@ -564,7 +607,7 @@ impl HeapQp {
             warm: vec![NO_ENTRY; n].into_boxed_slice(),
             cols: vec![COL; n].into_boxed_slice(),
             runs: vec![RUN; n].into_boxed_slice(),
-            dirs: vec![DIR; n].into_boxed_slice(),
+            dirs: vec![None; n].into_boxed_slice(),
             point: vec![0.0; n].into_boxed_slice(),
             product: vec![0.0; n].into_boxed_slice(),
             meta: META,
@@ -597,48 +640,18 @@ impl HeapQp {
 
     /// The data and the workspace as the kernel's views, with the bounded step's scratch.
     pub(crate) fn lend_step(&mut self) -> (Data<'_>, Ws<'_>, StepScratch<'_>) {
-        let scratch = StepScratch {
-            moves: &mut self.moves,
-            iterate: &mut self.iterate,
-            lower: &mut self.lower,
-            upper: &mut self.upper,
-        };
         let data = Data {
-            j: &self.j,
             h: &self.h,
             start: &self.start,
             ch: self.ch,
         };
-        let ws = Ws {
-            ch: self.ch,
-            h: &self.h,
-            start: &self.start,
-            r: &mut self.r,
-            u: &mut self.u,
-            nv: &mut self.nv,
-            nz: &mut self.nz,
-            d: &mut self.d,
-            z: &mut self.z,
-            rv: &mut self.rv,
-            sums: &mut self.sums,
-            sums_abs: &mut self.sums_abs,
-            act: &mut self.act,
-            state: &mut self.state,
-            warm: &mut self.warm,
-            cols: &mut self.cols,
-            runs: &mut self.runs,
-            dirs: &mut self.dirs,
-            point: &mut self.point,
-            product: &mut self.product,
-            meta: &mut self.meta,
-        };
+        let (ws, scratch) = lend!(self, self, data);
         (data, ws, scratch)
     }
 
     /// The unconstrained minimum `x = −H⁻¹g` (`g`, `x` of [`Self::variables`] entries).
     pub fn unconstrained(&mut self, g: &[f64], x: &mut [f64]) {
-        let n = self.ch.n;
-        unconstrained_upper(&self.j, n, g, x, &mut self.d);
+        chain::unconstrained(self.ch, &self.start, g, x, &mut self.d);
     }
 
     /// [`solve`] on this QP (`g`, `x` of [`Self::variables`] entries, `lower`, `upper` of
@@ -668,7 +681,10 @@ impl HeapQp {
 
     /// The active set at the end of the last solve, as [`QpWorkspace::active`].
     pub fn active(&self) -> impl Iterator<Item = (usize, Side)> + '_ {
-        self.act.iter().take(self.meta.q).map(|e| (e.row, e.side))
+        self.act
+            .iter()
+            .take(self.meta.q)
+            .map(|e| (e.row.get(), e.side))
     }
 
     /// The multipliers of [`Self::active`], as [`QpWorkspace::multipliers`].
@@ -679,87 +695,13 @@ impl HeapQp {
 
 /// [`unconstrained`] on the kernel's views (`ws.d` as scratch).
 pub(crate) fn unconstrained_of(data: Data<'_>, g: &[f64], ws: &mut Ws<'_>, x: &mut [f64]) {
-    unconstrained_upper(data.j, data.ch.n, g, x, ws.d);
+    chain::unconstrained(data.ch, data.start, g, x, ws.d);
 }
 
-/// `x = −J Jᵀ g`: the unconstrained minimum of ½ xᵀHx + gᵀx.
+/// `x = −H⁻¹ g`: the unconstrained minimum of ½ xᵀHx + gᵀx, from the start factor.
 pub fn unconstrained<const N: usize>(data: &BoundedMoves<'_, N>, g: &[f64; N], x: &mut [f64; N]) {
-    unconstrained_upper(data.j.as_flattened(), N, g, x, &mut [0.0; N]);
-}
-
-/// `x = −J Jᵀ g` for the upper-triangular `J`, with `w` as scratch (receives `Jᵀg`).
-///
-/// `w = Jᵀg` takes four rows of `J` at a time: each `w_k` still adds `J_ik·g_i` in the order
-/// of `i`, so the sums are those of a row-by-row sweep, with `w` read and written once per
-/// four rows.
-fn unconstrained_upper(j: &[f64], n: usize, g: &[f64], x: &mut [f64], w: &mut [f64]) {
-    w.fill(0.0);
-    let width = n.max(1);
-    let square = j.get(..if n == 0 { 0 } else { j.len() }).unwrap_or(&[]);
-    let quads = square
-        .chunks_exact(width.saturating_mul(4))
-        .zip(g.chunks_exact(4));
-    let mut i = 0;
-    for (quad, gq) in quads {
-        let mut r = quad.chunks_exact(width);
-        let (Some(r0), Some(r1), Some(r2), Some(r3), Some(&[g0, g1, g2, g3])) = (
-            r.next(),
-            r.next(),
-            r.next(),
-            r.next(),
-            gq.first_chunk::<4>(),
-        ) else {
-            break;
-        };
-        // Row i + d from column i + d on: the triangle w_i..w_{i+2}, which the later rows
-        // only partly reach, first, then w_{i+3}.. with all four rows.
-        let head = (
-            r0.get(i..).and_then(|r| r.first_chunk::<3>()),
-            r1.get(i + 1..).and_then(|r| r.first_chunk::<2>()),
-            r2.get(i + 2),
-            w.get_mut(i..).and_then(|w| w.split_first_chunk_mut::<3>()),
-        );
-        if let (Some([j00, j01, j02]), Some([j11, j12]), Some(j22), Some(([w0, w1, w2], body))) =
-            head
-        {
-            *w0 += j00 * g0;
-            *w1 = (*w1 + j01 * g0) + j11 * g1;
-            *w2 = ((*w2 + j02 * g0) + j12 * g1) + j22 * g2;
-            let [b0, b1, b2, b3] = [r0, r1, r2, r3].map(|r| r.get(i + 3..).unwrap_or(&[]));
-            let rows = b0.iter().zip(b1).zip(b2).zip(b3);
-            for (wk, (((a0, a1), a2), a3)) in body.iter_mut().zip(rows) {
-                *wk = (((*wk + a0 * g0) + a1 * g1) + a2 * g2) + a3 * g3;
-            }
-        } else {
-            for (d, (row, gi)) in [(r0, g0), (r1, g1), (r2, g2), (r3, g3)]
-                .into_iter()
-                .enumerate()
-            {
-                add_row_from(w, row, i + d, gi);
-            }
-        }
-        i += 4;
-    }
-    for (row, gi) in rows_of(j, n).zip(g).skip(i) {
-        add_row_from(w, row, i, *gi);
-        i += 1;
-    }
-    for (i, (xi, row)) in x.iter_mut().zip(rows_of(j, n)).enumerate() {
-        *xi = match (row.get(i..), w.get(i..)) {
-            (Some(rt), Some(wt)) => -dot_slice(rt, wt),
-            _ => 0.0,
-        };
-    }
-}
-
-/// `w[i..] += row[i..]·gi` (nothing when row `i` has no column `i`).
-#[inline(always)]
-fn add_row_from(w: &mut [f64], row: &[f64], i: usize, gi: f64) {
-    if let (Some(wt), Some(rt)) = (w.get_mut(i..), row.get(i..)) {
-        for (wk, jik) in wt.iter_mut().zip(rt) {
-            *wk += jik * gi;
-        }
-    }
+    let view = data.view();
+    chain::unconstrained(view.ch, view.start, g, x, &mut [0.0; N]);
 }
 
 /// The fallback for the first move when the QP is not solved to optimality: clip
@@ -801,6 +743,9 @@ pub fn solve<const N: usize, const M: usize, const L: usize>(
     x: &mut [f64; N],
 ) -> QpOutcome {
     let view = data.view();
+    // (Scratch on the stack: the generated laws share one beside their workspaces.)
+    let mut scratch = QpScratch::new();
+    let (mut lent, _) = ws.lend(view, &mut scratch);
     solve_keyed(
         view,
         key_of(view),
@@ -810,7 +755,7 @@ pub fn solve<const N: usize, const M: usize, const L: usize>(
         lower,
         upper,
         max_iterations,
-        &mut ws.lend(view),
+        &mut lent,
         x,
     )
 }
@@ -859,7 +804,7 @@ pub(crate) fn solve_keyed(
     // x = x₀ (a warm start places its point itself: x = 0 stands in).
     let start = |ws: &mut Ws<'_>, x: &mut [f64]| match x0 {
         Some(x0) => copy(x, x0),
-        None => unconstrained_upper(data.j, n, g, x, ws.d),
+        None => chain::unconstrained(data.ch, data.start, g, x, ws.d),
     };
     if usable && reuse && x0.is_none() {
         x.fill(0.0);
