@@ -32,11 +32,12 @@ pub fn from_sample<'a>(preview: &Preview<'a>, first: usize) -> impl Iterator<Ite
 
 /// Σ_i G_i·s_p(k+first+i) for the three axes at once, one row of `out` per axis.
 ///
-/// `gain[i]` is the column of G for sample i, `sum` = Σ_i G_i (for a constant preview); every
-/// row of `out` has the columns' length.
+/// `gain.column(i)` is the column of G for sample i (stored dense, or as one [`Toeplitz`]
+/// sequence), `sum` = Σ_i G_i (for a constant preview); every row of `out` has the columns'
+/// length.
 #[inline]
-pub fn axis_linear<R: AsRef<[f64]>, O: AsMut<[f64]>>(
-    gain: &[R],
+pub fn axis_linear<G: PreviewGain + ?Sized, O: AsMut<[f64]>>(
+    gain: &G,
     sum: &[f64],
     first: usize,
     preview: Preview<'_>,
@@ -99,30 +100,87 @@ pub fn axis_linear<R: AsRef<[f64]>, O: AsMut<[f64]>>(
     }
 }
 
+/// The gain [`axis_linear`] applies to the preview: one column per sample.
+pub trait PreviewGain {
+    /// The number of columns (preview samples).
+    fn columns(&self) -> usize;
+    /// Column `i` (at least the rows' length for `i < columns()`; empty past the last).
+    fn column(&self, i: usize) -> &[f64];
+}
+
+impl<R: AsRef<[f64]>> PreviewGain for [R] {
+    #[inline(always)]
+    fn columns(&self) -> usize {
+        self.len()
+    }
+    #[inline(always)]
+    fn column(&self, i: usize) -> &[f64] {
+        self.get(i).map_or(&[], AsRef::as_ref)
+    }
+}
+
+impl<R: AsRef<[f64]>, const N: usize> PreviewGain for [R; N] {
+    #[inline(always)]
+    fn columns(&self) -> usize {
+        N
+    }
+    #[inline(always)]
+    fn column(&self, i: usize) -> &[f64] {
+        self.get(i).map_or(&[], AsRef::as_ref)
+    }
+}
+
+/// A gain constant along its diagonals (entry (r, i) depends on r − i only), stored as one
+/// sequence: column i is `seq[columns − 1 − i ..]`, so entry (r, i) = `seq[columns − 1 − i + r]`
+/// and `seq` holds `columns + rows − 1` values.
+#[derive(Debug, Clone, Copy)]
+pub struct Toeplitz<'a> {
+    seq: &'a [f64],
+    columns: usize,
+}
+
+impl<'a> Toeplitz<'a> {
+    /// The gain with `columns` columns whose diagonals are `seq` (see [`Toeplitz`]).
+    pub const fn new(seq: &'a [f64], columns: usize) -> Self {
+        Toeplitz { seq, columns }
+    }
+}
+
+impl PreviewGain for Toeplitz<'_> {
+    #[inline(always)]
+    fn columns(&self) -> usize {
+        self.columns
+    }
+    #[inline(always)]
+    fn column(&self, i: usize) -> &[f64] {
+        match self.columns.checked_sub(i + 1) {
+            Some(start) => self.seq.get(start..).unwrap_or(&[]),
+            None => &[],
+        }
+    }
+}
+
 /// Rows per block of [`axis_linear`]: three axes of six rows are nine SSE2 registers.
 const LINEAR_BLOCK: usize = 6;
 
 /// Rows `lo..lo + B` of [`axis_linear`]'s sweep over the preview samples (`held` past the
 /// last), into `out` (`B` rows per axis).
 #[inline(always)]
-fn linear_block<R: AsRef<[f64]>, const B: usize>(
-    gain: &[R],
+fn linear_block<G: PreviewGain + ?Sized, const B: usize>(
+    gain: &G,
     lo: usize,
     samples: &[[f64; 3]],
     held: [f64; 3],
     out: [&mut [f64]; 3],
 ) {
     let mut acc = [[0.0; B]; 3];
-    let sampled = samples.len().min(gain.len());
-    let (with, past) = (
-        gain.get(..sampled).unwrap_or(&[]),
-        gain.get(sampled..).unwrap_or(&[]),
-    );
-    for (column, p) in with.iter().zip(samples) {
-        add_block(&mut acc, column.as_ref(), lo, *p);
+    let columns = gain.columns();
+    let sampled = samples.len().min(columns);
+    for (i, p) in (0..sampled).zip(samples) {
+        add_block(&mut acc, gain.column(i), lo, *p);
     }
-    for column in past {
-        add_block(&mut acc, column.as_ref(), lo, held);
+    for i in sampled..columns {
+        add_block(&mut acc, gain.column(i), lo, held);
     }
     for (o, a) in out.into_iter().zip(&acc) {
         for (oi, ai) in o.iter_mut().zip(a) {
@@ -498,6 +556,42 @@ mod tests {
                 expected.map(|o| o.map(f64::to_bits)),
                 "first {first}"
             );
+        }
+    }
+
+    #[test]
+    fn a_toeplitz_gain_sums_as_its_dense_columns() {
+        // 9 columns of 14 rows from one sequence of 9 + 14 − 1 values; the stored form must
+        // give the dense table's bits for every start and preview length.
+        let mut seq = [0.0; 9 + SWEEP_ROWS - 1];
+        for (k, v) in seq.iter_mut().enumerate() {
+            *v = ((k * 29) % 13) as f64 / 5.0 - 1.3;
+        }
+        let mut dense = [[0.0; SWEEP_ROWS]; 9];
+        for (i, c) in dense.iter_mut().enumerate() {
+            for (r, g) in c.iter_mut().enumerate() {
+                *g = seq[9 - 1 - i + r];
+            }
+        }
+        let toeplitz = Toeplitz::new(&seq, 9);
+        assert_eq!(toeplitz.column(9), &[] as &[f64]);
+        let mut s = [[0.0; 3]; 7];
+        for (i, p) in s.iter_mut().enumerate() {
+            let t = i as f64;
+            *p = [t / 3.0, 1.0 - t * 0.7, 0.1 * t * t];
+        }
+        for first in [0, 1, 3, 7, 12] {
+            for len in [0, 2, 7] {
+                let preview = Preview::Samples(&s[..len]);
+                let (mut a, mut b) = ([[9.0; SWEEP_ROWS]; 3], [[8.0; SWEEP_ROWS]; 3]);
+                axis_linear(&dense, &[0.0; SWEEP_ROWS], first, preview, Z, &mut a);
+                axis_linear(&toeplitz, &[0.0; SWEEP_ROWS], first, preview, Z, &mut b);
+                assert_eq!(
+                    a.map(|o| o.map(f64::to_bits)),
+                    b.map(|o| o.map(f64::to_bits)),
+                    "first {first}, {len} samples"
+                );
+            }
         }
     }
 

@@ -147,10 +147,13 @@ impl QpGains {
         })
     }
 
-    /// Number of f64 constants emitted (H, the start factor and the linear fold; `J` is not
-    /// emitted: the start factor gives the unconstrained minimum).
+    /// Number of f64 constants emitted (H, the start factor and the linear fold, its preview
+    /// gain as one sequence when that is Toeplitz; `J` is not emitted: the start factor gives
+    /// the unconstrained minimum).
     pub fn len(&self) -> usize {
-        self.linear.len() + self.h.len() + self.start.len()
+        let preview = &self.linear.preview;
+        let stored = super::toeplitz::toeplitz_sequence(preview).map_or(preview.len(), |s| s.len());
+        self.linear.len() - preview.len() + stored + self.h.len() + self.start.len()
     }
 
     /// Whether there is no data (never, for a designed kernel).

@@ -15,6 +15,7 @@ use quadctl_runtime::first_move::{self, AxisGains};
 use quadctl_runtime::qp::{HeapQp, Side};
 use quadctl_runtime::{law, MpcLaw, Preview, Real, SolveStatus};
 
+use super::toeplitz::toeplitz_sequence;
 use super::{LawShape, SubsystemDesign};
 
 /// One kernel's gains, rounded to `F` as the emitted constants are.
@@ -113,11 +114,31 @@ fn row_major(m: &DMatrix<f64>) -> Vec<f64> {
         .collect()
 }
 
+/// A QP preview gain as the emitted module stores it: one sequence when its diagonals are
+/// constant ([`toeplitz_sequence`]), its columns otherwise.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum PreviewTable {
+    /// Every column.
+    Dense(Vec<Vec<f64>>),
+    /// The [`quadctl_runtime::law::Toeplitz`] sequence and the number of columns.
+    Toeplitz(Vec<f64>, usize),
+}
+
+impl PreviewTable {
+    /// The table of `g` (rows = QP variables, one column per preview sample).
+    pub(crate) fn of(g: &DMatrix<f64>) -> Self {
+        match toeplitz_sequence(g) {
+            Some(seq) => PreviewTable::Toeplitz(seq, g.ncols()),
+            None => PreviewTable::Dense(columns(g)),
+        }
+    }
+}
+
 /// One kernel's QP linear-term tables, as the emitted module's `LIN_*` constants.
 #[derive(Debug, Clone, PartialEq)]
 struct LinearTables {
-    /// Columns of G per sample s_p(k+i), i = H_w ..= H_p.
-    preview: Vec<Vec<f64>>,
+    /// G per sample s_p(k+i), i = H_w ..= H_p, as the emitted module stores it.
+    preview: PreviewTable,
     /// Σ_i of the G columns.
     preview_sum: Vec<f64>,
     /// Columns of the gain on s_p(k).
@@ -170,7 +191,7 @@ impl DesignQpLaw {
             .map(|k| {
                 let l = &k.qp.as_ref()?.linear;
                 Some(LinearTables {
-                    preview: columns(&l.preview),
+                    preview: PreviewTable::of(&l.preview),
                     preview_sum: l.preview_sum.column(0).iter().copied().collect(),
                     shaping: columns(&l.shaping),
                     state: columns(&l.state),
@@ -226,7 +247,15 @@ impl MpcLaw<f64> for DesignQpLaw {
         let z = [x[0], x[1], x[2]];
         let s0 = preview.at(0, z);
         for (t, l) in self.kernels.iter().zip(self.linear.iter_mut()) {
-            law::axis_linear(&t.preview, &t.preview_sum, self.hw, preview, z, l);
+            match &t.preview {
+                PreviewTable::Dense(g) => {
+                    law::axis_linear(g.as_slice(), &t.preview_sum, self.hw, preview, z, l)
+                }
+                PreviewTable::Toeplitz(seq, n) => {
+                    let g = law::Toeplitz::new(seq, *n);
+                    law::axis_linear(&g, &t.preview_sum, self.hw, preview, z, l)
+                }
+            }
         }
         for (a, g) in self.g.iter_mut().enumerate() {
             let k = self.axis_kernel[a];

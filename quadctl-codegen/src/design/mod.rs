@@ -15,6 +15,7 @@ pub mod law;
 mod report;
 pub mod stability;
 pub mod structure;
+pub mod toeplitz;
 pub mod tracking;
 
 use nalgebra::{DMatrix, DVector};

@@ -11,6 +11,7 @@ use quote::{format_ident, quote};
 use quadctl_spec::Precision;
 
 use super::literal::{columns, f64_tokens, float_tokens, float_type, rows, vector, vector_in};
+use crate::design::law::PreviewTable;
 use crate::design::{structure::axis_states, Kernel, LawShape, QpGains, SubsystemDesign};
 
 /// Axis names of the translational and the rotational subsystem.
@@ -288,9 +289,22 @@ fn qp_kernel_consts(
         s.name(),
         axes_text(s.name(), &kernel.axes)
     );
-    let (pv_ty, pv, sum_ty, sum) = (
-        quote!([[f64; #vars]; #np]),
-        columns(&l.preview),
+    let (pv_ty, pv, pv_doc) = match PreviewTable::of(&l.preview) {
+        PreviewTable::Dense(_) => (
+            quote!([[f64; #vars]; #np]),
+            columns(&l.preview),
+            format!(" {who}: columns of G = Θ_zᵀQ per sample s_p(k+i), i = H_w ..= H_p (the QP's linear term)."),
+        ),
+        PreviewTable::Toeplitz(seq, _) => {
+            let len = usize_lit(seq.len());
+            (
+                quote!([f64; #len]),
+                vector(&seq),
+                format!(" {who}: G = Θ_zᵀQ per sample s_p(k+i), i = H_w ..= H_p (the QP's linear term), constant along its diagonals: the runtime's `law::Toeplitz` sequence, entry (move j, sample i) at index {} − i + j.", l.preview.ncols() - 1),
+            )
+        }
+    };
+    let (sum_ty, sum) = (
         quote!([f64; #vars]),
         vector(&l.preview_sum.column(0).iter().copied().collect::<Vec<_>>()),
     );
@@ -311,7 +325,7 @@ fn qp_kernel_consts(
     let docs = [
         format!(" {who}: H, row-major."),
         format!(" {who}: the solver's start factor (the reduced Hessian with every move free, its Cholesky factor packed by rows)."),
-        format!(" {who}: columns of G = Θ_zᵀQ per sample s_p(k+i), i = H_w ..= H_p (the QP's linear term)."),
+        pv_doc,
         format!(" {who}: Σ_i of the G columns (a constant set-point)."),
         format!(" {who}: columns of the gain on s_p(k) from the reference shaping, Σ_i G_i·exp(−i·Ts/T_ref)."),
         format!(" {who}: columns of the gain on the state, G·Ψ_z minus the shaping gain on z."),
@@ -513,12 +527,23 @@ fn axis_qp_solve(s: &SubsystemDesign, n: &Names, rt: &TokenStream) -> (TokenStre
     let (bounds, iters) = (n.shared("BOUNDS"), n.public("MAX_ITERATIONS"));
     let vars = usize_lit(s.qp_variables());
     let mut out = TokenStream::new();
-    for (k, _) in s.kernels.iter().enumerate() {
+    for (k, kernel) in s.kernels.iter().enumerate() {
         let (pv, sum) = (n.kernel(k, "LIN_PREVIEW"), n.kernel(k, "LIN_PREVIEW_SUM"));
         let l = format_ident!("l{}", k);
+        let gain = match kernel
+            .qp
+            .as_ref()
+            .map(|qp| PreviewTable::of(&qp.linear.preview))
+        {
+            Some(PreviewTable::Toeplitz(_, columns)) => {
+                let columns = usize_lit(columns);
+                quote!(&#rt::law::Toeplitz::new(&#pv, #columns))
+            }
+            _ => quote!(&#pv),
+        };
         out.extend(quote! {
             let mut #l = [[0.0; #vars]; 3];
-            #rt::law::axis_linear(&#pv, &#sum, #hw, preview, z, &mut #l);
+            #rt::law::axis_linear(#gain, &#sum, #hw, preview, z, &mut #l);
         });
     }
     let mut grads = Vec::new();
