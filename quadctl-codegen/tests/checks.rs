@@ -273,11 +273,11 @@ fn absurd_code_is_refused_before_the_design_is_attempted() {
 
 #[test]
 fn the_exact_size_is_checked_once_the_floor_passes() {
-    // Three per-axis kernels (different weights per axis) of a bounded H_p 300 / H_u 200 MPC:
-    // one kernel (the floor) is ≈ 1.45 MB, within the limit; the three together ≈ 3.1 MB.
+    // Three per-axis kernels (different weights per axis) of a bounded H_p 300 / H_u 250 MPC:
+    // one kernel (the floor) is ≈ 765 kB, within the limit; the three together ≈ 2.3 MB.
     let mut spec = Spec::paper_constrained();
     spec.translation.hp = 300;
-    spec.translation.hu = 200;
+    spec.translation.hu = 250;
     spec.translation.r = [1e-3, 2e-3, 3e-3];
     let problem = SubsystemProblem::from_spec("translation", spec.sample_time, &spec.translation);
     let floor = stability::size_floor(&problem);
