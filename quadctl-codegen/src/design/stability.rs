@@ -43,8 +43,7 @@ use crate::Error;
 
 /// Largest constant data one subsystem's generated code may hold, in bytes (2 MiB, 262 144 f64
 /// literals; a whole controller at most twice that). The paper's unconstrained translation
-/// holds 1.2 KiB, its bounded one 58 KiB, the largest case of quadctl-bench's scaling sweep
-/// (bounded, H_p 500 / H_u 100) 644 KB. Past 2 MiB the table is beyond what a microcontroller's
+/// holds 1.2 KiB, its bounded one (specs/paper-constrained.toml) 13.3 KiB. Past 2 MiB the table is beyond what a microcontroller's
 /// flash would give a controller and beyond what a sensible horizon needs.
 pub const MAX_SUBSYSTEM_CONST_BYTES: usize = 2 * 1024 * 1024;
 
