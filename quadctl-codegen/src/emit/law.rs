@@ -300,7 +300,7 @@ fn qp_kernel_consts(
             (
                 quote!([f64; #len]),
                 vector(&seq),
-                format!(" {who}: G = Θ_zᵀQ per sample s_p(k+i), i = H_w ..= H_p (the QP's linear term), constant along its diagonals: the runtime's `law::Toeplitz` sequence, entry (move j, sample i) at index {} − i + j.", l.preview.ncols() - 1),
+                format!(" {who}: G = Θ_zᵀQ per sample s_p(k+i), i = H_w ..= H_p (the QP's linear term), constant along its diagonals: the `::quadctl_runtime::law::Toeplitz` sequence: the entry of move j on s_p(k+H_w+c) is at index {} − c + j.", l.preview.ncols() - 1),
             )
         }
     };

@@ -1527,7 +1527,7 @@ pub mod paper_constrained {
         -0.025445404307662556,
         0.03695709452439543,
     ];
-    /// translation kernel 0 (axes x, y, z): G = Θ_zᵀQ per sample s_p(k+i), i = H_w ..= H_p (the QP's linear term), constant along its diagonals: the runtime's `law::Toeplitz` sequence, entry (move j, sample i) at index 149 − i + j.
+    /// translation kernel 0 (axes x, y, z): G = Θ_zᵀQ per sample s_p(k+i), i = H_w ..= H_p (the QP's linear term), constant along its diagonals: the `::quadctl_runtime::law::Toeplitz` sequence: the entry of move j on s_p(k+H_w+c) is at index 149 − c + j.
     static T0_LIN_PREVIEW: [f64; 179] = [
         1.125000000000001,
         1.110050000000001,
@@ -2107,7 +2107,7 @@ pub mod paper_constrained {
         -0.7941826918589369,
         1.1820582930448362,
     ];
-    /// rotation kernel 0 (axes roll, pitch, yaw): G = Θ_zᵀQ per sample s_p(k+i), i = H_w ..= H_p (the QP's linear term), constant along its diagonals: the runtime's `law::Toeplitz` sequence, entry (move j, sample i) at index 9 − i + j.
+    /// rotation kernel 0 (axes roll, pitch, yaw): G = Θ_zᵀQ per sample s_p(k+i), i = H_w ..= H_p (the QP's linear term), constant along its diagonals: the `::quadctl_runtime::law::Toeplitz` sequence: the entry of move j on s_p(k+H_w+c) is at index 9 − c + j.
     static R0_LIN_PREVIEW: [f64; 12] = [
         50.0,
         40.5,
