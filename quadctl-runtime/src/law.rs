@@ -32,7 +32,7 @@ pub fn from_sample<'a>(preview: &Preview<'a>, first: usize) -> impl Iterator<Ite
 
 /// Σ_i G_i·s_p(k+first+i) for the three axes at once, one row of `out` per axis.
 ///
-/// `gain.column(i)` is the column of G for sample i (stored dense, or as one [`Toeplitz`]
+/// Column i of `gain` is the column of G for sample i (stored dense, or as one [`Toeplitz`]
 /// sequence), `sum` = Σ_i G_i (for a constant preview); every row of `out` has the columns'
 /// length.
 #[inline]
@@ -104,8 +104,24 @@ pub fn axis_linear<G: PreviewGain + ?Sized, O: AsMut<[f64]>>(
 pub trait PreviewGain {
     /// The number of columns (preview samples).
     fn columns(&self) -> usize;
-    /// Column `i` (at least the rows' length for `i < columns()`; empty past the last).
-    fn column(&self, i: usize) -> &[f64];
+    /// Rows `lo..lo + B` of every column in column order (zeros past a column's end).
+    fn blocks<const B: usize>(&self, lo: usize) -> impl Iterator<Item = [f64; B]> + '_;
+}
+
+/// Rows `lo..lo + B` of `column` (zeros past its end).
+#[inline(always)]
+fn block_of<const B: usize>(column: &[f64], lo: usize) -> [f64; B] {
+    let column = column.get(lo..).unwrap_or(&[]);
+    match column.first_chunk::<B>() {
+        Some(c) => *c,
+        None => {
+            let mut c = [0.0; B];
+            for (ci, gi) in c.iter_mut().zip(column) {
+                *ci = *gi;
+            }
+            c
+        }
+    }
 }
 
 impl<R: AsRef<[f64]>> PreviewGain for [R] {
@@ -114,8 +130,8 @@ impl<R: AsRef<[f64]>> PreviewGain for [R] {
         self.len()
     }
     #[inline(always)]
-    fn column(&self, i: usize) -> &[f64] {
-        self.get(i).map_or(&[], AsRef::as_ref)
+    fn blocks<const B: usize>(&self, lo: usize) -> impl Iterator<Item = [f64; B]> + '_ {
+        self.iter().map(move |c| block_of(c.as_ref(), lo))
     }
 }
 
@@ -125,8 +141,8 @@ impl<R: AsRef<[f64]>, const N: usize> PreviewGain for [R; N] {
         N
     }
     #[inline(always)]
-    fn column(&self, i: usize) -> &[f64] {
-        self.get(i).map_or(&[], AsRef::as_ref)
+    fn blocks<const B: usize>(&self, lo: usize) -> impl Iterator<Item = [f64; B]> + '_ {
+        self.as_slice().blocks(lo)
     }
 }
 
@@ -151,12 +167,17 @@ impl PreviewGain for Toeplitz<'_> {
     fn columns(&self) -> usize {
         self.columns
     }
+    /// Column i's rows `lo..lo + B` are the window of `seq` at `columns − 1 − i + lo`: the
+    /// first `columns` windows from `lo`, last first.
     #[inline(always)]
-    fn column(&self, i: usize) -> &[f64] {
-        match self.columns.checked_sub(i + 1) {
-            Some(start) => self.seq.get(start..).unwrap_or(&[]),
-            None => &[],
-        }
+    fn blocks<const B: usize>(&self, lo: usize) -> impl Iterator<Item = [f64; B]> + '_ {
+        let tail = self.seq.get(lo..).unwrap_or(&[]);
+        // (A sequence too short for its columns, which the generator never emits, gives
+        // fewer columns.)
+        tail.windows(B.max(1))
+            .take(self.columns)
+            .rev()
+            .map(|w| block_of(w, 0))
     }
 }
 
@@ -174,13 +195,13 @@ fn linear_block<G: PreviewGain + ?Sized, const B: usize>(
     out: [&mut [f64]; 3],
 ) {
     let mut acc = [[0.0; B]; 3];
-    let columns = gain.columns();
-    let sampled = samples.len().min(columns);
-    for (i, p) in (0..sampled).zip(samples) {
-        add_block(&mut acc, gain.column(i), lo, *p);
+    let mut columns = gain.blocks::<B>(lo);
+    // (Samples first: the zip stops at their end without taking a column.)
+    for (p, c) in samples.iter().zip(&mut columns) {
+        add_block(&mut acc, &c, *p);
     }
-    for i in sampled..columns {
-        add_block(&mut acc, gain.column(i), lo, held);
+    for c in columns {
+        add_block(&mut acc, &c, held);
     }
     for (o, a) in out.into_iter().zip(&acc) {
         for (oi, ai) in o.iter_mut().zip(a) {
@@ -189,24 +210,12 @@ fn linear_block<G: PreviewGain + ?Sized, const B: usize>(
     }
 }
 
-/// `acc[axis] += column[lo..lo + B]·p[axis]`; a column shorter than `lo + B` counts as zeros
-/// past its end.
+/// `acc[axis] += c·p[axis]`.
 #[inline(always)]
-fn add_block<const B: usize>(acc: &mut [[f64; B]; 3], column: &[f64], lo: usize, p: [f64; 3]) {
-    let column = column.get(lo..).unwrap_or(&[]);
-    let c = match column.first_chunk::<B>() {
-        Some(c) => *c,
-        None => {
-            let mut c = [0.0; B];
-            for (ci, gi) in c.iter_mut().zip(column) {
-                *ci = *gi;
-            }
-            c
-        }
-    };
+fn add_block<const B: usize>(acc: &mut [[f64; B]; 3], c: &[f64; B], p: [f64; 3]) {
     let [px, py, pz] = p;
     let [sx, sy, sz] = acc;
-    for (((x, y), w), g) in sx.iter_mut().zip(sy.iter_mut()).zip(sz.iter_mut()).zip(&c) {
+    for (((x, y), w), g) in sx.iter_mut().zip(sy.iter_mut()).zip(sz.iter_mut()).zip(c) {
         *x += g * px;
         *y += g * py;
         *w += g * pz;
@@ -574,7 +583,8 @@ mod tests {
             }
         }
         let toeplitz = Toeplitz::new(&seq, 9);
-        assert_eq!(toeplitz.column(9), &[] as &[f64]);
+        assert_eq!(toeplitz.blocks::<6>(0).count(), 9);
+        assert_eq!(toeplitz.blocks::<1>(SWEEP_ROWS - 1).count(), 9);
         let mut s = [[0.0; 3]; 7];
         for (i, p) in s.iter_mut().enumerate() {
             let t = i as f64;
