@@ -245,16 +245,11 @@ pub(crate) struct Meta {
     /// Updates of `product` since it was last formed in full (`None`: not formed for the
     /// data identified by `key`).
     product_age: Option<u32>,
-    /// What `cols`, `runs` and the reduced factor hold of `act[..q]`, kept from one solve to
-    /// the next.
-    built: chain::Built,
+    /// The number of free runs when `cols`, `runs` and the reduced factor are those of
+    /// `act[..q]` (kept from one solve to the next); `None` when they must be formed again.
+    built: Option<usize>,
     /// The first column the last change of the reduced factor appended.
     fresh: usize,
-    /// The runs updated in place since the factor last followed them that may be free with
-    /// no column (by first move, the first `freed_len`; more than fit: all runs are looked at).
-    freed: [usize; chain::FREED],
-    /// See `freed`.
-    freed_len: usize,
 }
 
 const META: Meta = Meta {
@@ -265,10 +260,8 @@ const META: Meta = Meta {
     key: None,
     reduced: 0,
     product_age: None,
-    built: chain::Built::Unknown,
+    built: None,
     fresh: 0,
-    freed: [0; chain::FREED],
-    freed_len: 0,
 };
 
 impl Meta {
@@ -276,7 +269,7 @@ impl Meta {
     fn reset(&mut self, state: &mut [Option<Side>]) {
         self.product_age = None;
         self.q = 0;
-        self.built = chain::Built::Unknown;
+        self.built = None;
         self.warm_len = 0;
         self.factored = false;
         state.fill(None);
@@ -495,7 +488,7 @@ impl Ws<'_> {
     /// Nothing active, no steps taken.
     fn clear(&mut self) {
         self.meta.q = 0;
-        self.meta.built = chain::Built::Unknown;
+        self.meta.built = None;
         self.meta.path = 0.0;
         self.state.fill(None);
     }
@@ -784,7 +777,7 @@ pub(crate) fn solve_keyed(
         // Other data: the structure and the kept product are not theirs (the warm list is
         // only rows, and stays).
         ws.meta.product_age = None;
-        ws.meta.built = chain::Built::Unknown;
+        ws.meta.built = None;
     }
     ws.meta.factored = false;
     ws.meta.key = Some(key);

@@ -22,12 +22,10 @@
 //! runs (few when many bounds are active, as in a saturated take-off) instead of updating an
 //! `N × N` factorization by rotations; `H` comes with the data. The Cholesky
 //! factor of `K` is kept from step to step and from solve to solve, one column per free run:
-//! a run that stops being free (anchored, joined or split) loses its column, deleted with
-//! rotations in `O(p²)`, and a new free run gets a column appended in `O(p²)`. The runs are
-//! updated in place as rows join and leave the set (a fixed edge joins two runs, a freed one
-//! splits its run, a node anchors or frees its run), and the factor follows at the next step
-//! with the columns a rebuild would give, in the same order. A fresh start
-//! (every move free) takes the factor the data carry ([`super::structure`]).
+//! when the active set changes its runs are formed again (`O(N)`), a column whose run is no
+//! longer free with the same direction is deleted with rotations in `O(p²)`, and a new free
+//! run gets a column appended in `O(p²)`. A fresh start (every move free) takes the factor
+//! the data carry ([`super::structure`]).
 //!
 //! A warm start from the last optimal active set computes the minimum on that set and its
 //! multipliers directly (a point on the set, its gradient, one reduced solve, the differences)
@@ -41,8 +39,7 @@
 //! [`PRODUCT_REFRESH`] updates, and whenever more than a quarter of the moves changed).
 
 use super::{
-    row_of, running_sums, shift_left, side_violation, Entry, Meta, QpStatus, Side, Stop, Ws,
-    NOISE_TOL,
+    row_of, running_sums, shift_left, side_violation, Entry, QpStatus, Side, Stop, Ws, NOISE_TOL,
 };
 use crate::real::sqrt_f64 as sqrt;
 use core::num::NonZeroUsize;
@@ -349,34 +346,15 @@ fn rebuild(ws: &mut Ws<'_>, ch: Chains) -> Option<()> {
     Some(())
 }
 
-/// What the workspace holds of the structure of `act[..q]`, kept from one solve to the next.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum Built {
-    /// Nothing known: a change of the active set the kernel did not follow, a fresh start or
-    /// the general kernel.
-    Unknown,
-    /// The runs (`cols`, `runs`), updated in place; the reduced factor is still that of an
-    /// earlier set, its columns whose run has changed marked `None`.
-    Runs,
-    /// The runs and the reduced factor, with this many free runs.
-    Factor(usize),
-}
-
-/// How many runs [`update`] lists as maybe free with no column before [`append_fresh`] looks
-/// at every run instead (a step changes at most two).
-pub(crate) const FREED: usize = 4;
-
-/// The runs and the reduced factor of the active set: as they are, or the factor brought to
-/// runs updated in place ([`settle`]), or both formed again ([`rebuild`], [`sync`]). The
-/// number of free runs, or `None` as those give it.
+/// The runs and the reduced factor of the active set: as kept since the set last changed,
+/// or formed again ([`rebuild`], [`sync`]). The number of free runs, or `None` as those give
+/// it.
 fn structure(ws: &mut Ws<'_>, ch: Chains) -> Option<usize> {
-    let free = match ws.meta.built {
-        Built::Factor(free) => return Some(free),
-        Built::Runs => settle(ws, ch),
-        Built::Unknown => rebuild(ws, ch).and_then(|()| sync(ws, ch)),
-    };
-    ws.meta.built = free.map_or(Built::Unknown, Built::Factor);
-    ws.meta.freed_len = 0;
+    if let Some(free) = ws.meta.built {
+        return Some(free);
+    }
+    let free = rebuild(ws, ch).and_then(|()| sync(ws, ch));
+    ws.meta.built = free;
     free
 }
 
@@ -389,57 +367,25 @@ fn dir_of(ch: Chains, r: &Run) -> Dir {
 }
 
 /// Bring the reduced factor (columns `ws.dirs[..meta.reduced]`, `K = L Lᵀ` in `ws.r`) to
-/// the free runs of the last [`rebuild`]: the columns whose run is gone are deleted, the new
-/// free runs appended, and each free run's `free` becomes its column. The number of columns
+/// the free runs of the last [`rebuild`]: the columns whose run is gone are deleted in column
+/// order (a deletion moves the later ones down), the new free runs appended
+/// ([`append_fresh`]), and each free run's `free` becomes its column. The number of columns
 /// `p`, or `None` when `K` is not numerically positive definite.
 fn sync(ws: &mut Ws<'_>, ch: Chains) -> Option<usize> {
-    prune(ws, ch, false, |ws, k, d| {
-        let Some(d) = d else {
-            return false;
-        };
-        ws.cols
-            .get(d.plus.get())
-            .and_then(|c| ws.runs.get_mut(c.run.get()))
-            .is_some_and(|r| {
-                let same = r.anchor == Anchor::Free
-                    && r.first == d.plus
-                    && r.free.is_none()
-                    && dir_of(ch, r).minus == d.minus;
-                if same {
-                    r.free = Some(Ix::of(k));
-                }
-                same
-            })
-    })
-}
-
-/// Bring the reduced factor to runs updated in place ([`update`]): its `None` columns are
-/// deleted, the new free runs appended, and each free run's `free` becomes its column, as
-/// [`sync`] does after a [`rebuild`] of the same set.
-fn settle(ws: &mut Ws<'_>, ch: Chains) -> Option<usize> {
-    prune(ws, ch, true, |ws, k, d| {
-        d.and_then(|d| ws.runs.get_mut(d.plus.get()))
-            .map(|r| r.free = Some(Ix::of(k)))
-            .is_some()
-    })
-}
-
-/// Delete the reduced factor's columns that `keep` (given the column and its direction)
-/// rejects, in column order (a deletion moves the later ones down), then append the free runs
-/// with no column ([`append_fresh`], of the listed runs when `listed`). `keep` records a kept
-/// column in its run's `free`.
-fn prune(
-    ws: &mut Ws<'_>,
-    ch: Chains,
-    listed: bool,
-    mut keep: impl FnMut(&mut Ws<'_>, usize, Option<Dir>) -> bool,
-) -> Option<usize> {
-    let n = ch.n;
-    let mut p = ws.meta.reduced.min(n);
+    let mut p = ws.meta.reduced.min(ch.n);
     let mut kept = 0;
     while kept < p {
         let d = *ws.dirs.get(kept)?;
-        if keep(ws, kept, d) {
+        let run = d.and_then(|d| {
+            let r = ws.runs.get_mut(ws.cols.get(d.plus.get())?.run.get())?;
+            let same = r.anchor == Anchor::Free
+                && r.first == d.plus
+                && r.free.is_none()
+                && dir_of(ch, r).minus == d.minus;
+            same.then_some(r)
+        });
+        if let Some(r) = run {
+            r.free = Some(Ix::of(kept));
             kept += 1;
         } else {
             delete_column(ws.r, p, kept, ws.d, ws.z);
@@ -447,40 +393,24 @@ fn prune(
             p -= 1;
         }
     }
-    append_fresh(ws, ch, p, listed)
+    append_fresh(ws, ch, p)
 }
 
 /// Append the free runs with no column to the reduced factor of `dirs[..start]`, in reverse
 /// chain order: the early moves, which the bounds tend to fix first, end up in the last
-/// columns, whose deletion takes the fewest rotations. Only the runs [`update`] listed are
-/// looked at when `listed` and the list is whole, else every run. The number of columns, or
-/// `None` when `K` is not numerically positive definite.
-fn append_fresh(ws: &mut Ws<'_>, ch: Chains, start: usize, listed: bool) -> Option<usize> {
+/// columns, whose deletion takes the fewest rotations. The number of columns, or `None` when
+/// `K` is not numerically positive definite.
+fn append_fresh(ws: &mut Ws<'_>, ch: Chains, start: usize) -> Option<usize> {
     let mut p = start;
-    let mut add = |ws: &mut Ws<'_>, j: usize| -> Option<()> {
+    for j in (0..ch.n).rev() {
         if ws.cols.get(j).is_none_or(|c| c.run.get() != j) {
-            return Some(());
+            continue;
         }
         let r = ws.runs.get_mut(j)?;
         if r.anchor == Anchor::Free && r.free.is_none() {
             r.free = Some(Ix::of(p));
             *ws.dirs.get_mut(p)? = Some(dir_of(ch, r));
             p += 1;
-        }
-        Some(())
-    };
-    let len = ws.meta.freed_len;
-    if listed && len <= FREED {
-        let mut list = ws.meta.freed;
-        let list = list.get_mut(..len)?;
-        list.sort_unstable_by(|a, b| b.cmp(a));
-        for &j in list.iter() {
-            // (A run listed twice is appended once: its `free` is set by then.)
-            add(ws, j)?;
-        }
-    } else {
-        for j in (0..ch.n).rev() {
-            add(ws, j)?;
         }
     }
     append_columns(ws, ch, start, p)
@@ -504,126 +434,6 @@ fn append_columns(ws: &mut Ws<'_>, ch: Chains, start: usize, p: usize) -> Option
         }
     }
     Some(p)
-}
-
-/// The runs, in place, after the row of role `role` joined (`on`) or left the active set: a
-/// fixed edge joins two runs and a freed one splits its run at the move; a fixed node
-/// anchors its run and a freed one frees it. The columns of the reduced factor whose run
-/// changes are marked [`DEAD`]. Those are the columns [`sync`] would delete after a
-/// [`rebuild`] when the set only loses rows between two [`structure`]s, or gains one (the
-/// solver's steps): then no changed run is restored. (A row gained and lost again before
-/// the next structure gives its runs fresh columns, where a rebuild would keep the old
-/// ones: the same factor up to rounding.) `None` when the change leaves the set dependent
-/// (the next [`structure`] rebuilds).
-fn update(ws: &mut Ws<'_>, ch: Chains, role: Role, on: bool) -> Option<()> {
-    let dirs = &mut *ws.dirs;
-    let mut kill = |run: &mut Run| {
-        if let Some(d) = run.free.take().and_then(|k| dirs.get_mut(k.get())) {
-            *d = None;
-        }
-    };
-    match (role, on) {
-        (Role::Node(m), _) => {
-            let col = ws.cols.get_mut(m)?;
-            if col.node == on {
-                return None;
-            }
-            col.node = on;
-            let run = ws.runs.get_mut(col.run.get())?;
-            run.anchor = match (on, run.anchor) {
-                (true, Anchor::Free) => {
-                    kill(run);
-                    Anchor::Node(Ix::of(m))
-                }
-                (false, Anchor::Node(k)) if k.get() == m => {
-                    list_freed(ws.meta, col.run);
-                    Anchor::Free
-                }
-                _ => return None,
-            };
-        }
-        (Role::Edge(c), true) => {
-            let col = ws.cols.get_mut(c)?;
-            if col.edge || col.run.get() != c {
-                return None;
-            }
-            col.edge = true;
-            let b = *ws.runs.get(c)?;
-            kill(ws.runs.get_mut(c)?);
-            let Some(pc) = ch.prev(c) else {
-                if b.anchor != Anchor::Free {
-                    return None;
-                }
-                ws.runs.get_mut(c)?.anchor = Anchor::Origin;
-                return Some(());
-            };
-            let r = ws.cols.get(pc)?.run;
-            let a = ws.runs.get_mut(r.get())?;
-            a.anchor = match (a.anchor, b.anchor) {
-                (Anchor::Free, other) | (other, Anchor::Free) => other,
-                _ => return None,
-            };
-            a.last = b.last;
-            kill(a);
-            list_freed(ws.meta, r);
-            relabel(ws.cols, ch, c, b.last, r)?;
-        }
-        (Role::Edge(c), false) => {
-            let col = ws.cols.get_mut(c)?;
-            if !col.edge {
-                return None;
-            }
-            col.edge = false;
-            let r = col.run;
-            let run = ws.runs.get_mut(r.get())?;
-            let whole = *run;
-            kill(run);
-            let Some(pc) = ch.prev(c) else {
-                if whole.first.get() != c || whole.anchor != Anchor::Origin {
-                    return None;
-                }
-                run.anchor = Anchor::Free;
-                list_freed(ws.meta, r);
-                return Some(());
-            };
-            // The anchor stays with the part that holds it; the other part is free.
-            let (before, after) = match whole.anchor {
-                Anchor::Node(m) if m.get() >= c => (Anchor::Free, whole.anchor),
-                other => (other, Anchor::Free),
-            };
-            run.last = Ix::of(pc);
-            run.anchor = before;
-            *ws.runs.get_mut(c)? = Run {
-                first: Ix::of(c),
-                last: whole.last,
-                anchor: after,
-                free: None,
-            };
-            relabel(ws.cols, ch, c, whole.last, Ix::of(c))?;
-            list_freed(ws.meta, r);
-            list_freed(ws.meta, Ix::of(c));
-        }
-    }
-    Some(())
-}
-
-/// List the run stored at `j` among those that may be free with no column (`Meta::freed`;
-/// past the list's room only the count grows, and every run is then looked at).
-fn list_freed(meta: &mut Meta, j: Ix) {
-    if let Some(slot) = meta.freed.get_mut(meta.freed_len) {
-        *slot = j.get();
-    }
-    meta.freed_len = meta.freed_len.saturating_add(1);
-}
-
-/// Every move of the chain from `from` to `to` into the run stored at `run`.
-fn relabel(cols: &mut [Col], ch: Chains, from: usize, to: Ix, run: Ix) -> Option<()> {
-    let mut j = from;
-    while j <= to.get() {
-        cols.get_mut(j)?.run = run;
-        j = j.checked_add(ch.s.get())?;
-    }
-    Some(())
 }
 
 /// `zᵀ H z_v` for the direction `z = e_plus − e_minus` (`H`'s rows `plus`, `minus` given
@@ -958,20 +768,6 @@ fn flows(ws: &mut Ws<'_>, ch: Chains) {
     }
 }
 
-/// The runs and the reduced factor after row `row` joined (`on`) or left the active set:
-/// updated in place when they were those of the set before ([`update`]), else left to the
-/// next [`structure`].
-fn restructure(ws: &mut Ws<'_>, row: usize, on: bool) {
-    let ch = ws.ch;
-    ws.meta.built = match (ws.meta.built, ch.role(row)) {
-        (Built::Runs | Built::Factor(_), Some(role)) => match update(ws, ch, role, on) {
-            Some(()) => Built::Runs,
-            None => Built::Unknown,
-        },
-        _ => Built::Unknown,
-    };
-}
-
 /// Append `p` to the active list with multiplier `u_p`.
 fn push(ws: &mut Ws<'_>, p: Entry, u_p: f64) {
     let q = ws.meta.q;
@@ -982,7 +778,7 @@ fn push(ws: &mut Ws<'_>, p: Entry, u_p: f64) {
             *st = Some(p.side);
         }
         ws.meta.q = q + 1;
-        restructure(ws, p.row.get(), true);
+        ws.meta.built = None;
     }
 }
 
@@ -1002,7 +798,7 @@ fn pop(ws: &mut Ws<'_>, k: usize) {
         shift_left(seg);
     }
     ws.meta.q = q - 1;
-    restructure(ws, e.row.get(), false);
+    ws.meta.built = None;
 }
 
 /// Goldfarb–Idnani steps for one violated constraint `p` until it is active.
@@ -1386,7 +1182,7 @@ pub(super) fn run(
     let ch = ws.ch;
     ws.meta.path = 0.0;
     if !reuse {
-        ws.meta.built = Built::Unknown;
+        ws.meta.built = None;
     }
     if reuse {
         if !restart(ch, g, lower, upper, ws, x) {
@@ -1402,7 +1198,7 @@ pub(super) fn run(
                 return None;
             }
         } else {
-            ws.meta.built = Built::Unknown;
+            ws.meta.built = None;
             // A fresh start takes the factor with every move free (no rounding carried
             // over from other solves).
             install_start(ws, ch);
@@ -1741,116 +1537,6 @@ mod tests {
         used.reset();
         let mut new = QpWorkspace::<N, M, L>::new();
         assert_eq!(run(&mut used, 0), run(&mut new, 0));
-    }
-
-    /// Runs updated in place at each change of the active set, one row gained or a few lost
-    /// between two structures, are those a rebuild gives, with the same reduced factor to
-    /// the bit: on one chain and on two interleaved ones.
-    #[test]
-    fn runs_updated_in_place_are_those_rebuilt() {
-        updates_match_rebuilds::<12, 24, 78>(1);
-        updates_match_rebuilds::<12, 24, 78>(2);
-    }
-
-    fn updates_match_rebuilds<const N: usize, const M: usize, const L: usize>(s: usize) {
-        use super::super::{Entry, Side};
-        use super::{pop, push, rebuild, structure, Anchor, Built, Ix};
-        let data = mpc_qp::<N>(s);
-        let view = data.view();
-        let mut ws = QpWorkspace::<N, M, L>::new();
-        let (mut x, g) = ([0.0; N], [0.0; N]);
-        solve(data, &g, &[-1.0; M], &[1.0; M], M, &mut ws, &mut x);
-        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
-        let mut next = |bound: usize| {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed % bound as u64) as usize
-        };
-        let (mut s1, mut s2) = (QpScratch::<N, M>::new(), QpScratch::<N, M>::new());
-        let (mut gained, mut lost) = (0, 0);
-        for step in 0..3000 {
-            let mut before = ws.clone();
-            let q = ws.meta.q;
-            let mut changes = 0;
-            if q == 0 || next(2) == 0 {
-                let row = next(M);
-                if ws.state[row].is_some() {
-                    continue;
-                }
-                let side = if next(2) == 0 {
-                    Side::Lower
-                } else {
-                    Side::Upper
-                };
-                // Only rows that keep the set independent (as the solver's steps do).
-                let mut trial = ws.clone();
-                push(
-                    &mut trial.lend(view, &mut s1).0,
-                    Entry {
-                        row: Ix::of(row),
-                        side,
-                    },
-                    0.0,
-                );
-                let mut tw = trial.lend(view, &mut s1).0;
-                let ch = tw.ch;
-                if rebuild(&mut tw, ch).is_none() {
-                    continue;
-                }
-                push(
-                    &mut ws.lend(view, &mut s1).0,
-                    Entry {
-                        row: Ix::of(row),
-                        side,
-                    },
-                    0.0,
-                );
-                push(
-                    &mut before.lend(view, &mut s1).0,
-                    Entry {
-                        row: Ix::of(row),
-                        side,
-                    },
-                    0.0,
-                );
-                gained += 1;
-                changes += 1;
-            } else {
-                for _ in 0..1 + next(3).min(q - 1) {
-                    let k = next(ws.meta.q);
-                    pop(&mut ws.lend(view, &mut s1).0, k);
-                    pop(&mut before.lend(view, &mut s1).0, k);
-                    lost += 1;
-                    changes += 1;
-                }
-            }
-            assert!(changes > 0);
-            before.meta.built = Built::Unknown;
-            let (mut w1, mut w2) = (ws.lend(view, &mut s1).0, before.lend(view, &mut s2).0);
-            let ch = w1.ch;
-            let (p1, p2) = (structure(&mut w1, ch), structure(&mut w2, ch));
-            assert_eq!(p1, p2, "{s} {step}");
-            let p = p1.expect("an independent set has a structure");
-            assert_eq!(w1.cols, w2.cols, "{s} {step}");
-            for (c, col) in w1.cols.iter().enumerate() {
-                if col.run.get() == c {
-                    assert_eq!(w1.runs[c], w2.runs[c], "{s} {step}: run {c}");
-                    assert!(
-                        w1.runs[c].anchor != Anchor::Free
-                            || w1.runs[c].free.is_some_and(|k| k.get() < p)
-                    );
-                }
-            }
-            assert_eq!(w1.dirs[..p], w2.dirs[..p], "{s} {step}");
-            for i in 0..p {
-                for k in 0..=i {
-                    let (r1, r2) = (w1.r[super::tri(i) + k], w2.r[super::tri(i) + k]);
-                    assert_eq!(r1.to_bits(), r2.to_bits(), "{s} {step}: L[{i}][{k}]");
-                }
-            }
-        }
-        assert!(gained > 500 && lost > 500, "{gained} {lost}");
     }
 
     #[test]
