@@ -1445,7 +1445,7 @@ fn most_violated_tested(lower: &[f64], upper: &[f64], ws: &mut Ws<'_>, x: &[f64]
 #[cfg(test)]
 mod tests {
     extern crate std;
-    use super::super::{solve, structure, BoundedMoves, QpScratch, QpStatus, QpWorkspace};
+    use super::super::{solve, structure, BoundedMoves, QpStatus, QpWorkspace};
     use std::boxed::Box;
 
     /// `J = L⁻ᵀ` for `H = L Lᵀ`.
