@@ -1385,37 +1385,11 @@ fn inactive_rows<'a>(
         .filter_map(move |(i, ((&lo, &up), _))| Some((i, lo, up, ch.role(i)?)))
 }
 
-/// The most violated side among the rows with no active side, if any. The largest excess
-/// over a bound is found first, with no tolerance: when it clears its tolerance it is the
-/// answer (no side that clears its own has a larger one, and none before it an equal one);
-/// only when it does not are the tolerances of every side tested.
+/// The most violated side (the largest violation beyond its tolerance) among the rows with
+/// no active side, if any.
 fn most_violated(lower: &[f64], upper: &[f64], ws: &mut Ws<'_>, x: &[f64]) -> Option<Entry> {
-    let ch = ws.ch;
-    running_sums(x, ch.s.get(), ws.sums, ws.sums_abs);
-    let mut best: Option<(usize, Side, f64)> = None;
-    for (i, lo, up, role) in inactive_rows(ch, lower, upper, ws.state) {
-        let (ax, _, _) = structured_value(ch, role, x, ws.sums, ws.sums_abs);
-        for (side, excess) in [(Side::Lower, lo - ax), (Side::Upper, ax - up)] {
-            if excess > 0.0 && best.is_none_or(|(_, _, bv)| excess > bv) {
-                best = Some((i, side, excess));
-            }
-        }
-    }
-    let (row, side, _) = best?;
-    let (ax, ax_abs, count) = structured_value(ch, ch.role(row)?, x, ws.sums, ws.sums_abs);
-    let scale = ax_abs + count as f64 * ws.meta.path;
-    if side_violation(ax, scale, at(lower, row), at(upper, row), side).is_some() {
-        return Some(Entry {
-            row: Ix::of(row),
-            side,
-        });
-    }
-    most_violated_tested(lower, upper, ws, x)
-}
-
-/// [`most_violated`] with every side's tolerance tested (the running sums already in `ws`).
-fn most_violated_tested(lower: &[f64], upper: &[f64], ws: &mut Ws<'_>, x: &[f64]) -> Option<Entry> {
     let (ch, path) = (ws.ch, ws.meta.path);
+    running_sums(x, ch.s.get(), ws.sums, ws.sums_abs);
     let mut best: Option<(usize, Side, f64)> = None;
     for (i, lo, up, role) in inactive_rows(ch, lower, upper, ws.state) {
         let (ax, ax_abs, count) = structured_value(ch, role, x, ws.sums, ws.sums_abs);
