@@ -47,9 +47,8 @@
 //! for the same data (known by their address: `'static` data cannot change); the next solve
 //! starts from the minimum on that set the same way, without the unconstrained minimum, so
 //! the generated laws go to the solver at once when a nonempty set is remembered, and test
-//! the unconstrained minimum against the bounds first otherwise. After a solve that was not
-//! optimal, the remembered list is walked once in its order and each remembered row violated
-//! at the current iterate is added first. Every later step is a regular Goldfarb–Idnani step,
+//! the unconstrained minimum against the bounds first otherwise; a solve that was not optimal
+//! leaves nothing to start from. Every later step is a regular Goldfarb–Idnani step,
 //! so the optimum (unique, H being positive definite) is the same from any start.
 //! [`QpWorkspace::reset`] forgets the set.
 //!
@@ -233,8 +232,6 @@ pub(crate) struct Meta {
     path: f64,
     /// Number of active constraints (`q ≤ N`).
     q: usize,
-    /// Length of the warm list.
-    warm_len: usize,
     /// Whether `act[..q]` is an optimal active set of the data identified by `key`, a start
     /// for the next solve.
     factored: bool,
@@ -255,7 +252,6 @@ pub(crate) struct Meta {
 const META: Meta = Meta {
     path: 0.0,
     q: 0,
-    warm_len: 0,
     factored: false,
     key: None,
     reduced: 0,
@@ -270,7 +266,6 @@ impl Meta {
         self.product_age = None;
         self.q = 0;
         self.built = None;
-        self.warm_len = 0;
         self.factored = false;
         state.fill(None);
     }
@@ -291,8 +286,6 @@ pub struct QpWorkspace<const N: usize, const M: usize, const L: usize> {
     act: [Entry; N],
     /// Which side of each row is active, if any.
     state: [Option<Side>; M],
-    /// The active list kept for the next solve's warm start.
-    warm: [Entry; N],
     /// Each move's place in the active set's runs.
     cols: [Col; N],
     /// The runs.
@@ -377,7 +370,6 @@ pub(crate) struct Ws<'a> {
     sums_abs: &'a mut [f64],
     act: &'a mut [Entry],
     state: &'a mut [Option<Side>],
-    warm: &'a mut [Entry],
     cols: &'a mut [Col],
     runs: &'a mut [Run],
     dirs: &'a mut [Option<Dir>],
@@ -406,7 +398,6 @@ macro_rules! lend {
                 sums_abs: &mut $t.sums_abs[..],
                 act: &mut $s.act[..],
                 state: &mut $s.state[..],
-                warm: &mut $s.warm[..],
                 cols: &mut $s.cols[..],
                 runs: &mut $s.runs[..],
                 dirs: &mut $s.dirs[..],
@@ -438,7 +429,6 @@ impl<const N: usize, const M: usize, const L: usize> QpWorkspace<N, M, L> {
             u: [0.0; N],
             act: [NO_ENTRY; N],
             state: [None; M],
-            warm: [NO_ENTRY; N],
             cols: [COL; N],
             runs: [RUN; N],
             dirs: [None; N],
@@ -492,14 +482,6 @@ impl Ws<'_> {
         self.meta.path = 0.0;
         self.state.fill(None);
     }
-
-    /// Remember the active list for the next warm start.
-    fn remember(&mut self) {
-        for (w, a) in self.warm.iter_mut().zip(self.act.iter()) {
-            *w = *a;
-        }
-        self.meta.warm_len = self.meta.q;
-    }
 }
 
 /// A QP whose sizes are known at run time only, with its data and workspace on the heap:
@@ -522,7 +504,6 @@ pub struct HeapQp {
     sums_abs: Box<[f64]>,
     act: Box<[Entry]>,
     state: Box<[Option<Side>]>,
-    warm: Box<[Entry]>,
     cols: Box<[Col]>,
     runs: Box<[Run]>,
     dirs: Box<[Option<Dir>]>,
@@ -597,7 +578,6 @@ impl HeapQp {
             sums_abs: vec![0.0; n].into_boxed_slice(),
             act: vec![NO_ENTRY; n].into_boxed_slice(),
             state: vec![None; m].into_boxed_slice(),
-            warm: vec![NO_ENTRY; n].into_boxed_slice(),
             cols: vec![COL; n].into_boxed_slice(),
             runs: vec![RUN; n].into_boxed_slice(),
             dirs: vec![None; n].into_boxed_slice(),
@@ -774,8 +754,7 @@ pub(crate) fn solve_keyed(
     let n = data.ch.n;
     let reuse = ws.meta.factored && ws.meta.key == Some(key);
     if ws.meta.key != Some(key) {
-        // Other data: the structure and the kept product are not theirs (the warm list is
-        // only rows, and stays).
+        // Other data: the structure and the kept product are not theirs.
         ws.meta.product_age = None;
         ws.meta.built = None;
     }
@@ -834,7 +813,6 @@ pub(crate) fn solve_keyed(
         QpStatus::Infeasible
     };
     ws.meta.factored = status == QpStatus::Optimal;
-    ws.remember();
     QpOutcome {
         status,
         iterations: u16::try_from(iterations).unwrap_or(u16::MAX),

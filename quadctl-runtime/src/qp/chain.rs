@@ -175,25 +175,19 @@ impl Chains {
         }
     }
 
-    /// The value of the row of role `role` at `x` and the scale of its rounding error
-    /// (`path` = Σ t ‖z‖∞ of the steps so far), summed along its chain in column order (as
-    /// [`running_sums`]).
-    fn value(self, role: Role, x: &[f64], path: f64) -> (f64, f64) {
+    /// The value of the row of role `role` at `x`, summed along its chain in column order
+    /// (as [`running_sums`]).
+    fn value(self, role: Role, x: &[f64]) -> f64 {
         match role {
-            Role::Edge(c) => {
-                let v = at(x, c);
-                (v, fabs(v) + path)
-            }
+            Role::Edge(c) => at(x, c),
             Role::Node(c) => {
-                let (mut ax, mut ax_abs) = (0.0, 0.0);
+                let mut ax = 0.0;
                 let mut j = Some(c % self.s);
                 while let Some(k) = j.filter(|&k| k <= c) {
-                    let v = at(x, k);
-                    ax += v;
-                    ax_abs += fabs(v);
+                    ax += at(x, k);
                     j = self.next(k);
                 }
-                (ax, ax_abs + (c / self.s + 1) as f64 * path)
+                ax
             }
         }
     }
@@ -894,7 +888,7 @@ fn add(
         let t2 = if dependent {
             f64::INFINITY
         } else {
-            (b - sign * ch.value(role, x, 0.0).0).max(0.0) / zeta
+            (b - sign * ch.value(role, x)).max(0.0) / zeta
         };
         if t1 == f64::INFINITY && t2 == f64::INFINITY {
             return Err(Stop::Infeasible.into());
@@ -1166,7 +1160,7 @@ fn minimize_free(ws: &mut Ws<'_>, n: usize, free: usize, from: usize) {
 }
 
 /// The solve after validation, `x = x₀` on entry (unless `reuse`): a warm start from the
-/// last optimal active set when `reuse`, else from a guessed one; the warm list, then the
+/// last optimal active set when `reuse`, else from a guessed one; then the
 /// most violated constraint first. `None` when the numbers fail.
 #[allow(clippy::too_many_arguments)]
 pub(super) fn run(
@@ -1299,8 +1293,7 @@ fn seed(ch: Chains, lower: &[f64], upper: &[f64], ws: &mut Ws<'_>, x: &[f64]) ->
     q
 }
 
-/// The warm list, then the most violated constraint first, until none is violated.
-#[allow(clippy::too_many_arguments)]
+/// The most violated constraint first, until none is violated.
 fn steps(
     ch: Chains,
     lower: &[f64],
@@ -1310,43 +1303,10 @@ fn steps(
     x: &mut [f64],
     iterations: &mut usize,
 ) -> Result<(), Fail> {
-    let n = ch.n;
-    for w in 0..ws.meta.warm_len.min(n) {
-        let Some(&e) = ws.warm.get(w) else {
-            continue;
-        };
-        if warm_violated(ch, lower, upper, ws, x, e) {
-            add(ch, e, lower, upper, max_iterations, ws, x, iterations)?;
-        }
-    }
     while let Some(e) = most_violated(lower, upper, ws, x) {
         add(ch, e, lower, upper, max_iterations, ws, x, iterations)?;
     }
     Ok(())
-}
-
-/// Whether the warm-list entry `e` is inactive and its side violated at `x`: the warm
-/// start adds such entries in list order, before any search.
-fn warm_violated(
-    ch: Chains,
-    lower: &[f64],
-    upper: &[f64],
-    ws: &Ws<'_>,
-    x: &[f64],
-    e: Entry,
-) -> bool {
-    if ws.state.get(e.row.get()).copied().flatten().is_some() {
-        return false;
-    }
-    let (Some(role), Some(&lo), Some(&up)) = (
-        ch.role(e.row.get()),
-        lower.get(e.row.get()),
-        upper.get(e.row.get()),
-    ) else {
-        return false;
-    };
-    let (ax, scale) = ch.value(role, x, ws.meta.path);
-    side_violation(ax, scale, lo, up, e.side).is_some()
 }
 
 /// The value of the row of role `role` at `x` (its running sums in `sums`), its scale (the
@@ -1398,7 +1358,6 @@ fn most_violated(lower: &[f64], upper: &[f64], ws: &mut Ws<'_>, x: &[f64]) -> Op
         if !(below > 0.0 || above > 0.0) {
             continue;
         }
-        // (`1.0 · path` is `path`: a unit row's scale as in `Chains::value`.)
         let scale = ax_abs + count as f64 * path;
         for (side, excess) in [(Side::Lower, below), (Side::Upper, above)] {
             if excess > 0.0 {
