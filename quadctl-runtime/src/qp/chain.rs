@@ -29,9 +29,8 @@
 //!
 //! A warm start from the last optimal active set computes the minimum on that set and its
 //! multipliers directly (a point on the set, its gradient, one reduced solve, the differences)
-//! and drops the most negative multiplier's row of each run, then takes the minimum again,
-//! until no multiplier is negative (one a run at a time keeps the rows the smaller set would
-//! violate again). It needs no
+//! and drops the most negative multiplier's row, then takes the minimum again, until no
+//! multiplier is negative. It needs no
 //! unconstrained minimum. Three things carry over from the last solve: the
 //! runs and the reduced factor while the active set is unchanged; the free runs' place, so the
 //! new point differs from the last one only where bounds moved; and `H` times that last
@@ -910,7 +909,7 @@ fn add(
 
 /// Warm start from the remembered optimal active set, `x = x₀` on entry: `x` becomes the
 /// minimum on the set and `ws.u` its multipliers, after dropping the constraints whose bound
-/// is gone and then, until none is negative, the most negative multiplier's row of each run
+/// is gone and then, until none is negative, the most negative multiplier's row
 /// ([`drop_most_negative`]). `false` when that fails.
 fn restart(
     ch: Chains,
@@ -958,7 +957,7 @@ fn restart(
         };
         minimize_free(ws, n, free, from);
         flows(ws, ch);
-        // A negative multiplier: the most negative one of each run leaves the set.
+        // A negative multiplier: the most negative one leaves the set.
         let (mut finite, mut negative) = (true, false);
         for (u, r) in ws.u.iter_mut().zip(ws.rv.iter()).take(q) {
             *u = *r;
@@ -991,39 +990,16 @@ fn restart(
     }
 }
 
-/// Drop, in each run, the active row whose multiplier (in `ws.u`) is the most negative of
-/// the run's, when it is negative (`ws.z` and `ws.nz` as scratch). One row a run at a time: a
-/// row dropped beside another one of its run is often violated again at the minimum on the
-/// smaller set, and added back by a step of its own; rows of different runs seldom are.
-/// (Out of line: most warm starts drop nothing, and the loop stays small.)
-#[inline(never)]
+/// Drop the active row of the most negative multiplier (in `ws.u`).
 fn drop_most_negative(ws: &mut Ws<'_>) {
-    let q = ws.meta.q;
-    // The run of each active row (its move's), and each run's least multiplier (at its first
-    // move, in `z`).
-    ws.z.fill(0.0);
-    for (e, (r, &u)) in ws.act.iter().zip(ws.nz.iter_mut().zip(ws.u.iter())).take(q) {
-        *r = match ws.ch.role(e.row.get()) {
-            Some(Role::Edge(c) | Role::Node(c)) => ws.cols.get(c).map(|col| col.run),
-            None => None,
-        };
-        if let Some(least) = r.and_then(|r| ws.z.get_mut(r.get())) {
-            if u < *least {
-                *least = u;
-            }
+    let mut least: Option<(usize, f64)> = None;
+    for (k, &u) in ws.u.iter().enumerate().take(ws.meta.q) {
+        if u < least.map_or(0.0, |(_, v)| v) {
+            least = Some((k, u));
         }
     }
-    // From the back, so that the positions still to look at do not move.
-    for k in (0..q).rev() {
-        let (Some(&u), Some(&r)) = (ws.u.get(k), ws.nz.get(k)) else {
-            continue;
-        };
-        if u < 0.0
-            && r.and_then(|r| ws.z.get(r.get()))
-                .is_some_and(|&least| u == least)
-        {
-            pop(ws, k);
-        }
+    if let Some((k, _)) = least {
+        pop(ws, k);
     }
 }
 
