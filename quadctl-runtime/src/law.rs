@@ -793,7 +793,7 @@ mod tests {
             let dynamic = qp_step_heap(&mut heap, &g, u, &bounds, 20);
             assert_eq!(fixed.0.to_bits(), dynamic.0.to_bits(), "sample {k}");
             assert_eq!(fixed.1, dynamic.1, "sample {k}");
-            assert!(ws.active().eq(heap.active()), "sample {k}");
+            assert!(ws.active().eq(heap.workspace().active()), "sample {k}");
             solved += usize::from(matches!(fixed.1, SolveStatus::Optimal { .. }));
         }
         assert!(

@@ -95,6 +95,7 @@ use alloc::boxed::Box;
 #[cfg(any(test, feature = "alloc"))]
 use alloc::{vec, vec::Vec};
 use chain::{Chains, Col, Dir, Ix, Run, COL, RUN};
+use core::fmt;
 use libm::{fabs, hypot};
 
 /// Relative tolerance of the violation test (see the module documentation).
@@ -225,7 +226,7 @@ const NO_ENTRY: Entry = Entry {
     side: Side::Lower,
 };
 
-/// The scalars of a workspace (its arrays are in [`QpWorkspace`] or [`HeapQp`]).
+/// The scalars of a workspace (its arrays are in [`Workspace`]).
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Meta {
     /// Σ t ‖z‖∞ over the primal steps of this solve (scales the violation tolerance).
@@ -271,76 +272,110 @@ impl Meta {
     }
 }
 
-/// What [`solve`] keeps of one QP from one solve to the next, sized at compile time (`N`
-/// variables, `M` rows, `L = N(N+1)/2` entries of the packed reduced factor: a solve with
-/// another `L` reports [`QpStatus::Infeasible`]): the warm-start active set, its structure and
-/// factor. It lives inside the controller, not on the stack; the per-solve scratch is a
-/// [`QpScratch`].
+/// Where a workspace and a scratch keep their arrays: sized at compile time ([`Fixed`]) or
+/// on the heap (`Heap`, with the `alloc` feature). One definition of each serves both.
+pub trait Storage {
+    /// One value per move.
+    type Moves<T: Copy + fmt::Debug>: AsMut<[T]> + AsRef<[T]> + Clone + fmt::Debug;
+    /// One value per constraint row.
+    type Rows<T: Copy + fmt::Debug>: AsMut<[T]> + AsRef<[T]> + Clone + fmt::Debug;
+    /// The packed reduced factor.
+    type Packed: AsMut<[f64]> + Clone + fmt::Debug;
+}
+
+/// Arrays of `N` moves, `M` rows and `L = N(N+1)/2` packed entries (a solve with another `L`
+/// reports [`QpStatus::Infeasible`]).
+#[derive(Debug, Clone, Copy)]
+pub struct Fixed<const N: usize, const M: usize, const L: usize>;
+
+impl<const N: usize, const M: usize, const L: usize> Storage for Fixed<N, M, L> {
+    type Moves<T: Copy + fmt::Debug> = [T; N];
+    type Rows<T: Copy + fmt::Debug> = [T; M];
+    type Packed = [f64; L];
+}
+
+/// Boxed slices sized when the QP is built.
+#[cfg(feature = "alloc")]
+#[derive(Debug, Clone, Copy)]
+pub struct Heap;
+
+#[cfg(feature = "alloc")]
+impl Storage for Heap {
+    type Moves<T: Copy + fmt::Debug> = Box<[T]>;
+    type Rows<T: Copy + fmt::Debug> = Box<[T]>;
+    type Packed = Box<[f64]>;
+}
+
+/// What [`solve`] keeps of one QP from one solve to the next: the warm-start active set, its
+/// structure and factor. It lives inside the controller, not on the stack; the per-solve
+/// scratch is a [`Scratch`].
 #[derive(Debug, Clone)]
-pub struct QpWorkspace<const N: usize, const M: usize, const L: usize> {
+pub struct Workspace<S: Storage> {
     /// The reduced factor (lower triangle packed by rows, `p` rows used).
-    r: [f64; L],
+    r: S::Packed,
     /// Multipliers of the active constraints (nonnegative), in active-list order.
-    u: [f64; N],
+    u: S::Moves<f64>,
     /// Active list, in the order the constraints were added.
-    act: [Entry; N],
+    act: S::Moves<Entry>,
     /// Which side of each row is active, if any.
-    state: [Option<Side>; M],
+    state: S::Rows<Option<Side>>,
     /// Each move's place in the active set's runs.
-    cols: [Col; N],
+    cols: S::Moves<Col>,
     /// The runs.
-    runs: [Run; N],
-    /// The directions of the reduced factor's columns (`None`: a column to delete).
-    dirs: [Option<Dir>; N],
+    runs: S::Moves<Run>,
+    /// The directions of the reduced factor's columns.
+    dirs: S::Moves<Option<Dir>>,
     /// The last point on an active set, kept from solve to solve.
-    point: [f64; N],
+    point: S::Moves<f64>,
     /// `H` times `point`.
-    product: [f64; N],
+    product: S::Moves<f64>,
     /// Counts, flags and the identity of the data.
     meta: Meta,
 }
 
+/// The workspace of the generated laws: `N` variables, `M` rows, `L = N(N+1)/2`.
+pub type QpWorkspace<const N: usize, const M: usize, const L: usize> = Workspace<Fixed<N, M, L>>;
+
 /// The scratch of a solve and of a bounded step (nothing in it outlives one): one serves
-/// every QP of a law, solved one after the other, beside their [`QpWorkspace`]s. `N`
-/// variables, `M` rows.
+/// every QP of a law, solved one after the other, beside their [`Workspace`]s.
 #[derive(Debug, Clone)]
-pub struct QpScratch<const N: usize, const M: usize> {
+pub struct Scratch<S: Storage> {
     /// A vector over the moves (a gradient, a normal, bounds by column).
-    nv: [f64; N],
-    /// The run of each active row.
-    nz: [Option<Ix>; N],
+    nv: S::Moves<f64>,
     /// The reduced system's right-hand side and solution.
-    d: [f64; N],
+    d: S::Moves<f64>,
     /// Primal step direction.
-    z: [f64; N],
+    z: S::Moves<f64>,
     /// Dual step direction.
-    rv: [f64; N],
+    rv: S::Moves<f64>,
     /// Running sums of `x` along the stride.
-    sums: [f64; N],
+    sums: S::Moves<f64>,
     /// The running sums of `|x|`, or a point on the active set.
-    sums_abs: [f64; N],
+    sums_abs: S::Moves<f64>,
     /// The bounded step's unconstrained moves.
-    moves: [f64; N],
+    moves: S::Moves<f64>,
     /// The bounded step's iterate.
-    iterate: [f64; N],
+    iterate: S::Moves<f64>,
     /// The bounded step's row bounds.
-    lower: [f64; M],
+    lower: S::Rows<f64>,
     /// See `lower`.
-    upper: [f64; M],
+    upper: S::Rows<f64>,
 }
 
-impl<const N: usize, const M: usize> Default for QpScratch<N, M> {
+/// The scratch of the generated laws: `N` variables, `M` rows.
+pub type QpScratch<const N: usize, const M: usize> = Scratch<Fixed<N, M, 0>>;
+
+impl<const N: usize, const M: usize, const L: usize> Default for Scratch<Fixed<N, M, L>> {
     fn default() -> Self {
         Self::new()
     }
 }
 
-impl<const N: usize, const M: usize> QpScratch<N, M> {
+impl<const N: usize, const M: usize, const L: usize> Scratch<Fixed<N, M, L>> {
     /// Scratch for QPs of `N` variables and `M` rows.
     pub const fn new() -> Self {
-        Self {
+        Scratch {
             nv: [0.0; N],
-            nz: [None; N],
             d: [0.0; N],
             z: [0.0; N],
             rv: [0.0; N],
@@ -362,7 +397,6 @@ pub(crate) struct Ws<'a> {
     r: &'a mut [f64],
     u: &'a mut [f64],
     nv: &'a mut [f64],
-    nz: &'a mut [Option<Ix>],
     d: &'a mut [f64],
     z: &'a mut [f64],
     rv: &'a mut [f64],
@@ -378,53 +412,16 @@ pub(crate) struct Ws<'a> {
     meta: &'a mut Meta,
 }
 
-/// Lend a workspace's fields and a scratch's (arrays or boxed slices alike) with the data:
-/// the [`Ws`] and the bounded step's [`StepScratch`].
-macro_rules! lend {
-    ($s:expr, $t:expr, $data:expr) => {
-        (
-            Ws {
-                ch: $data.ch,
-                h: $data.h,
-                start: $data.start,
-                r: &mut $s.r[..],
-                u: &mut $s.u[..],
-                nv: &mut $t.nv[..],
-                nz: &mut $t.nz[..],
-                d: &mut $t.d[..],
-                z: &mut $t.z[..],
-                rv: &mut $t.rv[..],
-                sums: &mut $t.sums[..],
-                sums_abs: &mut $t.sums_abs[..],
-                act: &mut $s.act[..],
-                state: &mut $s.state[..],
-                cols: &mut $s.cols[..],
-                runs: &mut $s.runs[..],
-                dirs: &mut $s.dirs[..],
-                point: &mut $s.point[..],
-                product: &mut $s.product[..],
-                meta: &mut $s.meta,
-            },
-            StepScratch {
-                moves: &mut $t.moves[..],
-                iterate: &mut $t.iterate[..],
-                lower: &mut $t.lower[..],
-                upper: &mut $t.upper[..],
-            },
-        )
-    };
-}
-
-impl<const N: usize, const M: usize, const L: usize> Default for QpWorkspace<N, M, L> {
+impl<const N: usize, const M: usize, const L: usize> Default for Workspace<Fixed<N, M, L>> {
     fn default() -> Self {
         Self::new()
     }
 }
 
-impl<const N: usize, const M: usize, const L: usize> QpWorkspace<N, M, L> {
+impl<const N: usize, const M: usize, const L: usize> Workspace<Fixed<N, M, L>> {
     /// An empty workspace (no warm-start data).
     pub const fn new() -> Self {
-        Self {
+        Workspace {
             r: [0.0; L],
             u: [0.0; N],
             act: [NO_ENTRY; N],
@@ -437,25 +434,55 @@ impl<const N: usize, const M: usize, const L: usize> QpWorkspace<N, M, L> {
             meta: META,
         }
     }
+}
 
+impl<S: Storage> Workspace<S> {
     /// The workspace and `scratch` as the kernel's slices, with `data`.
-    pub(crate) fn lend<'a>(
+    pub(crate) fn lend<'a, T: Storage>(
         &'a mut self,
         data: Data<'a>,
-        scratch: &'a mut QpScratch<N, M>,
+        t: &'a mut Scratch<T>,
     ) -> (Ws<'a>, StepScratch<'a>) {
-        lend!(self, scratch, data)
+        let ws = Ws {
+            ch: data.ch,
+            h: data.h,
+            start: data.start,
+            r: self.r.as_mut(),
+            u: self.u.as_mut(),
+            nv: t.nv.as_mut(),
+            d: t.d.as_mut(),
+            z: t.z.as_mut(),
+            rv: t.rv.as_mut(),
+            sums: t.sums.as_mut(),
+            sums_abs: t.sums_abs.as_mut(),
+            act: self.act.as_mut(),
+            state: self.state.as_mut(),
+            cols: self.cols.as_mut(),
+            runs: self.runs.as_mut(),
+            dirs: self.dirs.as_mut(),
+            point: self.point.as_mut(),
+            product: self.product.as_mut(),
+            meta: &mut self.meta,
+        };
+        let step = StepScratch {
+            moves: t.moves.as_mut(),
+            iterate: t.iterate.as_mut(),
+            lower: t.lower.as_mut(),
+            upper: t.upper.as_mut(),
+        };
+        (ws, step)
     }
 
     /// Forget the warm-start active set (the next solve is a cold start).
     pub fn reset(&mut self) {
-        self.meta.reset(&mut self.state);
+        self.meta.reset(self.state.as_mut());
     }
 
     /// The active set at the end of the last solve, in the order the constraints were added:
     /// `(row, side)`.
     pub fn active(&self) -> impl Iterator<Item = (usize, Side)> + '_ {
         self.act
+            .as_ref()
             .iter()
             .take(self.meta.q)
             .map(|e| (e.row.get(), e.side))
@@ -464,7 +491,7 @@ impl<const N: usize, const M: usize, const L: usize> QpWorkspace<N, M, L> {
     /// The multipliers λ ≥ 0 of [`active`](Self::active), in the same order. At the optimum
     /// `H x + g = Σ_lower λ a_i − Σ_upper λ a_i`.
     pub fn multipliers(&self) -> impl Iterator<Item = f64> + '_ {
-        self.u.iter().take(self.meta.q).copied()
+        self.u.as_ref().iter().take(self.meta.q).copied()
     }
 }
 
@@ -493,29 +520,8 @@ pub struct HeapQp {
     ch: Chains,
     h: Box<[f64]>,
     start: Box<[f64]>,
-    r: Box<[f64]>,
-    u: Box<[f64]>,
-    nv: Box<[f64]>,
-    nz: Box<[Option<Ix>]>,
-    d: Box<[f64]>,
-    z: Box<[f64]>,
-    rv: Box<[f64]>,
-    sums: Box<[f64]>,
-    sums_abs: Box<[f64]>,
-    act: Box<[Entry]>,
-    state: Box<[Option<Side>]>,
-    cols: Box<[Col]>,
-    runs: Box<[Run]>,
-    dirs: Box<[Option<Dir>]>,
-    point: Box<[f64]>,
-    product: Box<[f64]>,
-    meta: Meta,
-    /// The bounded step's scratch: the unconstrained moves and the iterate (`n` each), the
-    /// row bounds (`m` each).
-    moves: Box<[f64]>,
-    iterate: Box<[f64]>,
-    lower: Box<[f64]>,
-    upper: Box<[f64]>,
+    ws: Workspace<Heap>,
+    scratch: Scratch<Heap>,
 }
 
 /// The scratch of one bounded step (see [`crate::law`]): the unconstrained moves and the
@@ -562,32 +568,37 @@ impl HeapQp {
     pub fn new(j: Vec<f64>, n: usize, inputs: usize, du: bool, u: bool) -> Option<Self> {
         let (h, start) = structure(&j, n, inputs, du, u)?;
         let ch = Chains::new(n, inputs, du, u);
-        let m = ch.rows();
-        Some(HeapQp {
-            ch,
-            h: h.into_boxed_slice(),
-            start: start.into_boxed_slice(),
+        let (m, zero) = (ch.rows(), vec![0.0; n].into_boxed_slice());
+        let ws = Workspace {
             r: vec![0.0; chain::tri(n)].into_boxed_slice(),
-            u: vec![0.0; n].into_boxed_slice(),
-            nv: vec![0.0; n].into_boxed_slice(),
-            nz: vec![None; n].into_boxed_slice(),
-            d: vec![0.0; n].into_boxed_slice(),
-            z: vec![0.0; n].into_boxed_slice(),
-            rv: vec![0.0; n].into_boxed_slice(),
-            sums: vec![0.0; n].into_boxed_slice(),
-            sums_abs: vec![0.0; n].into_boxed_slice(),
+            u: zero.clone(),
             act: vec![NO_ENTRY; n].into_boxed_slice(),
             state: vec![None; m].into_boxed_slice(),
             cols: vec![COL; n].into_boxed_slice(),
             runs: vec![RUN; n].into_boxed_slice(),
             dirs: vec![None; n].into_boxed_slice(),
-            point: vec![0.0; n].into_boxed_slice(),
-            product: vec![0.0; n].into_boxed_slice(),
+            point: zero.clone(),
+            product: zero.clone(),
             meta: META,
-            moves: vec![0.0; n].into_boxed_slice(),
-            iterate: vec![0.0; n].into_boxed_slice(),
+        };
+        let scratch = Scratch {
+            nv: zero.clone(),
+            d: zero.clone(),
+            z: zero.clone(),
+            rv: zero.clone(),
+            sums: zero.clone(),
+            sums_abs: zero.clone(),
+            moves: zero.clone(),
+            iterate: zero,
             lower: vec![0.0; m].into_boxed_slice(),
             upper: vec![0.0; m].into_boxed_slice(),
+        };
+        Some(HeapQp {
+            ch,
+            h: h.into_boxed_slice(),
+            start: start.into_boxed_slice(),
+            ws,
+            scratch,
         })
     }
 
@@ -606,9 +617,14 @@ impl HeapQp {
         &self.h
     }
 
+    /// The workspace: its active set and multipliers.
+    pub fn workspace(&self) -> &Workspace<Heap> {
+        &self.ws
+    }
+
     /// Forget the warm-start active set (the next solve is a cold start).
     pub fn reset(&mut self) {
-        self.meta.reset(&mut self.state);
+        self.ws.reset();
     }
 
     /// The data and the workspace as the kernel's views, with the bounded step's scratch.
@@ -618,13 +634,13 @@ impl HeapQp {
             start: &self.start,
             ch: self.ch,
         };
-        let (ws, scratch) = lend!(self, self, data);
+        let (ws, scratch) = self.ws.lend(data, &mut self.scratch);
         (data, ws, scratch)
     }
 
     /// The unconstrained minimum `x = −H⁻¹g` (`g`, `x` of [`Self::variables`] entries).
     pub fn unconstrained(&mut self, g: &[f64], x: &mut [f64]) {
-        chain::unconstrained(self.ch, &self.start, g, x, &mut self.d);
+        chain::unconstrained(self.ch, &self.start, g, x, &mut self.scratch.d);
     }
 
     /// [`solve`] on this QP (`g`, `x` of [`Self::variables`] entries, `lower`, `upper` of
@@ -650,19 +666,6 @@ impl HeapQp {
             &mut ws,
             x,
         )
-    }
-
-    /// The active set at the end of the last solve, as [`QpWorkspace::active`].
-    pub fn active(&self) -> impl Iterator<Item = (usize, Side)> + '_ {
-        self.act
-            .iter()
-            .take(self.meta.q)
-            .map(|e| (e.row.get(), e.side))
-    }
-
-    /// The multipliers of [`Self::active`], as [`QpWorkspace::multipliers`].
-    pub fn multipliers(&self) -> impl Iterator<Item = f64> + '_ {
-        self.u.iter().take(self.meta.q).copied()
     }
 }
 
@@ -717,7 +720,7 @@ pub fn solve<const N: usize, const M: usize, const L: usize>(
 ) -> QpOutcome {
     let view = data.view();
     // (Scratch on the stack: the generated laws share one beside their workspaces.)
-    let mut scratch = QpScratch::new();
+    let mut scratch = QpScratch::<N, M>::new();
     let (mut lent, _) = ws.lend(view, &mut scratch);
     solve_keyed(
         view,

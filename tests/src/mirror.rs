@@ -235,9 +235,10 @@ fn solve_heap(
     let (mut x0, mut x) = (vec![0.0; n], vec![0.0; n]);
     qp.unconstrained(g, &mut x0);
     let outcome = qp.solve(g, lower, upper, max_iterations, &mut x);
-    let active = qp
+    let ws = qp.workspace();
+    let active = ws
         .active()
-        .zip(qp.multipliers())
+        .zip(ws.multipliers())
         .map(|((row, side), lambda)| (row, side, lambda))
         .collect();
     Some((

@@ -229,7 +229,11 @@ impl DesignQpLaw {
             .zip(self.qp_ran)
             .enumerate()
             .filter(|(_, (_, ran))| *ran)
-            .flat_map(|(axis, (qp, _))| qp.active().map(move |(row, side)| (axis, row, side)))
+            .flat_map(|(axis, (qp, _))| {
+                qp.workspace()
+                    .active()
+                    .map(move |(row, side)| (axis, row, side))
+            })
     }
 }
 
