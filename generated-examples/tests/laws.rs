@@ -345,11 +345,11 @@ impl<const N: usize, const M: usize> AxisZeroQp<N, M> {
             .map(|&p| DVector::from_element(1, p))
             .collect();
         let f = gains.linear.apply(cd, &xa, &ua, &pvs);
-        let j: Vec<f64> = (0..N)
+        let h: Vec<f64> = (0..N)
             .flat_map(|r| (0..N).map(move |c| (r, c)))
-            .map(|(r, c)| gains.j[(r, c)])
+            .map(|(r, c)| gains.h[(r, c)])
             .collect();
-        let qp = HeapQp::new(j, N, gains.inputs, gains.kinds.du, gains.kinds.u).expect("structure");
+        let qp = HeapQp::new(h, N, gains.inputs, gains.kinds.du, gains.kinds.u).expect("structure");
         AxisZeroQp {
             qp,
             g: core::array::from_fn(|i| -f[i]),

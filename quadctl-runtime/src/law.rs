@@ -639,8 +639,7 @@ mod tests {
         assert_eq!(merge(S::Unconstrained, S::Unconstrained), S::Unconstrained);
     }
 
-    /// One axis, two moves, H = I (J = I): ΔU* = −g; Δu rows of both moves, then u rows.
-    static J: [[f64; 2]; 2] = [[1.0, 0.0], [0.0, 1.0]];
+    /// One axis, two moves, H = I: ΔU* = −g; Δu rows of both moves, then u rows.
     static H: [[f64; 2]; 2] = [[1.0, 0.0], [0.0, 1.0]];
     /// The reduced Hessian with both moves free, `[[1, −1], [−1, 2]]`, factored.
     static START: [f64; 3] = [1.0, -1.0, 1.0];
@@ -652,11 +651,10 @@ mod tests {
         u: true,
     };
 
-    /// [`DATA`]'s `H` and start factor are those [`qp::structure`] computes.
+    /// [`DATA`]'s start factor is the one [`qp::structure`] computes.
     #[test]
     fn the_test_data_are_structured() {
-        let (h, start) = qp::structure(J.as_flattened(), 2, 1, true, true).unwrap();
-        assert_eq!(h, H.as_flattened());
+        let start = qp::structure(H.as_flattened(), 2, 1, true, true).unwrap();
         assert_eq!(start, START);
     }
 
@@ -769,11 +767,9 @@ mod tests {
     #[test]
     fn qp_step_heap_is_qp_step_bit_for_bit() {
         use alloc::boxed::Box;
-        static J3: [[f64; 3]; 3] = [[0.9, -0.2, 0.1], [0.0, 0.8, -0.3], [0.0, 0.0, 0.7]];
-        let (h, start) = qp::structure(J3.as_flattened(), 3, 1, true, true).unwrap();
-        let h: &'static [[f64; 3]; 3] = Box::leak(Box::new(core::array::from_fn(|r| {
-            core::array::from_fn(|c| h[3 * r + c])
-        })));
+        static H3: [[f64; 3]; 3] = [[2.0, -0.3, 0.2], [-0.3, 1.6, -0.4], [0.2, -0.4, 1.2]];
+        let start = qp::structure(H3.as_flattened(), 3, 1, true, true).unwrap();
+        let h: &'static [[f64; 3]; 3] = &H3;
         let data3: &'static BoundedMoves<'static, 3> = Box::leak(Box::new(BoundedMoves {
             h,
             start: Box::leak(start.into_boxed_slice()),
@@ -782,7 +778,7 @@ mod tests {
             u: true,
         }));
         let mut ws = QpWorkspace::<3, 6, 6>::new();
-        let mut heap = qp::HeapQp::new(J3.as_flattened().to_vec(), 3, 1, true, true).unwrap();
+        let mut heap = qp::HeapQp::new(H3.as_flattened().to_vec(), 3, 1, true, true).unwrap();
         let bounds = [-0.4, 0.4, -0.9, 0.8];
         let mut solved = 0;
         for k in 0..200 {

@@ -533,40 +533,31 @@ pub(crate) struct StepScratch<'a> {
     pub(crate) upper: &'a mut [f64],
 }
 
-/// `H = J⁻ᵀ J⁻¹` and the packed start factor of a bounded-moves QP with the upper-triangular
-/// `J` (`n × n`, row-major), `inputs` inputs per move and the rows `du`, `u` (see
-/// [`BoundedMoves`]): what the code generator emits besides `J`. `None` when `J` is not
-/// square or singular, or the reduced Hessian is not numerically positive definite.
+/// The packed start factor of a bounded-moves QP with the Hessian `h` (`n × n`, row-major,
+/// symmetric), `inputs` inputs per move and the rows `du`, `u` (see [`BoundedMoves`]): what
+/// the code generator emits besides `H`. `None` when `h` is not square, finite and symmetric,
+/// or the reduced Hessian is not numerically positive definite.
 #[cfg(any(test, feature = "alloc"))]
-pub fn structure(
-    j: &[f64],
-    n: usize,
-    inputs: usize,
-    du: bool,
-    u: bool,
-) -> Option<(Vec<f64>, Vec<f64>)> {
-    if n == 0 || n > chain::MAX_MOVES || j.len() != n.checked_mul(n)? {
+pub fn structure(h: &[f64], n: usize, inputs: usize, du: bool, u: bool) -> Option<Vec<f64>> {
+    let square = n > 0 && n <= chain::MAX_MOVES && h.len() == n.checked_mul(n)?;
+    let symmetric = (0..h.len()).all(|k| h.get(k) == h.get(k % n * n + k / n));
+    if !square || !symmetric || !h.iter().all(|v| v.is_finite()) {
         return None;
     }
     let ch = Chains::new(n, inputs, du, u);
-    let mut h = vec![0.0; n * n];
-    let mut t = vec![0.0; n * n];
-    if !chain::hessian(j, n, &mut h, &mut t) {
-        return None;
-    }
     let mut dirs = vec![None; n];
     chain::start_dirs(&mut dirs, ch);
     let mut start = vec![0.0; chain::tri(n)];
-    chain::factor(&h, &dirs, &mut start, n, n).then_some((h, start))
+    chain::factor(h, &dirs, &mut start, n, n).then_some(start)
 }
 
 #[cfg(feature = "alloc")]
 impl HeapQp {
-    /// The QP with `J` (`n × n`, row-major, upper triangular), `inputs` inputs per move and
-    /// the rows `du`, `u` (see [`BoundedMoves`]), its `H` and start factor computed by
+    /// The QP with the Hessian `h` (`n × n`, row-major, symmetric), `inputs` inputs per move
+    /// and the rows `du`, `u` (see [`BoundedMoves`]), its start factor computed by
     /// [`structure`]; `None` when that fails.
-    pub fn new(j: Vec<f64>, n: usize, inputs: usize, du: bool, u: bool) -> Option<Self> {
-        let (h, start) = structure(&j, n, inputs, du, u)?;
+    pub fn new(h: Vec<f64>, n: usize, inputs: usize, du: bool, u: bool) -> Option<Self> {
+        let start = structure(&h, n, inputs, du, u)?;
         let ch = Chains::new(n, inputs, du, u);
         let (m, zero) = (ch.rows(), vec![0.0; n].into_boxed_slice());
         let ws = Workspace {

@@ -96,7 +96,7 @@ pub struct QpGains {
     pub linear: Fold,
     /// J = L⁻ᵀ, H = L·Lᵀ.
     pub j: DMatrix<f64>,
-    /// H = J⁻ᵀJ⁻¹ as the runtime's `qp::structure` computes it from `j` (emitted).
+    /// H, symmetric (emitted).
     pub h: DMatrix<f64>,
     /// The runtime's start factor (the reduced Hessian with every move free, packed; emitted).
     pub start: Vec<f64>,
@@ -131,15 +131,15 @@ impl QpGains {
                 }
             }
         }
-        let j_rows: Vec<f64> = (0..vars)
+        let h_rows: Vec<f64> = (0..vars)
             .flat_map(|r| (0..vars).map(move |c| (r, c)))
-            .map(|(r, c)| cd.j[(r, c)])
+            .map(|(r, c)| cd.h[(r, c)])
             .collect();
-        let (h, start) = quadctl_runtime::qp::structure(&j_rows, vars, m, kinds.du, kinds.u)?;
+        let start = quadctl_runtime::qp::structure(&h_rows, vars, m, kinds.du, kinds.u)?;
         Some(QpGains {
             linear: Fold::new(cd, &cd.g),
             j: cd.j.clone(),
-            h: DMatrix::from_row_slice(vars, vars, &h),
+            h: DMatrix::from_row_slice(vars, vars, &h_rows),
             start,
             inputs: m,
             rows,

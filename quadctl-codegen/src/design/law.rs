@@ -182,7 +182,7 @@ impl DesignQpLaw {
         let n = first.j.nrows();
         let qp_of = |a: usize| {
             let qp = design.kernels.get(axis_kernel[a])?.qp.as_ref()?;
-            HeapQp::new(row_major(&qp.j), n, qp.inputs, qp.kinds.du, qp.kinds.u)
+            HeapQp::new(row_major(&qp.h), n, qp.inputs, qp.kinds.du, qp.kinds.u)
         };
         let qps = [qp_of(0)?, qp_of(1)?, qp_of(2)?];
         let kernels = design

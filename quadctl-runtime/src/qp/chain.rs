@@ -243,39 +243,6 @@ pub(super) const fn tri(i: usize) -> usize {
     i * (i + 1) / 2
 }
 
-/// `H = J⁻ᵀ J⁻¹` into `h` for an upper-triangular `J` (`n × n`, flat), with `t` as scratch
-/// for `J⁻¹`; `false` when `J` is singular or `H` is not finite.
-#[cfg(any(test, feature = "alloc"))]
-pub(super) fn hessian(j: &[f64], n: usize, h: &mut [f64], t: &mut [f64]) -> bool {
-    t.fill(0.0);
-    // T = J⁻¹, upper triangular, column by column from J T e_c = e_c.
-    for c in 0..n {
-        for i in (0..=c).rev() {
-            let mut acc = if i == c { 1.0 } else { 0.0 };
-            for k in i + 1..=c {
-                acc -= at(j, i * n + k) * at(t, k * n + c);
-            }
-            let d = at(j, i * n + i);
-            if d == 0.0 {
-                return false;
-            }
-            put(t, i * n + c, acc / d);
-        }
-    }
-    // H = Tᵀ T.
-    for a in 0..n {
-        for b in a..n {
-            let mut acc = 0.0;
-            for k in 0..=a {
-                acc += at(t, k * n + a) * at(t, k * n + b);
-            }
-            put(h, a * n + b, acc);
-            put(h, b * n + a, acc);
-        }
-    }
-    h.iter().all(|v| v.is_finite())
-}
-
 /// The directions with every move free, the latest move first (as [`sync`] appends them).
 pub(super) fn start_dirs(dirs: &mut [Option<Dir>], ch: Chains) {
     for (k, d) in dirs.iter_mut().enumerate().take(ch.n) {
@@ -1357,34 +1324,6 @@ mod tests {
     use super::super::{solve, structure, BoundedMoves, QpStatus, QpWorkspace};
     use std::boxed::Box;
 
-    /// `J = L⁻ᵀ` for `H = L Lᵀ`.
-    #[allow(clippy::needless_range_loop)] // matrix indices, as in the formulas
-    fn inverse_factor<const N: usize>(h: &[[f64; N]; N]) -> [[f64; N]; N] {
-        let mut l = [[0.0; N]; N];
-        for i in 0..N {
-            for j in 0..=i {
-                let s = h[i][j] - (0..j).map(|k| l[i][k] * l[j][k]).sum::<f64>();
-                l[i][j] = if i == j { s.sqrt() } else { s / l[j][j] };
-            }
-        }
-        // L⁻¹ by forward substitution, then its transpose.
-        let mut inv = [[0.0; N]; N];
-        for c in 0..N {
-            for i in c..N {
-                let e = if i == c { 1.0 } else { 0.0 };
-                let s = e - (c..i).map(|k| l[i][k] * inv[k][c]).sum::<f64>();
-                inv[i][c] = s / l[i][i];
-            }
-        }
-        let mut j = [[0.0; N]; N];
-        for r in 0..N {
-            for c in 0..N {
-                j[r][c] = inv[c][r];
-            }
-        }
-        j
-    }
-
     /// An MPC-shaped QP of `N` moves of `inputs` inputs, for a dense `H`: bounds on the
     /// moves and on their running sums (`M = 2N` rows), as the code generator emits it.
     pub(in crate::qp) fn mpc_qp<const N: usize>(
@@ -1396,18 +1335,16 @@ mod tests {
                 *v = 1.0 / (1.0 + i.abs_diff(j) as f64) + if i == j { 0.5 } else { 0.0 };
             }
         }
-        leak(inverse_factor(&h), inputs)
+        leak(h, inputs)
     }
 
-    /// The `'static` bounded-moves data of `J` (both row blocks), with `H` and the start
-    /// factor from [`structure`].
+    /// The `'static` bounded-moves data of `H` (both row blocks), with the start factor from
+    /// [`structure`].
     pub(in crate::qp) fn leak<const N: usize>(
-        j: [[f64; N]; N],
+        h: [[f64; N]; N],
         inputs: usize,
     ) -> &'static BoundedMoves<'static, N> {
-        let (h, start) =
-            structure(j.as_flattened(), N, inputs, true, true).expect("positive definite");
-        let h: [[f64; N]; N] = core::array::from_fn(|r| core::array::from_fn(|c| h[r * N + c]));
+        let start = structure(h.as_flattened(), N, inputs, true, true).expect("positive definite");
         Box::leak(Box::new(BoundedMoves {
             h: Box::leak(Box::new(h)),
             start: Box::leak(start.into_boxed_slice()),

@@ -65,13 +65,11 @@ struct Problem<const N: usize, const M: usize> {
     moves: Option<&'static BoundedMoves<'static, N>>,
 }
 
-/// The shipped kernel's `'static` data for the upper-triangular `j`: both row blocks, one
-/// input.
-fn moves_of<const N: usize>(j: &[[f64; N]; N]) -> &'static BoundedMoves<'static, N> {
-    let (h, start) = structure(j.as_flattened(), N, 1, true, true).expect("positive definite");
-    let h: [[f64; N]; N] = core::array::from_fn(|r| core::array::from_fn(|c| h[r * N + c]));
+/// The shipped kernel's `'static` data for the symmetric `h`: both row blocks, one input.
+fn moves_of<const N: usize>(h: &[[f64; N]; N]) -> &'static BoundedMoves<'static, N> {
+    let start = structure(h.as_flattened(), N, 1, true, true).expect("positive definite");
     Box::leak(Box::new(BoundedMoves {
-        h: Box::leak(Box::new(h)),
+        h: Box::leak(Box::new(*h)),
         start: Box::leak(start.into_boxed_slice()),
         inputs: 1,
         du: true,
@@ -297,7 +295,7 @@ fn random_problem<const N: usize, const M: usize>(rng: &mut Rng, family: Family)
     }
     Problem {
         h,
-        moves: layout.then(|| moves_of(&j)),
+        moves: layout.then(|| moves_of(&h)),
         j,
         a,
         g,
@@ -947,7 +945,7 @@ fn mpc_layout<const N: usize, const M: usize>(hm: &DMatrix<f64>) -> Problem<N, M
     let j = inverse_factor::<N>(hm);
     Problem {
         h,
-        moves: Some(moves_of(&j)),
+        moves: Some(moves_of(&h)),
         j,
         a,
         g: [0.0; N],
@@ -1154,17 +1152,16 @@ fn shipped_kernel_and_rotated_oracle_agree() {
 /// `H x = −g` to rounding: a backward error `‖H x + g‖∞ ≤ 1e-13 (‖H‖∞ ‖x‖∞ + ‖g‖∞)`, as a
 /// Cholesky solve gives, and it agrees with the dense `−J Jᵀ g` within `cond(H)` times that.
 fn upper_unconstrained_is_dense<const N: usize>() {
-    let mut j = [[0.0; N]; N];
-    for (i, row) in j.iter_mut().enumerate() {
-        for (k, v) in row.iter_mut().enumerate().skip(i) {
-            *v = 1.0 / (1.0 + (k - i) as f64) + 0.03 * i as f64 - 0.01 * k as f64;
-        }
-    }
+    let hm = DMatrix::from_fn(N, N, |i, k| {
+        1.0 / (1.0 + i.abs_diff(k) as f64) + 0.03 * (i + k) as f64 + if i == k { 0.5 } else { 0.0 }
+    });
+    let h: [[f64; N]; N] = core::array::from_fn(|r| core::array::from_fn(|c| hm[(r, c)]));
+    let j = inverse_factor::<N>(&hm);
     let mut g = [0.0; N];
     for (i, v) in g.iter_mut().enumerate() {
         *v = (i as f64 * 0.7).sin() - 0.2;
     }
-    let data = moves_of(&j);
+    let data = moves_of(&h);
     let (mut x, mut full) = ([0.0; N], [0.0; N]);
     unconstrained(data, &g, &mut x);
     dense::unconstrained(&j, &g, &mut full);
