@@ -167,8 +167,20 @@ fn has_core(dir: &Path) -> bool {
     })
 }
 
-/// Build the firmware for `cpu` with `case`'s feature and the CPU's square roots; the paths of
-/// copies of the stepping image and of the square-root check's image.
+/// The firmware's cargo profile for a row (`firmware/Cargo.toml`) and the rustc flags that go
+/// with it: `release-size` for the f64 take-off on the M4F, where f64 is soft float and the
+/// image at opt-level 3 is past 96 KB of flash; `release` for every other row.
+fn profile(cpu: Cpu, case: Case) -> (&'static str, &'static [&'static str]) {
+    match (cpu, case) {
+        // At the size level's default inlining threshold a panic path is linked.
+        (Cpu::M4f, Case::Takeoff) => ("release-size", &["-Cllvm-args=-inline-threshold=150"]),
+        _ => ("release", &[]),
+    }
+}
+
+/// Build the firmware for `cpu` with `case`'s feature, the CPU's square roots and the row's
+/// profile ([`profile`]); the paths of copies of the stepping image and of the square-root
+/// check's image.
 fn build(
     root: &Path,
     target_dir: &Path,
@@ -176,11 +188,18 @@ fn build(
     case: Case,
 ) -> Result<(PathBuf, PathBuf), String> {
     let dir = target_dir.join("firmware").join(cpu.name());
-    let flags: Vec<&str> = cpu.rustflags().iter().copied().chain(LINK_FLAGS).collect();
+    let (profile, profile_flags) = profile(cpu, case);
+    let flags: Vec<&str> = cpu
+        .rustflags()
+        .iter()
+        .chain(profile_flags)
+        .copied()
+        .chain(LINK_FLAGS)
+        .collect();
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let status = Command::new(cargo)
         .current_dir(root.join("firmware"))
-        .args(["build", "--release", "--quiet", "--target", TARGET])
+        .args(["build", "--quiet", "--target", TARGET, "--profile", profile])
         .arg("--features")
         .arg(format!("{},{}", case.feature(), cpu.fpu_features()))
         .env("CARGO_TARGET_DIR", &dir)
@@ -195,7 +214,7 @@ fn build(
             case.feature()
         ));
     }
-    let release = dir.join(TARGET).join("release");
+    let release = dir.join(TARGET).join(profile);
     let copy = |name: &str, to: String| -> Result<PathBuf, String> {
         let built = release.join(name);
         let to = dir.join(to);
