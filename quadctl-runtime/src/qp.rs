@@ -94,7 +94,7 @@ use crate::real::sqrt_f64 as sqrt;
 use alloc::boxed::Box;
 #[cfg(any(test, feature = "alloc"))]
 use alloc::{vec, vec::Vec};
-use chain::{Chains, Col, Dir, Ix, Run, COL, RUN};
+use chain::{Chains, Col, Dir, Ix, Run, COL, DIR, RUN};
 use core::fmt;
 use libm::{fabs, hypot};
 
@@ -324,7 +324,7 @@ pub struct Workspace<S: Storage> {
     /// The runs.
     runs: S::Moves<Run>,
     /// The directions of the reduced factor's columns.
-    dirs: S::Moves<Option<Dir>>,
+    dirs: S::Moves<Dir>,
     /// The last point on an active set, kept from solve to solve.
     point: S::Moves<f64>,
     /// `H` times `point`.
@@ -406,7 +406,7 @@ pub(crate) struct Ws<'a> {
     state: &'a mut [Option<Side>],
     cols: &'a mut [Col],
     runs: &'a mut [Run],
-    dirs: &'a mut [Option<Dir>],
+    dirs: &'a mut [Dir],
     point: &'a mut [f64],
     product: &'a mut [f64],
     meta: &'a mut Meta,
@@ -428,7 +428,7 @@ impl<const N: usize, const M: usize, const L: usize> Workspace<Fixed<N, M, L>> {
             state: [None; M],
             cols: [COL; N],
             runs: [RUN; N],
-            dirs: [None; N],
+            dirs: [DIR; N],
             point: [0.0; N],
             product: [0.0; N],
             meta: META,
@@ -545,7 +545,7 @@ pub fn structure(h: &[f64], n: usize, inputs: usize, du: bool, u: bool) -> Optio
         return None;
     }
     let ch = Chains::new(n, inputs, du, u);
-    let mut dirs = vec![None; n];
+    let mut dirs = vec![DIR; n];
     chain::start_dirs(&mut dirs, ch);
     let mut start = vec![0.0; chain::tri(n)];
     chain::factor(h, &dirs, &mut start, n, n).then_some(start)
@@ -567,7 +567,7 @@ impl HeapQp {
             state: vec![None; m].into_boxed_slice(),
             cols: vec![COL; n].into_boxed_slice(),
             runs: vec![RUN; n].into_boxed_slice(),
-            dirs: vec![None; n].into_boxed_slice(),
+            dirs: vec![DIR; n].into_boxed_slice(),
             point: zero.clone(),
             product: zero.clone(),
             meta: META,

@@ -118,13 +118,18 @@ pub(crate) const RUN: Run = Run {
 };
 
 /// The direction of a free run in the moves: `+1` at `plus`, `−1` at `minus` (`None`: the
-/// run ends the chain). A column of the reduced factor holds `None` when its run has changed
-/// (the next [`structure`] deletes it).
+/// run ends the chain).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) struct Dir {
     plus: Ix,
     minus: Option<Ix>,
 }
+
+/// A direction not yet given to a column.
+pub(crate) const DIR: Dir = Dir {
+    plus: Ix::ZERO,
+    minus: None,
+};
 
 /// The chains of `n` moves with stride `s`, and which rows bound them.
 #[derive(Debug, Clone, Copy)]
@@ -244,21 +249,14 @@ pub(super) const fn tri(i: usize) -> usize {
 }
 
 /// The directions with every move free, the latest move first (as [`sync`] appends them).
-pub(super) fn start_dirs(dirs: &mut [Option<Dir>], ch: Chains) {
+pub(super) fn start_dirs(dirs: &mut [Dir], ch: Chains) {
     for (k, d) in dirs.iter_mut().enumerate().take(ch.n) {
         let j = ch.n - 1 - k;
-        *d = Some(Dir {
+        *d = Dir {
             plus: Ix::of(j),
             minus: ch.next(j).map(Ix::of),
-        });
+        };
     }
-}
-
-/// The factor with every move free (the data's, packed by rows) as the reduced factor.
-fn install_start(ws: &mut Ws<'_>, ch: Chains) {
-    start_dirs(ws.dirs, ch);
-    super::copy(ws.r, ws.start);
-    ws.meta.reduced = ch.n;
 }
 
 /// The runs of the active set `act[..q]` into `ws.cols`, `ws.runs` (a run is stored at the
@@ -336,8 +334,8 @@ fn sync(ws: &mut Ws<'_>, ch: Chains) -> Option<usize> {
     let mut kept = 0;
     while kept < p {
         let d = *ws.dirs.get(kept)?;
-        let run = d.and_then(|d| {
-            let r = ws.runs.get_mut(ws.cols.get(d.plus.get())?.run.get())?;
+        let run = ws.cols.get(d.plus.get()).and_then(|c| {
+            let r = ws.runs.get_mut(c.run.get())?;
             let same = r.anchor == Anchor::Free
                 && r.first == d.plus
                 && r.free.is_none()
@@ -369,7 +367,7 @@ fn append_fresh(ws: &mut Ws<'_>, ch: Chains, start: usize) -> Option<usize> {
         let r = ws.runs.get_mut(j)?;
         if r.anchor == Anchor::Free && r.free.is_none() {
             r.free = Some(Ix::of(p));
-            *ws.dirs.get_mut(p)? = Some(dir_of(ch, r));
+            *ws.dirs.get_mut(p)? = dir_of(ch, r);
             p += 1;
         }
     }
@@ -386,7 +384,7 @@ fn append_columns(ws: &mut Ws<'_>, ch: Chains, start: usize, p: usize) -> Option
     for k in start..p {
         if !append_column(ws.h, ws.r, ws.dirs, n, k) {
             ws.meta.reduced = 0;
-            if !factor_reduced(ws, ch, p) {
+            if !factor(ws.h, ws.dirs, ws.r, ch.n, p) {
                 return None;
             }
             ws.meta.reduced = p;
@@ -417,8 +415,8 @@ fn rows_at(h: &[f64], n: usize, d: Dir) -> (&[f64], &[f64]) {
 /// Append column `k` (direction `dirs[k]`) to the factor of `K` over `dirs[..k]` (`L` in
 /// the lower triangle of `r`, `n` columns): row `k` of `L` from `L l = Zᵀ H z_k`; `false`
 /// when the new pivot is not positive.
-fn append_column(h: &[f64], r: &mut [f64], dirs: &[Option<Dir>], n: usize, k: usize) -> bool {
-    let Some(&Some(dk)) = dirs.get(k) else {
+fn append_column(h: &[f64], r: &mut [f64], dirs: &[Dir], n: usize, k: usize) -> bool {
+    let Some(&dk) = dirs.get(k) else {
         return false;
     };
     let (hp, hm) = rows_at(h, n, dk);
@@ -429,7 +427,7 @@ fn append_column(h: &[f64], r: &mut [f64], dirs: &[Option<Dir>], n: usize, k: us
         return false;
     };
     for j in 0..k {
-        let (Some(lj), Some(&Some(dv))) = (above.get(tri(j)..tri(j + 1)), dirs.get(j)) else {
+        let (Some(lj), Some(&dv)) = (above.get(tri(j)..tri(j + 1)), dirs.get(j)) else {
             return false;
         };
         let Some((solved, rest)) = head.split_at_mut_checked(j) else {
@@ -503,15 +501,6 @@ fn delete_column(r: &mut [f64], p: usize, k: usize, cs: &mut [f64], sn: &mut [f6
     }
 }
 
-/// The direction of free run `k`: `+1` on its first move, `−1` on the move after its last.
-#[inline]
-fn direction(ws: &Ws<'_>, k: usize) -> (Option<usize>, Option<usize>) {
-    match ws.dirs.get(k) {
-        Some(Some(d)) => (Some(d.plus.get()), d.minus.map(Ix::get)),
-        _ => (None, None),
-    }
-}
-
 /// The run of column `c`.
 fn run_of(cols: &[Col], runs: &[Run], c: usize) -> Run {
     cols.get(c)
@@ -520,23 +509,18 @@ fn run_of(cols: &[Col], runs: &[Run], c: usize) -> Run {
         .unwrap_or(RUN)
 }
 
-/// `K = Zᵀ H Z` over the `p` free runs, Cholesky-factored (`K = L Lᵀ`, `L` in the lower
-/// triangle of `ws.r`); `false` when `K` is not numerically positive definite.
-fn factor_reduced(ws: &mut Ws<'_>, ch: Chains, p: usize) -> bool {
-    factor(ws.h, ws.dirs, ws.r, ch.n, p)
-}
-
-/// [`factor_reduced`] on slices: `K` over the directions `dirs[..p]` for `H` = `h` into the
-/// lower triangle of `r` (`n × n` each).
-pub(super) fn factor(h: &[f64], dirs: &[Option<Dir>], r: &mut [f64], n: usize, p: usize) -> bool {
+/// `K = Zᵀ H Z` over the directions `dirs[..p]` for `H` = `h` (`n × n`), Cholesky-factored
+/// (`K = L Lᵀ`, `L` packed by rows into `r`); `false` when `K` is not numerically positive
+/// definite.
+pub(super) fn factor(h: &[f64], dirs: &[Dir], r: &mut [f64], n: usize, p: usize) -> bool {
     for (u, du) in dirs.iter().enumerate().take(p) {
         // Row u of H Z's transpose, read at the other runs' ends: (H e_a − H e_m)ᵀ z_v.
-        let (Some(du), Some(out)) = (du, r.get_mut(tri(u)..tri(u + 1))) else {
+        let Some(out) = r.get_mut(tri(u)..tri(u + 1)) else {
             return false;
         };
         let (plus, minus) = rows_at(h, n, *du);
         for (k, dv) in out.iter_mut().zip(dirs.iter()) {
-            *k = dv.map_or(0.0, |dv| k_entry(plus, minus, dv));
+            *k = k_entry(plus, minus, *dv);
         }
     }
     for i in 0..p {
@@ -559,11 +543,6 @@ pub(super) fn factor(h: &[f64], dirs: &[Option<Dir>], r: &mut [f64], n: usize, p
         }
     }
     true
-}
-
-/// `b ← K⁻¹ b` for the reduced factor (`b = ws.d[..p]`, zero before entry `from`).
-fn solve_reduced(ws: &mut Ws<'_>, p: usize, from: usize) {
-    solve_packed(ws.r, ws.d, p, from);
 }
 
 /// `b ← K⁻¹ b` for `K = L Lᵀ`, `L` packed by rows in `r` (`b = d[..p]`, zero before entry
@@ -651,11 +630,8 @@ fn sub_product(v: &mut [f64], h: &[f64], n: usize, z: &[f64]) {
 }
 
 /// `z += Z w` for the directions `dirs[..p]` and the weights `w[..p]`.
-fn direction_sum(dirs: &[Option<Dir>], p: usize, w: &[f64], z: &mut [f64]) {
+fn direction_sum(dirs: &[Dir], p: usize, w: &[f64], z: &mut [f64]) {
     for (d, &wk) in dirs.iter().zip(w).take(p) {
-        let Some(d) = d else {
-            continue;
-        };
         if let Some(slot) = z.get_mut(d.plus.get()) {
             *slot += wk;
         }
@@ -822,7 +798,7 @@ fn add(
                 }
             }
             let from = zn.iter().filter_map(|&(k, _)| k).min().map_or(0, Ix::get);
-            solve_reduced(ws, free, from);
+            solve_packed(ws.r, ws.d, free, from);
             zeta = zn
                 .iter()
                 .filter_map(|&(k, v)| Some(v * at(ws.d, k?.get())))
@@ -1083,11 +1059,11 @@ fn minimize_free(ws: &mut Ws<'_>, n: usize, free: usize, from: usize) {
             kept.fill(0.0);
         }
         for k in from..free {
-            let (fa, fm) = direction(ws, k);
-            let zg = fa.map_or(0.0, |c| at(ws.nv, c)) - fm.map_or(0.0, |c| at(ws.nv, c));
+            let d = ws.dirs.get(k).copied().unwrap_or(DIR);
+            let zg = at(ws.nv, d.plus.get()) - d.minus.map_or(0.0, |c| at(ws.nv, c.get()));
             put(ws.d, k, -zg);
         }
-        solve_reduced(ws, free, from);
+        solve_packed(ws.r, ws.d, free, from);
         // x += Z w, H x + g += H Z w (over the nonzero entries of Z w).
         // (−Z w in z: the product below subtracts.)
         for w in ws.d.iter_mut().take(free) {
@@ -1120,28 +1096,30 @@ pub(super) fn run(
     ws.meta.path = 0.0;
     if !reuse {
         ws.meta.built = None;
-    }
-    if reuse {
-        if !restart(ch, g, lower, upper, ws, x) {
-            return None;
-        }
-    } else {
         ws.state.fill(None);
         ws.meta.q = seed(ch, lower, upper, ws, x);
-        if ws.meta.q > 0 {
-            // The seeded set's factor is formed from its free runs alone.
-            ws.meta.reduced = 0;
-            if !restart(ch, g, lower, upper, ws, x) {
-                return None;
-            }
-        } else {
-            ws.meta.built = None;
-            // A fresh start takes the factor with every move free (no rounding carried
-            // over from other solves).
-            install_start(ws, ch);
+        // The seeded set's factor is formed from its free runs alone; with nothing seeded, a
+        // fresh start takes the factor with every move free (no rounding carried over).
+        ws.meta.reduced = 0;
+        if ws.meta.q == 0 {
+            start_dirs(ws.dirs, ch);
+            super::copy(ws.r, ws.start);
+            ws.meta.reduced = ch.n;
         }
     }
-    match steps(ch, lower, upper, max_iterations, ws, x, iterations) {
+    if (reuse || ws.meta.q > 0) && !restart(ch, g, lower, upper, ws, x) {
+        return None;
+    }
+    // Then the most violated constraint first, until none is violated.
+    let added = loop {
+        let Some(e) = most_violated(lower, upper, ws, x) else {
+            break Ok(());
+        };
+        if let Err(fail) = add(ch, e, lower, upper, max_iterations, ws, x, iterations) {
+            break Err(fail);
+        }
+    };
+    match added {
         Ok(()) => Some(QpStatus::Optimal),
         Err(Fail::Stop(stop)) => Some(stop.into()),
         Err(Fail::Breakdown) => None,
@@ -1234,22 +1212,6 @@ fn seed(ch: Chains, lower: &[f64], upper: &[f64], ws: &mut Ws<'_>, x: &[f64]) ->
         q += 1;
     }
     q
-}
-
-/// The most violated constraint first, until none is violated.
-fn steps(
-    ch: Chains,
-    lower: &[f64],
-    upper: &[f64],
-    max_iterations: usize,
-    ws: &mut Ws<'_>,
-    x: &mut [f64],
-    iterations: &mut usize,
-) -> Result<(), Fail> {
-    while let Some(e) = most_violated(lower, upper, ws, x) {
-        add(ch, e, lower, upper, max_iterations, ws, x, iterations)?;
-    }
-    Ok(())
 }
 
 /// The value of the row of role `role` at `x` (its running sums in `sums`), its scale (the
