@@ -510,39 +510,10 @@ fn run_of(cols: &[Col], runs: &[Run], c: usize) -> Run {
 }
 
 /// `K = Zᵀ H Z` over the directions `dirs[..p]` for `H` = `h` (`n × n`), Cholesky-factored
-/// (`K = L Lᵀ`, `L` packed by rows into `r`); `false` when `K` is not numerically positive
-/// definite.
+/// column by column (`K = L Lᵀ`, `L` packed by rows into `r`); `false` when `K` is not
+/// numerically positive definite.
 pub(super) fn factor(h: &[f64], dirs: &[Dir], r: &mut [f64], n: usize, p: usize) -> bool {
-    for (u, du) in dirs.iter().enumerate().take(p) {
-        // Row u of H Z's transpose, read at the other runs' ends: (H e_a − H e_m)ᵀ z_v.
-        let Some(out) = r.get_mut(tri(u)..tri(u + 1)) else {
-            return false;
-        };
-        let (plus, minus) = rows_at(h, n, *du);
-        for (k, dv) in out.iter_mut().zip(dirs.iter()) {
-            *k = k_entry(plus, minus, *dv);
-        }
-    }
-    for i in 0..p {
-        for j in 0..=i {
-            let mut s = at(r, tri(i) + j);
-            if let (Some(ri), Some(rj)) = (r.get(tri(i)..tri(i + 1)), r.get(tri(j)..tri(j + 1))) {
-                for (a, b) in ri.iter().zip(rj).take(j) {
-                    s -= a * b;
-                }
-            }
-            if i == j {
-                if s <= 0.0 || !s.is_finite() {
-                    return false;
-                }
-                put(r, tri(i) + i, sqrt(s));
-            } else {
-                let d = at(r, tri(j) + j);
-                put(r, tri(i) + j, s / d);
-            }
-        }
-    }
-    true
+    (0..p).all(|k| append_column(h, r, dirs, n, k))
 }
 
 /// `b ← K⁻¹ b` for `K = L Lᵀ`, `L` packed by rows in `r` (`b = d[..p]`, zero before entry
