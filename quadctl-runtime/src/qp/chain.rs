@@ -577,25 +577,15 @@ pub(super) fn unconstrained(ch: Chains, start: &[f64], g: &[f64], x: &mut [f64],
 }
 
 /// `v −= H z` over the nonzero entries of `z` (`H` symmetric, `n × n`: its rows for its
-/// columns), two of them at a time.
+/// columns).
 fn sub_product(v: &mut [f64], h: &[f64], n: usize, z: &[f64]) {
-    let mut pending: Option<(f64, &[f64])> = None;
-    for (&zc, hc) in z.iter().zip(super::rows_of(h, n)) {
-        if zc == 0.0 {
-            continue;
-        }
-        match pending.take() {
-            None => pending = Some((zc, hc)),
-            Some((za, ha)) => {
-                for ((vi, a), c) in v.iter_mut().zip(ha).zip(hc) {
-                    *vi -= za * a + zc * c;
-                }
-            }
-        }
-    }
-    if let Some((za, ha)) = pending {
-        for (vi, a) in v.iter_mut().zip(ha) {
-            *vi -= za * a;
+    for (&zc, hc) in z
+        .iter()
+        .zip(super::rows_of(h, n))
+        .filter(|(&zc, _)| zc != 0.0)
+    {
+        for (vi, c) in v.iter_mut().zip(hc) {
+            *vi -= zc * c;
         }
     }
 }
