@@ -89,14 +89,13 @@ pub mod dense;
 #[cfg(test)]
 mod tests;
 
-use crate::real::sqrt_f64 as sqrt;
 #[cfg(feature = "alloc")]
 use alloc::boxed::Box;
 #[cfg(any(test, feature = "alloc"))]
 use alloc::{vec, vec::Vec};
 use chain::{Chains, Col, Dir, Ix, Run, COL, DIR, RUN};
 use core::fmt;
-use libm::{fabs, hypot};
+use libm::fabs;
 
 /// Relative tolerance of the violation test (see the module documentation).
 pub const VIOLATION_TOL: f64 = 1e-12;
@@ -833,21 +832,6 @@ fn copy(to: &mut [f64], from: &[f64]) {
     }
 }
 
-/// What stopped the addition of one constraint before it became active.
-enum Stop {
-    IterationLimit,
-    Infeasible,
-}
-
-impl From<Stop> for QpStatus {
-    fn from(stop: Stop) -> Self {
-        match stop {
-            Stop::IterationLimit => QpStatus::IterationLimit,
-            Stop::Infeasible => QpStatus::Infeasible,
-        }
-    }
-}
-
 /// Running sums of `x` and `|x|` along a stride into `value`, `abs`: entry `c` sums the
 /// entries `c`, `c − stride`, … of the first block, i.e. the value of the running-sum row
 /// that ends at `c` (left as they were when `stride` is 0: no row reads them then).
@@ -908,23 +892,6 @@ fn take_step(ws: &mut Ws<'_>, x: &mut [f64], t: f64, q: usize, dependent: bool) 
     for (uk, rk) in ws.u.iter_mut().zip(ws.rv.iter()).take(q) {
         *uk = (*uk - t * rk).max(0.0);
     }
-}
-
-/// The rotation `(c, s)` with `c a + s b = h = hypot(a, b)`, `−s a + c b = 0`; `None` when `b`
-/// is already zero.
-fn givens(a: f64, b: f64) -> Option<(f64, f64, f64)> {
-    if b == 0.0 {
-        return None;
-    }
-    // The plain formula is exact enough and several times cheaper than `hypot`; only when
-    // a² + b² leaves the normal range (over- or underflow) does the scaled `hypot` take over.
-    let h2 = a * a + b * b;
-    let h = if h2.is_normal() {
-        sqrt(h2)
-    } else {
-        hypot(a, b)
-    };
-    Some((a / h, b / h, h))
 }
 
 /// Every element one place left, the last left as it was (an empty slice stays empty).

@@ -38,7 +38,7 @@
 //! [`PRODUCT_REFRESH`] updates, and whenever more than a quarter of the moves changed).
 
 use super::{
-    row_of, running_sums, shift_left, side_violation, Entry, QpStatus, Side, Stop, Ws, NOISE_TOL,
+    row_of, running_sums, shift_left, side_violation, Entry, QpStatus, Side, Ws, NOISE_TOL,
 };
 use crate::real::sqrt_f64 as sqrt;
 use core::num::NonZeroUsize;
@@ -216,20 +216,6 @@ pub(crate) enum Role {
     Node(usize),
 }
 
-/// Why a structured solve stopped early.
-enum Fail {
-    /// The iteration cap, or infeasible constraints.
-    Stop(Stop),
-    /// The numbers are not usable.
-    Breakdown,
-}
-
-impl From<Stop> for Fail {
-    fn from(stop: Stop) -> Self {
-        Fail::Stop(stop)
-    }
-}
-
 #[inline]
 fn at(v: &[f64], i: usize) -> f64 {
     v.get(i).copied().unwrap_or(0.0)
@@ -330,10 +316,9 @@ fn dir_of(ch: Chains, r: &Run) -> Dir {
 /// ([`append_fresh`]), and each free run's `free` becomes its column. The number of columns
 /// `p`, or `None` when `K` is not numerically positive definite.
 fn sync(ws: &mut Ws<'_>, ch: Chains) -> Option<usize> {
-    let mut p = ws.meta.reduced.min(ch.n);
-    let mut kept = 0;
-    while kept < p {
-        let d = *ws.dirs.get(kept)?;
+    let (mut p, mut intact) = (0, None);
+    for k in 0..ws.meta.reduced.min(ch.n) {
+        let d = *ws.dirs.get(k)?;
         let run = ws.cols.get(d.plus.get()).and_then(|c| {
             let r = ws.runs.get_mut(c.run.get())?;
             let same = r.anchor == Anchor::Free
@@ -343,22 +328,21 @@ fn sync(ws: &mut Ws<'_>, ch: Chains) -> Option<usize> {
             same.then_some(r)
         });
         if let Some(r) = run {
-            r.free = Some(Ix::of(kept));
-            kept += 1;
-        } else {
-            delete_column(ws.r, p, kept, ws.d, ws.z);
-            super::shift_left(ws.dirs.get_mut(kept..p)?);
-            p -= 1;
+            r.free = Some(Ix::of(p));
+            *ws.dirs.get_mut(p)? = d;
+            p += 1;
+        } else if intact.is_none() {
+            intact = Some(p);
         }
     }
-    append_fresh(ws, ch, p)
+    append_fresh(ws, ch, p, intact.unwrap_or(p))
 }
 
 /// Append the free runs with no column to the reduced factor of `dirs[..start]`, in reverse
 /// chain order: the early moves, which the bounds tend to fix first, end up in the last
 /// columns, whose deletion takes the fewest rotations. The number of columns, or `None` when
 /// `K` is not numerically positive definite.
-fn append_fresh(ws: &mut Ws<'_>, ch: Chains, start: usize) -> Option<usize> {
+fn append_fresh(ws: &mut Ws<'_>, ch: Chains, start: usize, rows: usize) -> Option<usize> {
     let mut p = start;
     for j in (0..ch.n).rev() {
         if ws.cols.get(j).is_none_or(|c| c.run.get() != j) {
@@ -371,7 +355,7 @@ fn append_fresh(ws: &mut Ws<'_>, ch: Chains, start: usize) -> Option<usize> {
             p += 1;
         }
     }
-    append_columns(ws, ch, start, p)
+    append_columns(ws, ch, rows, p)
 }
 
 /// Append the columns `start..p` (their directions in `ws.dirs`) to the reduced factor of
@@ -444,61 +428,6 @@ fn append_column(h: &[f64], r: &mut [f64], dirs: &[Dir], n: usize, k: usize) -> 
     }
     *diag = sqrt(pivot);
     true
-}
-
-/// Delete column `k` of the factor of `K` over `p` columns (`L` in the lower triangle of `r`,
-/// `n` columns): rows `k + 1..p` move up one row, and rotations of column pairs restore the
-/// triangle (`L Lᵀ` is then `K` without its row and column `k`). Only the lower triangle of
-/// `r` is written. The rotations go through `cs`, `sn` (`p` each) as scratch.
-fn delete_column(r: &mut [f64], p: usize, k: usize, cs: &mut [f64], sn: &mut [f64]) {
-    for i in k..p.saturating_sub(1) {
-        // Row i ← row i + 1 (its columns 0..=i; column i + 1 aside), then the rotations so
-        // far, then its own, which takes column i + 1 to zero.
-        let Some((above, below)) = r.split_at_mut_checked(tri(i + 1)) else {
-            return;
-        };
-        let (Some(row), Some(from), Some(&beyond)) = (
-            above.get_mut(tri(i)..tri(i) + i + 1),
-            below.get(..=i),
-            below.get(i + 1),
-        ) else {
-            return;
-        };
-        row.copy_from_slice(from);
-        let m = i - k;
-        let Some((first, rest)) = row.get_mut(k..).and_then(|t| t.split_first_mut()) else {
-            return;
-        };
-        let mut carry = *first;
-        let mut prev = first;
-        let mut rest = rest.iter_mut();
-        for (c, s) in cs.iter().zip(sn.iter()).take(m) {
-            let Some(cur) = rest.next() else {
-                return;
-            };
-            let v = *cur;
-            *prev = c * carry + s * v;
-            carry = -s * carry + c * v;
-            prev = cur;
-        }
-        let (c, s) = match super::givens(carry, beyond) {
-            Some((c, s, h)) => {
-                *prev = h;
-                (c, s)
-            }
-            // Already triangular: keep the diagonal positive.
-            None if carry < 0.0 => {
-                *prev = -carry;
-                (-1.0, 0.0)
-            }
-            None => {
-                *prev = carry;
-                (1.0, 0.0)
-            }
-        };
-        put(cs, m, c);
-        put(sn, m, s);
-    }
 }
 
 /// The run of column `c`.
@@ -698,7 +627,8 @@ fn pop(ws: &mut Ws<'_>, k: usize) {
     ws.meta.built = None;
 }
 
-/// Goldfarb–Idnani steps for one violated constraint `p` until it is active.
+/// Goldfarb–Idnani steps for one violated constraint `p` until it is active; else the status
+/// that stopped them (the iteration cap, infeasible constraints, or a breakdown).
 #[allow(clippy::too_many_arguments)]
 fn add(
     ch: Chains,
@@ -709,23 +639,23 @@ fn add(
     ws: &mut Ws<'_>,
     x: &mut [f64],
     iterations: &mut usize,
-) -> Result<(), Fail> {
+) -> Result<(), QpStatus> {
     let n = ch.n;
     let (Some(&lo), Some(&up), Some(role)) = (
         lower.get(p.row.get()),
         upper.get(p.row.get()),
         ch.role(p.row.get()),
     ) else {
-        return Err(Fail::Breakdown);
+        return Err(QpStatus::Breakdown);
     };
     let (sign, b) = one_sided(p.side, lo, up);
     let mut u_p = 0.0;
     loop {
         if *iterations >= max_iterations {
-            return Err(Stop::IterationLimit.into());
+            return Err(QpStatus::IterationLimit);
         }
         let Some(free) = structure(ws, ch) else {
-            return Err(Fail::Breakdown);
+            return Err(QpStatus::Breakdown);
         };
         // Zᵀn: at most two entries (the free runs the row's edge or node touches).
         let mut zn: [(Option<Ix>, f64); 2] = [(None, 0.0); 2];
@@ -765,7 +695,7 @@ fn add(
                 .filter_map(|&(k, v)| Some(v * at(ws.d, k?.get())))
                 .sum::<f64>();
             if zeta <= 0.0 || !zeta.is_finite() {
-                return Err(Fail::Breakdown);
+                return Err(QpStatus::Breakdown);
             }
             // z = Z w; nv = −H z, over the nonzero entries of z (H symmetric: rows for
             // columns).
@@ -794,7 +724,7 @@ fn add(
             (b - sign * ch.value(role, x)).max(0.0) / zeta
         };
         if t1 == f64::INFINITY && t2 == f64::INFINITY {
-            return Err(Stop::Infeasible.into());
+            return Err(QpStatus::Infeasible);
         }
         *iterations += 1;
         let t = t1.min(t2);
@@ -806,7 +736,7 @@ fn add(
         }
         match drop_at {
             Some(k) => pop(ws, k),
-            None => return Err(Stop::Infeasible.into()),
+            None => return Err(QpStatus::Infeasible),
         }
     }
 }
@@ -1082,8 +1012,8 @@ pub(super) fn run(
     };
     match added {
         Ok(()) => Some(QpStatus::Optimal),
-        Err(Fail::Stop(stop)) => Some(stop.into()),
-        Err(Fail::Breakdown) => None,
+        Err(QpStatus::Breakdown) => None,
+        Err(stop) => Some(stop),
     }
 }
 

@@ -10,10 +10,11 @@
 
 use super::chain::Ix;
 use super::{
-    dot_slice, givens, max_abs, row_of, shift_left, side_violation, Entry, QpOutcome, QpStatus,
-    Side, Stop, NOISE_TOL, NO_ENTRY,
+    dot_slice, max_abs, row_of, shift_left, side_violation, Entry, QpOutcome, QpStatus, Side,
+    NOISE_TOL, NO_ENTRY,
 };
-use libm::fabs;
+use crate::real::sqrt_f64 as sqrt;
+use libm::{fabs, hypot};
 
 /// Relative tolerance of the linear-dependence test (see the module documentation).
 pub const DEPENDENCE_TOL: f64 = 1e-9;
@@ -192,7 +193,7 @@ fn run<const N: usize, const M: usize>(
             continue;
         }
         if let Err(stop) = add(data, e, lower, upper, max_iterations, ws, x, iterations) {
-            return stop.into();
+            return stop;
         }
     }
     loop {
@@ -200,7 +201,7 @@ fn run<const N: usize, const M: usize>(
             return QpStatus::Optimal;
         };
         if let Err(stop) = add(data, e, lower, upper, max_iterations, ws, x, iterations) {
-            return stop.into();
+            return stop;
         }
     }
 }
@@ -261,13 +262,13 @@ fn add<const N: usize, const M: usize>(
     ws: &mut QpWorkspace<N, M>,
     x: &mut [f64; N],
     iterations: &mut usize,
-) -> Result<(), Stop> {
+) -> Result<(), QpStatus> {
     let (Some(a), Some(&lo), Some(&up)) = (
         data.a.get(p.row.get()),
         lower.get(p.row.get()),
         upper.get(p.row.get()),
     ) else {
-        return Err(Stop::Infeasible);
+        return Err(QpStatus::Infeasible);
     };
     let (sign, b) = match p.side {
         Side::Lower => (1.0, lo),
@@ -279,7 +280,7 @@ fn add<const N: usize, const M: usize>(
     let mut u_p = 0.0;
     loop {
         if *iterations >= max_iterations {
-            return Err(Stop::IterationLimit);
+            return Err(QpStatus::IterationLimit);
         }
         let q = ws.q;
         // d = (JQ)ᵀ n; z = J₂ d₂, the primal direction.
@@ -315,7 +316,7 @@ fn add<const N: usize, const M: usize>(
             (b - sign * row_value(a, x, 0.0).0).max(0.0) / dz
         };
         if t1 == f64::INFINITY && t2 == f64::INFINITY {
-            return Err(Stop::Infeasible);
+            return Err(QpStatus::Infeasible);
         }
         *iterations += 1;
         let t = t1.min(t2);
@@ -337,7 +338,7 @@ fn add<const N: usize, const M: usize>(
         }
         match drop_at {
             Some(k) => remove(ws, k),
-            None => return Err(Stop::Infeasible),
+            None => return Err(QpStatus::Infeasible),
         }
     }
 }
@@ -450,4 +451,21 @@ fn rotate_rows(m: &mut [f64], n: usize, j: usize, from: usize, to: usize, c: f64
 /// The rows of a flat row-major matrix with `n` columns, mutably.
 fn rows_of_mut(m: &mut [f64], n: usize) -> core::slice::ChunksExactMut<'_, f64> {
     m.chunks_exact_mut(n.max(1))
+}
+
+/// The rotation `(c, s)` with `c a + s b = h = hypot(a, b)`, `−s a + c b = 0`; `None` when `b`
+/// is already zero.
+fn givens(a: f64, b: f64) -> Option<(f64, f64, f64)> {
+    if b == 0.0 {
+        return None;
+    }
+    // The plain formula is exact enough and several times cheaper than `hypot`; only when
+    // a² + b² leaves the normal range (over- or underflow) does the scaled `hypot` take over.
+    let h2 = a * a + b * b;
+    let h = if h2.is_normal() {
+        sqrt(h2)
+    } else {
+        hypot(a, b)
+    };
+    Some((a / h, b / h, h))
 }
