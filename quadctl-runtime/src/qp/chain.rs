@@ -1105,63 +1105,29 @@ fn seed(ch: Chains, lower: &[f64], upper: &[f64], ws: &mut Ws<'_>, x: &[f64]) ->
     q
 }
 
-/// The value of the row of role `role` at `x` (its running sums in `sums`), its scale (the
-/// sum of its terms' magnitudes) and its number of terms.
-#[inline]
-fn structured_value(
-    ch: Chains,
-    role: Role,
-    x: &[f64],
-    sums: &[f64],
-    sums_abs: &[f64],
-) -> (f64, f64, usize) {
-    match role {
-        Role::Edge(c) => {
-            let v = at(x, c);
-            (v, fabs(v), 1)
-        }
-        Role::Node(c) => (at(sums, c), at(sums_abs, c), c / ch.s + 1),
-    }
-}
-
-/// The rows with no active side: index, bounds and role.
-#[inline]
-fn inactive_rows<'a>(
-    ch: Chains,
-    lower: &'a [f64],
-    upper: &'a [f64],
-    state: &'a [Option<Side>],
-) -> impl Iterator<Item = (usize, f64, f64, Role)> + 'a {
-    lower
-        .iter()
-        .zip(upper)
-        .zip(state)
-        .enumerate()
-        .filter(|(_, (_, st))| st.is_none())
-        .filter_map(move |(i, ((&lo, &up), _))| Some((i, lo, up, ch.role(i)?)))
-}
-
 /// The most violated side (the largest violation beyond its tolerance) among the rows with
 /// no active side, if any.
 fn most_violated(lower: &[f64], upper: &[f64], ws: &mut Ws<'_>, x: &[f64]) -> Option<Entry> {
     let (ch, path) = (ws.ch, ws.meta.path);
     running_sums(x, ch.s.get(), ws.sums, ws.sums_abs);
     let mut best: Option<(usize, Side, f64)> = None;
-    for (i, lo, up, role) in inactive_rows(ch, lower, upper, ws.state) {
-        let (ax, ax_abs, count) = structured_value(ch, role, x, ws.sums, ws.sums_abs);
+    let rows = lower.iter().zip(upper).zip(ws.state.iter()).enumerate();
+    for (i, ((&lo, &up), _)) in rows.filter(|(_, (_, st))| st.is_none()) {
+        // The row's value, the sum of its terms' magnitudes and their number.
+        let (ax, ax_abs, count) = match ch.role(i) {
+            Some(Role::Edge(c)) => (at(x, c), fabs(at(x, c)), 1),
+            Some(Role::Node(c)) => (at(ws.sums, c), at(ws.sums_abs, c), c / ch.s + 1),
+            None => continue,
+        };
         // A violation beyond the tolerance is positive: a row whose sides hold is out at once.
-        let (below, above) = (lo - ax, ax - up);
-        if !(below > 0.0 || above > 0.0) {
+        if !(lo - ax > 0.0 || ax - up > 0.0) {
             continue;
         }
         let scale = ax_abs + count as f64 * path;
-        for (side, excess) in [(Side::Lower, below), (Side::Upper, above)] {
-            if excess > 0.0 {
-                if let Some(v) = side_violation(ax, scale, lo, up, side) {
-                    if best.is_none_or(|(_, _, bv)| v > bv) {
-                        best = Some((i, side, v));
-                    }
-                }
+        for side in [Side::Lower, Side::Upper] {
+            let v = side_violation(ax, scale, lo, up, side);
+            if let Some(v) = v.filter(|&v| best.is_none_or(|(_, _, bv)| v > bv)) {
+                best = Some((i, side, v));
             }
         }
     }
