@@ -778,7 +778,7 @@ pub(crate) fn solve_keyed(
     }
     let mut iterations = 0usize;
     let status = if usable {
-        match chain::run(
+        let status = chain::run(
             lower,
             upper,
             g,
@@ -787,14 +787,12 @@ pub(crate) fn solve_keyed(
             ws,
             x,
             &mut iterations,
-        ) {
-            Some(status) => status,
-            None => {
-                start(ws, x);
-                ws.meta.reset(ws.state);
-                QpStatus::Breakdown
-            }
+        );
+        if status == QpStatus::Breakdown {
+            start(ws, x);
+            ws.meta.reset(ws.state);
         }
+        status
     } else {
         ws.clear();
         QpStatus::Infeasible

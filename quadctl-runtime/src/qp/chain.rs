@@ -237,11 +237,8 @@ pub(super) const fn tri(i: usize) -> usize {
 /// The directions with every move free, the latest move first (as [`sync`] appends them).
 pub(super) fn start_dirs(dirs: &mut [Dir], ch: Chains) {
     for (k, d) in dirs.iter_mut().enumerate().take(ch.n) {
-        let j = ch.n - 1 - k;
-        *d = Dir {
-            plus: Ix::of(j),
-            minus: ch.next(j).map(Ix::of),
-        };
+        let j = Ix::of(ch.n - 1 - k);
+        *d = dir_of(ch, j, j);
     }
 }
 
@@ -302,11 +299,11 @@ fn structure(ws: &mut Ws<'_>, ch: Chains) -> Option<usize> {
     free
 }
 
-/// The direction of a free run.
-fn dir_of(ch: Chains, r: &Run) -> Dir {
+/// The direction of a free run from `first` to `last`.
+fn dir_of(ch: Chains, first: Ix, last: Ix) -> Dir {
     Dir {
-        plus: r.first,
-        minus: ch.next(r.last.get()).map(Ix::of),
+        plus: first,
+        minus: ch.next(last.get()).map(Ix::of),
     }
 }
 
@@ -324,7 +321,7 @@ fn sync(ws: &mut Ws<'_>, ch: Chains) -> Option<usize> {
             let same = r.anchor == Anchor::Free
                 && r.first == d.plus
                 && r.free.is_none()
-                && dir_of(ch, r).minus == d.minus;
+                && dir_of(ch, r.first, r.last).minus == d.minus;
             same.then_some(r)
         });
         if let Some(r) = run {
@@ -351,7 +348,7 @@ fn append_fresh(ws: &mut Ws<'_>, ch: Chains, start: usize, rows: usize) -> Optio
         let r = ws.runs.get_mut(j)?;
         if r.anchor == Anchor::Free && r.free.is_none() {
             r.free = Some(Ix::of(p));
-            *ws.dirs.get_mut(p)? = dir_of(ch, r);
+            *ws.dirs.get_mut(p)? = dir_of(ch, r.first, r.last);
             p += 1;
         }
     }
@@ -971,7 +968,7 @@ fn minimize_free(ws: &mut Ws<'_>, n: usize, free: usize, from: usize) {
 
 /// The solve after validation, `x = x₀` on entry (unless `reuse`): a warm start from the
 /// last optimal active set when `reuse`, else from a guessed one; then the
-/// most violated constraint first. `None` when the numbers fail.
+/// most violated constraint first. [`QpStatus::Breakdown`] when the numbers fail.
 #[allow(clippy::too_many_arguments)]
 pub(super) fn run(
     lower: &[f64],
@@ -982,7 +979,7 @@ pub(super) fn run(
     ws: &mut Ws<'_>,
     x: &mut [f64],
     iterations: &mut usize,
-) -> Option<QpStatus> {
+) -> QpStatus {
     let ch = ws.ch;
     ws.meta.path = 0.0;
     if !reuse {
@@ -999,21 +996,16 @@ pub(super) fn run(
         }
     }
     if (reuse || ws.meta.q > 0) && !restart(ch, g, lower, upper, ws, x) {
-        return None;
+        return QpStatus::Breakdown;
     }
     // Then the most violated constraint first, until none is violated.
-    let added = loop {
+    loop {
         let Some(e) = most_violated(lower, upper, ws, x) else {
-            break Ok(());
+            return QpStatus::Optimal;
         };
-        if let Err(fail) = add(ch, e, lower, upper, max_iterations, ws, x, iterations) {
-            break Err(fail);
+        if let Err(stop) = add(ch, e, lower, upper, max_iterations, ws, x, iterations) {
+            return stop;
         }
-    };
-    match added {
-        Ok(()) => Some(QpStatus::Optimal),
-        Err(QpStatus::Breakdown) => None,
-        Err(stop) => Some(stop),
     }
 }
 
