@@ -500,14 +500,6 @@ impl Ws<'_> {
     pub(crate) fn warm_start(&self, key: usize) -> bool {
         self.meta.factored && self.meta.q > 0 && self.meta.key == Some(key)
     }
-
-    /// Nothing active, no steps taken.
-    fn clear(&mut self) {
-        self.meta.q = 0;
-        self.meta.built = None;
-        self.meta.path = 0.0;
-        self.state.fill(None);
-    }
 }
 
 /// A QP whose sizes are known at run time only, with its data and workspace on the heap:
@@ -794,7 +786,7 @@ pub(crate) fn solve_keyed(
         }
         status
     } else {
-        ws.clear();
+        ws.meta.reset(ws.state);
         QpStatus::Infeasible
     };
     let status = if x.iter().all(|v| v.is_finite()) {
