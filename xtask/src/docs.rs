@@ -907,8 +907,8 @@ fn target_claim(claim: &str) -> String {
     }
 }
 
-/// A target's value in the unit its claim names (`(ns)`, `(bytes)`, `(steps/s)`, `(s)`; a
-/// ratio otherwise).
+/// A target's value in the unit its claim names (`(ns)`, `(bytes)`, `(steps/s)`, `(s)`,
+/// `(lines)`; a ratio otherwise).
 fn target_value(claim: &str, value: Option<f64>) -> String {
     let Some(x) = value.filter(|x| x.is_finite()) else {
         return "n/a".into();
@@ -921,6 +921,8 @@ fn target_value(claim: &str, value: Option<f64>) -> String {
         bytes(x.round() as u64)
     } else if claim.ends_with("(steps/s)") {
         format!("{} M steps/s", sig3(x / 1e6))
+    } else if claim.ends_with("(lines)") {
+        format!("{} lines", grouped(x.round() as u64))
     } else {
         times(Some(x))
     }
