@@ -31,7 +31,7 @@
 //! `cargo test -p generated-examples --test robustness -- --ignored`.
 
 use generated_examples::{paper, paper_constrained};
-use quadctl_runtime::core::{measurement_is_valid, U_MPC_MAX};
+use quadctl_runtime::pipeline::{measurement_is_valid, U_MPC_MAX};
 use quadctl_runtime::{
     Command, CommandStatus, Controller, Core, CoreParams, Measurement, MpcLaw, ObserverKind,
     SolveStatus,

@@ -5,7 +5,7 @@
 //! the generated controllers are in `generated-examples/tests/robustness.rs`.
 
 use quadctl_reference::{reference_controller, ReferenceController};
-use quadctl_runtime::core::measurement_is_valid;
+use quadctl_runtime::pipeline::measurement_is_valid;
 use quadctl_runtime::{CommandStatus, Controller, Measurement, ObserverKind, SolveStatus};
 use quadctl_spec::Spec;
 

@@ -85,10 +85,10 @@ pub use params::{
 pub use real::Real;
 pub use types::{Command, CommandStatus, Measurement, Preview, SolveStatus, SubsystemDiagnostics};
 
-pub mod core;
+pub mod pipeline;
 pub mod qp;
 
-pub use crate::core::Core;
+pub use crate::pipeline::Core;
 
 /// Whether this build takes square roots with `std`'s vectorisable intrinsic (feature `std`)
 /// rather than libm's; the values are the same bits either way. Bench reports print it.

@@ -135,7 +135,7 @@ pub struct Command<F = f64, const N: usize = 4> {
     /// The preview did not hold H_p + 1 points s_p(k) … s_p(k+H_p): the command was computed
     /// with a shorter one held at its last point (an empty one holding the current position)
     /// or a longer one cut, and should not be trusted. Also set when the yaw set-point used is
-    /// not finite or past ±[`MAX_YAW`](crate::core::MAX_YAW) rad: the measured heading is
+    /// not finite or past ±[`MAX_YAW`](crate::pipeline::MAX_YAW) rad: the measured heading is
     /// then held.
     pub preview_mismatch: bool,
 }

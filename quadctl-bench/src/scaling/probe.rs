@@ -99,7 +99,7 @@ impl ProbeBuilder {
         let dir = builder.write_crate(
             "probe_warmup",
             "",
-            "fn main() { println!(\"{}\", ::quadctl_runtime::core::MAX_RATE); }\n",
+            "fn main() { println!(\"{}\", ::quadctl_runtime::pipeline::MAX_RATE); }\n",
         )?;
         builder.build(&dir, "probe_warmup")?;
         Ok(builder)

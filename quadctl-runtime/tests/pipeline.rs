@@ -7,8 +7,8 @@ mod common;
 
 use common::{body_z, core_params, cross, Rng};
 use quadctl_runtime::allocation::wrench;
-use quadctl_runtime::core::{measurement_is_valid, MAX_POSITION};
 use quadctl_runtime::inversion::phi;
+use quadctl_runtime::pipeline::{measurement_is_valid, MAX_POSITION};
 use quadctl_runtime::{
     Command, CommandStatus, Controller, Core, Discretization, Measurement, MpcLaw, ObserverInput,
     ObserverKind, Preview, SolveStatus,
@@ -281,7 +281,7 @@ fn random_extreme_inputs_never_panic_or_leak_nan() {
                     assert!(d
                         .u_mpc
                         .iter()
-                        .all(|u| u.abs() <= quadctl_runtime::core::U_MPC_MAX));
+                        .all(|u| u.abs() <= quadctl_runtime::pipeline::U_MPC_MAX));
                 }
                 assert!(cmd.w_cmd.iter().all(|&w| (0.0..=w_max).contains(&w)));
                 assert!(cmd.thrust >= 0.0);
