@@ -323,12 +323,6 @@ impl BenchReport {
                 at_most: true,
             },
             Target {
-                claim: "QP kernel ≤ 1,500 code lines (lines)",
-                value: crate::kernel_lines::kernel_lines() as f64,
-                bound: 1500.0,
-                at_most: true,
-            },
-            Target {
                 claim: "plant ≥ 1 M RK4 steps/s (steps/s)",
                 value: 1e9 / self.median("plant_rk4_step"),
                 bound: 1e6,

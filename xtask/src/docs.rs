@@ -123,10 +123,11 @@ impl Options {
 /// Measure (or read) both reports, render every block and rewrite the pages that changed.
 pub fn run(root: &Path, options: &Options) -> Result<bool, String> {
     let this = Machine::current(root);
-    let (bench, bench_machine) = match &options.bench_json {
+    let (mut bench, bench_machine) = match &options.bench_json {
         Some(path) => read_report(path, &this)?,
         None => (measure_bench(root)?, this.clone()),
     };
+    add_kernel_lines(root, &mut bench)?;
     check_bench_machine(&bench, &this)?;
     let (embedded, embedded_machine) = match &options.embedded_json {
         Some(path) => read_report(path, &this)?,
@@ -897,6 +898,27 @@ fn controller_title(observer: &str) -> String {
     } else {
         format!("MPC+{}", observer.to_uppercase())
     }
+}
+
+/// The QP kernel's code lines ([`crate::kernel_lines`]) as one more target of the bench report.
+fn add_kernel_lines(root: &Path, bench: &mut Value) -> Result<(), String> {
+    let lines: usize = crate::kernel_lines::kernel_lines(root)?
+        .iter()
+        .map(|(_, n)| n)
+        .sum();
+    let bound = crate::kernel_lines::BOUND;
+    let target = serde_json::json!({
+        "claim": format!("QP kernel ≤ {} code lines (lines)", grouped(bound as u64)),
+        "value": lines,
+        "bound": bound,
+        "met": lines <= bound,
+    });
+    bench
+        .get_mut("targets")
+        .and_then(Value::as_array_mut)
+        .ok_or("the bench report has no `targets` array")?
+        .push(target);
+    Ok(())
 }
 
 /// A target's claim without the unit of its value.

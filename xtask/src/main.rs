@@ -14,6 +14,7 @@ mod cases;
 mod docs;
 mod elf;
 mod embedded;
+mod kernel_lines;
 mod qemu;
 mod record;
 mod report;

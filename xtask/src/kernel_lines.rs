@@ -1,23 +1,26 @@
-//! The size of the runtime's QP kernel in code lines, read from its sources as this crate was
-//! built: non-blank lines that are not comments, outside `#[cfg(test)]` items. The kernel is
-//! `qp.rs` and every module it declares without a `cfg` gate (the dense oracle and the tests
-//! are gated, [`ungated_modules`]).
+//! The size of the runtime's QP kernel in code lines, read from the workspace's sources:
+//! non-blank lines that are not comments, outside `#[cfg(test)]` items. The kernel is
+//! `quadctl-runtime/src/qp.rs` and every module it declares without a `cfg` gate (the dense
+//! oracle and the tests are gated, [`ungated_modules`]). `cargo xtask docs` adds it to the bench
+//! report's targets (`QP kernel ≤ 1,500 code lines`).
 
-/// The kernel's source files: `(path in the workspace, text)`.
-pub const SOURCES: [(&str, &str); 2] = [
-    (
-        "quadctl-runtime/src/qp.rs",
-        include_str!("../../quadctl-runtime/src/qp.rs"),
-    ),
-    (
-        "quadctl-runtime/src/qp/chain.rs",
-        include_str!("../../quadctl-runtime/src/qp/chain.rs"),
-    ),
-];
+use std::path::Path;
 
-/// The code lines of the kernel (every file of [`SOURCES`]).
-pub fn kernel_lines() -> usize {
-    SOURCES.iter().map(|(_, text)| code_lines(text)).sum()
+/// The most code lines the kernel may have.
+pub const BOUND: usize = 1500;
+
+/// The kernel's files (workspace paths) and their code lines.
+pub fn kernel_lines(root: &Path) -> Result<Vec<(String, usize)>, String> {
+    let read =
+        |rel: &str| std::fs::read_to_string(root.join(rel)).map_err(|e| format!("{rel}: {e}"));
+    let qp = read("quadctl-runtime/src/qp.rs")?;
+    let mut files = vec![("quadctl-runtime/src/qp.rs".to_string(), code_lines(&qp))];
+    for module in ungated_modules(&qp) {
+        let rel = format!("quadctl-runtime/src/qp/{module}.rs");
+        let lines = code_lines(&read(&rel)?);
+        files.push((rel, lines));
+    }
+    Ok(files)
 }
 
 /// The code lines of one Rust source: not blank, not a comment (`//…`, `/* … */` on lines of
@@ -94,14 +97,21 @@ pub fn ungated_modules(qp_rs: &str) -> Vec<&str> {
 mod tests {
     use super::*;
 
+    fn root() -> std::path::PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+    }
+
     #[test]
-    fn the_sources_are_qp_and_its_ungated_modules() {
-        let listed: Vec<&str> = SOURCES.iter().skip(1).map(|(p, _)| *p).collect();
-        let declared: Vec<String> = ungated_modules(SOURCES[0].1)
-            .iter()
-            .map(|m| format!("quadctl-runtime/src/qp/{m}.rs"))
-            .collect();
-        assert_eq!(listed, declared);
+    fn the_kernel_is_qp_and_its_chain_module() {
+        let files = kernel_lines(&root()).expect("sources");
+        let names: Vec<&str> = files.iter().map(|(f, _)| f.as_str()).collect();
+        assert_eq!(
+            names,
+            [
+                "quadctl-runtime/src/qp.rs",
+                "quadctl-runtime/src/qp/chain.rs"
+            ]
+        );
     }
 
     #[test]
@@ -114,13 +124,14 @@ mod tests {
     }
 
     #[test]
-    fn the_kernel_has_lines_and_its_tests_are_out() {
-        let chain = SOURCES[1].1;
+    fn a_kernel_file_has_lines_and_its_tests_are_out() {
+        let chain = std::fs::read_to_string(root().join("quadctl-runtime/src/qp/chain.rs"))
+            .expect("chain.rs");
         let all = chain
             .lines()
             .filter(|l| !l.trim().is_empty() && !l.trim().starts_with("//"))
             .count();
-        let counted = code_lines(chain);
+        let counted = code_lines(&chain);
         assert!(counted > 100 && counted < all, "{counted} of {all}");
     }
 }
