@@ -71,20 +71,21 @@ pub fn axis_linear<G: PreviewGain + ?Sized, O: AsMut<[f64]>>(
     // through all the columns; the rows past the last whole block one at a time. Every entry
     // is summed over the columns in order from 0, as a column-by-column sweep would.
     let rows = ax.len().min(ay.len()).min(az.len());
-    let whole = rows - rows % LINEAR_BLOCK;
-    let blocks = ax
-        .chunks_exact_mut(LINEAR_BLOCK)
-        .zip(ay.chunks_exact_mut(LINEAR_BLOCK))
-        .zip(az.chunks_exact_mut(LINEAR_BLOCK));
-    for (lo, ((bx, by), bz)) in (0..whole).step_by(LINEAR_BLOCK).zip(blocks) {
-        linear_block::<_, LINEAR_BLOCK>(gain, lo, samples, held, [bx, by, bz]);
+    let mut whole = 0;
+    while let (Some(bx), Some(by), Some(bz)) = (
+        ax.get_mut(whole..whole + LINEAR_BLOCK),
+        ay.get_mut(whole..whole + LINEAR_BLOCK),
+        az.get_mut(whole..whole + LINEAR_BLOCK),
+    ) {
+        linear_block::<_, LINEAR_BLOCK>(gain, whole, samples, held, [bx, by, bz]);
+        whole += LINEAR_BLOCK;
     }
     let tails = ax
         .iter_mut()
         .zip(ay.iter_mut())
         .zip(az.iter_mut())
         .skip(whole)
-        .take(rows - whole);
+        .take(rows.saturating_sub(whole));
     for (row, ((x, y), w)) in (whole..).zip(tails) {
         linear_block::<_, 1>(
             gain,

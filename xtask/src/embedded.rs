@@ -167,14 +167,13 @@ fn has_core(dir: &Path) -> bool {
     })
 }
 
-/// The firmware's cargo profile for a row (`firmware/Cargo.toml`) and the rustc flags that go
-/// with it: `release-size` for the f64 take-off on the M4F, where f64 is soft float and the
-/// image at opt-level 3 is past 96 KB of flash; `release` for every other row.
-fn profile(cpu: Cpu, case: Case) -> (&'static str, &'static [&'static str]) {
+/// The firmware's cargo profile for a row (`firmware/Cargo.toml`): `release-size` for the f64
+/// take-off on the M4F, where f64 is soft float and the image at opt-level 3 is past 96 KB of
+/// flash; `release` for every other row.
+fn profile(cpu: Cpu, case: Case) -> &'static str {
     match (cpu, case) {
-        // At the size level's default inlining threshold a panic path is linked.
-        (Cpu::M4f, Case::Takeoff) => ("release-size", &["-Cllvm-args=-inline-threshold=150"]),
-        _ => ("release", &[]),
+        (Cpu::M4f, Case::Takeoff) => "release-size",
+        _ => "release",
     }
 }
 
@@ -188,14 +187,8 @@ fn build(
     case: Case,
 ) -> Result<(PathBuf, PathBuf), String> {
     let dir = target_dir.join("firmware").join(cpu.name());
-    let (profile, profile_flags) = profile(cpu, case);
-    let flags: Vec<&str> = cpu
-        .rustflags()
-        .iter()
-        .chain(profile_flags)
-        .copied()
-        .chain(LINK_FLAGS)
-        .collect();
+    let profile = profile(cpu, case);
+    let flags: Vec<&str> = cpu.rustflags().iter().copied().chain(LINK_FLAGS).collect();
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let status = Command::new(cargo)
         .current_dir(root.join("firmware"))
