@@ -103,8 +103,6 @@ pub fn axis_linear<G: PreviewGain + ?Sized, O: AsMut<[f64]>>(
 
 /// The gain [`axis_linear`] applies to the preview: one column per sample.
 pub trait PreviewGain {
-    /// The number of columns (preview samples).
-    fn columns(&self) -> usize;
     /// Rows `lo..lo + B` of every column in column order (zeros past a column's end).
     fn blocks<const B: usize>(&self, lo: usize) -> impl Iterator<Item = [f64; B]> + '_;
 }
@@ -127,20 +125,12 @@ fn block_of<const B: usize>(column: &[f64], lo: usize) -> [f64; B] {
 
 impl<R: AsRef<[f64]>> PreviewGain for [R] {
     #[inline(always)]
-    fn columns(&self) -> usize {
-        self.len()
-    }
-    #[inline(always)]
     fn blocks<const B: usize>(&self, lo: usize) -> impl Iterator<Item = [f64; B]> + '_ {
         self.iter().map(move |c| block_of(c.as_ref(), lo))
     }
 }
 
 impl<R: AsRef<[f64]>, const N: usize> PreviewGain for [R; N] {
-    #[inline(always)]
-    fn columns(&self) -> usize {
-        N
-    }
     #[inline(always)]
     fn blocks<const B: usize>(&self, lo: usize) -> impl Iterator<Item = [f64; B]> + '_ {
         self.as_slice().blocks(lo)
@@ -164,10 +154,6 @@ impl<'a> Toeplitz<'a> {
 }
 
 impl PreviewGain for Toeplitz<'_> {
-    #[inline(always)]
-    fn columns(&self) -> usize {
-        self.columns
-    }
     /// Column i's rows `lo..lo + B` are the window of `seq` at `columns − 1 − i + lo`: the
     /// first `columns` windows from `lo`, last first.
     #[inline(always)]

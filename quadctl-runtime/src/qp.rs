@@ -245,7 +245,8 @@ pub(crate) struct Meta {
     /// The number of free runs when `cols`, `runs` and the reduced factor are those of
     /// `act[..q]` (kept from one solve to the next); `None` when they must be formed again.
     built: Option<usize>,
-    /// The first column the last change of the reduced factor appended.
+    /// The first row of the reduced factor the last change formed again (the columns before
+    /// it are unchanged).
     fresh: usize,
 }
 

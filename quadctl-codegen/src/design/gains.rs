@@ -100,6 +100,10 @@ pub struct QpGains {
     pub h: DMatrix<f64>,
     /// The runtime's start factor (the reduced Hessian with every move free, packed; emitted).
     pub start: Vec<f64>,
+    /// The preview gain `linear.preview` as the [`quadctl_runtime::law::Toeplitz`] sequence
+    /// when its diagonals are constant ([`super::toeplitz::toeplitz_sequence`]): the form the
+    /// emitted module and the in-memory law store; `None`: its dense columns.
+    pub preview_toeplitz: Option<Vec<f64>>,
     /// Inputs per move (the stride of the running sums).
     pub inputs: usize,
     /// Constraint rows: first the Δu rows (if any), then the u rows (if any), each H_u·m. The
@@ -136,11 +140,14 @@ impl QpGains {
             .map(|(r, c)| cd.h[(r, c)])
             .collect();
         let start = quadctl_runtime::qp::structure(&h_rows, vars, m, kinds.du, kinds.u)?;
+        let linear = Fold::new(cd, &cd.g);
+        let preview_toeplitz = super::toeplitz::toeplitz_sequence(&linear.preview);
         Some(QpGains {
-            linear: Fold::new(cd, &cd.g),
+            linear,
             j: cd.j.clone(),
             h: DMatrix::from_row_slice(vars, vars, &h_rows),
             start,
+            preview_toeplitz,
             inputs: m,
             rows,
             kinds,
@@ -151,9 +158,9 @@ impl QpGains {
     /// gain as one sequence when that is Toeplitz; `J` is not emitted: the start factor gives
     /// the unconstrained minimum).
     pub fn len(&self) -> usize {
-        let preview = &self.linear.preview;
-        let stored = super::toeplitz::toeplitz_sequence(preview).map_or(preview.len(), |s| s.len());
-        self.linear.len() - preview.len() + stored + self.h.len() + self.start.len()
+        let preview = self.linear.preview.len();
+        let stored = self.preview_toeplitz.as_ref().map_or(preview, Vec::len);
+        self.linear.len() - preview + stored + self.h.len() + self.start.len()
     }
 
     /// Whether there is no data (never, for a designed kernel).

@@ -15,8 +15,7 @@ use quadctl_runtime::first_move::{self, AxisGains};
 use quadctl_runtime::qp::{HeapQp, Side};
 use quadctl_runtime::{law, MpcLaw, Preview, Real, SolveStatus};
 
-use super::toeplitz::toeplitz_sequence;
-use super::{LawShape, SubsystemDesign};
+use super::{LawShape, QpGains, SubsystemDesign};
 
 /// One kernel's gains, rounded to `F` as the emitted constants are.
 #[derive(Debug, Clone, PartialEq)]
@@ -115,9 +114,9 @@ fn row_major(m: &DMatrix<f64>) -> Vec<f64> {
 }
 
 /// A QP preview gain as the emitted module stores it: one sequence when its diagonals are
-/// constant ([`toeplitz_sequence`]), its columns otherwise.
+/// constant ([`QpGains::preview_toeplitz`]), its columns otherwise.
 #[derive(Debug, Clone, PartialEq)]
-pub(crate) enum PreviewTable {
+enum PreviewTable {
     /// Every column.
     Dense(Vec<Vec<f64>>),
     /// The [`quadctl_runtime::law::Toeplitz`] sequence and the number of columns.
@@ -125,10 +124,11 @@ pub(crate) enum PreviewTable {
 }
 
 impl PreviewTable {
-    /// The table of `g` (rows = QP variables, one column per preview sample).
-    pub(crate) fn of(g: &DMatrix<f64>) -> Self {
-        match toeplitz_sequence(g) {
-            Some(seq) => PreviewTable::Toeplitz(seq, g.ncols()),
+    /// The table of `qp`'s preview gain.
+    fn of(qp: &QpGains) -> Self {
+        let g = &qp.linear.preview;
+        match &qp.preview_toeplitz {
+            Some(seq) => PreviewTable::Toeplitz(seq.clone(), g.ncols()),
             None => PreviewTable::Dense(columns(g)),
         }
     }
@@ -189,9 +189,10 @@ impl DesignQpLaw {
             .kernels
             .iter()
             .map(|k| {
-                let l = &k.qp.as_ref()?.linear;
+                let qp = k.qp.as_ref()?;
+                let l = &qp.linear;
                 Some(LinearTables {
-                    preview: PreviewTable::of(&l.preview),
+                    preview: PreviewTable::of(qp),
                     preview_sum: l.preview_sum.column(0).iter().copied().collect(),
                     shaping: columns(&l.shaping),
                     state: columns(&l.state),

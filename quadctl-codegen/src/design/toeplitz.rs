@@ -43,29 +43,29 @@ pub fn toeplitz_sequence(m: &DMatrix<f64>) -> Option<Vec<f64>> {
     Some(seq)
 }
 
-/// The largest |G(r, i) − G(r', i')| along a diagonal of `m`, relative to max|G| (0 for a
-/// zero `m`): how far `m` is from constant diagonals.
-pub fn diagonal_spread(m: &DMatrix<f64>) -> f64 {
-    let (rows, cols) = m.shape();
-    let scale = m.amax();
-    if rows == 0 || cols == 0 || scale == 0.0 {
-        return 0.0;
-    }
-    let mut worst = 0.0_f64;
-    for k in 0..rows + cols - 1 {
-        let r0 = k.saturating_sub(cols - 1);
-        let i0 = r0 + cols - 1 - k;
-        let on = || (r0..rows).zip(i0..cols).map(|(r, i)| m[(r, i)]);
-        let hi = on().fold(f64::NEG_INFINITY, f64::max);
-        let lo = on().fold(f64::INFINITY, f64::min);
-        worst = worst.max(hi - lo);
-    }
-    worst / scale
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The largest |G(r, i) − G(r', i')| along a diagonal of `m`, relative to max|G| (0 for a
+    /// zero `m`): how far `m` is from constant diagonals.
+    fn diagonal_spread(m: &DMatrix<f64>) -> f64 {
+        let (rows, cols) = m.shape();
+        let scale = m.amax();
+        if rows == 0 || cols == 0 || scale == 0.0 {
+            return 0.0;
+        }
+        let mut worst = 0.0_f64;
+        for k in 0..rows + cols - 1 {
+            let r0 = k.saturating_sub(cols - 1);
+            let i0 = r0 + cols - 1 - k;
+            let on = || (r0..rows).zip(i0..cols).map(|(r, i)| m[(r, i)]);
+            let hi = on().fold(f64::NEG_INFINITY, f64::max);
+            let lo = on().fold(f64::INFINITY, f64::min);
+            worst = worst.max(hi - lo);
+        }
+        worst / scale
+    }
 
     #[test]
     fn the_shipped_bounded_designs_have_toeplitz_preview_gains() {

@@ -11,7 +11,6 @@ use quote::{format_ident, quote};
 use quadctl_spec::Precision;
 
 use super::literal::{columns, f64_tokens, float_tokens, float_type, rows, vector, vector_in};
-use crate::design::law::PreviewTable;
 use crate::design::{structure::axis_states, Kernel, LawShape, QpGains, SubsystemDesign};
 
 /// Axis names of the translational and the rotational subsystem.
@@ -289,17 +288,17 @@ fn qp_kernel_consts(
         s.name(),
         axes_text(s.name(), &kernel.axes)
     );
-    let (pv_ty, pv, pv_doc) = match PreviewTable::of(&l.preview) {
-        PreviewTable::Dense(_) => (
+    let (pv_ty, pv, pv_doc) = match &qp.preview_toeplitz {
+        None => (
             quote!([[f64; #vars]; #np]),
             columns(&l.preview),
             format!(" {who}: columns of G = Θ_zᵀQ per sample s_p(k+i), i = H_w ..= H_p (the QP's linear term)."),
         ),
-        PreviewTable::Toeplitz(seq, _) => {
+        Some(seq) => {
             let len = usize_lit(seq.len());
             (
                 quote!([f64; #len]),
-                vector(&seq),
+                vector(seq),
                 format!(" {who}: G = Θ_zᵀQ per sample s_p(k+i), i = H_w ..= H_p (the QP's linear term), constant along its diagonals: the `::quadctl_runtime::law::Toeplitz` sequence: the entry of move j on s_p(k+H_w+c) is at index {} − c + j.", l.preview.ncols() - 1),
             )
         }
@@ -533,13 +532,13 @@ fn axis_qp_solve(s: &SubsystemDesign, n: &Names, rt: &TokenStream) -> (TokenStre
         let gain = match kernel
             .qp
             .as_ref()
-            .map(|qp| PreviewTable::of(&qp.linear.preview))
+            .filter(|qp| qp.preview_toeplitz.is_some())
         {
-            Some(PreviewTable::Toeplitz(_, columns)) => {
-                let columns = usize_lit(columns);
+            Some(qp) => {
+                let columns = usize_lit(qp.linear.preview.ncols());
                 quote!(&#rt::law::Toeplitz::new(&#pv, #columns))
             }
-            _ => quote!(&#pv),
+            None => quote!(&#pv),
         };
         out.extend(quote! {
             let mut #l = [[0.0; #vars]; 3];

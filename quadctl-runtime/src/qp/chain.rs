@@ -22,9 +22,10 @@
 //! runs (few when many bounds are active, as in a saturated take-off) instead of updating an
 //! `N × N` factorization by rotations; `H` comes with the data. The Cholesky
 //! factor of `K` is kept from step to step and from solve to solve, one column per free run:
-//! when the active set changes its runs are formed again (`O(N)`), a column whose run is no
-//! longer free with the same direction is deleted with rotations in `O(p²)`, and a new free
-//! run gets a column appended in `O(p²)`. A fresh start (every move free) takes the factor
+//! when the active set changes its runs are formed again (`O(N)`), the columns whose run is no
+//! longer free with the same direction are deleted, the rows of `L` from the first deleted
+//! column on are formed again by appending their columns, and a new free run gets a column
+//! appended in `O(p²)`. A fresh start (every move free) takes the factor
 //! the data carry ([`super::structure`]).
 //!
 //! A warm start from the last optimal active set computes the minimum on that set and its
@@ -335,10 +336,11 @@ fn sync(ws: &mut Ws<'_>, ch: Chains) -> Option<usize> {
     append_fresh(ws, ch, p, intact.unwrap_or(p))
 }
 
-/// Append the free runs with no column to the reduced factor of `dirs[..start]`, in reverse
-/// chain order: the early moves, which the bounds tend to fix first, end up in the last
-/// columns, whose deletion takes the fewest rotations. The number of columns, or `None` when
-/// `K` is not numerically positive definite.
+/// Append the free runs with no column after the kept columns `dirs[..start]`, in reverse
+/// chain order (the early moves, which the bounds tend to fix first, end up in the last
+/// columns, whose deletion leaves the fewest rows to form again), and form the factor's rows
+/// from `rows` on (the kept columns before `rows` have the rows they had). The number of
+/// columns, or `None` when `K` is not numerically positive definite.
 fn append_fresh(ws: &mut Ws<'_>, ch: Chains, start: usize, rows: usize) -> Option<usize> {
     let mut p = start;
     for j in (0..ch.n).rev() {
