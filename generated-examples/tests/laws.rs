@@ -345,11 +345,14 @@ impl<const N: usize, const M: usize> AxisZeroQp<N, M> {
             .map(|&p| DVector::from_element(1, p))
             .collect();
         let f = gains.linear.apply(cd, &xa, &ua, &pvs);
-        let h: Vec<f64> = (0..N)
-            .flat_map(|r| (0..N).map(move |c| (r, c)))
-            .map(|(r, c)| gains.h[(r, c)])
-            .collect();
-        let qp = HeapQp::new(h, N, gains.inputs, gains.kinds.du, gains.kinds.u).expect("structure");
+        let row_major = |m: &DMatrix<f64>| -> Vec<f64> {
+            (0..N)
+                .flat_map(|r| (0..N).map(move |c| m[(r, c)]))
+                .collect()
+        };
+        let (h, inverse) = (row_major(&gains.h), row_major(&gains.inverse));
+        let qp = HeapQp::new(h, &inverse, gains.inputs, gains.kinds.du, gains.kinds.u)
+            .expect("structure");
         AxisZeroQp {
             qp,
             g: core::array::from_fn(|i| -f[i]),

@@ -635,6 +635,7 @@ mod tests {
     static START: [f64; 3] = [1.0, -1.0, 1.0];
     static DATA: BoundedMoves<'static, 2> = BoundedMoves {
         h: &H,
+        inverse: &H,
         start: &START,
         inputs: 1,
         du: true,
@@ -760,15 +761,21 @@ mod tests {
         static H3: [[f64; 3]; 3] = [[2.0, -0.3, 0.2], [-0.3, 1.6, -0.4], [0.2, -0.4, 1.2]];
         let start = qp::structure(H3.as_flattened(), 3, 1, true, true).unwrap();
         let h: &'static [[f64; 3]; 3] = &H3;
+        let m = nalgebra::Matrix3::from_fn(|r, c| H3[r][c]);
+        let inv = m.try_inverse().unwrap();
+        let inverse: [[f64; 3]; 3] =
+            core::array::from_fn(|r| core::array::from_fn(|c| 0.5 * (inv[(r, c)] + inv[(c, r)])));
         let data3: &'static BoundedMoves<'static, 3> = Box::leak(Box::new(BoundedMoves {
             h,
+            inverse: Box::leak(Box::new(inverse)),
             start: Box::leak(start.into_boxed_slice()),
             inputs: 1,
             du: true,
             u: true,
         }));
         let mut ws = QpWorkspace::<3, 6, 6>::new();
-        let mut heap = qp::HeapQp::new(H3.as_flattened().to_vec(), 3, 1, true, true).unwrap();
+        let h3 = H3.as_flattened().to_vec();
+        let mut heap = qp::HeapQp::new(h3, inverse.as_flattened(), 1, true, true).unwrap();
         let bounds = [-0.4, 0.4, -0.9, 0.8];
         let mut solved = 0;
         for k in 0..200 {

@@ -117,10 +117,11 @@ pub const NOISE_TOL: f64 = 1e-12;
 pub struct BoundedMoves<'a, const N: usize, F = f64> {
     /// `H`, row-major (symmetric).
     pub h: &'a [[F; N]; N],
+    /// `H⁻¹`, row-major: the unconstrained minimum is `−H⁻¹g` ([`unconstrained`]).
+    pub inverse: &'a [[F; N]; N],
     /// The Cholesky factor `L` of the reduced Hessian with every move free (see the module
     /// `chain`), its lower triangle packed by rows: row `i` is `start[i(i+1)/2..][..=i]`,
-    /// `N(N+1)/2` entries. [`structure`] computes it; it also gives the unconstrained
-    /// minimum ([`unconstrained`]).
+    /// `N(N+1)/2` entries. [`structure`] computes it.
     pub start: &'a [F],
     /// Inputs per move: the stride of the running sums (`x_c, x_{c+s}, …` are one input's
     /// moves).
@@ -136,17 +137,19 @@ impl<const N: usize, F: Real> BoundedMoves<'_, N, F> {
     pub(crate) fn view(&self) -> Data<'_, F> {
         Data {
             h: self.h.as_flattened(),
+            inverse: self.inverse.as_flattened(),
             start: self.start,
             ch: Chains::new(N, self.inputs, self.du, self.u),
         }
     }
 }
 
-/// A QP's data as flat row-major slices (`H`, `n × n`, and the packed start factor) and its
-/// rows' structure.
+/// A QP's data as flat row-major slices (`H` and `H⁻¹`, `n × n`, and the packed start
+/// factor) and its rows' structure.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Data<'a, F = f64> {
     h: &'a [F],
+    inverse: &'a [F],
     start: &'a [F],
     pub(crate) ch: Chains,
 }
@@ -157,6 +160,7 @@ impl<F> Data<'_, F> {
         let n = self.ch.n;
         n <= chain::MAX_MOVES
             && n.checked_mul(n) == Some(self.h.len())
+            && self.inverse.len() == self.h.len()
             && chain::tri(n) == self.start.len()
             && self.ch.rows() == m
     }
@@ -404,6 +408,7 @@ impl<const N: usize, const M: usize, const L: usize, F: Real> Scratch<Fixed<N, M
 pub(crate) struct Ws<'a, F = f64> {
     ch: Chains,
     h: &'a [F],
+    inverse: &'a [F],
     start: &'a [F],
     r: &'a mut [F],
     u: &'a mut [F],
@@ -459,6 +464,7 @@ impl<S: Storage, F: Real> Workspace<S, F> {
         let ws = Ws {
             ch: data.ch,
             h: data.h,
+            inverse: data.inverse,
             start: data.start,
             r: self.r.as_mut(),
             u: self.u.as_mut(),
@@ -524,6 +530,7 @@ impl<F: Real> Ws<'_, F> {
 pub struct HeapQp<F: Real = f64> {
     ch: Chains,
     h: Box<[F]>,
+    inverse: Box<[F]>,
     start: Box<[F]>,
     ws: Workspace<Heap, F>,
     scratch: Scratch<Heap, F>,
@@ -558,12 +565,15 @@ pub fn structure(h: &[f64], n: usize, inputs: usize, du: bool, u: bool) -> Optio
 
 #[cfg(feature = "alloc")]
 impl<F: Real> HeapQp<F> {
-    /// The QP with the Hessian `h` (`n × n`, row-major, symmetric), `inputs` inputs per move
-    /// and the rows `du`, `u` (see [`BoundedMoves`]), its start factor computed by
-    /// [`structure`] in f64, both rounded to `F` as the code generator emits them; `None` when
-    /// that fails.
-    pub fn new(h: Vec<f64>, n: usize, inputs: usize, du: bool, u: bool) -> Option<Self> {
-        let start = structure(&h, n, inputs, du, u)?
+    /// The QP with the Hessian `h` and its inverse (`n × n` for some `n`, row-major,
+    /// symmetric), `inputs` inputs per move and the rows `du`, `u` (see [`BoundedMoves`]), its
+    /// start factor computed by [`structure`] in f64, all rounded to `F` as the code generator
+    /// emits them; `None` when that fails or the inverse is not `n × n` and finite.
+    pub fn new(h: Vec<f64>, inverse: &[f64], inputs: usize, du: bool, u: bool) -> Option<Self> {
+        let n = (h.len() as f64).sqrt() as usize;
+        let fits = inverse.len() == h.len() && inverse.iter().all(|v| v.is_finite());
+        let start = structure(&h, n, inputs, du, u)
+            .filter(|_| fits)?
             .into_iter()
             .map(F::from_f64);
         let ch = Chains::new(n, inputs, du, u);
@@ -595,6 +605,7 @@ impl<F: Real> HeapQp<F> {
         Some(HeapQp {
             ch,
             h: h.into_iter().map(F::from_f64).collect(),
+            inverse: inverse.iter().map(|&v| F::from_f64(v)).collect(),
             start: start.collect(),
             ws,
             scratch,
@@ -630,6 +641,7 @@ impl<F: Real> HeapQp<F> {
     pub(crate) fn lend_step(&mut self) -> (Data<'_, F>, Ws<'_, F>, StepScratch<'_, F>) {
         let data = Data {
             h: &self.h,
+            inverse: &self.inverse,
             start: &self.start,
             ch: self.ch,
         };
@@ -638,8 +650,8 @@ impl<F: Real> HeapQp<F> {
     }
 
     /// The unconstrained minimum `x = −H⁻¹g` (`g`, `x` of [`Self::variables`] entries).
-    pub fn unconstrained(&mut self, g: &[F], x: &mut [F]) {
-        chain::unconstrained(self.ch, &self.start, g, x, &mut self.scratch.d);
+    pub fn unconstrained(&self, g: &[F], x: &mut [F]) {
+        minimum(&self.inverse, g, x);
     }
 
     /// [`solve`] on this QP (`g`, `x` of [`Self::variables`] entries, `lower`, `upper` of
@@ -668,16 +680,25 @@ impl<F: Real> HeapQp<F> {
     }
 }
 
-/// [`unconstrained`] on the kernel's views (`ws.d` as scratch).
-pub(crate) fn unconstrained_of<F: Real>(g: &[F], ws: &mut Ws<'_, F>, x: &mut [F]) {
-    chain::unconstrained(ws.ch, ws.start, g, x, ws.d);
+/// [`unconstrained`] on the kernel's views.
+pub(crate) fn unconstrained_of<F: Real>(g: &[F], ws: &Ws<'_, F>, x: &mut [F]) {
+    minimum(ws.inverse, g, x);
 }
 
-/// `x = −H⁻¹ g`: the unconstrained minimum of ½ xᵀHx + gᵀx, from the start factor (f64 data;
-/// the laws of either precision reach it through their bounded step).
-pub fn unconstrained<const N: usize>(data: &BoundedMoves<'_, N>, g: &[f64; N], x: &mut [f64; N]) {
-    let view = data.view();
-    chain::unconstrained(view.ch, view.start, g, x, &mut [0.0; N]);
+/// `x = −H⁻¹ g`: the unconstrained minimum of ½ xᵀHx + gᵀx.
+pub fn unconstrained<const N: usize, F: Real>(
+    data: &BoundedMoves<'_, N, F>,
+    g: &[F; N],
+    x: &mut [F; N],
+) {
+    minimum(data.inverse.as_flattened(), g, x);
+}
+
+/// `x = −H⁻¹ g` for `H⁻¹` = `inverse` (row-major, `g.len()` columns).
+fn minimum<F: Real>(inverse: &[F], g: &[F], x: &mut [F]) {
+    for (xi, row) in x.iter_mut().zip(rows_of(inverse, g.len())) {
+        *xi = -dot_slice(row, g);
+    }
 }
 
 /// The fallback for the first move when the QP is not solved to optimality: clip
@@ -770,14 +791,14 @@ pub(crate) fn solve_keyed<F: Real>(
                 .zip(upper)
                 .all(|(&lo, &up)| bounds_usable(lo, up)));
     // x = x₀ (a warm start places its point itself: x = 0 stands in).
-    let start = |ws: &mut Ws<'_, F>, x: &mut [F]| match x0 {
+    let start = |x: &mut [F]| match x0 {
         Some(x0) => copy(x, x0),
-        None => chain::unconstrained(data.ch, data.start, g, x, ws.d),
+        None => minimum(data.inverse, g, x),
     };
     if usable && reuse && x0.is_none() {
         x.fill(F::ZERO);
     } else {
-        start(ws, x);
+        start(x);
     }
     let mut iterations = 0usize;
     let status = if usable {
@@ -792,7 +813,7 @@ pub(crate) fn solve_keyed<F: Real>(
             &mut iterations,
         );
         if status == QpStatus::Breakdown {
-            start(ws, x);
+            start(x);
             ws.meta.reset(ws.state);
         }
         status

@@ -227,11 +227,13 @@ fn solve_heap(
     max_iterations: usize,
 ) -> Option<KernelOutcome> {
     let n = gains.j.nrows();
-    let h: Vec<f64> = (0..n)
-        .flat_map(|r| (0..n).map(move |c| (r, c)))
-        .map(|(r, c)| gains.h[(r, c)])
-        .collect();
-    let mut qp = HeapQp::new(h, n, gains.inputs, gains.kinds.du, gains.kinds.u)?;
+    let row_major = |m: &DMatrix<f64>| -> Vec<f64> {
+        (0..n)
+            .flat_map(|r| (0..n).map(move |c| m[(r, c)]))
+            .collect()
+    };
+    let (h, inverse) = (row_major(&gains.h), row_major(&gains.inverse));
+    let mut qp = HeapQp::new(h, &inverse, gains.inputs, gains.kinds.du, gains.kinds.u)?;
     let (mut x0, mut x) = (vec![0.0; n], vec![0.0; n]);
     qp.unconstrained(g, &mut x0);
     let outcome = qp.solve(g, lower, upper, max_iterations, &mut x);

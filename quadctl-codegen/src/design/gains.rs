@@ -98,6 +98,8 @@ pub struct QpGains {
     pub j: DMatrix<f64>,
     /// H, symmetric (emitted).
     pub h: DMatrix<f64>,
+    /// H⁻¹ = J·Jᵀ, symmetric (emitted: the unconstrained minimum is −H⁻¹f).
+    pub inverse: DMatrix<f64>,
     /// The runtime's start factor (the reduced Hessian with every move free, packed; emitted).
     pub start: Vec<f64>,
     /// The preview gain `linear.preview` as the [`quadctl_runtime::law::Toeplitz`] sequence
@@ -140,12 +142,15 @@ impl QpGains {
             .map(|(r, c)| cd.h[(r, c)])
             .collect();
         let start = quadctl_runtime::qp::structure(&h_rows, vars, m, kinds.du, kinds.u)?;
+        let jj = &cd.j * cd.j.transpose();
+        let inverse = DMatrix::from_fn(vars, vars, |r, c| 0.5 * (jj[(r, c)] + jj[(c, r)]));
         let linear = Fold::new(cd, &cd.g);
         let preview_toeplitz = super::toeplitz::toeplitz_sequence(&linear.preview);
         Some(QpGains {
             linear,
             j: cd.j.clone(),
             h: DMatrix::from_row_slice(vars, vars, &h_rows),
+            inverse,
             start,
             preview_toeplitz,
             inputs: m,
@@ -154,13 +159,13 @@ impl QpGains {
         })
     }
 
-    /// Number of f64 constants emitted (H, the start factor and the linear fold, its preview
-    /// gain as one sequence when that is Toeplitz; `J` is not emitted: the start factor gives
-    /// the unconstrained minimum).
+    /// Number of f64 constants emitted (H, H⁻¹, the start factor and the linear fold, its
+    /// preview gain as one sequence when that is Toeplitz; `J` is not emitted).
     pub fn len(&self) -> usize {
         let preview = self.linear.preview.len();
         let stored = self.preview_toeplitz.as_ref().map_or(preview, Vec::len);
-        self.linear.len() - preview + stored + self.h.len() + self.start.len()
+        let matrices = self.h.len() + self.inverse.len();
+        self.linear.len() - preview + stored + matrices + self.start.len()
     }
 
     /// Whether there is no data (never, for a designed kernel).

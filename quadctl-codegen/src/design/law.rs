@@ -186,7 +186,8 @@ impl<F: Real> DesignQpLaw<F> {
         let n = first.j.nrows();
         let qp_of = |a: usize| {
             let qp = design.kernels.get(axis_kernel[a])?.qp.as_ref()?;
-            HeapQp::new(row_major(&qp.h), n, qp.inputs, qp.kinds.du, qp.kinds.u)
+            let (h, inverse) = (row_major(&qp.h), row_major(&qp.inverse));
+            HeapQp::new(h, &inverse, qp.inputs, qp.kinds.du, qp.kinds.u)
         };
         let qps = [qp_of(0)?, qp_of(1)?, qp_of(2)?];
         let kernels = design

@@ -251,11 +251,12 @@ pub fn size_floor(problem: &SubsystemProblem) -> usize {
         let square = vars.saturating_mul(vars);
         let triangle = square.saturating_add(vars) / 2;
         // Linear term (its preview gain as one Toeplitz sequence of rows + vars − 1 values,
-        // the smallest form it takes), H, the packed start factor and the 12 bound values.
+        // the smallest form it takes), H and H⁻¹, the packed start factor and the 12 bound
+        // values.
         let toeplitz = rows.saturating_add(vars).saturating_sub(1);
         vars.saturating_mul(3usize.saturating_add(n_axis))
             .saturating_add(toeplitz)
-            .saturating_add(square)
+            .saturating_add(square.saturating_mul(2))
             .saturating_add(triangle)
             .saturating_add(12)
     } else {

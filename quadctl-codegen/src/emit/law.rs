@@ -276,8 +276,9 @@ fn qp_kernel_consts(
         usize_lit(l.state.ncols()),
         usize_lit(l.input.ncols()),
     );
-    let (h_i, start_i, pv_i, sum_i, sh_i, st_i, in_i, qp_i) = (
+    let (h_i, inv_i, start_i, pv_i, sum_i, sh_i, st_i, in_i, qp_i) = (
         n.kernel(k, "H"),
+        n.kernel(k, "H_INV"),
         n.kernel(k, "START"),
         n.kernel(k, "LIN_PREVIEW"),
         n.kernel(k, "LIN_PREVIEW_SUM"),
@@ -310,8 +311,9 @@ fn qp_kernel_consts(
         quote!([#fty; #vars]),
         vector_in(l.preview_sum.column(0).iter(), precision),
     );
-    let (h, start, sl_start, sh, st, inp) = (
+    let (h, inv, start, sl_start, sh, st, inp) = (
         rows_in(&qp.h, precision),
+        rows_in(&qp.inverse, precision),
         vector_in(&qp.start, precision),
         usize_lit(qp.start.len()),
         columns_in(&l.shaping, precision),
@@ -326,6 +328,7 @@ fn qp_kernel_consts(
     };
     let docs = [
         format!(" {who}: H, row-major."),
+        format!(" {who}: H⁻¹, row-major (the unconstrained minimum is −H⁻¹ times the linear term)."),
         format!(" {who}: the solver's start factor (the reduced Hessian with every move free, its Cholesky factor packed by rows)."),
         pv_doc,
         format!(" {who}: Σ_i of the G columns (a constant set-point)."),
@@ -334,10 +337,12 @@ fn qp_kernel_consts(
         format!(" {who}: columns of the gain on u(k−1), G·Υ_z."),
         format!(" {who}: the bounded-moves QP of the runtime's dual active-set solver ({order})."),
     ];
-    let [dh, ds, d1, d2, d3, d4, d5, d6] = &docs;
+    let [dh, di, ds, d1, d2, d3, d4, d5, d6] = &docs;
     quote! {
         #[doc = #dh]
         static #h_i: [[#fty; #vars]; #vars] = #h;
+        #[doc = #di]
+        static #inv_i: [[#fty; #vars]; #vars] = #inv;
         #[doc = #ds]
         static #start_i: [#fty; #sl_start] = #start;
         #[doc = #d1]
@@ -353,6 +358,7 @@ fn qp_kernel_consts(
         #[doc = #d6]
         static #qp_i: #rt::qp::BoundedMoves<'static, #vars, #fty> = #rt::qp::BoundedMoves {
             h: &#h_i,
+            inverse: &#inv_i,
             start: &#start_i,
             inputs: #inputs,
             du: #du,

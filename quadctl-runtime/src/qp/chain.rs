@@ -486,28 +486,6 @@ fn solve_packed<F: Real>(r: &[F], d: &mut [F], p: usize, from: usize) {
     }
 }
 
-/// `x = −H⁻¹ g` from the start factor (`start`, packed; every move free, the directions of
-/// [`start_dirs`]): `x = Z w` with `K w = −Zᵀ g`, `Z` square and invertible. `w` (`n`
-/// entries) is scratch.
-pub(super) fn unconstrained<F: Real>(ch: Chains, start: &[F], g: &[F], x: &mut [F], w: &mut [F]) {
-    let n = ch.n;
-    // Column k is move j = n − 1 − k: +1 at j, −1 at the move after it on its chain.
-    let minus = |j: usize| ch.next(j).map_or(F::ZERO, |m| at(g, m));
-    for (k, wk) in w.iter_mut().enumerate().take(n) {
-        let j = n - 1 - k;
-        *wk = minus(j) - at(g, j);
-    }
-    solve_packed(start, w, n, 0);
-    x.fill(F::ZERO);
-    for (k, &wk) in w.iter().enumerate().take(n) {
-        let j = n - 1 - k;
-        if let Some(m) = ch.next(j) {
-            put(x, m, at(x, m) - wk);
-        }
-        put(x, j, at(x, j) + wk);
-    }
-}
-
 /// `v −= H z` over the nonzero entries of `z` (`H` symmetric, `n × n`: its rows for its
 /// columns).
 fn sub_product<F: Real>(v: &mut [F], h: &[F], n: usize, z: &[F]) {
@@ -1165,11 +1143,20 @@ pub(super) mod tests {
         let start = structure(h.as_flattened(), N, inputs, true, true).expect("positive definite");
         Box::leak(Box::new(BoundedMoves {
             h: Box::leak(Box::new(h)),
+            inverse: Box::leak(Box::new(inverse_of(&h))),
             start: Box::leak(start.into_boxed_slice()),
             inputs,
             du: true,
             u: true,
         }))
+    }
+
+    /// `H⁻¹` of a symmetric positive definite `H` (Cholesky, then symmetrised), as the code
+    /// generator emits it.
+    pub(crate) fn inverse_of<const N: usize>(h: &[[f64; N]; N]) -> [[f64; N]; N] {
+        let m = nalgebra::DMatrix::from_fn(N, N, |r, c| h[r][c]);
+        let inv = m.cholesky().expect("positive definite").inverse();
+        core::array::from_fn(|r| core::array::from_fn(|c| 0.5 * (inv[(r, c)] + inv[(c, r)])))
     }
 
     /// A reset workspace solves a sequence of MPC QPs bit for bit as a new one does: nothing

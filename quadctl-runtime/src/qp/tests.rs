@@ -70,6 +70,7 @@ fn moves_of<const N: usize>(h: &[[f64; N]; N]) -> &'static BoundedMoves<'static,
     let start = structure(h.as_flattened(), N, 1, true, true).expect("positive definite");
     Box::leak(Box::new(BoundedMoves {
         h: Box::leak(Box::new(*h)),
+        inverse: Box::leak(Box::new(super::chain::tests::inverse_of(h))),
         start: Box::leak(start.into_boxed_slice()),
         inputs: 1,
         du: true,
@@ -1148,9 +1149,9 @@ fn shipped_kernel_and_rotated_oracle_agree() {
     kernels_agree::<30, 60, 465>(43, 150);
 }
 
-/// The unconstrained minimum from the start factor (`x = Z w`, `K w = −Zᵀ g`) solves
-/// `H x = −g` to rounding: a backward error `‖H x + g‖∞ ≤ 1e-13 (‖H‖∞ ‖x‖∞ + ‖g‖∞)`, as a
-/// Cholesky solve gives, and it agrees with the dense `−J Jᵀ g` within `cond(H)` times that.
+/// The unconstrained minimum from the emitted `H⁻¹` solves `H x = −g` to rounding: a
+/// backward error `‖H x + g‖∞ ≤ 1e-13 (‖H‖∞ ‖x‖∞ + ‖g‖∞)`, as a Cholesky solve gives, and it
+/// agrees with the dense `−J Jᵀ g` within `cond(H)` times that.
 fn upper_unconstrained_is_dense<const N: usize>() {
     let hm = DMatrix::from_fn(N, N, |i, k| {
         1.0 / (1.0 + i.abs_diff(k) as f64) + 0.03 * (i + k) as f64 + if i == k { 0.5 } else { 0.0 }
@@ -1237,8 +1238,10 @@ fn f32_kernel_agrees_with_f64_on_mpc_qps() {
     let d64 = super::chain::tests::mpc_qp::<N>(1);
     let h32: [[f32; N]; N] = d64.h.map(|row| row.map(|v| v as f32));
     let start32: Vec<f32> = d64.start.iter().map(|&v| v as f32).collect();
+    let inv32: [[f32; N]; N] = d64.inverse.map(|row| row.map(|v| v as f32));
     let d32: &'static BoundedMoves<'static, N, f32> = Box::leak(Box::new(BoundedMoves {
         h: Box::leak(Box::new(h32)),
+        inverse: Box::leak(Box::new(inv32)),
         start: Box::leak(start32.into_boxed_slice()),
         inputs: 1,
         du: true,
