@@ -358,16 +358,14 @@ impl<F: Real> Step<'_, F> {
                 );
             }
         }
-        for (i, (lo, hi)) in lower.iter_mut().zip(upper.iter_mut()).enumerate() {
-            if du_rows && i < n {
-                *lo = b[0];
-                *hi = b[1];
-            } else {
-                *lo = b[2] - up;
-                *hi = b[3] - up;
+        // The Δu rows (the first n, when there are), then the u rows.
+        let du_count = if du_rows { n } else { 0 };
+        for (rows, du, u) in [(&mut *lower, b[0], b[2]), (&mut *upper, b[1], b[3])] {
+            if let Some((moves, sums)) = rows.split_at_mut_checked(du_count) {
+                moves.fill(du);
+                sums.fill(u - up);
             }
         }
-        x.fill(F::ZERO);
         // Every row takes one of these two pairs of bounds.
         let bounds_valid = (!du_rows || n == 0 || qp::bounds_usable(b[0], b[1]))
             && qp::bounds_usable(b[2] - up, b[3] - up);

@@ -943,7 +943,7 @@ const LANES: usize = 4;
 
 #[inline]
 fn lane_sum<F: Real>([a, b, c, d]: [F; LANES]) -> F {
-    (a + b) + (c + d)
+    (a + c) + (b + d)
 }
 
 /// `Σ a_i b_i` for slices of the same length, in [`LANES`] partial sums.

@@ -725,7 +725,8 @@ fn add<F: Real>(
 /// Warm start from the remembered optimal active set, `x = x₀` on entry: `x` becomes the
 /// minimum on the set and `ws.u` its multipliers, after dropping the constraints whose bound
 /// is gone and then, until none is negative, the most negative multiplier's row
-/// ([`drop_most_negative`]). `false` when that fails.
+/// ([`drop_most_negative`]). `false` when that fails. On entry `ws.state` holds the set's
+/// sides (as `push` and `pop` keep it).
 fn restart<F: Real>(
     ch: Chains,
     g: &[F],
@@ -735,7 +736,6 @@ fn restart<F: Real>(
     x: &mut [F],
 ) -> bool {
     let n = ch.n;
-    ws.state.fill(None);
     // The running sums of the last point place the free runs where they were (any place
     // would do; this one leaves the kept product unchanged there), or x₀'s.
     let from: &[F] = if ws.meta.product_age.is_some() {
@@ -796,11 +796,6 @@ fn restart<F: Real>(
             *xi = *vi;
         }
         ws.meta.path = step;
-        for e in ws.act.iter().take(ws.meta.q) {
-            if let Some(st) = ws.state.get_mut(e.row.get()) {
-                *st = Some(e.side);
-            }
-        }
         return x.iter().all(|v| v.is_finite());
     }
 }
@@ -970,6 +965,11 @@ pub(super) fn run<F: Real>(
         ws.meta.built = None;
         ws.state.fill(None);
         ws.meta.q = seed(ch, lower, upper, ws, x);
+        for e in ws.act.iter().take(ws.meta.q) {
+            if let Some(st) = ws.state.get_mut(e.row.get()) {
+                *st = Some(e.side);
+            }
+        }
         // The seeded set's factor is formed from its free runs alone; with nothing seeded, a
         // fresh start takes the factor with every move free (no rounding carried over).
         ws.meta.reduced = 0;
