@@ -622,11 +622,6 @@ impl<F: Real> HeapQp<F> {
         self.ch.rows()
     }
 
-    /// `H`, row-major.
-    pub fn hessian(&self) -> &[F] {
-        &self.h
-    }
-
     /// The workspace: its active set and multipliers.
     pub fn workspace(&self) -> &Workspace<Heap, F> {
         &self.ws
@@ -900,16 +895,10 @@ fn side_violation<F: Real>(ax: F, scale: F, lower: F, upper: F, side: Side) -> O
 /// length grows by t·‖z‖∞.
 fn take_step<F: Real>(ws: &mut Ws<'_, F>, x: &mut [F], t: F, q: usize, dependent: bool) {
     if !dependent {
-        let mut z_max: F = F::ZERO;
         for (xi, zi) in x.iter_mut().zip(ws.z.iter()) {
             *xi += t * *zi;
-            // (`max` without its NaN test: a NaN is not taken, as `max` would not take it.)
-            let a = Real::fabs(*zi);
-            if a > z_max {
-                z_max = a;
-            }
         }
-        ws.meta.path += t * z_max;
+        ws.meta.path += t * max_abs(ws.z.iter());
     }
     for (uk, rk) in ws.u.iter_mut().zip(ws.rv.iter()).take(q) {
         *uk = (*uk - t * *rk).max(F::ZERO);

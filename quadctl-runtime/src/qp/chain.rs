@@ -1081,6 +1081,30 @@ fn seed<F: Real>(ch: Chains, lower: &[F], upper: &[F], ws: &mut Ws<'_, F>, x: &[
     q
 }
 
+/// [`most_violated`] over some rows (`((lower, upper), state)`) and their values (`(row, value,
+/// sum of its terms' magnitudes, its move's place on its chain)`) for the stride `s`.
+fn scan<'a, F: Real>(
+    rows: impl Iterator<Item = ((&'a F, &'a F), &'a Option<Side>)>,
+    values: impl Iterator<Item = (usize, F, F, usize)>,
+    s: usize,
+    path: F,
+    best: &mut Option<(usize, Side, F)>,
+) {
+    for (((&lo, &up), st), (i, ax, ax_abs, c)) in rows.zip(values) {
+        // A violation beyond the tolerance is positive: a row whose sides hold is out at once.
+        if st.is_some() || !(lo - ax > F::ZERO || ax - up > F::ZERO) {
+            continue;
+        }
+        let scale = ax_abs + F::from_u32((c / s + 1) as u32) * path;
+        for side in [Side::Lower, Side::Upper] {
+            let v = side_violation(ax, scale, lo, up, side);
+            if let Some(v) = v.filter(|&v| best.is_none_or(|(_, _, bv)| v > bv)) {
+                *best = Some((i, side, v));
+            }
+        }
+    }
+}
+
 /// The most violated side (the largest violation beyond its tolerance) among the rows with
 /// no active side, if any.
 fn most_violated<F: Real>(lower: &[F], upper: &[F], ws: &mut Ws<'_, F>, x: &[F]) -> Option<Entry> {
@@ -1089,25 +1113,16 @@ fn most_violated<F: Real>(lower: &[F], upper: &[F], ws: &mut Ws<'_, F>, x: &[F])
     let mut best: Option<(usize, Side, F)> = None;
     // Each row's value, the sum of its terms' magnitudes and its move's place on its chain
     // (its terms are that plus one): the moves' rows, then the running sums' (a chain's first
-    // running sum is its first move; without those rows the zip ends before them).
+    // running sum is its first move; without those rows the second scan has none). Two scans,
+    // not one over the chained rows: the chain's test on every row costs more than the scan.
     let du = if ch.du { ch.n } else { 0 };
-    let moves = x.iter().take(du).map(|&v| (v, v.fabs(), 0));
-    let sums = ws.sums.iter().zip(ws.sums_abs.iter()).enumerate();
-    let sums = sums.map(|(c, (&v, &a))| (v, a, c));
     let rows = lower.iter().zip(upper).zip(ws.state.iter());
-    for (i, (((&lo, &up), st), (ax, ax_abs, c))) in rows.zip(moves.chain(sums)).enumerate() {
-        // A violation beyond the tolerance is positive: a row whose sides hold is out at once.
-        if st.is_some() || !(lo - ax > F::ZERO || ax - up > F::ZERO) {
-            continue;
-        }
-        let scale = ax_abs + F::from_u32((c / ch.s + 1) as u32) * path;
-        for side in [Side::Lower, Side::Upper] {
-            let v = side_violation(ax, scale, lo, up, side);
-            if let Some(v) = v.filter(|&v| best.is_none_or(|(_, _, bv)| v > bv)) {
-                best = Some((i, side, v));
-            }
-        }
-    }
+    let moves = x.iter().take(du).enumerate();
+    let moves = moves.map(|(i, &v)| (i, v, v.fabs(), 0));
+    scan(rows.clone(), moves, ch.s.get(), path, &mut best);
+    let sums = ws.sums.iter().zip(ws.sums_abs.iter()).enumerate();
+    let sums = sums.map(|(c, (&v, &a))| (du + c, v, a, c));
+    scan(rows.skip(du), sums, ch.s.get(), path, &mut best);
     best.map(|(row, side, _)| Entry {
         row: Ix::of(row),
         side,
