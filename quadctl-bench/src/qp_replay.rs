@@ -10,7 +10,8 @@
 //!
 //! [`QpReplay::time_samples`] times every sample on its own (a sample takes microseconds, so
 //! the clock's ≈ 20 ns does not matter) and reports the median and p99 over samples; sample 0
-//! (a cold start in either case) is never timed.
+//! (a cold start in either case) is never timed. The bench times the bare kernel between its
+//! passes, so the replay's ratio to it is measured side by side.
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -181,12 +182,15 @@ impl QpReplay {
     }
 
     /// Time every sample but the first, `passes` times over; each sample's time is its median
-    /// over the passes, and the timing's median and p99 are over the samples.
-    pub fn time_samples(&mut self, passes: usize) -> Timing {
+    /// over the passes, and the timing's median and p99 are over the samples. `beside` runs
+    /// before each pass and after the last (a case timed in the gaps, see
+    /// [`crate::timing::Beside`]; the ratios to it compare like with like).
+    pub fn time_samples(&mut self, passes: usize, mut beside: impl FnMut()) -> Timing {
         let n = self.len();
         let passes = passes.max(1);
         let mut times = vec![Vec::with_capacity(passes); n];
         for _ in 0..passes {
+            beside();
             quadctl_runtime::MpcLaw::reset(&mut self.law);
             black_box(self.solve(0));
             for (i, t) in times.iter_mut().enumerate().skip(1) {
@@ -201,6 +205,7 @@ impl QpReplay {
                 t.push(t0.elapsed().as_nanos() as f64);
             }
         }
+        beside();
         let per_sample = times
             .into_iter()
             .skip(1)

@@ -132,6 +132,11 @@ pub struct QpPasses {
     pub warm: QpPass,
     /// `qp_take_off_cold`.
     pub cold: QpPass,
+    /// The bare kernel's median, ns, timed between the warm replay's passes (the warm ratio's
+    /// divisor: the two measured side by side).
+    pub warm_bare_ns: f64,
+    /// The same between the cold replay's passes.
+    pub cold_bare_ns: f64,
 }
 
 /// One flight of `paper_scenario`.
@@ -238,14 +243,14 @@ impl BenchReport {
         self.case(name).map_or(f64::NAN, |c| c.timing.p99_ns)
     }
 
-    /// `qp_take_off_warm`'s median over `bare_kernel`'s.
+    /// `qp_take_off_warm`'s median over the bare kernel's, timed between its passes.
     pub fn qp_warm_over_bare(&self) -> f64 {
-        self.median("qp_take_off_warm") / self.median("bare_kernel")
+        self.median("qp_take_off_warm") / self.qp.warm_bare_ns
     }
 
-    /// `qp_take_off_cold`'s median over `bare_kernel`'s.
+    /// `qp_take_off_cold`'s median over the bare kernel's, timed between its passes.
     pub fn qp_cold_over_bare(&self) -> f64 {
-        self.median("qp_take_off_cold") / self.median("bare_kernel")
+        self.median("qp_take_off_cold") / self.qp.cold_bare_ns
     }
 
     /// `qp_take_off_warm`'s p99 over its median.
@@ -502,6 +507,9 @@ impl BenchReport {
             },
             "qp": {
                 "warm_over_bare": number(self.qp_warm_over_bare()),
+                "cold_over_bare": number(self.qp_cold_over_bare()),
+                "warm_bare_ns": number(self.qp.warm_bare_ns),
+                "cold_bare_ns": number(self.qp.cold_bare_ns),
                 "warm_p99_over_median": number(self.qp_warm_p99_over_median()),
                 "warm": qp_pass(&self.qp.warm),
                 "cold": qp_pass(&self.qp.cold),

@@ -10,7 +10,7 @@ use crate::fixtures::{fly_four, Fixtures};
 use crate::qp_replay::{QpPass, QpReplay};
 use crate::replay::ConstraintCount;
 use crate::report::{BenchReport, Bytes, CaseResult, Constraints, QpPasses};
-use crate::timing::{summarize, time_case, time_interleaved, time_runs, Plan};
+use crate::timing::{summarize, time_case, time_interleaved, time_runs, Beside, Plan};
 use crate::{BenchError, Machine};
 
 /// The case names of a [`BenchReport`], in report order.
@@ -221,9 +221,17 @@ pub fn run_report(options: &BenchOptions) -> Result<BenchReport, BenchError> {
     let mut qp_warm = QpReplay::new(&qp_flight, false);
     let mut qp_cold = QpReplay::new(&qp_flight, true);
     let (warm_pass, cold_pass) = (qp_warm.pass(), qp_cold.pass());
+    // The bare kernel again, in the gaps between each replay's passes: the QP ratios' divisor.
+    let visits = options.qp_passes.max(1) + 1;
+    let mut beside = Beside::new(&mut bare, &fast, visits);
+    let warm_timing = qp_warm.time_samples(options.qp_passes, || beside.visit());
+    let warm_bare = beside.timing();
+    let mut beside = Beside::new(&mut bare, &fast, visits);
+    let cold_timing = qp_cold.time_samples(options.qp_passes, || beside.visit());
+    let cold_bare = beside.timing();
     cases.push(CaseResult::new(
         "qp_take_off_warm",
-        qp_warm.time_samples(options.qp_passes),
+        warm_timing,
         format!(
             "translation QPs, 3 axes a sample, warm: {}",
             describe_qp(&warm_pass)
@@ -231,7 +239,7 @@ pub fn run_report(options: &BenchOptions) -> Result<BenchReport, BenchError> {
     ));
     cases.push(CaseResult::new(
         "qp_take_off_cold",
-        qp_cold.time_samples(options.qp_passes),
+        cold_timing,
         format!(
             "the same, reset before each sample: {}",
             describe_qp(&cold_pass)
@@ -269,6 +277,8 @@ pub fn run_report(options: &BenchOptions) -> Result<BenchReport, BenchError> {
         QpPasses {
             warm: warm_pass,
             cold: cold_pass,
+            warm_bare_ns: warm_bare.median_ns,
+            cold_bare_ns: cold_bare.median_ns,
         },
         Constraints {
             paper: paper_count,

@@ -142,6 +142,57 @@ pub fn time_interleaved(cases: &mut [(&mut dyn Case, Plan)], rounds: usize) -> V
         .collect()
 }
 
+/// A case timed in batches beside another measurement, in its gaps: each [`Beside::visit`]
+/// takes one untimed batch (the caches hold the case's data again), then its share of the
+/// plan's batches, so a slow phase of the machine falls on both measurements alike.
+pub struct Beside<'a> {
+    case: &'a mut dyn Case,
+    len: usize,
+    calls: usize,
+    pos: usize,
+    per_visit: usize,
+    per_call: Vec<f64>,
+}
+
+impl<'a> Beside<'a> {
+    /// `case` by `plan`, its batches spread over `visits` visits.
+    pub fn new(case: &'a mut dyn Case, plan: &Plan, visits: usize) -> Self {
+        let len = case.pass_len().max(1);
+        let calls = calibrate(&mut *case, plan.batch_time, (len - 1).max(1));
+        Beside {
+            case,
+            len,
+            calls,
+            pos: len,
+            per_visit: plan.batches.max(1).div_ceil(visits.max(1)),
+            per_call: Vec::with_capacity(plan.batches.max(1)),
+        }
+    }
+
+    /// One visit: an untimed batch, then this visit's timed ones.
+    pub fn visit(&mut self) {
+        for b in 0..=self.per_visit {
+            if self.pos + self.calls > self.len {
+                self.pos = rewind(&mut *self.case, self.len);
+            }
+            let t0 = Instant::now();
+            for i in self.pos..self.pos + self.calls {
+                self.case.call(i);
+            }
+            let dt = t0.elapsed();
+            self.pos += self.calls;
+            if b > 0 {
+                self.per_call.push(dt.as_nanos() as f64 / self.calls as f64);
+            }
+        }
+    }
+
+    /// The timing over every visit.
+    pub fn timing(self) -> Timing {
+        summarize(self.per_call, self.calls)
+    }
+}
+
 /// Rewind and make the untimed call 0; the next call to time (0 when a pass holds one call).
 fn rewind<C: Case + ?Sized>(case: &mut C, len: usize) -> usize {
     case.rewind();
