@@ -107,6 +107,11 @@ use core::fmt;
 /// [`crate::Real::TOL_SCALE`] in f32.
 pub const VIOLATION_TOL: f64 = 1e-12;
 
+/// The largest entry of `H · H⁻¹ − I` that [`HeapQp::new`] accepts, relative to
+/// `n · max|H| · max|H⁻¹|` (which bounds that product's rounding; a design's `J·Jᵀ` is off by
+/// 5e-17 of it at the take-off's `cond(H) = 7e5`).
+pub const INVERSE_TOL: f64 = 1e-12;
+
 /// Relative threshold for positive entries of the dual step direction (see the module
 /// documentation), in f64; scaled by [`crate::Real::TOL_SCALE`] in f32.
 pub const NOISE_TOL: f64 = 1e-12;
@@ -568,10 +573,18 @@ impl<F: Real> HeapQp<F> {
     /// The QP with the Hessian `h` and its inverse (`n × n` for some `n`, row-major,
     /// symmetric), `inputs` inputs per move and the rows `du`, `u` (see [`BoundedMoves`]), its
     /// start factor computed by [`structure`] in f64, all rounded to `F` as the code generator
-    /// emits them; `None` when that fails or the inverse is not `n × n` and finite.
+    /// emits them; `None` when that fails or `inverse` is not `H⁻¹` (`H · inverse` off the
+    /// identity by more than [`INVERSE_TOL`] of its scale in an entry).
     pub fn new(h: Vec<f64>, inverse: &[f64], inputs: usize, du: bool, u: bool) -> Option<Self> {
         let n = (h.len() as f64).sqrt() as usize;
-        let fits = inverse.len() == h.len() && inverse.iter().all(|v| v.is_finite());
+        // Entry k of H · inverse less the identity's (row k / n of H, column k % n).
+        let off = |k: usize| {
+            let (row, column) = (h.iter().skip(k / n * n).take(n), inverse.iter().skip(k % n));
+            let dot: f64 = row.zip(column.step_by(n.max(1))).map(|(a, b)| a * b).sum();
+            (dot - f64::from(u8::from(k / n == k % n))).abs()
+        };
+        let tolerance = INVERSE_TOL * n as f64 * max_abs(h.iter()) * max_abs(inverse.iter());
+        let fits = inverse.len() == h.len() && (0..h.len()).all(|k| off(k) <= tolerance);
         let start = structure(&h, n, inputs, du, u)
             .filter(|_| fits)?
             .into_iter()
@@ -612,16 +625,6 @@ impl<F: Real> HeapQp<F> {
         })
     }
 
-    /// Variables.
-    pub fn variables(&self) -> usize {
-        self.ch.n
-    }
-
-    /// Constraint rows.
-    pub fn rows(&self) -> usize {
-        self.ch.rows()
-    }
-
     /// The workspace: its active set and multipliers.
     pub fn workspace(&self) -> &Workspace<Heap, F> {
         &self.ws
@@ -644,13 +647,13 @@ impl<F: Real> HeapQp<F> {
         (data, ws, scratch)
     }
 
-    /// The unconstrained minimum `x = −H⁻¹g` (`g`, `x` of [`Self::variables`] entries).
+    /// The unconstrained minimum `x = −H⁻¹g` (`g`, `x` of `n` entries).
     pub fn unconstrained(&self, g: &[F], x: &mut [F]) {
         minimum(&self.inverse, g, x);
     }
 
-    /// [`solve`] on this QP (`g`, `x` of [`Self::variables`] entries, `lower`, `upper` of
-    /// [`Self::rows`]; other lengths are reported as [`QpStatus::Infeasible`]).
+    /// [`solve`] on this QP (`g`, `x` of `n` entries, `lower`, `upper` of one per row: `n`
+    /// for each of `du`, `u`; other lengths are reported as [`QpStatus::Infeasible`]).
     pub fn solve(
         &mut self,
         g: &[F],

@@ -393,12 +393,6 @@ fn k_entry<F: Real>(hp: &[F], hm: &[F], dv: Dir) -> F {
     at_both(Some(dv.plus)) - at_both(dv.minus)
 }
 
-/// `H`'s rows at the ends of the direction `d` (empty where it has none).
-fn rows_at<F: Real>(h: &[F], n: usize, d: Dir) -> (&[F], &[F]) {
-    let row = |c: Option<Ix>| c.and_then(|c| row_of(h, n, c.get())).unwrap_or(&[]);
-    (row(Some(d.plus)), row(d.minus))
-}
-
 /// Append column `k` (direction `dirs[k]`) to the factor of `K` over `dirs[..k]` (`L` in
 /// the lower triangle of `r`, `n` columns): row `k` of `L` from `L l = Zᵀ H z_k`; `false`
 /// when the new pivot is not positive.
@@ -406,7 +400,9 @@ fn append_column<F: Real>(h: &[F], r: &mut [F], dirs: &[Dir], n: usize, k: usize
     let Some(&dk) = dirs.get(k) else {
         return false;
     };
-    let (hp, hm) = rows_at(h, n, dk);
+    // H's rows at the ends of the direction (empty where it has none).
+    let row = |c: Option<Ix>| c.and_then(|c| row_of(h, n, c.get())).unwrap_or(&[]);
+    let (hp, hm) = (row(Some(dk.plus)), row(dk.minus));
     let Some((above, below)) = r.split_at_mut_checked(tri(k)) else {
         return false;
     };

@@ -1293,3 +1293,21 @@ fn f32_kernel_agrees_with_f64_on_mpc_qps() {
     assert!(constrained > 200, "{constrained}");
     assert!(worst <= 1e-4, "{worst:e}");
 }
+
+/// The in-memory QP takes `H⁻¹` from its caller and refuses one that is not: an entry off by
+/// 1e-4, a NaN, a wrong length; it takes the true one.
+#[cfg(feature = "alloc")]
+#[test]
+fn heap_qp_refuses_an_inverse_that_is_not() {
+    let data = super::chain::tests::mpc_qp::<6>(1);
+    let h = data.h.as_flattened().to_vec();
+    let inverse = data.inverse.as_flattened().to_vec();
+    let qp = |inverse: &[f64]| super::HeapQp::<f64>::new(h.clone(), inverse, 1, true, true);
+    assert!(qp(&inverse).is_some());
+    let mut off = inverse.clone();
+    off[7] += 1e-4;
+    assert!(qp(&off).is_none());
+    off[7] = f64::NAN;
+    assert!(qp(&off).is_none());
+    assert!(qp(&inverse[1..]).is_none());
+}
