@@ -65,15 +65,7 @@ pub fn time_case<C: Case>(case: &mut C, plan: &Plan) -> Timing {
         if b >= 3 && started.elapsed() > plan.budget {
             break;
         }
-        if pos + calls > len {
-            pos = rewind(case, len);
-        }
-        let t0 = Instant::now();
-        for i in pos..pos + calls {
-            case.call(i);
-        }
-        let dt = t0.elapsed();
-        pos += calls;
+        let dt = batch(case, len, calls, &mut pos);
         per_call.push(dt.as_nanos() as f64 / calls as f64);
     }
     summarize(per_call, calls)
@@ -118,15 +110,7 @@ pub fn time_interleaved(cases: &mut [(&mut dyn Case, Plan)], rounds: usize) -> V
             let budget = plan.budget.mul_f64(r as f64 / rounds as f64);
             let mut warm = true;
             while st.per_call.len() < target && (st.per_call.len() < floor || st.spent < budget) {
-                if st.pos + st.calls > st.len {
-                    st.pos = rewind(&mut **case, st.len);
-                }
-                let t0 = Instant::now();
-                for i in st.pos..st.pos + st.calls {
-                    case.call(i);
-                }
-                let dt = t0.elapsed();
-                st.pos += st.calls;
+                let dt = batch(&mut **case, st.len, st.calls, &mut st.pos);
                 if warm {
                     warm = false;
                     continue;
@@ -172,15 +156,7 @@ impl<'a> Beside<'a> {
     /// One visit: an untimed batch, then this visit's timed ones.
     pub fn visit(&mut self) {
         for b in 0..=self.per_visit {
-            if self.pos + self.calls > self.len {
-                self.pos = rewind(&mut *self.case, self.len);
-            }
-            let t0 = Instant::now();
-            for i in self.pos..self.pos + self.calls {
-                self.case.call(i);
-            }
-            let dt = t0.elapsed();
-            self.pos += self.calls;
+            let dt = batch(&mut *self.case, self.len, self.calls, &mut self.pos);
             if b > 0 {
                 self.per_call.push(dt.as_nanos() as f64 / self.calls as f64);
             }
@@ -191,6 +167,21 @@ impl<'a> Beside<'a> {
     pub fn timing(self) -> Timing {
         summarize(self.per_call, self.calls)
     }
+}
+
+/// One timed batch of `calls` calls from `*pos` (rewinding first when the pass of `len` calls
+/// would run out); `*pos` moves past them.
+fn batch<C: Case + ?Sized>(case: &mut C, len: usize, calls: usize, pos: &mut usize) -> Duration {
+    if *pos + calls > len {
+        *pos = rewind(case, len);
+    }
+    let t0 = Instant::now();
+    for i in *pos..*pos + calls {
+        case.call(i);
+    }
+    let dt = t0.elapsed();
+    *pos += calls;
+    dt
 }
 
 /// Rewind and make the untimed call 0; the next call to time (0 when a pass holds one call).
