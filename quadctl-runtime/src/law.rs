@@ -759,10 +759,7 @@ mod tests {
         static H3: [[f64; 3]; 3] = [[2.0, -0.3, 0.2], [-0.3, 1.6, -0.4], [0.2, -0.4, 1.2]];
         let start = qp::structure(H3.as_flattened(), 3, 1, true, true).unwrap();
         let h: &'static [[f64; 3]; 3] = &H3;
-        let m = nalgebra::Matrix3::from_fn(|r, c| H3[r][c]);
-        let inv = m.try_inverse().unwrap();
-        let inverse: [[f64; 3]; 3] =
-            core::array::from_fn(|r| core::array::from_fn(|c| 0.5 * (inv[(r, c)] + inv[(c, r)])));
+        let inverse = qp::chain::tests::inverse_of(&H3);
         let data3: &'static BoundedMoves<'static, 3> = Box::leak(Box::new(BoundedMoves {
             h,
             inverse: Box::leak(Box::new(inverse)),

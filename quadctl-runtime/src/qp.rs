@@ -89,7 +89,7 @@
 //! The general dense Goldfarb–Idnani kernel (any rows, any `J`) is the tests' oracle: the
 //! module `dense`, with the `oracle` feature or in this crate's tests.
 
-mod chain;
+pub(crate) mod chain;
 #[cfg(any(test, feature = "oracle"))]
 pub mod dense;
 #[cfg(test)]

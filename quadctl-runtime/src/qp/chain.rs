@@ -1126,7 +1126,7 @@ fn most_violated<F: Real>(lower: &[F], upper: &[F], ws: &mut Ws<'_, F>, x: &[F])
 }
 
 #[cfg(test)]
-pub(super) mod tests {
+pub(crate) mod tests {
     extern crate std;
     use super::super::{solve, structure, BoundedMoves, QpStatus, QpWorkspace};
     use std::boxed::Box;
