@@ -126,7 +126,8 @@ pub struct BoundedMoves<'a, const N: usize, F = f64> {
     pub inverse: &'a [[F; N]; N],
     /// The Cholesky factor `L` of the reduced Hessian with every move free (see the module
     /// `chain`), its lower triangle packed by rows: row `i` is `start[i(i+1)/2..][..=i]`,
-    /// `N(N+1)/2` entries. [`structure`] computes it.
+    /// `N(N+1)/2` entries, each diagonal entry stored as its reciprocal `1/L_ii` (the solves
+    /// multiply instead of dividing). [`structure`] computes it.
     pub start: &'a [F],
     /// Inputs per move: the stride of the running sums (`x_c, x_{c+s}, …` are one input's
     /// moves).
@@ -328,7 +329,7 @@ impl Storage for Heap {
 /// scratch is a [`Scratch`].
 #[derive(Debug, Clone)]
 pub struct Workspace<S: Storage, F: Real = f64> {
-    /// The reduced factor (lower triangle packed by rows, `p` rows used).
+    /// The reduced factor (lower triangle packed by rows, diagonal inverted, `p` rows used).
     r: S::Packed<F>,
     /// Multipliers of the active constraints (nonnegative), in active-list order.
     u: S::Moves<F>,

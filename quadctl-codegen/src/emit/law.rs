@@ -329,7 +329,7 @@ fn qp_kernel_consts(
     let docs = [
         format!(" {who}: H, row-major."),
         format!(" {who}: H⁻¹, row-major (the unconstrained minimum is −H⁻¹ times the linear term)."),
-        format!(" {who}: the solver's start factor (the reduced Hessian with every move free, its Cholesky factor packed by rows)."),
+        format!(" {who}: the solver's start factor (the reduced Hessian with every move free, its Cholesky factor packed by rows, diagonal inverted)."),
         pv_doc,
         format!(" {who}: Σ_i of the G columns (a constant set-point)."),
         format!(" {who}: columns of the gain on s_p(k) from the reference shaping, Σ_i G_i·exp(−i·Ts/T_ref)."),

@@ -394,8 +394,8 @@ fn k_entry<F: Real>(hp: &[F], hm: &[F], dv: Dir) -> F {
 }
 
 /// Append column `k` (direction `dirs[k]`) to the factor of `K` over `dirs[..k]` (`L` in
-/// the lower triangle of `r`, `n` columns): row `k` of `L` from `L l = Zᵀ H z_k`; `false`
-/// when the new pivot is not positive.
+/// the lower triangle of `r`, `n` columns, as [`factor`] leaves it): row `k` of `L` from
+/// `L l = Zᵀ H z_k`; `false` when the new pivot is not positive.
 fn append_column<F: Real>(h: &[F], r: &mut [F], dirs: &[Dir], n: usize, k: usize) -> bool {
     let Some(&dk) = dirs.get(k) else {
         return false;
@@ -416,16 +416,16 @@ fn append_column<F: Real>(h: &[F], r: &mut [F], dirs: &[Dir], n: usize, k: usize
         let Some((solved, rest)) = head.split_at_mut_checked(j) else {
             return false;
         };
-        let (Some((&ljj, lt)), Some(slot)) = (lj.split_last(), rest.first_mut()) else {
+        let (Some((&inv_jj, lt)), Some(slot)) = (lj.split_last(), rest.first_mut()) else {
             return false;
         };
-        *slot = (k_entry(hp, hm, dv) - super::dot_slice(lt, solved)) / ljj;
+        *slot = (k_entry(hp, hm, dv) - super::dot_slice(lt, solved)) * inv_jj;
     }
     let pivot = k_entry(hp, hm, dk) - super::dot_slice(head, head);
     if pivot <= F::ZERO || !pivot.is_finite() {
         return false;
     }
-    *diag = Real::sqrt(pivot);
+    *diag = F::ONE / Real::sqrt(pivot);
     true
 }
 
@@ -438,14 +438,14 @@ fn run_of(cols: &[Col], runs: &[Run], c: usize) -> Run {
 }
 
 /// `K = Zᵀ H Z` over the directions `dirs[..p]` for `H` = `h` (`n × n`), Cholesky-factored
-/// column by column (`K = L Lᵀ`, `L` packed by rows into `r`); `false` when `K` is not
-/// numerically positive definite.
+/// column by column (`K = L Lᵀ`, `L` packed by rows into `r` with `1/L_ii` on its diagonal);
+/// `false` when `K` is not numerically positive definite.
 pub(super) fn factor<F: Real>(h: &[F], dirs: &[Dir], r: &mut [F], n: usize, p: usize) -> bool {
     (0..p).all(|k| append_column(h, r, dirs, n, k))
 }
 
-/// `b ← K⁻¹ b` for `K = L Lᵀ`, `L` packed by rows in `r` (`b = d[..p]`, zero before entry
-/// `from`).
+/// `b ← K⁻¹ b` for `K = L Lᵀ`, `L` packed by rows in `r` as [`factor`] leaves it (`b = d[..p]`,
+/// zero before entry `from`).
 fn solve_packed<F: Real>(r: &[F], d: &mut [F], p: usize, from: usize) {
     let Some(d) = d.get_mut(..p) else {
         return;
@@ -457,12 +457,12 @@ fn solve_packed<F: Real>(r: &[F], d: &mut [F], p: usize, from: usize) {
         else {
             return;
         };
-        let (Some((&lii, li)), Some(di)) = (row.split_last(), rest.first_mut()) else {
+        let (Some((&inv_ii, li)), Some(di)) = (row.split_last(), rest.first_mut()) else {
             return;
         };
         let li = li.get(from..).unwrap_or(&[]);
         let solved = solved.get(from..).unwrap_or(&[]);
-        *di = (*di - super::dot_slice(li, solved)) / lii;
+        *di = (*di - super::dot_slice(li, solved)) * inv_ii;
     }
     // Lᵀ x = y, by columns of Lᵀ (rows of L, contiguous).
     for i in (0..p).rev() {
@@ -471,10 +471,10 @@ fn solve_packed<F: Real>(r: &[F], d: &mut [F], p: usize, from: usize) {
         else {
             return;
         };
-        let (Some((&lii, li)), Some(di)) = (row.split_last(), rest.first_mut()) else {
+        let (Some((&inv_ii, li)), Some(di)) = (row.split_last(), rest.first_mut()) else {
             return;
         };
-        *di /= lii;
+        *di *= inv_ii;
         let xi = *di;
         for (h, l) in head.iter_mut().zip(li) {
             *h -= *l * xi;
