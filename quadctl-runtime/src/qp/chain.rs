@@ -684,17 +684,14 @@ fn add<F: Real>(
         flows(ws, ch);
         let q = ws.meta.q;
         let r_noise = tol::<F>(NOISE_TOL) * super::max_abs(ws.rv.iter().take(q));
-        let mut t1 = F::INFINITY;
-        let mut drop_at = None;
-        for (k, (uk, rk)) in ws.u.iter().zip(ws.rv.iter()).take(q).enumerate() {
-            if *rk > r_noise {
-                let t = *uk / *rk;
-                if t < t1 {
-                    t1 = t;
-                    drop_at = Some(k);
-                }
+        // The smallest u_k / r_k over r_k > 0, compared as products (one division).
+        let mut drop_at: Option<(usize, F, F)> = None;
+        for (k, (&uk, &rk)) in ws.u.iter().zip(ws.rv.iter()).take(q).enumerate() {
+            if rk > r_noise && drop_at.is_none_or(|(_, ub, rb)| uk * rb < ub * rk) {
+                drop_at = Some((k, uk, rk));
             }
         }
+        let t1 = drop_at.map_or(F::INFINITY, |(_, u, r)| u / r);
         let t2 = if dependent {
             F::INFINITY
         } else {
@@ -712,7 +709,7 @@ fn add<F: Real>(
             return Ok(());
         }
         match drop_at {
-            Some(k) => pop(ws, k),
+            Some((k, _, _)) => pop(ws, k),
             None => return Err(QpStatus::Infeasible),
         }
     }
