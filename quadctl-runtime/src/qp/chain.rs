@@ -812,9 +812,8 @@ fn drop_most_negative<F: Real>(ws: &mut Ws<'_, F>) {
 fn place<F: Real>(ch: Chains, lower: &[F], upper: &[F], ws: &mut Ws<'_, F>) -> bool {
     let n = ch.n;
     let q = ws.meta.q;
-    // The bounds of the fixed edges (in z) and nodes (in rv), by column.
-    ws.z.fill(F::ZERO);
-    ws.rv.fill(F::ZERO);
+    // The bounds of the fixed edges (in z) and nodes (in rv), by column (the loop below reads
+    // only those columns).
     for e in ws.act.iter().take(q) {
         let value = match e.side {
             Side::Lower => at(lower, e.row.get()),
