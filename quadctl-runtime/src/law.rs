@@ -343,7 +343,7 @@ impl<F: Real> Step<'_, F> {
         // minimum is the optimum. Otherwise the unconstrained minimum is tested first.
         let warm = ws.warm_start(key);
         if !warm {
-            qp::unconstrained_of(g, ws, moves);
+            qp::minimum(ws.inverse, g, moves);
             // u along the horizon: the bounds hold when no move leaves them.
             let mut u = up;
             let mut admissible = true;

@@ -414,7 +414,7 @@ impl<const N: usize, const M: usize, const L: usize, F: Real> Scratch<Fixed<N, M
 pub(crate) struct Ws<'a, F = f64> {
     ch: Chains,
     h: &'a [F],
-    inverse: &'a [F],
+    pub(crate) inverse: &'a [F],
     start: &'a [F],
     r: &'a mut [F],
     u: &'a mut [F],
@@ -679,11 +679,6 @@ impl<F: Real> HeapQp<F> {
     }
 }
 
-/// [`unconstrained`] on the kernel's views.
-pub(crate) fn unconstrained_of<F: Real>(g: &[F], ws: &Ws<'_, F>, x: &mut [F]) {
-    minimum(ws.inverse, g, x);
-}
-
 /// `x = −H⁻¹ g`: the unconstrained minimum of ½ xᵀHx + gᵀx.
 pub fn unconstrained<const N: usize, F: Real>(
     data: &BoundedMoves<'_, N, F>,
@@ -694,7 +689,7 @@ pub fn unconstrained<const N: usize, F: Real>(
 }
 
 /// `x = −H⁻¹ g` for `H⁻¹` = `inverse` (row-major, `g.len()` columns).
-fn minimum<F: Real>(inverse: &[F], g: &[F], x: &mut [F]) {
+pub(crate) fn minimum<F: Real>(inverse: &[F], g: &[F], x: &mut [F]) {
     for (xi, row) in x.iter_mut().zip(rows_of(inverse, g.len())) {
         *xi = -dot_slice(row, g);
     }

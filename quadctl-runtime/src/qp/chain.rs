@@ -31,7 +31,10 @@
 //! A warm start from the last optimal active set computes the minimum on that set and its
 //! multipliers directly (a point on the set, its gradient, one reduced solve, the differences)
 //! and drops the most negative multiplier's row, then takes the minimum again, until no
-//! multiplier is negative. It needs no
+//! multiplier is negative. Before its first drop, once, a bound that a chain's first move
+//! breaks at that minimum joins the set instead: as the saturated moves' switch reaches the
+//! present, the rows the drops would free otherwise come back as steps once that bound is
+//! added. Any such start is a valid one. It needs no
 //! unconstrained minimum. Three things carry over from the last solve: the
 //! runs and the reduced factor while the active set is unchanged; the free runs' place, so the
 //! new point differs from the last one only where bounds moved; and `H` times that last
@@ -564,10 +567,7 @@ fn flows<F: Real>(ws: &mut Ws<'_, F>, ch: Chains) {
             }
             None => F::ZERO,
         };
-        *r = match e.side {
-            Side::Lower => value,
-            Side::Upper => -value,
-        };
+        *r = if e.side == Side::Lower { value } else { -value };
     }
 }
 
@@ -718,8 +718,10 @@ fn add<F: Real>(
 /// Warm start from the remembered optimal active set, `x = x₀` on entry: `x` becomes the
 /// minimum on the set and `ws.u` its multipliers, after dropping the constraints whose bound
 /// is gone and then, until none is negative, the most negative multiplier's row
-/// ([`drop_most_negative`]). `false` when that fails. On entry `ws.state` holds the set's
-/// sides (as `push` and `pop` keep it).
+/// ([`drop_most_negative`]); when `warm` (the set is the last solve's, not a cold start's
+/// guess), a first move's broken bound is added before the first drop ([`first_past`]).
+/// `false` when that fails. On entry `ws.state` holds the set's sides (as `push` and `pop`
+/// keep it).
 fn restart<F: Real>(
     ch: Chains,
     g: &[F],
@@ -727,6 +729,7 @@ fn restart<F: Real>(
     upper: &[F],
     ws: &mut Ws<'_, F>,
     x: &mut [F],
+    mut warm: bool,
 ) -> bool {
     let n = ch.n;
     // The running sums of the last point place the free runs where they were (any place
@@ -776,7 +779,13 @@ fn restart<F: Real>(
             return false;
         }
         if negative {
-            drop_most_negative(ws);
+            // A first move past its bound joins the set before any row leaves it (once).
+            if let Some(e) = first_past(lower, upper, ws, warm) {
+                push(ws, e, F::ZERO);
+                (warm, placed) = (false, false);
+            } else {
+                drop_most_negative(ws);
+            }
             continue;
         }
         // (A NaN difference is not taken: the finiteness of x is checked below.)
@@ -791,6 +800,24 @@ fn restart<F: Real>(
         ws.meta.path = step;
         return x.iter().all(|v| v.is_finite());
     }
+}
+
+/// The most violated side of a bound on a chain's first move at the point in `ws.sums_abs`
+/// (none unless `warm` and the running sums are bounded), among the moves whose run has no
+/// anchor (so their edge is free and adding it keeps the set independent).
+fn first_past<F: Real>(lower: &[F], upper: &[F], ws: &Ws<'_, F>, warm: bool) -> Option<Entry> {
+    let (ch, mut best) = (ws.ch, None);
+    // Move c's bounds: row c and, with both blocks, row n + c (its running sum's; past the
+    // rows otherwise, so not scanned).
+    let moves = (0..ch.s.get()).filter(|_| warm && ch.u);
+    for (row, c) in moves.flat_map(|c| [(c, c), (c + ch.n, c)]) {
+        let free = run_of(ws.cols, ws.runs, c).anchor == Anchor::Free;
+        let rows = lower.iter().zip(upper).zip(ws.state.iter());
+        let value = [(row, at(ws.sums_abs, c), F::ZERO, 0)].into_iter();
+        let rows = rows.skip(row).take(usize::from(free));
+        scan(rows, value, ch.s.get(), F::ZERO, &mut best);
+    }
+    best.map(|(e, _)| e)
 }
 
 /// Drop the active row of the most negative multiplier (in `ws.u`).
@@ -815,10 +842,10 @@ fn place<F: Real>(ch: Chains, lower: &[F], upper: &[F], ws: &mut Ws<'_, F>) -> b
     // The bounds of the fixed edges (in z) and nodes (in rv), by column (the loop below reads
     // only those columns).
     for e in ws.act.iter().take(q) {
-        let value = match e.side {
-            Side::Lower => at(lower, e.row.get()),
-            Side::Upper => at(upper, e.row.get()),
-        };
+        let value = at(
+            if e.side == Side::Lower { lower } else { upper },
+            e.row.get(),
+        );
         match ch.role(e.row.get()) {
             Some(Role::Edge(c)) => put(ws.z, c, value),
             Some(Role::Node(c)) => put(ws.rv, c, value),
@@ -971,7 +998,7 @@ pub(super) fn run<F: Real>(
             ws.meta.reduced = ch.n;
         }
     }
-    if (reuse || ws.meta.q > 0) && !restart(ch, g, lower, upper, ws, x) {
+    if (reuse || ws.meta.q > 0) && !restart(ch, g, lower, upper, ws, x, reuse) {
         return QpStatus::Breakdown;
     }
     // Then the most violated constraint first, until none is violated.
@@ -1063,10 +1090,8 @@ fn seed<F: Real>(ch: Chains, lower: &[F], upper: &[F], ws: &mut Ws<'_, F>, x: &[
         let Some(slot) = ws.act.get_mut(q) else {
             return 0;
         };
-        *slot = Entry {
-            row: Ix::of(row),
-            side,
-        };
+        let row = Ix::of(row);
+        *slot = Entry { row, side };
         put(ws.sums_abs, c, F::ZERO);
         q += 1;
     }
@@ -1080,7 +1105,7 @@ fn scan<'a, F: Real>(
     values: impl Iterator<Item = (usize, F, F, usize)>,
     s: usize,
     path: F,
-    best: &mut Option<(usize, Side, F)>,
+    best: &mut Option<(Entry, F)>,
 ) {
     for (((&lo, &up), st), (i, ax, ax_abs, c)) in rows.zip(values) {
         // A violation beyond the tolerance is positive: a row whose sides hold is out at once.
@@ -1090,8 +1115,9 @@ fn scan<'a, F: Real>(
         let scale = ax_abs + F::from_u32((c / s + 1) as u32) * path;
         for side in [Side::Lower, Side::Upper] {
             let v = side_violation(ax, scale, lo, up, side);
-            if let Some(v) = v.filter(|&v| best.is_none_or(|(_, _, bv)| v > bv)) {
-                *best = Some((i, side, v));
+            if let Some(v) = v.filter(|&v| best.is_none_or(|(_, bv)| v > bv)) {
+                let row = Ix::of(i);
+                *best = Some((Entry { row, side }, v));
             }
         }
     }
@@ -1102,7 +1128,7 @@ fn scan<'a, F: Real>(
 fn most_violated<F: Real>(lower: &[F], upper: &[F], ws: &mut Ws<'_, F>, x: &[F]) -> Option<Entry> {
     let (ch, path) = (ws.ch, ws.meta.path);
     running_sums(x, ch.s.get(), ws.sums, ws.sums_abs);
-    let mut best: Option<(usize, Side, F)> = None;
+    let mut best = None;
     // Each row's value, the sum of its terms' magnitudes and its move's place on its chain
     // (its terms are that plus one): the moves' rows, then the running sums' (a chain's first
     // running sum is its first move; without those rows the second scan has none). Two scans,
@@ -1115,10 +1141,7 @@ fn most_violated<F: Real>(lower: &[F], upper: &[F], ws: &mut Ws<'_, F>, x: &[F])
     let sums = ws.sums.iter().zip(ws.sums_abs.iter()).enumerate();
     let sums = sums.map(|(c, (&v, &a))| (du + c, v, a, c));
     scan(rows.skip(du), sums, ch.s.get(), path, &mut best);
-    best.map(|(row, side, _)| Entry {
-        row: Ix::of(row),
-        side,
-    })
+    best.map(|(e, _)| e)
 }
 
 #[cfg(test)]
