@@ -803,8 +803,9 @@ fn restart<F: Real>(
 }
 
 /// The most violated side of a bound on a chain's first move at the point in `ws.sums_abs`
-/// (none unless `warm` and the running sums are bounded), among the moves whose run has no
-/// anchor (so their edge is free and adding it keeps the set independent).
+/// (none unless `warm` and the running sums are bounded: without them every move is a chain
+/// of its own), among the moves whose run has no anchor (so their edge is free and adding it
+/// keeps the set independent).
 fn first_past<F: Real>(lower: &[F], upper: &[F], ws: &Ws<'_, F>, warm: bool) -> Option<Entry> {
     let (ch, mut best) = (ws.ch, None);
     // Move c's bounds: row c and, with both blocks, row n + c (its running sum's; past the
