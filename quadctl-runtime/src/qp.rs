@@ -262,8 +262,8 @@ pub(crate) struct Meta<F> {
     /// The number of free runs when `cols`, `runs` and the reduced factor are those of
     /// `act[..q]` (kept from one solve to the next); `None` when they must be formed again.
     built: Option<usize>,
-    /// The first row of the reduced factor the last change formed again (the columns before
-    /// it are unchanged).
+    /// The first column of the reduced factor the last change appended or formed again (the
+    /// columns before it have the directions they had).
     fresh: usize,
 }
 

@@ -22,11 +22,12 @@
 //! runs (few when many bounds are active, as in a saturated take-off) instead of updating an
 //! `N × N` factorization by rotations; `H` comes with the data. The Cholesky
 //! factor of `K` is kept from step to step and from solve to solve, one column per free run:
-//! when the active set changes its runs are formed again (`O(N)`), the columns whose run is no
-//! longer free with the same direction are deleted, the rows of `L` from the first deleted
-//! column on are formed again by appending their columns, and a new free run gets a column
-//! appended in `O(p²)`. A fresh start (every move free) takes the factor
-//! the data carry ([`super::structure`]).
+//! when the active set changes its runs are formed again (`O(N)`), a column whose run is no
+//! longer free with the same direction is deleted by rotations of the rows after it
+//! (`O((p − c)²)` for column `c`; forming those rows again would cost `O(p³ − c³)`, and when
+//! the runs of a dual step merge in the middle of the factor that is most of the step), and a
+//! new free run gets a column appended in `O(p²)`. A fresh start (every move free) takes the
+//! factor the data carry ([`super::structure`]).
 //!
 //! A warm start from the last optimal active set computes the minimum on that set and its
 //! multipliers directly (a point on the set, its gradient, one reduced solve, the differences)
@@ -315,11 +316,11 @@ fn dir_of(ch: Chains, first: Ix, last: Ix) -> Dir {
 
 /// Bring the reduced factor (columns `ws.dirs[..meta.reduced]`, `K = L Lᵀ` in `ws.r`) to
 /// the free runs of the last [`rebuild`]: the columns whose run is gone are deleted in column
-/// order (a deletion moves the later ones down), the new free runs appended
+/// order ([`delete_column`]; a deletion moves the later ones down), the new free runs appended
 /// ([`append_fresh`]), and each free run's `free` becomes its column. The number of columns
 /// `p`, or `None` when `K` is not numerically positive definite.
 fn sync<F: Real>(ws: &mut Ws<'_, F>, ch: Chains) -> Option<usize> {
-    let (mut p, mut intact) = (0, None);
+    let (mut p, mut intact, mut size) = (0, None, ws.meta.reduced.min(ch.n));
     for k in 0..ws.meta.reduced.min(ch.n) {
         let d = *ws.dirs.get(k)?;
         let run = ws.cols.get(d.plus.get()).and_then(|c| {
@@ -335,15 +336,49 @@ fn sync<F: Real>(ws: &mut Ws<'_, F>, ch: Chains) -> Option<usize> {
             *ws.dirs.get_mut(p)? = d;
             p += 1;
         } else if intact.is_none() {
-            intact = Some(p);
+            // Deleted by rotations; when they fail, the rows from it on are formed again.
+            match delete_column(ws.r, p, size) {
+                Some(()) => size -= 1,
+                None => intact = Some(p),
+            }
         }
     }
     append_fresh(ws, p, intact.unwrap_or(p))
 }
 
+/// Delete column `c` of the reduced factor of `size` columns: row `c` of `L` goes, and the
+/// rows after it (each one entry past its diagonal) are made triangular again by rotations of
+/// neighbouring columns, `O((size − c)²)` where forming them again costs `O(size³ − c³)`.
+/// `None` when a rotated pivot is not positive.
+fn delete_column<F: Real>(r: &mut [F], c: usize, size: usize) -> Option<()> {
+    let r = r.get_mut(..tri(size))?;
+    for j in c..size.saturating_sub(1) {
+        // The rotation of columns j, j + 1 that zeroes row j + 1's pivot `1/β` (stored as β),
+        // to ρ = √(a² + 1/β²) in column j: sin = 1/(βρ), cos = a·sin·β, 1/ρ = β·sin.
+        let (a, beta) = (at(r, tri(j + 1) + j), at(r, tri(j + 1) + j + 1));
+        let sn = F::ONE / Real::sqrt(F::ONE + a * beta * (a * beta));
+        let (cs, inv_rho) = (a * beta * sn, beta * sn);
+        if !(inv_rho > F::ZERO && inv_rho.is_finite() && cs.is_finite()) {
+            return None;
+        }
+        put(r, tri(j + 1) + j, inv_rho);
+        for k in j + 2..size {
+            if let Some([x, y]) = r.get_mut(tri(k) + j..tri(k) + j + 2) {
+                (*x, *y) = (cs * *x + sn * *y, cs * *y - sn * *x);
+            }
+        }
+    }
+    // Row k moves to row k − 1, without its last entry (now zero).
+    for k in c + 1..size {
+        let (to, from) = r.split_at_mut_checked(tri(k))?;
+        super::copy(to.get_mut(tri(k - 1)..)?, from);
+    }
+    Some(())
+}
+
 /// Append the free runs with no column after the kept columns `dirs[..start]`, in reverse
 /// chain order (the early moves, which the bounds tend to fix first, end up in the last
-/// columns, whose deletion leaves the fewest rows to form again), and form the factor's rows
+/// columns, whose deletion leaves the fewest rows to rotate), and form the factor's rows
 /// from `rows` on (the kept columns before `rows` have the rows they had). The number of
 /// columns, or `None` when `K` is not numerically positive definite.
 fn append_fresh<F: Real>(ws: &mut Ws<'_, F>, start: usize, rows: usize) -> Option<usize> {
@@ -371,7 +406,7 @@ fn append_columns<F: Real>(ws: &mut Ws<'_, F>, start: usize, p: usize) -> Option
     ws.meta.reduced = p;
     ws.meta.fresh = start;
     for k in start..p {
-        if !append_column(ws.h, ws.r, ws.dirs, n, k) {
+        if append_column(ws.h, ws.r, ws.dirs, n, k).is_none() {
             ws.meta.reduced = 0;
             if !factor(ws.h, ws.dirs, ws.r, n, p) {
                 return None;
@@ -398,38 +433,24 @@ fn k_entry<F: Real>(hp: &[F], hm: &[F], dv: Dir) -> F {
 
 /// Append column `k` (direction `dirs[k]`) to the factor of `K` over `dirs[..k]` (`L` in
 /// the lower triangle of `r`, `n` columns, as [`factor`] leaves it): row `k` of `L` from
-/// `L l = Zᵀ H z_k`; `false` when the new pivot is not positive.
-fn append_column<F: Real>(h: &[F], r: &mut [F], dirs: &[Dir], n: usize, k: usize) -> bool {
-    let Some(&dk) = dirs.get(k) else {
-        return false;
-    };
+/// `L l = Zᵀ H z_k`; `None` when the new pivot is not positive.
+fn append_column<F: Real>(h: &[F], r: &mut [F], dirs: &[Dir], n: usize, k: usize) -> Option<()> {
+    let dk = *dirs.get(k)?;
     // H's rows at the ends of the direction (empty where it has none).
     let row = |c: Option<Ix>| c.and_then(|c| row_of(h, n, c.get())).unwrap_or(&[]);
     let (hp, hm) = (row(Some(dk.plus)), row(dk.minus));
-    let Some((above, below)) = r.split_at_mut_checked(tri(k)) else {
-        return false;
-    };
-    let Some((diag, head)) = below.get_mut(..=k).and_then(|row| row.split_last_mut()) else {
-        return false;
-    };
-    for j in 0..k {
-        let (Some(lj), Some(&dv)) = (above.get(tri(j)..tri(j + 1)), dirs.get(j)) else {
-            return false;
-        };
-        let Some((solved, rest)) = head.split_at_mut_checked(j) else {
-            return false;
-        };
-        let (Some((&inv_jj, lt)), Some(slot)) = (lj.split_last(), rest.first_mut()) else {
-            return false;
-        };
-        *slot = (k_entry(hp, hm, dv) - super::dot_slice(lt, solved)) * inv_jj;
+    let (mut above, below) = r.split_at_mut_checked(tri(k))?;
+    let (diag, head) = below.get_mut(..=k)?.split_last_mut()?;
+    for (j, &dv) in dirs.iter().enumerate().take(k) {
+        // Row j of L (j + 1 entries), then the rows after it.
+        let (lj, rest) = core::mem::take(&mut above).split_at_mut_checked(j + 1)?;
+        above = rest;
+        let ((&mut inv_jj, lt), (solved, tail)) = (lj.split_last_mut()?, head.split_at_mut(j));
+        *tail.first_mut()? = (k_entry(hp, hm, dv) - super::dot_slice(lt, solved)) * inv_jj;
     }
     let pivot = k_entry(hp, hm, dk) - super::dot_slice(head, head);
-    if pivot <= F::ZERO || !pivot.is_finite() {
-        return false;
-    }
     *diag = F::ONE / Real::sqrt(pivot);
-    true
+    (pivot > F::ZERO && pivot.is_finite()).then_some(())
 }
 
 /// The run of column `c`.
@@ -444,45 +465,36 @@ fn run_of(cols: &[Col], runs: &[Run], c: usize) -> Run {
 /// column by column (`K = L Lᵀ`, `L` packed by rows into `r` with `1/L_ii` on its diagonal);
 /// `false` when `K` is not numerically positive definite.
 pub(super) fn factor<F: Real>(h: &[F], dirs: &[Dir], r: &mut [F], n: usize, p: usize) -> bool {
-    (0..p).all(|k| append_column(h, r, dirs, n, k))
+    (0..p).all(|k| append_column(h, r, dirs, n, k).is_some())
 }
 
 /// `b ← K⁻¹ b` for `K = L Lᵀ`, `L` packed by rows in `r` as [`factor`] leaves it (`b = d[..p]`,
 /// zero before entry `from`).
-fn solve_packed<F: Real>(r: &[F], d: &mut [F], p: usize, from: usize) {
-    let Some(d) = d.get_mut(..p) else {
-        return;
-    };
+fn solve_packed<F: Real>(r: &[F], d: &mut [F], p: usize, from: usize) -> Option<()> {
+    let (d, mut rows) = (d.get_mut(..p)?, r.get(tri(from)..tri(p))?);
     // L y = b: entries before `from` stay 0.
     for i in from..p {
-        let (Some(row), Some((solved, rest))) =
-            (r.get(tri(i)..tri(i + 1)), d.split_at_mut_checked(i))
-        else {
-            return;
-        };
-        let (Some((&inv_ii, li)), Some(di)) = (row.split_last(), rest.first_mut()) else {
-            return;
-        };
-        let li = li.get(from..).unwrap_or(&[]);
-        let solved = solved.get(from..).unwrap_or(&[]);
+        let (row, after) = rows.split_at_checked(i + 1)?;
+        let (solved, rest) = d.split_at_mut_checked(i)?;
+        rows = after;
+        let ((&inv_ii, li), di) = (row.split_last()?, rest.first_mut()?);
+        let (li, solved) = (li.get(from..)?, solved.get(from..)?);
         *di = (*di - super::dot_slice(li, solved)) * inv_ii;
     }
     // Lᵀ x = y, by columns of Lᵀ (rows of L, contiguous).
+    let mut rows = r.get(..tri(p))?;
     for i in (0..p).rev() {
-        let (Some(row), Some((head, rest))) =
-            (r.get(tri(i)..tri(i + 1)), d.split_at_mut_checked(i))
-        else {
-            return;
-        };
-        let (Some((&inv_ii, li)), Some(di)) = (row.split_last(), rest.first_mut()) else {
-            return;
-        };
+        let (before, row) = rows.split_at_checked(tri(i))?;
+        let (head, rest) = d.split_at_mut_checked(i)?;
+        rows = before;
+        let ((&inv_ii, li), di) = (row.split_last()?, rest.first_mut()?);
         *di *= inv_ii;
         let xi = *di;
         for (h, l) in head.iter_mut().zip(li) {
             *h -= *l * xi;
         }
     }
+    Some(())
 }
 
 /// `v −= H z` over the nonzero entries of `z` (`H` symmetric, `n × n`: its rows for its
@@ -572,36 +584,23 @@ fn flows<F: Real>(ws: &mut Ws<'_, F>, ch: Chains) {
 }
 
 /// Append `p` to the active list with multiplier `u_p`.
-fn push<F: Real>(ws: &mut Ws<'_, F>, p: Entry, u_p: F) {
+fn push<F: Real>(ws: &mut Ws<'_, F>, p: Entry, u_p: F) -> Option<()> {
     let q = ws.meta.q;
-    if let (Some(uq), Some(aq)) = (ws.u.get_mut(q), ws.act.get_mut(q)) {
-        *uq = u_p;
-        *aq = p;
-        if let Some(st) = ws.state.get_mut(p.row.get()) {
-            *st = Some(p.side);
-        }
-        ws.meta.q = q + 1;
-        ws.meta.built = None;
-    }
+    (*ws.u.get_mut(q)?, *ws.act.get_mut(q)?) = (u_p, p);
+    *ws.state.get_mut(p.row.get())? = Some(p.side);
+    (ws.meta.q, ws.meta.built) = (q + 1, None);
+    Some(())
 }
 
 /// Drop the active constraint at list position `k`.
-fn pop<F: Real>(ws: &mut Ws<'_, F>, k: usize) {
+fn pop<F: Real>(ws: &mut Ws<'_, F>, k: usize) -> Option<()> {
     let q = ws.meta.q;
-    let Some(&e) = ws.act.get(k).filter(|_| k < q) else {
-        return;
-    };
-    if let Some(st) = ws.state.get_mut(e.row.get()) {
-        *st = None;
-    }
-    if let Some(seg) = ws.act.get_mut(k..q) {
-        shift_left(seg);
-    }
-    if let Some(seg) = ws.u.get_mut(k..q) {
-        shift_left(seg);
-    }
-    ws.meta.q = q - 1;
-    ws.meta.built = None;
+    let e = *ws.act.get(k).filter(|_| k < q)?;
+    *ws.state.get_mut(e.row.get())? = None;
+    shift_left(ws.act.get_mut(k..q)?);
+    shift_left(ws.u.get_mut(k..q)?);
+    (ws.meta.q, ws.meta.built) = (q - 1, None);
+    Some(())
 }
 
 /// Goldfarb–Idnani steps for one violated constraint `p` until it is active; else the status
@@ -708,10 +707,8 @@ fn add<F: Real>(
             push(ws, p, u_p);
             return Ok(());
         }
-        match drop_at {
-            Some((k, _, _)) => pop(ws, k),
-            None => return Err(QpStatus::Infeasible),
-        }
+        let (k, _, _) = drop_at.ok_or(QpStatus::Infeasible)?;
+        pop(ws, k);
     }
 }
 
@@ -759,7 +756,7 @@ fn restart<F: Real>(
         let from = if placed {
             ws.meta.fresh
         } else {
-            if !place(ch, lower, upper, ws) {
+            if place(ch, lower, upper, ws).is_none() {
                 return false;
             }
             gradient_at(ws, n, g);
@@ -836,8 +833,8 @@ fn drop_most_negative<F: Real>(ws: &mut Ws<'_, F>) {
 
 /// A point on the active set of the last [`rebuild`] (every active row at its bound), into
 /// `ws.sums_abs` as moves (`ws.nv` holds its running sums, `ws.z` and `ws.rv` scratch); free
-/// runs keep the running sums in `ws.sums`. `false` when a row is not structured.
-fn place<F: Real>(ch: Chains, lower: &[F], upper: &[F], ws: &mut Ws<'_, F>) -> bool {
+/// runs keep the running sums in `ws.sums`. `None` when a row is not structured.
+fn place<F: Real>(ch: Chains, lower: &[F], upper: &[F], ws: &mut Ws<'_, F>) -> Option<()> {
     let n = ch.n;
     let q = ws.meta.q;
     // The bounds of the fixed edges (in z) and nodes (in rv), by column (the loop below reads
@@ -850,7 +847,7 @@ fn place<F: Real>(ch: Chains, lower: &[F], upper: &[F], ws: &mut Ws<'_, F>) -> b
         match ch.role(e.row.get()) {
             Some(Role::Edge(c)) => put(ws.z, c, value),
             Some(Role::Node(c)) => put(ws.rv, c, value),
-            None => return false,
+            None => return None,
         }
     }
     // The point, move by move along each chain: a fixed edge's move is its bound; the first
@@ -858,9 +855,7 @@ fn place<F: Real>(ch: Chains, lower: &[F], upper: &[F], ws: &mut Ws<'_, F>) -> b
     // run meets its node's bound and a free run starts at the sum in `sums` there. The
     // running sums of the point go into nv.
     for j in 0..n {
-        let Some(run) = ws.cols.get(j).and_then(|col| ws.runs.get(col.run.get())) else {
-            return false;
-        };
+        let run = ws.runs.get(ws.cols.get(j)?.run.get())?;
         let before = ch.prev(j).map_or(F::ZERO, |pj| at(ws.nv, pj));
         let x = if j != run.first.get() || run.anchor == Anchor::Origin {
             at(ws.z, j)
@@ -884,7 +879,7 @@ fn place<F: Real>(ch: Chains, lower: &[F], upper: &[F], ws: &mut Ws<'_, F>) -> b
         put(ws.sums_abs, j, x);
         put(ws.nv, j, before + x);
     }
-    true
+    Some(())
 }
 
 /// Updates of the kept product between two full ones, so that their rounding does not
