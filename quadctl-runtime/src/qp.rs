@@ -107,9 +107,9 @@ use core::fmt;
 /// [`crate::Real::TOL_SCALE`] in f32.
 pub const VIOLATION_TOL: f64 = 1e-12;
 
-/// The largest entry of `H · H⁻¹ − I` that [`HeapQp::new`] accepts, relative to
-/// `n · max|H| · max|H⁻¹|` (which bounds that product's rounding; a design's `J·Jᵀ` is off by
-/// 5e-17 of it at the take-off's `cond(H) = 7e5`).
+/// The largest entry of `H · H⁻¹ − I` that `HeapQp::new` (feature `alloc`) accepts,
+/// relative to `n · max|H| · max|H⁻¹|` (which bounds that product's rounding; a design's
+/// `J·Jᵀ` is off by 5e-17 of it at the take-off's `cond(H) = 7e5`).
 pub const INVERSE_TOL: f64 = 1e-12;
 
 /// Relative threshold for positive entries of the dual step direction (see the module
@@ -127,7 +127,7 @@ pub struct BoundedMoves<'a, const N: usize, F = f64> {
     /// The Cholesky factor `L` of the reduced Hessian with every move free (see the module
     /// `chain`), its lower triangle packed by rows: row `i` is `start[i(i+1)/2..][..=i]`,
     /// `N(N+1)/2` entries, each diagonal entry stored as its reciprocal `1/L_ii` (the solves
-    /// multiply instead of dividing). [`structure`] computes it.
+    /// multiply instead of dividing). `structure` (feature `alloc`) computes it.
     pub start: &'a [F],
     /// Inputs per move: the stride of the running sums (`x_c, x_{c+s}, …` are one input's
     /// moves).
