@@ -445,7 +445,8 @@ fn append_column<F: Real>(h: &[F], r: &mut [F], dirs: &[Dir], n: usize, k: usize
         // Row j of L (j + 1 entries), then the rows after it.
         let (lj, rest) = core::mem::take(&mut above).split_at_mut_checked(j + 1)?;
         above = rest;
-        let ((&mut inv_jj, lt), (solved, tail)) = (lj.split_last_mut()?, head.split_at_mut(j));
+        let ((&mut inv_jj, lt), (solved, tail)) =
+            (lj.split_last_mut()?, head.split_at_mut_checked(j)?);
         *tail.first_mut()? = (k_entry(hp, hm, dv) - super::dot_slice(lt, solved)) * inv_jj;
     }
     let pivot = k_entry(hp, hm, dk) - super::dot_slice(head, head);
