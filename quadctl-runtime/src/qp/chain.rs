@@ -162,6 +162,7 @@ impl Chains {
     }
 
     /// Constraint rows.
+    #[inline]
     pub(crate) fn rows(self) -> usize {
         self.n * (usize::from(self.du) + usize::from(self.u))
     }
@@ -307,6 +308,7 @@ fn structure<F: Real>(ws: &mut Ws<'_, F>, ch: Chains) -> Option<usize> {
 }
 
 /// The direction of a free run from `first` to `last`.
+#[inline]
 fn dir_of(ch: Chains, first: Ix, last: Ix) -> Dir {
     Dir {
         plus: first,
@@ -455,6 +457,7 @@ fn append_column<F: Real>(h: &[F], r: &mut [F], dirs: &[Dir], n: usize, k: usize
 }
 
 /// The run of column `c`.
+#[inline]
 fn run_of(cols: &[Col], runs: &[Run], c: usize) -> Run {
     cols.get(c)
         .and_then(|col| runs.get(col.run.get()))
