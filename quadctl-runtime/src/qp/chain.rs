@@ -447,8 +447,7 @@ fn append_column<F: Real>(h: &[F], r: &mut [F], dirs: &[Dir], n: usize, k: usize
         // Row j of L (j + 1 entries), then the rows after it.
         let (lj, rest) = core::mem::take(&mut above).split_at_mut_checked(j + 1)?;
         above = rest;
-        let ((&mut inv_jj, lt), (solved, tail)) =
-            (lj.split_last_mut()?, head.split_at_mut_checked(j)?);
+        let ((&inv_jj, lt), (solved, tail)) = (lj.split_last()?, head.split_at_mut_checked(j)?);
         *tail.first_mut()? = (k_entry(hp, hm, dv) - super::dot_slice(lt, solved)) * inv_jj;
     }
     let pivot = k_entry(hp, hm, dk) - super::dot_slice(head, head);
@@ -473,7 +472,7 @@ pub(super) fn factor<F: Real>(h: &[F], dirs: &[Dir], r: &mut [F], n: usize, p: u
 }
 
 /// `b ← K⁻¹ b` for `K = L Lᵀ`, `L` packed by rows in `r` as [`factor`] leaves it (`b = d[..p]`,
-/// zero before entry `from`).
+/// zero before entry `from`; `None` when `r` or `d` is shorter than `p` needs).
 fn solve_packed<F: Real>(r: &[F], d: &mut [F], p: usize, from: usize) -> Option<()> {
     let (d, mut rows) = (d.get_mut(..p)?, r.get(tri(from)..tri(p))?);
     // L y = b: entries before `from` stay 0.
@@ -587,7 +586,8 @@ fn flows<F: Real>(ws: &mut Ws<'_, F>, ch: Chains) {
     }
 }
 
-/// Append `p` to the active list with multiplier `u_p`.
+/// Append `p` to the active list with multiplier `u_p` (`None`: no room, or no such row; the
+/// sizes checked up front rule both out).
 fn push<F: Real>(ws: &mut Ws<'_, F>, p: Entry, u_p: F) -> Option<()> {
     let q = ws.meta.q;
     (*ws.u.get_mut(q)?, *ws.act.get_mut(q)?) = (u_p, p);
@@ -596,7 +596,7 @@ fn push<F: Real>(ws: &mut Ws<'_, F>, p: Entry, u_p: F) -> Option<()> {
     Some(())
 }
 
-/// Drop the active constraint at list position `k`.
+/// Drop the active constraint at list position `k` (`None`: no such position).
 fn pop<F: Real>(ws: &mut Ws<'_, F>, k: usize) -> Option<()> {
     let q = ws.meta.q;
     let e = *ws.act.get(k).filter(|_| k < q)?;
