@@ -1220,6 +1220,43 @@ pub(crate) mod tests {
         assert_eq!(run(&mut used, 0), run(&mut new, 0));
     }
 
+    /// Deleting a column by rotations gives the factor that forming it afresh without that
+    /// column gives (the Cholesky factor with a positive diagonal is unique), for every column,
+    /// on single moves and on runs of several.
+    #[test]
+    fn a_column_deleted_by_rotations_is_the_factor_formed_without_it() {
+        const N: usize = 12;
+        let data = mpc_qp::<N>(1);
+        let h = data.h.as_flattened();
+        let ch = super::Chains::new(N, 1, true, true);
+        // Every move free, then runs of two and three moves.
+        let mut singles = [super::DIR; N];
+        super::start_dirs(&mut singles, ch);
+        let runs: std::vec::Vec<super::Dir> = [(0, 1), (2, 4), (5, 5), (6, 8), (9, 11)]
+            .iter()
+            .map(|&(a, b)| super::dir_of(ch, super::Ix::of(a), super::Ix::of(b)))
+            .collect();
+        for dirs in [&singles[..], &runs[..]] {
+            let p = dirs.len();
+            for c in 0..p {
+                let mut r = [0.0; N * (N + 1) / 2];
+                assert!(super::factor(h, dirs, &mut r, N, p));
+                assert_eq!(super::delete_column(&mut r, c, p), Some(()));
+                let kept: std::vec::Vec<super::Dir> =
+                    (0..p).filter(|&k| k != c).map(|k| dirs[k]).collect();
+                let mut fresh = [0.0; N * (N + 1) / 2];
+                assert!(super::factor(h, &kept, &mut fresh, N, p - 1));
+                let m = super::tri(p - 1);
+                for (k, (a, b)) in r[..m].iter().zip(&fresh[..m]).enumerate() {
+                    assert!(
+                        (a - b).abs() <= 1e-12 * (1.0 + b.abs()),
+                        "c {c}, entry {k}: {a} {b}"
+                    );
+                }
+            }
+        }
+    }
+
     #[test]
     fn warm_started_mpc_solves_never_break_down() {
         never_breaks_down::<6, 12, 21>();
