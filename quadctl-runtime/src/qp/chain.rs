@@ -859,12 +859,12 @@ fn place<F: Real>(ch: Chains, lower: &[F], upper: &[F], ws: &mut Ws<'_, F>) -> O
     // run meets its node's bound and a free run starts at the sum in `sums` there. The
     // running sums of the point go into nv.
     for j in 0..n {
-        let run = ws.runs.get(ws.cols.get(j)?.run.get())?;
         let before = ch.prev(j).map_or(F::ZERO, |pj| at(ws.nv, pj));
-        let x = if j != run.first.get() || run.anchor == Anchor::Origin {
+        // A move whose edge is free starts its run (stored at its index).
+        let x = if ws.cols.get(j)?.edge {
             at(ws.z, j)
         } else {
-            let first_sum = match run.anchor {
+            let first_sum = match ws.runs.get(j)?.anchor {
                 // The node's bound less the fixed moves after the first one, up to the node.
                 Anchor::Node(m) => {
                     let m = m.get();
